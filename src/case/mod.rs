@@ -1,0 +1,259 @@
+//! Case files: the TOML description of one guideway + vehicle configuration.
+//!
+//! A case file is data only (no physics here). Keys carry their SI unit (`_m`, `_m2`, `_kg`,
+//! `_s_m`, `_a`); every field is validated by [`Case::validate`] with a message that names the
+//! field, the value and the allowed range. Unknown keys are errors (typos matter).
+//!
+//! Format version 1:
+//! ```toml
+//! version = 1
+//! name = "argonne-two-scm"
+//! [guideway]   # coil_length_m, coil_width_m, coil_spacing_m, conductor_area_m2, conductivity_s_m, coupling
+//! [magnets]    # count, length_m, width_m, mmf_a, pole_pitch_m, alternating
+//! [vehicle]    # mass_kg, inertia_kg_m2, free_dofs, added_damping_n_s_m, gravity_m_s2
+//! [operating]  # optional: gap search range for the equilibrium
+//! [numerics]   # optional: tolerances and resolutions
+//! ```
+
+mod validate;
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+pub use validate::CaseError;
+
+/// The case embedded in the binary and used when no case file is given (report Table 1).
+pub const DEFAULT_CASE_TOML: &str = include_str!("../../cases/argonne-two-scm.toml");
+/// The one-SCM case of the report (Figure 12), embedded for the report command.
+pub const ONE_SCM_CASE_TOML: &str = include_str!("../../cases/argonne-one-scm.toml");
+/// The 0.4 m coil case of the report (Figures 13-15), embedded for the report command.
+pub const COIL_04_CASE_TOML: &str = include_str!("../../cases/argonne-two-scm-coil-0.4m.toml");
+
+/// The only case-file format version this program reads.
+pub const CASE_VERSION: u32 = 1;
+
+/// One complete configuration: guideway, magnets, vehicle, operating range and numerics.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Format version; must equal [`CASE_VERSION`].
+    pub version: u32,
+    /// Short identifier used in output file names.
+    pub name: String,
+    /// Free text shown in reports.
+    #[serde(default)]
+    pub description: String,
+    /// The loop-coil guideway.
+    pub guideway: GuidewaySpec,
+    /// The vehicle-borne superconducting magnets.
+    pub magnets: MagnetSpec,
+    /// Rigid-body properties of the vehicle.
+    pub vehicle: VehicleSpec,
+    /// Operating range (equilibrium gap search).
+    #[serde(default)]
+    pub operating: OperatingSpec,
+    /// Numerical tolerances and resolutions.
+    #[serde(default)]
+    pub numerics: NumericsSpec,
+}
+
+/// An endless row of identical rectangular loop coils in the plane z = 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidewaySpec {
+    /// Coil side along the track, at the conductor centre line (m).
+    pub coil_length_m: f64,
+    /// Coil side across the track, at the conductor centre line (m).
+    pub coil_width_m: f64,
+    /// Clear space between neighbouring coils along the track (m); pitch = length + spacing.
+    pub coil_spacing_m: f64,
+    /// Conductor cross-section (m^2), treated as a square for the self inductance.
+    pub conductor_area_m2: f64,
+    /// Conductor conductivity (S/m).
+    pub conductivity_s_m: f64,
+    /// Include the mutual inductances between guideway coils (default true).
+    #[serde(default = "default_true")]
+    pub coupling: bool,
+}
+
+/// A row of identical rectangular superconducting magnets, centred on the body origin.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MagnetSpec {
+    /// Number of magnets in the row.
+    pub count: usize,
+    /// Magnet side along the track (m).
+    pub length_m: f64,
+    /// Magnet side across the track (m).
+    pub width_m: f64,
+    /// Magnetomotive force of each magnet (ampere-turns).
+    pub mmf_a: f64,
+    /// Centre-to-centre distance of consecutive magnets (m). Not stated in the report.
+    pub pole_pitch_m: f64,
+    /// Consecutive magnets of opposite polarity (default true, report Eq. 12).
+    #[serde(default = "default_true")]
+    pub alternating: bool,
+}
+
+/// Rigid-body data of the vehicle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Total mass (kg).
+    pub mass_kg: f64,
+    /// Principal moments of inertia (Jx, Jy, Jz) about the body origin (kg m^2); needed only
+    /// when a rotation is free.
+    #[serde(default)]
+    pub inertia_kg_m2: Option<[f64; 3]>,
+    /// Degrees of freedom that move: names from x, y, z, roll, pitch, yaw (default `["z"]`).
+    /// `x` is never free here: the speed is held (ideal propulsion control).
+    #[serde(default = "default_free_dofs")]
+    pub free_dofs: Vec<String>,
+    /// Added viscous damping on the vertical motion (N s/m), e.g. a secondary suspension.
+    #[serde(default)]
+    pub added_damping_n_s_m: f64,
+    /// Gravitational acceleration (m/s^2).
+    #[serde(default = "default_gravity")]
+    pub gravity_m_s2: f64,
+}
+
+/// Operating range used by the equilibrium search.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OperatingSpec {
+    /// Smallest gap searched for the equilibrium (m).
+    #[serde(default = "default_gap_min")]
+    pub gap_min_m: f64,
+    /// Largest gap searched for the equilibrium (m).
+    #[serde(default = "default_gap_max")]
+    pub gap_max_m: f64,
+}
+
+/// Numerical tolerances and resolutions (defaults are the tested values).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsSpec {
+    /// Relative size below which a coil's influence is neglected: the coil window extends to
+    /// where the squared flux of a coil falls below this fraction of its peak.
+    #[serde(default = "default_window_tolerance")]
+    pub window_tolerance: f64,
+    /// Neighbour mutual inductances `L_m` are kept while `|L_m| >= coupling_tolerance · L0`.
+    /// They fall off as `m^-3`, so this sets how many neighbours couple (1e-5: 15 for Table 1; the mean forces then
+    /// move by < 1e-7 relative against 1e-7, see `tests/steady_state.rs`).
+    #[serde(default = "default_coupling_tolerance")]
+    pub coupling_tolerance: f64,
+    /// Time samples per coil period in the steady-state pulse.
+    #[serde(default = "default_samples_per_period")]
+    pub samples_per_period: usize,
+}
+
+fn default_true() -> bool {
+    true
+}
+fn default_free_dofs() -> Vec<String> {
+    vec!["z".to_string()]
+}
+fn default_gravity() -> f64 {
+    9.81
+}
+fn default_gap_min() -> f64 {
+    0.05
+}
+fn default_gap_max() -> f64 {
+    0.5
+}
+fn default_window_tolerance() -> f64 {
+    1e-9
+}
+fn default_coupling_tolerance() -> f64 {
+    1e-5
+}
+fn default_samples_per_period() -> usize {
+    64
+}
+
+impl Default for OperatingSpec {
+    fn default() -> Self {
+        OperatingSpec { gap_min_m: default_gap_min(), gap_max_m: default_gap_max() }
+    }
+}
+
+impl Default for NumericsSpec {
+    fn default() -> Self {
+        NumericsSpec {
+            window_tolerance: default_window_tolerance(),
+            coupling_tolerance: default_coupling_tolerance(),
+            samples_per_period: default_samples_per_period(),
+        }
+    }
+}
+
+impl Case {
+    /// Parse and validate a case from TOML text; `origin` names the source in messages.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Case, CaseError> {
+        let case: Case = toml::from_str(text).map_err(|e| CaseError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        case.validate().map_err(|e| e.with_origin(origin))?;
+        Ok(case)
+    }
+
+    /// Read, parse and validate a case file.
+    pub fn from_path(path: &Path) -> Result<Case, CaseError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CaseError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Case::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The embedded default case (report Table 1, two SCMs).
+    pub fn default_case() -> Case {
+        // The embedded text is tested to parse and validate (`tests::embedded_cases_are_valid`).
+        Case::from_toml_str(DEFAULT_CASE_TOML, "embedded default case")
+            .expect("embedded default case is valid")
+    }
+
+    /// Coil pitch p = coil length + spacing (m).
+    pub fn coil_pitch_m(&self) -> f64 {
+        self.guideway.coil_length_m + self.guideway.coil_spacing_m
+    }
+
+    /// Set a numeric field by its dotted path (e.g. `magnets.pole_pitch_m`), then re-validate.
+    pub fn with_field(&self, path: &str, value: f64) -> Result<Case, CaseError> {
+        let mut v = toml::Value::try_from(self).map_err(|e| CaseError::Parse {
+            origin: "case".into(),
+            message: e.to_string(),
+        })?;
+        let mut slot = &mut v;
+        let parts: Vec<&str> = path.split('.').collect();
+        for part in &parts {
+            slot = slot.get_mut(*part).ok_or_else(|| CaseError::UnknownField {
+                field: path.to_string(),
+            })?;
+        }
+        *slot = match slot {
+            toml::Value::Integer(_) if value.fract() == 0.0 => toml::Value::Integer(value as i64),
+            toml::Value::Integer(_) => {
+                return Err(CaseError::Invalid {
+                    origin: String::new(),
+                    field: path.to_string(),
+                    value: value.to_string(),
+                    allowed: "an integer".into(),
+                })
+            }
+            toml::Value::Float(_) => toml::Value::Float(value),
+            _ => return Err(CaseError::UnknownField { field: path.to_string() }),
+        };
+        let case: Case = v.try_into().map_err(|e: toml::de::Error| CaseError::Parse {
+            origin: "case".into(),
+            message: e.to_string(),
+        })?;
+        case.validate()?;
+        Ok(case)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,72 @@
+//! `maglev-damping forces [CASE] --speeds A:B:STEP --gap G [--out DIR] [--json]` (report Figure 6).
+
+use super::args::{check_gap, load_case, out_dir, parse_speeds};
+use super::AppError;
+use maglev_damping::figures::forces::{forces_figure, ripple_figure};
+use maglev_damping::model::Maglev;
+use maglev_damping::report::{prepare_output_dir, CsvTable, CsvValue};
+use maglev_damping::steady::{force_curve, ForceRow};
+use std::path::PathBuf;
+
+/// Arguments of `forces`.
+#[derive(clap::Args)]
+pub struct ForcesArgs {
+    /// Case file (TOML) or embedded case name; default: the embedded report Table 1 case.
+    case: Option<PathBuf>,
+    /// Speeds, `A:B:STEP` (m/s) or a comma list.
+    #[arg(long, default_value = "2:120:2")]
+    speeds: String,
+    /// Gap between magnet and coil planes (m).
+    #[arg(long, default_value_t = 0.2)]
+    gap: f64,
+    /// Output folder (default reports/forces/<case>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also print the rows as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Run `forces`.
+pub fn run(a: ForcesArgs) -> Result<(), AppError> {
+    let case = load_case(&a.case)?;
+    let speeds = parse_speeds(&a.speeds)?;
+    let gap = check_gap("--gap", a.gap, &case)?;
+    let model = Maglev::from_case(&case);
+    let rows = force_curve(&model, &speeds, gap);
+
+    let dir = prepare_output_dir(&out_dir(&a.out, "forces", &case))?;
+    table(&rows).write(&dir.join("forces.csv"))?;
+    forces_figure(&rows, &case.name).write(&dir.join("forces"))?;
+    ripple_figure(&rows, &case.name).write(&dir.join("ripple"))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| AppError::Output(e.to_string()))?);
+    } else {
+        let best = rows.iter().map(|r| r.lift_to_drag).fold(f64::MIN, f64::max);
+        eprintln!("{} speeds, gap {gap} m: max lift/drag {best:.2}; wrote {}", rows.len(), dir.display());
+    }
+    Ok(())
+}
+
+fn table(rows: &[ForceRow]) -> CsvTable {
+    let h = rows.first().map_or(0, |r| r.lift_harmonics.len().min(4));
+    let mut header: Vec<String> = ["speed_m_s", "gap_m", "lift_n", "drag_n", "lateral_n", "lift_to_drag", "lift_ripple_pp", "drag_ripple_pp"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    header.extend((1..=h).map(|k| format!("lift_h{k}")));
+    header.extend((1..=h).map(|k| format!("drag_h{k}")));
+    header.extend(["resistive_power_w".to_string(), "energy_residual".to_string()]);
+    let mut t = CsvTable::new(header);
+    for r in rows {
+        let mut row: Vec<CsvValue> = [r.speed_m_s, r.gap_m, r.lift_n, r.drag_n, r.lateral_n, r.lift_to_drag, r.lift_ripple_pp, r.drag_ripple_pp]
+            .into_iter()
+            .map(CsvValue::from)
+            .collect();
+        row.extend(r.lift_harmonics.iter().take(h).map(|&x| CsvValue::from(x)));
+        row.extend(r.drag_harmonics.iter().take(h).map(|&x| CsvValue::from(x)));
+        row.extend([CsvValue::from(r.resistive_power_w), CsvValue::from(r.energy_residual)]);
+        t.push(row);
+    }
+    t
+}

@@ -1,0 +1,81 @@
+//! Subcommands. Each validates all of its input before it writes anything.
+
+mod args;
+mod coil;
+mod equilibrium;
+mod forces;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// What went wrong, and which exit code it maps to.
+#[derive(Debug)]
+pub enum AppError {
+    /// Bad arguments or case file: exit code 2.
+    Input(String),
+    /// Output could not be written: exit code 1.
+    Output(String),
+}
+
+impl From<maglev_damping::case::CaseError> for AppError {
+    fn from(e: maglev_damping::case::CaseError) -> Self {
+        AppError::Input(e.to_string())
+    }
+}
+
+impl From<maglev_damping::report::OutputError> for AppError {
+    fn from(e: maglev_damping::report::OutputError) -> Self {
+        AppError::Output(e.to_string())
+    }
+}
+
+impl From<maglev_damping::report::PlotError> for AppError {
+    fn from(e: maglev_damping::report::PlotError) -> Self {
+        AppError::Output(e.to_string())
+    }
+}
+
+#[derive(Parser)]
+#[command(name = "maglev-damping", version, about = "Magnetic damping, stability and force ripple of EDS maglev on a loop-coil guideway")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Guideway coil electrics: resistance, inductances, time constant.
+    Coil(coil::CoilArgs),
+    /// Time-averaged lift, drag and ripple against speed at a fixed gap (report Figure 6).
+    Forces(forces::ForcesArgs),
+    /// Equilibrium gap (mean lift = weight) at a speed.
+    Equilibrium(equilibrium::EquilibriumArgs),
+}
+
+/// Parse the command line, run, and map the outcome to an exit code.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    faer_sequential();
+    let result = match cli.command {
+        Command::Coil(a) => coil::run(a),
+        Command::Forces(a) => forces::run(a),
+        Command::Equilibrium(a) => equilibrium::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(AppError::Input(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+        Err(AppError::Output(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// faer's default parallelism is slower than sequential at our matrix sizes; parallelism comes
+/// from sweeping points with rayon instead.
+fn faer_sequential() {
+    faer::set_global_parallelism(faer::Par::Seq);
+}

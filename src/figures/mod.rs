@@ -1,0 +1,4 @@
+//! Maglev figures: the data of each figure computed from results (pure functions), drawn by the
+//! generic [`crate::report`] charts.
+
+pub mod forces;

@@ -1,0 +1,103 @@
+//! The loop-coil guideway: coil geometry, resistance, self and mutual inductances.
+//!
+//! Coil `j` is a rectangular loop centred at `x = j p` in the plane `z = 0` (p = coil pitch).
+//! From the geometry:
+//! - resistance `R = perimeter / (σ A)` (DC, conductor centre-line length);
+//! - self inductance `L0` of the thick loop with the conductor replaced by its geometric mean
+//!   distance (square section: 0.44705 × side), see [`crate::inductance::rect_self_inductance`];
+//! - mutual inductances `L_m` between coil 0 and coil m (filament loops, m = 1, 2, ...), kept
+//!   while `|L_m| >= tol · L0`; the window inductance matrix is the symmetric Toeplitz matrix
+//!   `L_jk = L_{|j-k|}`.
+//!
+//! With coupling, a coil row excited by the travelling pattern `e^{iωt}` with coil `j` lagging by
+//! `jT` sees the inductance symbol `Λ(ω) = L0 + 2 Σ_m L_m cos(ω m T)` ([`Guideway::symbol`]).
+
+use crate::case::GuidewaySpec;
+use crate::geometry::RectLoop;
+use crate::inductance::{gmd_square, mutual_loops, rect_self_inductance};
+use nalgebra::{DMatrix, Point3};
+
+/// Safety cap on the number of neighbour mutual inductances computed.
+const MAX_NEIGHBOURS: usize = 400;
+
+/// Electrical and geometric description of the endless coil row.
+#[derive(Clone, Debug)]
+pub struct Guideway {
+    /// Coil 0 (centred at the origin), conductor centre line.
+    pub coil: RectLoop,
+    /// Coil pitch p = length + spacing (m).
+    pub pitch: f64,
+    /// Resistance of one coil (Ω).
+    pub resistance: f64,
+    /// Self inductance of one coil (H).
+    pub self_inductance: f64,
+    /// Mutual inductance to the m-th neighbour, `neighbour_mutuals[m-1] = L_m` (H); empty when
+    /// coupling is off.
+    pub neighbour_mutuals: Vec<f64>,
+}
+
+impl Guideway {
+    /// Build the guideway electrics from the case geometry; `tol` bounds the neglected `|L_m|/L0`.
+    pub fn from_spec(spec: &GuidewaySpec, tol: f64) -> Guideway {
+        let coil = RectLoop::new(Point3::origin(), spec.coil_length_m, spec.coil_width_m);
+        let pitch = spec.coil_length_m + spec.coil_spacing_m;
+        let resistance = coil.perimeter() / (spec.conductivity_s_m * spec.conductor_area_m2);
+        let gmd = gmd_square(spec.conductor_area_m2.sqrt());
+        let self_inductance = rect_self_inductance(spec.coil_length_m, spec.coil_width_m, gmd);
+        let mut neighbour_mutuals = Vec::new();
+        if spec.coupling {
+            let base = coil.segments();
+            for m in 1..=MAX_NEIGHBOURS {
+                let lm = mutual_loops(&base, &coil.shifted_x(m as f64 * pitch).segments());
+                if lm.abs() < tol * self_inductance {
+                    break;
+                }
+                neighbour_mutuals.push(lm);
+            }
+        }
+        Guideway { coil, pitch, resistance, self_inductance, neighbour_mutuals }
+    }
+
+    /// Time constant L0 / R of an isolated coil (s).
+    pub fn time_constant(&self) -> f64 {
+        self.self_inductance / self.resistance
+    }
+
+    /// Coil `j` of the row.
+    pub fn coil_at(&self, j: i64) -> RectLoop {
+        self.coil.shifted_x(j as f64 * self.pitch)
+    }
+
+    /// Mutual inductance between coils `j` and `k` (self inductance when equal) (H).
+    pub fn coupling(&self, j: i64, k: i64) -> f64 {
+        let m = (j - k).unsigned_abs() as usize;
+        match m {
+            0 => self.self_inductance,
+            _ => self.neighbour_mutuals.get(m - 1).copied().unwrap_or(0.0),
+        }
+    }
+
+    /// Inductance symbol `Λ(ω) = L0 + 2 Σ_m L_m cos(ω m T)` of the travelling excitation (H).
+    pub fn symbol(&self, omega: f64, period: f64) -> f64 {
+        let mut sum = self.self_inductance;
+        for (k, lm) in self.neighbour_mutuals.iter().enumerate() {
+            sum += 2.0 * lm * (omega * (k + 1) as f64 * period).cos();
+        }
+        sum
+    }
+
+    /// The slowest decay time of free currents in the endless row, `max_ω Λ(ω) / R` (s).
+    pub fn slowest_time_constant(&self) -> f64 {
+        // Λ is 2π/T-periodic in ω; sample one period in θ = ωT densely.
+        let n = 512;
+        (0..=n)
+            .map(|k| self.symbol(std::f64::consts::PI * k as f64 / n as f64, 1.0))
+            .fold(f64::MIN, f64::max)
+            / self.resistance
+    }
+
+    /// Toeplitz inductance matrix of `n` consecutive coils (H).
+    pub fn window_matrix(&self, n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |j, k| self.coupling(j as i64, k as i64))
+    }
+}

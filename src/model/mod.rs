@@ -1,0 +1,96 @@
+//! The coupled electromagnetic model (report Eqs. 13-20) built from a case: guideway coils,
+//! vehicle magnets, and the flux that the magnets put through each coil.
+//!
+//! With `M_sj(q)` the mutual inductance of magnet `s` and coil `j` at vehicle pose `q`, the flux
+//! linkage of coil `j` is `Ψ_j(q) = Σ_s I_s M_sj(q)`. Coil currents obey
+//! `Σ_k L_jk di_k/dt + R i_j + dΨ_j/dt = 0` and the generalised magnetic force on the vehicle is
+//! `Q_a = Σ_j i_j ∂Ψ_j/∂q_a` (co-energy derivative at constant currents).
+//!
+//! Signs: lift = `Q_z` (positive pushes the vehicle up, away from the guideway), drag = `-Q_x`
+//! (positive retards forward motion), lateral force = `Q_y`.
+
+use crate::case::Case;
+use crate::geometry::{Dof, Pose, RectLoop};
+use crate::guideway::Guideway;
+use crate::inductance::{mutual_jet, JetOrder, MutualJet};
+use crate::vehicle::Vehicle;
+
+/// Guideway + vehicle + the numerical resolution settings of the case.
+#[derive(Clone, Debug)]
+pub struct Maglev {
+    /// The coil row.
+    pub guideway: Guideway,
+    /// The magnets and mass properties.
+    pub vehicle: Vehicle,
+    /// Relative size of neglected influences (window edges, neighbour mutuals).
+    pub tolerance: f64,
+    /// Time samples per coil period.
+    pub samples_per_period: usize,
+}
+
+impl Maglev {
+    /// Build the model from a validated case.
+    pub fn from_case(case: &Case) -> Maglev {
+        let tolerance = case.numerics.window_tolerance;
+        Maglev {
+            guideway: Guideway::from_spec(&case.guideway, case.numerics.coupling_tolerance),
+            vehicle: Vehicle::from_case(case),
+            tolerance,
+            samples_per_period: case.numerics.samples_per_period,
+        }
+    }
+
+    /// The same model with the coil-to-coil coupling removed (`coupling = false`).
+    pub fn without_coupling(&self) -> Maglev {
+        let mut m = self.clone();
+        m.guideway.neighbour_mutuals.clear();
+        m
+    }
+
+    /// Flux linkage `Ψ = Σ_s I_s M_s` of `coil` (world frame) at vehicle `pose`, with its
+    /// derivatives with respect to the pose coordinates `dofs` (Wb, Wb/m, Wb/m²).
+    pub fn flux_jet(&self, coil: &RectLoop, pose: &Pose, dofs: &[Dof], order: JetOrder) -> MutualJet {
+        let mut total = MutualJet { value: 0.0, grad: [0.0; 6], hess: [[0.0; 6]; 6] };
+        for magnet in &self.vehicle.magnets {
+            let m = mutual_jet(&magnet.body_loop, coil, pose, dofs, order);
+            total.value += magnet.mmf * m.value;
+            for a in 0..6 {
+                total.grad[a] += magnet.mmf * m.grad[a];
+                for b in 0..6 {
+                    total.hess[a][b] += magnet.mmf * m.hess[a][b];
+                }
+            }
+        }
+        total
+    }
+
+    /// Flux jet of coil 0 (at the origin) with the vehicle at longitudinal offset `xi` (vehicle
+    /// centre minus coil centre) and gap `gap`, other pose coordinates zero.
+    pub fn flux_at_offset(&self, xi: f64, gap: f64, dofs: &[Dof], order: JetOrder) -> MutualJet {
+        self.flux_jet(&self.guideway.coil, &Pose::at(xi, gap), dofs, order)
+    }
+
+    /// Half-length of the region around the vehicle centre where a coil's flux matters: beyond
+    /// it `Ψ(ξ)^2 < tolerance · max Ψ^2` (energy-like measure, so the neglected force and power
+    /// are of relative size `tolerance`) (m).
+    pub fn influence_half_length(&self, gap: f64) -> f64 {
+        let psi2 = |xi: f64| self.flux_at_offset(xi, gap, &[], JetOrder::Value).value.powi(2);
+        let step = 0.25 * self.guideway.pitch;
+        let start = self.vehicle.half_extent_x() + 0.5 * self.guideway.coil.length_x;
+        let peak = (0..=((start / step).ceil() as usize))
+            .map(|k| psi2(k as f64 * step).max(psi2(-(k as f64) * step)))
+            .fold(0.0, f64::max);
+        let mut xi = start;
+        // Walk outwards until both sides are below the threshold for two consecutive steps.
+        let mut quiet = 0;
+        while quiet < 2 && xi < 1e4 {
+            xi += step;
+            if psi2(xi).max(psi2(-xi)) < self.tolerance * peak {
+                quiet += 1;
+            } else {
+                quiet = 0;
+            }
+        }
+        xi
+    }
+}

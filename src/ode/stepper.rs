@@ -1,0 +1,140 @@
+//! One DOP853 step: the twelve stages, the (5,3) error estimate and the dense-output
+//! coefficients, on a workspace allocated once per integration.
+//!
+//! With stages $k_s = f(t + c_s h, y + h \sum_j a_{sj} k_j)$ the new solution is
+//! $y_{n+1} = y_n + h \sum_s b_s k_s$. Hairer's error measure combines a 5th-order estimate
+//! $e_5 = \sum_s e_s k_s$ and a 3rd-order one $e_3 = \sum_s (b_s - \hat b_s) k_s$, weighted by
+//! $sc_i = \mathrm{atol} + \mathrm{rtol} \max(|y_{n,i}|, |y_{n+1,i}|)$:
+//!
+//! $$ \mathrm{err} = |h| \frac{\sum_i (e_{5,i}/sc_i)^2}{\sqrt{N \left(\sum_i (e_{5,i}/sc_i)^2 +
+//!    0.01 \sum_i (e_{3,i}/sc_i)^2\right)}}, $$
+//!
+//! a step being accepted when $\mathrm{err} \le 1$.
+use super::tableau::{A, B, BHH, C, D, ER, STAGES};
+use super::OdeSystem;
+
+/// Scratch storage for one integration: all stages, one stage argument, the candidate
+/// solution and the eight dense-output coefficient vectors.
+pub(crate) struct Workspace {
+    n: usize,
+    /// Stage derivatives, stage `s` at `[s*n .. (s+1)*n]`.
+    k: Vec<f64>,
+    /// Argument of the stage being evaluated.
+    y_stage: Vec<f64>,
+    /// Candidate solution at `t + h`.
+    pub(crate) y_new: Vec<f64>,
+    /// Dense-output coefficients `r_0 .. r_7`, each of length `n`.
+    pub(crate) cont: Vec<f64>,
+}
+
+impl Workspace {
+    /// Allocates the workspace for a system of dimension `n`.
+    pub(crate) fn new(n: usize) -> Self {
+        Workspace {
+            n,
+            k: vec![0.0; STAGES * n],
+            y_stage: vec![0.0; n],
+            y_new: vec![0.0; n],
+            cont: vec![0.0; 8 * n],
+        }
+    }
+
+    /// Stage 0, the derivative at the start of the step.
+    pub(crate) fn k0_mut(&mut self) -> &mut [f64] {
+        &mut self.k[..self.n]
+    }
+
+    /// Stage 0 as a slice.
+    pub(crate) fn k0(&self) -> &[f64] {
+        &self.k[..self.n]
+    }
+
+    /// Copies the FSAL stage 12 (derivative at the accepted point) into stage 0.
+    pub(crate) fn shift_fsal(&mut self) {
+        let n = self.n;
+        self.k.copy_within(12 * n..13 * n, 0);
+    }
+
+    /// Evaluates stage `s` from the earlier stages: `k_s = f(t + c_s h, y + h sum a_sj k_j)`.
+    fn stage<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], s: usize) {
+        let n = self.n;
+        combine(&mut self.y_stage, y, h, &self.k, n, A[s]);
+        let (_, rest) = self.k.split_at_mut(s * n);
+        sys.rhs(t + C[s] * h, &self.y_stage, &mut rest[..n]);
+    }
+
+    /// Attempts a step of size `h` from `(t, y)` (stage 0 must hold `f(t, y)`): computes
+    /// stages 1..=11, the candidate `y_new` and returns the scaled error `err` (accept if
+    /// `err <= 1`; `NaN` or infinite values mean the step must be rejected).
+    // Component i gathers stage values at stride n: an index loop reads best.
+    #[allow(clippy::needless_range_loop)]
+    pub(crate) fn attempt<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        h: f64,
+        y: &[f64],
+        rtol: f64,
+        atol: f64,
+    ) -> f64 {
+        for s in 1..12 {
+            self.stage(sys, t, h, y, s);
+        }
+        let n = self.n;
+        combine(&mut self.y_new, y, h, &self.k, n, &B);
+        let (mut err5, mut err3) = (0.0, 0.0);
+        for i in 0..n {
+            let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
+            let e5: f64 = ER.iter().map(|&(j, e)| e * self.k[j * n + i]).sum();
+            let b_sum: f64 = B.iter().map(|&(j, b)| b * self.k[j * n + i]).sum();
+            let bhh_sum: f64 = BHH.iter().map(|&(j, b)| b * self.k[j * n + i]).sum();
+            err5 += (e5 / sc).powi(2);
+            err3 += ((b_sum - bhh_sum) / sc).powi(2);
+        }
+        let mut deno = err5 + 0.01 * err3;
+        if deno <= 0.0 {
+            deno = 1.0;
+        }
+        h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
+    }
+
+    /// Evaluates the FSAL stage 12, `f(t + h, y_new)`, after an accepted attempt.
+    pub(crate) fn eval_fsal<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64) {
+        let n = self.n;
+        sys.rhs(t + h, &self.y_new, &mut self.k[12 * n..13 * n]);
+    }
+
+    /// Computes the dense-output coefficients of the accepted step `(t, y) -> (t+h, y_new)`
+    /// (three more right-hand-side evaluations). Requires [`Self::eval_fsal`] first.
+    #[allow(clippy::needless_range_loop)]
+    pub(crate) fn prepare_dense<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64]) {
+        for s in 13..16 {
+            self.stage(sys, t, h, y, s);
+        }
+        let n = self.n;
+        let (r, k) = (&mut self.cont, &self.k);
+        for i in 0..n {
+            let ydiff = self.y_new[i] - y[i];
+            let bspl = h * k[i] - ydiff;
+            r[i] = y[i];
+            r[n + i] = ydiff;
+            r[2 * n + i] = bspl;
+            r[3 * n + i] = ydiff - h * k[12 * n + i] - bspl;
+            for (row, d) in D.iter().enumerate() {
+                let sum: f64 = d.iter().map(|&(j, c)| c * k[j * n + i]).sum();
+                r[(4 + row) * n + i] = h * sum;
+            }
+        }
+    }
+}
+
+/// `out = base + h * sum_j c_j k_j` over the listed stages.
+fn combine(out: &mut [f64], base: &[f64], h: f64, k: &[f64], n: usize, coeffs: &[(usize, f64)]) {
+    out.copy_from_slice(base);
+    for &(j, c) in coeffs {
+        let hc = h * c;
+        for (o, kj) in out.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+            *o += hc * kj;
+        }
+    }
+}

@@ -1,0 +1,166 @@
+//! Linearisation of the maglev equations about the periodic steady state (speed held).
+//!
+//! Perturb the coil currents of a moving window, `i = i0(t) + δi`, and the free pose
+//! coordinates `q = q0 + δq` (x = v t is held). To first order (Eqs. 13 and 15-19 of the report):
+//!
+//! ```text
+//! L_w δi' = -R δi - C(t) δq - B(t) δq'          B_kb = ∂Ψ_k/∂q_b,  C_kb = v ∂²Ψ_k/∂x∂q_b
+//! M δq''  = Bᵀ(t) δi + K(t) δq - c δq'           K_ab = Σ_k i0_k(t) ∂²Ψ_k/∂q_a∂q_b
+//! ```
+//! with `Ψ_k` the flux of window coil `k` along the steady motion, `i0_k(t) = g(t - j_k T)` the
+//! steady current (spectral pulse, interpolated), `M` the generalised masses and `c` the added
+//! vertical damping. State layout: `[δi (n coils) | δq (n_f) | δq' (n_f)]`. The matrix is
+//! `T`-periodic in the vehicle frame up to the coil shift (the window moves by one coil per period).
+//!
+//! Window: coils ahead up to the influence edge `x_edge` of [`Maglev::influence_half_length`];
+//! behind, the influence edge plus the coupling range (a perturbation current behind the
+//! vehicle produces no force; it acts only through the mutual inductances `L_m`).
+
+use crate::geometry::Dof;
+use crate::inductance::JetOrder;
+use crate::model::Maglev;
+use crate::steady::{steady_spectral_grid, PulseGrid, SteadyState};
+use nalgebra::DMatrix;
+
+/// Samples per coil period of the steady pulse used for `i0(t)` (interpolation error < 1e-12).
+pub const PULSE_SAMPLES: usize = 256;
+
+/// The linear periodic system of the perturbations at one speed and gap.
+#[derive(Clone, Debug)]
+pub struct LinearModel<'a> {
+    model: &'a Maglev,
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Gap about which the system is linearised (m).
+    pub gap: f64,
+    /// Coil period T = p / v (s).
+    pub period: f64,
+    /// Free pose coordinates, in state order.
+    pub free: Vec<Dof>,
+    /// World index of the rear window coil at t = 0 (the front one is `j_rear + n - 1`).
+    pub j_rear: i64,
+    /// Number of window coils.
+    pub n_coils: usize,
+    x_edge: f64,
+    l_inv: DMatrix<f64>,
+    pulse: PulseGrid,
+    /// The steady state about which the system is linearised.
+    pub steady: SteadyState,
+}
+
+impl<'a> LinearModel<'a> {
+    /// Linearise `model` at `speed` (m/s) and `gap` (m).
+    pub fn new(model: &'a Maglev, speed: f64, gap: f64) -> LinearModel<'a> {
+        let p = model.guideway.pitch;
+        let x_edge = model.influence_half_length(gap);
+        let reach = (x_edge / p).ceil() as i64 + 1;
+        let j_rear = -(reach + model.guideway.neighbour_mutuals.len() as i64);
+        let n_coils = (reach - j_rear + 1) as usize;
+        let l_inv = model.guideway.window_matrix(n_coils).try_inverse().unwrap_or_else(|| DMatrix::from_element(n_coils, n_coils, f64::NAN));
+        let (steady, pulse) = steady_spectral_grid(model, speed, gap, PULSE_SAMPLES);
+        LinearModel {
+            model,
+            speed,
+            gap,
+            period: p / speed,
+            free: model.vehicle.free_dofs.clone(),
+            j_rear,
+            n_coils,
+            x_edge,
+            l_inv,
+            pulse,
+            steady,
+        }
+    }
+
+    /// State dimension `n + 2 n_f`.
+    pub fn dim(&self) -> usize {
+        self.n_coils + 2 * self.free.len()
+    }
+
+    /// The model linearised.
+    pub fn model(&self) -> &Maglev {
+        self.model
+    }
+
+    /// Steady current of window coil `k` at time `t` (A).
+    pub fn steady_current(&self, k: usize, t: f64) -> f64 {
+        self.pulse.at(t - (self.j_rear + k as i64) as f64 * self.period)
+    }
+
+    /// Write `A(t)` (row-major, `dim x dim`) into `a`.
+    pub fn fill_matrix(&self, t: f64, a: &mut [f64]) {
+        let (n, nf, dim) = (self.n_coils, self.free.len(), self.dim());
+        a.iter_mut().for_each(|x| *x = 0.0);
+        let mut dofs = vec![Dof::X];
+        dofs.extend(self.free.iter().copied().filter(|d| *d != Dof::X));
+        let r = self.model.guideway.resistance;
+        // Flux derivatives B, C of every window coil, and the stiffness K.
+        let mut b = vec![0.0; n * nf];
+        let mut c = vec![0.0; n * nf];
+        let mut kmat = vec![0.0; nf * nf];
+        for k in 0..n {
+            let xi = self.speed * t - (self.j_rear + k as i64) as f64 * self.model.guideway.pitch;
+            if xi.abs() > self.x_edge {
+                continue;
+            }
+            let jet = self.model.flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian);
+            let i0 = self.steady_current(k, t);
+            for (ia, da) in self.free.iter().enumerate() {
+                b[k * nf + ia] = jet.grad[da.index()];
+                c[k * nf + ia] = self.speed * jet.hess[Dof::X.index()][da.index()];
+                for (ib, db) in self.free.iter().enumerate() {
+                    kmat[ia * nf + ib] += i0 * jet.hess[da.index()][db.index()];
+                }
+            }
+        }
+        for row in 0..n {
+            for col in 0..n {
+                a[row * dim + col] = -r * self.l_inv[(row, col)];
+            }
+            for ib in 0..nf {
+                let (mut sc, mut sb) = (0.0, 0.0);
+                for k in 0..n {
+                    sc += self.l_inv[(row, k)] * c[k * nf + ib];
+                    sb += self.l_inv[(row, k)] * b[k * nf + ib];
+                }
+                a[row * dim + n + ib] = -sc;
+                a[row * dim + n + nf + ib] = -sb;
+            }
+        }
+        let vehicle = &self.model.vehicle;
+        for (ia, da) in self.free.iter().enumerate() {
+            a[(n + ia) * dim + n + nf + ia] = 1.0;
+            let m = vehicle.generalised_mass(*da);
+            let row = (n + nf + ia) * dim;
+            for k in 0..n {
+                a[row + k] = b[k * nf + ia] / m;
+            }
+            for ib in 0..nf {
+                a[row + n + ib] = kmat[ia * nf + ib] / m;
+            }
+            if *da == Dof::Z {
+                a[row + n + nf + ia] = -vehicle.added_damping / m;
+            }
+        }
+    }
+
+    /// The map applied after each period: window coils shift by one (the rear coil leaves, a
+    /// coil with zero perturbation current enters in front); mechanical states unchanged.
+    pub fn shift_map(&self) -> DMatrix<f64> {
+        let (n, dim) = (self.n_coils, self.dim());
+        DMatrix::from_fn(dim, dim, |row, col| {
+            if row < n {
+                if col == row + 1 && col < n {
+                    1.0
+                } else {
+                    0.0
+                }
+            } else if row == col {
+                1.0
+            } else {
+                0.0
+            }
+        })
+    }
+}

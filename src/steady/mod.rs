@@ -1,0 +1,136 @@
+//! The periodic steady state at constant speed and pose on the endless guideway.
+//!
+//! Shifting the vehicle by one coil pitch `p` in the period `T = p / v` maps the system onto
+//! itself with every coil index raised by one, so steady coil currents are `i_j(t) = g(t - jT)`
+//! for one pulse `g`, and all forces are `T`-periodic. Time origin: at `t = 0` the vehicle centre
+//! is over the centre of coil 0, and the vehicle is at `x = v t`.
+//!
+//! Two independent routes compute the same state:
+//! - [`spectral`]: the pulse equation `R g(t) + Σ_m L_m g'(t - mT) = -dΨ_0/dt` solved by FFT on a
+//!   ring of `N` coils long enough that the ring's wrap-around is below the tolerance;
+//! - [`window`]: a moving window of coils integrated exactly (modal exponentials) over one period,
+//!   whose periodic orbit is the fixed point of the period map followed by the coil shift.
+//!
+//! Forces: lift `Q_z`, drag `-Q_x`, lateral `Q_y`, with `Q_a = Σ_j i_j ∂Ψ_j/∂q_a`.
+//! Energy: the mean drag power `F_d v` equals the mean resistive power `Σ_j R i_j^2` (the stored
+//! magnetic energy is periodic); [`SteadyState::energy_residual`] measures it.
+
+pub mod curve;
+pub mod equilibrium;
+pub mod spectral;
+pub mod window;
+
+pub use curve::{force_curve, ForceRow};
+pub use equilibrium::{equilibrium_gap, Equilibrium};
+pub use spectral::{steady_spectral, steady_spectral_grid, PulseGrid};
+pub use window::steady_window;
+
+use num_complex::Complex64;
+
+/// Harmonic content of a periodic waveform sampled over one period.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Ripple {
+    /// Mean value.
+    pub mean: f64,
+    /// (max - min) / |mean| over the samples.
+    pub peak_to_peak_over_mean: f64,
+    /// Amplitude of harmonic h = 1, 2, ... of the coil-passing frequency, divided by |mean|.
+    pub harmonics: Vec<f64>,
+}
+
+impl Ripple {
+    /// Analyse `samples` taken at equal spacing over exactly one period; keep `n_harmonics`.
+    pub fn of(samples: &[f64], n_harmonics: usize) -> Ripple {
+        let n = samples.len();
+        let mean = samples.iter().sum::<f64>() / n as f64;
+        let (lo, hi) = samples.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+        let scale = mean.abs().max(f64::MIN_POSITIVE);
+        let harmonics = (1..=n_harmonics.min(n / 2 - 1))
+            .map(|h| {
+                let c: Complex64 = samples
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &s)| s * Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * (h * k) as f64 / n as f64))
+                    .sum();
+                2.0 * c.norm() / n as f64 / scale
+            })
+            .collect();
+        Ripple { mean, peak_to_peak_over_mean: (hi - lo) / scale, harmonics }
+    }
+}
+
+/// Number of force harmonics reported.
+pub const REPORTED_HARMONICS: usize = 8;
+
+/// The periodic steady state at one speed and gap.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SteadyState {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Gap (m).
+    pub gap: f64,
+    /// Coil period T = p / v (s).
+    pub period: f64,
+    /// Sample times over one period, `t_s = s T / S` (s).
+    pub times: Vec<f64>,
+    /// Lift Q_z at the sample times (N).
+    pub lift: Vec<f64>,
+    /// Drag -Q_x at the sample times (N).
+    pub drag: Vec<f64>,
+    /// Lateral force Q_y at the sample times (N).
+    pub lateral: Vec<f64>,
+    /// Current of one coil against time relative to its passage (t = 0: vehicle centre over the
+    /// coil centre): (time s, current A), over the span where it is not negligible.
+    pub pulse: Vec<(f64, f64)>,
+    /// Mean resistive power of all coils (W).
+    pub resistive_power: f64,
+    /// Harmonic content of the lift.
+    pub lift_ripple: Ripple,
+    /// Harmonic content of the drag.
+    pub drag_ripple: Ripple,
+}
+
+impl SteadyState {
+    /// Assemble from force samples over one period.
+    pub(crate) fn from_samples(
+        speed: f64,
+        gap: f64,
+        period: f64,
+        lift: Vec<f64>,
+        drag: Vec<f64>,
+        lateral: Vec<f64>,
+        pulse: Vec<(f64, f64)>,
+        resistive_power: f64,
+    ) -> SteadyState {
+        let s = lift.len();
+        let times = (0..s).map(|k| k as f64 * period / s as f64).collect();
+        let lift_ripple = Ripple::of(&lift, REPORTED_HARMONICS);
+        let drag_ripple = Ripple::of(&drag, REPORTED_HARMONICS);
+        SteadyState { speed, gap, period, times, lift, drag, lateral, pulse, resistive_power, lift_ripple, drag_ripple }
+    }
+
+    /// Mean lift (N).
+    pub fn mean_lift(&self) -> f64 {
+        self.lift_ripple.mean
+    }
+
+    /// Mean drag (N).
+    pub fn mean_drag(&self) -> f64 {
+        self.drag_ripple.mean
+    }
+
+    /// Mean lateral force (N).
+    pub fn mean_lateral(&self) -> f64 {
+        self.lateral.iter().sum::<f64>() / self.lateral.len() as f64
+    }
+
+    /// Lift-to-drag ratio of the means.
+    pub fn lift_to_drag(&self) -> f64 {
+        self.mean_lift() / self.mean_drag()
+    }
+
+    /// Relative energy residual `(F_d v - P_R) / P_R` of the steady state.
+    pub fn energy_residual(&self) -> f64 {
+        (self.mean_drag() * self.speed - self.resistive_power) / self.resistive_power
+    }
+}

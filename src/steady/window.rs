@@ -1,0 +1,113 @@
+//! Moving-window route to the steady state (independent of the spectral route).
+//!
+//! Keep the coils `j = j_rear ..= j_front` around the vehicle during one period `t ∈ [0, T)`
+//! (vehicle at `x = v t`, coil `j` at `x = j p`). With the pose fixed, the window currents obey
+//! the linear constant-coefficient system `L_w i' + R i = u(t)`, `u_k = -v ∂Ψ/∂x(vt - j_k p)`.
+//! With `L_w = Q D Qᵀ` (symmetric positive definite) the modes `y = Qᵀ i` decouple:
+//! `y_m' = -(R/d_m) y_m + (Qᵀu)_m / d_m`, integrated exactly (exponential times a Gauss-Legendre
+//! quadrature of the forcing on each sample interval). After one period the window moves by one
+//! coil: the rear coil leaves and a coil with zero current enters in front (shift `S`). The
+//! periodic orbit is the fixed point `i0 = S (Φ i0 + b)`, a linear solve. The window reaches
+//! behind the vehicle until free currents have decayed to the tolerance, so that the coil that
+//! leaves carries no energy worth counting.
+
+use super::SteadyState;
+use crate::geometry::Dof;
+use crate::inductance::JetOrder;
+use crate::model::Maglev;
+use crate::quadrature::gauss_legendre;
+use nalgebra::{DMatrix, DVector};
+
+/// Gauss-Legendre points per sample interval for the forcing integrals.
+const QUAD_POINTS: usize = 8;
+
+/// Steady state at `speed` (m/s) and `gap` (m) by the moving-window fixed point.
+pub fn steady_window(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
+    let p = model.guideway.pitch;
+    let s_per = model.samples_per_period;
+    let period = p / speed;
+    let dt = period / s_per as f64;
+    let x_edge = model.influence_half_length(gap);
+    let reach = (x_edge / p).ceil() as i64 + 1;
+    let j_front = reach;
+    // Behind the vehicle, keep coils until their free current has decayed to the tolerance
+    // (so the resistive power is all accounted for) and beyond the coupling range.
+    let decay = model.guideway.slowest_time_constant() * (1.0 / model.tolerance).ln();
+    let tail = ((decay * speed) / p).ceil() as i64 + model.guideway.neighbour_mutuals.len() as i64;
+    let j_rear = -(reach + tail);
+    let n = (j_front - j_rear + 1) as usize;
+    let r = model.guideway.resistance;
+
+    let eig = model.guideway.window_matrix(n).symmetric_eigen();
+    let (q, d) = (&eig.eigenvectors, &eig.eigenvalues);
+    let (gx, gw) = gauss_legendre(QUAD_POINTS);
+
+    // Flux gradients of every window coil at time t.
+    let grads = |t: f64| -> Vec<[f64; 3]> {
+        (0..n)
+            .map(|k| {
+                let xi = speed * t - (j_rear + k as i64) as f64 * p;
+                if xi.abs() > x_edge {
+                    return [0.0; 3];
+                }
+                let jet = model.flux_at_offset(xi, gap, &[Dof::X, Dof::Y, Dof::Z], JetOrder::Gradient);
+                [jet.grad[0], jet.grad[1], jet.grad[2]]
+            })
+            .collect()
+    };
+    // Modal forcing increments over each sample interval: ∫ e^{-R (t_{s+1}-t)/d} (Qᵀu)/d dt.
+    let increments: Vec<DVector<f64>> = (0..s_per)
+        .map(|s| {
+            let mut acc = DVector::zeros(n);
+            for (x, w) in gx.iter().zip(&gw) {
+                let t = (s as f64 + 0.5 * (1.0 + x)) * dt;
+                let u = DVector::from_iterator(n, grads(t).iter().map(|g| -speed * g[0]));
+                let f = q.transpose() * u;
+                for m in 0..n {
+                    let decay = (-r * (s as f64 + 1.0) * dt / d[m] + r * t / d[m]).exp();
+                    acc[m] += 0.5 * dt * w * decay * f[m] / d[m];
+                }
+            }
+            acc
+        })
+        .collect();
+    let step_decay = DVector::from_iterator(n, d.iter().map(|dm| (-r * dt / dm).exp()));
+    let propagate = |y0: &DVector<f64>, mut record: Box<dyn FnMut(usize, &DVector<f64>) + '_>| {
+        let mut y = y0.clone();
+        for (s, inc) in increments.iter().enumerate() {
+            record(s, &y);
+            y = y.component_mul(&step_decay) + inc;
+        }
+        y
+    };
+
+    // Particular solution from zero, then the fixed point of the shifted period map.
+    let beta = propagate(&DVector::zeros(n), Box::new(|_, _| {}));
+    let b = q * beta;
+    let period_decay = DVector::from_iterator(n, d.iter().map(|dm| (-r * period / dm).exp()));
+    let phi = q * DMatrix::from_diagonal(&period_decay) * q.transpose();
+    let shift = DMatrix::from_fn(n, n, |a, c| if c == a + 1 { 1.0 } else { 0.0 });
+    let lhs = DMatrix::identity(n, n) - &shift * &phi;
+    let i0 = lhs.lu().solve(&(&shift * b)).unwrap_or_else(|| DVector::from_element(n, f64::NAN));
+
+    let mut currents = vec![DVector::zeros(n); s_per];
+    propagate(&(q.transpose() * &i0), Box::new(|s, y| currents[s] = q * y));
+
+    let mut lift = vec![0.0; s_per];
+    let mut drag = vec![0.0; s_per];
+    let mut lateral = vec![0.0; s_per];
+    let mut power = 0.0;
+    let mut pulse = Vec::with_capacity(n * s_per);
+    for (s, i) in currents.iter().enumerate() {
+        let t = s as f64 * dt;
+        for (k, g) in grads(t).iter().enumerate() {
+            lift[s] += i[k] * g[2];
+            drag[s] -= i[k] * g[0];
+            lateral[s] += i[k] * g[1];
+            pulse.push((t - (j_rear + k as i64) as f64 * period, i[k]));
+        }
+        power += r * i.norm_squared() / s_per as f64;
+    }
+    pulse.sort_by(|a, b| a.0.total_cmp(&b.0));
+    SteadyState::from_samples(speed, gap, period, lift, drag, lateral, pulse, power)
+}
