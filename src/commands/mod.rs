@@ -4,6 +4,7 @@ mod args;
 mod coil;
 mod equilibrium;
 mod forces;
+mod stability;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -50,6 +51,8 @@ enum Command {
     Forces(forces::ForcesArgs),
     /// Equilibrium gap (mean lift = weight) at a speed.
     Equilibrium(equilibrium::EquilibriumArgs),
+    /// Damping factor against speed and critical speeds (report Figure 11).
+    Stability(stability::StabilityArgs),
 }
 
 /// Parse the command line, run, and map the outcome to an exit code.
@@ -60,6 +63,7 @@ pub fn run() -> ExitCode {
         Command::Coil(a) => coil::run(a),
         Command::Forces(a) => forces::run(a),
         Command::Equilibrium(a) => equilibrium::run(a),
+        Command::Stability(a) => stability::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,3 +2,4 @@
 //! generic [`crate::report`] charts.
 
 pub mod forces;
+pub mod stability;

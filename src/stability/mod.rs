@@ -1,3 +1,33 @@
-//! Stability of the steady motion: linearisation, Floquet and Hill eigenvalues, damping factor.
+//! Stability of the steady motion: linearisation about the periodic steady state, Floquet and
+//! Hill eigenvalues, the damping factor of each mode, and damping against speed.
+//!
+//! Damping factor: `ζ = -Re λ / |λ|` for the mode exponent `λ`; it equals `δ / sqrt(4π² + δ²)`
+//! for the logarithmic decrement `δ` of the free oscillation. Positive: the motion decays.
 
+pub mod curve;
+pub mod floquet;
 pub mod linear;
+pub mod modes;
+
+use crate::periodic::PeriodicError;
+use thiserror::Error;
+
+/// Numerical failures of the stability routes (reported as outcomes by the callers).
+#[derive(Debug, Error)]
+pub enum StabilityError {
+    /// The monodromy integration or the Floquet exponent failed.
+    #[error("Floquet route failed: {0}")]
+    Periodic(#[from] PeriodicError),
+    /// The eigenvalue solver failed.
+    #[error("eigenvalue solver failed on a {dim}x{dim} matrix")]
+    Eigen {
+        /// Matrix dimension.
+        dim: usize,
+    },
+    /// No eigenvalue could be attributed to a degree of freedom.
+    #[error("no mode found for degree of freedom {dof}")]
+    NoMode {
+        /// The dof.
+        dof: String,
+    },
+}

@@ -1,0 +1,130 @@
+//! Damping factor against speed (report Figure 11) and the critical speeds where the least-damped
+//! mode crosses ζ = 0.
+//!
+//! At each speed: the equilibrium gap ([`crate::steady::equilibrium_gap`]), the linearisation
+//! there, the modes by the chosen route. Points are independent and computed in parallel; each
+//! is computed the same way whatever the thread count. Critical speeds are roots of
+//! `ζ_min(v)` found by Brent's method between grid speeds where its sign changes.
+
+use super::floquet::{floquet_modes, MONODROMY_TOL};
+use super::linear::LinearModel;
+use super::modes::Mode;
+use crate::model::Maglev;
+use crate::quadrature::brent_root;
+use crate::steady::{equilibrium_gap, Equilibrium};
+use rayon::prelude::*;
+
+/// Absolute tolerance of a critical speed (m/s).
+pub const CRITICAL_SPEED_TOL: f64 = 1e-6;
+
+/// Which eigenvalue route computes the modes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Monodromy of the window system with the coil shift.
+    Floquet,
+}
+
+/// What one speed point produced.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "outcome", rename_all = "snake_case")]
+pub enum Outcome {
+    /// Modes were computed.
+    Modes {
+        /// One mode per free degree of freedom.
+        modes: Vec<Mode>,
+    },
+    /// No equilibrium gap in the case's range at this speed.
+    NoEquilibrium {
+        /// Why (lift below or above the weight over the range).
+        reason: String,
+    },
+    /// A numerical failure (integration, eigenvalues).
+    Failed {
+        /// The message.
+        message: String,
+    },
+}
+
+/// One speed of a stability curve.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StabilityPoint {
+    /// Speed (m/s).
+    pub speed_m_s: f64,
+    /// Equilibrium gap (m), when found.
+    pub gap_m: Option<f64>,
+    /// Quasi-static heave frequency sqrt(k/m) (Hz), when found.
+    pub quasi_static_hz: Option<f64>,
+    /// Route used.
+    pub method: Method,
+    /// Result.
+    #[serde(flatten)]
+    pub outcome: Outcome,
+}
+
+impl StabilityPoint {
+    /// The least-damped mode, when modes were computed.
+    pub fn least_damped(&self) -> Option<&Mode> {
+        match &self.outcome {
+            Outcome::Modes { modes } => modes.iter().min_by(|a, b| a.zeta.total_cmp(&b.zeta)),
+            _ => None,
+        }
+    }
+}
+
+/// Stability at one speed by `method`.
+pub fn stability_point(model: &Maglev, speed: f64, gap_range: (f64, f64), method: Method) -> StabilityPoint {
+    let eq = equilibrium_gap(model, speed, gap_range.0, gap_range.1);
+    let Equilibrium::Found { gap, stiffness } = eq else {
+        let reason = match eq {
+            Equilibrium::LiftBelowWeight { lift_at_min_gap, weight } => {
+                format!("lift {lift_at_min_gap:.1} N at the smallest gap is below the weight {weight:.1} N")
+            }
+            Equilibrium::LiftAboveWeight { lift_at_max_gap, weight } => {
+                format!("lift {lift_at_max_gap:.1} N at the largest gap exceeds the weight {weight:.1} N")
+            }
+            Equilibrium::Found { .. } => unreachable!(),
+        };
+        return StabilityPoint { speed_m_s: speed, gap_m: None, quasi_static_hz: None, method, outcome: Outcome::NoEquilibrium { reason } };
+    };
+    let omega_ref = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
+    let lin = LinearModel::new(model, speed, gap);
+    let outcome = match method {
+        Method::Floquet => match floquet_modes(&lin, omega_ref, MONODROMY_TOL) {
+            Ok(r) => Outcome::Modes { modes: r.modes },
+            Err(e) => Outcome::Failed { message: e.to_string() },
+        },
+    };
+    StabilityPoint {
+        speed_m_s: speed,
+        gap_m: Some(gap),
+        quasi_static_hz: Some(omega_ref / (2.0 * std::f64::consts::PI)),
+        method,
+        outcome,
+    }
+}
+
+/// Stability at every speed (parallel, order preserved).
+pub fn stability_curve(model: &Maglev, speeds: &[f64], gap_range: (f64, f64), method: Method) -> Vec<StabilityPoint> {
+    speeds.par_iter().map(|&v| stability_point(model, v, gap_range, method)).collect()
+}
+
+/// Speeds where the least-damped ζ changes sign between neighbouring grid points, refined by
+/// Brent's method on `v -> ζ_min(v)`.
+pub fn critical_speeds(model: &Maglev, points: &[StabilityPoint], gap_range: (f64, f64), method: Method) -> Vec<f64> {
+    let zeta = |p: &StabilityPoint| p.least_damped().map(|m| m.zeta);
+    let brackets: Vec<(f64, f64)> = points
+        .windows(2)
+        .filter_map(|w| match (zeta(&w[0]), zeta(&w[1])) {
+            (Some(a), Some(b)) if a * b < 0.0 => Some((w[0].speed_m_s, w[1].speed_m_s)),
+            _ => None,
+        })
+        .collect();
+    brackets
+        .par_iter()
+        .filter_map(|&(a, b)| {
+            let f = |v: f64| stability_point(model, v, gap_range, method).least_damped().map_or(f64::NAN, |m| m.zeta);
+            brent_root(f, a, b, CRITICAL_SPEED_TOL)
+        })
+        .collect()
+}
