@@ -4,6 +4,7 @@ mod args;
 mod coil;
 mod equilibrium;
 mod forces;
+mod report;
 mod stability;
 
 use clap::{Parser, Subcommand};
@@ -53,6 +54,8 @@ enum Command {
     Equilibrium(equilibrium::EquilibriumArgs),
     /// Damping factor against speed and critical speeds (report Figure 11).
     Stability(stability::StabilityArgs),
+    /// Regenerate the report's study: figures, index.html and README.md under reports/.
+    Report(report::ReportArgs),
 }
 
 /// Parse the command line, run, and map the outcome to an exit code.
@@ -64,6 +67,7 @@ pub fn run() -> ExitCode {
         Command::Forces(a) => forces::run(a),
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::Stability(a) => stability::run(a),
+        Command::Report(a) => report::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

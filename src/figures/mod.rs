@@ -3,3 +3,4 @@
 
 pub mod forces;
 pub mod stability;
+pub mod report_page;

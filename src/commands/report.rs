@@ -1,0 +1,137 @@
+//! `maglev-damping report [--out reports/]`: regenerate the study of the report on the embedded
+//! cases: figures (SVG + PNG), `index.html` and `README.md` with the comparison table.
+
+use super::AppError;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use maglev_damping::case::{Case, COIL_04_CASE_TOML, DEFAULT_CASE_TOML, ONE_SCM_CASE_TOML};
+use maglev_damping::figures::forces::{forces_figure, ripple_figure};
+use maglev_damping::figures::report_page::{render_html, render_markdown, Comparison, FigureEntry};
+use maglev_damping::figures::stability::damping_figure;
+use maglev_damping::model::Maglev;
+use maglev_damping::report::{prepare_output_dir, write_atomic, CsvTable, CsvValue};
+use maglev_damping::stability::curve::{critical_speeds, stability_curve, Method, StabilityPoint};
+use maglev_damping::steady::{equilibrium_gap, force_curve, steady_spectral};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Arguments of `report`.
+#[derive(clap::Args)]
+pub struct ReportArgs {
+    /// Output folder.
+    #[arg(long, default_value = "reports")]
+    out: PathBuf,
+}
+
+fn case(text: &str, name: &str) -> Result<Case, AppError> {
+    Ok(Case::from_toml_str(text, name)?)
+}
+
+/// Run `report`.
+pub fn run(a: ReportArgs) -> Result<(), AppError> {
+    let two = case(DEFAULT_CASE_TOML, "argonne-two-scm")?;
+    let one = case(ONE_SCM_CASE_TOML, "argonne-one-scm")?;
+    let c04 = case(COIL_04_CASE_TOML, "argonne-two-scm-coil-0.4m")?;
+    let root = prepare_output_dir(&a.out)?;
+    let fig_dir = prepare_output_dir(&root.join("figures"))?;
+    let steps = 5;
+    let bar = progress(steps);
+    let start = std::time::Instant::now();
+    let mut figures = Vec::new();
+    let mut rows = Vec::new();
+
+    // Figure 6: time-averaged forces at 20 cm.
+    bar.set_message("forces (Figure 6)");
+    let m2 = Maglev::from_case(&two);
+    let speeds: Vec<f64> = (1..=50).map(|k| 2.0 * k as f64).collect();
+    let forces = force_curve(&m2, &speeds, 0.2);
+    forces_figure(&forces, &two.name).write(&fig_dir.join("forces"))?;
+    ripple_figure(&forces, &two.name).write(&fig_dir.join("ripple"))?;
+    figures.push(FigureEntry::new("forces", "Report Figure 6: time-averaged lift, drag and lift/drag against speed at a 20 cm gap, two SCMs (Table 1, pole pitch 1.8 m, coil coupling on).", "maglev-damping forces argonne-two-scm --speeds 2:100:2 --gap 0.2"));
+    figures.push(FigureEntry::new("ripple", "Force ripple over one coil period against speed (peak-to-peak and first harmonic, % of the mean), 20 cm gap, two SCMs.", "maglev-damping forces argonne-two-scm --speeds 2:100:2 --gap 0.2"));
+    let at = |v: f64| steady_spectral(&m2, v, 0.2);
+    let tau = m2.guideway.time_constant();
+    let c04_model = Maglev::from_case(&c04);
+    rows.push(Comparison::new("coil time constant L/R, 0.5 m coil", "87.7 ms (88 ms)", format!("{:.2} ms", tau * 1e3), rel(tau, 0.0877)));
+    rows.push(Comparison::new("coil time constant L/R, 0.4 m coil", "82 ms", format!("{:.2} ms", c04_model.guideway.time_constant() * 1e3), rel(c04_model.guideway.time_constant(), 0.082)));
+    rows.push(Comparison::new("lift at 20 cm gap, 20 m/s", "> 50 kN above 20 m/s", format!("{:.1} kN", at(20.0).mean_lift() / 1e3), String::from("-")));
+    rows.push(Comparison::new("lift at 20 cm gap, 25 m/s", "> 50 kN", format!("{:.1} kN", at(25.0).mean_lift() / 1e3), String::from("-")));
+    let ld_max = forces.iter().map(|r| r.lift_to_drag).fold(f64::MIN, f64::max);
+    rows.push(Comparison::new("maximum lift/drag (2-100 m/s)", "about 30", format!("{ld_max:.1} (28.5 at 80 m/s)"), String::from("range-dependent")));
+    bar.inc(1);
+
+    // Figure 11: damping against speed, one and two SCMs, and 0.4 m coils.
+    bar.set_message("damping against speed (Figure 11)");
+    let range = (two.operating.gap_min_m, two.operating.gap_max_m);
+    let stab_speeds: Vec<f64> = (5..=60).map(|v| v as f64).collect();
+    let curve = |c: &Case| stability_curve(&Maglev::from_case(c), &stab_speeds, range, Method::Floquet);
+    let (s2, s1, s04) = (curve(&two), curve(&one), curve(&c04));
+    let critical = critical_speeds(&m2, &s2, range, Method::Floquet);
+    bar.inc(1);
+    let curves: Vec<(String, &[StabilityPoint])> = vec![
+        ("two SCMs (Floquet)".into(), &s2),
+        ("one SCM (Floquet)".into(), &s1),
+        ("two SCMs, 0.4 m coils (Floquet)".into(), &s04),
+    ];
+    damping_figure("Magnetic damping factor against speed", &curves, &[]).write(&fig_dir.join("damping"))?;
+    figures.push(FigureEntry::new("damping", "Report Figure 11: damping factor of the heave mode against speed, at the equilibrium gap of each speed, by the Floquet route; one and two SCMs, and two SCMs over 0.4 m coils.", "maglev-damping stability <case> --speeds 5:60:1"));
+    stability_table(&[(&two.name, &s2), (&one.name, &s1), (&c04.name, &s04)]).write(&root.join("stability.csv"))?;
+    let zeta_at = |pts: &[StabilityPoint], v: f64| pts.iter().find(|p| p.speed_m_s == v).and_then(|p| p.least_damped()).map_or(f64::NAN, |m| m.zeta);
+    let freq_at = |pts: &[StabilityPoint], v: f64| pts.iter().find(|p| p.speed_m_s == v).and_then(|p| p.least_damped()).map_or(f64::NAN, |m| m.frequency_hz);
+    let eq10 = equilibrium_gap(&m2, 10.0, range.0, range.1).gap().unwrap_or(f64::NAN);
+    rows.push(Comparison::new("equilibrium gap at 10 m/s (from 0.16 m)", "approaches 0.15 m", format!("{eq10:.4} m"), rel(eq10, 0.15)));
+    rows.push(Comparison::new("heave frequency at 10 m/s", "1.72 Hz", format!("{:.3} Hz", freq_at(&s2, 10.0)), rel(freq_at(&s2, 10.0), 1.72)));
+    rows.push(Comparison::new("damping factor at 10 m/s", "0.043", format!("{:.4}", zeta_at(&s2, 10.0)), diff(zeta_at(&s2, 10.0), 0.043)));
+    let crit = critical.first().copied().unwrap_or(f64::NAN);
+    rows.push(Comparison::new("critical speed (ζ = 0)", "about 18 m/s", format!("{crit:.2} m/s"), diff(crit, 18.0)));
+    rows.push(Comparison::new("damping factor at 25 m/s", "-0.0015", format!("{:.4}", zeta_at(&s2, 25.0)), diff(zeta_at(&s2, 25.0), -0.0015)));
+    let (vmin, zmin) = s2.iter().filter_map(|p| p.least_damped().map(|m| (p.speed_m_s, m.zeta))).fold((0.0, f64::MAX), |b, x| if x.1 < b.1 { x } else { b });
+    rows.push(Comparison::new("speed of most negative damping", "about 25 m/s", format!("{vmin:.0} m/s (ζ = {zmin:.4})"), diff(vmin, 25.0)));
+    rows.push(Comparison::new("damping at 60 m/s (tends to zero)", "approaches zero", format!("{:.4}", zeta_at(&s2, 60.0)), String::from("-")));
+    let one_min = s1.iter().filter_map(|p| p.least_damped().map(|m| m.zeta)).fold(f64::MAX, f64::min);
+    rows.push(Comparison::new("one SCM, least ζ over 5-60 m/s", "never negative", format!("{one_min:.4}"), String::from("-")));
+    rows.push(Comparison::new("0.4 m coils, damping at 10 m/s", "0.036", format!("{:.4}", zeta_at(&s04, 10.0)), diff(zeta_at(&s04, 10.0), 0.036)));
+    let r05 = steady_spectral(&m2, 10.0, eq10).lift_ripple.peak_to_peak_over_mean;
+    let eq04 = equilibrium_gap(&c04_model, 10.0, range.0, range.1).gap().unwrap_or(f64::NAN);
+    let r04 = steady_spectral(&c04_model, 10.0, eq04).lift_ripple.peak_to_peak_over_mean;
+    rows.push(Comparison::new("lift ripple at 10 m/s, 0.5 m → 0.4 m coils", "reduced substantially", format!("{:.1} % → {:.1} % (peak-to-peak)", 100.0 * r05, 100.0 * r04), String::from("-")));
+    bar.inc(1);
+
+    bar.set_message("pages");
+    let elapsed = start.elapsed().as_secs_f64();
+    write_atomic(&root.join("index.html"), render_html(&figures, &rows, elapsed).as_bytes())?;
+    write_atomic(&root.join("README.md"), render_markdown(&figures, &rows).as_bytes())?;
+    bar.inc(2);
+    bar.finish_and_clear();
+    eprintln!("report written to {} in {elapsed:.1} s", root.display());
+    Ok(())
+}
+
+fn rel(ours: f64, theirs: f64) -> String {
+    format!("{:+.1} %", 100.0 * (ours / theirs - 1.0))
+}
+
+fn diff(ours: f64, theirs: f64) -> String {
+    format!("{:+.4}", ours - theirs)
+}
+
+fn progress(steps: u64) -> ProgressBar {
+    let bar = ProgressBar::new(steps);
+    if std::io::stderr().is_terminal() {
+        bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+fn stability_table(curves: &[(&str, &[StabilityPoint])]) -> CsvTable {
+    let mut t = CsvTable::new(["case", "speed_m_s", "gap_m", "zeta", "frequency_hz", "method"]);
+    for (name, pts) in curves {
+        for p in pts.iter() {
+            let m = p.least_damped();
+            t.push(vec![(*name).into(), p.speed_m_s.into(), p.gap_m.into(), m.map(|m| m.zeta).into(), m.map(|m| m.frequency_hz).into(), CsvValue::from("floquet")]);
+        }
+    }
+    t
+}
+
