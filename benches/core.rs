@@ -1,1 +1,51 @@
-fn main(){}
+//! Criterion benches of the kernels and of one point of each user job.
+//! Run: `cargo bench --bench core`; figures recorded in benches/README.md.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use maglev_damping::case::Case;
+use maglev_damping::geometry::{Dof, Pose, RectLoop};
+use maglev_damping::inductance::{mutual_jet, JetOrder};
+use maglev_damping::model::Maglev;
+use maglev_damping::stability::curve::{stability_point, Method};
+use maglev_damping::stability::floquet::floquet_modes;
+use maglev_damping::stability::linear::LinearModel;
+use maglev_damping::steady::{equilibrium_gap, steady_spectral, steady_window};
+use nalgebra::Point3;
+use std::hint::black_box;
+
+fn inductance(c: &mut Criterion) {
+    let magnet = RectLoop::new(Point3::origin(), 1.5, 0.5);
+    let coil = RectLoop::new(Point3::new(0.3, 0.0, 0.0), 0.5, 0.5);
+    let pose = Pose::at(0.1, 0.15);
+    c.bench_function("mutual_jet fast path, Hessian in (x, z)", |b| {
+        b.iter(|| mutual_jet(black_box(&magnet), &coil, &pose, &[Dof::X, Dof::Z], JetOrder::Hessian))
+    });
+    let rotated = Pose { q: [0.1, 0.02, 0.15, 0.01, -0.02, 0.03] };
+    c.bench_function("mutual_jet general path, Hessian in all 6", |b| {
+        b.iter(|| mutual_jet(black_box(&magnet), &coil, &rotated, &Dof::ALL, JetOrder::Hessian))
+    });
+}
+
+fn steady(c: &mut Criterion) {
+    let model = Maglev::from_case(&Case::default_case());
+    c.bench_function("steady state, spectral route, 25 m/s", |b| b.iter(|| steady_spectral(&model, black_box(25.0), 0.2)));
+    c.bench_function("steady state, window route, 25 m/s", |b| b.iter(|| steady_window(&model, black_box(25.0), 0.2)));
+    c.bench_function("equilibrium gap, 25 m/s", |b| b.iter(|| equilibrium_gap(&model, black_box(25.0), 0.05, 0.5)));
+}
+
+fn stability(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let model = Maglev::from_case(&Case::default_case());
+    let mut group = c.benchmark_group("stability");
+    group.sample_size(10);
+    let gap = equilibrium_gap(&model, 25.0, 0.05, 0.5).gap().unwrap();
+    let lin = LinearModel::new(&model, 25.0, gap);
+    group.bench_function("Floquet monodromy + modes, 25 m/s", |b| b.iter(|| floquet_modes(&lin, 10.4, 1e-11)));
+    group.bench_function("one speed point (equilibrium + Floquet), 25 m/s", |b| {
+        b.iter(|| stability_point(&model, black_box(25.0), (0.05, 0.5), Method::Floquet))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, inductance, steady, stability);
+criterion_main!(benches);

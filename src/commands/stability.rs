@@ -1,4 +1,4 @@
-//! `maglev-damping stability [CASE] --speeds A:B:STEP [--method floquet] [--out DIR] [--json]`:
+//! `maglev-damping stability [CASE] --speeds A:B:STEP [--method floquet|hill|both] [--out DIR] [--json]`:
 //! damping factor against speed (report Figure 11) and the critical speeds.
 
 use super::args::{load_case, out_dir, parse_speeds};
@@ -28,9 +28,11 @@ pub struct StabilityArgs {
     json: bool,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum MethodArg {
     Floquet,
+    Hill,
+    Both,
 }
 
 #[derive(serde::Serialize)]
@@ -38,31 +40,48 @@ struct Summary<'a> {
     case: &'a str,
     critical_speeds_m_s: &'a [f64],
     points: &'a [StabilityPoint],
+    /// With `--method both`: the largest |ζ_Floquet - ζ_Hill| over the speeds.
+    max_route_difference: Option<f64>,
 }
 
 /// Run `stability`.
 pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
-    let method = match a.method {
-        MethodArg::Floquet => Method::Floquet,
+    let methods: Vec<Method> = match a.method {
+        MethodArg::Floquet => vec![Method::Floquet],
+        MethodArg::Hill => vec![Method::Hill],
+        MethodArg::Both => vec![Method::Floquet, Method::Hill],
     };
     let model = Maglev::from_case(&case);
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
-    let points = stability_curve(&model, &speeds, range, method);
-    let critical = critical_speeds(&model, &points, range, method);
+    let curves: Vec<Vec<StabilityPoint>> = methods.iter().map(|&m| stability_curve(&model, &speeds, range, m)).collect();
+    let critical = critical_speeds(&model, &curves[0], range, methods[0]);
+    let max_route_difference = (curves.len() == 2).then(|| {
+        curves[0]
+            .iter()
+            .zip(&curves[1])
+            .filter_map(|(f, h)| Some((f.least_damped()?.zeta - h.least_damped()?.zeta).abs()))
+            .fold(0.0, f64::max)
+    });
+    let points: Vec<StabilityPoint> = curves.concat();
 
     let dir = prepare_output_dir(&out_dir(&a.out, "stability", &case))?;
     table(&points).write(&dir.join("stability.csv"))?;
-    let summary = Summary { case: &case.name, critical_speeds_m_s: &critical, points: &points };
+    let summary = Summary { case: &case.name, critical_speeds_m_s: &critical, points: &points, max_route_difference };
     write_json(&dir.join("stability.json"), &summary)?;
     let title = format!("Magnetic damping factor against speed, {}", case.name);
-    damping_figure(&title, &[(format!("{method:?}").to_lowercase(), &points)], &[]).write(&dir.join("damping"))?;
+    let labelled: Vec<(String, &[StabilityPoint])> =
+        methods.iter().zip(&curves).map(|(m, c)| (format!("{m:?}").to_lowercase(), c.as_slice())).collect();
+    damping_figure(&title, &labelled, &[]).write(&dir.join("damping"))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?);
     } else {
         let list: Vec<String> = critical.iter().map(|v| format!("{v:.3}")).collect();
-        eprintln!("{} speeds; critical speeds (ζ = 0): [{}] m/s; wrote {}", points.len(), list.join(", "), dir.display());
+        eprintln!("{} speeds; critical speeds (ζ = 0): [{}] m/s; wrote {}", speeds.len(), list.join(", "), dir.display());
+        if let Some(d) = max_route_difference {
+            eprintln!("largest |ζ_Floquet - ζ_Hill| over the speeds: {d:.2e}");
+        }
     }
     Ok(())
 }

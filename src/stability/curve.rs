@@ -7,6 +7,7 @@
 //! `ζ_min(v)` found by Brent's method between grid speeds where its sign changes.
 
 use super::floquet::{floquet_modes, MONODROMY_TOL};
+use super::hill::hill_modes;
 use super::linear::LinearModel;
 use super::modes::Mode;
 use crate::model::Maglev;
@@ -23,7 +24,13 @@ pub const CRITICAL_SPEED_TOL: f64 = 1e-6;
 pub enum Method {
     /// Monodromy of the window system with the coil shift.
     Floquet,
+    /// Harmonic balance with the shift symmetry, truncated at [`HILL_HARMONICS`].
+    Hill,
 }
+
+/// Harmonics kept by the Hill route in curves: K = 4 agrees with Floquet to < 1e-7 in ζ over
+/// 5-60 m/s for the report's cases (tests/hill.rs).
+pub const HILL_HARMONICS: usize = 4;
 
 /// What one speed point produced.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -88,12 +95,13 @@ pub fn stability_point(model: &Maglev, speed: f64, gap_range: (f64, f64), method
         return StabilityPoint { speed_m_s: speed, gap_m: None, quasi_static_hz: None, method, outcome: Outcome::NoEquilibrium { reason } };
     };
     let omega_ref = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
-    let lin = LinearModel::new(model, speed, gap);
-    let outcome = match method {
-        Method::Floquet => match floquet_modes(&lin, omega_ref, MONODROMY_TOL) {
-            Ok(r) => Outcome::Modes { modes: r.modes },
-            Err(e) => Outcome::Failed { message: e.to_string() },
-        },
+    let result = match method {
+        Method::Floquet => floquet_modes(&LinearModel::new(model, speed, gap), omega_ref, MONODROMY_TOL).map(|r| r.modes),
+        Method::Hill => hill_modes(model, speed, gap, HILL_HARMONICS, None, omega_ref),
+    };
+    let outcome = match result {
+        Ok(modes) => Outcome::Modes { modes },
+        Err(e) => Outcome::Failed { message: e.to_string() },
     };
     StabilityPoint {
         speed_m_s: speed,

@@ -6,6 +6,7 @@
 
 pub mod curve;
 pub mod floquet;
+pub mod hill;
 pub mod linear;
 pub mod modes;
 
@@ -23,6 +24,14 @@ pub enum StabilityError {
     Eigen {
         /// Matrix dimension.
         dim: usize,
+    },
+    /// The secant iteration of the Hill characteristic equation did not converge.
+    #[error("Hill root not converged after {iterations} iterations (relative residual {residual:e})")]
+    HillNotConverged {
+        /// Iterations done.
+        iterations: usize,
+        /// `|f(s)| / (m |s|²)` at the last iterate.
+        residual: f64,
     },
     /// No eigenvalue could be attributed to a degree of freedom.
     #[error("no mode found for degree of freedom {dof}")]

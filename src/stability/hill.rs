@@ -1,0 +1,201 @@
+//! Hill (harmonic-balance) route: Floquet exponents of the linearised motion as roots of a
+//! nonlinear characteristic equation in the frequency domain.
+//!
+//! Speed `v` held; free dofs `a, b`. With Floquet exponent `s` the perturbation is
+//! `δq_a(t) = e^{st} Σ_k p_{a,k} e^{ikΩt}`, `Ω = 2π/T`, `|k| <= K`. The shift symmetry makes coil
+//! `j`'s perturbed current `δi_j(t) = μ^j h(t - jT)`, `μ = e^{sT}`, with `h(τ) = e^{sτ} η(τ)` and
+//! `η` localised (coil 0's response while the vehicle passes). Along the steady motion let
+//! `Ψ_a(τ) = ∂Ψ_0/∂q_a`, `Ψ_xb = ∂²Ψ_0/∂x∂q_b`, `Ψ_ab = ∂²Ψ_0/∂q_a∂q_b` at the vehicle offset
+//! `vτ` and the equilibrium gap, and `g(τ)` the steady pulse. The time-domain equations of
+//! [`super::linear`] (`Σ_k L_jk δi_k' + R δi_j + dδΨ_j/dt = 0`, `Q_a = Σ_j i_j ∂Ψ_j/∂q_a`) become
+//!
+//! ```text
+//! Σ_m L_|m| (s + d/dτ) η(τ - mT) + R η(τ) = φ(τ),
+//!     φ(τ) = -Σ_b Σ_k' p_{b,k'} e^{ik'Ωτ} [v Ψ_xb(τ) + (s + ik'Ω) Ψ_b(τ)]  (= -(s + d/dτ) δΨ_0),
+//! η̂(ω) = φ̂(ω) / D(s, ω),   D(s, ω) = R + (s + iω) Λ(ω),   Λ(ω) = L0 + 2 Σ_m L_m cos(ωmT),
+//! m_a (s + ikΩ)² p_{a,k} + c_a (s + ikΩ) p_{a,k} = F_{a,k} + Σ_b Σ_k' K_{ab,k-k'} p_{b,k'},
+//!     F_{a,k} = (1/T) ∫ η Ψ_a e^{-ikΩτ} dτ,   K_{ab,k} = (1/T) ∫ g Ψ_ab e^{-ikΩτ} dτ,
+//! ```
+//!
+//! (`c_a`: the added damping, on `z` only). `F = G(s) p` is linear in `p`, so the harmonic
+//! balance is `T(s) p = 0` with `T(s) = diag(m (s+ikΩ)² + c (s+ikΩ)) - G(s) - K` of size
+//! `n_f (2K+1)`; [`system`] gives its discretisation on the ring grid of the spectral steady
+//! state. `D` depends on `s`, so `det T(s) = 0` is a nonlinear equation: it is solved by the
+//! secant method on the Schur complement onto the central harmonic, `det T / det T_rr`, whose
+//! zeros are those of `det T` near the start and whose size is that of `m s²`. `K = 0` is the
+//! classic averaged (fundamental-wave) model. Exponents are defined modulo `iΩ`; the root
+//! nearest the start is reported. Damping factor `ζ = -Re s / |s|` (the logarithmic decrement
+//! `δ` gives `ζ = δ / sqrt(4π² + δ²)`).
+//!
+//! Accuracy (tests/hill.rs, 5-60 m/s, both bundled Argonne cases): the error of the averaged
+//! model (`K = 0`) is up to 6e-4 in ζ at 5 m/s and 1e-5 .. 1e-8 from 10 m/s up; `K = 2` (two
+//! SCMs) or `K = 4` (one SCM) brings it below 1e-6 at 5 m/s, `K = 1` above 10 m/s. With
+//! `K >= 4` Hill and Floquet agree to 1e-13 .. 3e-10; the remainder is the window tolerance
+//! (1e-9): at 60 m/s it moves Floquet's ζ by 4.5e-10 and Hill's by 1.5e-10, and at tolerance
+//! 1e-11 the routes agree to 5e-13. The coupling tolerance truncates `L_m` alike in both.
+//!
+//! Starts: the heave mode starts from `start` (e.g. the Floquet exponent) or from the
+//! quasi-static `i ω_ref`; other dofs from `sqrt(K^qs_aa / m_a)`, the quasi-static stiffness
+//! `K^qs = K_{·,0} + G_00(0)` of the averaged model. Without `start`, `K = 0` is solved first
+//! and the root continued in `K`.
+
+mod lu;
+pub mod system;
+
+pub use system::HillSystem;
+
+use super::modes::{mode, Mode};
+use super::StabilityError;
+use crate::geometry::Dof;
+use crate::model::Maglev;
+use faer::c64;
+use lu::Lu;
+
+/// Samples per coil period of the ring grid (at least; raised to `8 (K + 1)` for large `K`).
+/// ζ agrees with 256 samples (the pulse resolution of the Floquet route) to 1e-12 (tests).
+pub const HILL_SAMPLES: usize = 64;
+
+/// Samples per period for truncations up to `k_max`.
+fn samples_for(k_max: usize) -> usize {
+    HILL_SAMPLES.max((8 * (k_max + 1)).next_power_of_two())
+}
+
+/// Relative step `|Δs| / |s|` at which the secant iteration stops.
+pub const ROOT_TOL: f64 = 1e-13;
+/// Largest number of secant iterations per root.
+pub const MAX_ITERATIONS: usize = 60;
+/// Relative residual `|f| / (m |s|²)` accepted when the step criterion is met.
+const RESIDUAL_TOL: f64 = 1e-8;
+
+/// Hill modes at `speed` (m/s) and `gap` (m) with harmonics `|k| <= harmonics`: one [`Mode`]
+/// per free dof. `start` is the initial exponent of the heave mode (else `i omega_ref` with
+/// continuation from `K = 0`); `omega_ref` (rad/s) is the quasi-static heave frequency, also
+/// the frequency weight of the participation (mechanical energy of the dof over that of all
+/// dofs; coil energy is not included).
+pub fn hill_modes(
+    model: &Maglev,
+    speed: f64,
+    gap: f64,
+    harmonics: usize,
+    start: Option<c64>,
+    omega_ref: f64,
+) -> Result<Vec<Mode>, StabilityError> {
+    let sys = HillSystem::new(model, speed, gap, harmonics, samples_for(harmonics));
+    let first = if start.is_some() { harmonics } else { 0 };
+    let mut all = continuation(&sys, first, start, omega_ref)?;
+    Ok(all.pop().unwrap_or_default())
+}
+
+/// The modes for `K = 0, 1, ..., k_max` (index `K`), each root continued from the previous one.
+pub fn hill_convergence(
+    model: &Maglev,
+    speed: f64,
+    gap: f64,
+    k_max: usize,
+    start: Option<c64>,
+    omega_ref: f64,
+) -> Result<Vec<Vec<Mode>>, StabilityError> {
+    let sys = HillSystem::new(model, speed, gap, k_max, samples_for(k_max));
+    continuation(&sys, 0, start, omega_ref)
+}
+
+/// Solve at `K = first..=sys.k_max`, each from the previous roots.
+fn continuation(
+    sys: &HillSystem,
+    first: usize,
+    start: Option<c64>,
+    omega_ref: f64,
+) -> Result<Vec<Vec<Mode>>, StabilityError> {
+    let mut starts = initial_guesses(sys, start, omega_ref);
+    let mut out = Vec::new();
+    for k in first..=sys.k_max {
+        let mut modes = Vec::with_capacity(sys.n_free());
+        for (a, s0) in starts.iter_mut().enumerate() {
+            let root = find_root(sys, *s0, k)?;
+            *s0 = root;
+            let part = participation(sys, root, k, omega_ref);
+            modes.push(mode(sys.free[a].name(), root, part[a], 0.0));
+        }
+        out.push(modes);
+    }
+    Ok(out)
+}
+
+/// Initial exponent per free dof (see the module docs).
+pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> Vec<c64> {
+    let nf = sys.n_free();
+    let needs_qs = sys.free.iter().any(|d| *d != Dof::Z);
+    let t0 = if needs_qs {
+        sys.matrix(c64::new(0.0, 0.0), 0)
+    } else {
+        Vec::new()
+    };
+    (0..nf)
+        .map(|a| {
+            if sys.free[a] == Dof::Z {
+                start.unwrap_or(c64::new(0.0, omega_ref))
+            } else {
+                // T_aa(0) = -K^qs_aa; s² = K^qs_aa / m_a.
+                let s2 = c64::new(-t0[a * nf + a].re / sys.mass(a), 0.0);
+                let s = s2.sqrt();
+                if s.norm() > 0.0 {
+                    s
+                } else {
+                    c64::new(0.0, 1e-3 * omega_ref.max(1.0))
+                }
+            }
+        })
+        .collect()
+}
+
+/// Secant iteration on the characteristic function from `s0`, truncation `harmonics`.
+pub fn find_root(sys: &HillSystem, s0: c64, harmonics: usize) -> Result<c64, StabilityError> {
+    let f = |s: c64| sys.characteristic(s, harmonics);
+    let h = 1e-4 * s0.norm().max(1e-3);
+    let (mut x0, mut x1) = (s0, s0 + c64::new(h, h));
+    let (mut f0, mut f1) = (f(x0).0, f(x1).0);
+    for _ in 0..MAX_ITERATIONS {
+        let denom = f1 - f0;
+        if denom.norm() == 0.0 {
+            break;
+        }
+        let x2 = x1 - f1 * (x1 - x0) / denom;
+        (x0, f0) = (x1, f1);
+        x1 = x2;
+        let (fx, scale) = f(x1);
+        f1 = fx;
+        if (x1 - x0).norm() <= ROOT_TOL * x1.norm() && f1.norm() <= RESIDUAL_TOL * scale {
+            return Ok(x1);
+        }
+        if !x1.re.is_finite() || !x1.im.is_finite() {
+            break;
+        }
+    }
+    let (fx, scale) = f(x1);
+    Err(StabilityError::HillNotConverged {
+        iterations: MAX_ITERATIONS,
+        residual: fx.norm() / scale,
+    })
+}
+
+/// Mechanical-energy participation of each dof in the null vector `p` of `T(root)`:
+/// `E_a = ½ m_a Σ_k (|s + ikΩ|² + ω_ref²) |p_{a,k}|²`, normalised to sum 1.
+fn participation(sys: &HillSystem, root: c64, harmonics: usize, omega_ref: f64) -> Vec<f64> {
+    let nf = sys.n_free();
+    let dim = nf * (2 * harmonics + 1);
+    let lu = Lu::new(sys.matrix(root, harmonics), dim);
+    let b: Vec<c64> = (0..dim).map(|i| c64::new(1.0, 0.1 * i as f64)).collect();
+    let p = lu.solve(&b);
+    let mut e = vec![0.0; nf];
+    for (i, pi) in p.iter().enumerate() {
+        let (k, a) = ((i / nf) as f64 - harmonics as f64, i % nf);
+        let sk = root + c64::new(0.0, k * sys.omega);
+        e[a] += 0.5 * sys.mass(a) * (sk.norm_sqr() + omega_ref * omega_ref) * pi.norm_sqr();
+    }
+    let total: f64 = e.iter().sum();
+    if total > 0.0 && total.is_finite() {
+        e.iter().map(|x| x / total).collect()
+    } else {
+        vec![1.0 / nf as f64; nf]
+    }
+}

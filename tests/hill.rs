@@ -1,0 +1,183 @@
+//! Hill (harmonic-balance) route against the Floquet route, its convergence in the number of
+//! harmonics `K`, and its quasi-static limit.
+//!
+//! Measured (release, `MONODROMY_TOL`-level Floquet): with `K = 4` the two routes agree to
+//! < 2e-8 in ζ over 5-60 m/s (two SCMs) and < 1e-7 (one SCM); the differences level off at
+//! 1e-13 .. 3e-10 for `K >= 4`, the size of the Floquet window truncation.
+
+use maglev_damping::case::{Case, ONE_SCM_CASE_TOML};
+use maglev_damping::model::Maglev;
+use maglev_damping::stability::floquet::{floquet_modes, MONODROMY_TOL};
+use maglev_damping::stability::hill::{hill_convergence, hill_modes, HillSystem, HILL_SAMPLES};
+use maglev_damping::stability::linear::LinearModel;
+use maglev_damping::stability::modes::Mode;
+use maglev_damping::steady::{equilibrium_gap, Equilibrium};
+use num_complex::Complex64 as c64;
+
+/// The requirement: Hill and Floquet ζ agree to this (absolute).
+const ZETA_AGREEMENT: f64 = 1e-6;
+/// Heave frequencies agree to this (relative): same source as [`ZETA_AGREEMENT`].
+const FREQUENCY_AGREEMENT: f64 = 1e-6;
+/// Harmonics used for the comparison (enough at every speed, see `convergence_in_harmonics`).
+const HARMONICS: usize = 4;
+
+fn two_scm() -> Maglev {
+    Maglev::from_case(&Case::default_case())
+}
+
+fn one_scm() -> Maglev {
+    Maglev::from_case(
+        &Case::from_toml_str(ONE_SCM_CASE_TOML, "one-scm").expect("bundled case parses"),
+    )
+}
+
+/// Equilibrium gap and quasi-static heave frequency `sqrt(stiffness / mass)` (rad/s).
+fn equilibrium(model: &Maglev, v: f64) -> (f64, f64) {
+    let Equilibrium::Found { gap, stiffness } = equilibrium_gap(model, v, 0.05, 0.5) else {
+        panic!("no equilibrium at {v} m/s");
+    };
+    (gap, (stiffness / model.vehicle.mass).sqrt())
+}
+
+fn floquet_heave(model: &Maglev, v: f64, gap: f64, w: f64) -> Mode {
+    let lin = LinearModel::new(model, v, gap);
+    floquet_modes(&lin, w, MONODROMY_TOL)
+        .expect("Floquet route")
+        .modes
+        .remove(0)
+}
+
+/// Hill (from the quasi-static start, continued in K) against Floquet at each speed.
+fn check_against_floquet(model: &Maglev, speeds: &[f64]) {
+    for &v in speeds {
+        let (gap, w) = equilibrium(model, v);
+        let fl = floquet_heave(model, v, gap, w);
+        let hill = hill_modes(model, v, gap, HARMONICS, None, w).expect("Hill route");
+        assert_eq!(hill.len(), 1);
+        let h = &hill[0];
+        assert_eq!(h.dof, "z");
+        assert!((h.participation - 1.0).abs() < 1e-12 && !h.ambiguous);
+        assert!(
+            (h.zeta - fl.zeta).abs() < ZETA_AGREEMENT,
+            "v = {v}: Hill ζ {} vs Floquet {}",
+            h.zeta,
+            fl.zeta
+        );
+        let df = (h.frequency_hz - fl.frequency_hz).abs() / fl.frequency_hz;
+        assert!(
+            df < FREQUENCY_AGREEMENT,
+            "v = {v}: Hill f {} vs Floquet {}",
+            h.frequency_hz,
+            fl.frequency_hz
+        );
+        // Started from the Floquet exponent, the root is the same one.
+        let start = c64::new(fl.exponent_re, fl.exponent_im);
+        let from_fl =
+            hill_modes(model, v, gap, HARMONICS, Some(start), w).expect("Hill route")[0].clone();
+        assert!(
+            (from_fl.exponent_re - h.exponent_re).abs() < 1e-9 * w
+                && (from_fl.exponent_im - h.exponent_im).abs() < 1e-9 * w
+        );
+    }
+}
+
+#[test]
+fn hill_matches_floquet_two_scm() {
+    check_against_floquet(&two_scm(), &[5.0, 10.0, 18.0, 25.0, 40.0, 60.0]);
+}
+
+#[test]
+fn hill_matches_floquet_one_scm() {
+    let model = one_scm();
+    check_against_floquet(&model, &[5.0, 20.0, 60.0]);
+    // The report: never negative with one SCM.
+    for v in [10.0, 40.0] {
+        let (gap, w) = equilibrium(&model, v);
+        assert!(hill_modes(&model, v, gap, HARMONICS, None, w).expect("Hill route")[0].zeta > 0.0);
+    }
+}
+
+/// ζ against K at the slowest speed (where the ripple is largest, so convergence slowest).
+/// Needed for 1e-6: K = 2 (two SCMs) and K = 4 (one SCM) at 5 m/s; K = 1 from 10 m/s up.
+#[test]
+fn convergence_in_harmonics() {
+    for (model, k_needed) in [(two_scm(), 2), (one_scm(), 4)] {
+        let (gap, w) = equilibrium(&model, 5.0);
+        let zeta: Vec<f64> = hill_convergence(&model, 5.0, gap, 6, None, w)
+            .expect("Hill route")
+            .iter()
+            .map(|m| m[0].zeta)
+            .collect();
+        let last = zeta[6];
+        // The averaged (K = 0) model misses the ripple coupling by more than the requirement...
+        assert!((zeta[0] - last).abs() > 10.0 * ZETA_AGREEMENT);
+        // ...which K = k_needed resolves, and the error falls further with K.
+        assert!(
+            (zeta[k_needed] - last).abs() < ZETA_AGREEMENT,
+            "K = {k_needed}: {zeta:?}"
+        );
+        assert!((zeta[4] - last).abs() < 0.1 * (zeta[0] - last).abs());
+        let fl = floquet_heave(&model, 5.0, gap, w);
+        assert!(
+            (last - fl.zeta).abs() < 1e-8,
+            "K = 6: {last} vs Floquet {}",
+            fl.zeta
+        );
+    }
+}
+
+/// At s = 0 and K = 0 the Hill matrix is the static stiffness `-d(mean lift)/dz`, which the
+/// equilibrium search computes independently by a central difference (h = 1e-5 m: truncation
+/// (h / gap)² ~ 1e-8 relative).
+#[test]
+fn quasi_static_limit_is_the_lift_stiffness() {
+    let model = two_scm();
+    for v in [10.0, 40.0] {
+        let (gap, w) = equilibrium(&model, v);
+        let sys = HillSystem::new(&model, v, gap, 0, HILL_SAMPLES);
+        let t0 = sys.matrix(c64::new(0.0, 0.0), 0)[0];
+        let k_eq = model.vehicle.mass * w * w;
+        assert!(
+            (t0.re - k_eq).abs() < 1e-7 * k_eq && t0.im.abs() < 1e-9 * k_eq,
+            "v = {v}: T(0) = {t0}, stiffness {k_eq}"
+        );
+    }
+}
+
+/// The ring resolution does not matter: S = 64 and S = 256 give the same roots.
+#[test]
+fn samples_per_period_do_not_matter() {
+    let model = two_scm();
+    let (gap, w) = equilibrium(&model, 20.0);
+    let root = |s| {
+        let sys = HillSystem::new(&model, 20.0, gap, 2, s);
+        maglev_damping::stability::hill::find_root(&sys, c64::new(0.0, w), 2).expect("root")
+    };
+    let (a, b) = (root(HILL_SAMPLES), root(256));
+    assert!((a - b).norm() < 1e-10 * w, "{a} vs {b}");
+}
+
+/// The agreement table of the module docs: ζ_Hill(K) - ζ_Floquet for K = 0..6.
+/// Run with `cargo test --release --test hill -- --ignored --nocapture`.
+#[test]
+#[ignore = "prints a table"]
+fn agreement_table() {
+    for (name, model) in [("two SCMs", two_scm()), ("one SCM", one_scm())] {
+        println!("{name}");
+        for v in [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 60.0] {
+            let (gap, w) = equilibrium(&model, v);
+            let fl = floquet_heave(&model, v, gap, w);
+            let conv = hill_convergence(&model, v, gap, 6, None, w).expect("Hill route");
+            let d: Vec<String> = conv
+                .iter()
+                .map(|m| format!("{:+.1e}", m[0].zeta - fl.zeta))
+                .collect();
+            println!(
+                "v = {v:4}: Floquet ζ = {:+.9}, f = {:.6} Hz; Hill - Floquet, K = 0..6: {}",
+                fl.zeta,
+                fl.frequency_hz,
+                d.join(" ")
+            );
+        }
+    }
+}
