@@ -18,3 +18,4 @@ pub mod steady;
 pub mod vehicle;
 pub mod figures;
 pub mod stability;
+pub mod timedomain;

@@ -5,6 +5,7 @@ mod coil;
 mod equilibrium;
 mod forces;
 mod report;
+mod simulate;
 mod stability;
 
 use clap::{Parser, Subcommand};
@@ -56,6 +57,8 @@ enum Command {
     Stability(stability::StabilityArgs),
     /// Regenerate the report's study: figures, index.html and README.md under reports/.
     Report(report::ReportArgs),
+    /// Time-domain run from an offset gap: gap, forces, power, energy balance, fitted damping (report Figures 7-10, 12-15).
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Parse the command line, run, and map the outcome to an exit code.
@@ -68,6 +71,7 @@ pub fn run() -> ExitCode {
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::Stability(a) => stability::run(a),
         Command::Report(a) => report::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

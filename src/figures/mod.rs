@@ -4,3 +4,4 @@
 pub mod forces;
 pub mod stability;
 pub mod report_page;
+pub mod timedomain;

@@ -1,0 +1,283 @@
+//! `maglev-damping simulate [CASE] --speed V --initial-gap Z0 (--distance D | --duration T)
+//! [--start steady|zero-currents] [--hold S] [--out DIR] [--json]`: the time-domain run of
+//! report Section 4.2 (Figures 7-10, 12-15), its damping factor and energy balance.
+//!
+//! Writes `timeseries.csv`, `motion`, `forces`, `power`, `waveforms` (SVG + PNG) and
+//! `summary.json` into the output folder.
+
+use super::args::{check_gap, check_speed, load_case, out_dir};
+use super::AppError;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use maglev_damping::figures::timedomain::{
+    forces_figure, motion_figure, power_figure, waveforms_figure, RunLabel,
+};
+use maglev_damping::model::Maglev;
+use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
+use maglev_damping::steady::{equilibrium_gap, Equilibrium};
+use maglev_damping::timedomain::{
+    damping_estimate, simulate, DampingEstimate, EnergyBudget, Run, SimError, SimSpec, Start,
+};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Largest number of coil periods a run may take (a 1e6-period run is hours long).
+const MAX_PERIODS: f64 = 1e6;
+
+/// Initial coil currents (command-line spelling).
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum StartArg {
+    /// Steady currents of the initial gap.
+    Steady,
+    /// All coil currents zero (the report's literal start).
+    ZeroCurrents,
+}
+
+/// Arguments of `simulate`.
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("length").required(true).args(["distance", "duration"])))]
+pub struct SimulateArgs {
+    /// Case file (TOML) or embedded case name; default: the embedded report Table 1 case.
+    case: Option<PathBuf>,
+    /// Held speed (m/s).
+    #[arg(long)]
+    speed: f64,
+    /// Gap at t = 0, vehicle vertically at rest (m).
+    #[arg(long)]
+    initial_gap: f64,
+    /// Distance travelled (m); rounded to whole coil pitches.
+    #[arg(long)]
+    distance: Option<f64>,
+    /// Duration (s); rounded to whole coil periods.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Initial coil currents.
+    #[arg(long, value_enum, default_value = "steady")]
+    start: StartArg,
+    /// Hold the gap at its initial value for this long before release (s), rounded to coil periods.
+    #[arg(long, default_value_t = 0.0)]
+    hold: f64,
+    /// Integrator relative tolerance.
+    #[arg(long, default_value_t = maglev_damping::timedomain::DEFAULT_RTOL)]
+    rtol: f64,
+    /// Output folder (default reports/simulate/<case>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also print the summary as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(serde::Serialize)]
+struct Summary {
+    case: String,
+    speed_m_s: f64,
+    initial_gap_m: f64,
+    start: Start,
+    hold_s: f64,
+    duration_s: f64,
+    distance_m: f64,
+    coil_periods: usize,
+    window_coils: usize,
+    zeta: Option<f64>,
+    frequency_hz: Option<f64>,
+    equilibrium_gap_m: Option<f64>,
+    steady_equilibrium_gap_m: Option<f64>,
+    quasi_static_hz: Option<f64>,
+    max_vertical_speed_m_s: f64,
+    energy_residual: f64,
+    energy: EnergyBudget,
+    fit: Option<DampingEstimate>,
+    steps: usize,
+    wall_time_s: f64,
+}
+
+/// Run `simulate`.
+pub fn run(a: SimulateArgs) -> Result<(), AppError> {
+    let case = load_case(&a.case)?;
+    let speed = check_speed("--speed", a.speed)?;
+    let gap = check_gap("--initial-gap", a.initial_gap, &case)?;
+    let model = Maglev::from_case(&case);
+    let period = model.guideway.pitch / speed;
+    let duration = match (a.distance, a.duration) {
+        (Some(d), _) => positive("--distance", d, "m")? / speed,
+        (_, Some(t)) => positive("--duration", t, "s")?,
+        _ => {
+            return Err(AppError::Input(
+                "one of --distance or --duration is required".into(),
+            ))
+        }
+    };
+    if duration / period > MAX_PERIODS {
+        return Err(AppError::Input(format!(
+            "run of {duration} s is {:.0} coil periods, more than {MAX_PERIODS:e}",
+            duration / period
+        )));
+    }
+    if !(a.hold.is_finite() && a.hold >= 0.0 && a.hold < duration) {
+        return Err(AppError::Input(format!(
+            "--hold = {} s is not allowed: must be in [0, duration = {duration} s)",
+            a.hold
+        )));
+    }
+    if !(a.rtol.is_finite() && (1e-13..=1e-3).contains(&a.rtol)) {
+        return Err(AppError::Input(format!(
+            "--rtol = {} is not allowed: must be in [1e-13, 1e-3]",
+            a.rtol
+        )));
+    }
+    let mut spec = SimSpec::new(&model, speed, gap, duration);
+    spec.start = match a.start {
+        StartArg::Steady => Start::Steady,
+        StartArg::ZeroCurrents => Start::ZeroCurrents,
+    };
+    spec.hold_periods = (a.hold / period).round() as usize;
+    spec.rtol = a.rtol;
+    let dir = prepare_output_dir(&out_dir(&a.out, "simulate", &case))?;
+
+    let bar = progress(spec.periods as u64);
+    let clock = std::time::Instant::now();
+    let run =
+        simulate(&model, &spec, &mut |done, _| bar.set_position(done as u64)).map_err(sim_error)?;
+    let wall = clock.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let fit = damping_estimate(&model, &run);
+    let eq = equilibrium_gap(
+        &model,
+        speed,
+        case.operating.gap_min_m,
+        case.operating.gap_max_m,
+    );
+    let summary = summarise(&case.name, &run, fit, &eq, model.vehicle.mass, wall);
+
+    table(&run).write(&dir.join("timeseries.csv"))?;
+    let label = RunLabel::of(&run, &case.name);
+    motion_figure(&run, fit.as_ref(), &label).write(&dir.join("motion"))?;
+    forces_figure(&run, &label).write(&dir.join("forces"))?;
+    power_figure(&run, &label).write(&dir.join("power"))?;
+    waveforms_figure(&run, fit.as_ref(), &label).write(&dir.join("waveforms"))?;
+    write_json(&dir.join("summary.json"), &summary)?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?
+        );
+    } else {
+        let z = summary
+            .zeta
+            .map_or("n/a".to_string(), |z| format!("{z:.5}"));
+        let f = summary
+            .frequency_hz
+            .map_or("n/a".to_string(), |f| format!("{f:.4} Hz"));
+        eprintln!(
+            "{} at {speed} m/s from {gap} m: zeta {z}, {f}, max |v_z| {:.4} m/s, energy residual {:.2e}; {wall:.2} s; wrote {}",
+            case.name,
+            summary.max_vertical_speed_m_s,
+            summary.energy_residual,
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+fn positive(name: &str, v: f64, unit: &str) -> Result<f64, AppError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(AppError::Input(format!(
+            "{name} = {v} {unit} is not allowed: must be positive and finite"
+        )))
+    }
+}
+
+fn sim_error(e: SimError) -> AppError {
+    AppError::Input(format!(
+        "{e} (did the magnets reach the coils? try a larger --initial-gap or a higher --speed)"
+    ))
+}
+
+fn progress(periods: u64) -> ProgressBar {
+    let bar = ProgressBar::new(periods);
+    if std::io::stderr().is_terminal() {
+        bar.set_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} coil periods [{elapsed}<{eta}]")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+fn summarise(
+    case: &str,
+    run: &Run,
+    fit: Option<DampingEstimate>,
+    eq: &Equilibrium,
+    mass: f64,
+    wall: f64,
+) -> Summary {
+    let duration = run.spec.periods as f64 * run.period;
+    let quasi_static_hz = match eq {
+        Equilibrium::Found { stiffness, .. } => {
+            Some((stiffness.max(0.0) / mass).sqrt() / (2.0 * std::f64::consts::PI))
+        }
+        _ => None,
+    };
+    Summary {
+        case: case.to_string(),
+        speed_m_s: run.spec.speed,
+        initial_gap_m: run.spec.initial_gap,
+        start: run.spec.start,
+        hold_s: run.release_time(),
+        duration_s: duration,
+        distance_m: duration * run.spec.speed,
+        coil_periods: run.spec.periods,
+        window_coils: run.window.n,
+        zeta: fit.map(|f| f.zeta),
+        frequency_hz: fit.map(|f| f.frequency_hz),
+        equilibrium_gap_m: fit.map(|f| f.equilibrium_gap),
+        steady_equilibrium_gap_m: eq.gap(),
+        quasi_static_hz,
+        max_vertical_speed_m_s: run.max_vertical_speed(),
+        energy_residual: run.energy.relative_residual(),
+        energy: run.energy,
+        fit,
+        steps: run.stats.steps,
+        wall_time_s: wall,
+    }
+}
+
+fn table(run: &Run) -> CsvTable {
+    let mut t = CsvTable::new([
+        "time_s",
+        "x_m",
+        "gap_m",
+        "vertical_speed_m_s",
+        "lift_n",
+        "drag_n",
+        "lateral_n",
+        "propulsion_power_w",
+        "vertical_power_w",
+        "resistive_power_w",
+        "stored_energy_j",
+        "mechanical_energy_j",
+    ]);
+    for s in &run.samples {
+        let row = [
+            s.t,
+            s.q[0],
+            s.q[2],
+            s.qd[2],
+            s.lift,
+            s.drag,
+            s.lateral,
+            s.propulsion_power,
+            s.vertical_power,
+            s.resistive_power,
+            s.stored_energy,
+            s.mechanical_energy,
+        ];
+        t.push(row.into_iter().map(CsvValue::from).collect());
+    }
+    t
+}

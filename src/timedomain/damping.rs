@@ -1,0 +1,97 @@
+//! The damping factor of a run: period-averaged gap → damped-sinusoid fit → `ζ`, with a
+//! confidence measure.
+//!
+//! The fit starts [`SKIP_TIME_CONSTANTS`] slowest coil time constants after release, so that
+//! the electrical transients of the start (free current modes, rate `≥ 1/τ_slow`) have decayed
+//! below 2 % of their initial size and only the heave mode is left. Confidence: the fit RMS
+//! residual relative to the amplitude, the spread of `ζ` between separate fits of the first and
+//! second half of the data, and `ζ` fitted to the period-averaged vertical speed instead of the
+//! gap (the same exponent `λ` governs both).
+
+use super::fit::{fit_damped_sinusoid, fit_from, SinusoidFit};
+use super::{simulate, SimError, SimSpec};
+use crate::geometry::Dof;
+use crate::model::Maglev;
+use crate::steady::equilibrium_gap;
+
+/// Fit start after release, in slowest coil time constants (`e^{-4}` ≈ 2 %).
+pub const SKIP_TIME_CONSTANTS: f64 = 4.0;
+/// Equilibrium search range of [`time_domain_zeta`] (m): the case files' default gap range.
+pub const GAP_SEARCH: (f64, f64) = (0.05, 0.5);
+
+/// `ζ`, frequency and equilibrium gap of the heave oscillation of a run.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct DampingEstimate {
+    /// Damping factor `ζ = -σ / |λ|` from the gap fit.
+    pub zeta: f64,
+    /// Oscillation frequency `ω / 2π` (Hz).
+    pub frequency_hz: f64,
+    /// Equilibrium gap: the fitted offset of the period-averaged gap (m).
+    pub equilibrium_gap: f64,
+    /// The fit of the period-averaged gap.
+    pub gap_fit: SinusoidFit,
+    /// Fit RMS residual / fitted amplitude at the fit start.
+    pub relative_rms: f64,
+    /// `ζ` of a separate fit to the first half of the points.
+    pub zeta_first_half: f64,
+    /// `ζ` of a separate fit to the second half of the points.
+    pub zeta_second_half: f64,
+    /// `|ζ_first - ζ_second|`.
+    pub half_spread: f64,
+    /// `ζ` of the fit to the period-averaged vertical speed.
+    pub zeta_vertical_speed: f64,
+    /// Number of period means fitted.
+    pub points: usize,
+}
+
+/// Fit the heave oscillation of `run` (with `z` free); `None` if there is no oscillation to fit
+/// (z locked, a run too short, or no crossings of the mean).
+pub fn damping_estimate(model: &Maglev, run: &super::Run) -> Option<DampingEstimate> {
+    if !model.vehicle.free_dofs.contains(&Dof::Z) {
+        return None;
+    }
+    let start = run.release_time() + SKIP_TIME_CONSTANTS * model.guideway.slowest_time_constant();
+    let kept: Vec<_> = run.means.iter().filter(|m| m.t_mid >= start).collect();
+    let t: Vec<f64> = kept.iter().map(|m| m.t_mid).collect();
+    let z: Vec<f64> = kept.iter().map(|m| m.q[Dof::Z.index()]).collect();
+    let vz: Vec<f64> = kept.iter().map(|m| m.qd[Dof::Z.index()]).collect();
+    let fit = fit_damped_sinusoid(&t, &z)?;
+    let half = t.len() / 2;
+    let zeta_of = |ts: &[f64], ys: &[f64]| {
+        fit_from(ts, ys, fit.sigma, fit.omega).map_or(f64::NAN, |f| f.zeta())
+    };
+    let (z1, z2) = (
+        zeta_of(&t[..half], &z[..half]),
+        zeta_of(&t[half..], &z[half..]),
+    );
+    Some(DampingEstimate {
+        zeta: fit.zeta(),
+        frequency_hz: fit.frequency_hz(),
+        equilibrium_gap: fit.offset,
+        gap_fit: fit,
+        relative_rms: fit.rms_residual / fit.amplitude,
+        zeta_first_half: z1,
+        zeta_second_half: z2,
+        half_spread: (z1 - z2).abs(),
+        zeta_vertical_speed: zeta_of(&t, &vz),
+        points: t.len(),
+    })
+}
+
+/// Time-domain `ζ` for the stability engine's overlay: equilibrium gap at `speed` (searched in
+/// [`GAP_SEARCH`]), a run of `duration` seconds from the gap `z_eq + gap_offset` at rest with
+/// the steady start, and its [`damping_estimate`]. `Ok(None)`: no oscillation to fit.
+pub fn time_domain_zeta(
+    model: &Maglev,
+    speed: f64,
+    gap_offset: f64,
+    duration: f64,
+) -> Result<Option<DampingEstimate>, SimError> {
+    let (lo, hi) = GAP_SEARCH;
+    let z_eq = equilibrium_gap(model, speed, lo, hi)
+        .gap()
+        .ok_or(SimError::NoEquilibrium { speed, lo, hi })?;
+    let spec = SimSpec::new(model, speed, z_eq + gap_offset, duration);
+    let run = simulate(model, &spec, &mut |_, _| {})?;
+    Ok(damping_estimate(model, &run))
+}

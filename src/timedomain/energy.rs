@@ -1,0 +1,87 @@
+//! The energy balance of a run (report Eq. 1; DESIGN.md section 2).
+//!
+//! With the speed held and the magnet currents constant, over `[0, t]`
+//!
+//! ```text
+//! W_p = ΔE_mag + E_out + W_R + W_c + ΔE_mech
+//! W_p   = ∫ F_p v dt              propulsion work (F_p = drag = -Q_x)
+//! ΔE_mag = ½ iᵀ L_w i |_0^t       stored magnetic energy of the window coils
+//! E_out = Σ ΔE_out                energy carried out by the coils leaving the window
+//! W_R   = ∫ Σ R i² dt             resistive loss in the window
+//! W_c   = ∫ c ż² dt               added damper loss
+//! ΔE_mech = ½ Σ_a M_a q̇_a² + m g z |_0^t
+//! ```
+//! The residual `W_p - (right-hand side)` vanishes for the exact solution; it measures the
+//! integration error and is reported relative to the dissipated energy `W_R + E_out + W_c`.
+//! The vertical work `∫ Q_z ż dt` is reported too (positive: the vertical motion gives energy
+//! to the coils, i.e. is damped).
+
+/// Energy terms accumulated over a run (J).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct EnergyBudget {
+    /// `∫ F_p v dt`, the work taken from the longitudinal motion.
+    pub propulsion_work: f64,
+    /// `∫ Σ R i² dt` of the window coils.
+    pub resistive_loss: f64,
+    /// Energy stored in the coils when they left the window (dissipated later, behind).
+    pub carried_out: f64,
+    /// `∫ c ż² dt` of the added damper.
+    pub damper_loss: f64,
+    /// `∫ Q_z ż dt`, work of the lift on the vertical motion.
+    pub vertical_work: f64,
+    /// Stored magnetic energy at the start.
+    pub stored_start: f64,
+    /// Stored magnetic energy at the end.
+    pub stored_end: f64,
+    /// Mechanical energy (kinetic of the free coordinates + `m g z`) at the start.
+    pub mechanical_start: f64,
+    /// Mechanical energy at the end.
+    pub mechanical_end: f64,
+}
+
+impl EnergyBudget {
+    /// Energy dissipated (or carried away to be dissipated): `W_R + E_out + W_c`.
+    pub fn dissipated(&self) -> f64 {
+        self.resistive_loss + self.carried_out + self.damper_loss
+    }
+
+    /// `W_p - (ΔE_mag + E_out + W_R + W_c + ΔE_mech)` (J).
+    pub fn residual(&self) -> f64 {
+        self.propulsion_work
+            - (self.stored_end - self.stored_start)
+            - self.dissipated()
+            - (self.mechanical_end - self.mechanical_start)
+    }
+
+    /// [`Self::residual`] relative to [`Self::dissipated`].
+    pub fn relative_residual(&self) -> f64 {
+        self.residual() / self.dissipated()
+    }
+
+    /// Fraction of the dissipated energy that left the window with the coils.
+    pub fn carried_out_fraction(&self) -> f64 {
+        self.carried_out / self.dissipated()
+    }
+
+    /// Add one period's power integrals `[W_p, W_R, W_z, W_c]`.
+    pub(crate) fn add_period(&mut self, powers: [f64; 4]) {
+        self.propulsion_work += powers[0];
+        self.resistive_loss += powers[1];
+        self.vertical_work += powers[2];
+        self.damper_loss += powers[3];
+    }
+}
+
+/// Mechanical energy `½ Σ_a M_a q̇_a² + m g z` of a state (J).
+pub(crate) fn mechanical_energy(
+    vehicle: &crate::vehicle::Vehicle,
+    q: &[f64; 6],
+    qd: &[f64; 6],
+) -> f64 {
+    let kinetic: f64 = crate::geometry::Dof::ALL
+        .iter()
+        .skip(1)
+        .map(|d| 0.5 * vehicle.generalised_mass(*d) * qd[d.index()].powi(2))
+        .sum();
+    kinetic + vehicle.weight() * q[crate::geometry::Dof::Z.index()]
+}

@@ -1,0 +1,157 @@
+//! Time-domain simulation of the coupled coil-vehicle equations (report Eqs. 13-20) on a moving
+//! window of guideway coils, the energy balance (report Eq. 1), and the damping factor from a
+//! fitted free oscillation (report Section 4.2, Figures 7-15).
+//!
+//! # Equations
+//! With `Ψ_k(q)` the flux the magnets put through window coil `k` at vehicle pose `q`
+//! ([`Maglev::flux_jet`]), the window currents `i` and the free pose coordinates `q_a` obey
+//!
+//! ```text
+//! L_w di/dt = -R i - dΨ/dt,             dΨ_k/dt = v ∂Ψ_k/∂x + Σ_a ∂Ψ_k/∂q_a q̇_a   (Eq. 13)
+//! M_a q̈_a   = Q_a - δ_az (m g + c ż),    Q_a = Σ_k i_k ∂Ψ_k/∂q_a                     (Eqs. 15-20)
+//! ```
+//! with `L_w` the Toeplitz window inductance matrix, `M_a` the mass or moment of inertia and `c`
+//! the case's added vertical damping. The speed is held (`x = v t`, ideal propulsion control):
+//! the propulsion force is `F_p = -Q_x` = drag. Free longitudinal motion with thrust (Eq. 14) is
+//! not implemented. Signs as in [`crate::model`]: lift `Q_z`, drag `-Q_x`.
+//!
+//! # Moving window
+//! Coil `j` sits at `x = j p`; the vehicle passes one coil per period `T = p / v`. In period `m`
+//! the window holds coils `j_rear + m ..= j_rear + m + n - 1`, so in the local time `τ = t - m T`
+//! the equations are the same in every period: the window matrix is factorised once (Cholesky)
+//! and after each period the current vector is shifted by one coil (the rear coil leaves, a coil
+//! with zero current enters in front). Window size from the model tolerance ([`window`]).
+//!
+//! # Energy (report Eq. 1, DESIGN.md section 2)
+//! Multiplying the coil equations by `iᵀ` and using `iᵀ dΨ/dt = Q · q̇` gives, exactly,
+//!
+//! ```text
+//! F_p v = d/dt(½ iᵀ L_w i) + Σ R i² + d/dt(½ Σ_a M_a q̇_a² + m g z) + c ż²
+//! ```
+//! within each period; the energy `ΔE_out = ½ L_0 i_r² + i_r Σ_m L_m i_{r+m}` removed with the
+//! leaving coil `r` at each shift is added to the dissipated budget (it is dissipated behind the
+//! vehicle later). The integrals of the power terms are part of the ODE state ([`energy`]).
+//!
+//! # Damping factor
+//! The coil-passing ripple is removed by averaging the gap over each coil period (exactly: the
+//! period integral of `z` is part of the state). A boxcar average maps `e^{λt}` to
+//! `e^{λ t_mid} sinh(λT/2)/(λT/2)`, so it keeps `λ = σ + iω` unchanged. The averages are fitted
+//! by `z(t) = z_eq + A e^{σt} cos(ωt + φ)` ([`fit`]); `ζ = -σ / sqrt(σ² + ω²)` (the definition
+//! of [`crate::periodic::damping_factor`]), frequency `ω / 2π`.
+//!
+//! | file | holds |
+//! |---|---|
+//! | `window.rs` | window size, Cholesky factor, stored and leaving energy, the shift |
+//! | `rhs.rs` | state layout and scaling, the right-hand side, forces at a state |
+//! | `run.rs` | [`simulate`]: period-by-period integration, samples, period means |
+//! | `energy.rs` | [`EnergyBudget`]: the balance over a run |
+//! | `fit.rs` | [`fit_damped_sinusoid`]: Levenberg-Marquardt fit of a damped sinusoid |
+//! | `damping.rs` | [`damping_estimate`], [`time_domain_zeta`]: ζ and its confidence |
+//!
+//! [`Maglev::flux_jet`]: crate::model::Maglev::flux_jet
+
+mod damping;
+pub mod energy;
+pub mod fit;
+mod rhs;
+mod run;
+pub mod window;
+
+pub use damping::{damping_estimate, time_domain_zeta, DampingEstimate, GAP_SEARCH};
+pub use energy::EnergyBudget;
+pub use fit::{fit_damped_sinusoid, SinusoidFit};
+pub use run::{simulate, PeriodMean, Run, RunStats, Sample};
+pub use window::Window;
+
+use crate::ode::OdeError;
+
+/// Initial condition of the coil currents.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Start {
+    /// Steady currents of the initial gap: coil `j` carries `g(-j T)` at `t = 0` (the spectral
+    /// pulse `g` of [`crate::steady::steady_spectral_grid`]). The default.
+    Steady,
+    /// The report's literal start: every coil current zero at `t = 0`.
+    ZeroCurrents,
+}
+
+/// What to simulate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimSpec {
+    /// Held speed (m/s).
+    pub speed: f64,
+    /// Gap at `t = 0`, vehicle at rest vertically (m).
+    pub initial_gap: f64,
+    /// Number of coil periods `T = p / v` to integrate.
+    pub periods: usize,
+    /// Initial coil currents.
+    pub start: Start,
+    /// Coil periods during which the pose is held at its initial value before release.
+    pub hold_periods: usize,
+    /// Relative (and, on the scaled state, absolute) integrator tolerance.
+    pub rtol: f64,
+    /// Output samples per coil period.
+    pub samples_per_period: usize,
+}
+
+/// Default integrator tolerance: the energy balance then closes to ~1e-9 of the dissipated
+/// energy (tests/timedomain.rs).
+pub const DEFAULT_RTOL: f64 = 1e-10;
+
+/// Default output samples per coil period (resolves the coil-passing ripple of the figures).
+pub const DEFAULT_SAMPLES_PER_PERIOD: usize = 32;
+
+impl SimSpec {
+    /// A run of `duration` seconds, rounded to whole coil periods (at least one), steady start,
+    /// no hold, default tolerance and sampling.
+    pub fn new(
+        model: &crate::model::Maglev,
+        speed: f64,
+        initial_gap: f64,
+        duration: f64,
+    ) -> SimSpec {
+        let period = model.guideway.pitch / speed;
+        SimSpec {
+            speed,
+            initial_gap,
+            periods: ((duration / period).round() as usize).max(1),
+            start: Start::Steady,
+            hold_periods: 0,
+            rtol: DEFAULT_RTOL,
+            samples_per_period: DEFAULT_SAMPLES_PER_PERIOD,
+        }
+    }
+
+    /// Coil period `p / v` (s).
+    pub fn period(&self, model: &crate::model::Maglev) -> f64 {
+        model.guideway.pitch / self.speed
+    }
+}
+
+/// Failures of a simulation.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// The specification is outside the allowed range (a programmer's or user's mistake that
+    /// the command line catches first).
+    #[error("invalid simulation input: {0}")]
+    Input(String),
+    /// The integrator failed (e.g. the magnets hit the coils).
+    #[error("integration failed in coil period {period}: {source}")]
+    Ode {
+        /// Coil period in which it failed.
+        period: usize,
+        /// The integrator's error.
+        source: OdeError,
+    },
+    /// No equilibrium gap in the search range at this speed.
+    #[error("no equilibrium gap in [{lo}, {hi}] m at {speed} m/s")]
+    NoEquilibrium {
+        /// Speed (m/s).
+        speed: f64,
+        /// Lower end of the search range (m).
+        lo: f64,
+        /// Upper end of the search range (m).
+        hi: f64,
+    },
+}

@@ -1,0 +1,204 @@
+//! State layout, scaling and the right-hand side of the coupled equations in the local time
+//! `τ ∈ [0, T]` of one coil period (module docs of [`crate::timedomain`]).
+//!
+//! State (scaled so that every component is of order one, and one absolute tolerance fits all):
+//!
+//! | slice | holds | scale |
+//! |---|---|---|
+//! | `0..n` | window coil currents `i_k` | `I_ref` = peak steady current |
+//! | `n..n+f` | free pose coordinates `q_a` | `ℓ` = 1 cm (1e-2 rad) |
+//! | `n+f..n+2f` | their rates `q̇_a` | `ℓ ω_ref`, `ω_ref = 10 s⁻¹` |
+//! | `n+2f..n+3f` | `∫ q_a dτ` over the period | `ℓ T` |
+//! | `n+3f..n+3f+4` | `∫ (F_p v, Σ R i², Q_z ż, c ż²) dτ` over the period | `R I_ref² T` |
+//!
+//! The integrals restart from zero in every period, so their relative accuracy does not
+//! degrade over a long run.
+//!
+//! Flux jets use [`JetOrder::Gradient`] over `[X, Y, Z]` plus the free rotations: for an
+//! unrotated pose without free rotations this is the fast analytic route. Coils outside `|ξ| ≤ x_edge` get no voltage and no
+//! force (as in the steady-state routes).
+
+use super::window::Window;
+use crate::geometry::{Dof, Pose};
+use crate::inductance::JetOrder;
+use crate::model::Maglev;
+use crate::ode::OdeSystem;
+
+/// Length scale of translations (m) and angles (rad) in the scaled state.
+const POSE_SCALE: f64 = 1e-2;
+/// Rate scale of the pose velocities (1/s).
+const RATE_SCALE: f64 = 10.0;
+/// Number of power integrals: propulsion, resistive, vertical, damper.
+pub(crate) const N_POWERS: usize = 4;
+
+/// Offsets and scales of the state vector.
+#[derive(Clone, Debug)]
+pub(crate) struct Layout {
+    pub n: usize,
+    pub free: Vec<Dof>,
+    pub i_scale: f64,
+    pub e_scale: f64,
+    pub period: f64,
+}
+
+impl Layout {
+    pub fn nf(&self) -> usize {
+        self.free.len()
+    }
+    pub fn dim(&self) -> usize {
+        self.n + 3 * self.nf() + N_POWERS
+    }
+    pub fn pos(&self, a: usize) -> usize {
+        self.n + a
+    }
+    pub fn vel(&self, a: usize) -> usize {
+        self.n + self.nf() + a
+    }
+    pub fn qint(&self, a: usize) -> usize {
+        self.n + 2 * self.nf() + a
+    }
+    pub fn power(&self, p: usize) -> usize {
+        self.n + 3 * self.nf() + p
+    }
+    pub fn pose_scale(&self) -> f64 {
+        POSE_SCALE
+    }
+    pub fn rate_scale(&self) -> f64 {
+        POSE_SCALE * RATE_SCALE
+    }
+}
+
+/// Everything the state gives at one instant (SI).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Instant {
+    /// Pose, vehicle `x` relative to the window origin at `τ = 0`.
+    pub q: [f64; 6],
+    /// Pose rates (`x`: the speed).
+    pub qd: [f64; 6],
+    /// Generalised magnetic forces `Q_a`.
+    pub gen: [f64; 6],
+    /// `Σ R i²` (W).
+    pub resistive: f64,
+}
+
+/// The coupled system of one period.
+pub(crate) struct Coupled<'a> {
+    pub model: &'a Maglev,
+    pub window: &'a Window,
+    pub layout: Layout,
+    pub speed: f64,
+    /// Values of the locked pose coordinates (x is replaced by `v τ`).
+    pub base: Pose,
+    /// True while the pose is held at its initial value.
+    pub held: bool,
+    dofs: Vec<Dof>,
+    dpsi: Vec<f64>,
+}
+
+impl<'a> Coupled<'a> {
+    pub fn new(
+        model: &'a Maglev,
+        window: &'a Window,
+        layout: Layout,
+        speed: f64,
+        base: Pose,
+    ) -> Coupled<'a> {
+        // Lift, drag and lateral force are outputs even when locked; rotations only when free.
+        let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
+        dofs.extend(layout.free.iter().copied().filter(|d| d.is_rotation()));
+        let n = layout.n;
+        Coupled {
+            model,
+            window,
+            layout,
+            speed,
+            base,
+            held: false,
+            dofs,
+            dpsi: vec![0.0; n],
+        }
+    }
+
+    /// Forces and powers at local time `tau`; writes `dΨ_k/dt` into `dpsi`.
+    pub fn evaluate(&self, tau: f64, y: &[f64], dpsi: &mut [f64]) -> Instant {
+        let lay = &self.layout;
+        let g = &self.model.guideway;
+        let mut out = Instant {
+            q: self.base.q,
+            ..Instant::default()
+        };
+        out.q[0] = self.speed * tau;
+        out.qd[0] = self.speed;
+        for (a, d) in lay.free.iter().enumerate() {
+            out.q[d.index()] = y[lay.pos(a)] * lay.pose_scale();
+            out.qd[d.index()] = y[lay.vel(a)] * lay.rate_scale();
+        }
+        let mut pose = Pose { q: out.q };
+        for k in 0..lay.n {
+            let i = y[k] * lay.i_scale;
+            out.resistive += g.resistance * i * i;
+            let xi = out.q[0] - (self.window.j_rear + k as i64) as f64 * g.pitch;
+            if xi.abs() > self.window.x_edge {
+                dpsi[k] = 0.0;
+                continue;
+            }
+            pose.q[0] = xi;
+            let jet = self
+                .model
+                .flux_jet(&g.coil, &pose, &self.dofs, JetOrder::Gradient);
+            dpsi[k] = (0..6).map(|a| jet.grad[a] * out.qd[a]).sum();
+            for a in 0..6 {
+                out.gen[a] += i * jet.grad[a];
+            }
+        }
+        out
+    }
+}
+
+impl OdeSystem for Coupled<'_> {
+    fn dim(&self) -> usize {
+        self.layout.dim()
+    }
+
+    fn rhs(&mut self, tau: f64, y: &[f64], dydt: &mut [f64]) {
+        let mut dpsi = std::mem::take(&mut self.dpsi);
+        let now = self.evaluate(tau, y, &mut dpsi);
+        let lay = &self.layout;
+        let r = self.model.guideway.resistance;
+        for k in 0..lay.n {
+            dydt[k] = -(r * y[k] * lay.i_scale + dpsi[k]);
+        }
+        self.window.solve_in_place(&mut dydt[..lay.n]);
+        dydt[..lay.n].iter_mut().for_each(|d| *d /= lay.i_scale);
+        self.dpsi = dpsi;
+
+        let vehicle = &self.model.vehicle;
+        let mut damper = 0.0;
+        for (a, d) in lay.free.iter().enumerate() {
+            let qd = now.qd[d.index()];
+            let mut force = now.gen[d.index()];
+            if *d == Dof::Z {
+                force -= vehicle.weight() + vehicle.added_damping * qd;
+                damper = vehicle.added_damping * qd * qd;
+            }
+            let acc = if self.held {
+                0.0
+            } else {
+                force / vehicle.generalised_mass(*d)
+            };
+            dydt[lay.pos(a)] = qd / lay.pose_scale();
+            dydt[lay.vel(a)] = acc / lay.rate_scale();
+            dydt[lay.qint(a)] = now.q[d.index()] / (lay.pose_scale() * lay.period);
+        }
+        let vertical = now.gen[Dof::Z.index()] * now.qd[Dof::Z.index()];
+        let powers = [
+            -now.gen[Dof::X.index()] * self.speed,
+            now.resistive,
+            vertical,
+            damper,
+        ];
+        for (p, value) in powers.iter().enumerate() {
+            dydt[lay.power(p)] = value / lay.e_scale;
+        }
+    }
+}

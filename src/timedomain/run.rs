@@ -1,0 +1,295 @@
+//! [`simulate`]: integrate the coupled equations period by period on the moving window.
+//!
+//! Each coil period is one call of the crate's DOP853 ([`crate::ode::integrate`], error control
+//! on the scaled state of module `rhs`, the step size carried over between periods). Between
+//! periods the window shifts by one coil; the energy of the leaving coil is booked, and the
+//! period integrals (`∫ q dτ`, power integrals) are collected and restarted from zero.
+//! Output: [`Sample`]s at `samples_per_period` equally spaced times of every period (plus the
+//! final time), and one [`PeriodMean`] per period.
+
+use super::energy::{mechanical_energy, EnergyBudget};
+use super::rhs::{Coupled, Instant, Layout, N_POWERS};
+use super::window::Window;
+use super::{SimError, SimSpec, Start};
+use crate::geometry::{Dof, Pose};
+use crate::model::Maglev;
+use crate::ode::{integrate, Options};
+use crate::stability::linear::PULSE_SAMPLES;
+use crate::steady::steady_spectral_grid;
+
+/// Step attempts allowed per coil period.
+const MAX_STEPS_PER_PERIOD: usize = 200_000;
+
+/// The state at one output time (SI; the pose `x` is the vehicle position `v t`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// Pose `(x, y, z, θx, θy, θz)`; `z` is the gap.
+    pub q: [f64; 6],
+    /// Pose rates; `qd[2]` is the vertical speed.
+    pub qd: [f64; 6],
+    /// Lift `Q_z` (N).
+    pub lift: f64,
+    /// Drag `-Q_x` (N).
+    pub drag: f64,
+    /// Lateral force `Q_y` (N).
+    pub lateral: f64,
+    /// Propulsion power `F_p v` = drag · v (W).
+    pub propulsion_power: f64,
+    /// Vertical power `Q_z ż` (W).
+    pub vertical_power: f64,
+    /// Resistive power `Σ R i²` of the window coils (W).
+    pub resistive_power: f64,
+    /// Stored magnetic energy `½ iᵀ L_w i` (J).
+    pub stored_energy: f64,
+    /// Mechanical energy `½ Σ M q̇² + m g z` (J).
+    pub mechanical_energy: f64,
+}
+
+/// Averages over one coil period `[m T, (m+1) T]` (exact integrals, no ripple).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct PeriodMean {
+    /// Mid-period time (s).
+    pub t_mid: f64,
+    /// Mean pose (locked coordinates: their value; `x`: the mid-period position).
+    pub q: [f64; 6],
+    /// Mean pose rates, `(q(t+T) - q(t)) / T`.
+    pub qd: [f64; 6],
+}
+
+/// Work counts of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct RunStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected step attempts.
+    pub rejected: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+}
+
+/// The result of [`simulate`].
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// What was simulated.
+    pub spec: SimSpec,
+    /// Coil period `T` (s).
+    pub period: f64,
+    /// The moving window.
+    pub window: Window,
+    /// Output samples in time order.
+    pub samples: Vec<Sample>,
+    /// One mean per coil period.
+    pub means: Vec<PeriodMean>,
+    /// The energy balance.
+    pub energy: EnergyBudget,
+    /// Work counts.
+    pub stats: RunStats,
+    /// Window currents at the end (A); coil `k` is world coil `window.j_rear + periods + k`.
+    pub final_currents: Vec<f64>,
+    /// Vehicle weight `m g` (N).
+    pub weight: f64,
+}
+
+impl Run {
+    /// Time at which the pose was released (s).
+    pub fn release_time(&self) -> f64 {
+        self.spec.hold_periods as f64 * self.period
+    }
+
+    /// Largest `|ż|` over the output samples (m/s).
+    pub fn max_vertical_speed(&self) -> f64 {
+        self.samples
+            .iter()
+            .map(|s| s.qd[Dof::Z.index()].abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Integrate `spec` on `model`; `progress(done, total)` is called after every coil period.
+pub fn simulate(
+    model: &Maglev,
+    spec: &SimSpec,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Run, SimError> {
+    check(spec)?;
+    let period = spec.period(model);
+    let window = Window::new(model, spec.initial_gap);
+    let (_, pulse) = steady_spectral_grid(model, spec.speed, spec.initial_gap, PULSE_SAMPLES);
+    let i_ref = pulse
+        .g
+        .iter()
+        .fold(0.0_f64, |m, g| m.max(g.abs()))
+        .max(f64::MIN_POSITIVE);
+    let free: Vec<Dof> = model
+        .vehicle
+        .free_dofs
+        .iter()
+        .copied()
+        .filter(|d| *d != Dof::X)
+        .collect();
+    let e_scale = model.guideway.resistance * i_ref * i_ref * period;
+    let layout = Layout {
+        n: window.n,
+        free,
+        i_scale: i_ref,
+        e_scale,
+        period,
+    };
+    let base = Pose::at(0.0, spec.initial_gap);
+    let mut sys = Coupled::new(model, &window, layout.clone(), spec.speed, base);
+
+    let mut y = vec![0.0; layout.dim()];
+    if spec.start == Start::Steady {
+        for (k, yk) in y[..window.n].iter_mut().enumerate() {
+            *yk = pulse.at(-((window.j_rear + k as i64) as f64) * period) / i_ref;
+        }
+    }
+    for (a, d) in layout.free.iter().enumerate() {
+        y[layout.pos(a)] = base.q[d.index()] / layout.pose_scale();
+    }
+
+    let s_per = spec.samples_per_period.max(1);
+    let times: Vec<f64> = (0..s_per)
+        .map(|s| s as f64 * period / s_per as f64)
+        .collect();
+    let mut out = Collector::new(spec.periods * s_per + 1);
+    let first = sys.evaluate(0.0, &y, &mut vec![0.0; window.n]);
+    let mut energy = EnergyBudget {
+        stored_start: window.stored_energy(&currents(&y, &layout)),
+        mechanical_start: mechanical_energy(&model.vehicle, &first.q, &first.qd),
+        ..EnergyBudget::default()
+    };
+    let mut stats = RunStats::default();
+    let mut opts = Options {
+        rtol: spec.rtol,
+        atol: spec.rtol,
+        max_steps: MAX_STEPS_PER_PERIOD,
+        ..Options::default()
+    };
+    let mut means = Vec::with_capacity(spec.periods);
+    for m in 0..spec.periods {
+        sys.held = m < spec.hold_periods;
+        let y_start = y.clone();
+        let mut raw: Vec<(f64, Vec<f64>)> = Vec::with_capacity(s_per);
+        let st = integrate(
+            &mut sys,
+            0.0,
+            &mut y,
+            period,
+            &opts,
+            &times,
+            |tau, state| raw.push((tau, state.to_vec())),
+        )
+        .map_err(|source| SimError::Ode { period: m, source })?;
+        opts.h_init = st.h_last.abs();
+        stats.steps += st.accepted;
+        stats.rejected += st.rejected;
+        stats.rhs_evals += st.rhs_evals;
+        let t0 = m as f64 * period;
+        for (tau, state) in &raw {
+            out.push(&sys, t0, *tau, state);
+        }
+        if m + 1 == spec.periods {
+            out.push(&sys, t0, period, &y);
+        }
+        means.push(period_mean(&layout, &y_start, &y, t0, spec));
+        let mut powers = [0.0; N_POWERS];
+        for (p, w) in powers.iter_mut().enumerate() {
+            *w = y[layout.power(p)] * e_scale;
+            y[layout.power(p)] = 0.0;
+        }
+        energy.add_period(powers);
+        (0..layout.nf()).for_each(|a| y[layout.qint(a)] = 0.0);
+        let i = currents(&y, &layout);
+        energy.carried_out += window.exit_energy(&i);
+        Window::shift(&mut y[..window.n]);
+        progress(m + 1, spec.periods);
+    }
+    let last = sys.evaluate(0.0, &y, &mut vec![0.0; window.n]);
+    energy.stored_end = window.stored_energy(&currents(&y, &layout));
+    energy.mechanical_end = mechanical_energy(&model.vehicle, &last.q, &last.qd);
+    let final_currents = currents(&y, &layout);
+    Ok(Run {
+        spec: spec.clone(),
+        period,
+        window,
+        samples: out.samples,
+        means,
+        energy,
+        stats,
+        final_currents,
+        weight: model.vehicle.weight(),
+    })
+}
+
+fn check(spec: &SimSpec) -> Result<(), SimError> {
+    let bad = |what: &str| Err(SimError::Input(what.to_string()));
+    if !(spec.speed.is_finite() && spec.speed > 0.0) {
+        return bad("speed must be positive and finite");
+    }
+    if !(spec.initial_gap.is_finite() && spec.initial_gap > 0.0) {
+        return bad("initial gap must be positive and finite");
+    }
+    if spec.periods == 0 {
+        return bad("at least one coil period");
+    }
+    if !(spec.rtol.is_finite() && spec.rtol > 1e-14 && spec.rtol < 1.0) {
+        return bad("rtol must be in (1e-14, 1)");
+    }
+    Ok(())
+}
+
+fn currents(y: &[f64], layout: &Layout) -> Vec<f64> {
+    y[..layout.n].iter().map(|c| c * layout.i_scale).collect()
+}
+
+fn period_mean(layout: &Layout, start: &[f64], end: &[f64], t0: f64, spec: &SimSpec) -> PeriodMean {
+    let t_mid = t0 + 0.5 * layout.period;
+    let mut q = [0.0, 0.0, spec.initial_gap, 0.0, 0.0, 0.0];
+    q[0] = spec.speed * t_mid;
+    let mut qd = [spec.speed, 0.0, 0.0, 0.0, 0.0, 0.0];
+    for (a, d) in layout.free.iter().enumerate() {
+        q[d.index()] = end[layout.qint(a)] * layout.pose_scale();
+        qd[d.index()] =
+            (end[layout.pos(a)] - start[layout.pos(a)]) * layout.pose_scale() / layout.period;
+    }
+    PeriodMean { t_mid, q, qd }
+}
+
+/// Turns raw states into [`Sample`]s.
+struct Collector {
+    samples: Vec<Sample>,
+    dpsi: Vec<f64>,
+}
+
+impl Collector {
+    fn new(capacity: usize) -> Collector {
+        Collector {
+            samples: Vec::with_capacity(capacity),
+            dpsi: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, sys: &Coupled<'_>, t0: f64, tau: f64, y: &[f64]) {
+        self.dpsi.resize(sys.layout.n, 0.0);
+        let now: Instant = sys.evaluate(tau, y, &mut self.dpsi);
+        let mut q = now.q;
+        q[0] = sys.speed * (t0 + tau);
+        let vehicle = &sys.model.vehicle;
+        self.samples.push(Sample {
+            t: t0 + tau,
+            q,
+            qd: now.qd,
+            lift: now.gen[Dof::Z.index()],
+            drag: -now.gen[Dof::X.index()],
+            lateral: now.gen[Dof::Y.index()],
+            propulsion_power: -now.gen[Dof::X.index()] * sys.speed,
+            vertical_power: now.gen[Dof::Z.index()] * now.qd[Dof::Z.index()],
+            resistive_power: now.resistive,
+            stored_energy: sys.window.stored_energy(&currents(y, &sys.layout)),
+            mechanical_energy: mechanical_energy(vehicle, &now.q, &now.qd),
+        });
+    }
+}
