@@ -137,3 +137,21 @@ fn no_equilibrium_is_an_outcome() {
     assert!(p.least_damped().is_none());
     assert!(matches!(p.outcome, maglev_damping::stability::curve::Outcome::NoEquilibrium { .. }));
 }
+
+#[test]
+fn floquet_agrees_with_the_time_domain_fit() {
+    // The time-domain fit sees a (mildly) nonlinear oscillation: its ζ differs from the linear
+    // one in proportion to the amplitude (measured: halving the 2.5 mm offset halves the
+    // difference, examples/td_amplitude.rs). Richardson extrapolation of the offsets 2.5 mm and
+    // 1.25 mm to zero amplitude removes that first-order term; what remains is the fit's own
+    // uncertainty, measured at < 2e-6. Tolerance 1e-5, and the raw 1.25 mm fit within 5e-5.
+    let model = two_scm();
+    for v in [10.0, 18.0, 25.0, 40.0] {
+        let floquet = zeta(&model, v);
+        let td = |offset: f64| maglev_damping::timedomain::time_domain_zeta(&model, v, offset, 8.0).unwrap().unwrap().zeta;
+        let (z1, z2) = (td(0.0025), td(0.00125));
+        let extrapolated = 2.0 * z2 - z1;
+        assert!((extrapolated - floquet).abs() < 1e-5, "{v}: extrapolated {extrapolated} vs Floquet {floquet}");
+        assert!((z2 - floquet).abs() < 5e-5, "{v}: fit {z2} vs Floquet {floquet}");
+    }
+}

@@ -7,6 +7,8 @@ use maglev_damping::case::{Case, COIL_04_CASE_TOML, DEFAULT_CASE_TOML, ONE_SCM_C
 use maglev_damping::figures::forces::{forces_figure, ripple_figure};
 use maglev_damping::figures::report_page::{render_html, render_markdown, Comparison, FigureEntry};
 use maglev_damping::figures::stability::damping_figure;
+use maglev_damping::figures::timedomain::{forces_figure as td_forces, motion_figure, power_figure, waveforms_figure, RunLabel};
+use maglev_damping::timedomain::{damping_estimate, simulate, time_domain_zeta, DampingEstimate, Run, SimSpec};
 use maglev_damping::model::Maglev;
 use maglev_damping::report::{prepare_output_dir, write_atomic, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{critical_speeds, stability_curve, Method, StabilityPoint};
@@ -33,7 +35,7 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     let c04 = case(COIL_04_CASE_TOML, "argonne-two-scm-coil-0.4m")?;
     let root = prepare_output_dir(&a.out)?;
     let fig_dir = prepare_output_dir(&root.join("figures"))?;
-    let steps = 5;
+    let steps = 7;
     let bar = progress(steps);
     let start = std::time::Instant::now();
     let mut figures = Vec::new();
@@ -67,13 +69,76 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     let (s2, s1, s04) = (curve(&two), curve(&one), curve(&c04));
     let critical = critical_speeds(&m2, &s2, range, Method::Floquet);
     bar.inc(1);
+    bar.set_message("time-domain runs (Figures 7-10, 12-15)");
+    let m1 = Maglev::from_case(&one);
+    let run = |m: &Maglev, v: f64, z0: f64, distance: f64| -> Result<(Run, Option<DampingEstimate>), AppError> {
+        let r = simulate(m, &SimSpec::new(m, v, z0, distance / v), &mut |_, _| {}).map_err(|e| AppError::Output(e.to_string()))?;
+        let fit = damping_estimate(m, &r);
+        Ok((r, fit))
+    };
+    let (r10, f10) = run(&m2, 10.0, 0.16, 58.0)?;
+    let (r25, f25) = run(&m2, 25.0, 0.20, 120.0)?;
+    let (r1, f1) = run(&m1, 25.0, 0.20, 120.0)?;
+    let (r04, f04) = run(&c04_model, 10.0, 0.16, 58.0)?;
+    let l10 = RunLabel::of(&r10, &two.name);
+    motion_figure(&r10, f10.as_ref(), &l10).write(&fig_dir.join("fig07_motion_10ms"))?;
+    td_forces(&r10, &l10).write(&fig_dir.join("fig08_forces_10ms"))?;
+    power_figure(&r10, &l10).write(&fig_dir.join("fig09_power_10ms"))?;
+    waveforms_figure(&r25, f25.as_ref(), &RunLabel::of(&r25, &two.name)).write(&fig_dir.join("fig10_waveforms_25ms"))?;
+    waveforms_figure(&r1, f1.as_ref(), &RunLabel::of(&r1, &one.name)).write(&fig_dir.join("fig12_one_scm_25ms"))?;
+    let l04 = RunLabel::of(&r04, &c04.name);
+    td_forces(&r04, &l04).write(&fig_dir.join("fig13_forces_coil04"))?;
+    motion_figure(&r04, f04.as_ref(), &l04).write(&fig_dir.join("fig14_motion_coil04"))?;
+    power_figure(&r04, &l04).write(&fig_dir.join("fig15_power_coil04"))?;
+    let sim = |v: f64, z0: f64, d: f64| format!("maglev-damping simulate {{case}} --speed {v} --initial-gap {z0} --distance {d}");
+    for (stem, cap, cmd) in [
+        ("fig07_motion_10ms", "Report Figure 7: gap and vertical speed against time, two SCMs at 10 m/s from a 0.16 m gap over 58 m (steady start), with the fitted damped sinusoid.", sim(10.0, 0.16, 58.0).replace("{case}", "argonne-two-scm")),
+        ("fig08_forces_10ms", "Report Figure 8: lift and drag against time, two SCMs at 10 m/s.", sim(10.0, 0.16, 58.0).replace("{case}", "argonne-two-scm")),
+        ("fig09_power_10ms", "Report Figure 9: power waveforms (propulsion power holding the speed, vertical power f_z v_z, resistive power), two SCMs at 10 m/s.", sim(10.0, 0.16, 58.0).replace("{case}", "argonne-two-scm")),
+        ("fig10_waveforms_25ms", "Report Figure 10: lift, gap and vertical speed, two SCMs at 25 m/s from 0.20 m over 120 m: the oscillation grows slowly (negative damping).", sim(25.0, 0.2, 120.0).replace("{case}", "argonne-two-scm")),
+        ("fig12_one_scm_25ms", "Report Figure 12: one SCM (3000 kg) at 25 m/s from 0.20 m over 120 m: the oscillation decays.", sim(25.0, 0.2, 120.0).replace("{case}", "argonne-one-scm")),
+        ("fig13_forces_coil04", "Report Figure 13: lift and drag against time with 0.4 m coils (pitch 0.5 m) at 10 m/s: smaller coil-passing ripple.", sim(10.0, 0.16, 58.0).replace("{case}", "argonne-two-scm-coil-0.4m")),
+        ("fig14_motion_coil04", "Report Figure 14: gap and vertical speed with 0.4 m coils at 10 m/s.", sim(10.0, 0.16, 58.0).replace("{case}", "argonne-two-scm-coil-0.4m")),
+        ("fig15_power_coil04", "Report Figure 15: power waveforms with 0.4 m coils at 10 m/s.", sim(10.0, 0.16, 58.0).replace("{case}", "argonne-two-scm-coil-0.4m")),
+    ] {
+        figures.push(FigureEntry::new(stem, cap, &cmd));
+    }
+    let zf = |f: &Option<DampingEstimate>| f.as_ref().map_or(f64::NAN, |e| e.zeta);
+    rows.push(Comparison::new("time domain, 10 m/s: final gap", "approaches 0.15 m", format!("{:.4} m (fit z_eq)", f10.as_ref().map_or(f64::NAN, |e| e.equilibrium_gap)), String::from("-")));
+    rows.push(Comparison::new("time domain, 10 m/s: oscillation frequency", "1.72 Hz (10 periods in 5.8 s)", format!("{:.3} Hz", f10.as_ref().map_or(f64::NAN, |e| e.frequency_hz)), String::from("-")));
+    rows.push(Comparison::new("time domain, 10 m/s: max vertical speed", "< 0.1 m/s", format!("{:.3} m/s", r10.max_vertical_speed()), String::from("-")));
+    rows.push(Comparison::new("time domain, 10 m/s: damping factor", "0.043", format!("{:.4}", zf(&f10)), diff(zf(&f10), 0.043)));
+    rows.push(Comparison::new("time domain, 25 m/s from 0.20 m: damping factor", "-0.0015 (slowly growing)", format!("{:.4}", zf(&f25)), diff(zf(&f25), -0.0015)));
+    rows.push(Comparison::new("time domain, one SCM at 25 m/s", "decays", format!("ζ = {:.4}", zf(&f1)), String::from("-")));
+    rows.push(Comparison::new("time domain, 0.4 m coils at 10 m/s: damping factor", "0.036", format!("{:.4}", zf(&f04)), diff(zf(&f04), 0.036)));
+    rows.push(Comparison::new("time domain: energy balance residual (4 runs)", "-", format!("{:.1e} (largest, relative to dissipated energy)", [&r10, &r25, &r1, &r04].iter().map(|r| r.energy.relative_residual().abs()).fold(0.0, f64::max)), String::from("-")));
+    bar.inc(1);
+
+    bar.set_message("Hill and time-domain points on Figure 11");
+    let hill_speeds: Vec<f64> = (1..=12).map(|k| 5.0 * k as f64).collect();
+    let hill = stability_curve(&m2, &hill_speeds, range, Method::Hill);
+    let hill_pts: Vec<(f64, f64)> = hill.iter().filter_map(|p| p.least_damped().map(|m| (p.speed_m_s, m.zeta))).collect();
+    let td_pts: Vec<(f64, f64)> = [10.0, 18.0, 25.0, 40.0]
+        .iter()
+        .filter_map(|&v| time_domain_zeta(&m2, v, 0.005, 8.0).ok().flatten().map(|e| (v, e.zeta)))
+        .collect();
+    let td_one: Vec<(f64, f64)> = [10.0, 25.0, 40.0]
+        .iter()
+        .filter_map(|&v| time_domain_zeta(&m1, v, 0.005, 8.0).ok().flatten().map(|e| (v, e.zeta)))
+        .collect();
+    bar.inc(1);
     let curves: Vec<(String, &[StabilityPoint])> = vec![
         ("two SCMs (Floquet)".into(), &s2),
         ("one SCM (Floquet)".into(), &s1),
         ("two SCMs, 0.4 m coils (Floquet)".into(), &s04),
     ];
-    damping_figure("Magnetic damping factor against speed", &curves, &[]).write(&fig_dir.join("damping"))?;
-    figures.push(FigureEntry::new("damping", "Report Figure 11: damping factor of the heave mode against speed, at the equilibrium gap of each speed, by the Floquet route; one and two SCMs, and two SCMs over 0.4 m coils.", "maglev-damping stability <case> --speeds 5:60:1"));
+    let markers = vec![
+        ("two SCMs (Hill, K = 4)".to_string(), hill_pts),
+        ("two SCMs (time domain, 5 mm offset)".to_string(), td_pts),
+        ("one SCM (time domain, 5 mm offset)".to_string(), td_one),
+    ];
+    damping_figure("Magnetic damping factor against speed", &curves, &markers).write(&fig_dir.join("damping"))?;
+    figures.insert(0, FigureEntry::new("damping", "Report Figure 11: damping factor of the heave mode against speed at the equilibrium gap of each speed: Floquet curves for one and two SCMs and for two SCMs over 0.4 m coils; Hill (K = 4) and time-domain fits (8 s runs from 5 mm above equilibrium) as markers.", "maglev-damping stability <case> --speeds 5:60:1 --method both --check-time-domain 10,18,25,40"));
     stability_table(&[(&two.name, &s2), (&one.name, &s1), (&c04.name, &s04)]).write(&root.join("stability.csv"))?;
     let zeta_at = |pts: &[StabilityPoint], v: f64| pts.iter().find(|p| p.speed_m_s == v).and_then(|p| p.least_damped()).map_or(f64::NAN, |m| m.zeta);
     let freq_at = |pts: &[StabilityPoint], v: f64| pts.iter().find(|p| p.speed_m_s == v).and_then(|p| p.least_damped()).map_or(f64::NAN, |m| m.frequency_hz);

@@ -7,6 +7,8 @@ use maglev_damping::figures::stability::damping_figure;
 use maglev_damping::model::Maglev;
 use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{critical_speeds, stability_curve, Method, Outcome, StabilityPoint};
+use maglev_damping::timedomain::time_domain_zeta;
+use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// Arguments of `stability`.
@@ -23,9 +25,27 @@ pub struct StabilityArgs {
     /// Output folder (default reports/stability/<case>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also fit ζ from time-domain runs (8 s from 5 mm above equilibrium) at these speeds
+    /// (comma list or A:B:STEP), drawn as markers.
+    #[arg(long)]
+    check_time_domain: Option<String>,
     /// Print the points and critical speeds as JSON on stdout.
     #[arg(long)]
     json: bool,
+}
+
+/// A time-domain cross-check point.
+#[derive(serde::Serialize)]
+struct TimeDomainPoint {
+    speed_m_s: f64,
+    zeta: Option<f64>,
+    frequency_hz: Option<f64>,
+    /// |ζ(first half) - ζ(second half)| of the run: the fit's uncertainty.
+    half_spread: Option<f64>,
+    /// Fit residual RMS / amplitude.
+    relative_rms: Option<f64>,
+    /// Why there is no estimate, when there is none.
+    note: Option<String>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -42,12 +62,14 @@ struct Summary<'a> {
     points: &'a [StabilityPoint],
     /// With `--method both`: the largest |ζ_Floquet - ζ_Hill| over the speeds.
     max_route_difference: Option<f64>,
+    time_domain: Vec<TimeDomainPoint>,
 }
 
 /// Run `stability`.
 pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
+    let td_speeds = a.check_time_domain.as_deref().map(parse_speeds).transpose()?.unwrap_or_default();
     let methods: Vec<Method> = match a.method {
         MethodArg::Floquet => vec![Method::Floquet],
         MethodArg::Hill => vec![Method::Hill],
@@ -65,15 +87,18 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
             .fold(0.0, f64::max)
     });
     let points: Vec<StabilityPoint> = curves.concat();
+    let time_domain: Vec<TimeDomainPoint> = td_speeds.par_iter().map(|&v| time_domain_point(&model, v)).collect();
 
     let dir = prepare_output_dir(&out_dir(&a.out, "stability", &case))?;
     table(&points).write(&dir.join("stability.csv"))?;
-    let summary = Summary { case: &case.name, critical_speeds_m_s: &critical, points: &points, max_route_difference };
+    let summary = Summary { case: &case.name, critical_speeds_m_s: &critical, points: &points, max_route_difference, time_domain };
     write_json(&dir.join("stability.json"), &summary)?;
     let title = format!("Magnetic damping factor against speed, {}", case.name);
     let labelled: Vec<(String, &[StabilityPoint])> =
         methods.iter().zip(&curves).map(|(m, c)| (format!("{m:?}").to_lowercase(), c.as_slice())).collect();
-    damping_figure(&title, &labelled, &[]).write(&dir.join("damping"))?;
+    let td: Vec<(f64, f64)> = summary.time_domain.iter().filter_map(|p| Some((p.speed_m_s, p.zeta?))).collect();
+    let markers = if td.is_empty() { vec![] } else { vec![("time domain".to_string(), td)] };
+    damping_figure(&title, &labelled, &markers).write(&dir.join("damping"))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?);
     } else {
@@ -84,6 +109,22 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         }
     }
     Ok(())
+}
+
+fn time_domain_point(model: &Maglev, v: f64) -> TimeDomainPoint {
+    let none = |note: String| TimeDomainPoint { speed_m_s: v, zeta: None, frequency_hz: None, half_spread: None, relative_rms: None, note: Some(note) };
+    match time_domain_zeta(model, v, 0.005, 8.0) {
+        Ok(Some(e)) => TimeDomainPoint {
+            speed_m_s: v,
+            zeta: Some(e.zeta),
+            frequency_hz: Some(e.frequency_hz),
+            half_spread: Some(e.half_spread),
+            relative_rms: Some(e.relative_rms),
+            note: None,
+        },
+        Ok(None) => none("no oscillation to fit".into()),
+        Err(e) => none(e.to_string()),
+    }
 }
 
 fn table(points: &[StabilityPoint]) -> CsvTable {
