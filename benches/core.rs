@@ -18,19 +18,43 @@ fn inductance(c: &mut Criterion) {
     let coil = RectLoop::new(Point3::new(0.3, 0.0, 0.0), 0.5, 0.5);
     let pose = Pose::at(0.1, 0.15);
     c.bench_function("mutual_jet fast path, Hessian in (x, z)", |b| {
-        b.iter(|| mutual_jet(black_box(&magnet), &coil, &pose, &[Dof::X, Dof::Z], JetOrder::Hessian))
+        b.iter(|| {
+            mutual_jet(
+                black_box(&magnet),
+                &coil,
+                &pose,
+                &[Dof::X, Dof::Z],
+                JetOrder::Hessian,
+            )
+        })
     });
-    let rotated = Pose { q: [0.1, 0.02, 0.15, 0.01, -0.02, 0.03] };
+    let rotated = Pose {
+        q: [0.1, 0.02, 0.15, 0.01, -0.02, 0.03],
+    };
     c.bench_function("mutual_jet general path, Hessian in all 6", |b| {
-        b.iter(|| mutual_jet(black_box(&magnet), &coil, &rotated, &Dof::ALL, JetOrder::Hessian))
+        b.iter(|| {
+            mutual_jet(
+                black_box(&magnet),
+                &coil,
+                &rotated,
+                &Dof::ALL,
+                JetOrder::Hessian,
+            )
+        })
     });
 }
 
 fn steady(c: &mut Criterion) {
     let model = Maglev::from_case(&Case::default_case());
-    c.bench_function("steady state, spectral route, 25 m/s", |b| b.iter(|| steady_spectral(&model, black_box(25.0), 0.2)));
-    c.bench_function("steady state, window route, 25 m/s", |b| b.iter(|| steady_window(&model, black_box(25.0), 0.2)));
-    c.bench_function("equilibrium gap, 25 m/s", |b| b.iter(|| equilibrium_gap(&model, black_box(25.0), 0.05, 0.5)));
+    c.bench_function("steady state, spectral route, 25 m/s", |b| {
+        b.iter(|| steady_spectral(&model, black_box(25.0), 0.2))
+    });
+    c.bench_function("steady state, window route, 25 m/s", |b| {
+        b.iter(|| steady_window(&model, black_box(25.0), 0.2))
+    });
+    c.bench_function("equilibrium gap, 25 m/s", |b| {
+        b.iter(|| equilibrium_gap(&model, black_box(25.0), 0.05, 0.5))
+    });
 }
 
 fn stability(c: &mut Criterion) {
@@ -40,7 +64,9 @@ fn stability(c: &mut Criterion) {
     group.sample_size(10);
     let gap = equilibrium_gap(&model, 25.0, 0.05, 0.5).gap().unwrap();
     let lin = LinearModel::new(&model, 25.0, gap);
-    group.bench_function("Floquet monodromy + modes, 25 m/s", |b| b.iter(|| floquet_modes(&lin, 10.4, 1e-11)));
+    group.bench_function("Floquet monodromy + modes, 25 m/s", |b| {
+        b.iter(|| floquet_modes(&lin, 10.4, 1e-11))
+    });
     group.bench_function("one speed point (equilibrium + Floquet), 25 m/s", |b| {
         b.iter(|| stability_point(&model, black_box(25.0), (0.05, 0.5), Method::Floquet))
     });

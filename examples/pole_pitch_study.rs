@@ -13,18 +13,38 @@ fn main() {
     for (name, text) in [("two-scm", None), ("coil-0.4m", Some(COIL_04_CASE_TOML))] {
         for tau in [1.5, 1.65, 1.8, 1.95, 2.1, 2.4] {
             for coupling in [true, false] {
-                let base = match text { Some(t) => Case::from_toml_str(t, name).unwrap(), None => Case::default_case() };
+                let base = match text {
+                    Some(t) => Case::from_toml_str(t, name).unwrap(),
+                    None => Case::default_case(),
+                };
                 let mut case = base.with_field("magnets.pole_pitch_m", tau).unwrap();
                 case.guideway.coupling = coupling;
                 let model = Maglev::from_case(&case);
                 let pts = stability_curve(&model, &speeds, range, Method::Floquet);
-                let z = |v: f64| pts.iter().find(|p| p.speed_m_s == v).and_then(|p| p.least_damped()).map_or(f64::NAN, |m| m.zeta);
-                let (vmin, zmin) = pts.iter().filter_map(|p| p.least_damped().map(|m| (p.speed_m_s, m.zeta))).fold((0.0, f64::MAX), |b, x| if x.1 < b.1 { x } else { b });
+                let z = |v: f64| {
+                    pts.iter()
+                        .find(|p| p.speed_m_s == v)
+                        .and_then(|p| p.least_damped())
+                        .map_or(f64::NAN, |m| m.zeta)
+                };
+                let (vmin, zmin) = pts
+                    .iter()
+                    .filter_map(|p| p.least_damped().map(|m| (p.speed_m_s, m.zeta)))
+                    .fold((0.0, f64::MAX), |b, x| if x.1 < b.1 { x } else { b });
                 let crit = critical_speeds(&model, &pts, range, Method::Floquet);
                 let s10 = steady_spectral(&model, 10.0, 0.2);
-                println!("{name},{tau},{coupling},{:.1},{:.2},{:.5},{:.5},{:.5},{vmin},{:?},{:.4}",
-                    steady_spectral(&model, 20.0, 0.2).mean_lift(), steady_spectral(&model, 100.0, 0.2).lift_to_drag(),
-                    z(10.0), z(24.0), zmin, crit.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>(), s10.lift_ripple.peak_to_peak_over_mean);
+                println!(
+                    "{name},{tau},{coupling},{:.1},{:.2},{:.5},{:.5},{:.5},{vmin},{:?},{:.4}",
+                    steady_spectral(&model, 20.0, 0.2).mean_lift(),
+                    steady_spectral(&model, 100.0, 0.2).lift_to_drag(),
+                    z(10.0),
+                    z(24.0),
+                    zmin,
+                    crit.iter()
+                        .map(|v| (v * 100.0).round() / 100.0)
+                        .collect::<Vec<_>>(),
+                    s10.lift_ripple.peak_to_peak_over_mean
+                );
             }
         }
     }

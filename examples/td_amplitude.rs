@@ -8,7 +8,10 @@ fn main() {
     for v in [18.0, 40.0] {
         for off in [0.01, 0.005, 0.0025, 0.00125] {
             let e = time_domain_zeta(&model, v, off, 8.0).unwrap().unwrap();
-            println!("v={v} offset={off} zeta={:.7} spread={:.2e} rms={:.3e}", e.zeta, e.half_spread, e.relative_rms);
+            println!(
+                "v={v} offset={off} zeta={:.7} spread={:.2e} rms={:.3e}",
+                e.zeta, e.half_spread, e.relative_rms
+            );
         }
     }
 }

@@ -70,7 +70,9 @@ pub struct Pose {
 impl Pose {
     /// Pose at longitudinal position `x` and gap `z`, no lateral offset, no rotation.
     pub fn at(x: f64, z: f64) -> Pose {
-        Pose { q: [x, 0.0, z, 0.0, 0.0, 0.0] }
+        Pose {
+            q: [x, 0.0, z, 0.0, 0.0, 0.0],
+        }
     }
 
     /// True when all three angles are exactly zero.
@@ -140,7 +142,11 @@ pub struct RectLoop {
 impl RectLoop {
     /// Loop centred at `center` with sides `length_x` (along x) and `width_y` (along y).
     pub fn new(center: Point3<f64>, length_x: f64, width_y: f64) -> RectLoop {
-        RectLoop { center, length_x, width_y }
+        RectLoop {
+            center,
+            length_x,
+            width_y,
+        }
     }
 
     /// The four corners, counter-clockwise seen from +z, starting at (-x, -y).
@@ -191,11 +197,15 @@ mod tests {
     #[test]
     fn pose_maps_points_with_documented_rotation_order() {
         // Yaw of 90 degrees turns body +x into world +y; the translation then adds.
-        let pose = Pose { q: [1.0, 2.0, 0.3, 0.0, 0.0, std::f64::consts::FRAC_PI_2] };
+        let pose = Pose {
+            q: [1.0, 2.0, 0.3, 0.0, 0.0, std::f64::consts::FRAC_PI_2],
+        };
         let p = pose.to_world(&Point3::new(1.0, 0.0, 0.0));
         assert!((p - Point3::new(1.0, 3.0, 0.3)).norm() < 1e-15);
         // Pitch of +90 degrees turns body +x into world -z (right-handed about +y).
-        let pose = Pose { q: [0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0] };
+        let pose = Pose {
+            q: [0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0],
+        };
         let p = pose.to_world(&Point3::new(1.0, 0.0, 0.0));
         assert!((p - Point3::new(0.0, 0.0, -1.0)).norm() < 1e-15);
     }
@@ -208,7 +218,10 @@ mod tests {
             assert_eq!(s[k].b, s[(k + 1) % 4].a);
         }
         // Signed area from the shoelace formula is positive for counter-clockwise circulation.
-        let area: f64 = s.iter().map(|g| 0.5 * (g.a.x * g.b.y - g.b.x * g.a.y)).sum();
+        let area: f64 = s
+            .iter()
+            .map(|g| 0.5 * (g.a.x * g.b.y - g.b.x * g.a.y))
+            .sum();
         assert!((area - l.area()).abs() < 1e-15);
         assert!((s.iter().map(Segment::length).sum::<f64>() - l.perimeter()).abs() < 1e-15);
     }

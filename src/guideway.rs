@@ -55,7 +55,13 @@ impl Guideway {
                 neighbour_mutuals.push(lm);
             }
         }
-        Guideway { coil, pitch, resistance, self_inductance, neighbour_mutuals }
+        Guideway {
+            coil,
+            pitch,
+            resistance,
+            self_inductance,
+            neighbour_mutuals,
+        }
     }
 
     /// Time constant L0 / R of an isolated coil (s).

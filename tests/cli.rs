@@ -16,17 +16,27 @@ fn repo(rel: &str) -> PathBuf {
 fn expected_message(path: &Path) -> String {
     let text = std::fs::read_to_string(path).unwrap();
     let first = text.lines().next().unwrap_or_default();
-    first.strip_prefix("# expect: ").unwrap_or_else(|| panic!("{} lacks '# expect:'", path.display())).to_string()
+    first
+        .strip_prefix("# expect: ")
+        .unwrap_or_else(|| panic!("{} lacks '# expect:'", path.display()))
+        .to_string()
 }
 
 #[test]
 fn every_bad_case_gives_one_clear_error_exit_2_and_no_output() {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(repo("tests/cases/bad")).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(repo("tests/cases/bad"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.sort();
     assert!(files.len() >= 10);
     for file in files {
         let want = expected_message(&file);
-        for sub in [vec!["coil"], vec!["forces", "--speeds", "10:20:10"], vec!["equilibrium", "--speed", "10"]] {
+        for sub in [
+            vec!["coil"],
+            vec!["forces", "--speeds", "10:20:10"],
+            vec!["equilibrium", "--speed", "10"],
+        ] {
             let out_dir = tempfile::tempdir().unwrap();
             let target = out_dir.path().join("out");
             let mut cmd = bin();
@@ -37,11 +47,24 @@ fn every_bad_case_gives_one_clear_error_exit_2_and_no_output() {
             let out = cmd.output().unwrap();
             let stderr = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{}: {stderr}", file.display());
-            assert!(stderr.contains(&want), "{}: expected `{want}` in `{stderr}`", file.display());
+            assert!(
+                stderr.contains(&want),
+                "{}: expected `{want}` in `{stderr}`",
+                file.display()
+            );
             // One message (a TOML syntax error adds the offending line and a caret below it).
-            assert_eq!(stderr.matches("error:").count(), 1, "{}: one message, got `{stderr}`", file.display());
+            assert_eq!(
+                stderr.matches("error:").count(),
+                1,
+                "{}: one message, got `{stderr}`",
+                file.display()
+            );
             assert!(!stderr.contains("panicked"));
-            assert!(!target.exists(), "{}: output written for a bad case", file.display());
+            assert!(
+                !target.exists(),
+                "{}: output written for a bad case",
+                file.display()
+            );
             assert!(out.stdout.is_empty());
         }
     }
@@ -65,16 +88,27 @@ fn bad_arguments_exit_2_without_output() {
             cmd.arg("--out").arg(&target);
         }
         let out = cmd.output().unwrap();
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         assert!(!target.exists());
     }
 }
 
 #[test]
 fn good_cases_run_and_coil_json_has_the_time_constant() {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(repo("cases")).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(repo("cases"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.push(repo("tests/cases/good/all-fields.toml"));
-    for file in files.iter().filter(|f| f.extension().is_some_and(|e| e == "toml")) {
+    for file in files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "toml"))
+    {
         let out = bin().arg("coil").arg(file).arg("--json").output().unwrap();
         assert!(out.status.success(), "{}", file.display());
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -85,11 +119,27 @@ fn good_cases_run_and_coil_json_has_the_time_constant() {
 #[test]
 fn forces_writes_csv_svg_png_and_json_rows() {
     let dir = tempfile::tempdir().unwrap();
-    let out = bin().args(["forces", "--speeds", "10:30:10", "--gap", "0.2", "--json", "--out"]).arg(dir.path()).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args([
+            "forces", "--speeds", "10:30:10", "--gap", "0.2", "--json", "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(rows.as_array().unwrap().len(), 3);
-    for f in ["forces.csv", "forces.svg", "forces.png", "ripple.svg", "ripple.png"] {
+    for f in [
+        "forces.csv",
+        "forces.svg",
+        "forces.png",
+        "ripple.svg",
+        "ripple.png",
+    ] {
         assert!(dir.path().join(f).exists(), "{f}");
     }
     let csv = std::fs::read_to_string(dir.path().join("forces.csv")).unwrap();
@@ -99,11 +149,17 @@ fn forces_writes_csv_svg_png_and_json_rows() {
 
 #[test]
 fn equilibrium_reports_no_equilibrium_as_an_outcome() {
-    let out = bin().args(["equilibrium", "--speed", "0.5", "--json"]).output().unwrap();
+    let out = bin()
+        .args(["equilibrium", "--speed", "0.5", "--json"])
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["outcome"], "lift_below_weight");
-    let out = bin().args(["equilibrium", "--speed", "10", "--json"]).output().unwrap();
+    let out = bin()
+        .args(["equilibrium", "--speed", "10", "--json"])
+        .output()
+        .unwrap();
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["outcome"], "found");
     let gap = v["gap"].as_f64().unwrap();

@@ -35,7 +35,10 @@ fn neighbour_mutuals_are_negative_and_decay() {
     assert!(l.windows(2).all(|w| w[1].abs() < w[0].abs()));
     let ratio = l[l.len() - 1] / l[l.len() - 2];
     let m = l.len() as f64;
-    assert!((ratio - ((m - 1.0) / m).powi(3)).abs() < 0.05, "far decay {ratio}");
+    assert!(
+        (ratio - ((m - 1.0) / m).powi(3)).abs() < 0.05,
+        "far decay {ratio}"
+    );
 }
 
 /// Relative difference.
@@ -53,8 +56,18 @@ fn spectral_and_window_routes_agree() {
         for v in [5.0, 25.0, 60.0] {
             let s = steady_spectral(&model, v, 0.2);
             let w = steady_window(&model, v, 0.2);
-            assert!(rel(s.mean_lift(), w.mean_lift()) < TOL, "lift {v}: {} {}", s.mean_lift(), w.mean_lift());
-            assert!(rel(s.mean_drag(), w.mean_drag()) < TOL, "drag {v}: {} {}", s.mean_drag(), w.mean_drag());
+            assert!(
+                rel(s.mean_lift(), w.mean_lift()) < TOL,
+                "lift {v}: {} {}",
+                s.mean_lift(),
+                w.mean_lift()
+            );
+            assert!(
+                rel(s.mean_drag(), w.mean_drag()) < TOL,
+                "drag {v}: {} {}",
+                s.mean_drag(),
+                w.mean_drag()
+            );
             for (a, b) in s.lift.iter().zip(&w.lift) {
                 assert!((a - b).abs() < TOL * s.mean_lift(), "lift waveform {v}");
             }
@@ -90,8 +103,14 @@ fn single_loop_over_a_sinusoidal_flux_matches_the_closed_form() {
     let t = |s: usize| s as f64 * dt;
     let emf: Vec<f64> = (0..n).map(|s| v * k * psi * (omega * t(s)).sin()).collect();
     let g = solve_pulse(&emf, dt, r, |_| l);
-    let lift = (0..n).map(|s| g[s] * (-k * psi * (omega * t(s)).cos())).sum::<f64>() / n as f64;
-    let drag = -(0..n).map(|s| g[s] * (-k * psi * (omega * t(s)).sin())).sum::<f64>() / n as f64;
+    let lift = (0..n)
+        .map(|s| g[s] * (-k * psi * (omega * t(s)).cos()))
+        .sum::<f64>()
+        / n as f64;
+    let drag = -(0..n)
+        .map(|s| g[s] * (-k * psi * (omega * t(s)).sin()))
+        .sum::<f64>()
+        / n as f64;
     let den = 2.0 * (r * r + omega * omega * l * l);
     // Tolerance 1e-9: the discrete Fourier solve is exact for a single harmonic; what remains is
     // the round-off of the FFT (1e-15) amplified by ωL/R ~ 1e4.
@@ -106,11 +125,23 @@ fn report_figure6_two_scms_at_20_cm() {
     // lift/drag ratio is about 30. Ours (pole pitch 1.8 m, coupling on), pinned to 1e-6
     // relative (the agreement of the two independent routes is 1e-7).
     let model = two_scm();
-    let pinned = [(20.0, 47_995.600, 6_619.1377), (25.0, 51_159.382, 5_672.2385), (100.0, 0.0, 0.0)];
+    let pinned = [
+        (20.0, 47_995.6, 6_619.137_7),
+        (25.0, 51_159.382, 5_672.238_5),
+        (100.0, 0.0, 0.0),
+    ];
     for (v, lift, drag) in pinned.iter().take(2) {
         let s = steady_spectral(&model, *v, 0.2);
-        assert!(rel(s.mean_lift(), *lift) < 1e-6, "lift at {v}: {}", s.mean_lift());
-        assert!(rel(s.mean_drag(), *drag) < 1e-6, "drag at {v}: {}", s.mean_drag());
+        assert!(
+            rel(s.mean_lift(), *lift) < 1e-6,
+            "lift at {v}: {}",
+            s.mean_lift()
+        );
+        assert!(
+            rel(s.mean_drag(), *drag) < 1e-6,
+            "drag at {v}: {}",
+            s.mean_drag()
+        );
     }
     // Shape: lift rises and drag falls with speed above the drag peak.
     let s = |v| steady_spectral(&model, v, 0.2);
@@ -126,14 +157,19 @@ fn equilibrium_gap_balances_the_weight() {
     let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
     for v in [10.0, 25.0] {
         let eq = equilibrium_gap(&model, v, lo, hi);
-        let Equilibrium::Found { gap, stiffness } = eq else { panic!("no equilibrium at {v}: {eq:?}") };
+        let Equilibrium::Found { gap, stiffness } = eq else {
+            panic!("no equilibrium at {v}: {eq:?}")
+        };
         let lift = steady_spectral(&model, v, gap).mean_lift();
         // Gap tolerance 1e-10 m times the stiffness (~1e6 N/m) bounds the force error at 1e-4 N.
         assert!((lift - model.vehicle.weight()).abs() < 1e-3, "{v}: {lift}");
         assert!(stiffness > 0.0);
     }
     // At walking pace the lift cannot carry 6 t at any gap in range: an outcome, not a crash.
-    assert!(matches!(equilibrium_gap(&model, 0.5, lo, hi), Equilibrium::LiftBelowWeight { .. }));
+    assert!(matches!(
+        equilibrium_gap(&model, 0.5, lo, hi),
+        Equilibrium::LiftBelowWeight { .. }
+    ));
     // One SCM, 3000 kg: an equilibrium exists at 25 m/s.
     let one = Maglev::from_case(&Case::from_toml_str(ONE_SCM_CASE_TOML, "o").unwrap());
     assert!(equilibrium_gap(&one, 25.0, lo, hi).gap().is_some());

@@ -174,7 +174,10 @@ fn default_samples_per_period() -> usize {
 
 impl Default for OperatingSpec {
     fn default() -> Self {
-        OperatingSpec { gap_min_m: default_gap_min(), gap_max_m: default_gap_max() }
+        OperatingSpec {
+            gap_min_m: default_gap_min(),
+            gap_max_m: default_gap_max(),
+        }
     }
 }
 
@@ -244,12 +247,18 @@ impl Case {
                 })
             }
             toml::Value::Float(_) => toml::Value::Float(value),
-            _ => return Err(CaseError::UnknownField { field: path.to_string() }),
+            _ => {
+                return Err(CaseError::UnknownField {
+                    field: path.to_string(),
+                })
+            }
         };
-        let case: Case = v.try_into().map_err(|e: toml::de::Error| CaseError::Parse {
-            origin: "case".into(),
-            message: e.to_string(),
-        })?;
+        let case: Case = v
+            .try_into()
+            .map_err(|e: toml::de::Error| CaseError::Parse {
+                origin: "case".into(),
+                message: e.to_string(),
+            })?;
         case.validate()?;
         Ok(case)
     }

@@ -47,9 +47,17 @@ impl CaseError {
     /// Attach the source name to a validation error.
     pub fn with_origin(self, origin: &str) -> CaseError {
         match self {
-            CaseError::Invalid { field, value, allowed, .. } => {
-                CaseError::Invalid { origin: origin.to_string(), field, value, allowed }
-            }
+            CaseError::Invalid {
+                field,
+                value,
+                allowed,
+                ..
+            } => CaseError::Invalid {
+                origin: origin.to_string(),
+                field,
+                value,
+                allowed,
+            },
             other => other,
         }
     }
@@ -71,7 +79,11 @@ fn check_range(field: &str, value: f64, lo: f64, hi: f64, open_lo: bool) -> Resu
         Ok(())
     } else {
         let bracket = if open_lo { "(" } else { "[" };
-        Err(invalid(field, value, format!("a finite number in {bracket}{lo}, {hi}]")))
+        Err(invalid(
+            field,
+            value,
+            format!("a finite number in {bracket}{lo}, {hi}]"),
+        ))
     }
 }
 
@@ -95,8 +107,20 @@ impl Case {
         let g = &self.guideway;
         check_range("guideway.coil_length_m", g.coil_length_m, 0.0, 100.0, true)?;
         check_range("guideway.coil_width_m", g.coil_width_m, 0.0, 100.0, true)?;
-        check_range("guideway.conductor_area_m2", g.conductor_area_m2, 0.0, 1.0, true)?;
-        check_range("guideway.conductivity_s_m", g.conductivity_s_m, 0.0, 1e10, true)?;
+        check_range(
+            "guideway.conductor_area_m2",
+            g.conductor_area_m2,
+            0.0,
+            1.0,
+            true,
+        )?;
+        check_range(
+            "guideway.conductivity_s_m",
+            g.conductivity_s_m,
+            0.0,
+            1e10,
+            true,
+        )?;
         let side = g.conductor_area_m2.sqrt();
         // Neighbouring conductors must not overlap, and a loop must have an opening.
         check_range("guideway.coil_spacing_m", g.coil_spacing_m, side, 100.0, false).map_err(
@@ -132,7 +156,10 @@ impl Case {
             return Err(invalid(
                 "magnets.pole_pitch_m",
                 m.pole_pitch_m,
-                format!(">= magnets.length_m = {} m (else neighbouring magnets overlap)", m.length_m),
+                format!(
+                    ">= magnets.length_m = {} m (else neighbouring magnets overlap)",
+                    m.length_m
+                ),
             ));
         }
         Ok(())
@@ -142,22 +169,49 @@ impl Case {
         let v = &self.vehicle;
         check_range("vehicle.mass_kg", v.mass_kg, 0.0, 1e9, true)?;
         check_range("vehicle.gravity_m_s2", v.gravity_m_s2, 0.0, 1000.0, false)?;
-        check_range("vehicle.added_damping_n_s_m", v.added_damping_n_s_m, 0.0, 1e12, false)?;
+        check_range(
+            "vehicle.added_damping_n_s_m",
+            v.added_damping_n_s_m,
+            0.0,
+            1e12,
+            false,
+        )?;
         if v.free_dofs.is_empty() {
-            return Err(invalid("vehicle.free_dofs", "[]", "a non-empty list of y, z, roll, pitch, yaw"));
+            return Err(invalid(
+                "vehicle.free_dofs",
+                "[]",
+                "a non-empty list of y, z, roll, pitch, yaw",
+            ));
         }
         for (k, name) in v.free_dofs.iter().enumerate() {
             let field = format!("vehicle.free_dofs[{k}]");
-            let dof = Dof::from_name(name)
-                .ok_or_else(|| invalid(&field, format!("\"{name}\""), "one of y, z, roll, pitch, yaw"))?;
+            let dof = Dof::from_name(name).ok_or_else(|| {
+                invalid(
+                    &field,
+                    format!("\"{name}\""),
+                    "one of y, z, roll, pitch, yaw",
+                )
+            })?;
             if dof == Dof::X {
-                return Err(invalid(&field, "\"x\"", "one of y, z, roll, pitch, yaw (the speed is held)"));
+                return Err(invalid(
+                    &field,
+                    "\"x\"",
+                    "one of y, z, roll, pitch, yaw (the speed is held)",
+                ));
             }
             if v.free_dofs[..k].contains(name) {
-                return Err(invalid(&field, format!("\"{name}\""), "a name not already listed"));
+                return Err(invalid(
+                    &field,
+                    format!("\"{name}\""),
+                    "a name not already listed",
+                ));
             }
             if dof.is_rotation() && v.inertia_kg_m2.is_none() {
-                return Err(invalid(&field, format!("\"{name}\""), "a translation unless vehicle.inertia_kg_m2 is given"));
+                return Err(invalid(
+                    &field,
+                    format!("\"{name}\""),
+                    "a translation unless vehicle.inertia_kg_m2 is given",
+                ));
             }
         }
         if let Some(j) = v.inertia_kg_m2 {
@@ -184,10 +238,26 @@ impl Case {
 
     fn validate_numerics(&self) -> Result<(), CaseError> {
         let n = &self.numerics;
-        check_range("numerics.window_tolerance", n.window_tolerance, 1e-15, 1e-2, false)?;
-        check_range("numerics.coupling_tolerance", n.coupling_tolerance, 1e-9, 1e-1, false)?;
+        check_range(
+            "numerics.window_tolerance",
+            n.window_tolerance,
+            1e-15,
+            1e-2,
+            false,
+        )?;
+        check_range(
+            "numerics.coupling_tolerance",
+            n.coupling_tolerance,
+            1e-9,
+            1e-1,
+            false,
+        )?;
         if !(8..=4096).contains(&n.samples_per_period) {
-            return Err(invalid("numerics.samples_per_period", n.samples_per_period, "an integer in [8, 4096]"));
+            return Err(invalid(
+                "numerics.samples_per_period",
+                n.samples_per_period,
+                "an integer in [8, 4096]",
+            ));
         }
         Ok(())
     }

@@ -14,10 +14,16 @@ const EMBEDDED: [(&str, &str); 3] = [
 /// Load the case at `arg` (a path, or the name of an embedded case); none: the default case.
 pub fn load_case(arg: &Option<PathBuf>) -> Result<Case, AppError> {
     let Some(path) = arg else {
-        return Ok(Case::from_toml_str(DEFAULT_CASE_TOML, "embedded default case")?);
+        return Ok(Case::from_toml_str(
+            DEFAULT_CASE_TOML,
+            "embedded default case",
+        )?);
     };
     if !path.exists() {
-        if let Some((name, text)) = EMBEDDED.iter().find(|(n, _)| Path::new(n) == path.as_path()) {
+        if let Some((name, text)) = EMBEDDED
+            .iter()
+            .find(|(n, _)| Path::new(n) == path.as_path())
+        {
             return Ok(Case::from_toml_str(text, &format!("embedded case {name}"))?);
         }
     }
@@ -26,14 +32,18 @@ pub fn load_case(arg: &Option<PathBuf>) -> Result<Case, AppError> {
 
 /// Parse `A:B:STEP` (inclusive of B within half a step) into a list of values, each `> 0`.
 pub fn parse_speeds(text: &str) -> Result<Vec<f64>, AppError> {
-    let bad = |why: &str| AppError::Input(format!("--speeds `{text}`: {why}; expected A:B:STEP with 0 < A <= B and STEP > 0, or a comma list"));
+    let bad = |why: &str| {
+        AppError::Input(format!("--speeds `{text}`: {why}; expected A:B:STEP with 0 < A <= B and STEP > 0, or a comma list"))
+    };
     let values: Vec<f64> = if text.contains(':') {
         let parts: Vec<f64> = text
             .split(':')
             .map(|p| p.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| bad("not a number"))?;
-        let [a, b, step] = parts[..] else { return Err(bad("needs three fields")) };
+        let [a, b, step] = parts[..] else {
+            return Err(bad("needs three fields"));
+        };
         if !(a.is_finite() && b.is_finite() && step.is_finite() && step > 0.0 && a <= b) {
             return Err(bad("bad range"));
         }
@@ -43,9 +53,16 @@ pub fn parse_speeds(text: &str) -> Result<Vec<f64>, AppError> {
         }
         (0..n).map(|k| a + k as f64 * step).collect()
     } else {
-        text.split(',').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad("not a number"))?
+        text.split(',')
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad("not a number"))?
     };
-    if values.is_empty() || values.iter().any(|v| !(v.is_finite() && *v > 0.0 && *v <= 2000.0)) {
+    if values.is_empty()
+        || values
+            .iter()
+            .any(|v| !(v.is_finite() && *v > 0.0 && *v <= 2000.0))
+    {
         return Err(bad("every speed must be in (0, 2000] m/s"));
     }
     Ok(values)
@@ -68,13 +85,16 @@ pub fn check_speed(name: &str, v: f64) -> Result<f64, AppError> {
     if v.is_finite() && v > 0.0 && v <= 2000.0 {
         Ok(v)
     } else {
-        Err(AppError::Input(format!("{name} = {v} m/s is not allowed: must be in (0, 2000] m/s")))
+        Err(AppError::Input(format!(
+            "{name} = {v} m/s is not allowed: must be in (0, 2000] m/s"
+        )))
     }
 }
 
 /// The output folder: `--out` or `reports/<command>/<case name>`.
 pub fn out_dir(arg: &Option<PathBuf>, command: &str, case: &Case) -> PathBuf {
-    arg.clone().unwrap_or_else(|| PathBuf::from("reports").join(command).join(&case.name))
+    arg.clone()
+        .unwrap_or_else(|| PathBuf::from("reports").join(command).join(&case.name))
 }
 
 #[cfg(test)]

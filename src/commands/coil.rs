@@ -40,7 +40,10 @@ pub fn run(a: CoilArgs) -> Result<(), AppError> {
         neighbour_mutuals_h: g.neighbour_mutuals.clone(),
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report).map_err(|e| AppError::Output(e.to_string()))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(|e| AppError::Output(e.to_string()))?
+        );
         return Ok(());
     }
     println!("case {}", report.case);
@@ -48,12 +51,24 @@ pub fn run(a: CoilArgs) -> Result<(), AppError> {
     println!("  resistance R          {:.6e} ohm", report.resistance_ohm);
     println!("  self inductance L0    {:.6e} H", report.self_inductance_h);
     println!("  time constant L0/R    {:.5} s", report.time_constant_s);
-    println!("  slowest row decay     {:.5} s  (max over wavenumber of Λ/R)", report.slowest_time_constant_s);
+    println!(
+        "  slowest row decay     {:.5} s  (max over wavenumber of Λ/R)",
+        report.slowest_time_constant_s
+    );
     for (m, lm) in report.neighbour_mutuals_h.iter().enumerate().take(5) {
-        println!("  L_{}                   {:.6e} H  ({:+.3} % of L0)", m + 1, lm, 100.0 * lm / g.self_inductance);
+        println!(
+            "  L_{}                   {:.6e} H  ({:+.3} % of L0)",
+            m + 1,
+            lm,
+            100.0 * lm / g.self_inductance
+        );
     }
     if report.neighbour_mutuals_h.len() > 5 {
-        println!("  ... {} neighbours kept (|L_m| >= {:e} L0)", report.neighbour_mutuals_h.len(), case.numerics.coupling_tolerance);
+        println!(
+            "  ... {} neighbours kept (|L_m| >= {:e} L0)",
+            report.neighbour_mutuals_h.len(),
+            case.numerics.coupling_tolerance
+        );
     }
     Ok(())
 }

@@ -49,7 +49,10 @@ pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
         result,
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report).map_err(|e| AppError::Output(e.to_string()))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(|e| AppError::Output(e.to_string()))?
+        );
         return Ok(());
     }
     match &report.result {

@@ -40,32 +40,63 @@ pub fn run(a: ForcesArgs) -> Result<(), AppError> {
     forces_figure(&rows, &case.name).write(&dir.join("forces"))?;
     ripple_figure(&rows, &case.name).write(&dir.join("ripple"))?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| AppError::Output(e.to_string()))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| AppError::Output(e.to_string()))?
+        );
     } else {
         let best = rows.iter().map(|r| r.lift_to_drag).fold(f64::MIN, f64::max);
-        eprintln!("{} speeds, gap {gap} m: max lift/drag {best:.2}; wrote {}", rows.len(), dir.display());
+        eprintln!(
+            "{} speeds, gap {gap} m: max lift/drag {best:.2}; wrote {}",
+            rows.len(),
+            dir.display()
+        );
     }
     Ok(())
 }
 
 fn table(rows: &[ForceRow]) -> CsvTable {
     let h = rows.first().map_or(0, |r| r.lift_harmonics.len().min(4));
-    let mut header: Vec<String> = ["speed_m_s", "gap_m", "lift_n", "drag_n", "lateral_n", "lift_to_drag", "lift_ripple_pp", "drag_ripple_pp"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let mut header: Vec<String> = [
+        "speed_m_s",
+        "gap_m",
+        "lift_n",
+        "drag_n",
+        "lateral_n",
+        "lift_to_drag",
+        "lift_ripple_pp",
+        "drag_ripple_pp",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     header.extend((1..=h).map(|k| format!("lift_h{k}")));
     header.extend((1..=h).map(|k| format!("drag_h{k}")));
-    header.extend(["resistive_power_w".to_string(), "energy_residual".to_string()]);
+    header.extend([
+        "resistive_power_w".to_string(),
+        "energy_residual".to_string(),
+    ]);
     let mut t = CsvTable::new(header);
     for r in rows {
-        let mut row: Vec<CsvValue> = [r.speed_m_s, r.gap_m, r.lift_n, r.drag_n, r.lateral_n, r.lift_to_drag, r.lift_ripple_pp, r.drag_ripple_pp]
-            .into_iter()
-            .map(CsvValue::from)
-            .collect();
+        let mut row: Vec<CsvValue> = [
+            r.speed_m_s,
+            r.gap_m,
+            r.lift_n,
+            r.drag_n,
+            r.lateral_n,
+            r.lift_to_drag,
+            r.lift_ripple_pp,
+            r.drag_ripple_pp,
+        ]
+        .into_iter()
+        .map(CsvValue::from)
+        .collect();
         row.extend(r.lift_harmonics.iter().take(h).map(|&x| CsvValue::from(x)));
         row.extend(r.drag_harmonics.iter().take(h).map(|&x| CsvValue::from(x)));
-        row.extend([CsvValue::from(r.resistive_power_w), CsvValue::from(r.energy_residual)]);
+        row.extend([
+            CsvValue::from(r.resistive_power_w),
+            CsvValue::from(r.energy_residual),
+        ]);
         t.push(row);
     }
     t

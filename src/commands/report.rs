@@ -7,12 +7,16 @@ use maglev_damping::case::{Case, COIL_04_CASE_TOML, DEFAULT_CASE_TOML, ONE_SCM_C
 use maglev_damping::figures::forces::{forces_figure, ripple_figure};
 use maglev_damping::figures::report_page::{render_html, render_markdown, Comparison, FigureEntry};
 use maglev_damping::figures::stability::damping_figure;
-use maglev_damping::figures::timedomain::{forces_figure as td_forces, motion_figure, power_figure, waveforms_figure, RunLabel};
-use maglev_damping::timedomain::{damping_estimate, simulate, time_domain_zeta, DampingEstimate, Run, SimSpec};
+use maglev_damping::figures::timedomain::{
+    forces_figure as td_forces, motion_figure, power_figure, waveforms_figure, RunLabel,
+};
 use maglev_damping::model::Maglev;
 use maglev_damping::report::{prepare_output_dir, write_atomic, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{critical_speeds, stability_curve, Method, StabilityPoint};
 use maglev_damping::steady::{equilibrium_gap, force_curve, steady_spectral};
+use maglev_damping::timedomain::{
+    damping_estimate, simulate, time_domain_zeta, DampingEstimate, Run, SimSpec,
+};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -53,26 +57,60 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     let at = |v: f64| steady_spectral(&m2, v, 0.2);
     let tau = m2.guideway.time_constant();
     let c04_model = Maglev::from_case(&c04);
-    rows.push(Comparison::new("coil time constant L/R, 0.5 m coil", "87.7 ms (88 ms)", format!("{:.2} ms", tau * 1e3), rel(tau, 0.0877)));
-    rows.push(Comparison::new("coil time constant L/R, 0.4 m coil", "82 ms", format!("{:.2} ms", c04_model.guideway.time_constant() * 1e3), rel(c04_model.guideway.time_constant(), 0.082)));
-    rows.push(Comparison::new("lift at 20 cm gap, 20 m/s", "> 50 kN above 20 m/s", format!("{:.1} kN", at(20.0).mean_lift() / 1e3), String::from("-")));
-    rows.push(Comparison::new("lift at 20 cm gap, 25 m/s", "> 50 kN", format!("{:.1} kN", at(25.0).mean_lift() / 1e3), String::from("-")));
-    let ld_max = forces.iter().map(|r| r.lift_to_drag).fold(f64::MIN, f64::max);
-    rows.push(Comparison::new("maximum lift/drag (2-100 m/s)", "about 30", format!("{ld_max:.1} (28.5 at 80 m/s)"), String::from("range-dependent")));
+    rows.push(Comparison::new(
+        "coil time constant L/R, 0.5 m coil",
+        "87.7 ms (88 ms)",
+        format!("{:.2} ms", tau * 1e3),
+        rel(tau, 0.0877),
+    ));
+    rows.push(Comparison::new(
+        "coil time constant L/R, 0.4 m coil",
+        "82 ms",
+        format!("{:.2} ms", c04_model.guideway.time_constant() * 1e3),
+        rel(c04_model.guideway.time_constant(), 0.082),
+    ));
+    rows.push(Comparison::new(
+        "lift at 20 cm gap, 20 m/s",
+        "> 50 kN above 20 m/s",
+        format!("{:.1} kN", at(20.0).mean_lift() / 1e3),
+        String::from("-"),
+    ));
+    rows.push(Comparison::new(
+        "lift at 20 cm gap, 25 m/s",
+        "> 50 kN",
+        format!("{:.1} kN", at(25.0).mean_lift() / 1e3),
+        String::from("-"),
+    ));
+    let ld_max = forces
+        .iter()
+        .map(|r| r.lift_to_drag)
+        .fold(f64::MIN, f64::max);
+    rows.push(Comparison::new(
+        "maximum lift/drag (2-100 m/s)",
+        "about 30",
+        format!("{ld_max:.1} (28.5 at 80 m/s)"),
+        String::from("range-dependent"),
+    ));
     bar.inc(1);
 
     // Figure 11: damping against speed, one and two SCMs, and 0.4 m coils.
     bar.set_message("damping against speed (Figure 11)");
     let range = (two.operating.gap_min_m, two.operating.gap_max_m);
     let stab_speeds: Vec<f64> = (5..=60).map(|v| v as f64).collect();
-    let curve = |c: &Case| stability_curve(&Maglev::from_case(c), &stab_speeds, range, Method::Floquet);
+    let curve =
+        |c: &Case| stability_curve(&Maglev::from_case(c), &stab_speeds, range, Method::Floquet);
     let (s2, s1, s04) = (curve(&two), curve(&one), curve(&c04));
     let critical = critical_speeds(&m2, &s2, range, Method::Floquet);
     bar.inc(1);
     bar.set_message("time-domain runs (Figures 7-10, 12-15)");
     let m1 = Maglev::from_case(&one);
-    let run = |m: &Maglev, v: f64, z0: f64, distance: f64| -> Result<(Run, Option<DampingEstimate>), AppError> {
-        let r = simulate(m, &SimSpec::new(m, v, z0, distance / v), &mut |_, _| {}).map_err(|e| AppError::Output(e.to_string()))?;
+    let run = |m: &Maglev,
+               v: f64,
+               z0: f64,
+               distance: f64|
+     -> Result<(Run, Option<DampingEstimate>), AppError> {
+        let r = simulate(m, &SimSpec::new(m, v, z0, distance / v), &mut |_, _| {})
+            .map_err(|e| AppError::Output(e.to_string()))?;
         let fit = damping_estimate(m, &r);
         Ok((r, fit))
     };
@@ -84,13 +122,17 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     motion_figure(&r10, f10.as_ref(), &l10).write(&fig_dir.join("fig07_motion_10ms"))?;
     td_forces(&r10, &l10).write(&fig_dir.join("fig08_forces_10ms"))?;
     power_figure(&r10, &l10).write(&fig_dir.join("fig09_power_10ms"))?;
-    waveforms_figure(&r25, f25.as_ref(), &RunLabel::of(&r25, &two.name)).write(&fig_dir.join("fig10_waveforms_25ms"))?;
-    waveforms_figure(&r1, f1.as_ref(), &RunLabel::of(&r1, &one.name)).write(&fig_dir.join("fig12_one_scm_25ms"))?;
+    waveforms_figure(&r25, f25.as_ref(), &RunLabel::of(&r25, &two.name))
+        .write(&fig_dir.join("fig10_waveforms_25ms"))?;
+    waveforms_figure(&r1, f1.as_ref(), &RunLabel::of(&r1, &one.name))
+        .write(&fig_dir.join("fig12_one_scm_25ms"))?;
     let l04 = RunLabel::of(&r04, &c04.name);
     td_forces(&r04, &l04).write(&fig_dir.join("fig13_forces_coil04"))?;
     motion_figure(&r04, f04.as_ref(), &l04).write(&fig_dir.join("fig14_motion_coil04"))?;
     power_figure(&r04, &l04).write(&fig_dir.join("fig15_power_coil04"))?;
-    let sim = |v: f64, z0: f64, d: f64| format!("maglev-damping simulate {{case}} --speed {v} --initial-gap {z0} --distance {d}");
+    let sim = |v: f64, z0: f64, d: f64| {
+        format!("maglev-damping simulate {{case}} --speed {v} --initial-gap {z0} --distance {d}")
+    };
     for (stem, cap, cmd) in [
         ("fig07_motion_10ms", "Report Figure 7: gap and vertical speed against time, two SCMs at 10 m/s from a 0.16 m gap over 58 m (steady start), with the fitted damped sinusoid.", sim(10.0, 0.16, 58.0).replace("{case}", "argonne-two-scm")),
         ("fig08_forces_10ms", "Report Figure 8: lift and drag against time, two SCMs at 10 m/s.", sim(10.0, 0.16, 58.0).replace("{case}", "argonne-two-scm")),
@@ -104,27 +146,92 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
         figures.push(FigureEntry::new(stem, cap, &cmd));
     }
     let zf = |f: &Option<DampingEstimate>| f.as_ref().map_or(f64::NAN, |e| e.zeta);
-    rows.push(Comparison::new("time domain, 10 m/s: final gap", "approaches 0.15 m", format!("{:.4} m (fit z_eq)", f10.as_ref().map_or(f64::NAN, |e| e.equilibrium_gap)), String::from("-")));
-    rows.push(Comparison::new("time domain, 10 m/s: oscillation frequency", "1.72 Hz (10 periods in 5.8 s)", format!("{:.3} Hz", f10.as_ref().map_or(f64::NAN, |e| e.frequency_hz)), String::from("-")));
-    rows.push(Comparison::new("time domain, 10 m/s: max vertical speed", "< 0.1 m/s", format!("{:.3} m/s", r10.max_vertical_speed()), String::from("-")));
-    rows.push(Comparison::new("time domain, 10 m/s: damping factor", "0.043", format!("{:.4}", zf(&f10)), diff(zf(&f10), 0.043)));
-    rows.push(Comparison::new("time domain, 25 m/s from 0.20 m: damping factor", "-0.0015 (slowly growing)", format!("{:.4}", zf(&f25)), diff(zf(&f25), -0.0015)));
-    rows.push(Comparison::new("time domain, one SCM at 25 m/s", "decays", format!("ζ = {:.4}", zf(&f1)), String::from("-")));
-    rows.push(Comparison::new("time domain, 0.4 m coils at 10 m/s: damping factor", "0.036", format!("{:.4}", zf(&f04)), diff(zf(&f04), 0.036)));
-    rows.push(Comparison::new("time domain: energy balance residual (4 runs)", "-", format!("{:.1e} (largest, relative to dissipated energy)", [&r10, &r25, &r1, &r04].iter().map(|r| r.energy.relative_residual().abs()).fold(0.0, f64::max)), String::from("-")));
+    rows.push(Comparison::new(
+        "time domain, 10 m/s: final gap",
+        "approaches 0.15 m",
+        format!(
+            "{:.4} m (fit z_eq)",
+            f10.as_ref().map_or(f64::NAN, |e| e.equilibrium_gap)
+        ),
+        String::from("-"),
+    ));
+    rows.push(Comparison::new(
+        "time domain, 10 m/s: oscillation frequency",
+        "1.72 Hz (10 periods in 5.8 s)",
+        format!(
+            "{:.3} Hz",
+            f10.as_ref().map_or(f64::NAN, |e| e.frequency_hz)
+        ),
+        String::from("-"),
+    ));
+    rows.push(Comparison::new(
+        "time domain, 10 m/s: max vertical speed",
+        "< 0.1 m/s",
+        format!("{:.3} m/s", r10.max_vertical_speed()),
+        String::from("-"),
+    ));
+    rows.push(Comparison::new(
+        "time domain, 10 m/s: damping factor",
+        "0.043",
+        format!("{:.4}", zf(&f10)),
+        diff(zf(&f10), 0.043),
+    ));
+    rows.push(Comparison::new(
+        "time domain, 25 m/s from 0.20 m: damping factor",
+        "-0.0015 (slowly growing)",
+        format!("{:.4}", zf(&f25)),
+        diff(zf(&f25), -0.0015),
+    ));
+    rows.push(Comparison::new(
+        "time domain, one SCM at 25 m/s",
+        "decays",
+        format!("ζ = {:.4}", zf(&f1)),
+        String::from("-"),
+    ));
+    rows.push(Comparison::new(
+        "time domain, 0.4 m coils at 10 m/s: damping factor",
+        "0.036",
+        format!("{:.4}", zf(&f04)),
+        diff(zf(&f04), 0.036),
+    ));
+    rows.push(Comparison::new(
+        "time domain: energy balance residual (4 runs)",
+        "-",
+        format!(
+            "{:.1e} (largest, relative to dissipated energy)",
+            [&r10, &r25, &r1, &r04]
+                .iter()
+                .map(|r| r.energy.relative_residual().abs())
+                .fold(0.0, f64::max)
+        ),
+        String::from("-"),
+    ));
     bar.inc(1);
 
     bar.set_message("Hill and time-domain points on Figure 11");
     let hill_speeds: Vec<f64> = (1..=12).map(|k| 5.0 * k as f64).collect();
     let hill = stability_curve(&m2, &hill_speeds, range, Method::Hill);
-    let hill_pts: Vec<(f64, f64)> = hill.iter().filter_map(|p| p.least_damped().map(|m| (p.speed_m_s, m.zeta))).collect();
+    let hill_pts: Vec<(f64, f64)> = hill
+        .iter()
+        .filter_map(|p| p.least_damped().map(|m| (p.speed_m_s, m.zeta)))
+        .collect();
     let td_pts: Vec<(f64, f64)> = [10.0, 18.0, 25.0, 40.0]
         .iter()
-        .filter_map(|&v| time_domain_zeta(&m2, v, 0.005, 8.0).ok().flatten().map(|e| (v, e.zeta)))
+        .filter_map(|&v| {
+            time_domain_zeta(&m2, v, 0.005, 8.0)
+                .ok()
+                .flatten()
+                .map(|e| (v, e.zeta))
+        })
         .collect();
     let td_one: Vec<(f64, f64)> = [10.0, 25.0, 40.0]
         .iter()
-        .filter_map(|&v| time_domain_zeta(&m1, v, 0.005, 8.0).ok().flatten().map(|e| (v, e.zeta)))
+        .filter_map(|&v| {
+            time_domain_zeta(&m1, v, 0.005, 8.0)
+                .ok()
+                .flatten()
+                .map(|e| (v, e.zeta))
+        })
         .collect();
     bar.inc(1);
     let curves: Vec<(String, &[StabilityPoint])> = vec![
@@ -137,34 +244,116 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
         ("two SCMs (time domain, 5 mm offset)".to_string(), td_pts),
         ("one SCM (time domain, 5 mm offset)".to_string(), td_one),
     ];
-    damping_figure("Magnetic damping factor against speed", &curves, &markers).write(&fig_dir.join("damping"))?;
+    damping_figure("Magnetic damping factor against speed", &curves, &markers)
+        .write(&fig_dir.join("damping"))?;
     figures.insert(0, FigureEntry::new("damping", "Report Figure 11: damping factor of the heave mode against speed at the equilibrium gap of each speed: Floquet curves for one and two SCMs and for two SCMs over 0.4 m coils; Hill (K = 4) and time-domain fits (8 s runs from 5 mm above equilibrium) as markers.", "maglev-damping stability <case> --speeds 5:60:1 --method both --check-time-domain 10,18,25,40"));
-    stability_table(&[(&two.name, &s2), (&one.name, &s1), (&c04.name, &s04)]).write(&root.join("stability.csv"))?;
-    let zeta_at = |pts: &[StabilityPoint], v: f64| pts.iter().find(|p| p.speed_m_s == v).and_then(|p| p.least_damped()).map_or(f64::NAN, |m| m.zeta);
-    let freq_at = |pts: &[StabilityPoint], v: f64| pts.iter().find(|p| p.speed_m_s == v).and_then(|p| p.least_damped()).map_or(f64::NAN, |m| m.frequency_hz);
-    let eq10 = equilibrium_gap(&m2, 10.0, range.0, range.1).gap().unwrap_or(f64::NAN);
-    rows.push(Comparison::new("equilibrium gap at 10 m/s (from 0.16 m)", "approaches 0.15 m", format!("{eq10:.4} m"), rel(eq10, 0.15)));
-    rows.push(Comparison::new("heave frequency at 10 m/s", "1.72 Hz", format!("{:.3} Hz", freq_at(&s2, 10.0)), rel(freq_at(&s2, 10.0), 1.72)));
-    rows.push(Comparison::new("damping factor at 10 m/s", "0.043", format!("{:.4}", zeta_at(&s2, 10.0)), diff(zeta_at(&s2, 10.0), 0.043)));
+    stability_table(&[(&two.name, &s2), (&one.name, &s1), (&c04.name, &s04)])
+        .write(&root.join("stability.csv"))?;
+    let zeta_at = |pts: &[StabilityPoint], v: f64| {
+        pts.iter()
+            .find(|p| p.speed_m_s == v)
+            .and_then(|p| p.least_damped())
+            .map_or(f64::NAN, |m| m.zeta)
+    };
+    let freq_at = |pts: &[StabilityPoint], v: f64| {
+        pts.iter()
+            .find(|p| p.speed_m_s == v)
+            .and_then(|p| p.least_damped())
+            .map_or(f64::NAN, |m| m.frequency_hz)
+    };
+    let eq10 = equilibrium_gap(&m2, 10.0, range.0, range.1)
+        .gap()
+        .unwrap_or(f64::NAN);
+    rows.push(Comparison::new(
+        "equilibrium gap at 10 m/s (from 0.16 m)",
+        "approaches 0.15 m",
+        format!("{eq10:.4} m"),
+        rel(eq10, 0.15),
+    ));
+    rows.push(Comparison::new(
+        "heave frequency at 10 m/s",
+        "1.72 Hz",
+        format!("{:.3} Hz", freq_at(&s2, 10.0)),
+        rel(freq_at(&s2, 10.0), 1.72),
+    ));
+    rows.push(Comparison::new(
+        "damping factor at 10 m/s",
+        "0.043",
+        format!("{:.4}", zeta_at(&s2, 10.0)),
+        diff(zeta_at(&s2, 10.0), 0.043),
+    ));
     let crit = critical.first().copied().unwrap_or(f64::NAN);
-    rows.push(Comparison::new("critical speed (ζ = 0)", "about 18 m/s", format!("{crit:.2} m/s"), diff(crit, 18.0)));
-    rows.push(Comparison::new("damping factor at 25 m/s", "-0.0015", format!("{:.4}", zeta_at(&s2, 25.0)), diff(zeta_at(&s2, 25.0), -0.0015)));
-    let (vmin, zmin) = s2.iter().filter_map(|p| p.least_damped().map(|m| (p.speed_m_s, m.zeta))).fold((0.0, f64::MAX), |b, x| if x.1 < b.1 { x } else { b });
-    rows.push(Comparison::new("speed of most negative damping", "about 25 m/s", format!("{vmin:.0} m/s (ζ = {zmin:.4})"), diff(vmin, 25.0)));
-    rows.push(Comparison::new("damping at 60 m/s (tends to zero)", "approaches zero", format!("{:.4}", zeta_at(&s2, 60.0)), String::from("-")));
-    let one_min = s1.iter().filter_map(|p| p.least_damped().map(|m| m.zeta)).fold(f64::MAX, f64::min);
-    rows.push(Comparison::new("one SCM, least ζ over 5-60 m/s", "never negative", format!("{one_min:.4}"), String::from("-")));
-    rows.push(Comparison::new("0.4 m coils, damping at 10 m/s", "0.036", format!("{:.4}", zeta_at(&s04, 10.0)), diff(zeta_at(&s04, 10.0), 0.036)));
-    let r05 = steady_spectral(&m2, 10.0, eq10).lift_ripple.peak_to_peak_over_mean;
-    let eq04 = equilibrium_gap(&c04_model, 10.0, range.0, range.1).gap().unwrap_or(f64::NAN);
-    let r04 = steady_spectral(&c04_model, 10.0, eq04).lift_ripple.peak_to_peak_over_mean;
-    rows.push(Comparison::new("lift ripple at 10 m/s, 0.5 m → 0.4 m coils", "reduced substantially", format!("{:.1} % → {:.1} % (peak-to-peak)", 100.0 * r05, 100.0 * r04), String::from("-")));
+    rows.push(Comparison::new(
+        "critical speed (ζ = 0)",
+        "about 18 m/s",
+        format!("{crit:.2} m/s"),
+        diff(crit, 18.0),
+    ));
+    rows.push(Comparison::new(
+        "damping factor at 25 m/s",
+        "-0.0015",
+        format!("{:.4}", zeta_at(&s2, 25.0)),
+        diff(zeta_at(&s2, 25.0), -0.0015),
+    ));
+    let (vmin, zmin) = s2
+        .iter()
+        .filter_map(|p| p.least_damped().map(|m| (p.speed_m_s, m.zeta)))
+        .fold((0.0, f64::MAX), |b, x| if x.1 < b.1 { x } else { b });
+    rows.push(Comparison::new(
+        "speed of most negative damping",
+        "about 25 m/s",
+        format!("{vmin:.0} m/s (ζ = {zmin:.4})"),
+        diff(vmin, 25.0),
+    ));
+    rows.push(Comparison::new(
+        "damping at 60 m/s (tends to zero)",
+        "approaches zero",
+        format!("{:.4}", zeta_at(&s2, 60.0)),
+        String::from("-"),
+    ));
+    let one_min = s1
+        .iter()
+        .filter_map(|p| p.least_damped().map(|m| m.zeta))
+        .fold(f64::MAX, f64::min);
+    rows.push(Comparison::new(
+        "one SCM, least ζ over 5-60 m/s",
+        "never negative",
+        format!("{one_min:.4}"),
+        String::from("-"),
+    ));
+    rows.push(Comparison::new(
+        "0.4 m coils, damping at 10 m/s",
+        "0.036",
+        format!("{:.4}", zeta_at(&s04, 10.0)),
+        diff(zeta_at(&s04, 10.0), 0.036),
+    ));
+    let r05 = steady_spectral(&m2, 10.0, eq10)
+        .lift_ripple
+        .peak_to_peak_over_mean;
+    let eq04 = equilibrium_gap(&c04_model, 10.0, range.0, range.1)
+        .gap()
+        .unwrap_or(f64::NAN);
+    let r04 = steady_spectral(&c04_model, 10.0, eq04)
+        .lift_ripple
+        .peak_to_peak_over_mean;
+    rows.push(Comparison::new(
+        "lift ripple at 10 m/s, 0.5 m → 0.4 m coils",
+        "reduced substantially",
+        format!("{:.1} % → {:.1} % (peak-to-peak)", 100.0 * r05, 100.0 * r04),
+        String::from("-"),
+    ));
     bar.inc(1);
 
     bar.set_message("pages");
     let elapsed = start.elapsed().as_secs_f64();
-    write_atomic(&root.join("index.html"), render_html(&figures, &rows, elapsed).as_bytes())?;
-    write_atomic(&root.join("README.md"), render_markdown(&figures, &rows).as_bytes())?;
+    write_atomic(
+        &root.join("index.html"),
+        render_html(&figures, &rows, elapsed).as_bytes(),
+    )?;
+    write_atomic(
+        &root.join("README.md"),
+        render_markdown(&figures, &rows).as_bytes(),
+    )?;
     bar.inc(2);
     bar.finish_and_clear();
     eprintln!("report written to {} in {elapsed:.1} s", root.display());
@@ -182,7 +371,10 @@ fn diff(ours: f64, theirs: f64) -> String {
 fn progress(steps: u64) -> ProgressBar {
     let bar = ProgressBar::new(steps);
     if std::io::stderr().is_terminal() {
-        bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").unwrap_or_else(|_| ProgressStyle::default_bar()));
+        bar.set_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
     } else {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
@@ -190,13 +382,26 @@ fn progress(steps: u64) -> ProgressBar {
 }
 
 fn stability_table(curves: &[(&str, &[StabilityPoint])]) -> CsvTable {
-    let mut t = CsvTable::new(["case", "speed_m_s", "gap_m", "zeta", "frequency_hz", "method"]);
+    let mut t = CsvTable::new([
+        "case",
+        "speed_m_s",
+        "gap_m",
+        "zeta",
+        "frequency_hz",
+        "method",
+    ]);
     for (name, pts) in curves {
         for p in pts.iter() {
             let m = p.least_damped();
-            t.push(vec![(*name).into(), p.speed_m_s.into(), p.gap_m.into(), m.map(|m| m.zeta).into(), m.map(|m| m.frequency_hz).into(), CsvValue::from("floquet")]);
+            t.push(vec![
+                (*name).into(),
+                p.speed_m_s.into(),
+                p.gap_m.into(),
+                m.map(|m| m.zeta).into(),
+                m.map(|m| m.frequency_hz).into(),
+                CsvValue::from("floquet"),
+            ]);
         }
     }
     t
 }
-

@@ -6,7 +6,9 @@ use super::AppError;
 use maglev_damping::figures::stability::damping_figure;
 use maglev_damping::model::Maglev;
 use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
-use maglev_damping::stability::curve::{critical_speeds, stability_curve, Method, Outcome, StabilityPoint};
+use maglev_damping::stability::curve::{
+    critical_speeds, stability_curve, Method, Outcome, StabilityPoint,
+};
 use maglev_damping::timedomain::time_domain_zeta;
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -69,7 +71,12 @@ struct Summary<'a> {
 pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
-    let td_speeds = a.check_time_domain.as_deref().map(parse_speeds).transpose()?.unwrap_or_default();
+    let td_speeds = a
+        .check_time_domain
+        .as_deref()
+        .map(parse_speeds)
+        .transpose()?
+        .unwrap_or_default();
     let methods: Vec<Method> = match a.method {
         MethodArg::Floquet => vec![Method::Floquet],
         MethodArg::Hill => vec![Method::Hill],
@@ -77,7 +84,10 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     };
     let model = Maglev::from_case(&case);
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
-    let curves: Vec<Vec<StabilityPoint>> = methods.iter().map(|&m| stability_curve(&model, &speeds, range, m)).collect();
+    let curves: Vec<Vec<StabilityPoint>> = methods
+        .iter()
+        .map(|&m| stability_curve(&model, &speeds, range, m))
+        .collect();
     let critical = critical_speeds(&model, &curves[0], range, methods[0]);
     let max_route_difference = (curves.len() == 2).then(|| {
         curves[0]
@@ -87,23 +97,51 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
             .fold(0.0, f64::max)
     });
     let points: Vec<StabilityPoint> = curves.concat();
-    let time_domain: Vec<TimeDomainPoint> = td_speeds.par_iter().map(|&v| time_domain_point(&model, v)).collect();
+    let time_domain: Vec<TimeDomainPoint> = td_speeds
+        .par_iter()
+        .map(|&v| time_domain_point(&model, v))
+        .collect();
 
     let dir = prepare_output_dir(&out_dir(&a.out, "stability", &case))?;
     table(&points).write(&dir.join("stability.csv"))?;
-    let summary = Summary { case: &case.name, critical_speeds_m_s: &critical, points: &points, max_route_difference, time_domain };
+    let summary = Summary {
+        case: &case.name,
+        critical_speeds_m_s: &critical,
+        points: &points,
+        max_route_difference,
+        time_domain,
+    };
     write_json(&dir.join("stability.json"), &summary)?;
     let title = format!("Magnetic damping factor against speed, {}", case.name);
-    let labelled: Vec<(String, &[StabilityPoint])> =
-        methods.iter().zip(&curves).map(|(m, c)| (format!("{m:?}").to_lowercase(), c.as_slice())).collect();
-    let td: Vec<(f64, f64)> = summary.time_domain.iter().filter_map(|p| Some((p.speed_m_s, p.zeta?))).collect();
-    let markers = if td.is_empty() { vec![] } else { vec![("time domain".to_string(), td)] };
+    let labelled: Vec<(String, &[StabilityPoint])> = methods
+        .iter()
+        .zip(&curves)
+        .map(|(m, c)| (format!("{m:?}").to_lowercase(), c.as_slice()))
+        .collect();
+    let td: Vec<(f64, f64)> = summary
+        .time_domain
+        .iter()
+        .filter_map(|p| Some((p.speed_m_s, p.zeta?)))
+        .collect();
+    let markers = if td.is_empty() {
+        vec![]
+    } else {
+        vec![("time domain".to_string(), td)]
+    };
     damping_figure(&title, &labelled, &markers).write(&dir.join("damping"))?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?
+        );
     } else {
         let list: Vec<String> = critical.iter().map(|v| format!("{v:.3}")).collect();
-        eprintln!("{} speeds; critical speeds (ζ = 0): [{}] m/s; wrote {}", speeds.len(), list.join(", "), dir.display());
+        eprintln!(
+            "{} speeds; critical speeds (ζ = 0): [{}] m/s; wrote {}",
+            speeds.len(),
+            list.join(", "),
+            dir.display()
+        );
         if let Some(d) = max_route_difference {
             eprintln!("largest |ζ_Floquet - ζ_Hill| over the speeds: {d:.2e}");
         }
@@ -112,7 +150,14 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
 }
 
 fn time_domain_point(model: &Maglev, v: f64) -> TimeDomainPoint {
-    let none = |note: String| TimeDomainPoint { speed_m_s: v, zeta: None, frequency_hz: None, half_spread: None, relative_rms: None, note: Some(note) };
+    let none = |note: String| TimeDomainPoint {
+        speed_m_s: v,
+        zeta: None,
+        frequency_hz: None,
+        half_spread: None,
+        relative_rms: None,
+        note: Some(note),
+    };
     match time_domain_zeta(model, v, 0.005, 8.0) {
         Ok(Some(e)) => TimeDomainPoint {
             speed_m_s: v,
@@ -128,7 +173,18 @@ fn time_domain_point(model: &Maglev, v: f64) -> TimeDomainPoint {
 }
 
 fn table(points: &[StabilityPoint]) -> CsvTable {
-    let mut t = CsvTable::new(["speed_m_s", "gap_m", "mode", "zeta", "frequency_hz", "exponent_re", "participation", "ambiguous", "method", "outcome"]);
+    let mut t = CsvTable::new([
+        "speed_m_s",
+        "gap_m",
+        "mode",
+        "zeta",
+        "frequency_hz",
+        "exponent_re",
+        "participation",
+        "ambiguous",
+        "method",
+        "outcome",
+    ]);
     for p in points {
         let method = CsvValue::from(format!("{:?}", p.method).to_lowercase());
         match &p.outcome {
@@ -149,9 +205,24 @@ fn table(points: &[StabilityPoint]) -> CsvTable {
                 }
             }
             Outcome::NoEquilibrium { .. } | Outcome::Failed { .. } => {
-                let tag = if matches!(p.outcome, Outcome::Failed { .. }) { "failed" } else { "no_equilibrium" };
+                let tag = if matches!(p.outcome, Outcome::Failed { .. }) {
+                    "failed"
+                } else {
+                    "no_equilibrium"
+                };
                 let e = CsvValue::Empty;
-                t.push(vec![p.speed_m_s.into(), p.gap_m.into(), e.clone(), e.clone(), e.clone(), e.clone(), e.clone(), e, method.clone(), tag.into()]);
+                t.push(vec![
+                    p.speed_m_s.into(),
+                    p.gap_m.into(),
+                    e.clone(),
+                    e.clone(),
+                    e.clone(),
+                    e.clone(),
+                    e.clone(),
+                    e,
+                    method.clone(),
+                    tag.into(),
+                ]);
             }
         }
     }

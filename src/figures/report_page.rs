@@ -15,7 +15,11 @@ pub struct FigureEntry {
 impl FigureEntry {
     /// A figure entry.
     pub fn new(stem: &str, caption: &str, command: &str) -> FigureEntry {
-        FigureEntry { stem: stem.into(), caption: caption.into(), command: command.into() }
+        FigureEntry {
+            stem: stem.into(),
+            caption: caption.into(),
+            command: command.into(),
+        }
     }
 }
 
@@ -35,12 +39,19 @@ pub struct Comparison {
 impl Comparison {
     /// A comparison row.
     pub fn new(quantity: &str, report: &str, ours: String, difference: String) -> Comparison {
-        Comparison { quantity: quantity.into(), report: report.into(), ours, difference }
+        Comparison {
+            quantity: quantity.into(),
+            report: report.into(),
+            ours,
+            difference,
+        }
     }
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 const INTRO: &str = "Reproduction of the Argonne report on magnetic damping in EDS maglev (two 1.5 m x 0.5 m \
@@ -56,7 +67,13 @@ pub fn render_html(figures: &[FigureEntry], rows: &[Comparison], seconds: f64) -
     h += &format!("<p>{}</p>\n", escape(INTRO));
     h += "<h2>The report's numbers against ours</h2>\n<table><tr><th>quantity</th><th>report</th><th>this program</th><th>difference</th></tr>\n";
     for r in rows {
-        h += &format!("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", escape(&r.quantity), escape(&r.report), escape(&r.ours), escape(&r.difference));
+        h += &format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            escape(&r.quantity),
+            escape(&r.report),
+            escape(&r.ours),
+            escape(&r.difference)
+        );
     }
     h += "</table>\n";
     for f in figures {
@@ -77,11 +94,17 @@ pub fn render_markdown(figures: &[FigureEntry], rows: &[Comparison]) -> String {
     m += INTRO;
     m += "\n\nRegenerate with `cargo run --release -- report`.\n\n## The report's numbers against ours\n\n| quantity | report | this program | difference |\n|---|---|---|---|\n";
     for r in rows {
-        m += &format!("| {} | {} | {} | {} |\n", r.quantity, r.report, r.ours, r.difference);
+        m += &format!(
+            "| {} | {} | {} | {} |\n",
+            r.quantity, r.report, r.ours, r.difference
+        );
     }
     m += "\n## Figures\n\n";
     for f in figures {
-        m += &format!("![{0}](figures/{0}.png)\n\n{1} Command: `{2}`\n\n", f.stem, f.caption, f.command);
+        m += &format!(
+            "![{0}](figures/{0}.png)\n\n{1} Command: `{2}`\n\n",
+            f.stem, f.caption, f.command
+        );
     }
     m
 }

@@ -49,8 +49,18 @@ impl Maglev {
 
     /// Flux linkage `Ψ = Σ_s I_s M_s` of `coil` (world frame) at vehicle `pose`, with its
     /// derivatives with respect to the pose coordinates `dofs` (Wb, Wb/m, Wb/m²).
-    pub fn flux_jet(&self, coil: &RectLoop, pose: &Pose, dofs: &[Dof], order: JetOrder) -> MutualJet {
-        let mut total = MutualJet { value: 0.0, grad: [0.0; 6], hess: [[0.0; 6]; 6] };
+    pub fn flux_jet(
+        &self,
+        coil: &RectLoop,
+        pose: &Pose,
+        dofs: &[Dof],
+        order: JetOrder,
+    ) -> MutualJet {
+        let mut total = MutualJet {
+            value: 0.0,
+            grad: [0.0; 6],
+            hess: [[0.0; 6]; 6],
+        };
         for magnet in &self.vehicle.magnets {
             let m = mutual_jet(&magnet.body_loop, coil, pose, dofs, order);
             total.value += magnet.mmf * m.value;
@@ -74,7 +84,11 @@ impl Maglev {
     /// it `Ψ(ξ)^2 < tolerance · max Ψ^2` (energy-like measure, so the neglected force and power
     /// are of relative size `tolerance`) (m).
     pub fn influence_half_length(&self, gap: f64) -> f64 {
-        let psi2 = |xi: f64| self.flux_at_offset(xi, gap, &[], JetOrder::Value).value.powi(2);
+        let psi2 = |xi: f64| {
+            self.flux_at_offset(xi, gap, &[], JetOrder::Value)
+                .value
+                .powi(2)
+        };
         let step = 0.25 * self.guideway.pitch;
         let start = self.vehicle.half_extent_x() + 0.5 * self.guideway.coil.length_x;
         let peak = (0..=((start / step).ceil() as usize))

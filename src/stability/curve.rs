@@ -80,28 +80,52 @@ impl StabilityPoint {
 }
 
 /// Stability at one speed by `method`.
-pub fn stability_point(model: &Maglev, speed: f64, gap_range: (f64, f64), method: Method) -> StabilityPoint {
+pub fn stability_point(
+    model: &Maglev,
+    speed: f64,
+    gap_range: (f64, f64),
+    method: Method,
+) -> StabilityPoint {
     let eq = equilibrium_gap(model, speed, gap_range.0, gap_range.1);
     let Equilibrium::Found { gap, stiffness } = eq else {
         let reason = match eq {
-            Equilibrium::LiftBelowWeight { lift_at_min_gap, weight } => {
+            Equilibrium::LiftBelowWeight {
+                lift_at_min_gap,
+                weight,
+            } => {
                 format!("lift {lift_at_min_gap:.1} N at the smallest gap is below the weight {weight:.1} N")
             }
-            Equilibrium::LiftAboveWeight { lift_at_max_gap, weight } => {
+            Equilibrium::LiftAboveWeight {
+                lift_at_max_gap,
+                weight,
+            } => {
                 format!("lift {lift_at_max_gap:.1} N at the largest gap exceeds the weight {weight:.1} N")
             }
             Equilibrium::Found { .. } => unreachable!(),
         };
-        return StabilityPoint { speed_m_s: speed, gap_m: None, quasi_static_hz: None, method, outcome: Outcome::NoEquilibrium { reason } };
+        return StabilityPoint {
+            speed_m_s: speed,
+            gap_m: None,
+            quasi_static_hz: None,
+            method,
+            outcome: Outcome::NoEquilibrium { reason },
+        };
     };
     let omega_ref = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
     let result = match method {
-        Method::Floquet => floquet_modes(&LinearModel::new(model, speed, gap), omega_ref, MONODROMY_TOL).map(|r| r.modes),
+        Method::Floquet => floquet_modes(
+            &LinearModel::new(model, speed, gap),
+            omega_ref,
+            MONODROMY_TOL,
+        )
+        .map(|r| r.modes),
         Method::Hill => hill_modes(model, speed, gap, HILL_HARMONICS, None, omega_ref),
     };
     let outcome = match result {
         Ok(modes) => Outcome::Modes { modes },
-        Err(e) => Outcome::Failed { message: e.to_string() },
+        Err(e) => Outcome::Failed {
+            message: e.to_string(),
+        },
     };
     StabilityPoint {
         speed_m_s: speed,
@@ -113,13 +137,26 @@ pub fn stability_point(model: &Maglev, speed: f64, gap_range: (f64, f64), method
 }
 
 /// Stability at every speed (parallel, order preserved).
-pub fn stability_curve(model: &Maglev, speeds: &[f64], gap_range: (f64, f64), method: Method) -> Vec<StabilityPoint> {
-    speeds.par_iter().map(|&v| stability_point(model, v, gap_range, method)).collect()
+pub fn stability_curve(
+    model: &Maglev,
+    speeds: &[f64],
+    gap_range: (f64, f64),
+    method: Method,
+) -> Vec<StabilityPoint> {
+    speeds
+        .par_iter()
+        .map(|&v| stability_point(model, v, gap_range, method))
+        .collect()
 }
 
 /// Speeds where the least-damped ζ changes sign between neighbouring grid points, refined by
 /// Brent's method on `v -> ζ_min(v)`.
-pub fn critical_speeds(model: &Maglev, points: &[StabilityPoint], gap_range: (f64, f64), method: Method) -> Vec<f64> {
+pub fn critical_speeds(
+    model: &Maglev,
+    points: &[StabilityPoint],
+    gap_range: (f64, f64),
+    method: Method,
+) -> Vec<f64> {
     let zeta = |p: &StabilityPoint| p.least_damped().map(|m| m.zeta);
     let brackets: Vec<(f64, f64)> = points
         .windows(2)
@@ -131,7 +168,11 @@ pub fn critical_speeds(model: &Maglev, points: &[StabilityPoint], gap_range: (f6
     brackets
         .par_iter()
         .filter_map(|&(a, b)| {
-            let f = |v: f64| stability_point(model, v, gap_range, method).least_damped().map_or(f64::NAN, |m| m.zeta);
+            let f = |v: f64| {
+                stability_point(model, v, gap_range, method)
+                    .least_damped()
+                    .map_or(f64::NAN, |m| m.zeta)
+            };
             brent_root(f, a, b, CRITICAL_SPEED_TOL)
         })
         .collect()

@@ -38,17 +38,30 @@ pub struct Mode {
 }
 
 /// Identify one mode per free dof from multipliers `mu` and right eigenvectors `u` (columns).
-pub fn identify_modes(lin: &LinearModel, mu: &[c64], u: MatRef<'_, c64>, omega_ref: f64) -> Result<Vec<Mode>, StabilityError> {
+pub fn identify_modes(
+    lin: &LinearModel,
+    mu: &[c64],
+    u: MatRef<'_, c64>,
+    omega_ref: f64,
+) -> Result<Vec<Mode>, StabilityError> {
     let (n, nf) = (lin.n_coils, lin.free.len());
     let l0 = lin.model().guideway.self_inductance;
-    let masses: Vec<f64> = lin.free.iter().map(|d| lin.model().vehicle.generalised_mass(*d)).collect();
+    let masses: Vec<f64> = lin
+        .free
+        .iter()
+        .map(|d| lin.model().vehicle.generalised_mass(*d))
+        .collect();
     let weights: Vec<(usize, Vec<f64>)> = (0..mu.len())
         .filter(|&k| mu[k].norm() > 1e-300 && mu[k].im >= 0.0)
         .map(|k| {
             let col = u.col(k);
             let e_coils: f64 = 0.5 * l0 * (0..n).map(|i| col[i].norm_sqr()).sum::<f64>();
             let e_dofs: Vec<f64> = (0..nf)
-                .map(|a| 0.5 * masses[a] * (col[n + nf + a].norm_sqr() + omega_ref * omega_ref * col[n + a].norm_sqr()))
+                .map(|a| {
+                    0.5 * masses[a]
+                        * (col[n + nf + a].norm_sqr()
+                            + omega_ref * omega_ref * col[n + a].norm_sqr())
+                })
                 .collect();
             let total = e_coils + e_dofs.iter().sum::<f64>();
             (k, e_dofs.iter().map(|e| e / total).collect())
@@ -59,10 +72,16 @@ pub fn identify_modes(lin: &LinearModel, mu: &[c64], u: MatRef<'_, c64>, omega_r
         let mut ranked: Vec<(usize, f64)> = weights.iter().map(|(k, w)| (*k, w[a])).collect();
         ranked.sort_by(|x, y| y.1.total_cmp(&x.1));
         let Some(&(best, part)) = ranked.first() else {
-            return Err(StabilityError::NoMode { dof: dof.name().to_string() });
+            return Err(StabilityError::NoMode {
+                dof: dof.name().to_string(),
+            });
         };
         let runner_up = ranked.get(1).map_or(0.0, |r| r.1);
-        let rule = if *dof == Dof::Z { BranchRule::NearestFrequency(omega_ref) } else { BranchRule::Principal };
+        let rule = if *dof == Dof::Z {
+            BranchRule::NearestFrequency(omega_ref)
+        } else {
+            BranchRule::Principal
+        };
         let lambda = floquet_exponent(mu[best], lin.period, rule)?;
         modes.push(mode(dof.name(), lambda, part, runner_up));
     }

@@ -56,5 +56,8 @@ impl ForceRow {
 /// Steady-state forces at each speed (in parallel; the rows come back in the order of `speeds`
 /// and each is computed independently, so the numbers do not depend on the thread count).
 pub fn force_curve(model: &Maglev, speeds: &[f64], gap: f64) -> Vec<ForceRow> {
-    speeds.par_iter().map(|&v| ForceRow::of(&steady_spectral(model, v, gap))).collect()
+    speeds
+        .par_iter()
+        .map(|&v| ForceRow::of(&steady_spectral(model, v, gap)))
+        .collect()
 }

@@ -43,19 +43,30 @@ impl Ripple {
     pub fn of(samples: &[f64], n_harmonics: usize) -> Ripple {
         let n = samples.len();
         let mean = samples.iter().sum::<f64>() / n as f64;
-        let (lo, hi) = samples.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+        let (lo, hi) = samples
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
         let scale = mean.abs().max(f64::MIN_POSITIVE);
         let harmonics = (1..=n_harmonics.min(n / 2 - 1))
             .map(|h| {
                 let c: Complex64 = samples
                     .iter()
                     .enumerate()
-                    .map(|(k, &s)| s * Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * (h * k) as f64 / n as f64))
+                    .map(|(k, &s)| {
+                        s * Complex64::from_polar(
+                            1.0,
+                            -2.0 * std::f64::consts::PI * (h * k) as f64 / n as f64,
+                        )
+                    })
                     .sum();
                 2.0 * c.norm() / n as f64 / scale
             })
             .collect();
-        Ripple { mean, peak_to_peak_over_mean: (hi - lo) / scale, harmonics }
+        Ripple {
+            mean,
+            peak_to_peak_over_mean: (hi - lo) / scale,
+            harmonics,
+        }
     }
 }
 
@@ -91,7 +102,9 @@ pub struct SteadyState {
 }
 
 impl SteadyState {
-    /// Assemble from force samples over one period.
+    /// Assemble from force samples over one period (each argument is one named quantity of the
+    /// state; a parameter struct would only rename them).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn from_samples(
         speed: f64,
         gap: f64,
@@ -106,7 +119,19 @@ impl SteadyState {
         let times = (0..s).map(|k| k as f64 * period / s as f64).collect();
         let lift_ripple = Ripple::of(&lift, REPORTED_HARMONICS);
         let drag_ripple = Ripple::of(&drag, REPORTED_HARMONICS);
-        SteadyState { speed, gap, period, times, lift, drag, lateral, pulse, resistive_power, lift_ripple, drag_ripple }
+        SteadyState {
+            speed,
+            gap,
+            period,
+            times,
+            lift,
+            drag,
+            lateral,
+            pulse,
+            resistive_power,
+            lift_ripple,
+            drag_ripple,
+        }
     }
 
     /// Mean lift (N).

@@ -18,6 +18,9 @@ use crate::model::Maglev;
 use crate::quadrature::gauss_legendre;
 use nalgebra::{DMatrix, DVector};
 
+/// Callback receiving the modal state at the start of each sample interval.
+type Recorder<'a> = Box<dyn FnMut(usize, &DVector<f64>) + 'a>;
+
 /// Gauss-Legendre points per sample interval for the forcing integrals.
 const QUAD_POINTS: usize = 8;
 
@@ -50,7 +53,8 @@ pub fn steady_window(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
                 if xi.abs() > x_edge {
                     return [0.0; 3];
                 }
-                let jet = model.flux_at_offset(xi, gap, &[Dof::X, Dof::Y, Dof::Z], JetOrder::Gradient);
+                let jet =
+                    model.flux_at_offset(xi, gap, &[Dof::X, Dof::Y, Dof::Z], JetOrder::Gradient);
                 [jet.grad[0], jet.grad[1], jet.grad[2]]
             })
             .collect()
@@ -72,7 +76,7 @@ pub fn steady_window(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
         })
         .collect();
     let step_decay = DVector::from_iterator(n, d.iter().map(|dm| (-r * dt / dm).exp()));
-    let propagate = |y0: &DVector<f64>, mut record: Box<dyn FnMut(usize, &DVector<f64>) + '_>| {
+    let propagate = |y0: &DVector<f64>, mut record: Recorder<'_>| {
         let mut y = y0.clone();
         for (s, inc) in increments.iter().enumerate() {
             record(s, &y);
@@ -88,7 +92,10 @@ pub fn steady_window(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
     let phi = q * DMatrix::from_diagonal(&period_decay) * q.transpose();
     let shift = DMatrix::from_fn(n, n, |a, c| if c == a + 1 { 1.0 } else { 0.0 });
     let lhs = DMatrix::identity(n, n) - &shift * &phi;
-    let i0 = lhs.lu().solve(&(&shift * b)).unwrap_or_else(|| DVector::from_element(n, f64::NAN));
+    let i0 = lhs
+        .lu()
+        .solve(&(&shift * b))
+        .unwrap_or_else(|| DVector::from_element(n, f64::NAN));
 
     let mut currents = vec![DVector::zeros(n); s_per];
     propagate(&(q.transpose() * &i0), Box::new(|s, y| currents[s] = q * y));
