@@ -237,13 +237,15 @@ impl Case {
             })?;
         }
         *slot = match slot {
-            toml::Value::Integer(_) if value.fract() == 0.0 => toml::Value::Integer(value as i64),
+            toml::Value::Integer(_) if value.fract() == 0.0 && (0.0..=1e15).contains(&value) => {
+                toml::Value::Integer(value as i64)
+            }
             toml::Value::Integer(_) => {
                 return Err(CaseError::Invalid {
                     origin: String::new(),
                     field: path.to_string(),
                     value: value.to_string(),
-                    allowed: "an integer".into(),
+                    allowed: "a non-negative integer".into(),
                 })
             }
             toml::Value::Float(_) => toml::Value::Float(value),
