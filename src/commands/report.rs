@@ -39,7 +39,7 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     let c04 = case(COIL_04_CASE_TOML, "argonne-two-scm-coil-0.4m")?;
     let root = prepare_output_dir(&a.out)?;
     let fig_dir = prepare_output_dir(&root.join("figures"))?;
-    let steps = 7;
+    let steps = 8;
     let bar = progress(steps);
     let start = std::time::Instant::now();
     let mut figures = Vec::new();
@@ -344,6 +344,24 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     ));
     bar.inc(1);
 
+    bar.set_message("pole-pitch sensitivity");
+    let study = pole_pitch_study(&two, range)?;
+    study.figure().write(&fig_dir.join("pole_pitch"))?;
+    figures.push(FigureEntry::new("pole_pitch", "How the report's damping numbers move with the unstated pole pitch and with the coil-to-coil coupling: ζ at 10 and 25 m/s (Hill, K = 4, at the equilibrium gap) and the critical speed (root of ζ = 0), two SCMs.", "maglev-damping stability argonne-two-scm --method hill (with magnets.pole_pitch_m and guideway.coupling varied)"));
+    for (tau, z10, z25, vc) in study
+        .rows
+        .iter()
+        .filter(|r| r.0 == 1.8 || r.0 == 2.1 || r.0 == 2.4)
+    {
+        rows.push(Comparison::new(
+            &format!("pole pitch {tau} m (coupling on): ζ(10), ζ(25), critical speed"),
+            "0.043, -0.0015, ~18 m/s",
+            format!("{z10:.4}, {z25:.4}, {vc:.2} m/s"),
+            String::from("sensitivity"),
+        ));
+    }
+    bar.inc(1);
+
     bar.set_message("pages");
     let elapsed = start.elapsed().as_secs_f64();
     write_atomic(
@@ -404,4 +422,130 @@ fn stability_table(curves: &[(&str, &[StabilityPoint])]) -> CsvTable {
         }
     }
     t
+}
+
+/// ζ(10 m/s), ζ(25 m/s) and the critical speed against the pole pitch, coupling on and off.
+struct PolePitchStudy {
+    /// (pole pitch, ζ(10), ζ(25), critical speed), coupling on.
+    rows: Vec<(f64, f64, f64, f64)>,
+    /// The same with the coupling off.
+    uncoupled: Vec<(f64, f64, f64, f64)>,
+}
+
+const POLE_PITCHES: [f64; 7] = [1.5, 1.65, 1.8, 1.95, 2.1, 2.25, 2.4];
+
+fn pole_pitch_study(base: &Case, range: (f64, f64)) -> Result<PolePitchStudy, AppError> {
+    use maglev_damping::quadrature::brent_root;
+    use maglev_damping::stability::curve::stability_point;
+    use rayon::prelude::*;
+    let configs: Vec<(f64, bool)> = POLE_PITCHES
+        .iter()
+        .flat_map(|&t| [(t, true), (t, false)])
+        .collect();
+    let cases = configs
+        .iter()
+        .map(|&(tau, coupling)| {
+            let mut c = base.with_field("magnets.pole_pitch_m", tau)?;
+            c.guideway.coupling = coupling;
+            Ok(c)
+        })
+        .collect::<Result<Vec<Case>, AppError>>()?;
+    let results: Vec<(f64, f64, f64, f64)> = cases
+        .par_iter()
+        .zip(&configs)
+        .map(|(c, &(tau, _))| {
+            let m = Maglev::from_case(c);
+            let z = |v: f64| {
+                stability_point(&m, v, range, Method::Hill)
+                    .least_damped()
+                    .map_or(f64::NAN, |x| x.zeta)
+            };
+            let vc = brent_root(z, 6.0, 30.0, 1e-3).unwrap_or(f64::NAN);
+            (tau, z(10.0), z(25.0), vc)
+        })
+        .collect();
+    let (on, off): (Vec<_>, Vec<_>) = results.iter().zip(&configs).partition(|(_, c)| c.1);
+    Ok(PolePitchStudy {
+        rows: on.into_iter().map(|x| *x.0).collect(),
+        uncoupled: off.into_iter().map(|x| *x.0).collect(),
+    })
+}
+
+impl PolePitchStudy {
+    fn figure(&self) -> maglev_damping::report::Stacked {
+        use maglev_damping::report::{LineChart, Series, SeriesKind, Stacked};
+        let pts = |rows: &[(f64, f64, f64, f64)], f: fn(&(f64, f64, f64, f64)) -> f64| {
+            rows.iter().map(|r| (r.0, f(r))).collect::<Vec<_>>()
+        };
+        let mut zeta = LineChart::new("", "pole pitch τ_p (m)", "damping factor ζ (-)");
+        zeta.series.push(
+            Series::new(
+                "ζ at 10 m/s, coupling on",
+                pts(&self.rows, |r| r.1),
+                SeriesKind::LineMarkers,
+            )
+            .with_color(0),
+        );
+        zeta.series.push(
+            Series::new(
+                "ζ at 10 m/s, coupling off",
+                pts(&self.uncoupled, |r| r.1),
+                SeriesKind::LineMarkers,
+            )
+            .with_color(1),
+        );
+        zeta.series.push(
+            Series::new(
+                "ζ at 25 m/s, coupling on",
+                pts(&self.rows, |r| r.2),
+                SeriesKind::LineMarkers,
+            )
+            .with_color(2),
+        );
+        zeta.series.push(
+            Series::new(
+                "ζ at 25 m/s, coupling off",
+                pts(&self.uncoupled, |r| r.2),
+                SeriesKind::LineMarkers,
+            )
+            .with_color(3),
+        );
+        // The report's values as horizontal lines: its pole pitch is unknown.
+        let (lo, hi) = (POLE_PITCHES[0], POLE_PITCHES[POLE_PITCHES.len() - 1]);
+        zeta.series.push(
+            Series::line("report, 10 m/s (0.043)", vec![(lo, 0.043), (hi, 0.043)]).with_color(6),
+        );
+        zeta.series.push(
+            Series::line(
+                "report, 25 m/s (-0.0015)",
+                vec![(lo, -0.0015), (hi, -0.0015)],
+            )
+            .with_color(7),
+        );
+        zeta.hlines = vec![0.0];
+        let mut crit = LineChart::new("", "pole pitch τ_p (m)", "critical speed (m/s)");
+        crit.series.push(
+            Series::new(
+                "coupling on",
+                pts(&self.rows, |r| r.3),
+                SeriesKind::LineMarkers,
+            )
+            .with_color(0),
+        );
+        crit.series.push(
+            Series::new(
+                "coupling off",
+                pts(&self.uncoupled, |r| r.3),
+                SeriesKind::LineMarkers,
+            )
+            .with_color(1),
+        );
+        crit.series.push(
+            Series::line("report (about 18 m/s)", vec![(lo, 18.0), (hi, 18.0)]).with_color(6),
+        );
+        Stacked {
+            title: "Sensitivity to the unstated pole pitch, two SCMs".into(),
+            panels: vec![zeta, crit],
+        }
+    }
 }
