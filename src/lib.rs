@@ -19,3 +19,4 @@ pub mod vehicle;
 pub mod figures;
 pub mod stability;
 pub mod timedomain;
+pub mod sweep;

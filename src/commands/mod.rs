@@ -4,6 +4,8 @@ mod args;
 mod coil;
 mod equilibrium;
 mod forces;
+mod map;
+mod merge;
 mod report;
 mod simulate;
 mod stability;
@@ -39,7 +41,11 @@ impl From<maglev_damping::report::PlotError> for AppError {
 }
 
 #[derive(Parser)]
-#[command(name = "maglev-damping", version, about = "Magnetic damping, stability and force ripple of EDS maglev on a loop-coil guideway")]
+#[command(
+    name = "maglev-damping",
+    version,
+    about = "Magnetic damping, stability and force ripple of EDS maglev on a loop-coil guideway"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -59,6 +65,10 @@ enum Command {
     Report(report::ReportArgs),
     /// Time-domain run from an offset gap: gap, forces, power, energy balance, fitted damping (report Figures 7-10, 12-15).
     Simulate(simulate::SimulateArgs),
+    /// Stability map: least-damped damping factor over speed x case fields, parallel, resumable, shardable.
+    Map(map::MapArgs),
+    /// Join the shards of a map (`map --shard I/N`) into the tables and figures of one run.
+    Merge(merge::MergeArgs),
 }
 
 /// Parse the command line, run, and map the outcome to an exit code.
@@ -72,6 +82,8 @@ pub fn run() -> ExitCode {
         Command::Stability(a) => stability::run(a),
         Command::Report(a) => report::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Map(a) => map::run(a),
+        Command::Merge(a) => merge::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

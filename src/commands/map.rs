@@ -1,0 +1,324 @@
+//! `maglev-damping map [CASE] --speeds A:B:STEP --vary FIELD=A:B:STEP [--vary ...]
+//! [--method floquet|hill] [--cut VALUE] [--shard I/N] [--resume] [--out DIR] [--json]`:
+//! the least-damped ζ over speed × case fields, in parallel, journalled, resumable, shardable.
+
+use super::args::{load_case, out_dir, parse_speeds};
+use super::AppError;
+use indicatif::{ProgressBar, ProgressStyle};
+use maglev_damping::case::Case;
+use maglev_damping::figures::map::{cut_index, other_combinations, zeta_cut, zeta_map};
+use maglev_damping::report::{prepare_output_dir, write_atomic, write_json, CsvTable, CsvValue};
+use maglev_damping::stability::curve::Method;
+use maglev_damping::sweep::{
+    build_models, critical_speeds_of_map, field_value, parse_range, prepare_run, run_points,
+    write_manifest, Axis, CriticalSpeed, GridSpec, PointRow, Shard, ShardManifest, SweepError,
+};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Arguments of `map`.
+#[derive(clap::Args)]
+pub struct MapArgs {
+    /// Case file (TOML) or embedded case name; default: the embedded report Table 1 case.
+    case: Option<PathBuf>,
+    /// Speeds, `A:B:STEP` (m/s) or an increasing comma list.
+    #[arg(long, default_value = "5:60:1")]
+    speeds: String,
+    /// A varied numeric case field by dotted path and its values, e.g.
+    /// `magnets.pole_pitch_m=1.6:2.0:0.1`; repeat for more fields (the first is the heat map's y axis).
+    #[arg(long, value_name = "FIELD=A:B:STEP", required = true)]
+    vary: Vec<String>,
+    /// Eigenvalue route.
+    #[arg(long, value_enum, default_value_t = MapMethod::Floquet)]
+    method: MapMethod,
+    /// Value of the first varied field for the ζ-against-speed cut (nearest grid value);
+    /// default: the case's own value if in range, else the middle value.
+    #[arg(long, allow_negative_numbers = true)]
+    cut: Option<f64>,
+    /// Compute only shard I of N (points with index mod N = I - 1); join shards with `merge`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Continue the run in --out: keep its finished points, compute the missing ones.
+    #[arg(long)]
+    resume: bool,
+    /// Output folder (default reports/map/<case>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print map.json on stdout (whole maps only).
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum MapMethod {
+    Floquet,
+    Hill,
+}
+
+/// A sweep error as a command error: bad input exits 2, failed writes 1.
+pub(super) fn sweep_error(e: SweepError) -> AppError {
+    if e.is_input() {
+        AppError::Input(e.to_string())
+    } else {
+        AppError::Output(e.to_string())
+    }
+}
+
+/// `FIELD=A:B:STEP` as an axis.
+fn parse_vary(text: &str) -> Result<Axis, AppError> {
+    let (field, range) = text.split_once('=').ok_or_else(|| {
+        AppError::Input(format!(
+            "--vary `{text}`: expected FIELD=A:B:STEP, e.g. magnets.pole_pitch_m=1.6:2.0:0.1"
+        ))
+    })?;
+    let field = field.trim().to_string();
+    let values = parse_range(&format!("--vary {field}"), range).map_err(sweep_error)?;
+    Ok(Axis { field, values })
+}
+
+/// The first-axis value index of the cut: `--cut` (which must lie in the axis's range), else
+/// the case's own value if in range, else the middle value.
+pub(super) fn resolve_cut(spec: &GridSpec, cut: Option<f64>) -> Result<usize, AppError> {
+    let axis = &spec.vary[0];
+    let (lo, hi) = (axis.values[0], axis.values[axis.values.len() - 1]);
+    let in_range = |v: f64| v >= lo && v <= hi;
+    match cut {
+        Some(v) if in_range(v) => Ok(cut_index(spec, v)),
+        Some(v) => Err(AppError::Input(format!(
+            "--cut {v} is not allowed: must be in [{lo}, {hi}], the range of {}",
+            axis.field
+        ))),
+        None => Ok(field_value(&spec.case, &axis.field)
+            .filter(|&v| in_range(v))
+            .map_or((axis.values.len() - 1) / 2, |v| cut_index(spec, v))),
+    }
+}
+
+/// Run `map`.
+pub fn run(a: MapArgs) -> Result<(), AppError> {
+    let case = load_case(&a.case)?;
+    let speeds = parse_speeds(&a.speeds)?;
+    let vary = a
+        .vary
+        .iter()
+        .map(|v| parse_vary(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let method = match a.method {
+        MapMethod::Floquet => Method::Floquet,
+        MapMethod::Hill => Method::Hill,
+    };
+    let shard = a
+        .shard
+        .as_deref()
+        .map_or(Ok(Shard::WHOLE), Shard::parse)
+        .map_err(sweep_error)?;
+    let spec = GridSpec::new(case.clone(), method, speeds, vary).map_err(sweep_error)?;
+    let cases = spec.cases().map_err(sweep_error)?;
+    let cut = resolve_cut(&spec, a.cut)?;
+
+    let dir = prepare_output_dir(&out_dir(&a.out, "map", &case))?;
+    let (journal, done) = prepare_run(&dir, &spec, shard, a.resume).map_err(sweep_error)?;
+    let mine = shard.points(spec.n_points());
+    let todo: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|&i| done.binary_search_by_key(&i, |r| r.index).is_err())
+        .collect();
+    eprintln!(
+        "map: {} points ({} speeds x {} combinations), shard {shard}: {} points, {} already done, {} to compute",
+        spec.n_points(),
+        spec.speeds_m_s.len(),
+        spec.n_combos(),
+        mine.len(),
+        done.len(),
+        todo.len()
+    );
+    let models = build_models(&spec, &cases, &todo);
+    let journal = Mutex::new(journal);
+    let progress = Progress::new(todo.len());
+    let fresh = run_points(&spec, &cases, &models, &todo, |row| {
+        journal
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .append(row)?;
+        progress.tick();
+        Ok::<(), SweepError>(())
+    })
+    .map_err(sweep_error)?;
+    progress.finish();
+    let mut rows = done;
+    rows.extend(fresh);
+    rows.sort_by_key(|r| r.index);
+    write_manifest(
+        &dir,
+        &ShardManifest::new(shard, spec.n_points(), rows.len()),
+    )
+    .map_err(sweep_error)?;
+    if shard.count > 1 {
+        eprintln!("shard {shard}: all {} points done in {}; join the shards with `maglev-damping merge DIR...`", rows.len(), dir.display());
+        return Ok(());
+    }
+    write_map(&dir, &spec, &cases, &rows, cut, a.json)
+}
+
+#[derive(serde::Serialize)]
+struct MapJson<'a> {
+    case: &'a str,
+    method: &'a str,
+    speeds_m_s: &'a [f64],
+    vary: &'a [Axis],
+    points: &'a [PointRow],
+    critical_speeds: &'a [CriticalSpeed],
+}
+
+/// Writes the tables and figures of a complete map (`rows` ordered by point index) into `dir`:
+/// `map.csv`, `map.json`, `critical.csv`, `zeta-map[-K].{svg,png}`, `zeta-cut.{svg,png}`.
+/// Shared by `map` and `merge`, so that a merged map gives the same files as one run.
+pub(super) fn write_map(
+    dir: &Path,
+    spec: &GridSpec,
+    cases: &[Case],
+    rows: &[PointRow],
+    cut: usize,
+    json: bool,
+) -> Result<(), AppError> {
+    eprintln!(
+        "map: root-finding the critical speeds of {} field combinations",
+        spec.n_combos()
+    );
+    let critical = critical_speeds_of_map(spec, cases, rows);
+    let fields: Vec<String> = spec.vary.iter().map(|a| a.field.clone()).collect();
+    let mut table = CsvTable::new(PointRow::header(&fields));
+    table.rows = rows.iter().map(PointRow::csv_values).collect();
+    table.write(&dir.join("map.csv"))?;
+    let mut crit = CsvTable::new(
+        ["combo".to_string()]
+            .into_iter()
+            .chain(fields.iter().cloned())
+            .chain(["branch".into(), "critical_speed_m_s".into()]),
+    );
+    for c in &critical {
+        let mut row: Vec<CsvValue> = vec![c.combo.into()];
+        row.extend(c.values.iter().map(|&v| CsvValue::from(v)));
+        row.extend([c.branch.into(), c.speed_m_s.into()]);
+        crit.push(row);
+    }
+    crit.write(&dir.join("critical.csv"))?;
+    let method = format!("{:?}", spec.method).to_lowercase();
+    let summary = MapJson {
+        case: &spec.case.name,
+        method: &method,
+        speeds_m_s: &spec.speeds_m_s,
+        vary: &spec.vary,
+        points: rows,
+        critical_speeds: &critical,
+    };
+    write_json(&dir.join("map.json"), &summary)?;
+    let maps = other_combinations(spec);
+    for (k, others) in maps.iter().enumerate() {
+        let stem = if maps.len() == 1 {
+            "zeta-map".to_string()
+        } else {
+            format!("zeta-map-{}", k + 1)
+        };
+        zeta_map(spec, rows, &critical, others).write(&dir.join(stem))?;
+    }
+    zeta_cut(spec, rows, &critical, cut).write(&dir.join("zeta-cut"))?;
+    if json {
+        let text = std::fs::read_to_string(dir.join("map.json"))
+            .map_err(|e| AppError::Output(e.to_string()))?;
+        print!("{text}");
+    } else {
+        let list: Vec<String> = critical
+            .iter()
+            .map(|c| format!("{:.3}", c.speed_m_s))
+            .collect();
+        let no_result = rows.iter().filter(|r| r.zeta.is_none()).count();
+        eprintln!(
+            "map: {} points ({no_result} without a damping factor); critical speeds [{}] m/s; wrote {}",
+            rows.len(),
+            list.join(", "),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// Writes the grid spec of a merged map into its output folder.
+pub(super) fn write_spec_copy(dir: &Path, spec: &GridSpec) -> Result<(), AppError> {
+    Ok(write_atomic(
+        &dir.join("grid.toml"),
+        spec.to_toml().as_bytes(),
+    )?)
+}
+
+/// Progress on stderr: a bar with rate and ETA on a terminal, otherwise a plain line every
+/// [`PLAIN_EVERY`] or tenth of the run.
+struct Progress {
+    bar: Option<ProgressBar>,
+    total: usize,
+    done: AtomicUsize,
+    start: Instant,
+    last_line: Mutex<Instant>,
+}
+
+/// Longest interval between plain progress lines.
+const PLAIN_EVERY: Duration = Duration::from_secs(10);
+
+impl Progress {
+    fn new(total: usize) -> Progress {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let style = ProgressStyle::with_template(
+                "{elapsed_precise} {wide_bar} {pos}/{len} points, {per_sec}, ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar());
+            ProgressBar::new(total as u64).with_style(style)
+        });
+        let now = Instant::now();
+        Progress {
+            bar,
+            total,
+            done: AtomicUsize::new(0),
+            start: now,
+            last_line: Mutex::new(now),
+        }
+    }
+
+    fn tick(&self) {
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        if let Some(bar) = &self.bar {
+            bar.inc(1);
+            return;
+        }
+        let tenth = (self.total / 10).max(1);
+        let mut last = self.last_line.lock().unwrap_or_else(|e| e.into_inner());
+        if done.is_multiple_of(tenth) || last.elapsed() >= PLAIN_EVERY || done == self.total {
+            *last = Instant::now();
+            let rate = done as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+            let eta = (self.total - done) as f64 / rate;
+            eprintln!(
+                "map: {done}/{} points, {rate:.2} points/s, ETA {eta:.0} s",
+                self.total
+            );
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+        let (done, secs) = (
+            self.done.load(Ordering::Relaxed),
+            self.start.elapsed().as_secs_f64(),
+        );
+        if done > 0 {
+            eprintln!(
+                "map: computed {done} points in {secs:.1} s ({:.2} points/s)",
+                done as f64 / secs.max(1e-9)
+            );
+        }
+    }
+}

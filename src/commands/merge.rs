@@ -1,0 +1,41 @@
+//! `maglev-damping merge DIR... [--cut VALUE] [--out DIR] [--json]`: joins the shards of a map
+//! (`map --shard I/N`) into the same tables and figures as one run.
+
+use super::args::out_dir;
+use super::map::{resolve_cut, sweep_error, write_map, write_spec_copy};
+use super::AppError;
+use maglev_damping::report::prepare_output_dir;
+use maglev_damping::sweep::merge_dirs;
+use std::path::PathBuf;
+
+/// Arguments of `merge`.
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// The shard directories (each written by `map --shard I/N --out DIR`), all shards of one map.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Value of the first varied field for the ζ-against-speed cut, as for `map`.
+    #[arg(long, allow_negative_numbers = true)]
+    cut: Option<f64>,
+    /// Output folder (default reports/map/<case>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print map.json on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Run `merge`.
+pub fn run(a: MergeArgs) -> Result<(), AppError> {
+    let (spec, rows) = merge_dirs(&a.dirs).map_err(sweep_error)?;
+    let cases = spec.cases().map_err(sweep_error)?;
+    let cut = resolve_cut(&spec, a.cut)?;
+    eprintln!(
+        "merge: {} shard directories, {} points",
+        a.dirs.len(),
+        rows.len()
+    );
+    let dir = prepare_output_dir(&out_dir(&a.out, "map", &spec.case))?;
+    write_spec_copy(&dir, &spec)?;
+    write_map(&dir, &spec, &cases, &rows, cut, a.json)
+}

@@ -1,0 +1,395 @@
+//! The grid of a map: base case, method, speeds and varied fields, and the case of each point.
+
+use super::SweepError;
+use crate::case::Case;
+use crate::stability::curve::Method;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Largest number of points in one map (a guard against a mistyped step).
+pub const MAX_POINTS: usize = 10_000_000;
+/// Format version of `grid.toml`.
+const GRID_VERSION: u32 = 1;
+/// File name of the grid spec in a run directory.
+pub(super) const SPEC_FILE: &str = "grid.toml";
+
+/// One varied case field and its values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// Dotted path of the field (e.g. `magnets.pole_pitch_m`).
+    pub field: String,
+    /// Its values, strictly increasing.
+    pub values: Vec<f64>,
+}
+
+/// Everything that determines a map's numbers.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Format version of the spec file.
+    pub version: u32,
+    /// Eigenvalue route.
+    #[serde(with = "method_name")]
+    pub method: Method,
+    /// Speeds (m/s), strictly increasing.
+    pub speeds_m_s: Vec<f64>,
+    /// Varied fields; the first is the heat map's y axis, the last runs fastest in the index.
+    pub vary: Vec<Axis>,
+    /// The case every point starts from.
+    pub case: Case,
+}
+
+mod method_name {
+    use crate::stability::curve::Method;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(m: &Method, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(match m {
+            Method::Floquet => "floquet",
+            Method::Hill => "hill",
+        })
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Method, D::Error> {
+        match String::deserialize(d)?.as_str() {
+            "floquet" => Ok(Method::Floquet),
+            "hill" => Ok(Method::Hill),
+            other => Err(serde::de::Error::custom(format!(
+                "unknown method `{other}` (floquet or hill)"
+            ))),
+        }
+    }
+}
+
+/// Parses `A:B:STEP` (B included within half a step; values `A + k STEP`) or a comma list of
+/// strictly increasing finite numbers. `what` names the argument in messages.
+pub fn parse_range(what: &str, text: &str) -> Result<Vec<f64>, SweepError> {
+    let bad = |why: &str| SweepError::BadRange {
+        what: what.into(),
+        text: text.into(),
+        why: why.into(),
+    };
+    let numbers = |s: &str| -> Result<Vec<f64>, SweepError> {
+        s.split([':', ','])
+            .map(|p| p.trim().parse::<f64>().map_err(|_| bad("not a number")))
+            .collect()
+    };
+    let values = if text.contains(':') {
+        let [a, b, step] = numbers(text)?[..] else {
+            return Err(bad("needs three fields"));
+        };
+        if !(a.is_finite() && b.is_finite() && step.is_finite() && step > 0.0 && a <= b) {
+            return Err(bad("bad range"));
+        }
+        let n = ((b - a) / step + 0.5).floor() + 1.0;
+        if n > MAX_POINTS as f64 {
+            return Err(bad("too many values"));
+        }
+        (0..n as usize).map(|k| a + k as f64 * step).collect()
+    } else {
+        numbers(text)?
+    };
+    if values.iter().any(|v| !v.is_finite()) || values.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(bad("values must be finite and strictly increasing"));
+    }
+    Ok(values)
+}
+
+/// The current value of the numeric field at dotted `path` of `case`, if there is one.
+pub fn field_value(case: &Case, path: &str) -> Option<f64> {
+    let v = toml::Value::try_from(case).ok()?;
+    let slot = path.split('.').try_fold(&v, |slot, part| slot.get(part))?;
+    match slot {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) => Some(*f),
+        _ => None,
+    }
+}
+
+impl GridSpec {
+    /// A checked grid: speeds and every axis non-empty and strictly increasing, each field a
+    /// numeric field of `case` named once, at most [`MAX_POINTS`] points. The cases of the points
+    /// are checked by [`GridSpec::cases`].
+    pub fn new(
+        case: Case,
+        method: Method,
+        speeds_m_s: Vec<f64>,
+        vary: Vec<Axis>,
+    ) -> Result<GridSpec, SweepError> {
+        let ascending = |v: &[f64]| {
+            !v.is_empty() && v.iter().all(|x| x.is_finite()) && v.windows(2).all(|w| w[1] > w[0])
+        };
+        if !ascending(&speeds_m_s) {
+            return Err(SweepError::BadGrid(
+                "--speeds: a map needs strictly increasing speeds".into(),
+            ));
+        }
+        if vary.is_empty() {
+            return Err(SweepError::BadGrid(
+                "a map needs at least one --vary FIELD=A:B:STEP".into(),
+            ));
+        }
+        for (k, axis) in vary.iter().enumerate() {
+            if field_value(&case, &axis.field).is_none() {
+                return Err(SweepError::InvalidPoint {
+                    field: axis.field.clone(),
+                    value: axis.values.first().copied().unwrap_or(f64::NAN),
+                    source: Box::new(crate::case::CaseError::UnknownField {
+                        field: axis.field.clone(),
+                    }),
+                });
+            }
+            if vary[..k].iter().any(|a| a.field == axis.field) {
+                return Err(SweepError::BadGrid(format!(
+                    "--vary {} is given twice",
+                    axis.field
+                )));
+            }
+            if !ascending(&axis.values) {
+                return Err(SweepError::BadGrid(format!(
+                    "--vary {}: values must be strictly increasing",
+                    axis.field
+                )));
+            }
+        }
+        let n = vary
+            .iter()
+            .try_fold(speeds_m_s.len(), |n, a| n.checked_mul(a.values.len()));
+        if n.is_none_or(|n| n > MAX_POINTS) {
+            return Err(SweepError::BadGrid(format!(
+                "the map has more than {MAX_POINTS} points"
+            )));
+        }
+        Ok(GridSpec {
+            version: GRID_VERSION,
+            method,
+            speeds_m_s,
+            vary,
+            case,
+        })
+    }
+
+    /// Number of field combinations (product of the axis lengths).
+    pub fn n_combos(&self) -> usize {
+        self.vary.iter().map(|a| a.values.len()).product()
+    }
+
+    /// Number of points.
+    pub fn n_points(&self) -> usize {
+        self.n_combos() * self.speeds_m_s.len()
+    }
+
+    /// `(speed index, combination index)` of point `index`.
+    pub fn split(&self, index: usize) -> (usize, usize) {
+        let nv = self.speeds_m_s.len();
+        (index % nv, index / nv)
+    }
+
+    /// Index of each axis's value in combination `combo` (last axis fastest).
+    pub fn combo_indices(&self, combo: usize) -> Vec<usize> {
+        let mut rest = combo;
+        let mut idx = vec![0; self.vary.len()];
+        for (k, axis) in self.vary.iter().enumerate().rev() {
+            idx[k] = rest % axis.values.len();
+            rest /= axis.values.len();
+        }
+        idx
+    }
+
+    /// The combination index of per-axis value indices `idx`.
+    pub fn combo_of(&self, idx: &[usize]) -> usize {
+        self.vary
+            .iter()
+            .zip(idx)
+            .fold(0, |c, (axis, &i)| c * axis.values.len() + i)
+    }
+
+    /// Field values of combination `combo`, one per axis.
+    pub fn combo_values(&self, combo: usize) -> Vec<f64> {
+        self.combo_indices(combo)
+            .iter()
+            .zip(&self.vary)
+            .map(|(&i, a)| a.values[i])
+            .collect()
+    }
+
+    /// Speed and field values of point `index`.
+    pub fn inputs(&self, index: usize) -> (f64, Vec<f64>) {
+        let (iv, combo) = self.split(index);
+        (self.speeds_m_s[iv], self.combo_values(combo))
+    }
+
+    /// The case of every combination, each set field by field with [`Case::with_field`] and
+    /// validated; the first failure names the field and the value.
+    pub fn cases(&self) -> Result<Vec<Case>, SweepError> {
+        (0..self.n_combos())
+            .map(|combo| {
+                let values = self.combo_values(combo);
+                self.vary
+                    .iter()
+                    .zip(values)
+                    .try_fold(self.case.clone(), |case, (axis, value)| {
+                        case.with_field(&axis.field, value).map_err(|source| {
+                            SweepError::InvalidPoint {
+                                field: axis.field.clone(),
+                                value,
+                                source: Box::new(source),
+                            }
+                        })
+                    })
+            })
+            .collect()
+    }
+
+    /// The spec as TOML text (floats in shortest round-trip form).
+    pub fn to_toml(&self) -> String {
+        // A derived Serialize of plain data with no maps keyed by non-strings cannot fail.
+        toml::to_string(self).expect("grid spec serialises to TOML")
+    }
+
+    /// The first difference from `other`, in words, or `None` if they are equal.
+    pub fn difference(&self, other: &GridSpec) -> Option<String> {
+        if self == other {
+            return None;
+        }
+        let fields = |s: &GridSpec| s.vary.iter().map(|a| a.field.clone()).collect::<Vec<_>>();
+        Some(if self.method != other.method {
+            format!("method {:?} differs from {:?}", other.method, self.method)
+        } else if self.speeds_m_s != other.speeds_m_s {
+            "the speeds differ".into()
+        } else if fields(self) != fields(other) {
+            format!(
+                "varied fields {:?} differ from {:?}",
+                fields(other),
+                fields(self)
+            )
+        } else if self.vary != other.vary {
+            "the values of the varied fields differ".into()
+        } else {
+            "the base case differs".into()
+        })
+    }
+}
+
+/// Reads the grid spec of run directory `dir`.
+pub fn read_spec(dir: &Path) -> Result<GridSpec, SweepError> {
+    let path = dir.join(SPEC_FILE);
+    let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Read {
+        path: path.clone(),
+        source,
+    })?;
+    let spec: GridSpec = toml::from_str(&text).map_err(|e| SweepError::Malformed {
+        path: path.clone(),
+        line: 0,
+        message: e.to_string(),
+    })?;
+    if spec.version != GRID_VERSION {
+        let message = format!("grid spec version {} is not {GRID_VERSION}", spec.version);
+        return Err(SweepError::Malformed {
+            path,
+            line: 0,
+            message,
+        });
+    }
+    Ok(spec)
+}
+
+/// Writes the grid spec into run directory `dir`, atomically.
+pub(super) fn write_spec(dir: &Path, spec: &GridSpec) -> Result<(), SweepError> {
+    Ok(crate::report::write_atomic(
+        &dir.join(SPEC_FILE),
+        spec.to_toml().as_bytes(),
+    )?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> GridSpec {
+        let axis = |field: &str, values: Vec<f64>| Axis {
+            field: field.into(),
+            values,
+        };
+        let vary = vec![
+            axis("magnets.pole_pitch_m", vec![1.7, 1.8, 1.9]),
+            axis("magnets.count", vec![1.0, 2.0]),
+        ];
+        GridSpec::new(
+            Case::default_case(),
+            Method::Hill,
+            vec![5.0, 5.0 + (0.1 + 0.2), 10.0],
+            vary,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn ranges_parse_inclusively_and_reject_nonsense() {
+        assert_eq!(
+            parse_range("x", "1.6:2.0:0.2").unwrap(),
+            vec![1.6, 1.8, 2.0]
+        );
+        assert_eq!(parse_range("x", "1,2.5").unwrap(), vec![1.0, 2.5]);
+        for bad in ["", "2:1:1", "1:2:0", "1:2", "a", "2,1", "1,1", "nan"] {
+            assert!(parse_range("x", bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn point_indices_split_and_recombine() {
+        let s = spec();
+        assert_eq!((s.n_combos(), s.n_points()), (6, 18));
+        for combo in 0..s.n_combos() {
+            assert_eq!(s.combo_of(&s.combo_indices(combo)), combo);
+        }
+        assert_eq!(s.combo_values(3), vec![1.8, 2.0]);
+        assert_eq!(s.inputs(10), (s.speeds_m_s[1], vec![1.8, 2.0]));
+    }
+
+    #[test]
+    fn spec_round_trips_through_toml_bit_for_bit() {
+        let mut s = spec();
+        s.case.guideway.conductivity_s_m = 1.0 / 3.0 * 1e8;
+        s.vary[0].values = vec![1.0 / 3.0 + 1.5, 1.7000000000000002, 1.9];
+        let back: GridSpec = toml::from_str(&s.to_toml()).unwrap();
+        assert_eq!(back, s);
+        assert_eq!(back.to_toml(), s.to_toml());
+    }
+
+    #[test]
+    fn bad_points_name_the_field_and_value() {
+        let mut s = spec();
+        s.vary[0].values = vec![1.0, 1.8];
+        let err = s.cases().unwrap_err().to_string();
+        assert!(
+            err.contains("magnets.pole_pitch_m") && err.contains("= 1"),
+            "{err}"
+        );
+        let unknown = GridSpec::new(
+            Case::default_case(),
+            Method::Hill,
+            vec![5.0],
+            vec![Axis {
+                field: "magnets.nothing".into(),
+                values: vec![1.0],
+            }],
+        );
+        assert!(unknown.unwrap_err().to_string().contains("magnets.nothing"));
+        let text = GridSpec::new(
+            Case::default_case(),
+            Method::Hill,
+            vec![5.0],
+            vec![Axis {
+                field: "name".into(),
+                values: vec![1.0],
+            }],
+        );
+        assert!(text.is_err());
+        assert_eq!(
+            field_value(&Case::default_case(), "magnets.pole_pitch_m"),
+            Some(1.8)
+        );
+    }
+}
