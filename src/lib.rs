@@ -19,4 +19,5 @@ pub mod vehicle;
 pub mod figures;
 pub mod stability;
 pub mod timedomain;
+pub mod optimize;
 pub mod sweep;

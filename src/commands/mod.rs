@@ -6,6 +6,7 @@ mod equilibrium;
 mod forces;
 mod map;
 mod merge;
+mod optimize;
 mod report;
 mod simulate;
 mod stability;
@@ -69,6 +70,8 @@ enum Command {
     Map(map::MapArgs),
     /// Join the shards of a map (`map --shard I/N`) into the tables and figures of one run.
     Merge(merge::MergeArgs),
+    /// Geometry that minimises lift and drag ripple (sequential convex programming, Clarabel, several starts).
+    Optimize(optimize::OptimizeArgs),
 }
 
 /// Parse the command line, run, and map the outcome to an exit code.
@@ -84,6 +87,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Map(a) => map::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Optimize(a) => optimize::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -34,6 +34,10 @@ pub struct StabilityArgs {
     /// Print the points and critical speeds as JSON on stdout.
     #[arg(long)]
     json: bool,
+    /// Also find the smallest added vertical damping (N s/m) giving least-damped ζ >= this at
+    /// every speed (Hill route; writes added_damping.json).
+    #[arg(long)]
+    target_zeta: Option<f64>,
 }
 
 /// A time-domain cross-check point.
@@ -65,6 +69,9 @@ struct Summary<'a> {
     /// With `--method both`: the largest |ζ_Floquet - ζ_Hill| over the speeds.
     max_route_difference: Option<f64>,
     time_domain: Vec<TimeDomainPoint>,
+    /// With `--target-zeta`: the smallest added damping and the speed that binds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    added_damping: Option<maglev_damping::optimize::AddedDamping>,
 }
 
 /// Run `stability`.
@@ -82,8 +89,15 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         MethodArg::Hill => vec![Method::Hill],
         MethodArg::Both => vec![Method::Floquet, Method::Hill],
     };
+    if let Some(z) = a.target_zeta.filter(|z| !(z.is_finite() && z.abs() < 1.0)) {
+        let msg = format!("--target-zeta = {z} is not allowed: must be finite, in (-1, 1)");
+        return Err(AppError::Input(msg));
+    }
     let model = Maglev::from_case(&case);
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+    let added_damping = a
+        .target_zeta
+        .map(|z| maglev_damping::optimize::smallest_added_damping(&model, &speeds, range, z, 1e-3));
     let curves: Vec<Vec<StabilityPoint>> = methods
         .iter()
         .map(|&m| stability_curve(&model, &speeds, range, m))
@@ -110,8 +124,19 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         points: &points,
         max_route_difference,
         time_domain,
+        added_damping,
     };
     write_json(&dir.join("stability.json"), &summary)?;
+    if let Some(d) = &summary.added_damping {
+        write_json(&dir.join("added_damping.json"), d)?;
+        if !a.json {
+            let at = d
+                .binding_speed_m_s
+                .map_or("-".into(), |v| format!("{v} m/s"));
+            let (z, c, st) = (d.target_zeta, d.damping_n_s_m, d.status);
+            eprintln!("added damping for ζ >= {z}: {c:.1} N s/m ({st:?}, binding speed {at})");
+        }
+    }
     let title = format!("Magnetic damping factor against speed, {}", case.name);
     let labelled: Vec<(String, &[StabilityPoint])> = methods
         .iter()

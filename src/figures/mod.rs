@@ -2,6 +2,7 @@
 //! generic [`crate::report`] charts.
 
 pub mod forces;
+pub mod optimize;
 pub mod map;
 pub mod stability;
 pub mod report_page;

@@ -1,0 +1,274 @@
+//! `maglev-damping optimize [CASE] --vary FIELD=LO:HI ... [--speeds ...] [--gap G] [--starts N]
+//! [--lift-drag-min X] [--zeta-min Z] [--out DIR] [--json]`: geometry that minimises the lift
+//! and drag ripple (sequential convex programming with Clarabel, several starts).
+
+use super::args::{check_gap, load_case, out_dir, parse_speeds};
+use super::AppError;
+use maglev_damping::figures::optimize::{landscape_figure, waveform_figure};
+use maglev_damping::model::Maglev;
+use maglev_damping::optimize::evaluate::design_states;
+use maglev_damping::optimize::{
+    grid_search, optimize, DesignField, GridResult, OptimizeError, OptimizeResult, Problem,
+    Settings,
+};
+use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
+use maglev_damping::steady::equilibrium_gap;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `optimize`.
+#[derive(clap::Args)]
+pub struct OptimizeArgs {
+    /// Case file (TOML) or embedded case name; default: the embedded report Table 1 case.
+    case: Option<PathBuf>,
+    /// A design field and its bounds, `FIELD=LO:HI` (field units), e.g.
+    /// `magnets.pole_pitch_m=1.5:2.4`; repeat for several fields.
+    #[arg(long, required = true)]
+    vary: Vec<String>,
+    /// Design speeds, `A:B:STEP` (m/s) or a comma list: the objective is the worst over them.
+    #[arg(long, default_value = "10")]
+    speeds: String,
+    /// Design gap (m) for the ripple and the lift >= weight constraint; default: the case's
+    /// equilibrium gap at the lowest design speed.
+    #[arg(long)]
+    gap: Option<f64>,
+    /// Harmonics of the coil-passing frequency in the objective (1-8).
+    #[arg(long, default_value_t = 4)]
+    harmonics: usize,
+    /// Number of starts (the case's design, then a Latin hypercube).
+    #[arg(long, default_value_t = 6)]
+    starts: usize,
+    /// Most subproblems per start.
+    #[arg(long, default_value_t = 30)]
+    max_iterations: usize,
+    /// Floor on mean lift / mean drag at every design speed.
+    #[arg(long)]
+    lift_drag_min: Option<f64>,
+    /// Floor on the least-damped ζ at every design speed (Hill route at the equilibrium gap,
+    /// ~0.1 s per speed and design: slow).
+    #[arg(long)]
+    zeta_min: Option<f64>,
+    /// Grid points per axis of the landscape figure (0: no landscape).
+    #[arg(long, default_value_t = 25)]
+    landscape: usize,
+    /// Output folder (default reports/optimize/<case>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the result as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+fn input(e: OptimizeError) -> AppError {
+    AppError::Input(e.to_string())
+}
+
+/// `FIELD=LO:HI` → a design field.
+fn parse_vary(text: &str) -> Result<DesignField, AppError> {
+    let bad = || {
+        AppError::Input(format!("--vary `{text}`: expected FIELD=LO:HI with numbers LO < HI, e.g. magnets.pole_pitch_m=1.5:2.4"))
+    };
+    let (name, range) = text.split_once('=').ok_or_else(bad)?;
+    let (lo, hi) = range.split_once(':').ok_or_else(bad)?;
+    let (lo, hi) = (
+        lo.trim().parse::<f64>().map_err(|_| bad())?,
+        hi.trim().parse::<f64>().map_err(|_| bad())?,
+    );
+    Ok(DesignField {
+        name: name.trim().to_string(),
+        lo,
+        hi,
+    })
+}
+
+/// Check every argument and build the problem (no output written yet).
+fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError> {
+    let case = load_case(&a.case)?;
+    let speeds = parse_speeds(&a.speeds)?;
+    let fields = a
+        .vary
+        .iter()
+        .map(|v| parse_vary(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    if a.starts == 0 || a.starts > 1000 || a.max_iterations == 0 {
+        return Err(AppError::Input(format!(
+            "--starts = {} and --max-iterations = {} must be in [1, 1000] and >= 1",
+            a.starts, a.max_iterations
+        )));
+    }
+    if a.landscape == 1 || a.landscape > 200 {
+        return Err(AppError::Input(format!(
+            "--landscape = {} is not allowed: 0 (none) or 2..=200",
+            a.landscape
+        )));
+    }
+    let gap = match a.gap {
+        Some(g) => check_gap("--gap", g, &case)?,
+        None => {
+            let v = speeds.iter().copied().fold(f64::INFINITY, f64::min);
+            let eq = equilibrium_gap(
+                &Maglev::from_case(&case),
+                v,
+                case.operating.gap_min_m,
+                case.operating.gap_max_m,
+            );
+            eq.gap().ok_or_else(|| {
+                AppError::Input(format!(
+                    "the case has no equilibrium gap at {v} m/s ({eq:?}); give --gap"
+                ))
+            })?
+        }
+    };
+    let p = Problem::new(&case, fields, speeds, gap)
+        .and_then(|p| p.with_harmonics(a.harmonics))
+        .and_then(|p| p.with_lift_drag_min(a.lift_drag_min))
+        .and_then(|p| p.with_zeta_min(a.zeta_min))
+        .map_err(input)?;
+    let settings = Settings {
+        starts: a.starts,
+        max_iterations: a.max_iterations,
+        ..Settings::default()
+    };
+    Ok((p, settings))
+}
+
+#[derive(serde::Serialize)]
+struct Summary<'a> {
+    case: &'a str,
+    result: &'a OptimizeResult,
+    /// The landscape grid of the figure, when drawn.
+    landscape: Option<&'a GridResult>,
+}
+
+/// Run `optimize`.
+pub fn run(a: OptimizeArgs) -> Result<(), AppError> {
+    let (p, settings) = problem(&a)?;
+    let result = optimize(&p, &settings).map_err(input)?;
+    let best_x = result.best.as_ref().map(|e| e.x.clone());
+    let held = best_x.clone().unwrap_or_else(|| p.base_design());
+    let grid = (a.landscape >= 2).then(|| {
+        grid_search(
+            &p,
+            0,
+            (p.dim() > 1).then_some((1, a.landscape)),
+            a.landscape,
+            &held,
+        )
+    });
+
+    let dir = prepare_output_dir(&out_dir(&a.out, "optimize", &p.base))?;
+    history_table(&result).write(&dir.join("history.csv"))?;
+    let summary = Summary {
+        case: &p.base.name,
+        result: &result,
+        landscape: grid.as_ref(),
+    };
+    write_json(&dir.join("optimize.json"), &summary)?;
+    if let Some(g) = &grid {
+        let title = format!(
+            "Ripple objective over the design, {} ({} m/s, gap {:.0} mm)",
+            p.base.name,
+            speeds_text(&p.speeds),
+            p.gap * 1e3
+        );
+        landscape_figure(&p, g, &result.runs, best_x.as_deref(), &title)
+            .write(&dir.join("landscape"))?;
+    }
+    write_waveforms(&p, &dir, best_x.as_deref())?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?
+        );
+    } else {
+        report(&result, &dir);
+    }
+    Ok(())
+}
+
+fn speeds_text(speeds: &[f64]) -> String {
+    speeds
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Lift and drag over one coil period of the case's design and the optimum, at the lowest speed.
+fn write_waveforms(p: &Problem, dir: &Path, best: Option<&[f64]>) -> Result<(), AppError> {
+    let mut designs = vec![("start (case)".to_string(), p.base_design())];
+    designs.extend(best.map(|x| ("optimised".to_string(), x.to_vec())));
+    let states = designs
+        .iter()
+        .map(|(_, x)| design_states(p, x).map(|mut s| s.swap_remove(0)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let labelled: Vec<(String, _)> = designs.iter().map(|d| d.0.clone()).zip(&states).collect();
+    let title = format!(
+        "Lift and drag over one coil period, {} m/s, gap {:.0} mm",
+        p.speeds[0],
+        p.gap * 1e3
+    );
+    waveform_figure(&title, &labelled).write(&dir.join("waveforms"))?;
+    Ok(())
+}
+
+fn report(r: &OptimizeResult, dir: &Path) {
+    let fields: Vec<&str> = r.problem.fields.iter().map(|f| f.name.as_str()).collect();
+    match &r.best {
+        Some(b) => eprintln!(
+            "best design {} = {:?}: ripple objective {:.4} ({}); {} runs, {} subproblems (all solved: {}), {} steady states, {} stability points; wrote {}",
+            fields.join(", "),
+            b.x,
+            b.objective,
+            if r.feasible { "feasible" } else { "INFEASIBLE" },
+            r.runs.len(),
+            r.subproblems,
+            r.all_subproblems_solved,
+            r.steady_states,
+            r.stability_points,
+            dir.display()
+        ),
+        None => eprintln!("no start could be evaluated; wrote {}", dir.display()),
+    }
+}
+
+fn history_table(r: &OptimizeResult) -> CsvTable {
+    let names: Vec<String> = r.problem.fields.iter().map(|f| f.name.clone()).collect();
+    let mut header = vec!["run".to_string(), "iteration".into()];
+    header.extend(names.iter().cloned());
+    header.extend(
+        [
+            "objective",
+            "violation",
+            "radius",
+            "clarabel_status",
+            "clarabel_iterations",
+            "predicted",
+            "actual",
+            "accepted",
+            "steady_states",
+        ]
+        .map(String::from),
+    );
+    let mut t = CsvTable::new(header);
+    for (k, run) in r.runs.iter().enumerate() {
+        for it in &run.history {
+            let mut row: Vec<CsvValue> = vec![k.into(), it.iteration.into()];
+            row.extend(it.x.iter().map(|&x| CsvValue::from(x)));
+            row.extend([
+                it.objective.into(),
+                it.violation.into(),
+                it.radius.into(),
+                it.step.status.clone().into(),
+                (it.step.solver_iterations as usize).into(),
+            ]);
+            row.extend([
+                it.predicted.into(),
+                it.actual.into(),
+                (if it.accepted { "yes" } else { "no" }).into(),
+                it.steady_states.into(),
+            ]);
+            t.push(row);
+        }
+    }
+    t
+}
