@@ -73,5 +73,21 @@ fn stability(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, inductance, steady, stability);
+fn timedomain(c: &mut Criterion) {
+    use maglev_damping::timedomain::{simulate, SimSpec};
+    let model = Maglev::from_case(&Case::default_case());
+    let mut group = c.benchmark_group("timedomain");
+    group.sample_size(10);
+    // The report's runs: 58 m at 10 m/s from 0.16 m (5.8 s simulated), 120 m at 25 m/s from
+    // 0.20 m (4.8 s simulated). Simulated seconds per wall second = simulated / measured.
+    for (v, z0, distance) in [(10.0, 0.16, 58.0), (25.0, 0.20, 120.0)] {
+        let spec = SimSpec::new(&model, v, z0, distance / v);
+        group.bench_function(format!("simulate {distance} m at {v} m/s"), |b| {
+            b.iter(|| simulate(&model, black_box(&spec), &mut |_, _| {}))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, inductance, steady, stability, timedomain);
 criterion_main!(benches);
