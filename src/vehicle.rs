@@ -43,7 +43,11 @@ impl Vehicle {
         let magnets = (0..l)
             .map(|s| {
                 let x = (s as f64 - 0.5 * (l as f64 - 1.0)) * m.pole_pitch_m;
-                let sign = if m.alternating && s % 2 == 1 { -1.0 } else { 1.0 };
+                let sign = if m.alternating && s % 2 == 1 {
+                    -1.0
+                } else {
+                    1.0
+                };
                 Magnet {
                     body_loop: RectLoop::new(Point3::new(x, 0.0, 0.0), m.length_m, m.width_m),
                     mmf: sign * m.mmf_a,
@@ -51,7 +55,11 @@ impl Vehicle {
             })
             .collect();
         let v = &case.vehicle;
-        let free_dofs = v.free_dofs.iter().filter_map(|n| Dof::from_name(n)).collect();
+        let free_dofs = v
+            .free_dofs
+            .iter()
+            .filter_map(|n| Dof::from_name(n))
+            .collect();
         Vehicle {
             magnets,
             mass: v.mass_kg,

@@ -7,16 +7,27 @@
 //! entries alike: currents by the current induced per millimetre of gap change, displacements
 //! by 1 mm, velocities by 1 mm times the reference frequency. Scaling is a similarity
 //! transform: the multipliers do not change.
+//!
+//! Cost. The coil block `-R L_w^{-1}` of `A` is constant and symmetric-definite: with
+//! `L_w = V diag(ℓ) Vᵀ` (orthogonal `V`) the coil currents in modal coordinates `Vᵀ δi` decay
+//! independently (`-R / ℓ_m`) and `A` is diagonal but for the `2 n_f` mechanical rows and
+//! columns, so `A Φ` costs `O(n²)` instead of the `O(n³)` of a dense product. The flux jets of
+//! `A(t)` are interpolated from a table on the steady pulse's grid
+//! ([`LinearModel::coil_terms`]) instead of evaluated at every stage of every step. The
+//! dense route with direct jets ([`monodromy_matrix_dense`]) is kept as the reference: the
+//! two agree to ~1e-12 in ζ (measured at 5-60 m/s, see benches/README.md).
 
 use super::linear::LinearModel;
 use super::modes::{identify_modes, Mode};
 use super::StabilityError;
-use crate::ode::Options;
-use crate::periodic::{monodromy, PeriodicSystem};
+use crate::geometry::Dof;
+use crate::ode::{integrate, OdeSystem, Options};
+use crate::periodic::{monodromy, PeriodicError, PeriodicSystem};
 use faer::Mat;
 
-/// Relative and absolute tolerance of the monodromy integration (scaled state).
-pub const MONODROMY_TOL: f64 = 1e-11;
+/// Relative and absolute tolerance of the monodromy integration (scaled state). 1e-10 moves ζ
+/// by < 2e-11 from 1e-11 or 1e-12 (measured at 5, 25, 60 m/s) with 20 % fewer steps.
+pub const MONODROMY_TOL: f64 = 1e-10;
 
 /// The linear model in scaled variables `x = D^{-1} y`, as a [`PeriodicSystem`].
 struct Scaled<'a, 'b> {
@@ -46,7 +57,11 @@ impl PeriodicSystem for Scaled<'_, '_> {
 /// Scale of each state component (A, m, m/s), see the module docs.
 pub fn state_scale(lin: &LinearModel, omega_ref: f64) -> Vec<f64> {
     let dq = 1e-3;
-    let peak = lin.steady.pulse.iter().fold(0.0_f64, |m, p| m.max(p.1.abs()));
+    let peak = lin
+        .steady
+        .pulse
+        .iter()
+        .fold(0.0_f64, |m, p| m.max(p.1.abs()));
     let di = (peak * dq / lin.gap).max(f64::MIN_POSITIVE);
     let nf = lin.free.len();
     let mut s = vec![di; lin.n_coils];
@@ -66,12 +81,68 @@ pub struct FloquetModes {
     pub liouville_residual: f64,
 }
 
-/// Monodromy (physical variables) of `lin`, including the coil shift.
-pub fn monodromy_matrix(lin: &LinearModel, omega_ref: f64, tol: f64) -> Result<(Mat<f64>, Mat<f64>), StabilityError> {
+/// Monodromy (physical variables) of `lin`, including the coil shift, and `Φ(T)`.
+///
+/// Integrated in modal coil coordinates (module docs): `Φ(T) = P Φ_w(T) Pᵀ`,
+/// `P = diag(V, I)`.
+pub fn monodromy_matrix(
+    lin: &LinearModel,
+    omega_ref: f64,
+    tol: f64,
+) -> Result<(Mat<f64>, Mat<f64>), StabilityError> {
+    let n = lin.dim();
+    let nc = lin.n_coils;
+    let scale = state_scale(lin, omega_ref);
+    let mut sys = Modal::new(lin, &scale);
+    let opts = Options {
+        rtol: tol,
+        atol: tol,
+        ..Options::default()
+    };
+    let mut w = vec![0.0; n * n];
+    for i in 0..n {
+        w[i * n + i] = 1.0;
+    }
+    integrate(&mut sys, 0.0, &mut w, lin.period, &opts, &[], |_, _| {})
+        .map_err(|e| StabilityError::Periodic(PeriodicError::from(e)))?;
+    // Back to physical variables: unscale, then Φ = P Φ_w Pᵀ; then apply the shift.
+    let phi_w = Mat::from_fn(n, n, |i, j| w[j * n + i] * scale[i] / scale[j]);
+    let (v, _) = lin.window_modes();
+    let p = Mat::from_fn(n, n, |i, j| {
+        if i < nc && j < nc {
+            v[i * nc + j]
+        } else if i == j {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let phi = &p * &phi_w * p.transpose();
+    let s = lin.shift_map();
+    let m = Mat::from_fn(n, n, |i, j| (0..n).map(|k| s[(i, k)] * phi[(k, j)]).sum());
+    Ok((m, phi))
+}
+
+/// As [`monodromy_matrix`] by the dense route: `A(t)` assembled from directly evaluated flux
+/// jets ([`LinearModel::fill_matrix`]) and multiplied as a dense matrix, in physical
+/// coordinates. About 30 times slower; kept as the reference of the modal route.
+pub fn monodromy_matrix_dense(
+    lin: &LinearModel,
+    omega_ref: f64,
+    tol: f64,
+) -> Result<(Mat<f64>, Mat<f64>), StabilityError> {
     let n = lin.dim();
     let scale = state_scale(lin, omega_ref);
-    let mut sys = Scaled { lin, scale: scale.clone(), buf: vec![0.0; n * n] };
-    let opts = Options { rtol: tol, atol: tol, ..Options::default() };
+    let mut sys = Scaled {
+        lin,
+        scale: scale.clone(),
+        buf: vec![0.0; n * n],
+    };
+    let opts = Options {
+        rtol: tol,
+        atol: tol,
+        ..Options::default()
+    };
     let phi_scaled = monodromy(&mut sys, &opts, None)?;
     // Back to physical variables: Φ = D Φ_s D^{-1}; then apply the shift.
     let phi = Mat::from_fn(n, n, |i, j| phi_scaled[(i, j)] * scale[i] / scale[j]);
@@ -80,32 +151,149 @@ pub fn monodromy_matrix(lin: &LinearModel, omega_ref: f64, tol: f64) -> Result<(
     Ok((m, phi))
 }
 
+/// The scaled variational equation in modal coil coordinates, `W' = A_w(t) W` for the
+/// `n x n` matrix `W` (column-major, one state vector for DOP853).
+struct Modal<'a, 'b> {
+    lin: &'b LinearModel<'a>,
+    /// `-R / ℓ_m`.
+    decay: Vec<f64>,
+    /// `1 / ℓ_m`.
+    inv_ell: Vec<f64>,
+    /// Scales of the coil, displacement and velocity components.
+    sc: f64,
+    sq: Vec<f64>,
+    sv: Vec<f64>,
+    /// `1 / m_a` and `-c_a / m_a`.
+    inv_mass: Vec<f64>,
+    damp: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    kmat: Vec<f64>,
+    /// Coefficients of the current step: coil `m` from `q_b`, `q'_b`; `q''_a` from coil `m`.
+    from_q: Vec<f64>,
+    from_v: Vec<f64>,
+    to_v: Vec<f64>,
+}
+
+impl<'a, 'b> Modal<'a, 'b> {
+    fn new(lin: &'b LinearModel<'a>, scale: &[f64]) -> Modal<'a, 'b> {
+        let (n, nf) = (lin.n_coils, lin.free.len());
+        let (_, ell) = lin.window_modes();
+        let r = lin.model().guideway.resistance;
+        let vehicle = &lin.model().vehicle;
+        Modal {
+            lin,
+            decay: ell.iter().map(|l| -r / l).collect(),
+            inv_ell: ell.iter().map(|l| 1.0 / l).collect(),
+            sc: scale[0],
+            sq: scale[n..n + nf].to_vec(),
+            sv: scale[n + nf..].to_vec(),
+            inv_mass: lin
+                .free
+                .iter()
+                .map(|d| 1.0 / vehicle.generalised_mass(*d))
+                .collect(),
+            damp: lin
+                .free
+                .iter()
+                .map(|d| {
+                    if *d == Dof::Z {
+                        -vehicle.added_damping / vehicle.generalised_mass(*d)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+            b: vec![0.0; n * nf],
+            c: vec![0.0; n * nf],
+            kmat: vec![0.0; nf * nf],
+            from_q: vec![0.0; n * nf],
+            from_v: vec![0.0; n * nf],
+            to_v: vec![0.0; n * nf],
+        }
+    }
+}
+
+impl OdeSystem for Modal<'_, '_> {
+    fn dim(&self) -> usize {
+        let n = self.lin.dim();
+        n * n
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let (n, nf, dim) = (self.lin.n_coils, self.lin.free.len(), self.lin.dim());
+        self.lin
+            .coil_terms(t, &mut self.b, &mut self.c, &mut self.kmat);
+        let (v, _) = self.lin.window_modes();
+        // Modal coefficients Vᵀ C, Vᵀ B, scaled.
+        for m in 0..n {
+            for a in 0..nf {
+                let (mut vc, mut vb) = (0.0, 0.0);
+                for i in 0..n {
+                    let vim = v[i * n + m];
+                    vc += vim * self.c[i * nf + a];
+                    vb += vim * self.b[i * nf + a];
+                }
+                self.from_q[m * nf + a] = -vc * self.inv_ell[m] * self.sq[a] / self.sc;
+                self.from_v[m * nf + a] = -vb * self.inv_ell[m] * self.sv[a] / self.sc;
+                self.to_v[a * n + m] = vb * self.inv_mass[a] * self.sc / self.sv[a];
+            }
+        }
+        for (x, ax) in y.chunks_exact(dim).zip(dydt.chunks_exact_mut(dim)) {
+            let (xc, xm) = x.split_at(n);
+            let (xq, xv) = xm.split_at(nf);
+            for m in 0..n {
+                let mut s = self.decay[m] * xc[m];
+                for a in 0..nf {
+                    s += self.from_q[m * nf + a] * xq[a] + self.from_v[m * nf + a] * xv[a];
+                }
+                ax[m] = s;
+            }
+            for a in 0..nf {
+                ax[n + a] = xv[a] * self.sv[a] / self.sq[a];
+                let mut s: f64 = self.to_v[a * n..(a + 1) * n]
+                    .iter()
+                    .zip(xc)
+                    .map(|(p, q)| p * q)
+                    .sum();
+                for (bb, q) in xq.iter().enumerate() {
+                    s += self.kmat[a * nf + bb] * self.inv_mass[a] * self.sq[bb] / self.sv[a] * q;
+                }
+                s += self.damp[a] * xv[a];
+                ax[n + nf + a] = s;
+            }
+        }
+    }
+}
+
 /// Floquet modes of the linear model; `omega_ref` (rad/s) is the quasi-static heave frequency
 /// used for the branch of `Im λ` and for the mode-energy weights.
-pub fn floquet_modes(lin: &LinearModel, omega_ref: f64, tol: f64) -> Result<FloquetModes, StabilityError> {
+pub fn floquet_modes(
+    lin: &LinearModel,
+    omega_ref: f64,
+    tol: f64,
+) -> Result<FloquetModes, StabilityError> {
     let (m, phi) = monodromy_matrix(lin, omega_ref, tol)?;
     let n = lin.dim();
     let liouville_residual = liouville(lin, &phi);
     let evd = m.eigen().map_err(|_| StabilityError::Eigen { dim: n })?;
     let mu: Vec<_> = (0..n).map(|k| evd.S().column_vector()[k]).collect();
     let modes = identify_modes(lin, &mu, evd.U(), omega_ref)?;
-    Ok(FloquetModes { modes, dim: n, liouville_residual })
+    Ok(FloquetModes {
+        modes,
+        dim: n,
+        liouville_residual,
+    })
 }
 
 /// `ln|det Φ(T)| - ∫_0^T tr A(t) dt`, the latter by Gauss-Legendre on 8 panels of 8 points.
 fn liouville(lin: &LinearModel, phi: &Mat<f64>) -> f64 {
     let n = lin.dim();
     let det_ln = phi.determinant().abs().ln();
-    let (x, w) = crate::quadrature::gauss_legendre(8);
-    let panels = 8;
-    let h = lin.period / panels as f64;
+    // tr A(t) does not depend on t (the time-varying terms are off the diagonal: coil-mechanical
+    // couplings and the stiffness in the velocity rows), so ∫ tr A = T tr A(0); the
+    // interpolated A has the same diagonal as the direct one.
     let mut a = vec![0.0; n * n];
-    let mut integral = 0.0;
-    for p in 0..panels {
-        for (xi, wi) in x.iter().zip(&w) {
-            lin.fill_matrix((p as f64 + 0.5 * (1.0 + xi)) * h, &mut a);
-            integral += 0.5 * h * wi * (0..n).map(|k| a[k * n + k]).sum::<f64>();
-        }
-    }
-    det_ln - integral
+    lin.fill_matrix_interpolated(0.0, &mut a);
+    det_ln - lin.period * (0..n).map(|k| a[k * n + k]).sum::<f64>()
 }

@@ -51,17 +51,19 @@ use crate::model::Maglev;
 use faer::c64;
 use lu::Lu;
 
-/// Samples per coil period of the ring grid (at least; raised to `8 (K + 1)` for large `K`).
-/// ζ agrees with 256 samples (the pulse resolution of the Floquet route) to 1e-12 (tests).
-pub const HILL_SAMPLES: usize = 64;
+/// Samples per coil period of the ring grid (at least; raised for `K >= 8`, [`samples_for`]).
+/// ζ agrees with 64 and 256 samples to ~1e-12 (tests; measured 3e-13 at 5, 25, 60 m/s).
+pub const HILL_SAMPLES: usize = 32;
 
-/// Samples per period for truncations up to `k_max`.
-fn samples_for(k_max: usize) -> usize {
-    HILL_SAMPLES.max((8 * (k_max + 1)).next_power_of_two())
+/// Samples per period for truncations up to `k_max`: a power of two above `4 K` (the shifted
+/// spectra of `T(s)` span `±2K` harmonics), at least [`HILL_SAMPLES`].
+pub fn samples_for(k_max: usize) -> usize {
+    HILL_SAMPLES.max((4 * k_max + 1).next_power_of_two())
 }
 
-/// Relative step `|Δs| / |s|` at which the secant iteration stops.
-pub const ROOT_TOL: f64 = 1e-13;
+/// Relative step `|Δs| / |s|` at which the secant iteration stops. The iterate returned is the
+/// one after that step, whose error is far smaller (superlinear convergence: ~1e-16 relative).
+pub const ROOT_TOL: f64 = 1e-10;
 /// Largest number of secant iterations per root.
 pub const MAX_ITERATIONS: usize = 60;
 /// Relative residual `|f| / (m |s|²)` accepted when the step criterion is met.
@@ -81,8 +83,23 @@ pub fn hill_modes(
     omega_ref: f64,
 ) -> Result<Vec<Mode>, StabilityError> {
     let sys = HillSystem::new(model, speed, gap, harmonics, samples_for(harmonics));
-    let first = if start.is_some() { harmonics } else { 0 };
-    let mut all = continuation(&sys, first, start, omega_ref)?;
+    hill_modes_of(&sys, start, omega_ref)
+}
+
+/// As [`hill_modes`] on a prepared system, at its truncation `sys.k_max`. Without `start` the
+/// averaged model (`K = 0`, cheap: one harmonic) is solved first and its roots continued
+/// directly to `K = k_max` (they differ by < 1e-3 in ζ, well inside the secant's reach).
+pub fn hill_modes_of(
+    sys: &HillSystem,
+    start: Option<c64>,
+    omega_ref: f64,
+) -> Result<Vec<Mode>, StabilityError> {
+    let ks: Vec<usize> = if start.is_some() || sys.k_max == 0 {
+        vec![sys.k_max]
+    } else {
+        vec![0, sys.k_max]
+    };
+    let mut all = continuation(sys, &ks, start, omega_ref)?;
     Ok(all.pop().unwrap_or_default())
 }
 
@@ -96,19 +113,20 @@ pub fn hill_convergence(
     omega_ref: f64,
 ) -> Result<Vec<Vec<Mode>>, StabilityError> {
     let sys = HillSystem::new(model, speed, gap, k_max, samples_for(k_max));
-    continuation(&sys, 0, start, omega_ref)
+    let ks: Vec<usize> = (0..=k_max).collect();
+    continuation(&sys, &ks, start, omega_ref)
 }
 
-/// Solve at `K = first..=sys.k_max`, each from the previous roots.
+/// Solve at the truncations `ks` in turn, each from the previous roots.
 fn continuation(
     sys: &HillSystem,
-    first: usize,
+    ks: &[usize],
     start: Option<c64>,
     omega_ref: f64,
 ) -> Result<Vec<Vec<Mode>>, StabilityError> {
     let mut starts = initial_guesses(sys, start, omega_ref);
     let mut out = Vec::new();
-    for k in first..=sys.k_max {
+    for &k in ks {
         let mut modes = Vec::with_capacity(sys.n_free());
         for (a, s0) in starts.iter_mut().enumerate() {
             let root = find_root(sys, *s0, k)?;
@@ -153,20 +171,23 @@ pub fn find_root(sys: &HillSystem, s0: c64, harmonics: usize) -> Result<c64, Sta
     let f = |s: c64| sys.characteristic(s, harmonics);
     let h = 1e-4 * s0.norm().max(1e-3);
     let (mut x0, mut x1) = (s0, s0 + c64::new(h, h));
-    let (mut f0, mut f1) = (f(x0).0, f(x1).0);
+    let mut f0 = f(x0).0;
+    let (mut f1, mut scale1) = f(x1);
     for _ in 0..MAX_ITERATIONS {
         let denom = f1 - f0;
         if denom.norm() == 0.0 {
             break;
         }
         let x2 = x1 - f1 * (x1 - x0) / denom;
+        // Converged: the step is below the tolerance and the residual at x1 is small; x2 is
+        // the better iterate (superlinear convergence) and needs no further evaluation.
+        if (x2 - x1).norm() <= ROOT_TOL * x2.norm() && f1.norm() <= RESIDUAL_TOL * scale1 {
+            return Ok(x2);
+        }
         (x0, f0) = (x1, f1);
         x1 = x2;
         let (fx, scale) = f(x1);
-        f1 = fx;
-        if (x1 - x0).norm() <= ROOT_TOL * x1.norm() && f1.norm() <= RESIDUAL_TOL * scale {
-            return Ok(x1);
-        }
+        (f1, scale1) = (fx, scale);
         if !x1.re.is_finite() || !x1.im.is_finite() {
             break;
         }
@@ -182,6 +203,10 @@ pub fn find_root(sys: &HillSystem, s0: c64, harmonics: usize) -> Result<c64, Sta
 /// `E_a = ½ m_a Σ_k (|s + ikΩ|² + ω_ref²) |p_{a,k}|²`, normalised to sum 1.
 fn participation(sys: &HillSystem, root: c64, harmonics: usize, omega_ref: f64) -> Vec<f64> {
     let nf = sys.n_free();
+    if nf == 1 {
+        // One dof: all the mechanical energy is in it (no need to solve for the null vector).
+        return vec![1.0];
+    }
     let dim = nf * (2 * harmonics + 1);
     let lu = Lu::new(sys.matrix(root, harmonics), dim);
     let b: Vec<c64> = (0..dim).map(|i| c64::new(1.0, 0.1 * i as f64)).collect();

@@ -19,8 +19,14 @@
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
-use crate::steady::{steady_spectral_grid, PulseGrid, SteadyState};
+use crate::steady::profile::FluxProfile;
+use crate::steady::spectral::steady_from_profile;
+use crate::steady::{PulseGrid, SteadyState};
 use nalgebra::DMatrix;
+
+/// Points of the local Lagrange interpolation of the flux jets in [`LinearModel::coil_terms`]
+/// (the same rule and grid as the steady pulse, [`PulseGrid::at`]).
+const JET_INTERP_POINTS: usize = 10;
 
 /// Samples per coil period of the steady pulse used for `i0(t)` (interpolation error < 1e-12).
 pub const PULSE_SAMPLES: usize = 256;
@@ -44,6 +50,12 @@ pub struct LinearModel<'a> {
     x_edge: f64,
     l_inv: DMatrix<f64>,
     pulse: PulseGrid,
+    /// Flux jets on the pulse grid (`pitch / PULSE_SAMPLES`), a few points beyond the influence
+    /// edge so that the interpolation stencil never reaches the cut.
+    table: FluxProfile,
+    /// Eigen-decomposition of the window inductance matrix `L_w = V diag(ℓ) Vᵀ`: `V`
+    /// (row-major `n x n`) and `ℓ`.
+    modal: (Vec<f64>, Vec<f64>),
     /// The steady state about which the system is linearised.
     pub steady: SteadyState,
 }
@@ -56,8 +68,42 @@ impl<'a> LinearModel<'a> {
         let reach = (x_edge / p).ceil() as i64 + 1;
         let j_rear = -(reach + model.guideway.neighbour_mutuals.len() as i64);
         let n_coils = (reach - j_rear + 1) as usize;
-        let l_inv = model.guideway.window_matrix(n_coils).try_inverse().unwrap_or_else(|| DMatrix::from_element(n_coils, n_coils, f64::NAN));
-        let (steady, pulse) = steady_spectral_grid(model, speed, gap, PULSE_SAMPLES);
+        let l_inv = model
+            .guideway
+            .window_matrix(n_coils)
+            .try_inverse()
+            .unwrap_or_else(|| DMatrix::from_element(n_coils, n_coils, f64::NAN));
+        // One table of Hessian jets serves the steady state (cut at the edge) and the
+        // interpolated coefficients of the monodromy (a margin beyond the edge).
+        let step = p / PULSE_SAMPLES as f64;
+        let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
+        dofs.extend(
+            model
+                .vehicle
+                .free_dofs
+                .iter()
+                .copied()
+                .filter(|d| d.is_rotation()),
+        );
+        let margin = (JET_INTERP_POINTS + 2) as f64 * step;
+        let table =
+            FluxProfile::with_edge(model, gap, step, x_edge + margin, &dofs, JetOrder::Hessian);
+        let m_cut = (x_edge / step).floor() as usize;
+        let m_cut = if m_cut as f64 * step > x_edge {
+            m_cut - 1
+        } else {
+            m_cut
+        };
+        let cut_jets = (-(m_cut as i64)..=m_cut as i64)
+            .map(|m| *table.at(m))
+            .collect();
+        let cut = FluxProfile::from_jets(gap, step, x_edge, m_cut, cut_jets);
+        let (steady, pulse) = steady_from_profile(model, speed, &cut, PULSE_SAMPLES);
+        let eig = nalgebra::SymmetricEigen::new(model.guideway.window_matrix(n_coils));
+        let v_rows = (0..n_coils * n_coils)
+            .map(|i| eig.eigenvectors[(i / n_coils, i % n_coils)])
+            .collect();
+        let modal = (v_rows, eig.eigenvalues.iter().copied().collect());
         LinearModel {
             model,
             speed,
@@ -69,8 +115,87 @@ impl<'a> LinearModel<'a> {
             x_edge,
             l_inv,
             pulse,
+            table,
+            modal,
             steady,
         }
+    }
+
+    /// Eigenvectors `V` (row-major, column `i` the `i`-th mode) and eigenvalues `ℓ` (H) of the
+    /// window inductance matrix, `L_w = V diag(ℓ) Vᵀ`.
+    pub fn window_modes(&self) -> (&[f64], &[f64]) {
+        (&self.modal.0, &self.modal.1)
+    }
+
+    /// The coefficients of [`LinearModel::fill_matrix`] at time `t` from the jet table by local
+    /// Lagrange interpolation (10 points on the 256-per-period grid, the rule of the steady
+    /// pulse; agrees with the direct jets to ~1e-13 of the peak): `b[k n_f + a] = ∂Ψ_k/∂q_a`,
+    /// `c[k n_f + a] = v ∂²Ψ_k/∂x∂q_a`, `kmat[a n_f + b] = Σ_k i0_k ∂²Ψ_k/∂q_a∂q_b`. Coils beyond
+    /// the influence edge get zeros, as in the direct evaluation.
+    pub fn coil_terms(&self, t: f64, b: &mut [f64], c: &mut [f64], kmat: &mut [f64]) {
+        let (n, nf) = (self.n_coils, self.free.len());
+        let s_per = PULSE_SAMPLES as i64;
+        b.iter_mut().for_each(|x| *x = 0.0);
+        c.iter_mut().for_each(|x| *x = 0.0);
+        kmat.iter_mut().for_each(|x| *x = 0.0);
+        // Grid position u = t / dt; the same fraction for every coil and for the pulse.
+        let u = t / self.pulse.dt;
+        let half = JET_INTERP_POINTS as i64 / 2 - 1;
+        let base = u.floor() as i64 - half;
+        let mut w = [0.0; JET_INTERP_POINTS];
+        for (a, wa) in w.iter_mut().enumerate() {
+            let xa = (base + a as i64) as f64;
+            let mut prod = 1.0;
+            for bb in 0..JET_INTERP_POINTS as i64 {
+                if bb != a as i64 {
+                    prod *= (u - (base + bb) as f64) / (xa - (base + bb) as f64);
+                }
+            }
+            *wa = prod;
+        }
+        let x = Dof::X.index();
+        let ns = self.pulse.g.len() as i64;
+        let p = self.model.guideway.pitch;
+        for k in 0..n {
+            let j = self.j_rear + k as i64;
+            let xi = self.speed * t - j as f64 * p;
+            if xi.abs() > self.x_edge {
+                continue;
+            }
+            let m0 = base - j * s_per;
+            let mut i0 = 0.0;
+            for (a, wa) in w.iter().enumerate() {
+                let m = m0 + a as i64;
+                let jet = self.table.at(m);
+                i0 += wa * self.pulse.g[(m + self.pulse.k0 as i64).rem_euclid(ns) as usize];
+                for (ia, da) in self.free.iter().enumerate() {
+                    b[k * nf + ia] += wa * jet.grad[da.index()];
+                    c[k * nf + ia] += wa * jet.hess[x][da.index()];
+                }
+            }
+            for ia in 0..nf {
+                c[k * nf + ia] *= self.speed;
+            }
+            for (a, wa) in w.iter().enumerate() {
+                let jet = self.table.at(m0 + a as i64);
+                for (ia, da) in self.free.iter().enumerate() {
+                    for (ib, db) in self.free.iter().enumerate() {
+                        kmat[ia * nf + ib] += i0 * wa * jet.hess[da.index()][db.index()];
+                    }
+                }
+            }
+        }
+    }
+
+    /// `A(t)` as [`LinearModel::fill_matrix`], with the flux jets interpolated
+    /// ([`LinearModel::coil_terms`]) instead of evaluated.
+    pub fn fill_matrix_interpolated(&self, t: f64, a: &mut [f64]) {
+        let (n, nf) = (self.n_coils, self.free.len());
+        let mut b = vec![0.0; n * nf];
+        let mut c = vec![0.0; n * nf];
+        let mut kmat = vec![0.0; nf * nf];
+        self.coil_terms(t, &mut b, &mut c, &mut kmat);
+        self.assemble(&b, &c, &kmat, a);
     }
 
     /// State dimension `n + 2 n_f`.
@@ -85,16 +210,15 @@ impl<'a> LinearModel<'a> {
 
     /// Steady current of window coil `k` at time `t` (A).
     pub fn steady_current(&self, k: usize, t: f64) -> f64 {
-        self.pulse.at(t - (self.j_rear + k as i64) as f64 * self.period)
+        self.pulse
+            .at(t - (self.j_rear + k as i64) as f64 * self.period)
     }
 
     /// Write `A(t)` (row-major, `dim x dim`) into `a`.
     pub fn fill_matrix(&self, t: f64, a: &mut [f64]) {
-        let (n, nf, dim) = (self.n_coils, self.free.len(), self.dim());
-        a.iter_mut().for_each(|x| *x = 0.0);
+        let (n, nf) = (self.n_coils, self.free.len());
         let mut dofs = vec![Dof::X];
         dofs.extend(self.free.iter().copied().filter(|d| *d != Dof::X));
-        let r = self.model.guideway.resistance;
         // Flux derivatives B, C of every window coil, and the stiffness K.
         let mut b = vec![0.0; n * nf];
         let mut c = vec![0.0; n * nf];
@@ -104,7 +228,9 @@ impl<'a> LinearModel<'a> {
             if xi.abs() > self.x_edge {
                 continue;
             }
-            let jet = self.model.flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian);
+            let jet = self
+                .model
+                .flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian);
             let i0 = self.steady_current(k, t);
             for (ia, da) in self.free.iter().enumerate() {
                 b[k * nf + ia] = jet.grad[da.index()];
@@ -114,6 +240,14 @@ impl<'a> LinearModel<'a> {
                 }
             }
         }
+        self.assemble(&b, &c, &kmat, a);
+    }
+
+    /// Write `A` from the coefficients `b`, `c`, `kmat` (layout of [`LinearModel::coil_terms`]).
+    fn assemble(&self, b: &[f64], c: &[f64], kmat: &[f64], a: &mut [f64]) {
+        let (n, nf, dim) = (self.n_coils, self.free.len(), self.dim());
+        let r = self.model.guideway.resistance;
+        a.iter_mut().for_each(|x| *x = 0.0);
         for row in 0..n {
             for col in 0..n {
                 a[row * dim + col] = -r * self.l_inv[(row, col)];

@@ -26,7 +26,9 @@ pub enum StabilityError {
         dim: usize,
     },
     /// The secant iteration of the Hill characteristic equation did not converge.
-    #[error("Hill root not converged after {iterations} iterations (relative residual {residual:e})")]
+    #[error(
+        "Hill root not converged after {iterations} iterations (relative residual {residual:e})"
+    )]
     HillNotConverged {
         /// Iterations done.
         iterations: usize,

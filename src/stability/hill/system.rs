@@ -1,7 +1,7 @@
 //! The discrete Hill matrix `T(s)` on the ring grid of the spectral steady state.
 //!
 //! Samples `τ_n = (n - k0) dt`, `n = 0..N S` (N coils on the ring, S samples per period, the
-//! grid of [`steady_spectral_grid`]); DFT `X_l = Σ_n x_n e^{-2πi l n / (N S)}`, bin frequency
+//! grid of [`crate::steady::steady_spectral_grid`]); DFT `X_l = Σ_n x_n e^{-2πi l n / (N S)}`, bin frequency
 //! `ω_l = 2π l / (N S dt) = l Ω / N`, so multiplying by `e^{ikΩτ}` shifts a spectrum by `kN` bins
 //! (times the phase `e^{-2πi k k0 / S}`). With `PA_a`, `VX_a` the DFTs of `Ψ_a` and `v Ψ_xa`
 //! and `d = k - k'`:
@@ -17,21 +17,29 @@
 //! their peak, and at most to `N S / 2 - 1 - K_max N` (so that shifted bins stay below the
 //! Nyquist bin). The flux derivatives are cut to zero beyond the influence edge (as in
 //! [`crate::stability::linear`]); the jump there (~1e-7 of the peak of `Ψ_z`) makes the spectra
-//! decay only algebraically, so in practice the whole band is kept and the cost is set by `S`.
-//! The neglected part of `G` is below 1e-12 relative (ζ is unchanged from S = 64 to 256). Index of the unknown `p_{a,k}` in `T`: `(k + K) n_f + a` (harmonic-major).
+//! decay only algebraically, below ~1e-7 of the peak, so with a cutoff of 1e-10 the whole band
+//! was kept; at 1e-6 the band is 30-35 % narrower from 25 m/s up and ζ does not move (< 1e-13
+//! at 5, 25, 60 m/s against 1e-10). ζ is unchanged from S = 32 to 256 (3e-13).
+//!
+//! Cost: per evaluation of `T(s)`, `2 n_f² (2K + 1)²` complex dot products over the kept bins
+//! (`u_k = conj(PA_a) / D_k` is formed once per `k` and `a`; real and imaginary parts are
+//! stored apart so that the dot products vectorise).
+//!
+//! Index of the unknown `p_{a,k}` in `T`: `(k + K) n_f + a` (harmonic-major).
 
 use super::lu::Lu;
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
-use crate::steady::steady_spectral_grid;
+use crate::steady::profile::FluxProfile;
+use crate::steady::spectral::{fft_plan, pulse_from_profile, Ring};
 use faer::c64;
-use rustfft::FftPlanner;
+use std::borrow::Cow;
 use std::f64::consts::PI;
 
 /// Bins whose flux spectra are all below this fraction of their peak are dropped from the sums
-/// (the neglected part of `G` is of this relative size).
-pub const SPECTRUM_CUTOFF: f64 = 1e-10;
+/// (the products in the sums that are dropped are smaller still; see the module docs).
+pub const SPECTRUM_CUTOFF: f64 = 1e-6;
 
 /// Precomputed spectra and stiffness coefficients of the Hill matrix at one speed and gap.
 #[derive(Clone, Debug)]
@@ -60,8 +68,12 @@ pub struct HillSystem {
     ring_samples: usize,
     k0: usize,
     dt: f64,
-    psi_hat: Vec<Vec<c64>>,
-    vx_hat: Vec<Vec<c64>>,
+    /// Kept bins `j = -cutoff..=cutoff` of the spectra of `Ψ_a` and `v Ψ_xa`, real and
+    /// imaginary parts apart (index `j + cutoff`).
+    psi_re: Vec<Vec<f64>>,
+    psi_im: Vec<Vec<f64>>,
+    vx_re: Vec<Vec<f64>>,
+    vx_im: Vec<Vec<f64>>,
     lambda: Vec<f64>,
     stiffness: Vec<c64>,
 }
@@ -78,15 +90,48 @@ impl HillSystem {
     /// Build the spectra for truncations up to `k_max` at `speed` (m/s) and `gap` (m), sampling
     /// `s_per` points per coil period (the steady pulse is recomputed on that grid).
     pub fn new(model: &Maglev, speed: f64, gap: f64, k_max: usize, s_per: usize) -> HillSystem {
+        let mut dofs = vec![Dof::X];
+        dofs.extend(
+            model
+                .vehicle
+                .free_dofs
+                .iter()
+                .copied()
+                .filter(|d| *d != Dof::X),
+        );
+        let step = model.guideway.pitch / s_per as f64;
+        let profile = FluxProfile::new(model, gap, step, &dofs, JetOrder::Hessian);
+        Self::from_profile(model, speed, &profile, k_max, s_per)
+    }
+
+    /// As [`HillSystem::new`] from a flux profile (Hessians in x and the free dofs) whose grid
+    /// step is `pitch / s_per` or an integer fraction of it (the profile is then subsampled).
+    #[track_caller]
+    pub fn from_profile(
+        model: &Maglev,
+        speed: f64,
+        profile: &FluxProfile,
+        k_max: usize,
+        s_per: usize,
+    ) -> HillSystem {
         assert!(
             4 * k_max < s_per,
             "HillSystem: {k_max} harmonics need more than {s_per} samples per period"
         );
-        let (_, grid) = steady_spectral_grid(model, speed, gap, s_per);
+        let gap = profile.gap;
+        let ratio = model.guideway.pitch / s_per as f64 / profile.step;
+        let stride = ratio.round() as usize;
+        assert!(
+            stride >= 1 && (ratio - stride as f64).abs() < 1e-9,
+            "HillSystem: profile step {} does not divide the grid step",
+            profile.step
+        );
+        let sub = subsample(profile, stride);
+        let grid = pulse_from_profile(model, speed, &sub, s_per);
         let ns = grid.g.len();
         let period = model.guideway.pitch / speed;
         let free = model.vehicle.free_dofs.clone();
-        let samples = sample_flux(model, speed, gap, &free, &grid, s_per, k_max);
+        let samples = sample_flux(&sub, speed, &free, &grid, s_per, k_max);
         let psi_hat_full: Vec<Vec<c64>> = samples.psi.iter().map(|x| fft(x)).collect();
         let vx_hat_full: Vec<Vec<c64>> = samples.vx.iter().map(|x| fft(x)).collect();
         let ring_coils = ns / s_per;
@@ -104,12 +149,16 @@ impl HillSystem {
                 .collect()
         };
         let l_max = (cutoff + k_max * ring_coils) as i64;
+        // Λ(ω_l) depends on l mod N only (ω_l T = 2π l / N): N values, computed once.
+        let ring = Ring {
+            dt: grid.dt,
+            k0: grid.k0,
+            ns,
+            s_per,
+        };
+        let symbols = ring.symbols(model);
         let lambda = (-l_max..=l_max)
-            .map(|l| {
-                model
-                    .guideway
-                    .symbol(2.0 * PI * l as f64 / (ns as f64 * grid.dt), period)
-            })
+            .map(|l| symbols[l.rem_euclid(ns as i64) as usize])
             .collect();
         let vehicle = &model.vehicle;
         HillSystem {
@@ -137,8 +186,22 @@ impl HillSystem {
             ring_samples: ns,
             k0: grid.k0,
             dt: grid.dt,
-            psi_hat: psi_hat_full.iter().map(window).collect(),
-            vx_hat: vx_hat_full.iter().map(window).collect(),
+            psi_re: psi_hat_full
+                .iter()
+                .map(|x| window(x).iter().map(|c| c.re).collect())
+                .collect(),
+            psi_im: psi_hat_full
+                .iter()
+                .map(|x| window(x).iter().map(|c| c.im).collect())
+                .collect(),
+            vx_re: vx_hat_full
+                .iter()
+                .map(|x| window(x).iter().map(|c| c.re).collect())
+                .collect(),
+            vx_im: vx_hat_full
+                .iter()
+                .map(|x| window(x).iter().map(|c| c.im).collect())
+                .collect(),
             lambda,
             stiffness: samples.stiffness,
         }
@@ -175,16 +238,44 @@ impl HillSystem {
         let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
         let (nr, sp) = (self.ring_coils as i64, self.samples_per_period as f64);
         let norm = 1.0 / (sp * self.ring_samples as f64);
+        let cut = self.cutoff as i64;
+        let width = (2 * cut + 1) as usize;
+        let (mut ur, mut ui) = (vec![0.0; width], vec![0.0; width]);
         for k in -kk..=kk {
             let inv_d = self.inverse_symbol(s, k);
-            for kp in -kk..=kk {
-                let d = k - kp;
-                let phase = c64::from_polar(norm, 2.0 * PI * (d * self.k0 as i64) as f64 / sp);
-                let sk = s + c64::new(0.0, kp as f64 * self.omega);
-                for a in 0..nf {
+            for a in 0..nf {
+                // u = conj(PA_a) / D on the kept bins, split into real and imaginary parts.
+                let (pr, pi) = (&self.psi_re[a], &self.psi_im[a]);
+                for j in 0..width {
+                    let u = c64::new(pr[j], -pi[j]) * inv_d[j];
+                    (ur[j], ui[j]) = (u.re, u.im);
+                }
+                for kp in -kk..=kk {
+                    let d = k - kp;
+                    let phase = c64::from_polar(norm, 2.0 * PI * (d * self.k0 as i64) as f64 / sp);
+                    let sk = s + c64::new(0.0, kp as f64 * self.omega);
+                    let shift = d * nr;
+                    // Bins j with j and j + shift both kept.
+                    let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
+                    if lo > hi {
+                        for b in 0..nf {
+                            t[idx(k, a) * dim + idx(kp, b)] = -self.stiffness(a, b, d);
+                        }
+                        continue;
+                    }
+                    let (ja, jb, len) = (
+                        (lo + cut) as usize,
+                        (lo + shift + cut) as usize,
+                        (hi - lo + 1) as usize,
+                    );
                     for b in 0..nf {
+                        let (vx, pb) = dot2(
+                            (&ur[ja..ja + len], &ui[ja..ja + len]),
+                            (&self.vx_re[b][jb..jb + len], &self.vx_im[b][jb..jb + len]),
+                            (&self.psi_re[b][jb..jb + len], &self.psi_im[b][jb..jb + len]),
+                        );
                         // -G = +phase Σ (the sum carries G's minus sign).
-                        let sum = self.coupling_sum(a, b, d * nr, sk, &inv_d);
+                        let sum = vx + sk * pb;
                         t[idx(k, a) * dim + idx(kp, b)] = phase * sum - self.stiffness(a, b, d);
                     }
                 }
@@ -231,47 +322,79 @@ impl HillSystem {
             })
             .collect()
     }
+}
 
-    /// `Σ_j conj(PA_a[j]) (VX_b + sk PB_b)[j + shift] inv_d[j]` over the kept bins.
-    fn coupling_sum(&self, a: usize, b: usize, shift: i64, sk: c64, inv_d: &[c64]) -> c64 {
-        let cut = self.cutoff as i64;
-        let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
-        let (pa, pb, vb) = (&self.psi_hat[a], &self.psi_hat[b], &self.vx_hat[b]);
-        let mut sum = c64::new(0.0, 0.0);
-        for j in lo..=hi {
-            let (ja, jb) = ((j + cut) as usize, (j + shift + cut) as usize);
-            sum += pa[ja].conj() * (vb[jb] + sk * pb[jb]) * inv_d[ja];
+/// `(Σ u x, Σ u y)` for complex vectors given as (real, imaginary) slices of equal length;
+/// four independent accumulators per sum so that the loop vectorises.
+fn dot2(u: (&[f64], &[f64]), x: (&[f64], &[f64]), y: (&[f64], &[f64])) -> (c64, c64) {
+    const W: usize = 4;
+    let (mut xr, mut xi, mut yr, mut yi) = ([0.0; W], [0.0; W], [0.0; W], [0.0; W]);
+    let n = u.0.len();
+    let m = n - n % W;
+    for c in (0..m).step_by(W) {
+        for l in 0..W {
+            let (a, b) = (u.0[c + l], u.1[c + l]);
+            xr[l] += a * x.0[c + l] - b * x.1[c + l];
+            xi[l] += a * x.1[c + l] + b * x.0[c + l];
+            yr[l] += a * y.0[c + l] - b * y.1[c + l];
+            yi[l] += a * y.1[c + l] + b * y.0[c + l];
         }
-        sum
     }
+    for c in m..n {
+        let (a, b) = (u.0[c], u.1[c]);
+        xr[0] += a * x.0[c] - b * x.1[c];
+        xi[0] += a * x.1[c] + b * x.0[c];
+        yr[0] += a * y.0[c] - b * y.1[c];
+        yi[0] += a * y.1[c] + b * y.0[c];
+    }
+    let s = |v: [f64; W]| v.iter().sum::<f64>();
+    (c64::new(s(xr), s(xi)), c64::new(s(yr), s(yi)))
+}
+
+/// Every `stride`-th jet of `profile` (same offsets, grid `stride` times coarser).
+fn subsample(profile: &FluxProfile, stride: usize) -> Cow<'_, FluxProfile> {
+    if stride == 1 {
+        return Cow::Borrowed(profile);
+    }
+    let m_edge = profile.m_edge / stride;
+    let jets = (-(m_edge as i64)..=m_edge as i64)
+        .map(|m| *profile.at(m * stride as i64))
+        .collect();
+    Cow::Owned(FluxProfile::from_jets(
+        profile.gap,
+        profile.step * stride as f64,
+        profile.x_edge,
+        m_edge,
+        jets,
+    ))
 }
 
 /// Flux derivatives of coil 0 along the passage and the stiffness coefficients `K_{ab,k}`.
 fn sample_flux(
-    model: &Maglev,
+    profile: &FluxProfile,
     speed: f64,
-    gap: f64,
     free: &[Dof],
     grid: &crate::steady::PulseGrid,
     s_per: usize,
     k_max: usize,
 ) -> FluxSamples {
     let (ns, nf) = (grid.g.len(), free.len());
-    let x_edge = model.influence_half_length(gap);
-    let mut dofs = vec![Dof::X];
-    dofs.extend(free.iter().copied().filter(|d| *d != Dof::X));
     let mut psi = vec![vec![0.0; ns]; nf];
     let mut vx = vec![vec![0.0; ns]; nf];
     let w = 4 * k_max + 1;
     let mut stiffness = vec![c64::new(0.0, 0.0); nf * nf * w];
-    let reach = (x_edge / (speed * grid.dt)).ceil() as usize + 1;
-    for n in grid.k0.saturating_sub(reach)..(grid.k0 + reach).min(ns) {
-        let tau_steps = n as i64 - grid.k0 as i64;
-        let xi = speed * tau_steps as f64 * grid.dt;
-        if xi.abs() > x_edge {
+    let m_edge = profile.m_edge as i64;
+    // Phases e^{-2πi k m / S} depend on m mod S only.
+    let phases: Vec<c64> = (0..s_per)
+        .map(|r| c64::from_polar(1.0, -2.0 * PI * r as f64 / s_per as f64))
+        .collect();
+    for tau_steps in -m_edge..=m_edge {
+        let n = tau_steps + grid.k0 as i64;
+        if n < 0 || n >= ns as i64 {
             continue;
         }
-        let jet = model.flux_at_offset(xi, gap, &dofs, JetOrder::Hessian);
+        let n = n as usize;
+        let jet = profile.at(tau_steps);
         for (a, da) in free.iter().enumerate() {
             psi[a][n] = jet.grad[da.index()];
             vx[a][n] = speed * jet.hess[Dof::X.index()][da.index()];
@@ -282,7 +405,7 @@ fn sample_flux(
                     .enumerate()
                 {
                     let k = h as i64 - 2 * k_max as i64;
-                    *kc += c64::from_polar(gh, -2.0 * PI * (k * tau_steps) as f64 / s_per as f64);
+                    *kc += gh * phases[(k * tau_steps).rem_euclid(s_per as i64) as usize];
                 }
             }
         }
@@ -293,9 +416,7 @@ fn sample_flux(
 /// Forward DFT of a real sequence.
 fn fft(x: &[f64]) -> Vec<c64> {
     let mut buf: Vec<c64> = x.iter().map(|&v| c64::new(v, 0.0)).collect();
-    FftPlanner::<f64>::new()
-        .plan_fft_forward(buf.len())
-        .process(&mut buf);
+    fft_plan(buf.len()).process(&mut buf);
     buf
 }
 

@@ -1,0 +1,48 @@
+//! Criterion benches of the damping curve (issue 4): 100 speeds from 5 to 60 m/s for the
+//! default two-SCM case, equilibrium gap search included, by the Floquet and the Hill routes
+//! (points in parallel on the rayon pool), one speed point of each, and one time-domain ζ for
+//! comparison. Run: `cargo bench --bench curve`; figures recorded in benches/README.md.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use maglev_damping::case::Case;
+use maglev_damping::model::Maglev;
+use maglev_damping::stability::curve::{stability_curve, stability_point, Method};
+use maglev_damping::timedomain::time_domain_zeta;
+use std::hint::black_box;
+
+const RANGE: (f64, f64) = (0.05, 0.5);
+
+fn speeds() -> Vec<f64> {
+    (0..100).map(|i| 5.0 + 55.0 * i as f64 / 99.0).collect()
+}
+
+fn curve(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let model = Maglev::from_case(&Case::default_case());
+    let speeds = speeds();
+    let mut group = c.benchmark_group("curve");
+    group.sample_size(10);
+    for (name, method) in [("Floquet", Method::Floquet), ("Hill", Method::Hill)] {
+        group.bench_function(format!("100-speed curve 5-60 m/s, {name}"), |b| {
+            b.iter(|| stability_curve(&model, black_box(&speeds), RANGE, method))
+        });
+        group.bench_function(format!("one speed point, {name}, 25 m/s"), |b| {
+            b.iter(|| stability_point(&model, black_box(25.0), RANGE, method))
+        });
+    }
+    group.finish();
+}
+
+fn time_domain(c: &mut Criterion) {
+    let model = Maglev::from_case(&Case::default_case());
+    let mut group = c.benchmark_group("time domain");
+    group.sample_size(10);
+    // 1.25 mm above the equilibrium, 8 s: within 5e-5 of the linear ζ (tests/stability.rs).
+    group.bench_function("time-domain zeta, 10 m/s, +1.25 mm, 8 s", |b| {
+        b.iter(|| time_domain_zeta(&model, black_box(10.0), 0.00125, 8.0))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, curve, time_domain);
+criterion_main!(benches);
