@@ -5,19 +5,19 @@
 //! sign conventions; all quantities are SI.
 #![warn(missing_docs)]
 
-pub mod geometry;
-pub mod inductance;
-pub mod ode;
-pub mod periodic;
-pub mod report;
 pub mod case;
-pub mod guideway;
-pub mod model;
-pub mod quadrature;
-pub mod steady;
-pub mod vehicle;
 pub mod figures;
-pub mod stability;
-pub mod timedomain;
+pub mod geometry;
+pub mod guideway;
+pub mod inductance;
+pub mod model;
+pub mod ode;
 pub mod optimize;
+pub mod periodic;
+pub mod quadrature;
+pub mod report;
+pub mod stability;
+pub mod steady;
 pub mod sweep;
+pub mod timedomain;
+pub mod vehicle;

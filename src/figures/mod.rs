@@ -2,8 +2,8 @@
 //! generic [`crate::report`] charts.
 
 pub mod forces;
-pub mod optimize;
 pub mod map;
-pub mod stability;
+pub mod optimize;
 pub mod report_page;
+pub mod stability;
 pub mod timedomain;
