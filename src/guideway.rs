@@ -20,11 +20,17 @@ use nalgebra::{DMatrix, Point3};
 /// Safety cap on the number of neighbour mutual inductances computed.
 const MAX_NEIGHBOURS: usize = 400;
 
-/// Electrical and geometric description of the endless coil row.
+/// Electrical and geometric description of the endless coil rows.
+///
+/// Every row is the same row of coils shifted laterally to `y = rows_y[r]`; the single-row
+/// routes work on `coil` (coil 0 of row 0), multi-row callers go through
+/// [`crate::model::Maglev::row`].
 #[derive(Clone, Debug)]
 pub struct Guideway {
-    /// Coil 0 (centred at the origin), conductor centre line.
+    /// Coil 0 of row 0 (centred at `(0, rows_y[0], 0)`), conductor centre line.
     pub coil: RectLoop,
+    /// Lateral positions of the coil rows (m); rows are not coupled to each other.
+    pub rows_y: Vec<f64>,
     /// Coil pitch p = length + spacing (m).
     pub pitch: f64,
     /// Resistance of one coil (Ω).
@@ -39,7 +45,16 @@ pub struct Guideway {
 impl Guideway {
     /// Build the guideway electrics from the case geometry; `tol` bounds the neglected `|L_m|/L0`.
     pub fn from_spec(spec: &GuidewaySpec, tol: f64) -> Guideway {
-        let coil = RectLoop::new(Point3::origin(), spec.coil_length_m, spec.coil_width_m);
+        let rows_y = if spec.rows_y_m.is_empty() {
+            vec![0.0]
+        } else {
+            spec.rows_y_m.clone()
+        };
+        let coil = RectLoop::new(
+            Point3::new(0.0, rows_y[0], 0.0),
+            spec.coil_length_m,
+            spec.coil_width_m,
+        );
         let pitch = spec.coil_length_m + spec.coil_spacing_m;
         let resistance = coil.perimeter() / (spec.conductivity_s_m * spec.conductor_area_m2);
         let gmd = gmd_square(spec.conductor_area_m2.sqrt());
@@ -57,6 +72,7 @@ impl Guideway {
         }
         Guideway {
             coil,
+            rows_y,
             pitch,
             resistance,
             self_inductance,

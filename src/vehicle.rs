@@ -3,7 +3,10 @@
 //!
 //! Magnet `s` (s = 0..l-1) is centred at `x_s = (s - (l-1)/2) τ_p` in the body frame, in the plane
 //! `z = 0` of the body, and carries the magnetomotive force `I_s = (-1)^s I` when poles alternate
-//! (report Eq. 12), else `I`.
+//! (report Eq. 12), else `I`. With several magnet rows (`magnets.rows_y_m`) the row is repeated
+//! at each lateral position `y_r`. The body origin is the centre of mass, in the magnet plane;
+//! rotations are about it. Kinetic energy of small rotations: `½ Σ J_a θ̇_a²` with the principal
+//! moments `J` (the axes of the body frame are principal axes).
 
 use crate::case::Case;
 use crate::geometry::{Dof, RectLoop};
@@ -21,7 +24,7 @@ pub struct Magnet {
 /// Magnets and mass properties.
 #[derive(Clone, Debug)]
 pub struct Vehicle {
-    /// The magnets, rear to front.
+    /// The magnets, rear to front, row by row (rows in the order of `magnets.rows_y_m`).
     pub magnets: Vec<Magnet>,
     /// Mass (kg).
     pub mass: f64,
@@ -40,18 +43,26 @@ impl Vehicle {
     pub fn from_case(case: &Case) -> Vehicle {
         let m = &case.magnets;
         let l = m.count;
-        let magnets = (0..l)
-            .map(|s| {
-                let x = (s as f64 - 0.5 * (l as f64 - 1.0)) * m.pole_pitch_m;
-                let sign = if m.alternating && s % 2 == 1 {
-                    -1.0
-                } else {
-                    1.0
-                };
-                Magnet {
-                    body_loop: RectLoop::new(Point3::new(x, 0.0, 0.0), m.length_m, m.width_m),
-                    mmf: sign * m.mmf_a,
-                }
+        let rows: &[f64] = if m.rows_y_m.is_empty() {
+            &[0.0]
+        } else {
+            &m.rows_y_m
+        };
+        let magnets = rows
+            .iter()
+            .flat_map(|&y| {
+                (0..l).map(move |s| {
+                    let x = (s as f64 - 0.5 * (l as f64 - 1.0)) * m.pole_pitch_m;
+                    let sign = if m.alternating && s % 2 == 1 {
+                        -1.0
+                    } else {
+                        1.0
+                    };
+                    Magnet {
+                        body_loop: RectLoop::new(Point3::new(x, y, 0.0), m.length_m, m.width_m),
+                        mmf: sign * m.mmf_a,
+                    }
+                })
             })
             .collect();
         let v = &case.vehicle;

@@ -12,14 +12,17 @@ fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
-/// The message a bad case file must produce, from its first line `# expect: ...`.
-fn expected_message(path: &Path) -> String {
+/// The parts of the message a bad case file must produce, from its first line
+/// `# expect: PART [... PART]`: every part must appear in the message.
+fn expected_message(path: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(path).unwrap();
     let first = text.lines().next().unwrap_or_default();
     first
         .strip_prefix("# expect: ")
         .unwrap_or_else(|| panic!("{} lacks '# expect:'", path.display()))
-        .to_string()
+        .split(" ... ")
+        .map(str::to_string)
+        .collect()
 }
 
 #[test]
@@ -29,7 +32,7 @@ fn every_bad_case_gives_one_clear_error_exit_2_and_no_output() {
         .map(|e| e.unwrap().path())
         .collect();
     files.sort();
-    assert!(files.len() >= 10);
+    assert!(files.len() >= 30, "{} bad case files", files.len());
     for file in files {
         let want = expected_message(&file);
         for sub in [
@@ -47,11 +50,13 @@ fn every_bad_case_gives_one_clear_error_exit_2_and_no_output() {
             let out = cmd.output().unwrap();
             let stderr = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{}: {stderr}", file.display());
-            assert!(
-                stderr.contains(&want),
-                "{}: expected `{want}` in `{stderr}`",
-                file.display()
-            );
+            for part in &want {
+                assert!(
+                    stderr.contains(part.as_str()),
+                    "{}: expected `{part}` in `{stderr}`",
+                    file.display()
+                );
+            }
             // One message (a TOML syntax error adds the offending line and a caret below it).
             assert_eq!(
                 stderr.matches("error:").count(),

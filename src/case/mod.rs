@@ -8,13 +8,14 @@
 //! ```toml
 //! version = 1
 //! name = "argonne-two-scm"
-//! [guideway]   # coil_length_m, coil_width_m, coil_spacing_m, conductor_area_m2, conductivity_s_m, coupling
-//! [magnets]    # count, length_m, width_m, mmf_a, pole_pitch_m, alternating
+//! [guideway]   # coil_length_m, coil_width_m, coil_spacing_m, conductor_area_m2, conductivity_s_m, coupling, rows_y_m
+//! [magnets]    # count, length_m, width_m, mmf_a, pole_pitch_m, alternating, rows_y_m
 //! [vehicle]    # mass_kg, inertia_kg_m2, free_dofs, added_damping_n_s_m, gravity_m_s2
 //! [operating]  # optional: gap search range for the equilibrium
 //! [numerics]   # optional: tolerances and resolutions
 //! ```
 
+mod lines;
 mod validate;
 
 use serde::{Deserialize, Serialize};
@@ -74,6 +75,11 @@ pub struct GuidewaySpec {
     /// Include the mutual inductances between guideway coils (default true).
     #[serde(default = "default_true")]
     pub coupling: bool,
+    /// Lateral positions `y` of the coil rows (m), default `[0.0]`: one row on the track centre
+    /// line. Rows are identical, aligned along x, and not coupled to each other magnetically
+    /// (each row's coils couple only to their own row's neighbours).
+    #[serde(default = "default_rows")]
+    pub rows_y_m: Vec<f64>,
 }
 
 /// A row of identical rectangular superconducting magnets, centred on the body origin.
@@ -93,6 +99,11 @@ pub struct MagnetSpec {
     /// Consecutive magnets of opposite polarity (default true, report Eq. 12).
     #[serde(default = "default_true")]
     pub alternating: bool,
+    /// Lateral positions `y` of the magnet rows in the body frame (m), default `[0.0]`: the row
+    /// of `count` magnets is repeated at each (a vehicle with a left and a right row:
+    /// `[-1.2, 1.2]`). The body origin is the centre of mass.
+    #[serde(default = "default_rows")]
+    pub rows_y_m: Vec<f64>,
 }
 
 /// Rigid-body data of the vehicle.
@@ -147,6 +158,10 @@ pub struct NumericsSpec {
     pub samples_per_period: usize,
 }
 
+fn default_rows() -> Vec<f64> {
+    vec![0.0]
+}
+
 fn default_true() -> bool {
     true
 }
@@ -198,7 +213,14 @@ impl Case {
             origin: origin.to_string(),
             message: e.to_string(),
         })?;
-        case.validate().map_err(|e| e.with_origin(origin))?;
+        case.validate().map_err(|e| match e {
+            // Point at the field's line (or its table header's, when the field is defaulted).
+            CaseError::Invalid { ref field, .. } => match lines::line_of(text, field) {
+                Some(line) => e.with_origin(&format!("{origin}, line {line}")),
+                None => e.with_origin(origin),
+            },
+            other => other.with_origin(origin),
+        })?;
         Ok(case)
     }
 

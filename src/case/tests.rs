@@ -49,3 +49,67 @@ fn messages_name_field_value_and_range() {
     assert!(msg.contains("`vehicle.mass_kg` = -5"), "{msg}");
     assert!(msg.contains("(0, 1000000000]"), "{msg}");
 }
+
+/// Every float field written in the embedded case, set to NaN, is reported at its own line.
+#[test]
+fn invalid_values_point_at_their_line() {
+    let mut table = String::new();
+    let mut checked = 0;
+    for (k, line) in DEFAULT_CASE_TOML.lines().enumerate() {
+        if let Some(h) = line.strip_prefix('[') {
+            table = h.trim_end_matches(']').to_string();
+            continue;
+        }
+        let Some((key, value)) = line.split_once(" = ") else {
+            continue;
+        };
+        let value = value.split('#').next().unwrap().trim();
+        if table.is_empty()
+            || value.parse::<f64>().is_err()
+            || !value.contains('.') && !value.contains('e')
+        {
+            continue; // floats only: an integer field given NaN is a parse error
+        }
+        let mut lines: Vec<&str> = DEFAULT_CASE_TOML.lines().collect();
+        let bad = format!("{key} = nan");
+        lines[k] = &bad;
+        let field = format!("{table}.{}", key.trim());
+        match Case::from_toml_str(&lines.join("\n"), "c.toml") {
+            Err(CaseError::Invalid {
+                origin, field: f, ..
+            }) if f == field => {
+                assert_eq!(origin, format!("c.toml, line {}", k + 1), "{field}");
+                checked += 1;
+            }
+            other => panic!("{field} = nan: expected an error naming it, got {other:?}"),
+        }
+    }
+    // Table 1 writes 9 float fields (guideway 4, magnets 4, vehicle 1).
+    assert!(checked >= 9, "{checked} fields checked");
+}
+
+/// A field left at its default but invalid (here through another field) points at its table's
+/// header; one whose table is absent has no line.
+#[test]
+fn defaulted_fields_point_at_their_table_or_nowhere() {
+    let text = DEFAULT_CASE_TOML.replace("conductor_area_m2 = 80e-4", "conductor_area_m2 = 0.04");
+    // The 0.2 m conductor needs the magnets 0.1 m above the coils: the default gap_min_m = 0.05
+    // fails; the case has no [operating] table.
+    let text = text.replace("coil_spacing_m = 0.1 ", "coil_spacing_m = 0.25");
+    match Case::from_toml_str(&text, "c.toml") {
+        Err(CaseError::Invalid { origin, field, .. }) => {
+            assert_eq!(field, "operating.gap_min_m");
+            assert_eq!(origin, "c.toml");
+        }
+        other => panic!("{other:?}"),
+    }
+    let with_table = format!("{text}\n[operating]\ngap_max_m = 0.4\n");
+    let header = with_table.lines().position(|l| l == "[operating]").unwrap() + 1;
+    match Case::from_toml_str(&with_table, "c.toml") {
+        Err(CaseError::Invalid { origin, field, .. }) => {
+            assert_eq!(field, "operating.gap_min_m");
+            assert_eq!(origin, format!("c.toml, line {header}"));
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -73,6 +73,35 @@ fn invalid(field: &str, value: impl ToString, allowed: impl Into<String>) -> Cas
 }
 
 /// `value` must be finite and inside `[lo, hi]` (with `lo` excluded when `open_lo`).
+/// Most coil or magnet rows in a case.
+pub const MAX_ROWS: usize = 8;
+
+/// Row positions `ys` (m): 1 to [`MAX_ROWS`] finite values within ±100 m, in increasing order,
+/// neighbours at least `min_distance` apart (rows of `what` do not overlap).
+fn check_rows(field: &str, ys: &[f64], min_distance: f64, what: &str) -> Result<(), CaseError> {
+    if ys.is_empty() || ys.len() > MAX_ROWS {
+        return Err(invalid(
+            field,
+            format!("a list of {} values", ys.len()),
+            format!("a list of 1 to {MAX_ROWS} lateral positions (m)"),
+        ));
+    }
+    for (k, y) in ys.iter().enumerate() {
+        check_range(&format!("{field}[{k}]"), *y, -100.0, 100.0, false)?;
+        if k > 0 && *y < ys[k - 1] + min_distance {
+            return Err(invalid(
+                &format!("{field}[{k}]"),
+                y,
+                format!(
+                    ">= {field}[{}] + {min_distance:.4} m (increasing, {what} rows must not overlap)",
+                    k - 1
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn check_range(field: &str, value: f64, lo: f64, hi: f64, open_lo: bool) -> Result<(), CaseError> {
     let above = if open_lo { value > lo } else { value >= lo };
     if value.is_finite() && above && value <= hi {
@@ -140,7 +169,18 @@ impl Case {
                 format!("a square conductor narrower than the coil's shorter side {min_side} m"),
             ));
         }
-        Ok(())
+        // Rows side by side: the clear space between them must hold a conductor.
+        check_rows(
+            "guideway.rows_y_m",
+            &g.rows_y_m,
+            g.coil_width_m + side,
+            "coil",
+        )
+    }
+
+    fn validate_magnets_rows(&self) -> Result<(), CaseError> {
+        let m = &self.magnets;
+        check_rows("magnets.rows_y_m", &m.rows_y_m, m.width_m, "magnet")
     }
 
     fn validate_magnets(&self) -> Result<(), CaseError> {
@@ -162,7 +202,7 @@ impl Case {
                 ),
             ));
         }
-        Ok(())
+        self.validate_magnets_rows()
     }
 
     fn validate_vehicle(&self) -> Result<(), CaseError> {

@@ -27,13 +27,49 @@ pub fn load_case(arg: &Option<PathBuf>) -> Result<Case, AppError> {
             return Ok(Case::from_toml_str(text, &format!("embedded case {name}"))?);
         }
     }
-    Ok(Case::from_path(path)?)
+    Ok(Case::from_toml_str(
+        &read_case_text(path)?,
+        &path.display().to_string(),
+    )?)
 }
 
-/// Parse `A:B:STEP` (inclusive of B within half a step) into a list of values, each `> 0`.
+/// Largest case file read (bytes): a case is a few kB; this stops `/dev/zero` or a huge file
+/// given by mistake from exhausting memory before the parser sees it.
+pub const MAX_CASE_BYTES: u64 = 1 << 20;
+
+/// The text of the case file at `path`, at most [`MAX_CASE_BYTES`] long (pipes work too).
+fn read_case_text(path: &Path) -> Result<String, AppError> {
+    use std::io::Read;
+    let cannot =
+        |why: String| AppError::Input(format!("cannot read case file {}: {why}", path.display()));
+    let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_CASE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| cannot(e.to_string()))?;
+    if bytes.len() as u64 > MAX_CASE_BYTES {
+        return Err(cannot(format!(
+            "larger than {MAX_CASE_BYTES} bytes, not a case file"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| cannot(format!("not UTF-8 text ({e})")))
+}
+
+/// Most values a speed list may have: a guard against a mistyped step (`5:80:1e-300`), which
+/// would otherwise hang or exhaust memory before anything is computed. 1e5 speeds is a
+/// 0.01 m/s step over 1000 m/s.
+pub const MAX_SPEEDS: usize = 100_000;
+
+/// Parse `--speeds`: `A:B:STEP` (inclusive of B within half a step) or a comma list, each value
+/// in (0, 2000] m/s, at most [`MAX_SPEEDS`] values.
 pub fn parse_speeds(text: &str) -> Result<Vec<f64>, AppError> {
+    parse_speed_list("--speeds", text)
+}
+
+/// As [`parse_speeds`] for the argument `name` (e.g. `--check-time-domain`).
+pub fn parse_speed_list(name: &str, text: &str) -> Result<Vec<f64>, AppError> {
     let bad = |why: &str| {
-        AppError::Input(format!("--speeds `{text}`: {why}; expected A:B:STEP with 0 < A <= B and STEP > 0, or a comma list"))
+        AppError::Input(format!("{name} `{text}`: {why}; expected A:B:STEP with 0 < A <= B <= 2000 m/s and STEP > 0, or a comma list, at most {MAX_SPEEDS} speeds"))
     };
     let values: Vec<f64> = if text.contains(':') {
         let parts: Vec<f64> = text
@@ -47,16 +83,22 @@ pub fn parse_speeds(text: &str) -> Result<Vec<f64>, AppError> {
         if !(a.is_finite() && b.is_finite() && step.is_finite() && step > 0.0 && a <= b) {
             return Err(bad("bad range"));
         }
-        let n = ((b - a) / step + 0.5).floor() as usize + 1;
-        if n > 1_000_000 {
-            return Err(bad("more than 1e6 points"));
+        // Counted in f64: a tiny step gives a count beyond usize (no overflow, no hang).
+        let n = ((b - a) / step + 0.5).floor() + 1.0;
+        if n > MAX_SPEEDS as f64 {
+            return Err(bad(&format!("{n:.3e} speeds")));
         }
-        (0..n).map(|k| a + k as f64 * step).collect()
+        (0..n as usize).map(|k| a + k as f64 * step).collect()
     } else {
-        text.split(',')
+        let values: Vec<f64> = text
+            .split(',')
             .map(|p| p.trim().parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|_| bad("not a number"))?
+            .map_err(|_| bad("not a number"))?;
+        if values.len() > MAX_SPEEDS {
+            return Err(bad(&format!("{} speeds", values.len())));
+        }
+        values
     };
     if values.is_empty()
         || values
@@ -75,7 +117,7 @@ pub fn check_gap(name: &str, gap: f64, case: &Case) -> Result<f64, AppError> {
         Ok(gap)
     } else {
         Err(AppError::Input(format!(
-            "{name} = {gap} m is not allowed: must be in ({half_side:.4}, 10] m (the magnets must stay outside the coil conductor)"
+            "{name} = {gap:?} m is not allowed: must be in ({half_side:.4}, 10] m (the magnets must stay outside the coil conductor)"
         )))
     }
 }
@@ -86,7 +128,7 @@ pub fn check_speed(name: &str, v: f64) -> Result<f64, AppError> {
         Ok(v)
     } else {
         Err(AppError::Input(format!(
-            "{name} = {v} m/s is not allowed: must be in (0, 2000] m/s"
+            "{name} = {v:?} m/s is not allowed: must be in (0, 2000] m/s"
         )))
     }
 }
@@ -108,5 +150,16 @@ mod tests {
         for bad in ["", "5:1:1", "1:5:0", "1:5", "a:b:c", "-1:5:1", "nan", "0"] {
             assert!(parse_speeds(bad).is_err(), "{bad}");
         }
+        // A tiny step is refused by its count, naming the argument and the limit.
+        let Err(AppError::Input(msg)) = parse_speed_list("--check-time-domain", "5:80:1e-300")
+        else {
+            panic!("5:80:1e-300 accepted")
+        };
+        assert!(
+            msg.contains("--check-time-domain `5:80:1e-300`") && msg.contains("7.500e301 speeds"),
+            "{msg}"
+        );
+        assert!(parse_speeds("1:1000.5:0.01").is_ok()); // 99 951 speeds: within the limit
+        assert!(parse_speeds("1:1001:0.01").is_err()); // 100 001 speeds
     }
 }

@@ -26,9 +26,14 @@ struct CoilReport {
     neighbour_mutuals_h: Vec<f64>,
 }
 
+/// Every input of `coil`, checked: the case.
+pub(super) fn plan(a: &CoilArgs) -> Result<maglev_damping::case::Case, AppError> {
+    load_case(&a.case)
+}
+
 /// Run `coil`.
 pub fn run(a: CoilArgs) -> Result<(), AppError> {
-    let case = load_case(&a.case)?;
+    let case = plan(&a)?;
     let g = Guideway::from_spec(&case.guideway, case.numerics.coupling_tolerance);
     let report = CoilReport {
         case: case.name.clone(),

@@ -2,6 +2,7 @@
 
 use super::args::{check_speed, load_case};
 use super::AppError;
+use maglev_damping::case::Case;
 use maglev_damping::model::Maglev;
 use maglev_damping::steady::{equilibrium_gap, steady_spectral, Equilibrium};
 use std::path::PathBuf;
@@ -27,14 +28,22 @@ struct EquilibriumReport {
     gap_search_m: [f64; 2],
     #[serde(flatten)]
     result: Equilibrium,
+    /// The outcome in words (the gap, or why there is none in the range).
+    message: String,
     drag_n: Option<f64>,
     lift_to_drag: Option<f64>,
 }
 
-/// Run `equilibrium`.
-pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
+/// Every input of `equilibrium`, checked: the case and the speed.
+pub(super) fn plan(a: &EquilibriumArgs) -> Result<(Case, f64), AppError> {
     let case = load_case(&a.case)?;
     let speed = check_speed("--speed", a.speed)?;
+    Ok((case, speed))
+}
+
+/// Run `equilibrium`.
+pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
+    let (case, speed) = plan(&a)?;
     let model = Maglev::from_case(&case);
     let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
     let result = equilibrium_gap(&model, speed, lo, hi);
@@ -46,6 +55,7 @@ pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
         gap_search_m: [lo, hi],
         drag_n: steady.as_ref().map(|s| s.mean_drag()),
         lift_to_drag: steady.as_ref().map(|s| s.lift_to_drag()),
+        message: result.message(lo, hi),
         result,
     };
     if a.json {
@@ -56,22 +66,14 @@ pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
         return Ok(());
     }
     match &report.result {
-        Equilibrium::Found { gap, stiffness } => println!(
-            "{} at {speed} m/s: equilibrium gap {:.6} m (weight {:.1} N, vertical stiffness {:.4e} N/m, lift/drag {:.3})",
+        Equilibrium::Found { .. } => println!(
+            "{} at {speed} m/s: {} (weight {:.1} N, lift/drag {:.3})",
             report.case,
-            gap,
+            report.message,
             report.weight_n,
-            stiffness,
             report.lift_to_drag.unwrap_or(f64::NAN)
         ),
-        Equilibrium::LiftBelowWeight { lift_at_min_gap, weight } => println!(
-            "{} at {speed} m/s: no equilibrium: lift {lift_at_min_gap:.1} N at the smallest gap {lo} m is below the weight {weight:.1} N",
-            report.case
-        ),
-        Equilibrium::LiftAboveWeight { lift_at_max_gap, weight } => println!(
-            "{} at {speed} m/s: no equilibrium in range: lift {lift_at_max_gap:.1} N at the largest gap {hi} m exceeds the weight {weight:.1} N",
-            report.case
-        ),
+        _ => println!("{} at {speed} m/s: {}", report.case, report.message),
     }
     Ok(())
 }

@@ -2,8 +2,10 @@
 
 use super::args::{check_gap, load_case, out_dir, parse_speeds};
 use super::AppError;
+use maglev_damping::case::Case;
 use maglev_damping::figures::forces::{forces_figure, ripple_figure};
 use maglev_damping::model::Maglev;
+use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{prepare_output_dir, CsvTable, CsvValue};
 use maglev_damping::steady::{force_curve, ForceRow};
 use std::path::PathBuf;
@@ -27,18 +29,27 @@ pub struct ForcesArgs {
     json: bool,
 }
 
-/// Run `forces`.
-pub fn run(a: ForcesArgs) -> Result<(), AppError> {
+/// Every input of `forces`, checked: the case, the speeds and the gap.
+pub(super) fn plan(a: &ForcesArgs) -> Result<(Case, Vec<f64>, f64), AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
     let gap = check_gap("--gap", a.gap, &case)?;
+    Ok((case, speeds, gap))
+}
+
+/// Run `forces`.
+pub fn run(a: ForcesArgs) -> Result<(), AppError> {
+    let (case, speeds, gap) = plan(&a)?;
     let model = Maglev::from_case(&case);
     let rows = force_curve(&model, &speeds, gap);
 
     let dir = prepare_output_dir(&out_dir(&a.out, "forces", &case))?;
+    // All files or none: a failure midway leaves the previous files of `dir` as they were.
+    let batch = OutputBatch::begin();
     table(&rows).write(&dir.join("forces.csv"))?;
     forces_figure(&rows, &case.name).write(&dir.join("forces"))?;
     ripple_figure(&rows, &case.name).write(&dir.join("ripple"))?;
+    batch.commit()?;
     if a.json {
         println!(
             "{}",

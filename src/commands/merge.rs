@@ -4,8 +4,10 @@
 use super::args::out_dir;
 use super::map::{resolve_cut, sweep_error, write_map, write_spec_copy};
 use super::AppError;
+use maglev_damping::case::Case;
+use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::prepare_output_dir;
-use maglev_damping::sweep::merge_dirs;
+use maglev_damping::sweep::{merge_dirs, GridSpec, PointRow};
 use std::path::PathBuf;
 
 /// Arguments of `merge`.
@@ -25,17 +27,26 @@ pub struct MergeArgs {
     json: bool,
 }
 
-/// Run `merge`.
-pub fn run(a: MergeArgs) -> Result<(), AppError> {
+/// Every input of `merge`, checked: the shards (read, never written), their cases and the cut.
+pub(super) fn plan(a: &MergeArgs) -> Result<(GridSpec, Vec<PointRow>, Vec<Case>, usize), AppError> {
     let (spec, rows) = merge_dirs(&a.dirs).map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
     let cut = resolve_cut(&spec, a.cut)?;
+    Ok((spec, rows, cases, cut))
+}
+
+/// Run `merge`.
+pub fn run(a: MergeArgs) -> Result<(), AppError> {
+    let (spec, rows, cases, cut) = plan(&a)?;
     eprintln!(
         "merge: {} shard directories, {} points",
         a.dirs.len(),
         rows.len()
     );
     let dir = prepare_output_dir(&out_dir(&a.out, "map", &spec.case))?;
+    // All files or none: a failure midway leaves the previous files of `dir` as they were.
+    let batch = OutputBatch::begin();
     write_spec_copy(&dir, &spec)?;
-    write_map(&dir, &spec, &cases, &rows, cut, a.json)
+    write_map(&dir, &spec, &cases, &rows, cut, a.json)?;
+    Ok(batch.commit()?)
 }

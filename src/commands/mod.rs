@@ -11,6 +11,9 @@ mod report;
 mod simulate;
 mod stability;
 
+#[cfg(test)]
+mod fuzz_tests;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 

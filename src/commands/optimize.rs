@@ -9,11 +9,17 @@ use maglev_damping::model::Maglev;
 use maglev_damping::optimize::evaluate::design_states;
 use maglev_damping::optimize::{
     grid_search, optimize, DesignField, GridResult, OptimizeError, OptimizeResult, Problem,
-    Settings,
+    Settings, StopReason,
 };
+use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::steady::equilibrium_gap;
 use std::path::{Path, PathBuf};
+
+/// Most design speeds: each design is evaluated at every one of them.
+const MAX_DESIGN_SPEEDS: usize = 100;
+/// Most subproblems per start (`--max-iterations`).
+const MAX_SUBPROBLEMS: usize = 10_000;
 
 /// Arguments of `optimize`.
 #[derive(clap::Args)]
@@ -40,6 +46,10 @@ pub struct OptimizeArgs {
     /// Most subproblems per start.
     #[arg(long, default_value_t = 30)]
     max_iterations: usize,
+    /// Iteration limit of each Clarabel subproblem (1-10000); a subproblem not solved within
+    /// it stops its run with `subproblem_failed`.
+    #[arg(long, default_value_t = maglev_damping::optimize::subproblem::CLARABEL_MAX_ITERATIONS)]
+    clarabel_max_iterations: u32,
     /// Floor on mean lift / mean drag at every design speed.
     #[arg(long)]
     lift_drag_min: Option<f64>,
@@ -81,7 +91,7 @@ fn parse_vary(text: &str) -> Result<DesignField, AppError> {
 }
 
 /// Check every argument and build the problem (no output written yet).
-fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError> {
+pub(super) fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
     let fields = a
@@ -89,10 +99,29 @@ fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError> {
         .iter()
         .map(|v| parse_vary(v))
         .collect::<Result<Vec<_>, _>>()?;
-    if a.starts == 0 || a.starts > 1000 || a.max_iterations == 0 {
+    if speeds.len() > MAX_DESIGN_SPEEDS {
         return Err(AppError::Input(format!(
-            "--starts = {} and --max-iterations = {} must be in [1, 1000] and >= 1",
-            a.starts, a.max_iterations
+            "--speeds `{}` gives {} design speeds: at most {MAX_DESIGN_SPEEDS} are allowed (every design is evaluated at each)",
+            a.speeds,
+            speeds.len()
+        )));
+    }
+    if a.starts == 0 || a.starts > 1000 {
+        return Err(AppError::Input(format!(
+            "--starts = {} is not allowed: must be in [1, 1000]",
+            a.starts
+        )));
+    }
+    if a.max_iterations == 0 || a.max_iterations > MAX_SUBPROBLEMS {
+        return Err(AppError::Input(format!(
+            "--max-iterations = {} is not allowed: must be in [1, {MAX_SUBPROBLEMS}]",
+            a.max_iterations
+        )));
+    }
+    if !(1..=10_000).contains(&a.clarabel_max_iterations) {
+        return Err(AppError::Input(format!(
+            "--clarabel-max-iterations = {} is not allowed: must be in [1, 10000]",
+            a.clarabel_max_iterations
         )));
     }
     if a.landscape == 1 || a.landscape > 200 {
@@ -126,6 +155,7 @@ fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError> {
     let settings = Settings {
         starts: a.starts,
         max_iterations: a.max_iterations,
+        clarabel_max_iterations: a.clarabel_max_iterations,
         ..Settings::default()
     };
     Ok((p, settings))
@@ -156,6 +186,8 @@ pub fn run(a: OptimizeArgs) -> Result<(), AppError> {
     });
 
     let dir = prepare_output_dir(&out_dir(&a.out, "optimize", &p.base))?;
+    // All files or none: a failure midway leaves the previous files of `dir` as they were.
+    let batch = OutputBatch::begin();
     history_table(&result).write(&dir.join("history.csv"))?;
     let summary = Summary {
         case: &p.base.name,
@@ -174,6 +206,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), AppError> {
             .write(&dir.join("landscape"))?;
     }
     write_waveforms(&p, &dir, best_x.as_deref())?;
+    batch.commit()?;
     if a.json {
         println!(
             "{}",
@@ -212,6 +245,16 @@ fn write_waveforms(p: &Problem, dir: &Path, best: Option<&[f64]>) -> Result<(), 
 }
 
 fn report(r: &OptimizeResult, dir: &Path) {
+    // Runs cut short by Clarabel: the status of the failed subproblem is in history.csv.
+    for (k, run) in r.runs.iter().enumerate() {
+        if run.stop == StopReason::SubproblemFailed {
+            let status = run.history.last().map_or("?", |it| it.step.status.as_str());
+            eprintln!(
+                "run {k}: stopped, Clarabel did not solve subproblem {} (status {status})",
+                run.history.len().saturating_sub(1)
+            );
+        }
+    }
     let fields: Vec<&str> = r.problem.fields.iter().map(|f| f.name.as_str()).collect();
     match &r.best {
         Some(b) => eprintln!(

@@ -8,10 +8,12 @@
 use super::args::{check_gap, check_speed, load_case, out_dir};
 use super::AppError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use maglev_damping::case::Case;
 use maglev_damping::figures::timedomain::{
     forces_figure, motion_figure, power_figure, waveforms_figure, RunLabel,
 };
 use maglev_damping::model::Maglev;
+use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::steady::{equilibrium_gap, Equilibrium};
 use maglev_damping::timedomain::{
@@ -91,13 +93,21 @@ struct Summary {
     wall_time_s: f64,
 }
 
-/// Run `simulate`.
-pub fn run(a: SimulateArgs) -> Result<(), AppError> {
+/// Every input of `simulate`, checked before the model is built.
+pub(super) struct Plan {
+    case: Case,
+    speed: f64,
+    gap: f64,
+    duration: f64,
+    hold: f64,
+}
+
+/// Check the case and every argument of `simulate` (no model built, nothing written).
+pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, AppError> {
     let case = load_case(&a.case)?;
     let speed = check_speed("--speed", a.speed)?;
     let gap = check_gap("--initial-gap", a.initial_gap, &case)?;
-    let model = Maglev::from_case(&case);
-    let period = model.guideway.pitch / speed;
+    let period = case.coil_pitch_m() / speed;
     let duration = match (a.distance, a.duration) {
         (Some(d), _) => positive("--distance", d, "m")? / speed,
         (_, Some(t)) => positive("--duration", t, "s")?,
@@ -108,29 +118,53 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
         }
     };
     if duration / period > MAX_PERIODS {
+        let (name, value) = match a.distance {
+            Some(d) => ("--distance", format!("{d:?} m")),
+            None => ("--duration", format!("{duration:?} s")),
+        };
         return Err(AppError::Input(format!(
-            "run of {duration} s is {:.0} coil periods, more than {MAX_PERIODS:e}",
+            "{name} = {value} is not allowed: {:.3e} coil periods of {period:.4} s, more than {MAX_PERIODS:e}",
             duration / period
         )));
     }
     if !(a.hold.is_finite() && a.hold >= 0.0 && a.hold < duration) {
         return Err(AppError::Input(format!(
-            "--hold = {} s is not allowed: must be in [0, duration = {duration} s)",
+            "--hold = {:?} s is not allowed: must be in [0, duration = {duration:?} s)",
             a.hold
         )));
     }
     if !(a.rtol.is_finite() && (1e-13..=1e-3).contains(&a.rtol)) {
         return Err(AppError::Input(format!(
-            "--rtol = {} is not allowed: must be in [1e-13, 1e-3]",
+            "--rtol = {:?} is not allowed: must be in [1e-13, 1e-3]",
             a.rtol
         )));
     }
+    Ok(Plan {
+        case,
+        speed,
+        gap,
+        duration,
+        hold: a.hold,
+    })
+}
+
+/// Run `simulate`.
+pub fn run(a: SimulateArgs) -> Result<(), AppError> {
+    let Plan {
+        case,
+        speed,
+        gap,
+        duration,
+        hold,
+    } = plan(&a)?;
+    let model = Maglev::from_case(&case);
+    let period = model.guideway.pitch / speed;
     let mut spec = SimSpec::new(&model, speed, gap, duration);
     spec.start = match a.start {
         StartArg::Steady => Start::Steady,
         StartArg::ZeroCurrents => Start::ZeroCurrents,
     };
-    spec.hold_periods = (a.hold / period).round() as usize;
+    spec.hold_periods = (hold / period).round() as usize;
     spec.rtol = a.rtol;
     let dir = prepare_output_dir(&out_dir(&a.out, "simulate", &case))?;
 
@@ -149,6 +183,8 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
     );
     let summary = summarise(&case.name, &run, fit, &eq, model.vehicle.mass, wall);
 
+    // All files or none: a failure midway leaves the previous files of `dir` as they were.
+    let batch = OutputBatch::begin();
     table(&run).write(&dir.join("timeseries.csv"))?;
     let label = RunLabel::of(&run, &case.name);
     motion_figure(&run, fit.as_ref(), &label).write(&dir.join("motion"))?;
@@ -156,6 +192,7 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
     power_figure(&run, &label).write(&dir.join("power"))?;
     waveforms_figure(&run, fit.as_ref(), &label).write(&dir.join("waveforms"))?;
     write_json(&dir.join("summary.json"), &summary)?;
+    batch.commit()?;
     if a.json {
         println!(
             "{}",
@@ -184,7 +221,7 @@ fn positive(name: &str, v: f64, unit: &str) -> Result<f64, AppError> {
         Ok(v)
     } else {
         Err(AppError::Input(format!(
-            "{name} = {v} {unit} is not allowed: must be positive and finite"
+            "{name} = {v:?} {unit} is not allowed: must be positive and finite"
         )))
     }
 }

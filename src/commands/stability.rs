@@ -3,6 +3,7 @@
 
 use super::args::{load_case, out_dir, parse_speeds};
 use super::AppError;
+use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::figures::stability::damping_figure;
 use maglev_damping::model::Maglev;
 use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
@@ -94,6 +95,14 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         return Err(AppError::Input(msg));
     }
     let model = Maglev::from_case(&case);
+    let hill_needed = methods.contains(&Method::Hill) || a.target_zeta.is_some();
+    if hill_needed && model.n_rows() > 1 {
+        let msg = format!(
+            "--method hill/both and --target-zeta are not allowed for a case with {} coil rows              (guideway.rows_y_m): the Hill route handles one row; use --method floquet",
+            model.n_rows()
+        );
+        return Err(AppError::Input(msg));
+    }
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
     let added_damping = a
         .target_zeta
@@ -154,6 +163,17 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         vec![("time domain".to_string(), td)]
     };
     damping_figure(&title, &labelled, &markers).write(&dir.join("damping"))?;
+    if model.vehicle.free_dofs.len() > 1 {
+        // Every mode of the first route in one figure.
+        let dofs: Vec<String> = model
+            .vehicle
+            .free_dofs
+            .iter()
+            .map(|d| d.name().to_string())
+            .collect();
+        let title = format!("Damping factor of every mode, {}", case.name);
+        modes_figure(&title, &curves[0], &dofs).write(&dir.join("modes"))?;
+    }
     if a.json {
         println!(
             "{}",
@@ -207,6 +227,7 @@ fn table(points: &[StabilityPoint]) -> CsvTable {
         "exponent_re",
         "participation",
         "ambiguous",
+        "dominant_dofs",
         "method",
         "outcome",
     ]);
@@ -224,8 +245,14 @@ fn table(points: &[StabilityPoint]) -> CsvTable {
                         m.exponent_re.into(),
                         m.participation.into(),
                         (if m.ambiguous { "yes" } else { "no" }).into(),
+                        m.dominant().into(),
                         method.clone(),
-                        "modes".into(),
+                        (if m.static_instability {
+                            "static_instability"
+                        } else {
+                            "modes"
+                        })
+                        .into(),
                     ]);
                 }
             }
@@ -239,6 +266,7 @@ fn table(points: &[StabilityPoint]) -> CsvTable {
                 t.push(vec![
                     p.speed_m_s.into(),
                     p.gap_m.into(),
+                    e.clone(),
                     e.clone(),
                     e.clone(),
                     e.clone(),

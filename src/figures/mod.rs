@@ -3,6 +3,7 @@
 
 pub mod forces;
 pub mod map;
+pub mod modes;
 pub mod optimize;
 pub mod report_page;
 pub mod stability;

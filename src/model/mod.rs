@@ -40,6 +40,28 @@ impl Maglev {
         }
     }
 
+    /// Number of coil rows.
+    pub fn n_rows(&self) -> usize {
+        self.guideway.rows_y.len()
+    }
+
+    /// The model seen by coil row `r` alone: the same vehicle over that row only (its coil 0 at
+    /// `(0, y_r, 0)`). Rows are electrically independent, so every quantity of a multi-row
+    /// guideway (currents, forces, powers, linearised couplings) is the sum over these.
+    #[track_caller]
+    pub fn row(&self, r: usize) -> Maglev {
+        let y = self.guideway.rows_y[r];
+        let mut m = self.clone();
+        m.guideway.coil.center.y = y;
+        m.guideway.rows_y = vec![y];
+        m
+    }
+
+    /// The single-row models of [`Maglev::row`], one per row.
+    pub fn rows(&self) -> Vec<Maglev> {
+        (0..self.n_rows()).map(|r| self.row(r)).collect()
+    }
+
     /// The same model with the coil-to-coil coupling removed (`coupling = false`).
     pub fn without_coupling(&self) -> Maglev {
         let mut m = self.clone();
@@ -75,7 +97,7 @@ impl Maglev {
     }
 
     /// Flux jet of coil 0 (at the origin) with the vehicle at longitudinal offset `xi` (vehicle
-    /// centre minus coil centre) and gap `gap`, other pose coordinates zero.
+    /// centre minus coil centre) and gap `gap`, other pose coordinates zero (row 0's coil).
     pub fn flux_at_offset(&self, xi: f64, gap: f64, dofs: &[Dof], order: JetOrder) -> MutualJet {
         self.flux_jet(&self.guideway.coil, &Pose::at(xi, gap), dofs, order)
     }
@@ -84,6 +106,14 @@ impl Maglev {
     /// it `Ψ(ξ)^2 < tolerance · max Ψ^2` (energy-like measure, so the neglected force and power
     /// are of relative size `tolerance`) (m).
     pub fn influence_half_length(&self, gap: f64) -> f64 {
+        if self.n_rows() > 1 {
+            // One window for all rows: the widest.
+            return self
+                .rows()
+                .iter()
+                .map(|row| row.influence_half_length(gap))
+                .fold(0.0, f64::max);
+        }
         let psi2 = |xi: f64| {
             self.flux_at_offset(xi, gap, &[], JetOrder::Value)
                 .value

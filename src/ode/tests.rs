@@ -247,3 +247,97 @@ fn output_times_at_both_ends_are_exact() {
     assert_eq!(seen[2], (1.0, y[0]));
     assert!((seen[1].1 - (-0.5_f64).exp()).abs() < 1e-9);
 }
+
+/// `y' = NaN` from `t = 0.5` on: a right-hand side that stops being finite.
+struct NanAfterHalf;
+impl OdeSystem for NanAfterHalf {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, _y: &[f64], dydt: &mut [f64]) {
+        dydt[0] = if t < 0.5 { 1.0 } else { f64::NAN };
+    }
+}
+
+/// Stiff linear decay `y' = -λ (y - cos t)`, λ = 1e7: the explicit method's stability limit
+/// (|h λ| ≲ 6) needs ~1.7e6 steps per unit time.
+struct Stiff;
+impl OdeSystem for Stiff {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        dydt[0] = -1e7 * (y[0] - t.cos());
+    }
+}
+
+#[test]
+fn non_finite_right_hand_side_collapses_the_step_without_looping() {
+    let mut y = vec![0.0];
+    let res = integrate(
+        &mut NanAfterHalf,
+        0.0,
+        &mut y,
+        1.0,
+        &Options::default(),
+        &[],
+        |_, _| {},
+    );
+    // Every attempt past t = 0.5 is rejected and the step shrinks 6-fold each time: the
+    // collapse is reported at t <= 0.5 (the last accepted time), long before max_steps.
+    match res {
+        Err(OdeError::StepSizeTooSmall { t, h }) => {
+            assert!(t <= 0.5 && t > 0.4, "t = {t}, h = {h:e}");
+        }
+        other => panic!("expected StepSizeTooSmall, got {other:?}"),
+    }
+}
+
+#[test]
+fn stiff_problem_exhausts_the_step_budget_with_an_error() {
+    let mut y = vec![1.0];
+    let res = integrate(
+        &mut Stiff,
+        0.0,
+        &mut y,
+        10.0,
+        &Options::default(),
+        &[],
+        |_, _| {},
+    );
+    match res {
+        // 1e5 attempts reach t ~ 1e5 * 6e-7 = 0.06 (the stability limit), far from t1 = 10.
+        Err(OdeError::TooManySteps { t, steps }) => {
+            assert_eq!(steps, Options::default().max_steps);
+            assert!(t < 1.0, "t = {t}");
+        }
+        other => panic!("expected TooManySteps, got {other:?}"),
+    }
+}
+
+#[test]
+fn non_finite_end_times_are_errors_not_hangs() {
+    for t1 in [f64::NAN, f64::INFINITY] {
+        let mut y = vec![1.0, 0.0];
+        let opts = Options {
+            max_steps: 1000,
+            ..Options::default()
+        };
+        let res = integrate(
+            &mut Oscillator { omega: 1.0 },
+            0.0,
+            &mut y,
+            t1,
+            &opts,
+            &[],
+            |_, _| {},
+        );
+        assert!(
+            matches!(
+                res,
+                Err(OdeError::StepSizeTooSmall { .. } | OdeError::TooManySteps { .. })
+            ),
+            "t1 = {t1}: {res:?}"
+        );
+    }
+}

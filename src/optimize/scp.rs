@@ -3,7 +3,9 @@
 
 use super::design::Problem;
 use super::evaluate::{Evaluation, Evaluator};
-use super::subproblem::{project_start, solve_step, Linearisation, Step};
+use super::subproblem::{
+    project_start, solve_step_with, Linearisation, Step, CLARABEL_MAX_ITERATIONS,
+};
 use super::OptimizeError;
 use rayon::prelude::*;
 
@@ -32,6 +34,10 @@ pub struct Settings {
     pub tolerance: f64,
     /// A design is feasible when its total normalised violation ≤ this.
     pub feasibility_tolerance: f64,
+    /// Iteration limit of each Clarabel subproblem (Clarabel's default, 200; the subproblems
+    /// here solve in ~10-25). A subproblem not solved within it stops the run
+    /// ([`StopReason::SubproblemFailed`]).
+    pub clarabel_max_iterations: u32,
 }
 
 impl Default for Settings {
@@ -52,6 +58,7 @@ impl Default for Settings {
             accept_ratio: 0.1,
             tolerance: 1e-6,
             feasibility_tolerance: 1e-6,
+            clarabel_max_iterations: CLARABEL_MAX_ITERATIONS,
         }
     }
 }
@@ -286,7 +293,14 @@ fn run_from(problem: &Problem, s: &Settings, linear: &[(Vec<f64>, f64)], u0: &[f
         if run.history.len() >= s.max_iterations {
             break StopReason::MaxIterations;
         }
-        let step = solve_step(model, linear, &current.u, radius, penalty);
+        let step = solve_step_with(
+            model,
+            linear,
+            &current.u,
+            radius,
+            penalty,
+            s.clarabel_max_iterations,
+        );
         let merit = current.merit(penalty);
         let predicted = merit - model.model_merit(&step.d, penalty);
         let mut it = Iterate {

@@ -90,9 +90,13 @@ impl Rows {
     }
 }
 
-fn quiet_settings() -> DefaultSettings<f64> {
+/// Clarabel's own default iteration limit, used unless [`solve_step_with`] is given another.
+pub const CLARABEL_MAX_ITERATIONS: u32 = 200;
+
+fn quiet_settings(max_iter: u32) -> DefaultSettings<f64> {
     DefaultSettings {
         verbose: false,
+        max_iter,
         ..DefaultSettings::default()
     }
 }
@@ -103,9 +107,10 @@ fn solve(
     q: &[f64],
     rows: Rows,
     cones: &[SupportedConeT<f64>],
+    max_iter: u32,
 ) -> (Vec<f64>, SolverStatus, u32) {
     let a = CscMatrix::new_from_triplets(rows.b.len(), q.len(), rows.i, rows.j, rows.v);
-    match DefaultSolver::new(&p, q, &a, &rows.b, cones, quiet_settings()) {
+    match DefaultSolver::new(&p, q, &a, &rows.b, cones, quiet_settings(max_iter)) {
         Ok(mut solver) => {
             solver.solve();
             let s = &solver.solution;
@@ -124,6 +129,19 @@ pub fn solve_step(
     u: &[f64],
     radius: f64,
     penalty: f64,
+) -> Step {
+    solve_step_with(lin, linear, u, radius, penalty, CLARABEL_MAX_ITERATIONS)
+}
+
+/// As [`solve_step`] with at most `max_iter` Clarabel iterations; a subproblem not solved
+/// within them (status `MaxIterations`) gives a zero step with `solved = false`.
+pub fn solve_step_with(
+    lin: &Linearisation,
+    linear: &[(Vec<f64>, f64)],
+    u: &[f64],
+    radius: f64,
+    penalty: f64,
+    max_iter: u32,
 ) -> Step {
     let n = u.len();
     let m = lin.constraints.len();
@@ -162,7 +180,7 @@ pub fn solve_step(
         }
         cones.push(SupportedConeT::SecondOrderConeT(1 + r.len()));
     }
-    let (x, status, iterations) = solve(CscMatrix::zeros((nv, nv)), &q, rows, &cones);
+    let (x, status, iterations) = solve(CscMatrix::zeros((nv, nv)), &q, rows, &cones, max_iter);
     let solved = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
     let d = if solved {
         x[..n].to_vec()
@@ -194,7 +212,13 @@ pub fn project_start(u0: &[f64], linear: &[(Vec<f64>, f64)]) -> Result<Vec<f64>,
         );
     }
     let cones = [SupportedConeT::NonnegativeConeT(rows.b.len())];
-    let (x, status, _) = solve(CscMatrix::identity(n), &q, rows, &cones);
+    let (x, status, _) = solve(
+        CscMatrix::identity(n),
+        &q,
+        rows,
+        &cones,
+        CLARABEL_MAX_ITERATIONS,
+    );
     match status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
             Ok(x.iter().map(|v| v.clamp(0.0, 1.0)).collect())

@@ -10,10 +10,16 @@ use super::floquet::{floquet_modes, MONODROMY_TOL};
 use super::hill::hill_modes;
 use super::linear::LinearModel;
 use super::modes::Mode;
+use super::StabilityError;
 use crate::model::Maglev;
 use crate::quadrature::brent_root;
 use crate::steady::{equilibrium_gap, Equilibrium};
 use rayon::prelude::*;
+
+/// Largest accepted Liouville residual `|ln|det Φ(T)| - ∫ tr A dt|` of the Floquet route. The
+/// monodromy is integrated to [`MONODROMY_TOL`] per unit time; the measured residuals are
+/// ~1e-9 and below (tests/sixdof.rs), so 1e-6 flags only a broken integration.
+pub const LIOUVILLE_TOL: f64 = 1e-6;
 
 /// Absolute tolerance of a critical speed (m/s).
 pub const CRITICAL_SPEED_TOL: f64 = 1e-6;
@@ -64,6 +70,10 @@ pub struct StabilityPoint {
     pub quasi_static_hz: Option<f64>,
     /// Route used.
     pub method: Method,
+    /// Floquet route: `ln|det Φ(T)| - ∫ tr A dt` of the monodromy before the coil shift
+    /// (Liouville's formula; checked against [`LIOUVILLE_TOL`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub liouville_residual: Option<f64>,
     /// Result.
     #[serde(flatten)]
     pub outcome: Outcome,
@@ -108,6 +118,7 @@ pub fn stability_point(
             gap_m: None,
             quasi_static_hz: None,
             method,
+            liouville_residual: None,
             outcome: Outcome::NoEquilibrium { reason },
         };
     };
@@ -118,20 +129,40 @@ pub fn stability_point(
             omega_ref,
             MONODROMY_TOL,
         )
-        .map(|r| r.modes),
-        Method::Hill => hill_modes(model, speed, gap, HILL_HARMONICS, None, omega_ref),
+        .map(|r| (r.modes, Some(r.liouville_residual))),
+        Method::Hill if model.n_rows() > 1 => Err(StabilityError::Unsupported {
+            what: format!(
+                "the Hill route handles one coil row (this case has {}); use the Floquet route",
+                model.n_rows()
+            ),
+        }),
+        Method::Hill => {
+            hill_modes(model, speed, gap, HILL_HARMONICS, None, omega_ref).map(|m| (m, None))
+        }
     };
-    let outcome = match result {
-        Ok(modes) => Outcome::Modes { modes },
-        Err(e) => Outcome::Failed {
-            message: e.to_string(),
-        },
+    let (outcome, liouville_residual) = match result {
+        Ok((_, Some(res))) if res.is_nan() || res.abs() > LIOUVILLE_TOL => (
+            Outcome::Failed {
+                message: format!(
+                    "Liouville check failed: ln|det Φ(T)| - ∫ tr A dt = {res:e}, allowed {LIOUVILLE_TOL:e} (monodromy inaccurate)"
+                ),
+            },
+            Some(res),
+        ),
+        Ok((modes, res)) => (Outcome::Modes { modes }, res),
+        Err(e) => (
+            Outcome::Failed {
+                message: e.to_string(),
+            },
+            None,
+        ),
     };
     StabilityPoint {
         speed_m_s: speed,
         gap_m: Some(gap),
         quasi_static_hz: Some(omega_ref / (2.0 * std::f64::consts::PI)),
         method,
+        liouville_residual,
         outcome,
     }
 }

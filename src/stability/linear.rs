@@ -15,6 +15,17 @@
 //! Window: coils ahead up to the influence edge `x_edge` of [`Maglev::influence_half_length`];
 //! behind, the influence edge plus the coupling range (a perturbation current behind the
 //! vehicle produces no force; it acts only through the mutual inductances `L_m`).
+//!
+//! Several coil rows: each row has its own window of the same coils (rows are not coupled),
+//! so `L_w` is block diagonal and the current block of the state is row after row:
+//! `δi = [row 0 coils | row 1 coils | ...]`. The mechanical rows sum over every row's coils.
+//!
+//! Reference attitude and trim: the steady motion is linearised at `y = 0`, no rotation, at
+//! the given gap. Where the mean magnetic generalised force of a free dof other than `z` does
+//! not vanish there (the pitch moment of front and rear magnets that see different currents),
+//! the vehicle is taken as held at that attitude by a constant trim force `-mean Q_a`
+//! ([`LinearModel::mean_forces`]); a constant force does not enter the Jacobian. The
+//! time-domain simulator applies the same trim.
 
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
@@ -31,6 +42,18 @@ const JET_INTERP_POINTS: usize = 10;
 /// Samples per coil period of the steady pulse used for `i0(t)` (interpolation error < 1e-12).
 pub const PULSE_SAMPLES: usize = 256;
 
+/// One coil row's part of the linearisation: its jet table and steady pulse.
+#[derive(Clone, Debug)]
+struct RowTerms {
+    /// The single-row model of this row ([`Maglev::row`]).
+    model: Maglev,
+    /// Steady current pulse of the row's coils.
+    pulse: PulseGrid,
+    /// Flux jets on the pulse grid (`pitch / PULSE_SAMPLES`), a few points beyond the influence
+    /// edge so that the interpolation stencil never reaches the cut.
+    table: FluxProfile,
+}
+
 /// The linear periodic system of the perturbations at one speed and gap.
 #[derive(Clone, Debug)]
 pub struct LinearModel<'a> {
@@ -43,20 +66,23 @@ pub struct LinearModel<'a> {
     pub period: f64,
     /// Free pose coordinates, in state order.
     pub free: Vec<Dof>,
-    /// World index of the rear window coil at t = 0 (the front one is `j_rear + n - 1`).
+    /// World index of the rear window coil at t = 0 (the front one is `j_rear + n_per_row - 1`).
     pub j_rear: i64,
-    /// Number of window coils.
+    /// Number of window coils of all rows (`n_rows · n_per_row`).
     pub n_coils: usize,
+    /// Window coils per row.
+    pub n_per_row: usize,
     x_edge: f64,
+    /// Inverse of one row's window inductance matrix (every row's block of `L_w^{-1}`).
     l_inv: DMatrix<f64>,
-    pulse: PulseGrid,
-    /// Flux jets on the pulse grid (`pitch / PULSE_SAMPLES`), a few points beyond the influence
-    /// edge so that the interpolation stencil never reaches the cut.
-    table: FluxProfile,
+    rows: Vec<RowTerms>,
     /// Eigen-decomposition of the window inductance matrix `L_w = V diag(ℓ) Vᵀ`: `V`
-    /// (row-major `n x n`) and `ℓ`.
+    /// (row-major `n x n`, block diagonal by row) and `ℓ`.
     modal: (Vec<f64>, Vec<f64>),
-    /// The steady state about which the system is linearised.
+    /// Mean magnetic generalised forces `mean Q_a` of the steady motion over all rows, in
+    /// [`Dof`] order (N, N m), for the translations and the free rotations (zero otherwise).
+    pub mean_forces: [f64; 6],
+    /// The steady state about which the system is linearised (all rows summed).
     pub steady: SteadyState,
 }
 
@@ -67,13 +93,14 @@ impl<'a> LinearModel<'a> {
         let x_edge = model.influence_half_length(gap);
         let reach = (x_edge / p).ceil() as i64 + 1;
         let j_rear = -(reach + model.guideway.neighbour_mutuals.len() as i64);
-        let n_coils = (reach - j_rear + 1) as usize;
-        let l_inv = model
-            .guideway
-            .window_matrix(n_coils)
+        let n_per_row = (reach - j_rear + 1) as usize;
+        let n_rows = model.n_rows();
+        let window = model.guideway.window_matrix(n_per_row);
+        let l_inv = window
+            .clone()
             .try_inverse()
-            .unwrap_or_else(|| DMatrix::from_element(n_coils, n_coils, f64::NAN));
-        // One table of Hessian jets serves the steady state (cut at the edge) and the
+            .unwrap_or_else(|| DMatrix::from_element(n_per_row, n_per_row, f64::NAN));
+        // One table of Hessian jets per row serves the steady state (cut at the edge) and the
         // interpolated coefficients of the monodromy (a margin beyond the edge).
         let step = p / PULSE_SAMPLES as f64;
         let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
@@ -86,24 +113,61 @@ impl<'a> LinearModel<'a> {
                 .filter(|d| d.is_rotation()),
         );
         let margin = (JET_INTERP_POINTS + 2) as f64 * step;
-        let table =
-            FluxProfile::with_edge(model, gap, step, x_edge + margin, &dofs, JetOrder::Hessian);
         let m_cut = (x_edge / step).floor() as usize;
         let m_cut = if m_cut as f64 * step > x_edge {
             m_cut - 1
         } else {
             m_cut
         };
-        let cut_jets = (-(m_cut as i64)..=m_cut as i64)
-            .map(|m| *table.at(m))
-            .collect();
-        let cut = FluxProfile::from_jets(gap, step, x_edge, m_cut, cut_jets);
-        let (steady, pulse) = steady_from_profile(model, speed, &cut, PULSE_SAMPLES);
-        let eig = nalgebra::SymmetricEigen::new(model.guideway.window_matrix(n_coils));
-        let v_rows = (0..n_coils * n_coils)
-            .map(|i| eig.eigenvectors[(i / n_coils, i % n_coils)])
-            .collect();
-        let modal = (v_rows, eig.eigenvalues.iter().copied().collect());
+        let mut states = Vec::with_capacity(n_rows);
+        let mut rows = Vec::with_capacity(n_rows);
+        let mut mean_forces = [0.0; 6];
+        for row_model in model.rows() {
+            let table = FluxProfile::with_edge(
+                &row_model,
+                gap,
+                step,
+                x_edge + margin,
+                &dofs,
+                JetOrder::Hessian,
+            );
+            let cut_jets = (-(m_cut as i64)..=m_cut as i64)
+                .map(|m| *table.at(m))
+                .collect();
+            let cut = FluxProfile::from_jets(gap, step, x_edge, m_cut, cut_jets);
+            let (steady, pulse) = steady_from_profile(&row_model, speed, &cut, PULSE_SAMPLES);
+            // mean Q_a = (1/S) Σ_m g(τ_m) ∂Ψ/∂q_a(ξ_m), as the steady forces.
+            let ns = pulse.g.len() as i64;
+            for m in -(m_cut as i64)..=m_cut as i64 {
+                let k = m + pulse.k0 as i64;
+                if (0..ns).contains(&k) {
+                    let jet = cut.at(m);
+                    for d in &dofs {
+                        mean_forces[d.index()] +=
+                            pulse.g[k as usize] * jet.grad[d.index()] / PULSE_SAMPLES as f64;
+                    }
+                }
+            }
+            states.push(steady);
+            rows.push(RowTerms {
+                model: row_model,
+                pulse,
+                table,
+            });
+        }
+        let eig = nalgebra::SymmetricEigen::new(window);
+        let n_coils = n_rows * n_per_row;
+        let mut v_rows = vec![0.0; n_coils * n_coils];
+        let mut ell = Vec::with_capacity(n_coils);
+        for r in 0..n_rows {
+            let o = r * n_per_row;
+            for i in 0..n_per_row {
+                for j in 0..n_per_row {
+                    v_rows[(o + i) * n_coils + o + j] = eig.eigenvectors[(i, j)];
+                }
+            }
+            ell.extend(eig.eigenvalues.iter().copied());
+        }
         LinearModel {
             model,
             speed,
@@ -112,13 +176,27 @@ impl<'a> LinearModel<'a> {
             free: model.vehicle.free_dofs.clone(),
             j_rear,
             n_coils,
+            n_per_row,
             x_edge,
             l_inv,
-            pulse,
-            table,
-            modal,
-            steady,
+            rows,
+            modal: (v_rows, ell),
+            mean_forces,
+            steady: SteadyState::sum_rows(states),
         }
+    }
+
+    /// Number of coil rows.
+    pub fn n_rows(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// World coil index and row of window coil `k` (state order).
+    fn coil_of(&self, k: usize) -> (usize, i64) {
+        (
+            k / self.n_per_row,
+            self.j_rear + (k % self.n_per_row) as i64,
+        )
     }
 
     /// Eigenvectors `V` (row-major, column `i` the `i`-th mode) and eigenvalues `ℓ` (H) of the
@@ -138,8 +216,8 @@ impl<'a> LinearModel<'a> {
         b.iter_mut().for_each(|x| *x = 0.0);
         c.iter_mut().for_each(|x| *x = 0.0);
         kmat.iter_mut().for_each(|x| *x = 0.0);
-        // Grid position u = t / dt; the same fraction for every coil and for the pulse.
-        let u = t / self.pulse.dt;
+        // Grid position u = t / dt; the same fraction for every coil, row and pulse.
+        let u = t / self.rows[0].pulse.dt;
         let half = JET_INTERP_POINTS as i64 / 2 - 1;
         let base = u.floor() as i64 - half;
         let mut w = [0.0; JET_INTERP_POINTS];
@@ -154,10 +232,11 @@ impl<'a> LinearModel<'a> {
             *wa = prod;
         }
         let x = Dof::X.index();
-        let ns = self.pulse.g.len() as i64;
         let p = self.model.guideway.pitch;
         for k in 0..n {
-            let j = self.j_rear + k as i64;
+            let (r, j) = self.coil_of(k);
+            let RowTerms { pulse, table, .. } = &self.rows[r];
+            let ns = pulse.g.len() as i64;
             let xi = self.speed * t - j as f64 * p;
             if xi.abs() > self.x_edge {
                 continue;
@@ -166,8 +245,8 @@ impl<'a> LinearModel<'a> {
             let mut i0 = 0.0;
             for (a, wa) in w.iter().enumerate() {
                 let m = m0 + a as i64;
-                let jet = self.table.at(m);
-                i0 += wa * self.pulse.g[(m + self.pulse.k0 as i64).rem_euclid(ns) as usize];
+                let jet = table.at(m);
+                i0 += wa * pulse.g[(m + pulse.k0 as i64).rem_euclid(ns) as usize];
                 for (ia, da) in self.free.iter().enumerate() {
                     b[k * nf + ia] += wa * jet.grad[da.index()];
                     c[k * nf + ia] += wa * jet.hess[x][da.index()];
@@ -177,7 +256,7 @@ impl<'a> LinearModel<'a> {
                 c[k * nf + ia] *= self.speed;
             }
             for (a, wa) in w.iter().enumerate() {
-                let jet = self.table.at(m0 + a as i64);
+                let jet = table.at(m0 + a as i64);
                 for (ia, da) in self.free.iter().enumerate() {
                     for (ib, db) in self.free.iter().enumerate() {
                         kmat[ia * nf + ib] += i0 * wa * jet.hess[da.index()][db.index()];
@@ -210,8 +289,8 @@ impl<'a> LinearModel<'a> {
 
     /// Steady current of window coil `k` at time `t` (A).
     pub fn steady_current(&self, k: usize, t: f64) -> f64 {
-        self.pulse
-            .at(t - (self.j_rear + k as i64) as f64 * self.period)
+        let (r, j) = self.coil_of(k);
+        self.rows[r].pulse.at(t - j as f64 * self.period)
     }
 
     /// Write `A(t)` (row-major, `dim x dim`) into `a`.
@@ -224,11 +303,12 @@ impl<'a> LinearModel<'a> {
         let mut c = vec![0.0; n * nf];
         let mut kmat = vec![0.0; nf * nf];
         for k in 0..n {
-            let xi = self.speed * t - (self.j_rear + k as i64) as f64 * self.model.guideway.pitch;
+            let (r, j) = self.coil_of(k);
+            let xi = self.speed * t - j as f64 * self.model.guideway.pitch;
             if xi.abs() > self.x_edge {
                 continue;
             }
-            let jet = self
+            let jet = self.rows[r]
                 .model
                 .flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian);
             let i0 = self.steady_current(k, t);
@@ -248,15 +328,18 @@ impl<'a> LinearModel<'a> {
         let (n, nf, dim) = (self.n_coils, self.free.len(), self.dim());
         let r = self.model.guideway.resistance;
         a.iter_mut().for_each(|x| *x = 0.0);
+        let np = self.n_per_row;
         for row in 0..n {
-            for col in 0..n {
-                a[row * dim + col] = -r * self.l_inv[(row, col)];
+            // Block of this coil row in L_w^{-1}.
+            let (o, lr) = (row / np * np, row % np);
+            for lc in 0..np {
+                a[row * dim + o + lc] = -r * self.l_inv[(lr, lc)];
             }
             for ib in 0..nf {
                 let (mut sc, mut sb) = (0.0, 0.0);
-                for k in 0..n {
-                    sc += self.l_inv[(row, k)] * c[k * nf + ib];
-                    sb += self.l_inv[(row, k)] * b[k * nf + ib];
+                for lk in 0..np {
+                    sc += self.l_inv[(lr, lk)] * c[(o + lk) * nf + ib];
+                    sb += self.l_inv[(lr, lk)] * b[(o + lk) * nf + ib];
                 }
                 a[row * dim + n + ib] = -sc;
                 a[row * dim + n + nf + ib] = -sb;
@@ -279,13 +362,14 @@ impl<'a> LinearModel<'a> {
         }
     }
 
-    /// The map applied after each period: window coils shift by one (the rear coil leaves, a
-    /// coil with zero perturbation current enters in front); mechanical states unchanged.
+    /// The map applied after each period: in every coil row the window shifts by one (the rear
+    /// coil leaves, a coil with zero perturbation current enters in front); mechanical states
+    /// unchanged.
     pub fn shift_map(&self) -> DMatrix<f64> {
-        let (n, dim) = (self.n_coils, self.dim());
+        let (n, dim, np) = (self.n_coils, self.dim(), self.n_per_row);
         DMatrix::from_fn(dim, dim, |row, col| {
             if row < n {
-                if col == row + 1 && col < n {
+                if col == row + 1 && row % np + 1 < np {
                     1.0
                 } else {
                     0.0

@@ -35,6 +35,12 @@ pub enum StabilityError {
         /// `|f(s)| / (m |s|²)` at the last iterate.
         residual: f64,
     },
+    /// The route does not handle this case.
+    #[error("not supported: {what}")]
+    Unsupported {
+        /// What is not supported, and the alternative.
+        what: String,
+    },
     /// No eigenvalue could be attributed to a degree of freedom.
     #[error("no mode found for degree of freedom {dof}")]
     NoMode {

@@ -49,6 +49,27 @@ pub enum Equilibrium {
 }
 
 impl Equilibrium {
+    /// One sentence for the outputs: the gap, or why there is none in `[gap_min, gap_max]`.
+    pub fn message(&self, gap_min: f64, gap_max: f64) -> String {
+        match self {
+            Equilibrium::Found { gap, stiffness } => format!(
+                "equilibrium gap {gap:.6} m (vertical stiffness {stiffness:.4e} N/m)"
+            ),
+            Equilibrium::LiftBelowWeight {
+                lift_at_min_gap,
+                weight,
+            } => format!(
+                "no equilibrium in the gap range [{gap_min}, {gap_max}] m: lift {lift_at_min_gap:.1} N at the smallest gap is below the weight {weight:.1} N (too slow or too heavy)"
+            ),
+            Equilibrium::LiftAboveWeight {
+                lift_at_max_gap,
+                weight,
+            } => format!(
+                "no equilibrium in the gap range [{gap_min}, {gap_max}] m: lift {lift_at_max_gap:.1} N at the largest gap exceeds the weight {weight:.1} N (raise operating.gap_max_m)"
+            ),
+        }
+    }
+
     /// The gap when found.
     pub fn gap(&self) -> Option<f64> {
         match self {
@@ -61,6 +82,13 @@ impl Equilibrium {
 /// Mean lift (N) and its gap derivative (N/m) at one gap on `s_per` samples per period with
 /// influence half-length `x_edge` (m).
 fn lift_at(model: &Maglev, speed: f64, gap: f64, s_per: usize, x_edge: f64) -> (f64, f64) {
+    if model.n_rows() > 1 {
+        // Independent coil rows: lifts and slopes add.
+        return model.rows().iter().fold((0.0, 0.0), |acc, row| {
+            let (f, s) = lift_at(row, speed, gap, s_per, x_edge);
+            (acc.0 + f, acc.1 + s)
+        });
+    }
     let step = model.guideway.pitch / s_per as f64;
     let profile = FluxProfile::with_edge(
         model,

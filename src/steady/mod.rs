@@ -135,6 +135,37 @@ impl SteadyState {
         }
     }
 
+    /// The steady state of a multi-row guideway from those of its rows (same speed, gap and
+    /// samples; rows are electrically independent, so forces and powers add). The pulse shown
+    /// is the first row's.
+    #[track_caller]
+    pub(crate) fn sum_rows(parts: Vec<SteadyState>) -> SteadyState {
+        let mut it = parts.into_iter();
+        let first = it.next().expect("sum_rows: at least one row");
+        let (mut lift, mut drag, mut lateral) = (first.lift, first.drag, first.lateral);
+        let mut resistive = first.resistive_power;
+        for p in it {
+            assert_eq!(p.lift.len(), lift.len(), "sum_rows: sample counts differ");
+            lift.iter_mut().zip(&p.lift).for_each(|(a, b)| *a += b);
+            drag.iter_mut().zip(&p.drag).for_each(|(a, b)| *a += b);
+            lateral
+                .iter_mut()
+                .zip(&p.lateral)
+                .for_each(|(a, b)| *a += b);
+            resistive += p.resistive_power;
+        }
+        SteadyState::from_samples(
+            first.speed,
+            first.gap,
+            first.period,
+            lift,
+            drag,
+            lateral,
+            first.pulse,
+            resistive,
+        )
+    }
+
     /// Mean lift (N).
     pub fn mean_lift(&self) -> f64 {
         self.lift_ripple.mean

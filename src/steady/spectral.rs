@@ -65,13 +65,25 @@ pub fn steady_spectral(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
     steady_spectral_grid(model, speed, gap, model.samples_per_period).0
 }
 
-/// As [`steady_spectral`] with `s_per` samples per coil period, also returning the pulse grid.
+/// As [`steady_spectral`] with `s_per` samples per coil period, also returning the pulse grid
+/// (of the first coil row when there are several).
 pub fn steady_spectral_grid(
     model: &Maglev,
     speed: f64,
     gap: f64,
     s_per: usize,
 ) -> (SteadyState, PulseGrid) {
+    if model.n_rows() > 1 {
+        // Rows are independent circuits: one steady state per row, forces summed.
+        let mut parts: Vec<(SteadyState, PulseGrid)> = model
+            .rows()
+            .iter()
+            .map(|row| steady_spectral_grid(row, speed, gap, s_per))
+            .collect();
+        let grid = parts[0].1.clone();
+        let states = parts.drain(..).map(|p| p.0).collect();
+        return (SteadyState::sum_rows(states), grid);
+    }
     let profile = FluxProfile::new(
         model,
         gap,

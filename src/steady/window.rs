@@ -26,6 +26,14 @@ const QUAD_POINTS: usize = 8;
 
 /// Steady state at `speed` (m/s) and `gap` (m) by the moving-window fixed point.
 pub fn steady_window(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
+    if model.n_rows() > 1 {
+        let parts = model
+            .rows()
+            .iter()
+            .map(|row| steady_window(row, speed, gap))
+            .collect();
+        return SteadyState::sum_rows(parts);
+    }
     let p = model.guideway.pitch;
     let s_per = model.samples_per_period;
     let period = p / speed;

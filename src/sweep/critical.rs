@@ -38,6 +38,8 @@ fn as_stability_point(row: &PointRow, spec: &GridSpec) -> StabilityPoint {
                 participation: f64::NAN,
                 runner_up: f64::NAN,
                 ambiguous: row.ambiguous.unwrap_or(false),
+                static_instability: false,
+                shares: Vec::new(),
             }],
         },
         None => Outcome::Failed {
@@ -49,6 +51,7 @@ fn as_stability_point(row: &PointRow, spec: &GridSpec) -> StabilityPoint {
         gap_m: row.gap_m,
         quasi_static_hz: row.quasi_static_hz,
         method: spec.method,
+        liouville_residual: None,
         outcome,
     }
 }

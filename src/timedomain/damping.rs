@@ -47,14 +47,20 @@ pub struct DampingEstimate {
 /// Fit the heave oscillation of `run` (with `z` free); `None` if there is no oscillation to fit
 /// (z locked, a run too short, or no crossings of the mean).
 pub fn damping_estimate(model: &Maglev, run: &super::Run) -> Option<DampingEstimate> {
-    if !model.vehicle.free_dofs.contains(&Dof::Z) {
+    damping_estimate_of(model, run, Dof::Z)
+}
+
+/// As [`damping_estimate`] for the oscillation of any free coordinate `dof` (its period means
+/// and mean rates are fitted; `equilibrium_gap` then holds the fitted offset of `dof`).
+pub fn damping_estimate_of(model: &Maglev, run: &super::Run, dof: Dof) -> Option<DampingEstimate> {
+    if !model.vehicle.free_dofs.contains(&dof) {
         return None;
     }
     let start = run.release_time() + SKIP_TIME_CONSTANTS * model.guideway.slowest_time_constant();
     let kept: Vec<_> = run.means.iter().filter(|m| m.t_mid >= start).collect();
     let t: Vec<f64> = kept.iter().map(|m| m.t_mid).collect();
-    let z: Vec<f64> = kept.iter().map(|m| m.q[Dof::Z.index()]).collect();
-    let vz: Vec<f64> = kept.iter().map(|m| m.qd[Dof::Z.index()]).collect();
+    let z: Vec<f64> = kept.iter().map(|m| m.q[dof.index()]).collect();
+    let vz: Vec<f64> = kept.iter().map(|m| m.qd[dof.index()]).collect();
     let fit = fit_damped_sinusoid(&t, &z)?;
     let half = t.len() / 2;
     let zeta_of = |ts: &[f64], ys: &[f64]| {
@@ -78,6 +84,24 @@ pub fn damping_estimate(model: &Maglev, run: &super::Run) -> Option<DampingEstim
     })
 }
 
+/// The trim forces that hold the reference attitude (`y = 0`, no rotation) at `gap` (m):
+/// minus the mean magnetic generalised force of every free dof other than `z` (zero when `z`
+/// is the only free dof, without computing anything). The stability routes linearise about
+/// the same trimmed motion ([`crate::stability::linear`]).
+pub fn reference_trim(model: &Maglev, speed: f64, gap: f64) -> [f64; 6] {
+    let mut trim = [0.0; 6];
+    if model.vehicle.free_dofs.iter().all(|d| *d == Dof::Z) {
+        return trim;
+    }
+    let lin = crate::stability::linear::LinearModel::new(model, speed, gap);
+    for d in &model.vehicle.free_dofs {
+        if *d != Dof::Z {
+            trim[d.index()] = -lin.mean_forces[d.index()];
+        }
+    }
+    trim
+}
+
 /// Time-domain `ζ` for the stability engine's overlay: equilibrium gap at `speed` (searched in
 /// [`GAP_SEARCH`]), a run of `duration` seconds from the gap `z_eq + gap_offset` at rest with
 /// the steady start, and its [`damping_estimate`]. `Ok(None)`: no oscillation to fit.
@@ -91,7 +115,8 @@ pub fn time_domain_zeta(
     let z_eq = equilibrium_gap(model, speed, lo, hi)
         .gap()
         .ok_or(SimError::NoEquilibrium { speed, lo, hi })?;
-    let spec = SimSpec::new(model, speed, z_eq + gap_offset, duration);
+    let mut spec = SimSpec::new(model, speed, z_eq + gap_offset, duration);
+    spec.trim = reference_trim(model, speed, z_eq);
     let run = simulate(model, &spec, &mut |_, _| {})?;
     Ok(damping_estimate(model, &run))
 }

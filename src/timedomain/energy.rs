@@ -9,7 +9,7 @@
 //! E_out = Σ ΔE_out                energy carried out by the coils leaving the window
 //! W_R   = ∫ Σ R i² dt             resistive loss in the window
 //! W_c   = ∫ c ż² dt               added damper loss
-//! ΔE_mech = ½ Σ_a M_a q̇_a² + m g z |_0^t
+//! ΔE_mech = ½ Σ_a M_a q̇_a² + m g z - T · q |_0^t      (T: the constant trim forces)
 //! ```
 //! The residual `W_p - (right-hand side)` vanishes for the exact solution; it measures the
 //! integration error and is reported relative to the dissipated energy `W_R + E_out + W_c`.
@@ -72,16 +72,18 @@ impl EnergyBudget {
     }
 }
 
-/// Mechanical energy `½ Σ_a M_a q̇_a² + m g z` of a state (J).
+/// Mechanical energy `½ Σ_a M_a q̇_a² + m g z - trim · q` of a state (J; `x` excluded).
 pub(crate) fn mechanical_energy(
     vehicle: &crate::vehicle::Vehicle,
+    trim: &[f64; 6],
     q: &[f64; 6],
     qd: &[f64; 6],
 ) -> f64 {
+    let trim_potential: f64 = (1..6).map(|a| -trim[a] * q[a]).sum();
     let kinetic: f64 = crate::geometry::Dof::ALL
         .iter()
         .skip(1)
         .map(|d| 0.5 * vehicle.generalised_mass(*d) * qd[d.index()].powi(2))
         .sum();
-    kinetic + vehicle.weight() * q[crate::geometry::Dof::Z.index()]
+    kinetic + vehicle.weight() * q[crate::geometry::Dof::Z.index()] + trim_potential
 }

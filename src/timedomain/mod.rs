@@ -8,10 +8,12 @@
 //!
 //! ```text
 //! L_w di/dt = -R i - dΨ/dt,             dΨ_k/dt = v ∂Ψ_k/∂x + Σ_a ∂Ψ_k/∂q_a q̇_a   (Eq. 13)
-//! M_a q̈_a   = Q_a - δ_az (m g + c ż),    Q_a = Σ_k i_k ∂Ψ_k/∂q_a                     (Eqs. 15-20)
+//! M_a q̈_a   = Q_a + T_a - δ_az (m g + c ż),    Q_a = Σ_k i_k ∂Ψ_k/∂q_a               (Eqs. 15-20)
 //! ```
 //! with `L_w` the Toeplitz window inductance matrix, `M_a` the mass or moment of inertia and `c`
-//! the case's added vertical damping. The speed is held (`x = v t`, ideal propulsion control):
+//! the case's added vertical damping, `T_a` a constant trim force ([`SimSpec::trim`]). With
+//! several coil rows, each row has its own window (same coils, rows not coupled) and the
+//! forces sum over all rows. The speed is held (`x = v t`, ideal propulsion control):
 //! the propulsion force is `F_p = -Q_x` = drag. Free longitudinal motion with thrust (Eq. 14) is
 //! not implemented. Signs as in [`crate::model`]: lift `Q_z`, drag `-Q_x`.
 //!
@@ -57,7 +59,10 @@ mod rhs;
 mod run;
 pub mod window;
 
-pub use damping::{damping_estimate, time_domain_zeta, DampingEstimate, GAP_SEARCH};
+pub use damping::{
+    damping_estimate, damping_estimate_of, reference_trim, time_domain_zeta, DampingEstimate,
+    GAP_SEARCH,
+};
 pub use energy::EnergyBudget;
 pub use fit::{fit_damped_sinusoid, SinusoidFit};
 pub use run::{simulate, PeriodMean, Run, RunStats, Sample};
@@ -93,6 +98,15 @@ pub struct SimSpec {
     pub rtol: f64,
     /// Output samples per coil period.
     pub samples_per_period: usize,
+    /// Constant external generalised forces on the free dofs in [`crate::geometry::Dof`] order
+    /// (N, N m), e.g. the trim that holds the reference attitude
+    /// ([`crate::stability::linear::LinearModel::mean_forces`]); zero by default. Their
+    /// potential `-trim · q` is part of the mechanical energy.
+    pub trim: [f64; 6],
+    /// Initial displacement of the free lateral and rotational coordinates (`y`, roll, pitch,
+    /// yaw; m and rad) in [`crate::geometry::Dof`] order; `x` and `z` entries are ignored (the
+    /// gap starts at `initial_gap`). Zero by default.
+    pub initial_offset: [f64; 6],
 }
 
 /// Default integrator tolerance: the energy balance then closes to ~1e-9 of the dissipated
@@ -120,6 +134,8 @@ impl SimSpec {
             hold_periods: 0,
             rtol: DEFAULT_RTOL,
             samples_per_period: DEFAULT_SAMPLES_PER_PERIOD,
+            trim: [0.0; 6],
+            initial_offset: [0.0; 6],
         }
     }
 

@@ -5,7 +5,7 @@
 //!
 //! | slice | holds | scale |
 //! |---|---|---|
-//! | `0..n` | window coil currents `i_k` | `I_ref` = peak steady current |
+//! | `0..n` | window coil currents `i_k`, row after row (`n = rows · window.n`) | `I_ref` = peak steady current |
 //! | `n..n+f` | free pose coordinates `q_a` | `ℓ` = 1 cm (1e-2 rad) |
 //! | `n+f..n+2f` | their rates `q̇_a` | `ℓ ω_ref`, `ω_ref = 10 s⁻¹` |
 //! | `n+2f..n+3f` | `∫ q_a dτ` over the period | `ℓ T` |
@@ -19,7 +19,7 @@
 //! force (as in the steady-state routes).
 
 use super::window::Window;
-use crate::geometry::{Dof, Pose};
+use crate::geometry::{Dof, Pose, RectLoop};
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
 use crate::ode::OdeSystem;
@@ -91,6 +91,10 @@ pub(crate) struct Coupled<'a> {
     pub base: Pose,
     /// True while the pose is held at its initial value.
     pub held: bool,
+    /// Constant trim forces ([`super::SimSpec::trim`]).
+    pub trim: [f64; 6],
+    /// Coil 0 of each row.
+    row_coils: Vec<RectLoop>,
     dofs: Vec<Dof>,
     dpsi: Vec<f64>,
 }
@@ -102,6 +106,7 @@ impl<'a> Coupled<'a> {
         layout: Layout,
         speed: f64,
         base: Pose,
+        trim: [f64; 6],
     ) -> Coupled<'a> {
         // Lift, drag and lateral force are outputs even when locked; rotations only when free.
         let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
@@ -114,6 +119,8 @@ impl<'a> Coupled<'a> {
             speed,
             base,
             held: false,
+            trim,
+            row_coils: model.rows().iter().map(|r| r.guideway.coil).collect(),
             dofs,
             dpsi: vec![0.0; n],
         }
@@ -134,18 +141,22 @@ impl<'a> Coupled<'a> {
             out.qd[d.index()] = y[lay.vel(a)] * lay.rate_scale();
         }
         let mut pose = Pose { q: out.q };
+        let wn = self.window.n;
         for k in 0..lay.n {
             let i = y[k] * lay.i_scale;
             out.resistive += g.resistance * i * i;
-            let xi = out.q[0] - (self.window.j_rear + k as i64) as f64 * g.pitch;
+            let xi = out.q[0] - (self.window.j_rear + (k % wn) as i64) as f64 * g.pitch;
             if xi.abs() > self.window.x_edge {
                 dpsi[k] = 0.0;
                 continue;
             }
             pose.q[0] = xi;
-            let jet = self
-                .model
-                .flux_jet(&g.coil, &pose, &self.dofs, JetOrder::Gradient);
+            let jet = self.model.flux_jet(
+                &self.row_coils[k / wn],
+                &pose,
+                &self.dofs,
+                JetOrder::Gradient,
+            );
             dpsi[k] = (0..6).map(|a| jet.grad[a] * out.qd[a]).sum();
             for a in 0..6 {
                 out.gen[a] += i * jet.grad[a];
@@ -168,7 +179,9 @@ impl OdeSystem for Coupled<'_> {
         for k in 0..lay.n {
             dydt[k] = -(r * y[k] * lay.i_scale + dpsi[k]);
         }
-        self.window.solve_in_place(&mut dydt[..lay.n]);
+        for block in dydt[..lay.n].chunks_exact_mut(self.window.n) {
+            self.window.solve_in_place(block);
+        }
         dydt[..lay.n].iter_mut().for_each(|d| *d /= lay.i_scale);
         self.dpsi = dpsi;
 
@@ -176,7 +189,7 @@ impl OdeSystem for Coupled<'_> {
         let mut damper = 0.0;
         for (a, d) in lay.free.iter().enumerate() {
             let qd = now.qd[d.index()];
-            let mut force = now.gen[d.index()];
+            let mut force = now.gen[d.index()] + self.trim[d.index()];
             if *d == Dof::Z {
                 force -= vehicle.weight() + vehicle.added_damping * qd;
                 damper = vehicle.added_damping * qd * qd;

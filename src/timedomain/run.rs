@@ -116,12 +116,18 @@ pub fn simulate(
     check(spec)?;
     let period = spec.period(model);
     let window = Window::new(model, spec.initial_gap);
-    let (_, pulse) = steady_spectral_grid(model, spec.speed, spec.initial_gap, PULSE_SAMPLES);
-    let i_ref = pulse
-        .g
+    // One steady pulse per coil row (rows are independent circuits).
+    let pulses: Vec<_> = model
+        .rows()
         .iter()
+        .map(|row| steady_spectral_grid(row, spec.speed, spec.initial_gap, PULSE_SAMPLES).1)
+        .collect();
+    let i_ref = pulses
+        .iter()
+        .flat_map(|p| p.g.iter())
         .fold(0.0_f64, |m, g| m.max(g.abs()))
         .max(f64::MIN_POSITIVE);
+    let n_all = window.n * pulses.len();
     let free: Vec<Dof> = model
         .vehicle
         .free_dofs
@@ -131,19 +137,23 @@ pub fn simulate(
         .collect();
     let e_scale = model.guideway.resistance * i_ref * i_ref * period;
     let layout = Layout {
-        n: window.n,
+        n: n_all,
         free,
         i_scale: i_ref,
         e_scale,
         period,
     };
-    let base = Pose::at(0.0, spec.initial_gap);
-    let mut sys = Coupled::new(model, &window, layout.clone(), spec.speed, base);
+    let mut base = Pose::at(0.0, spec.initial_gap);
+    for a in [Dof::Y, Dof::Roll, Dof::Pitch, Dof::Yaw] {
+        base.q[a.index()] = spec.initial_offset[a.index()];
+    }
+    let mut sys = Coupled::new(model, &window, layout.clone(), spec.speed, base, spec.trim);
 
     let mut y = vec![0.0; layout.dim()];
     if spec.start == Start::Steady {
-        for (k, yk) in y[..window.n].iter_mut().enumerate() {
-            *yk = pulse.at(-((window.j_rear + k as i64) as f64) * period) / i_ref;
+        for (k, yk) in y[..n_all].iter_mut().enumerate() {
+            let j = window.j_rear + (k % window.n) as i64;
+            *yk = pulses[k / window.n].at(-(j as f64) * period) / i_ref;
         }
     }
     for (a, d) in layout.free.iter().enumerate() {
@@ -155,10 +165,10 @@ pub fn simulate(
         .map(|s| s as f64 * period / s_per as f64)
         .collect();
     let mut out = Collector::new(spec.periods * s_per + 1);
-    let first = sys.evaluate(0.0, &y, &mut vec![0.0; window.n]);
+    let first = sys.evaluate(0.0, &y, &mut vec![0.0; n_all]);
     let mut energy = EnergyBudget {
-        stored_start: window.stored_energy(&currents(&y, &layout)),
-        mechanical_start: mechanical_energy(&model.vehicle, &first.q, &first.qd),
+        stored_start: window.stored_energy_rows(&currents(&y, &layout)),
+        mechanical_start: mechanical_energy(&model.vehicle, &spec.trim, &first.q, &first.qd),
         ..EnergyBudget::default()
     };
     let mut stats = RunStats::default();
@@ -203,13 +213,13 @@ pub fn simulate(
         energy.add_period(powers);
         (0..layout.nf()).for_each(|a| y[layout.qint(a)] = 0.0);
         let i = currents(&y, &layout);
-        energy.carried_out += window.exit_energy(&i);
-        Window::shift(&mut y[..window.n]);
+        energy.carried_out += window.exit_energy_rows(&i);
+        window.shift_rows(&mut y[..n_all]);
         progress(m + 1, spec.periods);
     }
-    let last = sys.evaluate(0.0, &y, &mut vec![0.0; window.n]);
-    energy.stored_end = window.stored_energy(&currents(&y, &layout));
-    energy.mechanical_end = mechanical_energy(&model.vehicle, &last.q, &last.qd);
+    let last = sys.evaluate(0.0, &y, &mut vec![0.0; n_all]);
+    energy.stored_end = window.stored_energy_rows(&currents(&y, &layout));
+    energy.mechanical_end = mechanical_energy(&model.vehicle, &spec.trim, &last.q, &last.qd);
     let final_currents = currents(&y, &layout);
     Ok(Run {
         spec: spec.clone(),
@@ -288,8 +298,8 @@ impl Collector {
             propulsion_power: -now.gen[Dof::X.index()] * sys.speed,
             vertical_power: now.gen[Dof::Z.index()] * now.qd[Dof::Z.index()],
             resistive_power: now.resistive,
-            stored_energy: sys.window.stored_energy(&currents(y, &sys.layout)),
-            mechanical_energy: mechanical_energy(vehicle, &now.q, &now.qd),
+            stored_energy: sys.window.stored_energy_rows(&currents(y, &sys.layout)),
+            mechanical_energy: mechanical_energy(vehicle, &sys.trim, &now.q, &now.qd),
         });
     }
 }

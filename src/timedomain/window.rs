@@ -111,6 +111,21 @@ impl Window {
         i[0] * (0.5 * self.mutuals[0] * i[0] + cross)
     }
 
+    /// [`Self::stored_energy`] summed over the rows of `i` (row after row, `n` coils each).
+    pub fn stored_energy_rows(&self, i: &[f64]) -> f64 {
+        i.chunks_exact(self.n).map(|c| self.stored_energy(c)).sum()
+    }
+
+    /// [`Self::exit_energy`] summed over the rows of `i`.
+    pub fn exit_energy_rows(&self, i: &[f64]) -> f64 {
+        i.chunks_exact(self.n).map(|c| self.exit_energy(c)).sum()
+    }
+
+    /// [`Self::shift`] applied to every row of `i`.
+    pub fn shift_rows(&self, i: &mut [f64]) {
+        i.chunks_exact_mut(self.n).for_each(Window::shift);
+    }
+
     /// Move the window one coil forward: the rear coil leaves, a coil with zero current enters
     /// in front.
     pub fn shift(i: &mut [f64]) {
