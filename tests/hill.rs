@@ -8,9 +8,12 @@
 use maglev_damping::case::{Case, ONE_SCM_CASE_TOML};
 use maglev_damping::model::Maglev;
 use maglev_damping::stability::floquet::{floquet_modes, MONODROMY_TOL};
-use maglev_damping::stability::hill::{hill_convergence, hill_modes, HillSystem, HILL_SAMPLES};
+use maglev_damping::stability::hill::{
+    hill_convergence, hill_modes, HillSystem, HILL_SAMPLES, HILL_TRUNCATION_TOL,
+};
 use maglev_damping::stability::linear::LinearModel;
 use maglev_damping::stability::modes::Mode;
+use maglev_damping::stability::StabilityError;
 use maglev_damping::steady::{equilibrium_gap, Equilibrium};
 use num_complex::Complex64 as c64;
 
@@ -124,6 +127,23 @@ fn convergence_in_harmonics() {
             fl.zeta
         );
     }
+}
+
+/// A truncation too short for the ripple is reported, not returned: at 5 m/s with K = 1 the
+/// outermost harmonics hold 1.4e-3 (two SCMs) of the heave energy, above
+/// `HILL_TRUNCATION_TOL` = 1e-3; the error names K, the share and the remedy. K = 4 passes.
+#[test]
+fn truncation_not_converged_is_reported() {
+    let model = two_scm();
+    let (gap, w) = equilibrium(&model, 5.0);
+    let err = hill_modes(&model, 5.0, gap, 1, None, w).expect_err("K = 1 at 5 m/s");
+    let msg = err.to_string();
+    assert!(
+        matches!(err, StabilityError::HillTruncation { harmonics: 1, share, .. } if share > HILL_TRUNCATION_TOL),
+        "{msg}"
+    );
+    assert!(msg.contains("K = 1") && msg.contains("raise K"), "{msg}");
+    assert!(hill_modes(&model, 5.0, gap, 4, None, w).is_ok());
 }
 
 /// At s = 0 and K = 0 the Hill matrix is the static stiffness `-d(mean lift)/dz`, which the

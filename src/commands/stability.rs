@@ -1,11 +1,12 @@
 //! `maglev-damping stability [CASE] --speeds A:B:STEP [--method floquet|hill|both] [--out DIR] [--json]`:
 //! damping factor against speed (report Figure 11) and the critical speeds.
 
-use super::args::{load_case, out_dir, parse_speeds};
+use super::args::{load_case, out_dir, parse_speed_list, parse_speeds};
 use super::AppError;
 use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::figures::stability::damping_figure;
 use maglev_damping::model::Maglev;
+use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{
     critical_speeds, stability_curve, Method, Outcome, StabilityPoint,
@@ -51,6 +52,8 @@ struct TimeDomainPoint {
     half_spread: Option<f64>,
     /// Fit residual RMS / amplitude.
     relative_rms: Option<f64>,
+    /// Energy balance residual of the run, relative to the dissipated energy.
+    energy_residual: Option<f64>,
     /// Why there is no estimate, when there is none.
     note: Option<String>,
 }
@@ -82,7 +85,7 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     let td_speeds = a
         .check_time_domain
         .as_deref()
-        .map(parse_speeds)
+        .map(|t| parse_speed_list("--check-time-domain", t))
         .transpose()?
         .unwrap_or_default();
     let methods: Vec<Method> = match a.method {
@@ -126,6 +129,8 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         .collect();
 
     let dir = prepare_output_dir(&out_dir(&a.out, "stability", &case))?;
+    // All files or none: a failure midway leaves the previous files of `dir` as they were.
+    let batch = OutputBatch::begin();
     table(&points).write(&dir.join("stability.csv"))?;
     let summary = Summary {
         case: &case.name,
@@ -174,6 +179,7 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         let title = format!("Damping factor of every mode, {}", case.name);
         modes_figure(&title, &curves[0], &dofs).write(&dir.join("modes"))?;
     }
+    batch.commit()?;
     if a.json {
         println!(
             "{}",
@@ -201,6 +207,7 @@ fn time_domain_point(model: &Maglev, v: f64) -> TimeDomainPoint {
         frequency_hz: None,
         half_spread: None,
         relative_rms: None,
+        energy_residual: None,
         note: Some(note),
     };
     match time_domain_zeta(model, v, 0.005, 8.0) {
@@ -210,6 +217,7 @@ fn time_domain_point(model: &Maglev, v: f64) -> TimeDomainPoint {
             frequency_hz: Some(e.frequency_hz),
             half_spread: Some(e.half_spread),
             relative_rms: Some(e.relative_rms),
+            energy_residual: Some(e.energy_residual),
             note: None,
         },
         Ok(None) => none("no oscillation to fit".into()),

@@ -131,6 +131,16 @@ fn continuation(
         for (a, s0) in starts.iter_mut().enumerate() {
             let root = find_root(sys, *s0, k)?;
             *s0 = root;
+            if k >= 1 && k == sys.k_max {
+                let share = truncation_share(sys, root, k, omega_ref);
+                if share.is_nan() || share > HILL_TRUNCATION_TOL {
+                    return Err(StabilityError::HillTruncation {
+                        harmonics: k,
+                        share,
+                        tolerance: HILL_TRUNCATION_TOL,
+                    });
+                }
+            }
             let part = participation(sys, root, k, omega_ref);
             modes.push(mode(sys.free[a].name(), root, part[a], 0.0));
         }
@@ -197,6 +207,40 @@ pub fn find_root(sys: &HillSystem, s0: c64, harmonics: usize) -> Result<c64, Sta
         iterations: MAX_ITERATIONS,
         residual: fx.norm() / scale,
     })
+}
+
+/// Largest accepted energy share of the outermost harmonics `|k| = K` in a Hill null vector
+/// ([`truncation_share`]); above it the truncation has not converged and the point fails.
+/// Measured on the report's cases (two SCMs / one SCM): K = 4 gives 9e-7 / 2.4e-6 at 5 m/s and
+/// below 3e-7 from 7 m/s up, where ζ agrees with Floquet to < 1e-7; K = 2 gives 2e-4 at 5 m/s
+/// with a ζ error still below 1e-6 (the ζ error is of second order in the cut amplitude); K = 1
+/// gives 1.4e-3 / 3e-3 at 5 m/s. The threshold 1e-3 (0.1 % of the mode energy beyond the
+/// truncation) passes the converged truncations and flags K = 1 at 5 m/s (tests/hill.rs).
+pub const HILL_TRUNCATION_TOL: f64 = 1e-3;
+
+/// Mechanical-energy share of the outermost harmonics `|k| = K` (`K >= 1`) in the null vector
+/// `p` of `T(root)` (weights as in [`participation`]): the size of what the truncation cuts.
+pub fn truncation_share(sys: &HillSystem, root: c64, harmonics: usize, omega_ref: f64) -> f64 {
+    let nf = sys.n_free();
+    let dim = nf * (2 * harmonics + 1);
+    let lu = Lu::new(sys.matrix(root, harmonics), dim);
+    let b: Vec<c64> = (0..dim).map(|i| c64::new(1.0, 0.1 * i as f64)).collect();
+    let p = lu.solve(&b);
+    let (mut outer, mut total) = (0.0, 0.0);
+    for (i, pi) in p.iter().enumerate() {
+        let (k, a) = ((i / nf) as f64 - harmonics as f64, i % nf);
+        let sk = root + c64::new(0.0, k * sys.omega);
+        let e = 0.5 * sys.mass(a) * (sk.norm_sqr() + omega_ref * omega_ref) * pi.norm_sqr();
+        total += e;
+        if k.abs() == harmonics as f64 {
+            outer += e;
+        }
+    }
+    if total > 0.0 && total.is_finite() {
+        outer / total
+    } else {
+        f64::NAN
+    }
 }
 
 /// Mechanical-energy participation of each dof in the null vector `p` of `T(root)`:

@@ -41,6 +41,16 @@ pub enum StabilityError {
         /// What is not supported, and the alternative.
         what: String,
     },
+    /// The Hill truncation has not converged: the outermost harmonics hold too much energy.
+    #[error("Hill truncation not converged at K = {harmonics}: the outermost harmonics hold {share:e} of the mode energy, allowed {tolerance:e} (raise K or use the Floquet route)")]
+    HillTruncation {
+        /// The truncation K.
+        harmonics: usize,
+        /// Energy share of `|k| = K`.
+        share: f64,
+        /// The allowed share.
+        tolerance: f64,
+    },
     /// No eigenvalue could be attributed to a degree of freedom.
     #[error("no mode found for degree of freedom {dof}")]
     NoMode {

@@ -42,6 +42,8 @@ pub struct DampingEstimate {
     pub zeta_vertical_speed: f64,
     /// Number of period means fitted.
     pub points: usize,
+    /// Relative energy residual of the run ([`super::EnergyBudget::relative_residual`]).
+    pub energy_residual: f64,
 }
 
 /// Fit the heave oscillation of `run` (with `z` free); `None` if there is no oscillation to fit
@@ -81,6 +83,7 @@ pub fn damping_estimate_of(model: &Maglev, run: &super::Run, dof: Dof) -> Option
         half_spread: (z1 - z2).abs(),
         zeta_vertical_speed: zeta_of(&t, &vz),
         points: t.len(),
+        energy_residual: run.energy.relative_residual(),
     })
 }
 
