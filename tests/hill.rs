@@ -9,7 +9,8 @@ use maglev_damping::case::{Case, ONE_SCM_CASE_TOML};
 use maglev_damping::model::Maglev;
 use maglev_damping::stability::floquet::{floquet_modes, MONODROMY_TOL};
 use maglev_damping::stability::hill::{
-    hill_convergence, hill_modes, HillSystem, HILL_SAMPLES, HILL_TRUNCATION_TOL,
+    hill_convergence, hill_modes, hill_modes_adaptive, HillSystem, HILL_SAMPLES,
+    HILL_TRUNCATION_TOL,
 };
 use maglev_damping::stability::linear::LinearModel;
 use maglev_damping::stability::modes::Mode;
@@ -125,6 +126,32 @@ fn convergence_in_harmonics() {
             (last - fl.zeta).abs() < 1e-8,
             "K = 6: {last} vs Floquet {}",
             fl.zeta
+        );
+    }
+}
+
+/// The adaptive truncation of the curves (K = 2 where its outermost harmonics hold < 1e-5 of
+/// the energy, else K = 4) meets the 1e-6 against Floquet over 5-60 m/s for both
+/// report cases, and uses both truncations (K = 4 at 5 m/s, K = 2 at 25 m/s and above).
+#[test]
+fn adaptive_truncation_matches_floquet() {
+    for model in [two_scm(), one_scm()] {
+        let mut used = Vec::new();
+        for v in [5.0, 7.0, 10.0, 15.0, 25.0, 40.0, 60.0] {
+            let (gap, w) = equilibrium(&model, v);
+            let (modes, k) = hill_modes_adaptive(&model, v, gap, 4, w).expect("Hill route");
+            let fl = floquet_heave(&model, v, gap, w);
+            assert!(
+                (modes[0].zeta - fl.zeta).abs() < ZETA_AGREEMENT,
+                "{v} m/s, K = {k}: Hill {} vs Floquet {}",
+                modes[0].zeta,
+                fl.zeta
+            );
+            used.push((v, k));
+        }
+        assert!(
+            used.contains(&(5.0, 4)) && used.contains(&(25.0, 2)),
+            "{used:?}"
         );
     }
 }

@@ -7,7 +7,7 @@
 //! `ζ_min(v)` found by Brent's method between grid speeds where its sign changes.
 
 use super::floquet::{floquet_modes, MONODROMY_TOL};
-use super::hill::hill_modes;
+use super::hill::hill_modes_adaptive;
 use super::linear::LinearModel;
 use super::modes::Mode;
 use super::StabilityError;
@@ -34,8 +34,9 @@ pub enum Method {
     Hill,
 }
 
-/// Harmonics kept by the Hill route in curves: K = 4 agrees with Floquet to < 1e-7 in ζ over
-/// 5-60 m/s for the report's cases (tests/hill.rs).
+/// Largest truncation of the Hill route in curves (adaptive: K = 2 where it has converged, see
+/// [`hill_modes_adaptive`]): K = 4 agrees with Floquet to < 1e-7 in ζ over 5-60 m/s for the
+/// report's cases (tests/hill.rs).
 pub const HILL_HARMONICS: usize = 4;
 
 /// What one speed point produced.
@@ -136,9 +137,8 @@ pub fn stability_point(
                 model.n_rows()
             ),
         }),
-        Method::Hill => {
-            hill_modes(model, speed, gap, HILL_HARMONICS, None, omega_ref).map(|m| (m, None))
-        }
+        Method::Hill => hill_modes_adaptive(model, speed, gap, HILL_HARMONICS, omega_ref)
+            .map(|(m, _)| (m, None)),
     };
     let (outcome, liouville_residual) = match result {
         Ok((_, Some(res))) if res.is_nan() || res.abs() > LIOUVILLE_TOL => (

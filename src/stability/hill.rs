@@ -103,6 +103,68 @@ pub fn hill_modes_of(
     Ok(all.pop().unwrap_or_default())
 }
 
+/// Truncation tried first by [`hill_modes_adaptive`].
+pub const ADAPTIVE_FIRST_HARMONICS: usize = 2;
+
+/// [`hill_modes_adaptive`] keeps [`ADAPTIVE_FIRST_HARMONICS`] when every mode's
+/// [`truncation_share`] is below this. The ζ error of a truncation is of second order in the
+/// cut amplitude: at shares of 2e-4 it is still < 1e-6 for two SCMs (K = 2, 5 m/s), but not for
+/// one SCM (K = 2, 5 m/s, share 2.2e-4); 1e-5, twenty times lower, keeps K = 2 from about
+/// 10 m/s up in the report's cases (tests/hill.rs checks the result against Floquet to 1e-6).
+pub const ADAPTIVE_SHARE: f64 = 1e-5;
+
+/// As [`hill_modes`] with the truncation chosen per point: the roots at `K = 0`, then at
+/// [`ADAPTIVE_FIRST_HARMONICS`]; kept when the outermost harmonics hold less than
+/// [`ADAPTIVE_SHARE`] of every mode's energy, else continued to `k_max` (checked against
+/// [`HILL_TRUNCATION_TOL`]). Returns the modes and the truncation used. Costs about a third of
+/// `k_max = 4` where `K = 2` suffices (`T(s)` has `(2K + 1)²` blocks).
+pub fn hill_modes_adaptive(
+    model: &Maglev,
+    speed: f64,
+    gap: f64,
+    k_max: usize,
+    omega_ref: f64,
+) -> Result<(Vec<Mode>, usize), StabilityError> {
+    let sys = HillSystem::new(model, speed, gap, k_max, samples_for(k_max));
+    let k_lo = ADAPTIVE_FIRST_HARMONICS.min(k_max);
+    let mut roots = initial_guesses(&sys, None, omega_ref);
+    for k in [0, k_lo] {
+        for r in roots.iter_mut() {
+            *r = find_root(&sys, *r, k)?;
+        }
+    }
+    let mut k = k_lo;
+    let shares: Vec<f64> = roots
+        .iter()
+        .map(|r| truncation_share(&sys, *r, k_lo, omega_ref))
+        .collect();
+    if k_lo < k_max && !shares.iter().all(|s| *s <= ADAPTIVE_SHARE) {
+        for r in roots.iter_mut() {
+            *r = find_root(&sys, *r, k_max)?;
+        }
+        k = k_max;
+        for r in &roots {
+            let share = truncation_share(&sys, *r, k, omega_ref);
+            if share.is_nan() || share > HILL_TRUNCATION_TOL {
+                return Err(StabilityError::HillTruncation {
+                    harmonics: k,
+                    share,
+                    tolerance: HILL_TRUNCATION_TOL,
+                });
+            }
+        }
+    }
+    let modes = roots
+        .iter()
+        .enumerate()
+        .map(|(a, root)| {
+            let part = participation(&sys, *root, k, omega_ref);
+            mode(sys.free[a].name(), *root, part[a], 0.0)
+        })
+        .collect();
+    Ok((modes, k))
+}
+
 /// The modes for `K = 0, 1, ..., k_max` (index `K`), each root continued from the previous one.
 pub fn hill_convergence(
     model: &Maglev,
