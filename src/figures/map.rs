@@ -19,6 +19,32 @@ fn combo(spec: &GridSpec, i: usize, others: &[usize]) -> usize {
     spec.combo_of(&idx)
 }
 
+/// Unit of a case field from the suffix of its dotted path (the case-file convention: keys
+/// carry their unit), `-` for counts and flags.
+pub fn field_unit(field: &str) -> &'static str {
+    const SUFFIXES: [(&str, &str); 10] = [
+        ("_n_s_m", "N s/m"),
+        ("_m_s2", "m/s²"),
+        ("_m_s", "m/s"),
+        ("_s_m", "S/m"),
+        ("_kg_m2", "kg m²"),
+        ("_kg", "kg"),
+        ("_a", "A"),
+        ("_m", "m"),
+        ("_s", "s"),
+        ("_hz", "Hz"),
+    ];
+    SUFFIXES
+        .iter()
+        .find(|(s, _)| field.ends_with(s))
+        .map_or("-", |(_, u)| u)
+}
+
+/// Axis label of a varied case field: its dotted path and unit.
+pub fn field_label(field: &str) -> String {
+    format!("{field} ({})", field_unit(field))
+}
+
 /// `field = value` for the other axes at `others`, joined by commas (empty for one axis).
 pub fn others_label(spec: &GridSpec, others: &[usize]) -> String {
     let parts: Vec<String> = spec.vary[1..]
@@ -72,7 +98,8 @@ fn critical_series(spec: &GridSpec, critical: &[CriticalSpeed], others: &[usize]
             } else {
                 ""
             };
-            Series::new(name, pts, SeriesKind::LineMarkers).with_color(CRITICAL_COLOR)
+            // Markers only, so that the ζ = 0 contour they lie on stays visible between them.
+            Series::new(name, pts, SeriesKind::Markers).with_color(CRITICAL_COLOR)
         })
         .collect()
 }
@@ -92,7 +119,7 @@ pub fn zeta_map(
             spec.case.name, spec.method
         ),
         x_label: "speed v (m/s)".into(),
-        y_label: spec.vary[0].field.clone(),
+        y_label: field_label(&spec.vary[0].field),
         colorbar_label: "ζ (-)".into(),
         x: spec.speeds_m_s.clone(),
         y: spec.vary[0].values.clone(),
@@ -162,4 +189,23 @@ pub fn cut_index(spec: &GridSpec, wanted: f64) -> usize {
                 .total_cmp(&(values[b] - wanted).abs())
         })
         .unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn field_labels_carry_the_unit_of_the_key_suffix() {
+        assert_eq!(
+            field_label("magnets.pole_pitch_m"),
+            "magnets.pole_pitch_m (m)"
+        );
+        assert_eq!(field_unit("guideway.conductivity_s_m"), "S/m");
+        assert_eq!(field_unit("vehicle.added_damping_n_s_m"), "N s/m");
+        assert_eq!(field_unit("vehicle.gravity_m_s2"), "m/s²");
+        assert_eq!(field_unit("vehicle.mass_kg"), "kg");
+        assert_eq!(field_unit("magnets.mmf_a"), "A");
+        assert_eq!(field_unit("magnets.count"), "-");
+    }
 }

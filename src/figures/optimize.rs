@@ -32,12 +32,7 @@ const PATH_COLORS: [usize; 6] = [1, 5, 2, 3, 4, 0];
 
 /// Axis label of design field `k`.
 fn field_label(problem: &Problem, k: usize) -> String {
-    let name = &problem.fields[k].name;
-    if name.ends_with("_m") {
-        format!("{name} (m)")
-    } else {
-        name.clone()
-    }
+    super::map::field_label(&problem.fields[k].name)
 }
 
 /// Polylines joined into one series, separated by NaN points (which break the line).

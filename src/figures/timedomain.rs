@@ -36,7 +36,7 @@ impl RunLabel {
             Start::ZeroCurrents => "zero-current start",
         };
         format!(
-            "{what}: {}, {} m/s, z0 {} m, {start}",
+            "{what}: {}, {} m/s, initial gap {} m, {start}",
             self.case_name, self.speed, self.initial_gap
         )
     }
@@ -67,7 +67,7 @@ fn gap_panel(run: &Run, fit: Option<&DampingEstimate>) -> LineChart {
             .filter(|m| m.t_mid >= f.t_ref)
             .map(|m| (m.t_mid, f.eval(m.t_mid)))
             .collect();
-        let name = format!("fit: zeta = {:.4}, {:.3} Hz", est.zeta, est.frequency_hz);
+        let name = format!("fit: ζ = {:.4}, {:.3} Hz", est.zeta, est.frequency_hz);
         gap.series.push(Series::line(name, curve).with_color(3));
     }
     gap
@@ -76,7 +76,7 @@ fn gap_panel(run: &Run, fit: Option<&DampingEstimate>) -> LineChart {
 fn speed_panel(run: &Run) -> LineChart {
     let mut vz = LineChart::new("", T_LABEL, "vertical speed (m/s)");
     vz.series
-        .push(Series::line("v_z", points(&run.samples, |s| s.qd[2])).with_color(2));
+        .push(Series::line("vertical speed v_z", points(&run.samples, |s| s.qd[2])).with_color(2));
     vz.hlines.push(0.0);
     vz
 }
@@ -117,12 +117,12 @@ pub fn forces_figure(run: &Run, label: &RunLabel) -> Stacked {
 pub fn power_figure(run: &Run, label: &RunLabel) -> Stacked {
     let mut main = LineChart::new("", T_LABEL, "power (kW)");
     main.series.push(Series::line(
-        "p_x = Q_x v = -F_p v",
+        "p_x = Q_x v = −F_p v (propulsion)",
         points(&run.samples, |s| -s.propulsion_power / 1e3),
     ));
     main.series.push(
         Series::line(
-            "sum R i^2",
+            "resistive power Σ R i²",
             points(&run.samples, |s| s.resistive_power / 1e3),
         )
         .with_color(1),
@@ -131,7 +131,7 @@ pub fn power_figure(run: &Run, label: &RunLabel) -> Stacked {
     let mut vertical = LineChart::new("", T_LABEL, "vertical power (kW)");
     vertical.series.push(
         Series::line(
-            "p_z = f_z v_z",
+            "vertical power p_z = f_z v_z",
             points(&run.samples, |s| s.vertical_power / 1e3),
         )
         .with_color(2),

@@ -2,9 +2,12 @@
 //!
 //! Without a reference level the map is sequential over the finite data range
 //! [z_min, z_max]: t = (z - z_min) / (z_max - z_min). With a level c (e.g. a zero damping ratio)
-//! the map is diverging and centred on c: t = 1/2 + (z - c) / (2 h) with
-//! h = max(z_max - c, c - z_min), so that c is always the neutral (white) colour and equal
-//! distances above and below c get equally strong colours. Colours are quantised to
+//! the map is diverging and centred on c with one slope per side ("two-slope"):
+//! t = 1/2 + (z - c) / (2 (z_max - c)) above c and t = 1/2 - (c - z) / (2 (c - z_min)) below, so
+//! that c is always the neutral (white) colour and both signs reach the full colour at their
+//! extremes, however unequal the two sides are (ζ of a maglev map spans about -0.01 to +0.25:
+//! with one slope the negative side would stay nearly white). The colour bar shows the values
+//! on a linear axis, so its colour gradient differs on the two sides. Colours are quantised to
 //! [`LEVELS`] steps so that neighbouring cells of equal colour can be merged into one rectangle.
 
 use super::axes::{padded, TickFormat};
@@ -44,7 +47,7 @@ impl ColorScale {
         let (lo, hi) = self.range;
         let t = match self.centre {
             Some(c) => {
-                let h = (hi - c).max(c - lo);
+                let h = if z >= c { hi - c } else { c - lo };
                 if h > 0.0 {
                     0.5 + (z - c) / (2.0 * h)
                 } else {
@@ -131,8 +134,15 @@ mod tests {
         let s = ColorScale::new(Some((-1.0, 3.0)), Some(0.0));
         assert_eq!(s.position(0.0), 0.5);
         assert_eq!(s.position(3.0), 1.0);
-        assert!((s.position(-1.0) - (0.5 - 1.0 / 6.0)).abs() < 1.0 / (LEVELS - 1) as f64);
+        // Two slopes: the lower end is full blue although it is 3x closer to the centre.
+        assert_eq!(s.position(-1.0), 0.0);
+        assert!((s.position(-0.5) - 0.25).abs() < 1.0 / (LEVELS - 1) as f64);
+        assert!((s.position(1.5) - 0.75).abs() < 1.0 / (LEVELS - 1) as f64);
         assert_eq!(s.color(0.0), style::diverging(0.5));
+        // A centre outside the data: the empty side has no slope; values stay on their side.
+        let above = ColorScale::new(Some((1.0, 2.0)), Some(0.0));
+        assert_eq!(above.position(2.0), 1.0);
+        assert!(above.position(1.0) > 0.5);
     }
 
     #[test]

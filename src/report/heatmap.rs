@@ -9,7 +9,10 @@
 use super::axes::{padded, TickFormat};
 use super::colorbar::{draw_colorbar, ColorScale};
 use super::contour::marching_squares;
-use super::plot::{draw_series, label_area_width, Chart2d, Figure, PlotError, Series};
+use super::plot::{
+    draw_series, fitted_title_size, label_area_width, Chart2d, Figure, PlotError, Series,
+    SeriesKind,
+};
 use super::style::{self, ensure_fonts, FONT};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -107,9 +110,10 @@ impl Heatmap {
         self.validate()?;
         ensure_fonts();
         area.fill(&WHITE)?;
+        let title_size = fitted_title_size(area, &self.title, style::TITLE_SIZE);
         let area = area
             .margin(style::MARGIN / 2, 0, 0, 0)
-            .titled(&self.title, (FONT, style::TITLE_SIZE))?;
+            .titled(&self.title, (FONT, title_size))?;
         let scale = ColorScale::new(
             super::axes::data_range(self.z.iter().flatten().copied()),
             self.contour_level,
@@ -255,10 +259,22 @@ impl Heatmap {
             .enumerate()
             .filter(|(_, s)| !s.name.is_empty())
         {
-            entry(
-                &s.name,
-                &line(style::palette(s.color.unwrap_or(6 + i)), style::LINE_WIDTH),
-            )?;
+            let color = style::palette(s.color.unwrap_or(6 + i));
+            let draw_line = line(color, style::LINE_WIDTH);
+            let (has_line, has_marks) = (s.kind != SeriesKind::Markers, s.kind != SeriesKind::Line);
+            entry(&s.name, &|x0| {
+                if has_line {
+                    draw_line(x0)?;
+                }
+                if has_marks {
+                    strip.draw(&Circle::new(
+                        (x0 + 13, mid),
+                        style::MARKER_RADIUS,
+                        color.filled(),
+                    ))?;
+                }
+                Ok(())
+            })?;
         }
         if self.has_missing() {
             entry("no result", &|x0| {

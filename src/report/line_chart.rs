@@ -84,20 +84,57 @@ impl LineChart {
         )
     }
 
-    /// y range shown: the user's, or the data within the x range, padded.
-    fn y_shown(&self, (x0, x1): (f64, f64)) -> (f64, f64) {
+    /// y range shown: the user's, or the data within the x range, padded; with an automatic
+    /// legend that would cover data in every corner, raised at the top by the legend's height
+    /// so that the legend sits above the data ([`legend_box`], `plot_px` the plotting area's
+    /// approximate size in pixels).
+    fn y_shown(&self, (x0, x1): (f64, f64), plot_px: (f64, f64)) -> (f64, f64) {
         let visible = self.series.iter().flat_map(|s| s.points.iter());
         let ys = visible.filter(|p| p.0 >= x0 && p.0 <= x1).map(|p| p.1);
-        choose_range(self.y_range, data_range(ys))
+        let (y0, y1) = choose_range(self.y_range, data_range(ys));
+        let named: Vec<&Series> = self.series.iter().filter(|s| !s.name.is_empty()).collect();
+        if self.y_range.is_some() || self.legend != LegendPosition::Auto || named.is_empty() {
+            return (y0, y1);
+        }
+        let (bw, bh) = legend_box(&named, plot_px);
+        let counts = corner_counts(&self.series, (x0, x1), (y0, y1), (bw, bh));
+        if counts.iter().min().copied().unwrap_or(0) == 0 || bh >= 0.5 {
+            return (y0, y1);
+        }
+        // The data keep the lower 1 - bh - 3 % of the height; the top corners are free.
+        (y0, y0 + (y1 - y0) / (1.0 - bh - 0.03))
     }
 
-    /// Width of the y label area for this chart over `x_range`.
+    /// The plotting area's approximate size (px) on `area`: less the margins, the label areas
+    /// (the y label area taken as 90 px) and the title.
+    fn plot_px<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        show_x: bool,
+        title_size: u32,
+    ) -> (f64, f64) {
+        let (w, h) = area.dim_in_pixel();
+        let x_area = if show_x { style::X_LABEL_AREA } else { 8 };
+        let title = if self.title.is_empty() {
+            0
+        } else {
+            title_size + 10
+        };
+        (
+            w.saturating_sub(3 * style::MARGIN + 90).max(1) as f64,
+            h.saturating_sub(2 * style::MARGIN + x_area + title).max(1) as f64,
+        )
+    }
+
+    /// Width of the y label area for this chart over `x_range` on `area`.
     pub(super) fn y_area<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
         x_range: (f64, f64),
+        show_x: bool,
     ) -> u32 {
-        let (y0, y1) = self.y_shown(x_range);
+        let px = self.plot_px(area, show_x, style::LABEL_SIZE);
+        let (y0, y1) = self.y_shown(x_range, px);
         label_area_width(area, y0, y1)
     }
 
@@ -106,11 +143,14 @@ impl LineChart {
         ensure_fonts();
         area.fill(&WHITE)?;
         let x_range = choose_range(self.x_range, self.x_data());
+        let title_size = super::plot::fitted_title_size(area, &self.title, style::TITLE_SIZE);
+        let px = self.plot_px(area, true, title_size);
+        let (y0, y1) = self.y_shown(x_range, px);
         let panel = Panel {
             x_range,
             show_x: true,
-            y_area: self.y_area(area, x_range),
-            title_size: style::TITLE_SIZE,
+            y_area: label_area_width(area, y0, y1),
+            title_size,
         };
         self.draw_panel(area, &panel)
     }
@@ -126,7 +166,7 @@ impl LineChart {
         p: &Panel,
     ) -> Result<(), PlotError> {
         let (x0, x1) = p.x_range;
-        let (y0, y1) = self.y_shown(p.x_range);
+        let (y0, y1) = self.y_shown(p.x_range, self.plot_px(area, p.show_x, p.title_size));
         let mut builder = ChartBuilder::on(area);
         builder
             .margin(style::MARGIN)
@@ -202,38 +242,57 @@ fn auto_corner<DB: DrawingBackend>(
     named: &[&Series],
 ) -> SeriesLabelPosition {
     let (w, h) = chart.plotting_area().dim_in_pixel();
+    let size = legend_box(named, (w as f64, h as f64));
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    let counts = corner_counts(all, (xr.start, xr.end), (yr.start, yr.end), size);
+    let best = (0..4).min_by_key(|&c| counts[c]).unwrap_or(0);
+    CORNERS[best].0.clone()
+}
+
+/// The inside corners in order of preference: (position, right, top).
+const CORNERS: [(SeriesLabelPosition, bool, bool); 4] = [
+    (SeriesLabelPosition::UpperRight, true, true),
+    (SeriesLabelPosition::UpperLeft, false, true),
+    (SeriesLabelPosition::LowerRight, true, false),
+    (SeriesLabelPosition::LowerLeft, false, false),
+];
+
+/// The legend box of the `named` series as fractions of a plotting area of `plot_px` pixels:
+/// symbol + text (about 0.6 em per character), one row per entry, plus margins.
+fn legend_box(named: &[&Series], (w, h): (f64, f64)) -> (f64, f64) {
     let longest = named
         .iter()
         .map(|s| s.name.chars().count())
         .max()
         .unwrap_or(0) as f64;
-    // Legend box in pixels: symbol + text (about 0.6 em per character), one row per entry.
-    let box_w = (60.0 + 0.6 * style::LEGEND_SIZE as f64 * longest) / w.max(1) as f64;
-    let box_h = (20.0 + 1.4 * style::LEGEND_SIZE as f64 * named.len() as f64) / h.max(1) as f64;
-    let (xr, yr) = (chart.x_range(), chart.y_range());
-    let corners = [
-        (SeriesLabelPosition::UpperRight, true, true),
-        (SeriesLabelPosition::UpperLeft, false, true),
-        (SeriesLabelPosition::LowerRight, true, false),
-        (SeriesLabelPosition::LowerLeft, false, false),
-    ];
+    let size = style::LEGEND_SIZE as f64;
+    (
+        (60.0 + 0.6 * size * longest) / w.max(1.0),
+        (20.0 + 1.4 * size * named.len() as f64) / h.max(1.0),
+    )
+}
+
+/// Line samples of `all` inside a legend box of `(box_w, box_h)` (fractions) in each of the
+/// [`CORNERS`] of the ranges `xr` × `yr`.
+fn corner_counts(
+    all: &[Series],
+    xr: (f64, f64),
+    yr: (f64, f64),
+    (box_w, box_h): (f64, f64),
+) -> [usize; 4] {
     let mut counts = [0usize; 4];
     for (x, y) in all.iter().flat_map(|s| densify(&s.points)) {
-        let (u, v) = (
-            (x - xr.start) / (xr.end - xr.start),
-            (y - yr.start) / (yr.end - yr.start),
-        );
+        let (u, v) = ((x - xr.0) / (xr.1 - xr.0), (y - yr.0) / (yr.1 - yr.0));
         if !((0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)) {
             continue;
         }
-        for (count, &(_, right, top)) in counts.iter_mut().zip(&corners) {
+        for (count, &(_, right, top)) in counts.iter_mut().zip(&CORNERS) {
             let in_x = if right { u >= 1.0 - box_w } else { u <= box_w };
             let in_y = if top { v >= 1.0 - box_h } else { v <= box_h };
             *count += usize::from(in_x && in_y);
         }
     }
-    let best = (0..4).min_by_key(|&c| counts[c]).unwrap_or(0);
-    corners[best].0.clone()
+    counts
 }
 
 /// The points of a polyline plus seven evenly spaced samples inside each segment.

@@ -284,3 +284,22 @@ pub(crate) fn label_area_width<DB: DrawingBackend>(
         .max();
     widest.unwrap_or(0) + style::LABEL_SIZE + 24
 }
+
+/// The font size (px) at most `base` at which `title` fits the width of `area` less a margin on
+/// each side, so that a long title is never cut at the canvas edge (at least 12 px).
+pub(crate) fn fitted_title_size<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    base: u32,
+) -> u32 {
+    let room = area.dim_in_pixel().0.saturating_sub(2 * style::MARGIN);
+    let mut size = base;
+    while size > 12 {
+        let font = TextStyle::from((style::FONT, size).into_font());
+        match area.estimate_text_size(title, &font) {
+            Ok((w, _)) if w > room => size -= 1,
+            _ => break,
+        }
+    }
+    size
+}

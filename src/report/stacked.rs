@@ -4,7 +4,7 @@
 
 use super::axes::{choose_range, data_range};
 use super::line_chart::{LineChart, Panel};
-use super::plot::{Figure, PlotError};
+use super::plot::{fitted_title_size, Figure, PlotError};
 use super::style::{self, ensure_fonts, FONT};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -25,9 +25,10 @@ impl Stacked {
     pub fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
         ensure_fonts();
         area.fill(&WHITE)?;
+        let title_size = fitted_title_size(area, &self.title, style::TITLE_SIZE);
         let area = area
             .margin(style::MARGIN / 2, 0, 0, 0)
-            .titled(&self.title, (FONT, style::TITLE_SIZE))?;
+            .titled(&self.title, (FONT, title_size))?;
         let Some(last) = self.panels.len().checked_sub(1) else {
             return Ok(());
         };
@@ -39,16 +40,18 @@ impl Stacked {
                 .flat_map(|(a, b)| [a, b]),
         );
         let x_range = choose_range(user, data);
-        let y_area = self
-            .panels
-            .iter()
-            .map(|p| p.y_area(&area, x_range))
-            .max()
-            .unwrap_or(0);
         let (_, h) = area.dim_in_pixel();
         let each = h.saturating_sub(style::X_LABEL_AREA) / self.panels.len() as u32;
         let breaks: Vec<u32> = (1..self.panels.len() as u32).map(|i| i * each).collect();
         let areas = area.split_by_breakpoints::<u32, u32, _, _>([], breaks);
+        let y_area = self
+            .panels
+            .iter()
+            .zip(&areas)
+            .enumerate()
+            .map(|(i, (p, sub))| p.y_area(sub, x_range, i == last))
+            .max()
+            .unwrap_or(0);
         for (i, (panel, sub)) in self.panels.iter().zip(&areas).enumerate() {
             let layout = Panel {
                 x_range,

@@ -93,3 +93,96 @@ pub fn critical_speeds_of_map(
         .collect();
     per_combo.concat()
 }
+
+/// Points of the interpolating polynomial used by [`grid_zero_crossings`]: 4 (cubic), so that
+/// the interpolation error of ζ(v) is `O(h⁴ ζ⁗)` for a speed step `h`.
+pub const GRID_INTERPOLATION_POINTS: usize = 4;
+
+/// The speeds where ζ crosses zero, read from a map's own grid without new stability points:
+/// between neighbouring speeds with ζ of opposite signs, the root of the cubic through the four
+/// nearest grid points (Lagrange form, the stencil shifted inwards at the ends of the axis),
+/// found by Brent's method to 1e-12 m/s. Where a stencil point has no damping factor (NaN) the
+/// crossing falls back to the straight line between the two bracketing points.
+///
+/// `speeds` must be strictly increasing and of the length of `zeta`.
+pub fn grid_zero_crossings(speeds: &[f64], zeta: &[f64]) -> Vec<f64> {
+    let n = speeds.len().min(zeta.len());
+    let mut roots = Vec::new();
+    for k in 0..n.saturating_sub(1) {
+        let (a, b) = (zeta[k], zeta[k + 1]);
+        if !(a.is_finite() && b.is_finite()) || a * b > 0.0 {
+            continue;
+        }
+        if a == 0.0 {
+            roots.push(speeds[k]);
+            continue;
+        }
+        if b == 0.0 {
+            if k + 2 == n {
+                roots.push(speeds[k + 1]);
+            }
+            continue;
+        }
+        let start = k
+            .saturating_sub(1)
+            .min(n.saturating_sub(GRID_INTERPOLATION_POINTS));
+        let stencil = start..(start + GRID_INTERPOLATION_POINTS).min(n);
+        let cubic = stencil.len() == GRID_INTERPOLATION_POINTS
+            && stencil.clone().all(|i| zeta[i].is_finite());
+        let (xs, ys): (&[f64], &[f64]) = if cubic {
+            (&speeds[stencil.clone()], &zeta[stencil])
+        } else {
+            (&speeds[k..k + 2], &zeta[k..k + 2])
+        };
+        let p = |v: f64| lagrange(xs, ys, v);
+        if let Some(v) = crate::quadrature::brent_root(p, speeds[k], speeds[k + 1], 1e-12) {
+            roots.push(v);
+        }
+    }
+    roots
+}
+
+/// The polynomial through `(xs[i], ys[i])` at `x`.
+fn lagrange(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    xs.iter()
+        .zip(ys)
+        .enumerate()
+        .map(|(i, (&xi, &yi))| {
+            let w: f64 = xs
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, &xj)| (x - xj) / (xi - xj))
+                .product();
+            yi * w
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_crossings_are_exact_for_cubics_and_lines() {
+        // A cubic with one root in (1.5, 2.5): the 4-point interpolation reproduces it exactly.
+        let f = |v: f64| (v - 2.2) * (v * v + 1.0);
+        let speeds: Vec<f64> = (0..8).map(|k| 0.5 + 0.5 * k as f64).collect();
+        let z: Vec<f64> = speeds.iter().map(|&v| f(v)).collect();
+        let r = grid_zero_crossings(&speeds, &z);
+        assert_eq!(r.len(), 1);
+        assert!((r[0] - 2.2).abs() < 1e-11, "{r:?}");
+        // NaN next to the bracket: the straight line between the bracketing points.
+        let mut z2 = z.clone();
+        z2[2] = f64::NAN;
+        let r = grid_zero_crossings(&speeds, &z2);
+        let (a, b) = (z[3], z[4]);
+        let line = speeds[3] - a * (speeds[4] - speeds[3]) / (b - a);
+        assert!((r[0] - line).abs() < 1e-11, "{r:?} vs {line}");
+        // Two crossings, one at the end of the axis, and none without a sign change.
+        let z3 = [1.0, -1.0, -2.0, 1.0];
+        assert_eq!(grid_zero_crossings(&[0.0, 1.0, 2.0, 3.0], &z3).len(), 2);
+        assert!(grid_zero_crossings(&[0.0, 1.0], &[1.0, 2.0]).is_empty());
+        assert_eq!(grid_zero_crossings(&[0.0, 1.0], &[1.0, 0.0]), vec![1.0]);
+    }
+}

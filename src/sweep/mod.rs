@@ -37,7 +37,9 @@ mod point;
 mod run;
 mod shard;
 
-pub use critical::{critical_speeds_of_map, CriticalSpeed};
+pub use critical::{
+    critical_speeds_of_map, grid_zero_crossings, CriticalSpeed, GRID_INTERPOLATION_POINTS,
+};
 pub use grid::{field_value, parse_range, read_spec, Axis, GridSpec, MAX_POINTS};
 pub use journal::{prepare_run, Journal, JOURNAL_FILE};
 pub use point::{evaluate, OutcomeTag, PointRow};
