@@ -13,8 +13,12 @@
 //! computed once per grid offset and reused by every magnet, and only for `ξ >= 0`: the pair is
 //! symmetric under `x -> -x`, so `M(-ξ)` is `M(ξ)` with the sign `(-1)^(number of x
 //! derivatives)`. For two magnets at 0.6 m coil pitch this is 3.7 times fewer loop-pair jets
-//! than summing per magnet over the whole range; the values agree to round-off. Other cases
-//! (rotational dofs, magnets off the grid) evaluate [`Maglev::flux_at_offset`] per offset.
+//! than summing per magnet over the whole range; the values agree to round-off. Magnets off the
+//! grid (`x_s = n step + c`, e.g. pole pitches that are not a multiple of the grid step) share
+//! one table per distinct fractional offset `|c|` over both signs of `u`, a magnet at `-c`
+//! reading the `+c` table reflected (two magnets at `±x_s`: one table, ~2x fewer jets than the
+//! per-magnet sum). Other cases (rotational dofs, magnets at different `y` or `z`, such as two
+//! rows) evaluate [`Maglev::flux_at_offset`] per offset.
 
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{mutual_jet, JetOrder, MutualJet};
@@ -71,7 +75,7 @@ impl FluxProfile {
             m_edge
         };
         let jets = match shared_magnets(model, step, dofs) {
-            Some(shifts) => shared_jets(model, gap, step, m_edge, &shifts, dofs, order),
+            Some(placed) => shared_jets(model, gap, step, m_edge, &placed, dofs, order),
             None => (-(m_edge as i64)..=m_edge as i64)
                 .map(|m| model.flux_at_offset(m as f64 * step, gap, dofs, order))
                 .collect(),
@@ -124,8 +128,17 @@ impl FluxProfile {
     }
 }
 
-/// `(mmf, shift in grid steps)` per magnet when the shared evaluation applies (see module docs).
-fn shared_magnets(model: &Maglev, step: f64, dofs: &[Dof]) -> Option<Vec<(f64, i64)>> {
+/// One magnet of the shared evaluation: `x_s = n step + c`, `|c| <= step / 2`.
+#[derive(Clone, Copy, Debug)]
+struct Placed {
+    mmf: f64,
+    n: i64,
+    c: f64,
+}
+
+/// The magnets placed on the grid when the shared evaluation applies (see module docs): same
+/// loop, same `y` and `z`, translations only.
+fn shared_magnets(model: &Maglev, step: f64, dofs: &[Dof]) -> Option<Vec<Placed>> {
     let magnets = &model.vehicle.magnets;
     let first = magnets.first()?;
     if dofs.iter().any(|d| d.is_rotation()) || model.guideway.coil.center.x != 0.0 {
@@ -142,36 +155,72 @@ fn shared_magnets(model: &Maglev, step: f64, dofs: &[Dof]) -> Option<Vec<(f64, i
             return None;
         }
         let n = (a.center.x / step).round();
-        if (a.center.x - n * step).abs() > 1e-12 * step.max(a.center.x.abs()) {
-            return None;
+        let mut c = a.center.x - n * step;
+        if c.abs() <= 1e-12 * step.max(a.center.x.abs()) {
+            c = 0.0;
         }
-        out.push((m.mmf, n as i64));
+        out.push(Placed {
+            mmf: m.mmf,
+            n: n as i64,
+            c,
+        });
     }
     Some(out)
 }
 
-/// Shared evaluation: loop-pair jets of a centred magnet at `u step`, `u >= 0`, reflected for
-/// `u < 0`, summed over the magnets.
+/// A table of loop-pair jets of a centred magnet at `u step + c`, `u = -reach ..= reach`
+/// (for `c = 0` only `u >= 0`, the rest by reflection).
+struct OffsetTable {
+    c: f64,
+    reach: i64,
+    jets: Vec<MutualJet>,
+}
+
+/// Shared evaluation: loop-pair jets of a centred magnet on the grid shifted by each distinct
+/// fractional offset `|c|` (a magnet at `-c` uses the `+c` table reflected, `M(-ξ) = ±M(ξ)`),
+/// summed over the magnets. Magnets on the grid (`c = 0`) need only `u >= 0`.
 fn shared_jets(
     model: &Maglev,
     gap: f64,
     step: f64,
     m_edge: usize,
-    shifts: &[(f64, i64)],
+    placed: &[Placed],
     dofs: &[Dof],
     order: JetOrder,
 ) -> Vec<MutualJet> {
     let body = model.vehicle.magnets[0].body_loop;
     let centred = body.shifted_x(-body.center.x);
     let coil = &model.guideway.coil;
-    let reach = shifts
+    let reach = placed.iter().map(|p| p.n.abs()).max().unwrap_or(0) + m_edge as i64 + 1;
+    let jet_at = |xi: f64| mutual_jet(&centred, coil, &Pose::at(xi, gap), dofs, order);
+    // Distinct |c| (equal to 1e-12 step), one table each.
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * step;
+    let mut tables: Vec<OffsetTable> = Vec::new();
+    for p in placed {
+        let key = p.c.abs();
+        if tables.iter().any(|t| same(t.c, key)) {
+            continue;
+        }
+        let lo = if key == 0.0 { 0 } else { -reach };
+        let jets = (lo..=reach)
+            .map(|u| jet_at(u as f64 * step + key))
+            .collect();
+        tables.push(OffsetTable {
+            c: key,
+            reach,
+            jets,
+        });
+    }
+    // Which table and orientation each magnet uses.
+    let uses: Vec<(usize, bool)> = placed
         .iter()
-        .map(|s| s.1.unsigned_abs() as usize)
-        .max()
-        .unwrap_or(0)
-        + m_edge;
-    let single: Vec<MutualJet> = (0..=reach)
-        .map(|u| mutual_jet(&centred, coil, &Pose::at(u as f64 * step, gap), dofs, order))
+        .map(|p| {
+            let t = tables
+                .iter()
+                .position(|t| same(t.c, p.c.abs()))
+                .unwrap_or(0);
+            (t, p.c < 0.0 && tables[t].c != 0.0)
+        })
         .collect();
     let x = Dof::X.index();
     let mut idx: Vec<usize> = dofs.iter().map(|d| d.index()).collect();
@@ -180,11 +229,22 @@ fn shared_jets(
     (-(m_edge as i64)..=m_edge as i64)
         .map(|m| {
             let mut total = ZERO;
-            for &(mmf, n) in shifts {
-                let u = m + n;
-                let j = &single[u.unsigned_abs() as usize];
+            for (p, &(t, negative)) in placed.iter().zip(&uses) {
+                let table = &tables[t];
+                let u = m + p.n;
+                // The jet at u step + c: from the table at u (c >= 0), or reflected from the
+                // table at -u (c < 0: u step - |c| = -(-u step + |c|)); for c = 0 the table
+                // holds u >= 0 and negative u are reflected.
+                let (j, flip) = if table.c == 0.0 {
+                    (&table.jets[u.unsigned_abs() as usize], u < 0)
+                } else if negative {
+                    (&table.jets[(-u + table.reach) as usize], true)
+                } else {
+                    (&table.jets[(u + table.reach) as usize], false)
+                };
                 // Reflection x -> -x: each x derivative changes sign.
-                let flip = if u < 0 { -1.0 } else { 1.0 };
+                let flip = if flip { -1.0 } else { 1.0 };
+                let mmf = p.mmf;
                 total.value += mmf * j.value;
                 for &a in &idx {
                     let sa = if a == x { flip * mmf } else { mmf };
@@ -198,4 +258,61 @@ fn shared_jets(
             total
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+
+    /// The shared evaluation equals the per-offset sum over the magnets ([`Maglev::flux_at_offset`])
+    /// to round-off (1e-12 of the largest entry of each kind) for magnets on the grid (pole
+    /// pitch 1.8 m), off the grid (1.75 m, 1.913 m) and an odd count (3 magnets: one at c = 0).
+    #[test]
+    fn shared_jets_equal_the_per_magnet_sum() {
+        for (pitch, count) in [(1.8, 2), (1.75, 2), (1.913, 2), (1.75, 3)] {
+            let mut case = Case::default_case();
+            case.magnets.pole_pitch_m = pitch;
+            case.magnets.count = count;
+            let model = Maglev::from_case(&case);
+            let dofs = [Dof::X, Dof::Y, Dof::Z];
+            let step = model.guideway.pitch / 64.0;
+            let gap = 0.15;
+            let x_edge = 3.0;
+            assert!(shared_magnets(&model, step, &dofs).is_some());
+            let profile =
+                FluxProfile::with_edge(&model, gap, step, x_edge, &dofs, JetOrder::Hessian);
+            let direct: Vec<MutualJet> = (-(profile.m_edge as i64)..=profile.m_edge as i64)
+                .map(|m| model.flux_at_offset(m as f64 * step, gap, &dofs, JetOrder::Hessian))
+                .collect();
+            let max = |f: &dyn Fn(&MutualJet) -> f64| {
+                direct.iter().map(f).fold(0.0_f64, |a, b| a.max(b.abs()))
+            };
+            let (vmax, gmax, hmax) = (
+                max(&|j| j.value),
+                max(&|j| j.grad.iter().fold(0.0, |a: f64, b| a.max(b.abs()))),
+                max(&|j| {
+                    j.hess
+                        .iter()
+                        .flatten()
+                        .fold(0.0, |a: f64, b| a.max(b.abs()))
+                }),
+            );
+            for (s, d) in profile.jets().iter().zip(&direct) {
+                assert!((s.value - d.value).abs() <= 1e-12 * vmax, "{pitch} {count}");
+                for a in 0..3 {
+                    assert!(
+                        (s.grad[a] - d.grad[a]).abs() <= 1e-12 * gmax,
+                        "{pitch} {count}"
+                    );
+                    for b in 0..3 {
+                        assert!(
+                            (s.hess[a][b] - d.hess[a][b]).abs() <= 1e-12 * hmax,
+                            "{pitch} {count}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
