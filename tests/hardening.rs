@@ -8,6 +8,7 @@ use maglev_damping::ode::OdeError;
 use maglev_damping::optimize::{optimize, DesignField, Problem, Settings, StopReason};
 use maglev_damping::stability::curve::{stability_point, Method, Outcome};
 use maglev_damping::stability::hill::hill_modes;
+use maglev_damping::stability::modes::AMBIGUITY_RATIO;
 use maglev_damping::stability::StabilityError;
 use maglev_damping::steady::{equilibrium_gap, steady_spectral, Equilibrium};
 use maglev_damping::timedomain::{simulate, SimError, SimSpec, Start};
@@ -198,6 +199,49 @@ fn hill_root_not_converged_is_an_error_with_a_message() {
     }
     // The same route from its usual start converges (the failure is the start's).
     assert!(hill_modes(&m, 10.0, gap, 2, None, 10.0).is_ok());
+}
+
+/// Ambiguous mode identification, provoked physically: just past critical damping of the heave
+/// (added damping 1.5e5 N s/m ≈ 2 sqrt(k m) at 10 m/s) the two real heave exponents lie close
+/// and both eigenvectors are heave: the runner-up participation (0.56) exceeds
+/// `AMBIGUITY_RATIO` = 0.5 of the winner's (0.65). The point keeps its modes, flagged; the
+/// stability CSV says `ambiguous = yes`. Well away from it (no added damping) the flag is off.
+#[test]
+fn nearly_coalescing_heave_exponents_are_an_ambiguous_identification() {
+    sequential();
+    let case = Case::default_case()
+        .with_field("vehicle.added_damping_n_s_m", 1.5e5)
+        .unwrap();
+    let p = stability_point(
+        &Maglev::from_case(&case),
+        10.0,
+        (0.05, 0.5),
+        Method::Floquet,
+    );
+    let m = p.least_damped().expect("modes");
+    assert!(m.ambiguous, "{m:?}");
+    assert!(m.runner_up > AMBIGUITY_RATIO * m.participation);
+    let plain = stability_point(&model(), 10.0, (0.05, 0.5), Method::Floquet);
+    assert!(!plain.least_damped().unwrap().ambiguous);
+    // Through the command: the CSV row carries the flag.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("damped.toml");
+    std::fs::write(&file, toml::to_string(&case).unwrap()).unwrap();
+    let out = bin()
+        .arg("stability")
+        .arg(&file)
+        .args(["--speeds", "10", "--out"])
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("o/stability.csv")).unwrap();
+    let row = csv.lines().nth(1).unwrap();
+    assert!(row.contains(",yes,"), "{row}");
 }
 
 /// A one-field problem small enough for a test: pole pitch at 10 m/s and 0.15 m.

@@ -116,7 +116,7 @@ fn left_right_symmetry_decouples_vertical_and_lateral_modes() {
             "{dof}: a saddle is not an ambiguous identification"
         );
     }
-    // The Liouville check of the 5-dof monodromy (LIOUVILLE_TOL 1e-6; measured ~1e-9).
+    // The Liouville check of the 5-dof monodromy (LIOUVILLE_TOL 1e-3; measured ~1e-9).
     let res = all.liouville_residual.unwrap();
     assert!(res.abs() < 1e-7, "Liouville residual {res:e}");
 }

@@ -268,13 +268,13 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
         ("two SCMs, 0.4 m coils (Floquet)".into(), &s04),
     ];
     let markers = vec![
-        ("two SCMs (Hill, K = 4)".to_string(), hill_pts),
+        ("two SCMs (Hill, K = 2-4)".to_string(), hill_pts),
         ("two SCMs (time domain, 5 mm offset)".to_string(), td_pts),
         ("one SCM (time domain, 5 mm offset)".to_string(), td_one),
     ];
     damping_figure("Magnetic damping factor against speed", &curves, &markers)
         .write(&fig_dir.join("damping"))?;
-    figures.insert(0, FigureEntry::new("damping", "Report Figure 11: damping factor of the heave mode against speed at the equilibrium gap of each speed: Floquet curves for one and two SCMs and for two SCMs over 0.4 m coils; Hill (K = 4) and time-domain fits (8 s runs from 5 mm above equilibrium) as markers.", "maglev-damping stability <case> --speeds 5:60:1 --method both --check-time-domain 10,18,25,40"));
+    figures.insert(0, FigureEntry::new("damping", "Report Figure 11: damping factor of the heave mode against speed at the equilibrium gap of each speed: Floquet curves for one and two SCMs and for two SCMs over 0.4 m coils; Hill (adaptive K = 2-4) and time-domain fits (8 s runs from 5 mm above equilibrium) as markers.", "maglev-damping stability <case> --speeds 5:60:1 --method both --check-time-domain 10,18,25,40"));
     stability_table(&[(&two.name, &s2), (&one.name, &s1), (&c04.name, &s04)])
         .write(&root.join("stability.csv"))?;
     let zeta_at = |pts: &[StabilityPoint], v: f64| {
@@ -375,7 +375,7 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     bar.set_message("pole-pitch sensitivity");
     let study = pole_pitch_study(&two, range, &plan.pole_pitches)?;
     study.figure().write(&fig_dir.join("pole_pitch"))?;
-    figures.push(FigureEntry::new("pole_pitch", "Pole-pitch sensitivity: how the report's damping numbers move with the unstated pole pitch and with the coil-to-coil coupling: ζ at 10 and 25 m/s (Hill, K = 4, at the equilibrium gap) and the critical speed (root of ζ = 0), two SCMs.", "maglev-damping stability argonne-two-scm --method hill (with magnets.pole_pitch_m and guideway.coupling varied)"));
+    figures.push(FigureEntry::new("pole_pitch", "Pole-pitch sensitivity: how the report's damping numbers move with the unstated pole pitch and with the coil-to-coil coupling: ζ at 10 and 25 m/s (Hill, adaptive K = 2-4, at the equilibrium gap) and the critical speed (root of ζ = 0), two SCMs.", "maglev-damping stability argonne-two-scm --method hill (with magnets.pole_pitch_m and guideway.coupling varied)"));
     for (tau, z10, z25, vc) in study
         .rows
         .iter()
@@ -832,7 +832,7 @@ impl MapStudy {
 fn method_name(m: Method) -> &'static str {
     match m {
         Method::Floquet => "Floquet",
-        Method::Hill => "Hill, K = 4",
+        Method::Hill => "Hill, K = 2-4",
     }
 }
 

@@ -17,9 +17,13 @@ use crate::steady::{equilibrium_gap, Equilibrium};
 use rayon::prelude::*;
 
 /// Largest accepted Liouville residual `|ln|det Φ(T)| - ∫ tr A dt|` of the Floquet route. The
-/// monodromy is integrated to [`MONODROMY_TOL`] per unit time; the measured residuals are
-/// ~1e-9 and below (tests/sixdof.rs), so 1e-6 flags only a broken integration.
-pub const LIOUVILLE_TOL: f64 = 1e-6;
+/// monodromy is integrated to [`MONODROMY_TOL`]; measured residuals are ~1e-9 and below on the
+/// report's cases and the two-row vehicle (tests/sixdof.rs asserts < 1e-7). The determinant
+/// itself limits the check: with strongly damped multipliers (e.g. 3e6 N s/m of added damping,
+/// `|μ| ~ e^-30`) LU round-off alone moves `ln|det Φ|` by ~1e-4. 1e-3 therefore flags a broken
+/// integration (a sign error in the trace, a failed step) without failing such points; the
+/// residual is reported with every Floquet point.
+pub const LIOUVILLE_TOL: f64 = 1e-3;
 
 /// Absolute tolerance of a critical speed (m/s).
 pub const CRITICAL_SPEED_TOL: f64 = 1e-6;
