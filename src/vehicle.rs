@@ -36,6 +36,8 @@ pub struct Vehicle {
     pub added_damping: f64,
     /// Gravitational acceleration (m/s^2).
     pub gravity: f64,
+    /// Centre of mass in the body frame (m).
+    pub center_of_mass: [f64; 3],
 }
 
 impl Vehicle {
@@ -78,6 +80,97 @@ impl Vehicle {
             free_dofs,
             added_damping: v.added_damping_n_s_m,
             gravity: v.gravity_m_s2,
+            center_of_mass: v.center_of_mass_m,
+        }
+    }
+
+    /// The small-angle mass matrix of the pose coordinates `q = (x, y, z, θx, θy, θz)` of the
+    /// body origin with the centre of mass at `c` (body frame): the kinetic energy is
+    /// `½ m |ṫ + θ̇ × c|² + ½ Σ J_a θ̇_a²`, so
+    /// `M = [[m I, -m [c]×], [m [c]×, J + m [c]×ᵀ [c]×]]` (`[c]× θ̇ = c × θ̇`). Diagonal with
+    /// `c = 0` ([`Vehicle::generalised_mass`]).
+    pub fn mass_matrix(&self) -> [[f64; 6]; 6] {
+        let m = self.mass;
+        let [cx, cy, cz] = self.center_of_mass;
+        // [c]× (cross-product matrix).
+        let cross = [[0.0, -cz, cy], [cz, 0.0, -cx], [-cy, cx, 0.0]];
+        let mut out = [[0.0; 6]; 6];
+        for i in 0..3 {
+            out[i][i] = m;
+            out[3 + i][3 + i] = self.inertia[i];
+            for j in 0..3 {
+                out[i][3 + j] = -m * cross[i][j];
+                out[3 + j][i] = -m * cross[i][j];
+                // m [c]×ᵀ [c]× = m (|c|² I - c cᵀ).
+                let cc = if i == j {
+                    cx * cx + cy * cy + cz * cz
+                } else {
+                    0.0
+                };
+                out[3 + i][3 + j] += m * (cc - self.center_of_mass[i] * self.center_of_mass[j]);
+            }
+        }
+        out
+    }
+
+    /// The mass matrix restricted to the dofs `free` (row-major `n x n`) and its inverse.
+    pub fn free_mass_matrix(&self, free: &[Dof]) -> (Vec<f64>, Vec<f64>) {
+        let full = self.mass_matrix();
+        let n = free.len();
+        let mut m = nalgebra::DMatrix::<f64>::zeros(n, n);
+        for (a, da) in free.iter().enumerate() {
+            for (b, db) in free.iter().enumerate() {
+                m[(a, b)] = full[da.index()][db.index()];
+            }
+        }
+        let inv = m
+            .clone()
+            .try_inverse()
+            .unwrap_or_else(|| nalgebra::DMatrix::from_element(n, n, f64::NAN));
+        let rows = |x: &nalgebra::DMatrix<f64>| (0..n * n).map(|i| x[(i / n, i % n)]).collect();
+        (rows(&m), rows(&inv))
+    }
+
+    /// True when the centre of mass is off the body origin.
+    pub fn has_com_offset(&self) -> bool {
+        self.center_of_mass != [0.0; 3]
+    }
+
+    /// Gravity potential `m g (z + (R(θ) c)_z)` at pose `q` (J), with
+    /// `(R c)_z = -sin θy c_x + cos θy sin θx c_y + cos θy cos θx c_z` (`R = Rz Ry Rx`).
+    pub fn gravity_potential(&self, q: &[f64; 6]) -> f64 {
+        let [cx, cy, cz] = self.center_of_mass;
+        let (sx, cxs) = q[3].sin_cos();
+        let (sy, cys) = q[4].sin_cos();
+        self.weight() * (q[2] - sy * cx + cys * sx * cy + cys * cxs * cz)
+    }
+
+    /// Gravity generalised force `-∂V/∂q` at pose `q` (N, N m), exact.
+    pub fn gravity_force(&self, q: &[f64; 6]) -> [f64; 6] {
+        let [cx, cy, cz] = self.center_of_mass;
+        let (sx, cxs) = q[3].sin_cos();
+        let (sy, cys) = q[4].sin_cos();
+        let w = self.weight();
+        [
+            0.0,
+            0.0,
+            -w,
+            -w * (cys * cxs * cy - cys * sx * cz),
+            -w * (-cys * cx - sy * sx * cy - sy * cxs * cz),
+            0.0,
+        ]
+    }
+
+    /// Derivative of the gravity generalised force `∂Q_a/∂q_b = -∂²V/∂q_a∂q_b` at the reference
+    /// attitude (no rotation), in the sign of the linearised `M δq'' = ... + K δq` (positive
+    /// destabilises): `∂²(Rc)_z/∂θx² = ∂²(Rc)_z/∂θy² = -c_z` and `∂²(Rc)_z/∂θx∂θy = 0` at zero
+    /// angles, so `m g c_z` on roll and on pitch (a centre of mass above the magnets is an
+    /// inverted pendulum), zero elsewhere.
+    pub fn gravity_force_derivative(&self, a: Dof, b: Dof) -> f64 {
+        let cz = self.center_of_mass[2];
+        match (a, b) {
+            (Dof::Roll, Dof::Roll) | (Dof::Pitch, Dof::Pitch) => self.weight() * cz,
+            _ => 0.0,
         }
     }
 
@@ -103,5 +196,93 @@ impl Vehicle {
             .iter()
             .map(|m| m.body_loop.center.x.abs() + 0.5 * m.body_loop.length_x)
             .fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn offset_vehicle() -> Vehicle {
+        let mut case = Case::default_case();
+        case.vehicle.inertia_kg_m2 = Some([6760.0, 17000.0, 21760.0]);
+        case.vehicle.center_of_mass_m = [0.12, -0.07, 0.45];
+        Vehicle::from_case(&case)
+    }
+
+    /// The kinetic energy `½ q̇ᵀ M q̇` of a motion that leaves the centre of mass at rest
+    /// (`ṫ = -θ̇ × c`) is the rotational energy `½ Σ J θ̇²` (to 1e-12 relative); of a pure
+    /// translation, `½ m |ṫ|²`. With `c = 0`, `M` is the diagonal of generalised masses.
+    #[test]
+    fn mass_matrix_is_the_rigid_body_kinetic_energy() {
+        let v = offset_vehicle();
+        let m = v.mass_matrix();
+        let w = [0.3, -0.2, 0.5];
+        let c = v.center_of_mass;
+        let wxc = [
+            w[1] * c[2] - w[2] * c[1],
+            w[2] * c[0] - w[0] * c[2],
+            w[0] * c[1] - w[1] * c[0],
+        ];
+        let qd = [-wxc[0], -wxc[1], -wxc[2], w[0], w[1], w[2]];
+        let ke = |qd: &[f64; 6]| -> f64 {
+            (0..6)
+                .flat_map(|a| (0..6).map(move |b| (a, b)))
+                .map(|(a, b)| 0.5 * qd[a] * m[a][b] * qd[b])
+                .sum()
+        };
+        let rot: f64 = (0..3).map(|i| 0.5 * v.inertia[i] * w[i] * w[i]).sum();
+        assert!((ke(&qd) - rot).abs() < 1e-12 * rot);
+        let tr = [0.4, 0.1, -0.2, 0.0, 0.0, 0.0];
+        let want = 0.5 * v.mass * (0.16 + 0.01 + 0.04);
+        assert!((ke(&tr) - want).abs() < 1e-12 * want);
+        let plain = Vehicle::from_case(&Case::default_case());
+        let mp = plain.mass_matrix();
+        for (a, d) in Dof::ALL.iter().enumerate() {
+            for (b, entry) in mp[a].iter().enumerate() {
+                let want = if a == b {
+                    plain.generalised_mass(*d)
+                } else {
+                    0.0
+                };
+                assert_eq!(*entry, want);
+            }
+        }
+    }
+
+    /// Gravity force and force derivative against central differences of the potential
+    /// (h = 1e-6: truncation ~1e-12 |V''' |, round-off ~1e-16 |V| / h; tolerance 1e-6 N m).
+    #[test]
+    fn gravity_force_is_minus_the_potential_gradient() {
+        let v = offset_vehicle();
+        let q = [0.0, 0.0, 0.15, 0.03, -0.02, 0.01];
+        let f = v.gravity_force(&q);
+        let h = 1e-6;
+        for a in 1..6 {
+            let (mut p, mut m) = (q, q);
+            p[a] += h;
+            m[a] -= h;
+            let fd = -(v.gravity_potential(&p) - v.gravity_potential(&m)) / (2.0 * h);
+            assert!(
+                (fd - f[a]).abs() < 1e-6 * v.weight(),
+                "dof {a}: {fd} vs {}",
+                f[a]
+            );
+        }
+        // Derivative at the reference attitude.
+        let zero = [0.0, 0.0, 0.15, 0.0, 0.0, 0.0];
+        for (a, da) in Dof::ALL.iter().enumerate().skip(1) {
+            for (b, db) in Dof::ALL.iter().enumerate().skip(1) {
+                let (mut p, mut m) = (zero, zero);
+                p[b] += h;
+                m[b] -= h;
+                let fd = (v.gravity_force(&p)[a] - v.gravity_force(&m)[a]) / (2.0 * h);
+                let an = v.gravity_force_derivative(*da, *db);
+                assert!(
+                    (fd - an).abs() < 1e-6 * v.weight(),
+                    "{da:?} {db:?}: {fd} vs {an}"
+                );
+            }
+        }
     }
 }

@@ -297,4 +297,69 @@ fn hill_route_refuses_several_rows() {
         !dir.path().join("o").exists(),
         "no output on an input error"
     );
+    // Nor with a centre-of-mass offset on one row.
+    let mut case = Case::default_case();
+    case.vehicle.center_of_mass_m = [0.0, 0.0, 0.4];
+    let p = stability_point(&Maglev::from_case(&case), 10.0, GAPS, Method::Hill);
+    match &p.outcome {
+        Outcome::Failed { message } => assert!(message.contains("centre of mass"), "{message}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// A centre of mass 0.4 m above the magnet plane (and off-centre by 0.1 m, 0.05 m): the
+/// kinetic energy couples translations and rotations and gravity becomes an inverted pendulum
+/// in roll and pitch (`K^g = m g c_z`). The time domain (exact gravity potential, constant
+/// mass matrix) and Floquet (linearised) agree for roll at 10 m/s (z and roll free; measured
+/// 5e-5; tolerance 1e-3 as for the other time-domain comparisons), the roll frequency falls
+/// as the quasi-static estimate says (inertia grows by m c_z², stiffness falls by m g c_z:
+/// ω² ratio 0.755 measured, 0.753 estimated), and the
+/// energy balance still closes with every dof free (1e-8 at rtol 1e-10).
+#[test]
+fn centre_of_mass_offset_couples_and_destabilises_as_expected() {
+    let with_com = |free: &[&str], c: [f64; 3]| {
+        let mut case = Case::from_toml_str(TWO_ROW, "two-row-vehicle").unwrap();
+        case.vehicle.free_dofs = free.iter().map(|s| s.to_string()).collect();
+        case.vehicle.center_of_mass_m = c;
+        case.validate().unwrap();
+        Maglev::from_case(&case)
+    };
+    let high = [0.0, 0.0, 0.4];
+    let model = with_com(&["z", "roll"], high);
+    let v = 10.0;
+    let p = stability_point(&model, v, GAPS, Method::Floquet);
+    let roll = mode(&p, "roll").clone();
+    let centred = stability_point(&two_row(&["z", "roll"]), v, GAPS, Method::Floquet);
+    let roll0 = mode(&centred, "roll");
+    // Quasi-static roll: ω² = (k - m g c_z) / (J + m c_z²) with k = J ω0² from the centred
+    // case; the magnetic stiffness depends a little on the frequency (2.3 → 2.0 Hz), so 1 %.
+    let (m, j, cz) = (model.vehicle.mass, model.vehicle.inertia[0], high[2]);
+    let k = j * (2.0 * std::f64::consts::PI * roll0.frequency_hz).powi(2);
+    let predicted = (k - m * model.vehicle.gravity * cz) / (j + m * cz * cz) / (k / j);
+    let measured = (roll.frequency_hz / roll0.frequency_hz).powi(2);
+    assert!(
+        (measured / predicted - 1.0).abs() < 1e-2,
+        "ω² ratio {measured} vs quasi-static {predicted}"
+    );
+    let gap = p.gap_m.unwrap();
+    let mut spec = SimSpec::new(&model, v, gap, 2.5);
+    spec.trim = reference_trim(&model, v, gap);
+    spec.initial_offset[Dof::Roll.index()] = 2e-3;
+    spec.rtol = 1e-8;
+    let run = simulate(&model, &spec, &mut |_, _| {}).unwrap();
+    let td = damping_estimate_of(&model, &run, Dof::Roll).unwrap();
+    eprintln!(
+        "roll with c_z = 0.4 m: Floquet ζ {:.6} {:.4} Hz, time domain ζ {:.6} {:.4} Hz; centred {:.6} {:.4} Hz",
+        roll.zeta, roll.frequency_hz, td.zeta, td.frequency_hz, roll0.zeta, roll0.frequency_hz
+    );
+    assert!((roll.zeta - td.zeta).abs() < 1e-3);
+    assert!((roll.frequency_hz / td.frequency_hz - 1.0).abs() < 1e-2);
+
+    let all = with_com(&["y", "z", "roll", "pitch", "yaw"], [0.1, 0.05, 0.4]);
+    let mut spec = SimSpec::new(&all, v, gap + 0.003, 0.3);
+    spec.trim = reference_trim(&all, v, gap);
+    spec.initial_offset = [0.0, 2e-3, 0.0, 1e-3, -1e-3, 1e-3];
+    let run = simulate(&all, &spec, &mut |_, _| {}).unwrap();
+    let res = run.energy.relative_residual();
+    assert!(res.abs() < 1e-8, "energy residual {res:e}");
 }

@@ -10,7 +10,7 @@
 //! name = "argonne-two-scm"
 //! [guideway]   # coil_length_m, coil_width_m, coil_spacing_m, conductor_area_m2, conductivity_s_m, coupling, rows_y_m
 //! [magnets]    # count, length_m, width_m, mmf_a, pole_pitch_m, alternating, rows_y_m
-//! [vehicle]    # mass_kg, inertia_kg_m2, free_dofs, added_damping_n_s_m, gravity_m_s2
+//! [vehicle]    # mass_kg, center_of_mass_m, inertia_kg_m2, free_dofs, added_damping_n_s_m, gravity_m_s2
 //! [operating]  # optional: gap search range for the equilibrium
 //! [numerics]   # optional: tolerances and resolutions
 //! ```
@@ -112,7 +112,13 @@ pub struct MagnetSpec {
 pub struct VehicleSpec {
     /// Total mass (kg).
     pub mass_kg: f64,
-    /// Principal moments of inertia (Jx, Jy, Jz) about the body origin (kg m^2); needed only
+    /// Centre of mass in the body frame (m), default `[0, 0, 0]`: the body origin, in the
+    /// magnet plane. The pose is that of the body origin; an offset couples translations and
+    /// rotations in the kinetic energy and adds the gravity moment and stiffness (a centre of
+    /// mass above the magnets, `z > 0`, lowers the roll and pitch stiffness by `m g z`).
+    #[serde(default)]
+    pub center_of_mass_m: [f64; 3],
+    /// Principal moments of inertia (Jx, Jy, Jz) about the centre of mass (kg m^2); needed only
     /// when a rotation is free.
     #[serde(default)]
     pub inertia_kg_m2: Option<[f64; 3]>,

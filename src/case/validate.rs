@@ -254,6 +254,15 @@ impl Case {
                 ));
             }
         }
+        for (k, ck) in v.center_of_mass_m.iter().enumerate() {
+            check_range(
+                &format!("vehicle.center_of_mass_m[{k}]"),
+                *ck,
+                -100.0,
+                100.0,
+                false,
+            )?;
+        }
         if let Some(j) = v.inertia_kg_m2 {
             for (k, jk) in j.iter().enumerate() {
                 check_range(&format!("vehicle.inertia_kg_m2[{k}]"), *jk, 0.0, 1e12, true)?;

@@ -141,6 +141,11 @@ pub fn stability_point(
                 model.n_rows()
             ),
         }),
+        Method::Hill if model.vehicle.has_com_offset() => Err(StabilityError::Unsupported {
+            what: "the Hill route needs the centre of mass at the body origin \
+                   (vehicle.center_of_mass_m); use the Floquet route"
+                .to_string(),
+        }),
         Method::Hill => hill_modes_adaptive(model, speed, gap, HILL_HARMONICS, omega_ref)
             .map(|(m, _)| (m, None)),
     };

@@ -163,12 +163,15 @@ struct Modal<'a, 'b> {
     sc: f64,
     sq: Vec<f64>,
     sv: Vec<f64>,
-    /// `1 / m_a` and `-c_a / m_a`.
+    /// `M^{-1}` of the free dofs (row-major) and the column of `z` (for the added damping).
     inv_mass: Vec<f64>,
-    damp: Vec<f64>,
+    z_col: Option<usize>,
+    added_damping: f64,
     b: Vec<f64>,
     c: Vec<f64>,
     kmat: Vec<f64>,
+    /// `M^{-1} K` of the current step, scaled.
+    kq: Vec<f64>,
     /// Coefficients of the current step: coil `m` from `q_b`, `q'_b`; `q''_a` from coil `m`.
     from_q: Vec<f64>,
     from_v: Vec<f64>,
@@ -188,25 +191,13 @@ impl<'a, 'b> Modal<'a, 'b> {
             sc: scale[0],
             sq: scale[n..n + nf].to_vec(),
             sv: scale[n + nf..].to_vec(),
-            inv_mass: lin
-                .free
-                .iter()
-                .map(|d| 1.0 / vehicle.generalised_mass(*d))
-                .collect(),
-            damp: lin
-                .free
-                .iter()
-                .map(|d| {
-                    if *d == Dof::Z {
-                        -vehicle.added_damping / vehicle.generalised_mass(*d)
-                    } else {
-                        0.0
-                    }
-                })
-                .collect(),
+            inv_mass: lin.mass_inv.clone(),
+            z_col: lin.free.iter().position(|d| *d == Dof::Z),
+            added_damping: vehicle.added_damping,
             b: vec![0.0; n * nf],
             c: vec![0.0; n * nf],
             kmat: vec![0.0; nf * nf],
+            kq: vec![0.0; nf * nf],
             from_q: vec![0.0; n * nf],
             from_v: vec![0.0; n * nf],
             to_v: vec![0.0; n * nf],
@@ -225,9 +216,11 @@ impl OdeSystem for Modal<'_, '_> {
         self.lin
             .coil_terms(t, &mut self.b, &mut self.c, &mut self.kmat);
         let (v, _) = self.lin.window_modes();
-        // Modal coefficients Vᵀ C, Vᵀ B, scaled.
+        // Modal coefficients Vᵀ C, Vᵀ B, scaled; q'' rows through M^{-1}.
+        let minv = &self.inv_mass;
+        let mut vb_row = vec![0.0; nf];
         for m in 0..n {
-            for a in 0..nf {
+            for (a, vb_slot) in vb_row.iter_mut().enumerate() {
                 let (mut vc, mut vb) = (0.0, 0.0);
                 for i in 0..n {
                     let vim = v[i * n + m];
@@ -236,7 +229,20 @@ impl OdeSystem for Modal<'_, '_> {
                 }
                 self.from_q[m * nf + a] = -vc * self.inv_ell[m] * self.sq[a] / self.sc;
                 self.from_v[m * nf + a] = -vb * self.inv_ell[m] * self.sv[a] / self.sc;
-                self.to_v[a * n + m] = vb * self.inv_mass[a] * self.sc / self.sv[a];
+                *vb_slot = vb;
+            }
+            for a in 0..nf {
+                let acc: f64 = (0..nf).map(|c| minv[a * nf + c] * vb_row[c]).sum();
+                self.to_v[a * n + m] = acc * self.sc / self.sv[a];
+            }
+        }
+        // M^{-1} K, scaled, into `kq` (row a, column b).
+        for a in 0..nf {
+            for bb in 0..nf {
+                let mk: f64 = (0..nf)
+                    .map(|c| minv[a * nf + c] * self.kmat[c * nf + bb])
+                    .sum();
+                self.kq[a * nf + bb] = mk * self.sq[bb] / self.sv[a];
             }
         }
         for (x, ax) in y.chunks_exact(dim).zip(dydt.chunks_exact_mut(dim)) {
@@ -257,9 +263,11 @@ impl OdeSystem for Modal<'_, '_> {
                     .map(|(p, q)| p * q)
                     .sum();
                 for (bb, q) in xq.iter().enumerate() {
-                    s += self.kmat[a * nf + bb] * self.inv_mass[a] * self.sq[bb] / self.sv[a] * q;
+                    s += self.kq[a * nf + bb] * q;
                 }
-                s += self.damp[a] * xv[a];
+                if let Some(iz) = self.z_col {
+                    s -= self.added_damping * minv[a * nf + iz] * xv[iz] * self.sv[iz] / self.sv[a];
+                }
                 ax[n + nf + a] = s;
             }
         }

@@ -5,11 +5,12 @@
 //!
 //! ```text
 //! L_w δi' = -R δi - C(t) δq - B(t) δq'          B_kb = ∂Ψ_k/∂q_b,  C_kb = v ∂²Ψ_k/∂x∂q_b
-//! M δq''  = Bᵀ(t) δi + K(t) δq - c δq'           K_ab = Σ_k i0_k(t) ∂²Ψ_k/∂q_a∂q_b
+//! M δq''  = Bᵀ(t) δi + K(t) δq - c δq'           K_ab = Σ_k i0_k(t) ∂²Ψ_k/∂q_a∂q_b + K^g_ab
 //! ```
 //! with `Ψ_k` the flux of window coil `k` along the steady motion, `i0_k(t) = g(t - j_k T)` the
-//! steady current (spectral pulse, interpolated), `M` the generalised masses and `c` the added
-//! vertical damping. State layout: `[δi (n coils) | δq (n_f) | δq' (n_f)]`. The matrix is
+//! steady current (spectral pulse, interpolated), `M` the mass matrix of the free dofs
+//! (diagonal unless the centre of mass is off the body origin), `K^g` the gravity force
+//! derivative of an offset centre of mass, and `c` the added vertical damping. State layout: `[δi (n coils) | δq (n_f) | δq' (n_f)]`. The matrix is
 //! `T`-periodic in the vehicle frame up to the coil shift (the window moves by one coil per period).
 //!
 //! Window: coils ahead up to the influence edge `x_edge` of [`Maglev::influence_half_length`];
@@ -84,6 +85,12 @@ pub struct LinearModel<'a> {
     pub mean_forces: [f64; 6],
     /// The steady state about which the system is linearised (all rows summed).
     pub steady: SteadyState,
+    /// Inverse of the free dofs' mass matrix ([`crate::vehicle::Vehicle::free_mass_matrix`]),
+    /// row-major `n_f x n_f` (diagonal without a centre-of-mass offset).
+    pub mass_inv: Vec<f64>,
+    /// Gravity force derivative `∂Q_a/∂q_b` of the free dofs (row-major `n_f x n_f`), added to
+    /// the magnetic `K` ([`crate::vehicle::Vehicle::gravity_force_derivative`]).
+    pub gravity_k: Vec<f64>,
 }
 
 impl<'a> LinearModel<'a> {
@@ -168,12 +175,29 @@ impl<'a> LinearModel<'a> {
             }
             ell.extend(eig.eigenvalues.iter().copied());
         }
+        let free = model.vehicle.free_dofs.clone();
+        let (_, mass_inv) = model.vehicle.free_mass_matrix(&free);
+        let gravity_k = free
+            .iter()
+            .flat_map(|a| {
+                free.iter()
+                    .map(|b| model.vehicle.gravity_force_derivative(*a, *b))
+            })
+            .collect();
+        // The gravity moment of an offset centre of mass is part of the mean forces (trimmed
+        // with them): -∂V/∂q at the reference attitude.
+        let g = model.vehicle.gravity_force(&[0.0, 0.0, gap, 0.0, 0.0, 0.0]);
+        for d in [Dof::Roll, Dof::Pitch] {
+            mean_forces[d.index()] += g[d.index()];
+        }
         LinearModel {
             model,
             speed,
             gap,
             period: p / speed,
-            free: model.vehicle.free_dofs.clone(),
+            free,
+            mass_inv,
+            gravity_k,
             j_rear,
             n_coils,
             n_per_row,
@@ -264,6 +288,9 @@ impl<'a> LinearModel<'a> {
                 }
             }
         }
+        kmat.iter_mut()
+            .zip(&self.gravity_k)
+            .for_each(|(k, g)| *k += g);
     }
 
     /// `A(t)` as [`LinearModel::fill_matrix`], with the flux jets interpolated
@@ -320,6 +347,9 @@ impl<'a> LinearModel<'a> {
                 }
             }
         }
+        kmat.iter_mut()
+            .zip(&self.gravity_k)
+            .for_each(|(k, g)| *k += g);
         self.assemble(&b, &c, &kmat, a);
     }
 
@@ -345,19 +375,23 @@ impl<'a> LinearModel<'a> {
                 a[row * dim + n + nf + ib] = -sb;
             }
         }
+        // q'' = M^{-1} (Bᵀ δi + K δq - c ż e_z).
         let vehicle = &self.model.vehicle;
-        for (ia, da) in self.free.iter().enumerate() {
+        let minv = &self.mass_inv;
+        let iz = self.free.iter().position(|d| *d == Dof::Z);
+        for ia in 0..nf {
             a[(n + ia) * dim + n + nf + ia] = 1.0;
-            let m = vehicle.generalised_mass(*da);
             let row = (n + nf + ia) * dim;
             for k in 0..n {
-                a[row + k] = b[k * nf + ia] / m;
+                a[row + k] = (0..nf).map(|ic| minv[ia * nf + ic] * b[k * nf + ic]).sum();
             }
             for ib in 0..nf {
-                a[row + n + ib] = kmat[ia * nf + ib] / m;
+                a[row + n + ib] = (0..nf)
+                    .map(|ic| minv[ia * nf + ic] * kmat[ic * nf + ib])
+                    .sum();
             }
-            if *da == Dof::Z {
-                a[row + n + nf + ia] = -vehicle.added_damping / m;
+            if let Some(iz) = iz {
+                a[row + n + nf + iz] = -vehicle.added_damping * minv[ia * nf + iz];
             }
         }
     }

@@ -92,10 +92,12 @@ pub fn identify_modes(
 ) -> Result<Vec<Mode>, StabilityError> {
     let (n, nf) = (lin.n_coils, lin.free.len());
     let l0 = lin.model().guideway.self_inductance;
+    // Diagonal of the mass matrix (the generalised masses without a centre-of-mass offset).
+    let full = lin.model().vehicle.mass_matrix();
     let masses: Vec<f64> = lin
         .free
         .iter()
-        .map(|d| lin.model().vehicle.generalised_mass(*d))
+        .map(|d| full[d.index()][d.index()])
         .collect();
     let weights: Vec<(usize, Vec<f64>)> = (0..mu.len())
         .filter(|&k| mu[k].norm() > 1e-300 && mu[k].im >= 0.0)

@@ -9,7 +9,7 @@
 //! E_out = Σ ΔE_out                energy carried out by the coils leaving the window
 //! W_R   = ∫ Σ R i² dt             resistive loss in the window
 //! W_c   = ∫ c ż² dt               added damper loss
-//! ΔE_mech = ½ Σ_a M_a q̇_a² + m g z - T · q |_0^t      (T: the constant trim forces)
+//! ΔE_mech = ½ q̇ᵀ M q̇ + V_g(q) - T · q |_0^t   (x excluded; V_g = m g (z + (R c)_z); T: trim)
 //! ```
 //! The residual `W_p - (right-hand side)` vanishes for the exact solution; it measures the
 //! integration error and is reported relative to the dissipated energy `W_R + E_out + W_c`.
@@ -72,7 +72,10 @@ impl EnergyBudget {
     }
 }
 
-/// Mechanical energy `½ Σ_a M_a q̇_a² + m g z - trim · q` of a state (J; `x` excluded).
+/// Mechanical energy `½ q̇ᵀ M q̇ + V_g(q) - trim · q` of a state (J; `x` excluded: its
+/// speed is held, and the terms linear in `q̇` it adds to the kinetic energy are a total
+/// derivative that does not enter the energy function), `V_g` the exact gravity potential
+/// ([`crate::vehicle::Vehicle::gravity_potential`]).
 pub(crate) fn mechanical_energy(
     vehicle: &crate::vehicle::Vehicle,
     trim: &[f64; 6],
@@ -80,10 +83,12 @@ pub(crate) fn mechanical_energy(
     qd: &[f64; 6],
 ) -> f64 {
     let trim_potential: f64 = (1..6).map(|a| -trim[a] * q[a]).sum();
-    let kinetic: f64 = crate::geometry::Dof::ALL
-        .iter()
-        .skip(1)
-        .map(|d| 0.5 * vehicle.generalised_mass(*d) * qd[d.index()].powi(2))
-        .sum();
-    kinetic + vehicle.weight() * q[crate::geometry::Dof::Z.index()] + trim_potential
+    let m = vehicle.mass_matrix();
+    let mut kinetic = 0.0;
+    for a in 1..6 {
+        for b in 1..6 {
+            kinetic += 0.5 * qd[a] * m[a][b] * qd[b];
+        }
+    }
+    kinetic + vehicle.gravity_potential(q) + trim_potential
 }

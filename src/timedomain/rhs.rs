@@ -95,6 +95,8 @@ pub(crate) struct Coupled<'a> {
     pub trim: [f64; 6],
     /// Coil 0 of each row.
     row_coils: Vec<RectLoop>,
+    /// Inverse mass matrix of the free dofs (row-major).
+    mass_inv: Vec<f64>,
     dofs: Vec<Dof>,
     dpsi: Vec<f64>,
 }
@@ -112,6 +114,7 @@ impl<'a> Coupled<'a> {
         let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
         dofs.extend(layout.free.iter().copied().filter(|d| d.is_rotation()));
         let n = layout.n;
+        let mass_inv = model.vehicle.free_mass_matrix(&layout.free).1;
         Coupled {
             model,
             window,
@@ -121,6 +124,7 @@ impl<'a> Coupled<'a> {
             held: false,
             trim,
             row_coils: model.rows().iter().map(|r| r.guideway.coil).collect(),
+            mass_inv,
             dofs,
             dpsi: vec![0.0; n],
         }
@@ -185,21 +189,28 @@ impl OdeSystem for Coupled<'_> {
         dydt[..lay.n].iter_mut().for_each(|d| *d /= lay.i_scale);
         self.dpsi = dpsi;
 
+        // Generalised forces of the free dofs: magnetic + trim + exact gravity - damper;
+        // accelerations M^{-1} F (M of the free dofs, constant).
         let vehicle = &self.model.vehicle;
+        let gravity = vehicle.gravity_force(&now.q);
+        let nf = lay.nf();
         let mut damper = 0.0;
+        let mut force = [0.0; 6];
         for (a, d) in lay.free.iter().enumerate() {
             let qd = now.qd[d.index()];
-            let mut force = now.gen[d.index()] + self.trim[d.index()];
+            force[a] = now.gen[d.index()] + self.trim[d.index()] + gravity[d.index()];
             if *d == Dof::Z {
-                force -= vehicle.weight() + vehicle.added_damping * qd;
+                force[a] -= vehicle.added_damping * qd;
                 damper = vehicle.added_damping * qd * qd;
             }
+        }
+        for (a, d) in lay.free.iter().enumerate() {
             let acc = if self.held {
                 0.0
             } else {
-                force / vehicle.generalised_mass(*d)
+                (0..nf).map(|b| self.mass_inv[a * nf + b] * force[b]).sum()
             };
-            dydt[lay.pos(a)] = qd / lay.pose_scale();
+            dydt[lay.pos(a)] = now.qd[d.index()] / lay.pose_scale();
             dydt[lay.vel(a)] = acc / lay.rate_scale();
             dydt[lay.qint(a)] = now.q[d.index()] / (lay.pose_scale() * lay.period);
         }
