@@ -4,9 +4,11 @@
 //! Magnet `s` (s = 0..l-1) is centred at `x_s = (s - (l-1)/2) τ_p` in the body frame, in the plane
 //! `z = 0` of the body, and carries the magnetomotive force `I_s = (-1)^s I` when poles alternate
 //! (report Eq. 12), else `I`. With several magnet rows (`magnets.rows_y_m`) the row is repeated
-//! at each lateral position `y_r`. The body origin is the centre of mass, in the magnet plane;
-//! rotations are about it. Kinetic energy of small rotations: `½ Σ J_a θ̇_a²` with the principal
-//! moments `J` (the axes of the body frame are principal axes).
+//! at each lateral position `y_r`. The body origin lies in the magnet plane and the pose is
+//! its pose; rotations are about it. The centre of mass sits at `c` (`vehicle.center_of_mass_m`,
+//! default the origin); the small-angle kinetic energy is `½ m |ṫ + θ̇ × c|² + ½ Σ J_a θ̇_a²`
+//! with the principal moments `J` about the centre of mass (body axes are principal axes), see
+//! [`Vehicle::mass_matrix`]; gravity is exact ([`Vehicle::gravity_potential`]).
 
 use crate::case::Case;
 use crate::geometry::{Dof, RectLoop};

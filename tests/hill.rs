@@ -171,6 +171,11 @@ fn truncation_not_converged_is_reported() {
     );
     assert!(msg.contains("K = 1") && msg.contains("raise K"), "{msg}");
     assert!(hill_modes(&model, 5.0, gap, 4, None, w).is_ok());
+    // The adaptive route checks its truncation too when it cannot raise it (k_max = 1).
+    assert!(matches!(
+        hill_modes_adaptive(&model, 5.0, gap, 1, w),
+        Err(StabilityError::HillTruncation { harmonics: 1, .. })
+    ));
 }
 
 /// At s = 0 and K = 0 the Hill matrix is the static stiffness `-d(mean lift)/dz`, which the

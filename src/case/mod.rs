@@ -101,7 +101,8 @@ pub struct MagnetSpec {
     pub alternating: bool,
     /// Lateral positions `y` of the magnet rows in the body frame (m), default `[0.0]`: the row
     /// of `count` magnets is repeated at each (a vehicle with a left and a right row:
-    /// `[-1.2, 1.2]`). The body origin is the centre of mass.
+    /// `[-1.2, 1.2]`). The body origin is in the magnet plane (`vehicle.center_of_mass_m` places
+    /// the centre of mass relative to it).
     #[serde(default = "default_rows")]
     pub rows_y_m: Vec<f64>,
 }

@@ -72,7 +72,6 @@ fn invalid(field: &str, value: impl ToString, allowed: impl Into<String>) -> Cas
     }
 }
 
-/// `value` must be finite and inside `[lo, hi]` (with `lo` excluded when `open_lo`).
 /// Most coil or magnet rows in a case.
 pub const MAX_ROWS: usize = 8;
 
@@ -102,6 +101,7 @@ fn check_rows(field: &str, ys: &[f64], min_distance: f64, what: &str) -> Result<
     Ok(())
 }
 
+/// `value` must be finite and inside `[lo, hi]` (with `lo` excluded when `open_lo`).
 fn check_range(field: &str, value: f64, lo: f64, hi: f64, open_lo: bool) -> Result<(), CaseError> {
     let above = if open_lo { value > lo } else { value >= lo };
     if value.is_finite() && above && value <= hi {

@@ -82,8 +82,29 @@ pub fn hill_modes(
     start: Option<c64>,
     omega_ref: f64,
 ) -> Result<Vec<Mode>, StabilityError> {
+    supported(model)?;
     let sys = HillSystem::new(model, speed, gap, harmonics, samples_for(harmonics));
     hill_modes_of(&sys, start, omega_ref)
+}
+
+/// The Hill route's scope: one coil row, centre of mass at the body origin (diagonal masses).
+fn supported(model: &Maglev) -> Result<(), StabilityError> {
+    if model.n_rows() > 1 {
+        return Err(StabilityError::Unsupported {
+            what: format!(
+                "the Hill route handles one coil row (this case has {}); use the Floquet route",
+                model.n_rows()
+            ),
+        });
+    }
+    if model.vehicle.has_com_offset() {
+        return Err(StabilityError::Unsupported {
+            what: "the Hill route needs the centre of mass at the body origin \
+                   (vehicle.center_of_mass_m); use the Floquet route"
+                .to_string(),
+        });
+    }
+    Ok(())
 }
 
 /// As [`hill_modes`] on a prepared system, at its truncation `sys.k_max`. Without `start` the
@@ -125,6 +146,7 @@ pub fn hill_modes_adaptive(
     k_max: usize,
     omega_ref: f64,
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
+    supported(model)?;
     let sys = HillSystem::new(model, speed, gap, k_max, samples_for(k_max));
     let k_lo = ADAPTIVE_FIRST_HARMONICS.min(k_max);
     let mut roots = initial_guesses(&sys, None, omega_ref);
@@ -138,6 +160,19 @@ pub fn hill_modes_adaptive(
         .iter()
         .map(|r| truncation_share(&sys, *r, k_lo, omega_ref))
         .collect();
+    if k_lo == k_max && k_lo >= 1 {
+        if let Some(share) = shares
+            .iter()
+            .copied()
+            .find(|s| s.is_nan() || *s > HILL_TRUNCATION_TOL)
+        {
+            return Err(StabilityError::HillTruncation {
+                harmonics: k_lo,
+                share,
+                tolerance: HILL_TRUNCATION_TOL,
+            });
+        }
+    }
     if k_lo < k_max && !shares.iter().all(|s| *s <= ADAPTIVE_SHARE) {
         for r in roots.iter_mut() {
             *r = find_root(&sys, *r, k_max)?;
@@ -174,6 +209,7 @@ pub fn hill_convergence(
     start: Option<c64>,
     omega_ref: f64,
 ) -> Result<Vec<Vec<Mode>>, StabilityError> {
+    supported(model)?;
     let sys = HillSystem::new(model, speed, gap, k_max, samples_for(k_max));
     let ks: Vec<usize> = (0..=k_max).collect();
     continuation(&sys, &ks, start, omega_ref)

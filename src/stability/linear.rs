@@ -188,7 +188,9 @@ impl<'a> LinearModel<'a> {
         // with them): -∂V/∂q at the reference attitude.
         let g = model.vehicle.gravity_force(&[0.0, 0.0, gap, 0.0, 0.0, 0.0]);
         for d in [Dof::Roll, Dof::Pitch] {
-            mean_forces[d.index()] += g[d.index()];
+            if dofs.contains(&d) {
+                mean_forces[d.index()] += g[d.index()];
+            }
         }
         LinearModel {
             model,
@@ -215,7 +217,7 @@ impl<'a> LinearModel<'a> {
         self.rows.len()
     }
 
-    /// World coil index and row of window coil `k` (state order).
+    /// Row and world coil index `(r, j)` of window coil `k` (state order).
     fn coil_of(&self, k: usize) -> (usize, i64) {
         (
             k / self.n_per_row,

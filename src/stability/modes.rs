@@ -137,12 +137,17 @@ pub fn identify_modes(
                 dof: dof.name().to_string(),
             });
         };
-        let rule = if *dof == Dof::Z {
-            BranchRule::NearestFrequency(omega_ref)
-        } else {
-            BranchRule::Principal
+        // A real positive multiplier is a real exponent (Im λ = 0): the principal branch, whatever
+        // the reference frequency (else a static instability could land on Im λ = ±2π/T).
+        let real_positive = |k: usize| mu[k].im == 0.0 && mu[k].re > 0.0;
+        let rule_for = |k: usize| {
+            if *dof == Dof::Z && !real_positive(k) {
+                BranchRule::NearestFrequency(omega_ref)
+            } else {
+                BranchRule::Principal
+            }
         };
-        let mut lambda = floquet_exponent(mu[weights[w].0], lin.period, rule)?;
+        let mut lambda = floquet_exponent(mu[weights[w].0], lin.period, rule_for(weights[w].0))?;
         // A saddle: prefer the growing member of the real pair, when the other is free.
         if lambda.im.abs() <= REAL_EXPONENT * lambda.norm() && lambda.re < 0.0 {
             let part = weights[w].1[a];
@@ -150,7 +155,7 @@ pub fn identify_modes(
                 if taken[w2] || shares[a] < AMBIGUITY_RATIO * part {
                     continue;
                 }
-                let l2 = floquet_exponent(mu[*k2], lin.period, rule)?;
+                let l2 = floquet_exponent(mu[*k2], lin.period, rule_for(*k2))?;
                 if l2.im.abs() <= REAL_EXPONENT * l2.norm() && l2.re > 0.0 {
                     taken[w] = false;
                     taken[w2] = true;

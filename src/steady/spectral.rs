@@ -74,11 +74,24 @@ pub fn steady_spectral_grid(
     s_per: usize,
 ) -> (SteadyState, PulseGrid) {
     if model.n_rows() > 1 {
-        // Rows are independent circuits: one steady state per row, forces summed.
+        // Rows are independent circuits: one steady state per row, forces summed; one influence
+        // edge for all rows (the widest, as the equilibrium and the linearisation use).
+        let x_edge = model.influence_half_length(gap);
+        let step = model.guideway.pitch / s_per as f64;
         let mut parts: Vec<(SteadyState, PulseGrid)> = model
             .rows()
             .iter()
-            .map(|row| steady_spectral_grid(row, speed, gap, s_per))
+            .map(|row| {
+                let profile = FluxProfile::with_edge(
+                    row,
+                    gap,
+                    step,
+                    x_edge,
+                    &[Dof::X, Dof::Y, Dof::Z],
+                    JetOrder::Gradient,
+                );
+                steady_from_profile(row, speed, &profile, s_per)
+            })
             .collect();
         let grid = parts[0].1.clone();
         let states = parts.drain(..).map(|p| p.0).collect();

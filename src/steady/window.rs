@@ -26,19 +26,25 @@ const QUAD_POINTS: usize = 8;
 
 /// Steady state at `speed` (m/s) and `gap` (m) by the moving-window fixed point.
 pub fn steady_window(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
+    let x_edge = model.influence_half_length(gap);
     if model.n_rows() > 1 {
+        // One influence edge for all rows (the widest), as the other routes.
         let parts = model
             .rows()
             .iter()
-            .map(|row| steady_window(row, speed, gap))
+            .map(|row| steady_window_edge(row, speed, gap, x_edge))
             .collect();
         return SteadyState::sum_rows(parts);
     }
+    steady_window_edge(model, speed, gap, x_edge)
+}
+
+/// [`steady_window`] of a single-row model with the influence half-length `x_edge` (m).
+fn steady_window_edge(model: &Maglev, speed: f64, gap: f64, x_edge: f64) -> SteadyState {
     let p = model.guideway.pitch;
     let s_per = model.samples_per_period;
     let period = p / speed;
     let dt = period / s_per as f64;
-    let x_edge = model.influence_half_length(gap);
     let reach = (x_edge / p).ceil() as i64 + 1;
     let j_front = reach;
     // Behind the vehicle, keep coils until their free current has decayed to the tolerance

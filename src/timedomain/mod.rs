@@ -103,9 +103,9 @@ pub struct SimSpec {
     /// ([`crate::stability::linear::LinearModel::mean_forces`]); zero by default. Their
     /// potential `-trim · q` is part of the mechanical energy.
     pub trim: [f64; 6],
-    /// Initial displacement of the free lateral and rotational coordinates (`y`, roll, pitch,
-    /// yaw; m and rad) in [`crate::geometry::Dof`] order; `x` and `z` entries are ignored (the
-    /// gap starts at `initial_gap`). Zero by default.
+    /// Initial displacement of the lateral and rotational coordinates (`y`, roll, pitch, yaw;
+    /// m and rad) in [`crate::geometry::Dof`] order; `x` and `z` entries are ignored (the gap
+    /// starts at `initial_gap`). A locked coordinate is held at its offset. Zero by default.
     pub initial_offset: [f64; 6],
 }
 
