@@ -8,6 +8,9 @@ use std::path::Path;
 
 /// Largest number of points in one map (a guard against a mistyped step).
 pub const MAX_POINTS: usize = 10_000_000;
+/// Most field combinations of a map: each is a case built and validated before the first point
+/// ([`GridSpec::cases`], ~0.1 ms each), so this bounds that set-up to seconds.
+pub const MAX_COMBINATIONS: usize = 100_000;
 /// Format version of `grid.toml`.
 const GRID_VERSION: u32 = 1;
 /// File name of the grid spec in a run directory.
@@ -152,6 +155,15 @@ impl GridSpec {
                     axis.field
                 )));
             }
+        }
+        let combos = vary
+            .iter()
+            .try_fold(1_usize, |n, a| n.checked_mul(a.values.len()));
+        if combos.is_none_or(|c| c > MAX_COMBINATIONS) {
+            let shown = combos.map_or("more than usize::MAX".to_string(), |c| c.to_string());
+            return Err(SweepError::BadGrid(format!(
+                "--vary: {shown} field combinations; at most {MAX_COMBINATIONS} (each is a case checked before the run)"
+            )));
         }
         let n = vary
             .iter()
@@ -306,6 +318,27 @@ pub(super) fn write_spec(dir: &Path, spec: &GridSpec) -> Result<(), SweepError> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A map whose field combinations exceed [`MAX_COMBINATIONS`] is refused at once, naming
+    /// the count and the limit, before any case is built (it would stall in `cases()`).
+    #[test]
+    fn too_many_field_combinations_are_refused_up_front() {
+        let values = |n: usize| (0..n).map(|k| 1.6 + k as f64 * 1e-6).collect::<Vec<f64>>();
+        let vary = vec![
+            Axis {
+                field: "magnets.pole_pitch_m".into(),
+                values: values(1000),
+            },
+            Axis {
+                field: "vehicle.mass_kg".into(),
+                values: (0..101).map(|k| 5000.0 + k as f64).collect(),
+            },
+        ];
+        let err = GridSpec::new(Case::default_case(), Method::Hill, vec![10.0], vary)
+            .expect_err("101 000 combinations");
+        let msg = err.to_string();
+        assert!(msg.contains("101000") && msg.contains("100000"), "{msg}");
+    }
 
     fn spec() -> GridSpec {
         let axis = |field: &str, values: Vec<f64>| Axis {
