@@ -6,7 +6,7 @@ use super::args::{check_gap, load_case, out_dir, parse_speeds};
 use super::AppError;
 use maglev_damping::figures::optimize::{landscape_figure, waveform_figure};
 use maglev_damping::model::Maglev;
-use maglev_damping::optimize::evaluate::design_states;
+use maglev_damping::optimize::evaluate::start_and_best_states;
 use maglev_damping::optimize::{
     grid_search, optimize, DesignField, GridResult, OptimizeError, OptimizeResult, Problem,
     Settings, StopReason,
@@ -228,13 +228,8 @@ fn speeds_text(speeds: &[f64]) -> String {
 
 /// Lift and drag over one coil period of the case's design and the optimum, at the lowest speed.
 fn write_waveforms(p: &Problem, dir: &Path, best: Option<&[f64]>) -> Result<(), AppError> {
-    let mut designs = vec![("start (case)".to_string(), p.base_design())];
-    designs.extend(best.map(|x| ("optimised".to_string(), x.to_vec())));
-    let states = designs
-        .iter()
-        .map(|(_, x)| design_states(p, x).map(|mut s| s.swap_remove(0)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let labelled: Vec<(String, _)> = designs.iter().map(|d| d.0.clone()).zip(&states).collect();
+    let states = start_and_best_states(p, best, ["start (case)", "optimised"])?;
+    let labelled: Vec<(String, _)> = states.iter().map(|(l, s)| (l.clone(), s)).collect();
     let title = format!(
         "Lift and drag over one coil period, {} m/s, gap {:.0} mm",
         p.speeds[0],

@@ -197,6 +197,25 @@ pub fn residual(s: &SteadyState, harmonics: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The steady state at the problem's first speed of the case's design and, when given, of the
+/// design `best`, labelled `labels[0]` and `labels[1]` (the waveform figures of `optimize` and
+/// `report`; not counted).
+pub fn start_and_best_states(
+    problem: &Problem,
+    best: Option<&[f64]>,
+    labels: [&str; 2],
+) -> Result<Vec<(String, SteadyState)>, crate::case::CaseError> {
+    let mut designs = vec![(labels[0], problem.base_design())];
+    designs.extend(best.map(|x| (labels[1], x.to_vec())));
+    designs
+        .into_iter()
+        .map(|(label, x)| {
+            let mut states = design_states(problem, &x)?;
+            Ok((label.to_string(), states.swap_remove(0)))
+        })
+        .collect()
+}
+
 /// Steady states of the physical design `x` at the problem's speeds and gap (for figures; not
 /// counted).
 pub fn design_states(
