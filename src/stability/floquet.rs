@@ -172,6 +172,8 @@ struct Modal<'a, 'b> {
     kmat: Vec<f64>,
     /// `M^{-1} K` of the current step, scaled.
     kq: Vec<f64>,
+    /// `(Vᵀ B)` of one coil mode, per free dof (scratch).
+    vb_row: Vec<f64>,
     /// Coefficients of the current step: coil `m` from `q_b`, `q'_b`; `q''_a` from coil `m`.
     from_q: Vec<f64>,
     from_v: Vec<f64>,
@@ -198,6 +200,7 @@ impl<'a, 'b> Modal<'a, 'b> {
             c: vec![0.0; n * nf],
             kmat: vec![0.0; nf * nf],
             kq: vec![0.0; nf * nf],
+            vb_row: vec![0.0; nf],
             from_q: vec![0.0; n * nf],
             from_v: vec![0.0; n * nf],
             to_v: vec![0.0; n * nf],
@@ -218,7 +221,7 @@ impl OdeSystem for Modal<'_, '_> {
         let (v, _) = self.lin.window_modes();
         // Modal coefficients Vᵀ C, Vᵀ B, scaled; q'' rows through M^{-1}.
         let minv = &self.inv_mass;
-        let mut vb_row = vec![0.0; nf];
+        let vb_row = &mut self.vb_row;
         for m in 0..n {
             for (a, vb_slot) in vb_row.iter_mut().enumerate() {
                 let (mut vc, mut vb) = (0.0, 0.0);
