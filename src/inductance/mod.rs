@@ -41,6 +41,7 @@ mod vec3;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use fast::{translation_jet, TranslationJet};
 pub use filament::{mutual_loops, mutual_segments};
 pub use jet::{mutual_jet, JetOrder, MutualJet};
 pub use self_inductance::{gmd_square, rect_self_inductance};

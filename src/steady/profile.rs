@@ -20,8 +20,8 @@
 //! per-magnet sum). Other cases (rotational dofs, magnets at different `y` or `z`, such as two
 //! rows) evaluate [`Maglev::flux_at_offset`] per offset.
 
-use crate::geometry::{Dof, Pose};
-use crate::inductance::{mutual_jet, JetOrder, MutualJet};
+use crate::geometry::Dof;
+use crate::inductance::{translation_jet, JetOrder, MutualJet, TranslationJet};
 use crate::model::Maglev;
 
 /// Flux jets of coil 0 at the offsets `ξ_m = m step`, `|ξ_m| <= x_edge`, at one gap.
@@ -168,17 +168,24 @@ fn shared_magnets(model: &Maglev, step: f64, dofs: &[Dof]) -> Option<Vec<Placed>
     Some(out)
 }
 
-/// A table of loop-pair jets of a centred magnet at `u step + c`, `u = -reach ..= reach`
+/// A table of loop-pair jets of a centred magnet at `u step + c`, `u = lo ..= lo + len - 1`
 /// (for `c = 0` only `u >= 0`, the rest by reflection).
 struct OffsetTable {
     c: f64,
-    reach: i64,
-    jets: Vec<MutualJet>,
+    lo: i64,
+    jets: Vec<TranslationJet>,
+}
+
+impl OffsetTable {
+    fn at(&self, u: i64) -> &TranslationJet {
+        &self.jets[(u - self.lo) as usize]
+    }
 }
 
 /// Shared evaluation: loop-pair jets of a centred magnet on the grid shifted by each distinct
 /// fractional offset `|c|` (a magnet at `-c` uses the `+c` table reflected, `M(-ξ) = ±M(ξ)`),
-/// summed over the magnets. Magnets on the grid (`c = 0`) need only `u >= 0`.
+/// summed over the magnets. Magnets on the grid (`c = 0`) need only `u >= 0`. Each table holds
+/// only the offsets its magnets read.
 fn shared_jets(
     model: &Maglev,
     gap: f64,
@@ -191,73 +198,96 @@ fn shared_jets(
     let body = model.vehicle.magnets[0].body_loop;
     let centred = body.shifted_x(-body.center.x);
     let coil = &model.guideway.coil;
-    let reach = placed.iter().map(|p| p.n.abs()).max().unwrap_or(0) + m_edge as i64 + 1;
-    let jet_at = |xi: f64| mutual_jet(&centred, coil, &Pose::at(xi, gap), dofs, order);
+    let derivs = order != JetOrder::Value && !dofs.is_empty();
+    let hessian = derivs && order == JetOrder::Hessian;
+    let m_edge = m_edge as i64;
     // Distinct |c| (equal to 1e-12 step), one table each.
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * step;
-    let mut tables: Vec<OffsetTable> = Vec::new();
+    let mut keys: Vec<f64> = Vec::new();
     for p in placed {
-        let key = p.c.abs();
-        if tables.iter().any(|t| same(t.c, key)) {
-            continue;
+        if !keys.iter().any(|&k| same(k, p.c.abs())) {
+            keys.push(p.c.abs());
         }
-        let lo = if key == 0.0 { 0 } else { -reach };
-        let jets = (lo..=reach)
-            .map(|u| jet_at(u as f64 * step + key))
-            .collect();
-        tables.push(OffsetTable {
-            c: key,
-            reach,
-            jets,
-        });
     }
-    // Which table and orientation each magnet uses.
+    // Which table each magnet reads and whether reflected (c < 0: `u step - |c|` is
+    // `-(-u step + |c|)`); the table index range `u` it reads for `m = -m_edge ..= m_edge`.
     let uses: Vec<(usize, bool)> = placed
         .iter()
         .map(|p| {
-            let t = tables
-                .iter()
-                .position(|t| same(t.c, p.c.abs()))
-                .unwrap_or(0);
-            (t, p.c < 0.0 && tables[t].c != 0.0)
+            let t = keys.iter().position(|&k| same(k, p.c.abs())).unwrap_or(0);
+            (t, p.c < 0.0 && keys[t] != 0.0)
+        })
+        .collect();
+    let tables: Vec<OffsetTable> = keys
+        .iter()
+        .enumerate()
+        .map(|(t, &key)| {
+            let (mut lo, mut hi) = (i64::MAX, i64::MIN);
+            for (p, &(pt, negative)) in placed.iter().zip(&uses) {
+                if pt != t {
+                    continue;
+                }
+                let (a, b) = (p.n - m_edge, p.n + m_edge);
+                let (a, b) = if key == 0.0 {
+                    // |u| over [a, b].
+                    let near = if a <= 0 && b >= 0 {
+                        0
+                    } else {
+                        a.abs().min(b.abs())
+                    };
+                    (near, a.abs().max(b.abs()))
+                } else if negative {
+                    (-b, -a)
+                } else {
+                    (a, b)
+                };
+                lo = lo.min(a);
+                hi = hi.max(b);
+            }
+            let jets = (lo..=hi)
+                .map(|u| translation_jet(&centred, coil, [u as f64 * step + key, 0.0, gap], derivs))
+                .collect();
+            OffsetTable { c: key, lo, jets }
         })
         .collect();
     let x = Dof::X.index();
     let mut idx: Vec<usize> = dofs.iter().map(|d| d.index()).collect();
     idx.sort_unstable();
     idx.dedup();
-    (-(m_edge as i64)..=m_edge as i64)
-        .map(|m| {
-            let mut total = ZERO;
-            for (p, &(t, negative)) in placed.iter().zip(&uses) {
-                let table = &tables[t];
-                let u = m + p.n;
-                // The jet at u step + c: from the table at u (c >= 0), or reflected from the
-                // table at -u (c < 0: u step - |c| = -(-u step + |c|)); for c = 0 the table
-                // holds u >= 0 and negative u are reflected.
-                let (j, flip) = if table.c == 0.0 {
-                    (&table.jets[u.unsigned_abs() as usize], u < 0)
-                } else if negative {
-                    (&table.jets[(-u + table.reach) as usize], true)
-                } else {
-                    (&table.jets[(u + table.reach) as usize], false)
-                };
-                // Reflection x -> -x: each x derivative changes sign.
-                let flip = if flip { -1.0 } else { 1.0 };
-                let mmf = p.mmf;
-                total.value += mmf * j.value;
-                for &a in &idx {
-                    let sa = if a == x { flip * mmf } else { mmf };
-                    total.grad[a] += sa * j.grad[a];
+    let mut out = vec![ZERO; (2 * m_edge + 1) as usize];
+    for (total, m) in out.iter_mut().zip(-m_edge..=m_edge) {
+        for (p, &(t, negative)) in placed.iter().zip(&uses) {
+            let table = &tables[t];
+            let u = m + p.n;
+            // The jet at u step + c: from the table at u (c >= 0), or reflected from the table
+            // at -u (c < 0); for c = 0 the table holds u >= 0 and negative u are reflected.
+            let (j, flip) = if table.c == 0.0 {
+                (table.at(u.abs()), u < 0)
+            } else if negative {
+                (table.at(-u), true)
+            } else {
+                (table.at(u), false)
+            };
+            // Reflection x -> -x: each x derivative changes sign.
+            let flip = if flip { -1.0 } else { 1.0 };
+            let mmf = p.mmf;
+            total.value += mmf * j.value;
+            if !derivs {
+                continue;
+            }
+            for &a in &idx {
+                let sa = if a == x { flip * mmf } else { mmf };
+                total.grad[a] += sa * j.grad[a];
+                if hessian {
                     for &b in &idx {
                         let sb = if b == x { flip * sa } else { sa };
                         total.hess[a][b] += sb * j.hess[a][b];
                     }
                 }
             }
-            total
-        })
-        .collect()
+        }
+    }
+    out
 }
 
 #[cfg(test)]
