@@ -233,3 +233,45 @@ fn agreement_table() {
         }
     }
 }
+
+/// The Hill route from the equilibrium search's last flux profile (64 samples per period,
+/// subsampled to 32; what `stability_point` uses) equals the route that computes its own
+/// profile at the gap: ζ and frequency to 1e-11 (the two profiles differ by the far-field
+/// interpolation error, ~1e-13 of the jets), on and off the profile grid, 5-65 m/s.
+#[test]
+fn hill_from_the_equilibrium_profile_matches_its_own_profile() {
+    use maglev_damping::stability::hill::hill_modes_adaptive_from;
+    use maglev_damping::steady::equilibrium::equilibrium_with_profile;
+    let mut used = 0;
+    for pitch in [1.8, 1.75] {
+        let mut case = Case::default_case();
+        case.magnets.pole_pitch_m = pitch;
+        let model = Maglev::from_case(&case);
+        let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
+        for speed in [5.0, 12.0, 25.0, 65.0] {
+            let (eq, profile) = equilibrium_with_profile(&model, speed, lo, hi);
+            let Equilibrium::Found { gap, stiffness } = eq else {
+                panic!("{eq:?}")
+            };
+            let Some(profile) = profile else { continue };
+            used += 1;
+            let omega_ref = (stiffness / model.vehicle.mass).sqrt();
+            let (from, k1) =
+                hill_modes_adaptive_from(&model, speed, gap, Some(&profile), 4, omega_ref)
+                    .expect("Hill from the profile");
+            let (own, k2) = hill_modes_adaptive_from(&model, speed, gap, None, 4, omega_ref)
+                .expect("Hill, own profile");
+            assert_eq!(k1, k2);
+            for (a, b) in from.iter().zip(&own) {
+                assert!(
+                    (a.zeta - b.zeta).abs() < 1e-11,
+                    "{pitch} {speed}: {} vs {}",
+                    a.zeta,
+                    b.zeta
+                );
+                assert!((a.frequency_hz - b.frequency_hz).abs() < 1e-11 * b.frequency_hz);
+            }
+        }
+    }
+    assert!(used >= 4, "the profile served {used} of 8 points");
+}

@@ -1,19 +1,22 @@
 //! Damping factor against speed (report Figure 11) and the critical speeds where the least-damped
 //! mode crosses ζ = 0.
 //!
-//! At each speed: the equilibrium gap ([`crate::steady::equilibrium_gap`]), the linearisation
-//! there, the modes by the chosen route. Points are independent and computed in parallel; each
+//! At each speed: the equilibrium gap
+//! ([`crate::steady::equilibrium::equilibrium_with_profile`]), the linearisation there, the
+//! modes by the chosen route (the Hill route takes its spectra from the equilibrium search's last
+//! flux profile when that was evaluated at the gap). Points are independent and computed in parallel; each
 //! is computed the same way whatever the thread count. Critical speeds are roots of
 //! `ζ_min(v)` found by Brent's method between grid speeds where its sign changes.
 
 use super::floquet::{floquet_modes, MONODROMY_TOL};
-use super::hill::hill_modes_adaptive;
+use super::hill::hill_modes_adaptive_from;
 use super::linear::LinearModel;
 use super::modes::Mode;
 use super::StabilityError;
 use crate::model::Maglev;
 use crate::quadrature::brent_root;
-use crate::steady::{equilibrium_gap, Equilibrium};
+use crate::steady::equilibrium::equilibrium_with_profile;
+use crate::steady::Equilibrium;
 use rayon::prelude::*;
 
 /// Largest accepted Liouville residual `|ln|det Φ(T)| - ∫ tr A dt|` of the Floquet route. The
@@ -101,7 +104,8 @@ pub fn stability_point(
     gap_range: (f64, f64),
     method: Method,
 ) -> StabilityPoint {
-    let eq = equilibrium_gap(model, speed, gap_range.0, gap_range.1);
+    // The equilibrium's last flux profile serves the Hill spectra when it is at the gap.
+    let (eq, profile) = equilibrium_with_profile(model, speed, gap_range.0, gap_range.1);
     let Equilibrium::Found { gap, stiffness } = eq else {
         let reason = match eq {
             Equilibrium::LiftBelowWeight {
@@ -146,8 +150,15 @@ pub fn stability_point(
                    (vehicle.center_of_mass_m); use the Floquet route"
                 .to_string(),
         }),
-        Method::Hill => hill_modes_adaptive(model, speed, gap, HILL_HARMONICS, omega_ref)
-            .map(|(m, _)| (m, None)),
+        Method::Hill => hill_modes_adaptive_from(
+            model,
+            speed,
+            gap,
+            profile.as_ref(),
+            HILL_HARMONICS,
+            omega_ref,
+        )
+        .map(|(m, _)| (m, None)),
     };
     let (outcome, liouville_residual) = match result {
         Ok((_, Some(res))) if res.is_nan() || res.abs() > LIOUVILLE_TOL => (

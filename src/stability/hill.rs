@@ -48,6 +48,7 @@ use super::modes::{mode, Mode};
 use super::StabilityError;
 use crate::geometry::Dof;
 use crate::model::Maglev;
+use crate::steady::profile::FluxProfile;
 use faer::c64;
 use lu::Lu;
 
@@ -146,8 +147,34 @@ pub fn hill_modes_adaptive(
     k_max: usize,
     omega_ref: f64,
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
+    hill_modes_adaptive_from(model, speed, gap, None, k_max, omega_ref)
+}
+
+/// As [`hill_modes_adaptive`], the spectra from `profile` when it serves: a flux profile at
+/// `gap` with Hessian jets in x and every free dof (such as the equilibrium search's last one,
+/// [`crate::steady::equilibrium::equilibrium_with_profile`]) on a grid that subsamples to
+/// [`samples_for`]`(k_max)` points per period. Otherwise the profile is computed here. The two
+/// agree to the far-field interpolation error of the profiles (~1e-13 of the jets, module
+/// [`crate::steady::profile`]; ζ to ~1e-12, `tests/hill.rs`).
+pub fn hill_modes_adaptive_from(
+    model: &Maglev,
+    speed: f64,
+    gap: f64,
+    profile: Option<&FluxProfile>,
+    k_max: usize,
+    omega_ref: f64,
+) -> Result<(Vec<Mode>, usize), StabilityError> {
     supported(model)?;
-    let sys = HillSystem::new(model, speed, gap, k_max, samples_for(k_max));
+    let s_per = samples_for(k_max);
+    let usable = profile.filter(|p| {
+        let per_grid = model.guideway.pitch / s_per as f64 / p.step;
+        let covers = model.vehicle.free_dofs.iter().all(|d| !d.is_rotation());
+        p.gap == gap && covers && per_grid >= 1.0 && (per_grid - per_grid.round()).abs() < 1e-9
+    });
+    let sys = match usable {
+        Some(p) => HillSystem::from_profile(model, speed, p, k_max, s_per),
+        None => HillSystem::new(model, speed, gap, k_max, s_per),
+    };
     let k_lo = ADAPTIVE_FIRST_HARMONICS.min(k_max);
     let mut roots = initial_guesses(&sys, None, omega_ref);
     for k in [0, k_lo] {

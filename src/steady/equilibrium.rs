@@ -80,29 +80,35 @@ impl Equilibrium {
 }
 
 /// Mean lift (N) and its gap derivative (N/m) at one gap on `s_per` samples per period with
-/// influence half-length `x_edge` (m).
-fn lift_at(model: &Maglev, speed: f64, gap: f64, s_per: usize, x_edge: f64) -> (f64, f64) {
+/// influence half-length `x_edge` (m), and the flux profile they came from (one coil row; `None`
+/// for several rows, whose lifts add).
+fn lift_at(
+    model: &Maglev,
+    speed: f64,
+    gap: f64,
+    s_per: usize,
+    x_edge: f64,
+) -> (f64, f64, Option<FluxProfile>) {
     if model.n_rows() > 1 {
         // Independent coil rows: lifts and slopes add.
-        return model.rows().iter().fold((0.0, 0.0), |acc, row| {
-            let (f, s) = lift_at(row, speed, gap, s_per, x_edge);
+        let (f, s) = model.rows().iter().fold((0.0, 0.0), |acc, row| {
+            let (f, s, _) = lift_at(row, speed, gap, s_per, x_edge);
             (acc.0 + f, acc.1 + s)
         });
+        return (f, s, None);
     }
     let step = model.guideway.pitch / s_per as f64;
-    let profile = FluxProfile::with_edge(
-        model,
-        gap,
-        step,
-        x_edge,
-        &[Dof::X, Dof::Y, Dof::Z],
-        JetOrder::Hessian,
-    );
-    mean_lift_and_slope(model, speed, &profile, s_per)
+    let profile =
+        FluxProfile::with_edge(model, gap, step, x_edge, &PROFILE_DOFS, JetOrder::Hessian);
+    let (f, s) = mean_lift_and_slope(model, speed, &profile, s_per);
+    (f, s, Some(profile))
 }
 
-/// Lift and slope on the case's grid (the definition of the equilibrium).
-fn fine_lift(model: &Maglev, speed: f64, gap: f64) -> (f64, f64) {
+/// The pose coordinates of the equilibrium's flux profiles (Hessian jets).
+pub const PROFILE_DOFS: [Dof; 3] = [Dof::X, Dof::Y, Dof::Z];
+
+/// Lift and slope on the case's grid (the definition of the equilibrium), with the profile.
+fn fine_lift(model: &Maglev, speed: f64, gap: f64) -> (f64, f64, Option<FluxProfile>) {
     lift_at(
         model,
         speed,
@@ -165,16 +171,39 @@ impl Bracket {
 /// ([`mean_lift_and_slope`]); the root of `ln(F / W)` (nearly linear in the gap) is found by
 /// Newton's method kept inside a bracket (bisection otherwise; an end of the range is evaluated
 /// only when a step goes beyond it, and classifies the outcome there), first on a coarse grid
-/// (`S / 4` samples per period, influence edge held: a quarter of the flux jets, lift within
-/// ~1e-7 relative at the equilibrium gaps) from the middle of the range, then on the case's
-/// grid until the Newton step is below 1e-8 m, which is then taken as the last correction
-/// (error ~1e-15 m, well inside [`GAP_TOLERANCE`]): usually four coarse evaluations and one
-/// fine one instead of the ~19 fine ones of Brent's method. The stiffness is the exact `-dF/dz`
-/// there. Outcomes
+/// (`S / 4` samples per period: a quarter of the flux jets, lift within ~1e-10 relative of the
+/// case's grid at gaps above 0.1 m) from the middle of the range, then on the case's grid until
+/// the Newton step is below 1e-8 m, which is then taken as the last correction (error ~1e-15
+/// m, well inside [`GAP_TOLERANCE`]). The coarse stage holds the influence edge of the middle of
+/// the range until its step is below [`EDGE_UPDATE_STEP`], then takes the edge (and with it the
+/// ring) of its iterate, so that its root is that of the fine lift but for the sampling: usually
+/// four or five coarse evaluations and one fine one, whose Newton step is ~1e-12 m, instead of
+/// the ~19 fine ones of Brent's method. The stiffness is the exact `-dF/dz` there. Outcomes
 /// decided on the coarse grid are confirmed on the fine one; a failed Newton iteration falls
 /// back to Brent's method on the fine lift. Assumes, like the bracket test it replaces, that
 /// the lift falls with the gap.
 pub fn equilibrium_gap(model: &Maglev, speed: f64, gap_min: f64, gap_max: f64) -> Equilibrium {
+    equilibrium_with_profile(model, speed, gap_min, gap_max).0
+}
+
+/// A coarse Newton step below this (m) switches the coarse stage to the influence edge of its
+/// iterate, then within ~1e-8 m of the root (the edge moves in steps of a quarter coil pitch,
+/// about every 1e-2 m of gap, so it is then the edge at the root; the walk that finds it costs
+/// about half a coarse evaluation). Switching earlier, at 1e-2 m, saved one coarse evaluation
+/// but measured no faster on a map.
+pub const EDGE_UPDATE_STEP: f64 = 1e-4;
+
+/// As [`equilibrium_gap`], with the fine flux profile at the gap (Hessian jets in
+/// [`PROFILE_DOFS`] on the case's grid) when the search ended on it: the last fine Newton step
+/// was below [`GAP_TOLERANCE`], so the evaluated gap itself is returned (the root to within the
+/// tolerance, the stiffness exact there). `None` otherwise (several rows, a larger last step,
+/// the Brent fallback): callers then compute the profile they need at the gap.
+pub fn equilibrium_with_profile(
+    model: &Maglev,
+    speed: f64,
+    gap_min: f64,
+    gap_max: f64,
+) -> (Equilibrium, Option<FluxProfile>) {
     let weight = model.vehicle.weight();
     let fine = model.samples_per_period;
     let coarse = if fine.is_multiple_of(4) && fine >= 32 {
@@ -189,34 +218,49 @@ pub fn equilibrium_gap(model: &Maglev, speed: f64, gap_min: f64, gap_max: f64) -
         a_known: false,
         b_known: false,
     };
-    // Coarse stage, with the influence edge of the middle of the range held (the coarse lift
-    // only has to bring the fine iteration within its last step).
-    let x_edge = model.influence_half_length(z);
+    // Coarse stage, with the influence edge of the middle of the range held until the steps are
+    // small (the coarse lift only has to bring the fine iteration within its last step).
+    let mut x_edge = model.influence_half_length(z);
+    let mut edge_of_iterate = false;
     for _ in 0..60 {
-        let (lift, slope) = lift_at(model, speed, z, coarse, x_edge);
+        let (lift, slope, _) = lift_at(model, speed, z, coarse, x_edge);
         bracket.update(z, lift, weight);
         if z == gap_min && lift < weight {
             let (lift_at_min_gap, ..) = fine_lift(model, speed, gap_min);
             if lift_at_min_gap < weight {
-                return Equilibrium::LiftBelowWeight {
+                let outcome = Equilibrium::LiftBelowWeight {
                     lift_at_min_gap,
                     weight,
                 };
+                return (outcome, None);
             }
         }
         if z == gap_max && lift > weight {
             let (lift_at_max_gap, ..) = fine_lift(model, speed, gap_max);
             if lift_at_max_gap > weight {
-                return Equilibrium::LiftAboveWeight {
+                let outcome = Equilibrium::LiftAboveWeight {
                     lift_at_max_gap,
                     weight,
                 };
+                return (outcome, None);
             }
         }
         let next = bracket.next(z, lift, slope, weight);
-        let done = (next - z).abs() < 1e-7 || coarse == fine;
+        let step = (next - z).abs();
         z = next;
-        if done {
+        if coarse == fine {
+            break;
+        }
+        if step < EDGE_UPDATE_STEP && !edge_of_iterate {
+            // Once: the edge at the iterate; if it moved, at least one more coarse step on it.
+            edge_of_iterate = true;
+            let at_iterate = model.influence_half_length(z);
+            if at_iterate != x_edge {
+                x_edge = at_iterate;
+                continue;
+            }
+        }
+        if step < 1e-7 {
             break;
         }
     }
@@ -229,31 +273,44 @@ pub fn equilibrium_gap(model: &Maglev, speed: f64, gap_min: f64, gap_max: f64) -
         b_known: false,
     };
     for _ in 0..30 {
-        let (lift, slope) = fine_lift(model, speed, z);
+        let (lift, slope, profile) = fine_lift(model, speed, z);
         bracket.update(z, lift, weight);
         if z == gap_min && lift < weight {
-            return Equilibrium::LiftBelowWeight {
+            let outcome = Equilibrium::LiftBelowWeight {
                 lift_at_min_gap: lift,
                 weight,
             };
+            return (outcome, None);
         }
         if z == gap_max && lift > weight {
-            return Equilibrium::LiftAboveWeight {
+            let outcome = Equilibrium::LiftAboveWeight {
                 lift_at_max_gap: lift,
                 weight,
             };
+            return (outcome, None);
         }
         let next = bracket.next(z, lift, slope, weight);
-        if (next - z).abs() < FINAL_STEP && lift > 0.0 && slope < 0.0 {
+        let newton_ok = lift > 0.0 && slope < 0.0;
+        if (next - z).abs() < GAP_TOLERANCE && newton_ok {
+            // The evaluated gap is the root to within the tolerance: return it with its own
+            // (exact) stiffness and profile.
+            let outcome = Equilibrium::Found {
+                gap: z,
+                stiffness: -slope,
+            };
+            return (outcome, profile);
+        }
+        if (next - z).abs() < FINAL_STEP && newton_ok {
             // The Newton step itself is the last correction: its error is ~ f''/(2f') Δ² with
             // f = ln F nearly linear (< 1e-14 m for Δ < 1e-8 m). The slope moves to first order
             // as for an exponential lift, F'' = F'² / F (error ~ Δ |f''| / |f'| relative).
             let gap = next;
             let slope_at_gap = slope + (gap - z) * slope * slope / lift;
-            return Equilibrium::Found {
+            let outcome = Equilibrium::Found {
                 gap,
                 stiffness: -slope_at_gap,
             };
+            return (outcome, None);
         }
         z = next;
     }
@@ -262,19 +319,21 @@ pub fn equilibrium_gap(model: &Maglev, speed: f64, gap_min: f64, gap_max: f64) -
     let excess = |z: f64| fine_lift(model, speed, z).0 - weight;
     let at_min = excess(gap_min);
     if at_min < 0.0 {
-        return Equilibrium::LiftBelowWeight {
+        let outcome = Equilibrium::LiftBelowWeight {
             lift_at_min_gap: at_min + weight,
             weight,
         };
+        return (outcome, None);
     }
     let at_max = excess(gap_max);
     if at_max > 0.0 {
-        return Equilibrium::LiftAboveWeight {
+        let outcome = Equilibrium::LiftAboveWeight {
             lift_at_max_gap: at_max + weight,
             weight,
         };
+        return (outcome, None);
     }
-    match brent_root(excess, gap_min, gap_max, GAP_TOLERANCE) {
+    let outcome = match brent_root(excess, gap_min, gap_max, GAP_TOLERANCE) {
         Some(gap) => Equilibrium::Found {
             gap,
             stiffness: -fine_lift(model, speed, gap).1,
@@ -283,5 +342,58 @@ pub fn equilibrium_gap(model: &Maglev, speed: f64, gap_min: f64, gap_max: f64) -
             lift_at_min_gap: at_min + weight,
             weight,
         },
+    };
+    (outcome, None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+
+    /// The returned gap is the root of the fine lift to [`GAP_TOLERANCE`] (against Brent's
+    /// method at 1e-14 m) and the stiffness its exact `-dF/dz` there to 3e-8 relative (the first
+    /// order slope correction after a last Newton step `Δ < 1e-8` m, error `Δ |f''/f'|` with
+    /// `|f''/f'| < 3 /m` for `f = ln F` on these cases), over 5-80 m/s, magnets on and off the
+    /// profile grid; the profile, when returned, is at the gap. Most points end on the
+    /// evaluated gap (profile returned): the coarse stage's root is that of the fine lift to the
+    /// coarse sampling error (at 10 and 25 m/s here; at 5 m/s, gap 0.107 m, and 80 m/s the
+    /// coarse grid's lift is off by ~1e-9 and the last step is a Newton correction instead).
+    #[test]
+    fn gap_is_the_fine_root_and_stiffness_its_slope() {
+        let mut reused = 0;
+        let mut points = 0;
+        for pitch in [1.8, 1.75] {
+            let mut case = Case::default_case();
+            case.magnets.pole_pitch_m = pitch;
+            let model = Maglev::from_case(&case);
+            let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
+            for speed in [5.0, 10.0, 25.0, 45.0, 80.0] {
+                let (eq, profile) = equilibrium_with_profile(&model, speed, lo, hi);
+                let Equilibrium::Found { gap, stiffness } = eq else {
+                    panic!("{pitch} {speed}: {eq:?}")
+                };
+                let weight = model.vehicle.weight();
+                let root = brent_root(|z| fine_lift(&model, speed, z).0 - weight, lo, hi, 1e-14)
+                    .expect("bracketed");
+                assert!(
+                    (gap - root).abs() <= GAP_TOLERANCE,
+                    "{pitch} {speed}: {gap} vs {root}"
+                );
+                let exact = -fine_lift(&model, speed, gap).1;
+                let rel = (stiffness - exact).abs() / exact;
+                assert!(
+                    rel <= 3e-8,
+                    "{pitch} {speed}: stiffness {stiffness} vs {exact} ({rel:e})"
+                );
+                points += 1;
+                if let Some(p) = profile {
+                    assert_eq!(p.gap, gap);
+                    assert_eq!(rel, 0.0, "{pitch} {speed}: the slope at the evaluated gap");
+                    reused += 1;
+                }
+            }
+        }
+        assert!(reused >= 4, "{reused} of {points}");
     }
 }
