@@ -148,6 +148,11 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
         Ok::<(), SweepError>(())
     })
     .map_err(sweep_error)?;
+    journal
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .sync()
+        .map_err(sweep_error)?;
     progress.finish();
     let mut rows = done;
     rows.extend(fresh);

@@ -1,5 +1,9 @@
-//! The journal `points.partial.csv`: one CSV row per finished point, appended and flushed to
-//! disk as the point finishes, so that a killed run loses at most the points in flight.
+//! The journal `points.partial.csv`: one CSV row per finished point, written to the file (one
+//! `write` call, unbuffered) as the point finishes, so that a killed or interrupted run loses at
+//! most the points in flight. The data reach the disk (`fdatasync`) at most [`SYNC_INTERVAL`]
+//! apart and when the run ends: a power loss loses at most the points of the last interval,
+//! which `--resume` recomputes. (A sync after every point cost ~30 % of a Hill map's wall time
+//! at ~400 points/s.)
 //!
 //! The first line is the table header. A resumed run keeps every complete row whose inputs
 //! match the grid (bit for bit) and whose point belongs to the run's shard; a final line cut
@@ -12,6 +16,10 @@ use super::SweepError;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Longest time between two syncs of the journal to disk.
+pub const SYNC_INTERVAL: Duration = Duration::from_secs(1);
 
 /// File name of the journal in a run directory.
 pub const JOURNAL_FILE: &str = "points.partial.csv";
@@ -21,19 +29,40 @@ pub const JOURNAL_FILE: &str = "points.partial.csv";
 pub struct Journal {
     file: File,
     path: PathBuf,
+    last_sync: Instant,
+    unsynced: bool,
 }
 
 impl Journal {
-    /// Appends `row` and flushes it to disk.
+    /// Appends `row` to the file; syncs it to disk when the last sync is [`SYNC_INTERVAL`] ago.
     pub fn append(&mut self, row: &PointRow) -> Result<(), SweepError> {
-        let path = &self.path;
         self.file
             .write_all(row.csv_line().as_bytes())
-            .and_then(|()| self.file.sync_data())
-            .map_err(|source| SweepError::Write {
-                path: path.clone(),
-                source,
-            })
+            .map_err(|source| self.write_error(source))?;
+        self.unsynced = true;
+        if self.last_sync.elapsed() >= SYNC_INTERVAL {
+            self.sync()?;
+        }
+        Ok(())
+    }
+
+    /// Syncs what was appended to disk (called at the end of a run).
+    pub fn sync(&mut self) -> Result<(), SweepError> {
+        if self.unsynced {
+            self.file
+                .sync_data()
+                .map_err(|source| self.write_error(source))?;
+            self.unsynced = false;
+        }
+        self.last_sync = Instant::now();
+        Ok(())
+    }
+
+    fn write_error(&self, source: std::io::Error) -> SweepError {
+        SweepError::Write {
+            path: self.path.clone(),
+            source,
+        }
     }
 }
 
@@ -172,5 +201,11 @@ pub fn prepare_run(
             .and_then(|()| file.sync_data())
             .map_err(write_err)?;
     }
-    Ok((Journal { file, path }, rows))
+    let journal = Journal {
+        file,
+        path,
+        last_sync: Instant::now(),
+        unsynced: false,
+    };
+    Ok((journal, rows))
 }
