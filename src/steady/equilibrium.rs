@@ -118,6 +118,15 @@ fn fine_lift(model: &Maglev, speed: f64, gap: f64) -> (f64, f64, Option<FluxProf
     )
 }
 
+/// The Newton iterate on `ln(F / W)` from `z` (`NaN` unless `F > 0` and `dF/dz < 0`).
+fn newton_iterate(z: f64, lift: f64, slope: f64, weight: f64) -> f64 {
+    if lift > 0.0 && slope < 0.0 {
+        z - (lift / weight).ln() * lift / slope
+    } else {
+        f64::NAN
+    }
+}
+
 /// A bracket `[a, b]` of the root of `F - W` (`F` falls with the gap), with flags telling
 /// whether the sign of `F - W` has been evaluated at each end.
 struct Bracket {
@@ -140,11 +149,7 @@ impl Bracket {
     /// the bracket; an unevaluated end of the range when the step goes beyond it; else the
     /// midpoint.
     fn next(&self, z: f64, lift: f64, slope: f64, weight: f64) -> f64 {
-        let newton = if lift > 0.0 && slope < 0.0 {
-            z - (lift / weight).ln() * lift / slope
-        } else {
-            f64::NAN
-        };
+        let newton = newton_iterate(z, lift, slope, weight);
         if !newton.is_finite() {
             0.5 * (self.a + self.b)
         } else if newton <= self.a {
@@ -289,9 +294,11 @@ pub fn equilibrium_with_profile(
             };
             return (outcome, None);
         }
-        let next = bracket.next(z, lift, slope, weight);
-        let newton_ok = lift > 0.0 && slope < 0.0;
-        if (next - z).abs() < GAP_TOLERANCE && newton_ok {
+        // Convergence is judged on the Newton step itself, not on the bracketed iterate (a zero
+        // step onto the end of the bracket would otherwise be replaced by the midpoint).
+        let newton = newton_iterate(z, lift, slope, weight);
+        let newton_ok = newton.is_finite();
+        if (newton - z).abs() < GAP_TOLERANCE && newton_ok {
             // The evaluated gap is the root to within the tolerance: return it with its own
             // (exact) stiffness and profile.
             let outcome = Equilibrium::Found {
@@ -300,11 +307,11 @@ pub fn equilibrium_with_profile(
             };
             return (outcome, profile);
         }
-        if (next - z).abs() < FINAL_STEP && newton_ok {
+        if (newton - z).abs() < FINAL_STEP && newton_ok {
             // The Newton step itself is the last correction: its error is ~ f''/(2f') Δ² with
             // f = ln F nearly linear (< 1e-14 m for Δ < 1e-8 m). The slope moves to first order
             // as for an exponential lift, F'' = F'² / F (error ~ Δ |f''| / |f'| relative).
-            let gap = next;
+            let gap = newton;
             let slope_at_gap = slope + (gap - z) * slope * slope / lift;
             let outcome = Equilibrium::Found {
                 gap,
@@ -312,7 +319,7 @@ pub fn equilibrium_with_profile(
             };
             return (outcome, None);
         }
-        z = next;
+        z = bracket.next(z, lift, slope, weight);
     }
     // Not converged (a lift that does not fall with the gap?): the bracket test and Brent's
     // method on the fine lift.
@@ -363,12 +370,23 @@ mod tests {
     fn gap_is_the_fine_root_and_stiffness_its_slope() {
         let mut reused = 0;
         let mut points = 0;
-        for pitch in [1.8, 1.75] {
-            let mut case = Case::default_case();
-            case.magnets.pole_pitch_m = pitch;
-            let model = Maglev::from_case(&case);
+        let mut cases: Vec<(Case, Vec<f64>)> = [1.8, 1.75]
+            .into_iter()
+            .map(|pitch| {
+                let mut case = Case::default_case();
+                case.magnets.pole_pitch_m = pitch;
+                (case, vec![5.0, 10.0, 25.0, 45.0, 80.0])
+            })
+            .collect();
+        // One SCM at 42 m/s: where a zero last step onto the bracket end once returned the
+        // bracket's midpoint, 5e-9 m off the root.
+        let one = Case::from_toml_str(crate::case::ONE_SCM_CASE_TOML, "one").expect("case");
+        cases.push((one, vec![42.0]));
+        for (case, speeds) in &cases {
+            let pitch = case.magnets.pole_pitch_m;
+            let model = Maglev::from_case(case);
             let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
-            for speed in [5.0, 10.0, 25.0, 45.0, 80.0] {
+            for &speed in speeds {
                 let (eq, profile) = equilibrium_with_profile(&model, speed, lo, hi);
                 let Equilibrium::Found { gap, stiffness } = eq else {
                     panic!("{pitch} {speed}: {eq:?}")
