@@ -12,10 +12,11 @@ use maglev_damping::stability::curve::Method;
 use maglev_damping::sweep::{
     build_models, critical_speeds_of_map, field_value, parse_range, prepare_run, run_points,
     write_manifest, Axis, CriticalSpeed, GridSpec, PointRow, Shard, ShardManifest, SweepError,
+    SYNC_INTERVAL,
 };
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -139,13 +140,30 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
     let models = build_models(&spec, &cases, &todo);
     let journal = Mutex::new(journal);
     let progress = Progress::new(todo.len());
-    let fresh = run_points(&spec, &cases, &models, &todo, |row| {
-        journal
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .append(row)?;
-        progress.tick();
-        Ok::<(), SweepError>(())
+    let running = AtomicBool::new(true);
+    let fresh = std::thread::scope(|scope| {
+        // Rows reach the disk at most SYNC_INTERVAL after they are written, even when points
+        // are slow (a failed sync here is reported by the final one).
+        let syncer = scope.spawn(|| {
+            while running.load(Ordering::Acquire) {
+                std::thread::park_timeout(SYNC_INTERVAL);
+                let _ = journal
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .sync_if_due();
+            }
+        });
+        let fresh = run_points(&spec, &cases, &models, &todo, |row| {
+            journal
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .append(row)?;
+            progress.tick();
+            Ok::<(), SweepError>(())
+        });
+        running.store(false, Ordering::Release);
+        syncer.thread().unpark();
+        fresh
     })
     .map_err(sweep_error)?;
     journal

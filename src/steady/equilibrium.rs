@@ -307,7 +307,7 @@ pub fn equilibrium_with_profile(
             };
             return (outcome, profile);
         }
-        if (newton - z).abs() < FINAL_STEP && newton_ok {
+        if (newton - z).abs() < FINAL_STEP && newton_ok && (gap_min..=gap_max).contains(&newton) {
             // The Newton step itself is the last correction: its error is ~ f''/(2f') Δ² with
             // f = ln F nearly linear (< 1e-14 m for Δ < 1e-8 m). The slope moves to first order
             // as for an exponential lift, F'' = F'² / F (error ~ Δ |f''| / |f'| relative).
@@ -319,6 +319,8 @@ pub fn equilibrium_with_profile(
             };
             return (outcome, None);
         }
+        // (A last step beyond an end of the range goes on with the bracketed iterate, which
+        // evaluates that end and classifies the outcome there.)
         z = bracket.next(z, lift, slope, weight);
     }
     // Not converged (a lift that does not fall with the gap?): the bracket test and Brent's

@@ -304,11 +304,13 @@ const FAR_CLEARANCE: f64 = 1.5;
 /// a whole stencil of [`FAR_NODES`] nodes on the coarser grid `q step` (`q = ⌊FAR_SPACING /
 /// step⌋ >= 2`; nodes at the multiples of `q`) keeps [`FAR_CLEARANCE`] from every corner
 /// offset, the jet is interpolated from the nodes; elsewhere, and at the nodes, it is exact. The
-/// equispaced Lagrange error is at most `max |f| ∏|t - t_i| / ρ^n` on the disc of radius `ρ`
-/// (the clearance) about the stencil: `872 (H / ρ)^10` of the peak of each entry with
-/// `H = q step <= 0.04 m` and `ρ >= 1.5 m`, below 1e-13 (checked against the exact table to
-/// 1e-12 in `tests::far_field_interpolation_equals_exact_jets`). At the case's 64 samples per
-/// period and a 10 m influence edge this computes ~45 % of the jets.
+/// equispaced Lagrange error is about `max |f| ∏|t - t_i| / ρ^n`, `max |f|` over a complex
+/// neighbourhood of radius `ρ` (the clearance) about the stencil: `872 (H / ρ)^10 ≈ 1.6e-13`
+/// times that maximum with `H = q step <= 0.04 m` and `ρ >= 1.5 m` (a guide, not a bound: the
+/// neighbourhood reaches near the branch points, where Hessian entries grow). Measured: at most
+/// 2e-13 of each entry's peak; tested to 1e-12 against the exact table
+/// (`tests::far_field_interpolation_equals_exact_jets`). At the case's 64 samples per period and
+/// a 10 m influence edge this computes ~45 % of the jets.
 #[allow(clippy::too_many_arguments)] // one table: geometry, grid and range
 fn table_jets(
     body: &RectLoop,

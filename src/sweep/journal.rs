@@ -1,9 +1,10 @@
 //! The journal `points.partial.csv`: one CSV row per finished point, written to the file (one
 //! `write` call, unbuffered) as the point finishes, so that a killed or interrupted run loses at
-//! most the points in flight. The data reach the disk (`fdatasync`) at most [`SYNC_INTERVAL`]
-//! apart and when the run ends: a power loss loses at most the points of the last interval,
-//! which `--resume` recomputes. (A sync after every point cost ~30 % of a Hill map's wall time
-//! at ~400 points/s.)
+//! most the points in flight. The data reach the disk (`fdatasync`) when [`Journal::sync_if_due`]
+//! finds the last sync [`SYNC_INTERVAL`] ago (the `map` command calls it from a background
+//! thread every interval, and `append` on each row) and when the run ends: a power loss loses at
+//! most the rows of the last interval, which `--resume` recomputes. (A sync after every point
+//! cost ~30 % of a Hill map's wall time at ~400 points/s.)
 //!
 //! The first line is the table header. A resumed run keeps every complete row whose inputs
 //! match the grid (bit for bit) and whose point belongs to the run's shard; a final line cut
@@ -40,7 +41,12 @@ impl Journal {
             .write_all(row.csv_line().as_bytes())
             .map_err(|source| self.write_error(source))?;
         self.unsynced = true;
-        if self.last_sync.elapsed() >= SYNC_INTERVAL {
+        self.sync_if_due()
+    }
+
+    /// Syncs to disk when rows are unsynced and the last sync is [`SYNC_INTERVAL`] ago.
+    pub fn sync_if_due(&mut self) -> Result<(), SweepError> {
+        if self.unsynced && self.last_sync.elapsed() >= SYNC_INTERVAL {
             self.sync()?;
         }
         Ok(())

@@ -41,7 +41,7 @@ pub use critical::{
     critical_speeds_of_map, grid_zero_crossings, CriticalSpeed, GRID_INTERPOLATION_POINTS,
 };
 pub use grid::{field_value, parse_range, read_spec, Axis, GridSpec, MAX_POINTS};
-pub use journal::{prepare_run, Journal, JOURNAL_FILE};
+pub use journal::{prepare_run, Journal, JOURNAL_FILE, SYNC_INTERVAL};
 pub use point::{evaluate, OutcomeTag, PointRow};
 pub use run::{build_models, run_points};
 pub use shard::{merge_dirs, read_manifest, write_manifest, Shard, ShardManifest, MANIFEST_FILE};
