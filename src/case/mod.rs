@@ -252,19 +252,16 @@ impl Case {
         self.guideway.coil_length_m + self.guideway.coil_spacing_m
     }
 
-    /// Set a numeric field by its dotted path (e.g. `magnets.pole_pitch_m`), then re-validate.
+    /// Set a numeric field by its dotted path (e.g. `magnets.pole_pitch_m`, or an array entry
+    /// such as `vehicle.center_of_mass_m[2]`; see [`field_slot`]), then re-validate.
     pub fn with_field(&self, path: &str, value: f64) -> Result<Case, CaseError> {
         let mut v = toml::Value::try_from(self).map_err(|e| CaseError::Parse {
             origin: "case".into(),
             message: e.to_string(),
         })?;
-        let mut slot = &mut v;
-        let parts: Vec<&str> = path.split('.').collect();
-        for part in &parts {
-            slot = slot.get_mut(*part).ok_or_else(|| CaseError::UnknownField {
-                field: path.to_string(),
-            })?;
-        }
+        let slot = field_slot_mut(&mut v, path).ok_or_else(|| CaseError::UnknownField {
+            field: path.to_string(),
+        })?;
         *slot = match slot {
             toml::Value::Integer(_) if value.fract() == 0.0 && (0.0..=1e15).contains(&value) => {
                 toml::Value::Integer(value as i64)
@@ -293,6 +290,43 @@ impl Case {
         case.validate()?;
         Ok(case)
     }
+}
+
+/// One part of a dotted path: a key and the array indices after it (`rows_y_m[1]` is
+/// `("rows_y_m", [1])`); `None` when malformed.
+fn path_part(part: &str) -> Option<(&str, Vec<usize>)> {
+    let (name, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+    if name.is_empty() {
+        return None;
+    }
+    let mut indices = Vec::new();
+    while let Some(inner) = rest.strip_prefix('[') {
+        let close = inner.find(']')?;
+        indices.push(inner[..close].parse().ok()?);
+        rest = &inner[close + 1..];
+    }
+    rest.is_empty().then_some((name, indices))
+}
+
+/// The value at a dotted path of keys, each optionally followed by array indices
+/// (`vehicle.center_of_mass_m[2]`, `guideway.rows_y_m[0]`); `None` when any part is missing.
+pub fn field_slot<'a>(value: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
+    path.split('.').try_fold(value, |slot, part| {
+        let (name, indices) = path_part(part)?;
+        indices
+            .into_iter()
+            .try_fold(slot.get(name)?, |slot, i| slot.get(i))
+    })
+}
+
+/// As [`field_slot`], mutable.
+fn field_slot_mut<'a>(value: &'a mut toml::Value, path: &str) -> Option<&'a mut toml::Value> {
+    path.split('.').try_fold(value, |slot, part| {
+        let (name, indices) = path_part(part)?;
+        indices
+            .into_iter()
+            .try_fold(slot.get_mut(name)?, |slot, i| slot.get_mut(i))
+    })
 }
 
 #[cfg(test)]

@@ -113,3 +113,32 @@ fn defaulted_fields_point_at_their_table_or_nowhere() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Array entries are fields too: `vehicle.center_of_mass_m[2]` moves the centre of mass up,
+/// `magnets.rows_y_m[0]` a magnet row; indices past the end, malformed brackets and indices on a
+/// scalar are unknown fields (the message names the path); `field_value` reads the same paths.
+#[test]
+fn array_entries_are_fields_by_index() {
+    use crate::sweep::field_value;
+    let case = Case::default_case();
+    let up = case.with_field("vehicle.center_of_mass_m[2]", 0.4).unwrap();
+    assert_eq!(up.vehicle.center_of_mass_m, [0.0, 0.0, 0.4]);
+    assert_eq!(field_value(&up, "vehicle.center_of_mass_m[2]"), Some(0.4));
+    assert_eq!(field_value(&up, "vehicle.center_of_mass_m[0]"), Some(0.0));
+    let moved = case.with_field("magnets.rows_y_m[0]", 0.25).unwrap();
+    assert_eq!(moved.magnets.rows_y_m, vec![0.25]);
+    for bad in [
+        "vehicle.center_of_mass_m[3]",
+        "vehicle.center_of_mass_m[x]",
+        "vehicle.center_of_mass_m[1",
+        "vehicle.center_of_mass_m[1]x",
+        "vehicle.mass_kg[0]",
+        "vehicle.[0]",
+    ] {
+        match case.with_field(bad, 1.0) {
+            Err(CaseError::UnknownField { field }) => assert_eq!(field, bad),
+            other => panic!("{bad}: {other:?}"),
+        }
+        assert_eq!(field_value(&case, bad), None, "{bad}");
+    }
+}

@@ -102,7 +102,7 @@ pub fn parse_range(what: &str, text: &str) -> Result<Vec<f64>, SweepError> {
 /// The current value of the numeric field at dotted `path` of `case`, if there is one.
 pub fn field_value(case: &Case, path: &str) -> Option<f64> {
     let v = toml::Value::try_from(case).ok()?;
-    let slot = path.split('.').try_fold(&v, |slot, part| slot.get(part))?;
+    let slot = crate::case::field_slot(&v, path)?;
     match slot {
         toml::Value::Integer(i) => Some(*i as f64),
         toml::Value::Float(f) => Some(*f),
