@@ -142,8 +142,8 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
     let progress = Progress::new(todo.len());
     let running = AtomicBool::new(true);
     let fresh = std::thread::scope(|scope| {
-        // Rows reach the disk at most SYNC_INTERVAL after they are written, even when points
-        // are slow (a failed sync here is reported by the final one).
+        // Rows reach the disk within two SYNC_INTERVALs of being written, even when points are
+        // slow (a failed sync here is reported by the final one).
         let syncer = scope.spawn(|| {
             while running.load(Ordering::Acquire) {
                 std::thread::park_timeout(SYNC_INTERVAL);
@@ -153,17 +153,17 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
                     .sync_if_due();
             }
         });
-        let fresh = run_points(&spec, &cases, &models, &todo, |row| {
+        // Stops the syncer however the points end (also on a panic, which the scope would
+        // otherwise wait on forever).
+        let _stop = StopOnDrop(&running, syncer.thread().clone());
+        run_points(&spec, &cases, &models, &todo, |row| {
             journal
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())
                 .append(row)?;
             progress.tick();
             Ok::<(), SweepError>(())
-        });
-        running.store(false, Ordering::Release);
-        syncer.thread().unpark();
-        fresh
+        })
     })
     .map_err(sweep_error)?;
     journal
@@ -185,6 +185,16 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
         return Ok(());
     }
     write_map(&dir, &spec, &cases, &rows, cut, a.json)
+}
+
+/// Clears the flag and wakes the thread when dropped.
+struct StopOnDrop<'a>(&'a AtomicBool, std::thread::Thread);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(false, Ordering::Release);
+        self.1.unpark();
+    }
 }
 
 #[derive(serde::Serialize)]

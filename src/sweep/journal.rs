@@ -3,7 +3,7 @@
 //! most the points in flight. The data reach the disk (`fdatasync`) when [`Journal::sync_if_due`]
 //! finds the last sync [`SYNC_INTERVAL`] ago (the `map` command calls it from a background
 //! thread every interval, and `append` on each row) and when the run ends: a power loss loses at
-//! most the rows of the last interval, which `--resume` recomputes. (A sync after every point
+//! most the rows of the last two intervals, which `--resume` recomputes. (A sync after every point
 //! cost ~30 % of a Hill map's wall time at ~400 points/s.)
 //!
 //! The first line is the table header. A resumed run keeps every complete row whose inputs
