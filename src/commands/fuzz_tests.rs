@@ -5,9 +5,10 @@
 //!
 //! Deterministic: fixed proptest seed [`SEED`]; [`ARGV_CASES`] + [`RANGE_CASES`] cases per run.
 //! A failure is shrunk and its seed kept in `proptest-regressions/commands/fuzz_tests.txt`.
-//! `map`, `stability` and `report` check their arguments inside `run` (not in files of this
-//! module's owner), so for them the clap layer is fuzzed here and the library checks they call
-//! (`parse_speeds`, `sweep::parse_range`, `Shard::parse`, `GridSpec::new`) separately.
+//! `map` goes through its `plan` too (grid, every combination's case, shard, cut). `stability`
+//! and `report` check their arguments inside `run`, so for them the clap layer is fuzzed here
+//! and the library checks they call (`parse_speeds`, `sweep::parse_range`, `Shard::parse`,
+//! `GridSpec::new`) separately.
 
 use super::{AppError, Cli, Command};
 use clap::Parser;
@@ -197,7 +198,8 @@ fn check(command: Command) -> Result<(), AppError> {
         Command::Optimize(a) => super::optimize::problem(&a).map(drop),
         Command::Merge(a) => super::merge::plan(&a).map(drop),
         // Their checks live inside `run` with the computation: clap layer only.
-        Command::Stability(_) | Command::Map(_) | Command::Report(_) => Ok(()),
+        Command::Map(a) => super::map::plan(&a).map(drop),
+        Command::Stability(_) | Command::Report(_) => Ok(()),
     }
 }
 

@@ -98,8 +98,18 @@ pub(super) fn resolve_cut(spec: &GridSpec, cut: Option<f64>) -> Result<usize, Ap
     }
 }
 
-/// Run `map`.
-pub fn run(a: MapArgs) -> Result<(), AppError> {
+/// The checked inputs of a map: the grid, the case of every field combination, the shard and
+/// the cut index. Reads the case file only; nothing is written.
+pub(super) struct MapPlan {
+    case: Case,
+    spec: GridSpec,
+    cases: Vec<Case>,
+    shard: Shard,
+    cut: usize,
+}
+
+/// Every input check of `map`, before any output.
+pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
     let vary = a
@@ -119,7 +129,24 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
     let spec = GridSpec::new(case.clone(), method, speeds, vary).map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
     let cut = resolve_cut(&spec, a.cut)?;
+    Ok(MapPlan {
+        case,
+        spec,
+        cases,
+        shard,
+        cut,
+    })
+}
 
+/// Run `map`.
+pub fn run(a: MapArgs) -> Result<(), AppError> {
+    let MapPlan {
+        case,
+        spec,
+        cases,
+        shard,
+        cut,
+    } = plan(&a)?;
     let dir = prepare_output_dir(&out_dir(&a.out, "map", &case))?;
     let (journal, done) = prepare_run(&dir, &spec, shard, a.resume).map_err(sweep_error)?;
     let mine = shard.points(spec.n_points());
