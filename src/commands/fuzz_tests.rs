@@ -5,10 +5,8 @@
 //!
 //! Deterministic: fixed proptest seed [`SEED`]; [`ARGV_CASES`] + [`RANGE_CASES`] cases per run.
 //! A failure is shrunk and its seed kept in `proptest-regressions/commands/fuzz_tests.txt`.
-//! `map` goes through its `plan` too (grid, every combination's case, shard, cut). `stability`
-//! and `report` check their arguments inside `run`, so for them the clap layer is fuzzed here
-//! and the library checks they call (`parse_speeds`, `sweep::parse_range`, `Shard::parse`,
-//! `GridSpec::new`) separately.
+//! `map` and `stability` go through their `plan` too. `report` takes no input but its output
+//! directory and `--quick`, so for it the clap layer is fuzzed here.
 
 use super::{AppError, Cli, Command};
 use clap::Parser;
@@ -199,7 +197,8 @@ fn check(command: Command) -> Result<(), AppError> {
         Command::Merge(a) => super::merge::plan(&a).map(drop),
         // Their checks live inside `run` with the computation: clap layer only.
         Command::Map(a) => super::map::plan(&a).map(drop),
-        Command::Stability(_) | Command::Report(_) => Ok(()),
+        Command::Stability(a) => super::stability::plan(&a).map(drop),
+        Command::Report(_) => Ok(()),
     }
 }
 

@@ -3,6 +3,7 @@
 
 use super::args::{load_case, out_dir, parse_speed_list, parse_speeds};
 use super::AppError;
+use maglev_damping::case::Case;
 use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::figures::stability::damping_figure;
 use maglev_damping::model::Maglev;
@@ -78,8 +79,17 @@ struct Summary<'a> {
     added_damping: Option<maglev_damping::optimize::AddedDamping>,
 }
 
-/// Run `stability`.
-pub fn run(a: StabilityArgs) -> Result<(), AppError> {
+/// The checked inputs of `stability`: case, model, speeds, time-domain check speeds, routes.
+pub(super) struct StabilityPlan {
+    case: Case,
+    model: Maglev,
+    speeds: Vec<f64>,
+    td_speeds: Vec<f64>,
+    methods: Vec<Method>,
+}
+
+/// Every input check of `stability`, before any computation or output.
+pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
     let td_speeds = a
@@ -113,6 +123,24 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         );
         return Err(AppError::Input(msg));
     }
+    Ok(StabilityPlan {
+        case,
+        model,
+        speeds,
+        td_speeds,
+        methods,
+    })
+}
+
+/// Run `stability`.
+pub fn run(a: StabilityArgs) -> Result<(), AppError> {
+    let StabilityPlan {
+        case,
+        model,
+        speeds,
+        td_speeds,
+        methods,
+    } = plan(&a)?;
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
     let added_damping = a
         .target_zeta
