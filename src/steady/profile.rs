@@ -19,6 +19,10 @@
 //! reading the `+c` table reflected (two magnets at `±x_s`: one table, ~2x fewer jets than the
 //! per-magnet sum). Other cases (rotational dofs, magnets at different `y` or `z`, such as two
 //! rows) evaluate [`Maglev::flux_at_offset`] per offset.
+//!
+//! Far field: in the shared tables, offsets 1.5 m or more beyond the loops' corners are
+//! interpolated (10-point Lagrange) from exact jets on a node grid at most 0.04 m apart
+//! (`table_jets`; measured error ≤ 2e-13 of each entry's peak, tested to 1e-12).
 
 use crate::geometry::{Dof, RectLoop};
 use crate::inductance::{translation_jet, JetOrder, MutualJet, TranslationJet};
