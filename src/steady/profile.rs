@@ -447,10 +447,21 @@ mod tests {
     /// The far-field interpolation of a loop-pair table equals the exact jets to 1e-12 of the
     /// largest entry of each kind (value, gradient, Hessian) over the whole influence range,
     /// at gaps from 0.05 to 0.5 m, grids of 32 to 256 samples per period and fractional
-    /// offsets on and off the grid; and it is used (some entries differ from the exact ones).
+    /// offsets on and off the grid, for the 0.5 m and the 0.4 m coils; and it is used (some
+    /// entries differ from the exact ones).
     #[test]
     fn far_field_interpolation_equals_exact_jets() {
-        let model = Maglev::from_case(&Case::default_case());
+        // The report's 0.5 m coils, and its 0.4 m coils (0.5 m pitch) under the same magnets.
+        let coil_04 = Case::from_toml_str(crate::case::COIL_04_CASE_TOML, "c04").expect("case");
+        for model in [
+            Maglev::from_case(&Case::default_case()),
+            Maglev::from_case(&coil_04),
+        ] {
+            far_field_matches(&model);
+        }
+    }
+
+    fn far_field_matches(model: &Maglev) {
         let body = model.vehicle.magnets[0].body_loop;
         let body = body.shifted_x(-body.center.x);
         let coil = &model.guideway.coil;
