@@ -1,4 +1,17 @@
-//! Gauss-Legendre quadrature nodes and weights, and a Brent-style bracketed root finder.
+//! Gauss-Legendre quadrature nodes and weights, equispaced Lagrange interpolation weights, and a
+//! Brent-style bracketed root finder.
+
+/// Lagrange interpolation weights at `t` for the `N` unit-spaced nodes `first, first + 1, ...,
+/// first + N - 1`: `w_i = Π_{j≠i} (t - x_j) / (i - j)`, so `Σ w_i f(x_i)` is the interpolating
+/// polynomial at `t`. (With integral `first` every node and denominator is exact.)
+pub fn lagrange_weights<const N: usize>(t: f64, first: f64) -> [f64; N] {
+    std::array::from_fn(|i| {
+        (0..N)
+            .filter(|&j| j != i)
+            .map(|j| (t - (first + j as f64)) / (i as f64 - j as f64))
+            .product()
+    })
+}
 
 /// Gauss-Legendre nodes and weights on [-1, 1] for `n` points (Newton on the Legendre
 /// recurrence, converged to round-off).
@@ -114,6 +127,27 @@ pub fn brent_root(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, xtol: f64) -> O
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The weights reproduce polynomials of degree below N to round-off (1, t, t^9 for N = 10)
+    /// and are 1 at their own node and 0 at the others.
+    #[test]
+    fn lagrange_weights_reproduce_polynomials() {
+        for &(t, first) in &[(0.37, 0.0), (4.25, 0.0), (1234.5678, 1230.0), (-3.3, -4.0)] {
+            let w = lagrange_weights::<10>(t, first);
+            let at = |f: &dyn Fn(f64) -> f64| -> f64 {
+                w.iter()
+                    .enumerate()
+                    .map(|(i, wi)| wi * f(first + i as f64))
+                    .sum()
+            };
+            let scale = (t.abs() + 10.0).powi(9);
+            assert!((at(&|_| 1.0) - 1.0).abs() < 1e-12);
+            assert!((at(&|x| x) - t).abs() < 1e-12 * (t.abs() + 10.0));
+            assert!((at(&|x| x.powi(9)) - t.powi(9)).abs() < 1e-11 * scale);
+        }
+        let w = lagrange_weights::<4>(2.0, 0.0);
+        assert_eq!(w, [0.0, 0.0, 1.0, 0.0]);
+    }
 
     #[test]
     fn gauss_legendre_integrates_polynomials_exactly() {

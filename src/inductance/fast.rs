@@ -174,14 +174,10 @@ fn jet_with(
     let (hxb, hyb) = (0.5 * body.length_x, 0.5 * body.width_y);
     let (hxf, hyf) = (0.5 * fixed.length_x, 0.5 * fixed.width_y);
     let dz = b.z - f.z;
-    // x-directed sides: bottom (-y side, +x direction) and top (+y side, -x direction).
+    // x-directed sides: bottom (-y side, +x direction) and top (+y side, -x direction); their
+    // axial arguments along x.
     let ax = axial_args(b.x, hxb, f.x, hxf);
-    let x_pairs = across_pairs(
-        [(b.y - hyb, 1.0), (b.y + hyb, -1.0)],
-        [(f.y - hyf, 1.0), (f.y + hyf, -1.0)],
-    );
     // y-directed sides: right (+x side, +y direction) and left (-x side, -y direction).
-    let ay = axial_args(b.y, hyb, f.y, hyf);
     let y_pairs = across_pairs(
         [(b.x + hxb, 1.0), (b.x - hxb, -1.0)],
         [(f.x + hxf, 1.0), (f.x - hxf, -1.0)],
@@ -198,8 +194,19 @@ fn jet_with(
         let y_half = [(hyb + hyf, 2.0), (hyb - hyf, -2.0)];
         side_pairs(&y_half, &y_pairs, dz, true, &mut yy, derivs);
     } else {
+        let x_pairs = across_pairs(
+            [(b.y - hyb, 1.0), (b.y + hyb, -1.0)],
+            [(f.y - hyf, 1.0), (f.y + hyf, -1.0)],
+        );
         side_pairs(&ax, &x_pairs, dz, false, &mut xx, derivs);
-        side_pairs(&ay, &y_pairs, dz, false, &mut yy, derivs);
+        side_pairs(
+            &axial_args(b.y, hyb, f.y, hyf),
+            &y_pairs,
+            dz,
+            false,
+            &mut yy,
+            derivs,
+        );
     }
     combine(&xx, &yy)
 }

@@ -4,8 +4,8 @@
 //! At each speed: the equilibrium gap
 //! ([`crate::steady::equilibrium::equilibrium_with_profile`]), the linearisation there, the
 //! modes by the chosen route (the Hill route takes its spectra from the equilibrium search's last
-//! flux profile when that was evaluated at the gap). Points are independent and computed in parallel; each
-//! is computed the same way whatever the thread count. Critical speeds are roots of
+//! flux profile when that was evaluated at the gap). Points are independent and computed in
+//! parallel; each is computed the same way whatever the thread count. Critical speeds are roots of
 //! `ζ_min(v)` found by Brent's method between grid speeds where its sign changes.
 
 use super::floquet::{floquet_modes, MONODROMY_TOL};

@@ -166,11 +166,9 @@ pub fn hill_modes_adaptive_from(
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
     supported(model)?;
     let s_per = samples_for(k_max);
-    let usable = profile.filter(|p| {
-        let per_grid = model.guideway.pitch / s_per as f64 / p.step;
-        let covers = model.vehicle.free_dofs.iter().all(|d| !d.is_rotation());
-        p.gap == gap && covers && per_grid >= 1.0 && (per_grid - per_grid.round()).abs() < 1e-9
-    });
+    let covers = model.vehicle.free_dofs.iter().all(|d| !d.is_rotation());
+    let usable = profile
+        .filter(|p| p.gap == gap && covers && system::grid_stride(model, p, s_per).is_some());
     let sys = match usable {
         Some(p) => HillSystem::from_profile(model, speed, p, k_max, s_per),
         None => HillSystem::new(model, speed, gap, k_max, s_per),

@@ -31,6 +31,7 @@
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
+use crate::quadrature::lagrange_weights;
 use crate::steady::profile::FluxProfile;
 use crate::steady::spectral::steady_from_profile;
 use crate::steady::{PulseGrid, SteadyState};
@@ -246,17 +247,7 @@ impl<'a> LinearModel<'a> {
         let u = t / self.rows[0].pulse.dt;
         let half = JET_INTERP_POINTS as i64 / 2 - 1;
         let base = u.floor() as i64 - half;
-        let mut w = [0.0; JET_INTERP_POINTS];
-        for (a, wa) in w.iter_mut().enumerate() {
-            let xa = (base + a as i64) as f64;
-            let mut prod = 1.0;
-            for bb in 0..JET_INTERP_POINTS as i64 {
-                if bb != a as i64 {
-                    prod *= (u - (base + bb) as f64) / (xa - (base + bb) as f64);
-                }
-            }
-            *wa = prod;
-        }
+        let w = lagrange_weights::<JET_INTERP_POINTS>(u, base as f64);
         let x = Dof::X.index();
         let p = self.model.guideway.pitch;
         for k in 0..n {

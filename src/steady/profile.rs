@@ -27,6 +27,7 @@
 use crate::geometry::{Dof, RectLoop};
 use crate::inductance::{translation_jet, JetOrder, MutualJet, TranslationJet};
 use crate::model::Maglev;
+use crate::quadrature::lagrange_weights;
 
 /// Flux jets of coil 0 at the offsets `ξ_m = m step`, `|ξ_m| <= x_edge`, at one gap.
 #[derive(Clone, Debug)]
@@ -338,16 +339,7 @@ fn table_jets(
     let above = FAR_NODES as i64 - 1 - below;
     // Lagrange weights at t = r / q between the nodes t_i = i - below (equal for every base).
     let weights: Vec<[f64; FAR_NODES]> = (1..q)
-        .map(|r| {
-            let t = r as f64 / q as f64;
-            std::array::from_fn(|i| {
-                let ti = i as f64 - below as f64;
-                (0..FAR_NODES)
-                    .filter(|&j| j != i)
-                    .map(|j| (t - (j as f64 - below as f64)) / (ti - (j as f64 - below as f64)))
-                    .product()
-            })
-        })
+        .map(|r| lagrange_weights(r as f64 / q as f64, -(below as f64)))
         .collect();
     // Node jets, computed on demand: node index k holds u = (k_lo + k) q.
     let k_lo = lo.div_euclid(q) - below;

@@ -15,6 +15,7 @@ use crate::geometry::Dof;
 use crate::guideway::Guideway;
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
+use crate::quadrature::lagrange_weights;
 use num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 use std::cell::RefCell;
@@ -45,18 +46,11 @@ impl PulseGrid {
         let n = self.g.len() as i64;
         let u = tau / self.dt + self.k0 as f64;
         let base = u.floor() as i64 - (INTERP_POINTS as i64 / 2 - 1);
-        let mut sum = 0.0;
-        for a in 0..INTERP_POINTS as i64 {
-            let xa = (base + a) as f64;
-            let mut w = 1.0;
-            for b in 0..INTERP_POINTS as i64 {
-                if b != a {
-                    w *= (u - (base + b) as f64) / (xa - (base + b) as f64);
-                }
-            }
-            sum += w * self.g[(base + a).rem_euclid(n) as usize];
-        }
-        sum
+        lagrange_weights::<INTERP_POINTS>(u, base as f64)
+            .iter()
+            .enumerate()
+            .map(|(a, w)| w * self.g[(base + a as i64).rem_euclid(n) as usize])
+            .fold(0.0, |sum, x| sum + x)
     }
 }
 

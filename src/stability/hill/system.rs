@@ -119,13 +119,12 @@ impl HillSystem {
             "HillSystem: {k_max} harmonics need more than {s_per} samples per period"
         );
         let gap = profile.gap;
-        let ratio = model.guideway.pitch / s_per as f64 / profile.step;
-        let stride = ratio.round() as usize;
-        assert!(
-            stride >= 1 && (ratio - stride as f64).abs() < 1e-9,
-            "HillSystem: profile step {} does not divide the grid step",
-            profile.step
-        );
+        let Some(stride) = grid_stride(model, profile, s_per) else {
+            panic!(
+                "HillSystem: profile step {} does not divide the grid step",
+                profile.step
+            )
+        };
         let sub = subsample(profile, stride);
         let grid = pulse_from_profile(model, speed, &sub, s_per);
         let ns = grid.g.len();
@@ -349,6 +348,14 @@ fn dot2(u: (&[f64], &[f64]), x: (&[f64], &[f64]), y: (&[f64], &[f64])) -> (c64, 
     }
     let s = |v: [f64; W]| v.iter().sum::<f64>();
     (c64::new(s(xr), s(xi)), c64::new(s(yr), s(yi)))
+}
+
+/// The stride that subsamples `profile` to the grid `pitch / s_per`, when its step divides
+/// that grid step (to 1e-9 relative).
+pub fn grid_stride(model: &Maglev, profile: &FluxProfile, s_per: usize) -> Option<usize> {
+    let ratio = model.guideway.pitch / s_per as f64 / profile.step;
+    let stride = ratio.round();
+    (stride >= 1.0 && (ratio - stride).abs() < 1e-9).then_some(stride as usize)
 }
 
 /// Every `stride`-th jet of `profile` (same offsets, grid `stride` times coarser).
