@@ -10,7 +10,8 @@ use maglev_damping::model::Maglev;
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{
-    critical_speeds, stability_curve, Method, Outcome, StabilityPoint,
+    critical_speeds, route_differences, stability_curve, Method, Outcome, RouteDifference,
+    StabilityPoint, ROUTE_AGREEMENT,
 };
 use maglev_damping::timedomain::time_domain_zeta;
 use rayon::prelude::*;
@@ -73,6 +74,13 @@ struct Summary<'a> {
     points: &'a [StabilityPoint],
     /// With `--method both`: the largest |ζ_Floquet - ζ_Hill| over the speeds.
     max_route_difference: Option<f64>,
+    /// With `--method both`: the speeds where the routes differ by more than
+    /// `route_agreement` (or only one has modes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    route_differences: Option<Vec<RouteDifference>>,
+    /// The agreement tolerance of `route_differences`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    route_agreement: Option<f64>,
     time_domain: Vec<TimeDomainPoint>,
     /// With `--target-zeta`: the smallest added damping and the speed that binds.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -157,6 +165,7 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
             .filter_map(|(f, h)| Some((f.least_damped()?.zeta - h.least_damped()?.zeta).abs()))
             .fold(0.0, f64::max)
     });
+    let differences = (curves.len() == 2).then(|| route_differences(&curves[0], &curves[1]));
     let points: Vec<StabilityPoint> = curves.concat();
     let time_domain: Vec<TimeDomainPoint> = td_speeds
         .par_iter()
@@ -166,12 +175,15 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     let dir = prepare_output_dir(&out_dir(&a.out, "stability", &case))?;
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
     let batch = OutputBatch::begin();
-    table(&points).write(&dir.join("stability.csv"))?;
+    let flagged: Vec<f64> = differences.iter().flatten().map(|d| d.speed_m_s).collect();
+    table(&points, &flagged).write(&dir.join("stability.csv"))?;
     let summary = Summary {
         case: &case.name,
         critical_speeds_m_s: &critical,
         points: &points,
         max_route_difference,
+        route_agreement: differences.as_ref().map(|_| ROUTE_AGREEMENT),
+        route_differences: differences,
         time_domain,
         added_damping,
     };
@@ -231,6 +243,9 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         if let Some(d) = max_route_difference {
             eprintln!("largest |ζ_Floquet - ζ_Hill| over the speeds: {d:.2e}");
         }
+        for d in summary.route_differences.iter().flatten() {
+            eprintln!("routes differ at {} m/s: {}", d.speed_m_s, d.reason);
+        }
     }
     Ok(())
 }
@@ -260,7 +275,9 @@ fn time_domain_point(model: &Maglev, v: f64) -> TimeDomainPoint {
     }
 }
 
-fn table(points: &[StabilityPoint]) -> CsvTable {
+/// The CSV table: one row per mode (or per point without modes); `flagged` lists the speeds
+/// where the routes differ (`routes_differ` = yes).
+fn table(points: &[StabilityPoint], flagged: &[f64]) -> CsvTable {
     let mut t = CsvTable::new([
         "speed_m_s",
         "gap_m",
@@ -273,9 +290,16 @@ fn table(points: &[StabilityPoint]) -> CsvTable {
         "dominant_dofs",
         "method",
         "outcome",
+        "routes_differ",
+        "note",
     ]);
     for p in points {
         let method = CsvValue::from(format!("{:?}", p.method).to_lowercase());
+        let differ = CsvValue::from(if flagged.contains(&p.speed_m_s) {
+            "yes"
+        } else {
+            "no"
+        });
         match &p.outcome {
             Outcome::Modes { modes } => {
                 for m in modes {
@@ -290,12 +314,9 @@ fn table(points: &[StabilityPoint]) -> CsvTable {
                         (if m.ambiguous { "yes" } else { "no" }).into(),
                         m.dominant().into(),
                         method.clone(),
-                        (if m.static_instability {
-                            "static_instability"
-                        } else {
-                            "modes"
-                        })
-                        .into(),
+                        m.tag().into(),
+                        differ.clone(),
+                        m.ambiguity.clone().map_or(CsvValue::Empty, CsvValue::from),
                     ]);
                 }
             }
@@ -306,6 +327,11 @@ fn table(points: &[StabilityPoint]) -> CsvTable {
                     "no_equilibrium"
                 };
                 let e = CsvValue::Empty;
+                let note = match &p.outcome {
+                    Outcome::Failed { message } => message.clone(),
+                    Outcome::NoEquilibrium { reason } => reason.clone(),
+                    Outcome::Modes { .. } => String::new(),
+                };
                 t.push(vec![
                     p.speed_m_s.into(),
                     p.gap_m.into(),
@@ -318,6 +344,8 @@ fn table(points: &[StabilityPoint]) -> CsvTable {
                     e,
                     method.clone(),
                     tag.into(),
+                    differ.clone(),
+                    note.into(),
                 ]);
             }
         }

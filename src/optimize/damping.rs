@@ -12,7 +12,7 @@
 
 use crate::model::Maglev;
 use crate::stability::curve::HILL_HARMONICS;
-use crate::stability::hill::hill_modes;
+use crate::stability::hill::hill_modes_adaptive;
 use crate::steady::{equilibrium_gap, Equilibrium};
 use rayon::prelude::*;
 
@@ -91,7 +91,9 @@ fn zetas(model: &Maglev, speeds: &[f64], eq: &[Option<(f64, f64)>], c: f64) -> V
         .zip(eq)
         .map(|(&v, e)| {
             let (gap, omega) = (*e)?;
-            let modes = hill_modes(&m, v, gap, HILL_HARMONICS, None, omega).ok();
+            let modes = hill_modes_adaptive(&m, v, gap, HILL_HARMONICS, omega)
+                .ok()
+                .map(|(modes, _)| modes);
             Some(
                 modes
                     .and_then(|ms| ms.iter().map(|m| m.zeta).min_by(f64::total_cmp))

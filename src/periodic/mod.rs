@@ -14,7 +14,8 @@
 //! $\mu = e^{\lambda T}$ (for $S \ne I$: periodic up to the shift). The exponents are defined
 //! modulo $i\Omega$, $\Omega = 2\pi/T$:
 //! $$ \lambda = \frac{\ln|\mu| + i(\arg\mu + 2\pi k)}{T}, $$
-//! with $k$ chosen by a [`BranchRule`]. See [`floquet`], [`damping_factor`], [`frequency_hz`].
+//! with $k$ chosen by a [`BranchRule`], or from the harmonics of the solution's periodic part
+//! ([`branch_from_harmonics`]: the physical copy carries the most energy). See [`floquet`], [`damping_factor`], [`frequency_hz`].
 //!
 //! # Hill route
 //! With $A(t) = \sum_k A_k e^{ik\Omega t}$ and $x = e^{\lambda t}\sum_m c_m e^{im\Omega t}$,
@@ -30,6 +31,7 @@
 //! Integration failures, eigen-solver failures and zero multipliers are [`PeriodicError`];
 //! dimension mismatches are programmer errors and panic.
 
+mod branch;
 mod floquet;
 mod fourier;
 mod hill;
@@ -39,6 +41,9 @@ pub mod reference;
 #[cfg(test)]
 mod tests;
 
+pub use branch::{
+    branch_from_harmonics, periodic_part_harmonics, Branch, Multiplier, BRANCH_AMBIGUITY,
+};
 pub use floquet::{damping_factor, floquet, floquet_exponent, frequency_hz, BranchRule, Floquet};
 pub use fourier::{fourier_coefficients, FourierSeries};
 pub use hill::{hill, hill_matrix, reduce_exponent, Hill};

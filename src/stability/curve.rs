@@ -41,10 +41,12 @@ pub enum Method {
     Hill,
 }
 
-/// Largest truncation of the Hill route in curves (adaptive: K = 2 where it has converged, see
-/// [`hill_modes_adaptive`]): K = 4 agrees with Floquet to < 1e-7 in ζ over 5-60 m/s for the
-/// report's cases (tests/hill.rs).
-pub const HILL_HARMONICS: usize = 4;
+/// Largest truncation of the Hill route in curves (adaptive: K = 2, then 4, then 8 while the
+/// outermost harmonics hold too much energy, see [`hill_modes_adaptive`]): K = 4 agrees with
+/// Floquet to < 1e-7 in ζ over 5-60 m/s for the report's cases (tests/hill.rs); below about
+/// 3 m/s the heave frequency exceeds the coil-passing frequency and K = 8 is needed for 1e-6
+/// (measured at 2.4-2.6 m/s: K = 4 errs by 2e-5, K = 7 by 3e-7).
+pub const HILL_HARMONICS: usize = 8;
 
 /// What one speed point produced.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -225,6 +227,64 @@ pub fn critical_speeds(
                     .map_or(f64::NAN, |m| m.zeta)
             };
             brent_root(f, a, b, CRITICAL_SPEED_TOL)
+        })
+        .collect()
+}
+
+/// Largest `|ζ_Floquet - ζ_Hill|` of the least-damped mode at which the two routes agree: the
+/// agreement the tests demand of them (tests/hill.rs, tests/stability.rs); a larger
+/// difference marks the point.
+pub const ROUTE_AGREEMENT: f64 = 1e-6;
+
+/// A speed where the Floquet and Hill routes disagree.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct RouteDifference {
+    /// Speed (m/s).
+    pub speed_m_s: f64,
+    /// Least-damped ζ of the Floquet route, when it has modes.
+    pub zeta_floquet: Option<f64>,
+    /// Least-damped ζ of the Hill route, when it has modes.
+    pub zeta_hill: Option<f64>,
+    /// Why the point is marked.
+    pub reason: String,
+}
+
+/// The speeds of two curves over the same speeds (Floquet, Hill) whose least-damped ζ differ by
+/// more than [`ROUTE_AGREEMENT`], or where one route has modes and the other not.
+pub fn route_differences(
+    floquet: &[StabilityPoint],
+    hill: &[StabilityPoint],
+) -> Vec<RouteDifference> {
+    floquet
+        .iter()
+        .zip(hill)
+        .filter_map(|(f, h)| {
+            let (zf, zh) = (
+                f.least_damped().map(|m| m.zeta),
+                h.least_damped().map(|m| m.zeta),
+            );
+            let ambiguous = |p: &StabilityPoint| p.least_damped().is_some_and(|m| m.ambiguous);
+            let reason = match (zf, zh) {
+                (Some(a), Some(b)) if (a - b).abs() > ROUTE_AGREEMENT => {
+                    let mut r = format!(
+                        "|ζ_Floquet - ζ_Hill| = {:.3e} > {ROUTE_AGREEMENT:e}",
+                        (a - b).abs()
+                    );
+                    if ambiguous(f) || ambiguous(h) {
+                        r.push_str(" (a route's mode is ambiguous)");
+                    }
+                    r
+                }
+                (Some(_), None) => "the Hill route has no modes".to_string(),
+                (None, Some(_)) => "the Floquet route has no modes".to_string(),
+                _ => return None,
+            };
+            Some(RouteDifference {
+                speed_m_s: f.speed_m_s,
+                zeta_floquet: zf,
+                zeta_hill: zh,
+                reason,
+            })
         })
         .collect()
 }

@@ -18,12 +18,15 @@
 //! two agree to ~1e-12 in ζ (measured at 5-60 m/s, see benches/README.md).
 
 use super::linear::LinearModel;
-use super::modes::{identify_modes, Mode};
+use super::modes::{match_dofs, mode_from_branch, Mode};
 use super::StabilityError;
 use crate::geometry::Dof;
 use crate::ode::{integrate, OdeSystem, Options};
-use crate::periodic::{monodromy, PeriodicError, PeriodicSystem};
-use faer::Mat;
+use crate::periodic::{
+    branch_from_harmonics, floquet_exponent, monodromy, periodic_part_harmonics, BranchRule,
+    Multiplier, PeriodicError, PeriodicSystem,
+};
+use faer::{c64, Mat};
 
 /// Relative and absolute tolerance of the monodromy integration (scaled state). 1e-10 moves ζ
 /// by < 2e-11 from 1e-11 or 1e-12 (measured at 5, 25, 60 m/s) with 20 % fewer steps.
@@ -155,6 +158,8 @@ pub fn monodromy_matrix_dense(
 /// `n x n` matrix `W` (column-major, one state vector for DOP853).
 struct Modal<'a, 'b> {
     lin: &'b LinearModel<'a>,
+    /// Number of state vectors integrated side by side (`n` for the monodromy).
+    cols: usize,
     /// `-R / ℓ_m`.
     decay: Vec<f64>,
     /// `1 / ℓ_m`.
@@ -188,6 +193,7 @@ impl<'a, 'b> Modal<'a, 'b> {
         let vehicle = &lin.model().vehicle;
         Modal {
             lin,
+            cols: lin.dim(),
             decay: ell.iter().map(|l| -r / l).collect(),
             inv_ell: ell.iter().map(|l| 1.0 / l).collect(),
             sc: scale[0],
@@ -210,8 +216,7 @@ impl<'a, 'b> Modal<'a, 'b> {
 
 impl OdeSystem for Modal<'_, '_> {
     fn dim(&self) -> usize {
-        let n = self.lin.dim();
-        n * n
+        self.lin.dim() * self.cols
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
@@ -277,8 +282,18 @@ impl OdeSystem for Modal<'_, '_> {
     }
 }
 
+/// Samples per period of the eigensolutions whose harmonics choose the branch of `Im λ`.
+pub const BRANCH_SAMPLES: usize = 32;
+/// Harmonics `|k| <= BRANCH_HARMONICS` of the periodic part compared for the branch
+/// (`2 K < N`; the periodic part of a displacement is smooth and its harmonics fall off fast).
+pub const BRANCH_HARMONICS: usize = 8;
+
 /// Floquet modes of the linear model; `omega_ref` (rad/s) is the quasi-static heave frequency
-/// used for the branch of `Im λ` and for the mode-energy weights.
+/// used for the mode-energy weights and as the potential-energy weight of the harmonics.
+///
+/// Each dof's matched eigenvector ([`match_dofs`]) is integrated over one period
+/// ([`eigen_trajectories`]); the harmonics of its displacement's periodic part choose the
+/// branch of `Im λ` ([`branch_from_harmonics`]).
 pub fn floquet_modes(
     lin: &LinearModel,
     omega_ref: f64,
@@ -289,12 +304,88 @@ pub fn floquet_modes(
     let liouville_residual = liouville(lin, &phi);
     let evd = m.eigen().map_err(|_| StabilityError::Eigen { dim: n })?;
     let mu: Vec<_> = (0..n).map(|k| evd.S().column_vector()[k]).collect();
-    let modes = identify_modes(lin, &mu, evd.U(), omega_ref)?;
+    let u = evd.U();
+    let matches = match_dofs(lin, &mu, u, omega_ref)?;
+    let vectors: Vec<Vec<c64>> = matches
+        .iter()
+        .map(|m| (0..n).map(|i| u[(i, m.eig)]).collect())
+        .collect();
+    let samples = eigen_trajectories(lin, omega_ref, tol, &vectors, BRANCH_SAMPLES)?;
+    let omega = std::f64::consts::TAU / lin.period;
+    let modes = matches
+        .iter()
+        .zip(&samples)
+        .enumerate()
+        .map(|(a, (m, x))| {
+            let lambda0 = floquet_exponent(mu[m.eig], lin.period, BranchRule::Principal)?;
+            let coeffs = periodic_part_harmonics(lambda0, lin.period, &x[a], BRANCH_HARMONICS);
+            let kind = Multiplier::of(mu[m.eig]);
+            let branch = branch_from_harmonics(lambda0, omega, &coeffs, omega_ref, kind);
+            let name = lin.free[a].name();
+            let (part, runner_up) = (m.participation, m.runner_up);
+            let mut mode = mode_from_branch(name, &branch, kind, omega, part, runner_up);
+            mode.shares = m.shares.clone();
+            Ok(mode)
+        })
+        .collect::<Result<Vec<_>, StabilityError>>()?;
     Ok(FloquetModes {
         modes,
         dim: n,
         liouville_residual,
     })
+}
+
+/// The free dofs' displacements along the solutions `x(t) = Φ(t) v` of the linear model from
+/// the (complex, physical) vectors `vectors`, at `t_j = j T / samples`, `j < samples`:
+/// `out[v][a][j]` = `δq_a(t_j)`. Integrated like [`monodromy_matrix`] (modal coil
+/// coordinates, scaled), the real and imaginary parts as separate columns.
+pub fn eigen_trajectories(
+    lin: &LinearModel,
+    omega_ref: f64,
+    tol: f64,
+    vectors: &[Vec<c64>],
+    samples: usize,
+) -> Result<Vec<Vec<Vec<c64>>>, StabilityError> {
+    let (n, nc, nf) = (lin.dim(), lin.n_coils, lin.free.len());
+    let scale = state_scale(lin, omega_ref);
+    let mut sys = Modal::new(lin, &scale);
+    sys.cols = 2 * vectors.len();
+    let (v, _) = lin.window_modes();
+    // w0 = D^{-1} Pᵀ x0: the coil part in modal coordinates Vᵀ x0_c, then scaled.
+    let mut w = vec![0.0; n * sys.cols];
+    for (c, x0) in vectors.iter().enumerate() {
+        for part in 0..2 {
+            let col = &mut w[(2 * c + part) * n..(2 * c + part + 1) * n];
+            let pick = |z: c64| if part == 0 { z.re } else { z.im };
+            for (m, slot) in col.iter_mut().enumerate().take(nc) {
+                *slot = (0..nc).map(|i| v[i * nc + m] * pick(x0[i])).sum::<f64>() / scale[m];
+            }
+            for i in nc..n {
+                col[i] = pick(x0[i]) / scale[i];
+            }
+        }
+    }
+    let times: Vec<f64> = (0..samples)
+        .map(|j| j as f64 * lin.period / samples as f64)
+        .collect();
+    let mut out = vec![vec![vec![c64::new(0.0, 0.0); samples]; nf]; vectors.len()];
+    let mut j = 0;
+    let opts = Options {
+        rtol: tol,
+        atol: tol,
+        ..Options::default()
+    };
+    integrate(&mut sys, 0.0, &mut w, lin.period, &opts, &times, |_, y| {
+        for (c, dofs) in out.iter_mut().enumerate() {
+            for (a, x) in dofs.iter_mut().enumerate() {
+                let i = nc + a;
+                x[j] = c64::new(y[2 * c * n + i], y[(2 * c + 1) * n + i]) * scale[i];
+            }
+        }
+        j += 1;
+    })
+    .map_err(|e| StabilityError::Periodic(PeriodicError::from(e)))?;
+    Ok(out)
 }
 
 /// `ln|det Φ(T)| - ∫_0^T tr A(t) dt`, the latter by Gauss-Legendre on 8 panels of 8 points.

@@ -39,12 +39,13 @@
 //! `K^qs = K_{·,0} + G_00(0)` of the averaged model. Without `start`, `K = 0` is solved first
 //! and the root continued in `K`.
 
+pub mod branch;
 mod lu;
 pub mod system;
 
 pub use system::HillSystem;
 
-use super::modes::{mode, Mode};
+use super::modes::Mode;
 use super::StabilityError;
 use crate::geometry::Dof;
 use crate::model::Maglev;
@@ -127,6 +128,9 @@ pub fn hill_modes_of(
 
 /// Truncation tried first by [`hill_modes_adaptive`].
 pub const ADAPTIVE_FIRST_HARMONICS: usize = 2;
+/// Second truncation of [`hill_modes_adaptive`] (enough from about 5 m/s up in the report's
+/// cases); above it a system with more samples per period is built.
+pub const ADAPTIVE_MIDDLE_HARMONICS: usize = 4;
 
 /// [`hill_modes_adaptive`] keeps [`ADAPTIVE_FIRST_HARMONICS`] when every mode's
 /// [`truncation_share`] is below this. The ζ error of a truncation is of second order in the
@@ -137,9 +141,11 @@ pub const ADAPTIVE_SHARE: f64 = 1e-5;
 
 /// As [`hill_modes`] with the truncation chosen per point: the roots at `K = 0`, then at
 /// [`ADAPTIVE_FIRST_HARMONICS`]; kept when the outermost harmonics hold less than
-/// [`ADAPTIVE_SHARE`] of every mode's energy, else continued to `k_max` (checked against
-/// [`HILL_TRUNCATION_TOL`]). Returns the modes and the truncation used. Costs about a third of
-/// `k_max = 4` where `K = 2` suffices (`T(s)` has `(2K + 1)²` blocks).
+/// [`ADAPTIVE_SHARE`] of every mode's energy, else continued to
+/// [`ADAPTIVE_MIDDLE_HARMONICS`] and then to `k_max` by the same rule (the last checked against
+/// [`HILL_TRUNCATION_TOL`]). Every root is then made physical ([`branch::hill_mode`]: branch
+/// of `Im s`, least-damped member of a split pair). Returns the modes and the truncation used.
+/// Costs about a third of `K = 4` where `K = 2` suffices (`T(s)` has `(2K + 1)²` blocks).
 pub fn hill_modes_adaptive(
     model: &Maglev,
     speed: f64,
@@ -165,13 +171,18 @@ pub fn hill_modes_adaptive_from(
     omega_ref: f64,
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
     supported(model)?;
-    let s_per = samples_for(k_max);
+    // The ladder K = 2, 4, k_max (each at most k_max): the next truncation while any mode's
+    // outermost harmonics hold more than ADAPTIVE_SHARE of its energy. Truncations above
+    // ADAPTIVE_MIDDLE_HARMONICS get a system of their own (more samples per period); they are
+    // needed at low speed only, where the heave frequency exceeds the coil-passing one.
+    let k_mid = ADAPTIVE_MIDDLE_HARMONICS.min(k_max);
+    let s_per = samples_for(k_mid);
     let covers = model.vehicle.free_dofs.iter().all(|d| !d.is_rotation());
     let usable = profile
         .filter(|p| p.gap == gap && covers && system::grid_stride(model, p, s_per).is_some());
     let sys = match usable {
-        Some(p) => HillSystem::from_profile(model, speed, p, k_max, s_per),
-        None => HillSystem::new(model, speed, gap, k_max, s_per),
+        Some(p) => HillSystem::from_profile(model, speed, p, k_mid, s_per),
+        None => HillSystem::new(model, speed, gap, k_mid, s_per),
     };
     let k_lo = ADAPTIVE_FIRST_HARMONICS.min(k_max);
     let mut roots = initial_guesses(&sys, None, omega_ref);
@@ -180,48 +191,39 @@ pub fn hill_modes_adaptive_from(
             *r = find_root(&sys, *r, k)?;
         }
     }
-    let mut k = k_lo;
-    let shares: Vec<f64> = roots
-        .iter()
-        .map(|r| truncation_share(&sys, *r, k_lo, omega_ref))
-        .collect();
-    if k_lo == k_max && k_lo >= 1 {
-        if let Some(share) = shares
-            .iter()
-            .copied()
-            .find(|s| s.is_nan() || *s > HILL_TRUNCATION_TOL)
-        {
-            return Err(StabilityError::HillTruncation {
-                harmonics: k_lo,
-                share,
-                tolerance: HILL_TRUNCATION_TOL,
-            });
-        }
-    }
-    if k_lo < k_max && !shares.iter().all(|s| *s <= ADAPTIVE_SHARE) {
-        for r in roots.iter_mut() {
-            *r = find_root(&sys, *r, k_max)?;
-        }
-        k = k_max;
-        for r in &roots {
-            let share = truncation_share(&sys, *r, k, omega_ref);
-            if share.is_nan() || share > HILL_TRUNCATION_TOL {
-                return Err(StabilityError::HillTruncation {
-                    harmonics: k,
-                    share,
-                    tolerance: HILL_TRUNCATION_TOL,
-                });
+    let converged = |sys: &HillSystem, roots: &[c64], k: usize| {
+        roots.iter().enumerate().all(|(a, r)| {
+            match branch::physical_root(sys, *r, k, a, omega_ref) {
+                Ok((s, _)) => truncation_share(sys, s, k, omega_ref) <= ADAPTIVE_SHARE,
+                Err(_) => false,
             }
+        })
+    };
+    let mut k = k_lo;
+    if k_lo < k_mid && !converged(&sys, &roots, k_lo) {
+        k = k_mid;
+        for r in roots.iter_mut() {
+            *r = find_root(&sys, *r, k)?;
         }
     }
-    let modes = roots
-        .iter()
-        .enumerate()
-        .map(|(a, root)| {
-            let part = participation(&sys, *root, k, omega_ref);
-            mode(sys.free[a].name(), *root, part[a], 0.0)
-        })
-        .collect();
+    let high;
+    let mut sys = &sys;
+    if k == k_mid && k_mid < k_max && !converged(sys, &roots, k) {
+        k = k_max;
+        high = HillSystem::new(model, speed, gap, k, samples_for(k));
+        sys = &high;
+        for r in roots.iter_mut() {
+            *r = find_root(sys, *r, k)?;
+        }
+    }
+    let mut modes = Vec::with_capacity(roots.len());
+    for (a, root) in roots.iter().enumerate() {
+        let (s, m) = branch::hill_mode(sys, *root, k, a, omega_ref)?;
+        if k >= 1 {
+            check_truncation(sys, s, k, omega_ref)?;
+        }
+        modes.push(m);
+    }
     Ok((modes, k))
 }
 
@@ -253,19 +255,12 @@ fn continuation(
         let mut modes = Vec::with_capacity(sys.n_free());
         for (a, s0) in starts.iter_mut().enumerate() {
             let root = find_root(sys, *s0, k)?;
+            let (root, m) = branch::hill_mode(sys, root, k, a, omega_ref)?;
             *s0 = root;
             if k >= 1 && k == sys.k_max {
-                let share = truncation_share(sys, root, k, omega_ref);
-                if share.is_nan() || share > HILL_TRUNCATION_TOL {
-                    return Err(StabilityError::HillTruncation {
-                        harmonics: k,
-                        share,
-                        tolerance: HILL_TRUNCATION_TOL,
-                    });
-                }
+                check_truncation(sys, root, k, omega_ref)?;
             }
-            let part = participation(sys, root, k, omega_ref);
-            modes.push(mode(sys.free[a].name(), root, part[a], 0.0));
+            modes.push(m);
         }
         out.push(modes);
     }
@@ -299,9 +294,32 @@ pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> 
         .collect()
 }
 
+/// Fails the point when the outermost harmonics of `root`'s null vector hold more than
+/// [`HILL_TRUNCATION_TOL`] of its energy.
+fn check_truncation(
+    sys: &HillSystem,
+    root: c64,
+    harmonics: usize,
+    omega_ref: f64,
+) -> Result<(), StabilityError> {
+    let share = truncation_share(sys, root, harmonics, omega_ref);
+    if share.is_nan() || share > HILL_TRUNCATION_TOL {
+        return Err(StabilityError::HillTruncation {
+            harmonics,
+            share,
+            tolerance: HILL_TRUNCATION_TOL,
+        });
+    }
+    Ok(())
+}
+
 /// Secant iteration on the characteristic function from `s0`, truncation `harmonics`.
 pub fn find_root(sys: &HillSystem, s0: c64, harmonics: usize) -> Result<c64, StabilityError> {
-    let f = |s: c64| sys.characteristic(s, harmonics);
+    secant(|s: c64| sys.characteristic(s, harmonics), s0)
+}
+
+/// Secant iteration on `f` (value and residual scale) from `s0`.
+fn secant(f: impl Fn(c64) -> (c64, f64), s0: c64) -> Result<c64, StabilityError> {
     let h = 1e-4 * s0.norm().max(1e-3);
     let (mut x0, mut x1) = (s0, s0 + c64::new(h, h));
     let mut f0 = f(x0).0;
@@ -368,7 +386,7 @@ pub fn truncation_share(sys: &HillSystem, root: c64, harmonics: usize, omega_ref
 
 /// Mechanical-energy participation of each dof in the null vector `p` of `T(root)`:
 /// `E_a = ½ m_a Σ_k (|s + ikΩ|² + ω_ref²) |p_{a,k}|²`, normalised to sum 1.
-fn participation(sys: &HillSystem, root: c64, harmonics: usize, omega_ref: f64) -> Vec<f64> {
+fn participation_of(sys: &HillSystem, root: c64, harmonics: usize, omega_ref: f64) -> Vec<f64> {
     let nf = sys.n_free();
     if nf == 1 {
         // One dof: all the mechanical energy is in it (no need to solve for the null vector).

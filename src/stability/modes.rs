@@ -1,17 +1,27 @@
-//! Mode identification: which Floquet (or Hill) eigenvalue belongs to which degree of freedom.
+//! Mode identification: which Floquet (or Hill) eigenvalue belongs to which degree of freedom,
+//! and on which branch of `Im λ` its exponent lies.
 //!
 //! For an eigenvector `v = [δi | δq | δq']` the energy-like weights are
 //! `E_e = ½ L0 Σ_k |δi_k|²` (coils) and `E_a = ½ m_a (|δq'_a|² + ω_ref² |δq_a|²)` (dof `a`);
 //! the participation of dof `a` is `E_a / (E_e + Σ_b E_b)`. Among the eigenvalues with
 //! `Im μ >= 0` (one of each conjugate pair), the free dofs are matched to distinct eigenvalues
-//! by descending participation ([`identify_modes`]). The runner-up participation is kept: when it is close to the winner the
-//! identification is ambiguous and is reported as such. Each mode also lists the shares of
-//! every free dof (its dominant dofs) and whether it is a static instability.
+//! by descending participation ([`match_dofs`]). The runner-up participation is kept: when it
+//! is close to the winner the identification is ambiguous and is reported as such. Each mode
+//! also lists the shares of every free dof (its dominant dofs).
+//!
+//! Real multipliers. Inside a parametric-resonance tongue (`ω ≈ jΩ/2`) a dof's conjugate pair
+//! splits into two real multipliers of one sign, and a static instability is a real pair
+//! `μ > 1 > μ'` (a saddle). Either way the dof owns two real eigenvalues of similar
+//! participation; the **least damped** (largest `|μ|`) decides stability and is reported.
+//!
+//! Branch. The exponent's copy `λ + ikΩ` is chosen from the harmonics of the mode's periodic
+//! part ([`crate::periodic::branch`]); a real multiplier whose dominant harmonic pair is not
+//! `k = 0` is a parametric resonance (frequency `jΩ/2`), a parametric instability when
+//! `|μ| > 1`; a real growing exponent at `k = 0` is a static instability.
 
 use super::linear::LinearModel;
 use super::StabilityError;
-use crate::geometry::Dof;
-use crate::periodic::{damping_factor, floquet_exponent, frequency_hz, BranchRule};
+use crate::periodic::{damping_factor, frequency_hz, Branch, Multiplier};
 use faer::{c64, MatRef};
 
 /// Runner-up / winner participation ratio above which a mode identification is ambiguous.
@@ -26,7 +36,7 @@ pub const DOMINANT_SHARE: f64 = 0.1;
 pub const REAL_EXPONENT: f64 = 1e-9;
 
 /// The energy share of one degree of freedom in a mode.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct DofShare {
     /// The dof.
     pub dof: String,
@@ -35,13 +45,13 @@ pub struct DofShare {
 }
 
 /// One mode of the linearised motion.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Mode {
     /// The degree of freedom the mode is attributed to (one mode per free dof).
     pub dof: String,
     /// Real part of the exponent λ (1/s).
     pub exponent_re: f64,
-    /// Imaginary part of the exponent λ (rad/s), on the branch nearest the reference frequency.
+    /// Imaginary part of the exponent λ (rad/s), on the branch of the dominant harmonic.
     pub exponent_im: f64,
     /// Damping factor ζ = -Re λ / |λ|.
     pub zeta: f64,
@@ -51,10 +61,20 @@ pub struct Mode {
     pub participation: f64,
     /// Participation of the next-best eigenvalue in the same dof.
     pub runner_up: f64,
-    /// The identification is ambiguous (runner-up / winner > [`AMBIGUITY_RATIO`]).
+    /// The identification is ambiguous: runner-up / winner > [`AMBIGUITY_RATIO`], or two
+    /// harmonics of the periodic part hold comparable energy
+    /// ([`crate::periodic::BRANCH_AMBIGUITY`]); `ambiguity` says which.
     pub ambiguous: bool,
+    /// Why the mode is ambiguous, when it is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ambiguity: Option<String>,
     /// A real, growing exponent: static instability (negative stiffness), ζ = -1.
     pub static_instability: bool,
+    /// The dof's pair has split onto the real axis of the multipliers (a parametric-resonance
+    /// tongue): the mode oscillates at exactly `jΩ/2` and the least-damped member is reported.
+    pub parametric_resonance: bool,
+    /// A parametric resonance with `|μ| > 1`: the motion grows at `jΩ/2`.
+    pub parametric_instability: bool,
     /// Energy shares of every free dof in this mode, largest first.
     pub shares: Vec<DofShare>,
 }
@@ -76,20 +96,50 @@ impl Mode {
             names.join("+")
         }
     }
+
+    /// The outcome tag of the mode in tables: `static_instability`, `parametric_instability`,
+    /// `parametric_resonance` or `modes`.
+    pub fn tag(&self) -> &'static str {
+        if self.static_instability {
+            "static_instability"
+        } else if self.parametric_instability {
+            "parametric_instability"
+        } else if self.parametric_resonance {
+            "parametric_resonance"
+        } else {
+            "modes"
+        }
+    }
 }
 
-/// Identify one mode per free dof from multipliers `mu` and right eigenvectors `u` (columns).
+/// The eigenvalue matched to one free dof by [`match_dofs`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Match {
+    /// Index of the eigenvalue in the given multipliers.
+    pub eig: usize,
+    /// Energy participation of the dof in it.
+    pub participation: f64,
+    /// Best participation of the dof in any other eigenvalue (not the real partner of a split
+    /// pair or a saddle).
+    pub runner_up: f64,
+    /// Energy shares of every free dof, largest first.
+    pub shares: Vec<DofShare>,
+}
+
+/// Match every free dof to a distinct eigenvalue from multipliers `mu` and right eigenvectors
+/// `u` (columns), by the energy shares of the module docs.
 ///
-/// Every eigenvalue with `Im μ >= 0` gets the energy shares of the module docs. Dofs are then
-/// matched to distinct eigenvalues greedily by descending share (the strongest pair first), so
-/// two dofs of one coupled motion get the two eigenvalues of that motion. A real exponent pair
-/// `±σ` (a saddle) has two candidates of similar share: the growing one is reported.
-pub fn identify_modes(
+/// Dofs are matched greedily by descending share (the strongest pair first), so two dofs of
+/// one coupled motion get the two eigenvalues of that motion. Where the matched multiplier is
+/// real, the untaken real multiplier of the same sign with the largest `|μ|` among those with
+/// a comparable share (at least [`AMBIGUITY_RATIO`] of it) replaces it: the least-damped
+/// member of a split pair, the growing member of a saddle.
+pub fn match_dofs(
     lin: &LinearModel,
     mu: &[c64],
     u: MatRef<'_, c64>,
     omega_ref: f64,
-) -> Result<Vec<Mode>, StabilityError> {
+) -> Result<Vec<Match>, StabilityError> {
     let (n, nf) = (lin.n_coils, lin.free.len());
     let l0 = lin.model().guideway.self_inductance;
     // Diagonal of the mass matrix (the generalised masses without a centre-of-mass offset).
@@ -115,7 +165,71 @@ pub fn identify_modes(
             (k, e_dofs.iter().map(|e| e / total).collect())
         })
         .collect();
-    // Greedy matching of dofs to distinct eigenvalues.
+    let (chosen, mut taken) = greedy_match(&weights, nf);
+    let real = |k: usize| mu[k].im == 0.0;
+    let same_sign = |k: usize, k2: usize| real(k2) && (mu[k].re > 0.0) == (mu[k2].re > 0.0);
+    let mut out = Vec::with_capacity(nf);
+    for (a, dof) in lin.free.iter().enumerate() {
+        let Some(mut w) = chosen[a] else {
+            return Err(StabilityError::NoMode {
+                dof: dof.name().to_string(),
+            });
+        };
+        let mut partner = None;
+        if real(weights[w].0) {
+            // The dof's other real eigenvalue of the same sign, if one has a comparable share.
+            let part = weights[w].1[a];
+            let (k, best) = (weights[w].0, w);
+            let candidates = weights.iter().enumerate().filter(|(w2, (k2, s))| {
+                *w2 != best && same_sign(k, *k2) && s[a] >= AMBIGUITY_RATIO * part
+            });
+            if let Some((w2, _)) = candidates
+                .clone()
+                .max_by(|x, y| x.1 .1[a].total_cmp(&y.1 .1[a]))
+            {
+                partner = Some(w2);
+            }
+            let least_damped = candidates
+                .filter(|(w2, _)| !taken[*w2])
+                .max_by(|x, y| mu[x.1 .0].norm().total_cmp(&mu[y.1 .0].norm()));
+            if let Some((w2, _)) = least_damped {
+                if mu[weights[w2].0].norm() > mu[k].norm() {
+                    taken[w] = false;
+                    taken[w2] = true;
+                    partner = Some(w);
+                    w = w2;
+                }
+            }
+        }
+        let runner_up = weights
+            .iter()
+            .enumerate()
+            .filter(|(w2, _)| *w2 != w && Some(*w2) != partner)
+            .map(|(_, (_, s))| s[a])
+            .fold(0.0, f64::max);
+        let mut shares: Vec<DofShare> = lin
+            .free
+            .iter()
+            .zip(&weights[w].1)
+            .map(|(d, s)| DofShare {
+                dof: d.name().to_string(),
+                share: *s,
+            })
+            .collect();
+        shares.sort_by(|x, y| y.share.total_cmp(&x.share));
+        out.push(Match {
+            eig: weights[w].0,
+            participation: weights[w].1[a],
+            runner_up,
+            shares,
+        });
+    }
+    Ok(out)
+}
+
+/// Greedy matching of `nf` dofs to distinct candidates by descending share: the chosen
+/// candidate of each dof and which candidates are taken.
+fn greedy_match(weights: &[(usize, Vec<f64>)], nf: usize) -> (Vec<Option<usize>>, Vec<bool>) {
     let mut pairs: Vec<(usize, usize, f64)> = weights
         .iter()
         .enumerate()
@@ -130,71 +244,13 @@ pub fn identify_modes(
             taken[w] = true;
         }
     }
-    let mut modes = Vec::with_capacity(nf);
-    for (a, dof) in lin.free.iter().enumerate() {
-        let Some(mut w) = chosen[a] else {
-            return Err(StabilityError::NoMode {
-                dof: dof.name().to_string(),
-            });
-        };
-        // A real positive multiplier is a real exponent (Im λ = 0): the principal branch, whatever
-        // the reference frequency (else a static instability could land on Im λ = ±2π/T).
-        let real_positive = |k: usize| mu[k].im == 0.0 && mu[k].re > 0.0;
-        let rule_for = |k: usize| {
-            if *dof == Dof::Z && !real_positive(k) {
-                BranchRule::NearestFrequency(omega_ref)
-            } else {
-                BranchRule::Principal
-            }
-        };
-        let mut lambda = floquet_exponent(mu[weights[w].0], lin.period, rule_for(weights[w].0))?;
-        // A saddle: prefer the growing member of the real pair, when the other is free.
-        if lambda.im.abs() <= REAL_EXPONENT * lambda.norm() && lambda.re < 0.0 {
-            let part = weights[w].1[a];
-            for (w2, (k2, shares)) in weights.iter().enumerate() {
-                if taken[w2] || shares[a] < AMBIGUITY_RATIO * part {
-                    continue;
-                }
-                let l2 = floquet_exponent(mu[*k2], lin.period, rule_for(*k2))?;
-                if l2.im.abs() <= REAL_EXPONENT * l2.norm() && l2.re > 0.0 {
-                    taken[w] = false;
-                    taken[w2] = true;
-                    (w, lambda) = (w2, l2);
-                    break;
-                }
-            }
-        }
-        let part = weights[w].1[a];
-        // The runner-up among the other eigenvalues; for a saddle not its own real partner.
-        let real = |k: usize| mu[k].im == 0.0 && mu[k].re > 0.0;
-        let k = weights[w].0;
-        let saddle = real(k) && mu[k].norm() > 1.0;
-        let partner = |k2: usize| saddle && real(k2) && mu[k2].norm() < 1.0;
-        let runner_up = weights
-            .iter()
-            .enumerate()
-            .filter(|(w2, (k2, _))| *w2 != w && !partner(*k2))
-            .map(|(_, (_, s))| s[a])
-            .fold(0.0, f64::max);
-        let mut shares: Vec<DofShare> = lin
-            .free
-            .iter()
-            .zip(&weights[w].1)
-            .map(|(d, s)| DofShare {
-                dof: d.name().to_string(),
-                share: *s,
-            })
-            .collect();
-        shares.sort_by(|x, y| y.share.total_cmp(&x.share));
-        let mut m = mode(dof.name(), lambda, part, runner_up);
-        m.shares = shares;
-        modes.push(m);
-    }
-    Ok(modes)
+    (chosen, taken)
 }
 
-/// A mode from its exponent and participations (shares: the attributed dof only).
+/// A mode from its exponent and participations (shares: the attributed dof only), with no
+/// branch information (the exponent is taken as given, complex kind).
 pub fn mode(dof: &str, lambda: c64, participation: f64, runner_up: f64) -> Mode {
+    let ambiguous = runner_up > AMBIGUITY_RATIO * participation;
     Mode {
         dof: dof.to_string(),
         exponent_re: lambda.re,
@@ -203,11 +259,46 @@ pub fn mode(dof: &str, lambda: c64, participation: f64, runner_up: f64) -> Mode 
         frequency_hz: frequency_hz(lambda),
         participation,
         runner_up,
-        ambiguous: runner_up > AMBIGUITY_RATIO * participation,
+        ambiguous,
+        ambiguity: ambiguous.then(|| identification_reason(runner_up, participation)),
         static_instability: lambda.re > 0.0 && lambda.im.abs() <= REAL_EXPONENT * lambda.norm(),
+        parametric_resonance: false,
+        parametric_instability: false,
         shares: vec![DofShare {
             dof: dof.to_string(),
             share: participation,
         }],
     }
+}
+
+/// A mode from a chosen [`Branch`] of a multiplier of kind `kind`; `omega` is `Ω = 2π/T`.
+pub fn mode_from_branch(
+    dof: &str,
+    branch: &Branch,
+    kind: Multiplier,
+    omega: f64,
+    participation: f64,
+    runner_up: f64,
+) -> Mode {
+    let mut m = mode(dof, branch.lambda, participation, runner_up);
+    let parametric = kind != Multiplier::Complex && branch.parametric;
+    m.parametric_resonance = parametric;
+    m.parametric_instability = parametric && branch.lambda.re > 0.0;
+    m.static_instability = !parametric && m.static_instability;
+    if let Some(reason) = branch.ambiguity_reason(omega) {
+        m.ambiguous = true;
+        m.ambiguity = Some(match m.ambiguity.take() {
+            Some(first) => format!("{first}; {reason}"),
+            None => reason,
+        });
+    }
+    m
+}
+
+/// The reason text of an ambiguous identification.
+fn identification_reason(runner_up: f64, participation: f64) -> String {
+    format!(
+        "identification: another eigenvalue holds {:.3} of this one's energy participation (> {AMBIGUITY_RATIO})",
+        runner_up / participation
+    )
 }

@@ -38,8 +38,7 @@ fn as_stability_point(row: &PointRow, spec: &GridSpec) -> StabilityPoint {
                 participation: f64::NAN,
                 runner_up: f64::NAN,
                 ambiguous: row.ambiguous.unwrap_or(false),
-                static_instability: false,
-                shares: Vec::new(),
+                ..Mode::default()
             }],
         },
         None => Outcome::Failed {

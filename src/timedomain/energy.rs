@@ -13,8 +13,10 @@
 //! ```
 //! The residual `W_p - (right-hand side)` vanishes for the exact solution; it measures the
 //! integration error and is reported relative to the dissipated energy `W_R + E_out + W_c`.
-//! The vertical work `∫ Q_z ż dt` is reported too (positive: the vertical motion gives energy
-//! to the coils, i.e. is damped).
+//! The vertical work `∫ Q_z ż dt` is reported too: the work of the lift on the vertical
+//! motion. Positive means the vertical motion gains energy from the magnetic field (the
+//! suspension pumps it: negative damping); negative means the coils take energy from it
+//! (damped).
 
 /// Energy terms accumulated over a run (J).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -27,7 +29,8 @@ pub struct EnergyBudget {
     pub carried_out: f64,
     /// `∫ c ż² dt` of the added damper.
     pub damper_loss: f64,
-    /// `∫ Q_z ż dt`, work of the lift on the vertical motion.
+    /// `∫ Q_z ż dt`, work of the lift on the vertical motion (positive: the motion gains
+    /// energy, i.e. negative damping).
     pub vertical_work: f64,
     /// Stored magnetic energy at the start.
     pub stored_start: f64,

@@ -1,0 +1,197 @@
+//! The Hill route's roots made physical: the branch of `Im s` from the null vector's
+//! harmonics, and the least-damped root of a dof where its pair has split.
+//!
+//! A root `s` of `det T(s)` is defined modulo `iΩ` only in the untruncated system; the
+//! truncation `|k| <= K` is centred on the root it is solved at, so a root whose null vector
+//! is dominated by harmonic `k* ≠ 0` is solved again from `s + ik*Ω` ([`physical_root`]),
+//! which centres the truncation on the physical copy. The choice itself is the Floquet
+//! route's rule ([`crate::periodic::branch_from_harmonics`]).
+//!
+//! Split pairs. Inside a parametric-resonance tongue a dof has two roots on the line
+//! `Im s = jΩ/2` with different real parts (the Floquet multipliers are real). Near such a
+//! line (within [`LINE_BAND`]` Ω`, [`AXIS_BAND`]` Ω` of the real axis) the deflated characteristic function `f(s) / (s - s₁)` is
+//! solved from either side of `s₁` for a second root `s₂` of the dof; when
+//! `|Re s₂ - Re s₁| > |Im s₂ - Im s₁|` the two are a split pair (outside a tongue the second
+//! root is the conjugate copy `jΩ - ω`, with the same real part), and the larger real part is
+//! reported, marked as a parametric resonance for `j >= 1`.
+
+use super::{participation_of, secant, HillSystem, Lu};
+use crate::periodic::{branch_from_harmonics, Branch, Multiplier};
+use crate::stability::modes::{mode_from_branch, Mode};
+use crate::stability::StabilityError;
+use faer::c64;
+
+/// Half-width (in units of `Ω`) of the band around the lines `Im s = jΩ/2`, `j >= 1`, where a
+/// split partner is searched for. A tongue's width in `ω` is of the order of the stiffness
+/// ripple over the mean (tens of per cent at low speed in the report's cases, where the
+/// heave root also moves by ~0.15 Ω between its split and unsplit forms); 0.25 covers it.
+pub const LINE_BAND: f64 = 0.25;
+/// The same for the real axis (`j = 0`), where a split pair is an overdamped or statically
+/// unstable pair: narrower, so that the ordinary heave root at high speed (`ω ≈ 0.1-0.2 Ω`)
+/// is not searched.
+pub const AXIS_BAND: f64 = 0.05;
+
+/// Starts of the partner search, as multiples of `max(|Re s₁|, 0.05 Ω)` along the real axis
+/// from `s₁` (both sides, nearest first: split members lie within a few `|Re s₁|`).
+const PARTNER_STARTS: [f64; 6] = [0.5, -0.5, 0.25, -0.25, 1.0, -1.0];
+
+/// Distance from a line `Im s = jΩ/2` (in units of `Ω`) within which a root is on it, i.e.
+/// a real multiplier: the truncation moves such roots off the line by ~1e-6 Ω (measured at
+/// 3.5 m/s, K = 4); a complex root this close to a line sits on a tongue's edge, where either
+/// reading gives the same ζ to ~1e-8.
+pub const ON_LINE: f64 = 1e-4;
+
+/// Re-centring steps of [`physical_root`] (one suffices unless the mode sits on a branch
+/// boundary, where the result is flagged ambiguous anyway).
+const MAX_RECENTRE: usize = 3;
+
+/// Null vector of `T(root)` by one step of inverse iteration from a fixed generic vector
+/// (the same as the participation weights use).
+pub fn null_vector(sys: &HillSystem, root: c64, harmonics: usize) -> Vec<c64> {
+    let dim = sys.n_free() * (2 * harmonics + 1);
+    let lu = Lu::new(sys.matrix(root, harmonics), dim);
+    let b: Vec<c64> = (0..dim).map(|i| c64::new(1.0, 0.1 * i as f64)).collect();
+    lu.solve(&b)
+}
+
+/// Harmonics `p_{a,k}`, `k = -K..K`, of dof `a` in the null vector `p`.
+fn dof_harmonics(sys: &HillSystem, p: &[c64], a: usize) -> Vec<c64> {
+    let nf = sys.n_free();
+    p.iter().skip(a).step_by(nf).copied().collect()
+}
+
+/// The branch of a root for dof `a` (complex kind: each harmonic its own candidate).
+fn branch_of(sys: &HillSystem, root: c64, harmonics: usize, a: usize, omega_ref: f64) -> Branch {
+    let p = null_vector(sys, root, harmonics);
+    let c = dof_harmonics(sys, &p, a);
+    branch_from_harmonics(root, sys.omega, &c, omega_ref, Multiplier::Complex)
+}
+
+/// The root of dof `a` centred on its dominant harmonic: re-solved from `s + ik*Ω` until the
+/// null vector's harmonic `k = 0` dominates. Returns the root and its branch.
+pub fn physical_root(
+    sys: &HillSystem,
+    root: c64,
+    harmonics: usize,
+    a: usize,
+    omega_ref: f64,
+) -> Result<(c64, Branch), StabilityError> {
+    let mut s = root;
+    let mut branch = branch_of(sys, s, harmonics, a, omega_ref);
+    for _ in 0..MAX_RECENTRE {
+        if branch.harmonic == 0 || harmonics == 0 {
+            break;
+        }
+        s = secant(|x| sys.characteristic(x, harmonics), branch.lambda)?;
+        branch = branch_of(sys, s, harmonics, a, omega_ref);
+    }
+    Ok((s, branch))
+}
+
+/// The mode of dof `a` from a converged root at truncation `harmonics`: the physical branch,
+/// then, near a line `Im s = jΩ/2`, the least-damped of the dof's roots there (module docs).
+pub fn hill_mode(
+    sys: &HillSystem,
+    root: c64,
+    harmonics: usize,
+    a: usize,
+    omega_ref: f64,
+) -> Result<(c64, Mode), StabilityError> {
+    let (s1, branch) = physical_root(sys, root, harmonics, a, omega_ref)?;
+    let omega = sys.omega;
+    let name = sys.free[a].name();
+    let part = participation_of(sys, s1, harmonics, omega_ref);
+    let plain = |s: c64, b: &Branch, share: f64| {
+        (
+            s,
+            mode_from_branch(name, b, Multiplier::Complex, omega, share, 0.0),
+        )
+    };
+    let j = (2.0 * s1.im / omega).round();
+    let band = if j == 0.0 { AXIS_BAND } else { LINE_BAND };
+    if harmonics == 0 || (s1.im - j * omega / 2.0).abs() >= band * omega {
+        return Ok(plain(s1, &branch, part[a]));
+    }
+    let line = j * omega / 2.0;
+    let roots = roots_near_line(sys, s1, line, harmonics, a, omega_ref, part[a]);
+    // The least-damped root of the dof; ties keep s1 (first).
+    let best = roots
+        .iter()
+        .copied()
+        .fold(s1, |b, s| if s.re > b.re { s } else { b });
+    if (best.im - line).abs() >= ON_LINE * omega {
+        return Ok(plain(s1, &branch, part[a]));
+    }
+    // A real multiplier: on the line's principal exponent λ₀ (Im 0 or Ω/2).
+    let odd = (j as i64).rem_euclid(2) == 1;
+    let kind = if odd {
+        Multiplier::RealNegative
+    } else {
+        Multiplier::RealPositive
+    };
+    let im0 = if odd { omega / 2.0 } else { 0.0 };
+    let lambda0 = c64::new(best.re, im0);
+    // Harmonics relative to λ₀: best = λ₀ + i m Ω (up to the truncation's small offset).
+    let m = ((best.im - im0) / omega).round() as i64;
+    let p = null_vector(sys, best, harmonics);
+    let c = dof_harmonics(sys, &p, a);
+    let kk = harmonics as i64;
+    let shifted: Vec<c64> = (-kk - m.abs()..=kk + m.abs())
+        .map(|k| {
+            let src = k - m;
+            if src.abs() <= kk {
+                c[(src + kk) as usize]
+            } else {
+                c64::new(0.0, 0.0)
+            }
+        })
+        .collect();
+    let b = branch_from_harmonics(lambda0, omega, &shifted, omega_ref, kind);
+    let part = participation_of(sys, best, harmonics, omega_ref);
+    Ok((best, mode_from_branch(name, &b, kind, omega, part[a], 0.0)))
+}
+
+/// Further roots of dof `a` near the line `Im s = line`: the characteristic function deflated
+/// by `s1`, every root met so far and their conjugates, solved from [`PARTNER_STARTS`] on the
+/// line. Only
+/// roots in which the dof holds at least half of its share in `s1` are kept.
+fn roots_near_line(
+    sys: &HillSystem,
+    s1: c64,
+    line: f64,
+    harmonics: usize,
+    a: usize,
+    omega_ref: f64,
+    share1: f64,
+) -> Vec<c64> {
+    // Deflated: s1, every root met so far, and their conjugates (the truncated system is
+    // exactly conjugate-symmetric: harmonics k and -k swap).
+    let mut met: Vec<c64> = vec![s1, s1.conj()];
+    let mut found: Vec<c64> = Vec::new();
+    let reach = s1.re.abs().max(0.05 * sys.omega);
+    for side in PARTNER_STARTS {
+        let deflated = |x: c64| {
+            let (mut f, mut scale) = sys.characteristic(x, harmonics);
+            for r in &met {
+                let d = x - r;
+                f /= d;
+                scale /= d.norm().max(f64::MIN_POSITIVE);
+            }
+            (f, scale)
+        };
+        let start = c64::new(s1.re + side * reach, line);
+        let Ok(s2) = secant(deflated, start) else {
+            continue;
+        };
+        met.extend([s2, s2.conj()]);
+        if (s2.im - line).abs() < LINE_BAND * sys.omega
+            && participation_of(sys, s2, harmonics, omega_ref)[a] >= 0.5 * share1
+        {
+            found.push(s2);
+        }
+        if found.len() >= 2 {
+            break;
+        }
+    }
+    found
+}
