@@ -1,8 +1,10 @@
 //! Case files: the TOML description of one guideway + vehicle configuration.
 //!
 //! A case file is data only (no physics here). Keys carry their SI unit (`_m`, `_m2`, `_kg`,
-//! `_s_m`, `_a`); every field is validated by [`Case::validate`] with a message that names the
-//! field, the value and the allowed range. Unknown keys are errors (typos matter).
+//! `_s_m`, `_a`); every field is described once in [`fields::FIELDS`] (type, unit, default,
+//! range, meaning, source), from which validation ([`Case::validate`], messages naming the
+//! field, the value and the allowed range), `cases/REFERENCE.md` and `cases/schema.json` are
+//! produced. Unknown keys are errors (typos matter).
 //!
 //! Format version 1:
 //! ```toml
@@ -15,6 +17,7 @@
 //! [numerics]   # optional: tolerances and resolutions
 //! ```
 
+pub mod fields;
 mod lines;
 mod validate;
 

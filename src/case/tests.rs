@@ -47,7 +47,7 @@ fn messages_name_field_value_and_range() {
         .to_string();
     assert!(msg.contains("x.toml"), "{msg}");
     assert!(msg.contains("`vehicle.mass_kg` = -5"), "{msg}");
-    assert!(msg.contains("(0, 1000000000]"), "{msg}");
+    assert!(msg.contains("must be a finite number in [1, 1e9]"), "{msg}");
 }
 
 /// Every float field written in the embedded case, set to NaN, is reported at its own line.
@@ -141,4 +141,114 @@ fn array_entries_are_fields_by_index() {
         }
         assert_eq!(field_value(&case, bad), None, "{bad}");
     }
+}
+
+/// `name` is a file-name component from a safe alphabet: the issue-21 reproducers are refused
+/// with the field named, ordinary names pass.
+#[test]
+fn names_are_safe_file_names() {
+    use super::fields::{is_safe_name, NAME_MAX_LEN};
+    for good in [
+        "argonne-two-scm",
+        "argonne-two-scm-coil-0.4m",
+        "a",
+        "Case_2",
+        "9.x",
+    ] {
+        assert!(is_safe_name(good), "{good}");
+    }
+    let long = "a".repeat(NAME_MAX_LEN + 1);
+    for bad in [
+        "../../../../x",
+        "/abs/path",
+        ".",
+        "..",
+        ".hidden",
+        "-flag",
+        "a/b",
+        "a\\b",
+        "",
+        "  ",
+        "a b",
+        "é",
+        long.as_str(),
+    ] {
+        assert!(!is_safe_name(bad), "{bad}");
+        let text = DEFAULT_CASE_TOML.replace(
+            "name = \"argonne-two-scm\"",
+            &format!("name = {}", toml::Value::String(bad.into())),
+        );
+        match Case::from_toml_str(&text, "c.toml") {
+            Err(CaseError::Invalid { field, allowed, .. }) => {
+                assert_eq!(field, "name", "{bad}");
+                assert!(allowed.contains("A-Z a-z 0-9 - _ ."), "{allowed}");
+            }
+            other => panic!("{bad:?}: {other:?}"),
+        }
+    }
+}
+
+/// Every number field's own range is what validation enforces: just outside either bound
+/// (and NaN, infinity, the smallest subnormal) is refused naming the field and the range from
+/// the table; the bounds themselves pass the field's own check.
+#[test]
+fn every_numeric_range_of_the_table_is_enforced() {
+    use super::fields::{Kind, Val, FIELDS};
+    let all = Case::from_toml_str(
+        include_str!("../../tests/cases/good/all-fields.toml"),
+        "all-fields",
+    )
+    .unwrap();
+    let mut checked = 0;
+    for f in FIELDS {
+        let Some(r) = f.range else { continue };
+        let (path, step) = match f.kind {
+            Kind::Floats { .. } => (format!("{}[0]", f.path), 1e-9),
+            Kind::Integer => (f.path.to_string(), 1.0),
+            _ => (f.path.to_string(), 1e-9),
+        };
+        if f.path == "version" {
+            continue; // not a numeric field of `with_field` (and fixed at 1)
+        }
+        let outside = [
+            r.lo - step * r.lo.abs().max(1.0),
+            r.hi + step * r.hi.abs().max(1.0),
+            f64::NAN,
+            f64::INFINITY,
+            5e-324,
+        ];
+        for x in outside {
+            if matches!(f.kind, Kind::Integer) && !(x.is_finite() && x >= 0.0 && x.fract() == 0.0) {
+                continue; // not an integer: refused before the range (with_field's own message)
+            }
+            if r.contains(x) && !x.is_subnormal() {
+                continue; // 5e-324 in a range that starts below it
+            }
+            match all.with_field(&path, x) {
+                Err(CaseError::Invalid { field, allowed, .. }) => {
+                    assert_eq!(field, path, "{path} = {x}");
+                    assert!(allowed.contains(&r.text()), "{path} = {x}: {allowed}");
+                }
+                other => panic!("{path} = {x}: expected refused, got {other:?}"),
+            }
+            checked += 1;
+        }
+        for x in [r.lo, r.hi] {
+            let v = match f.kind {
+                Kind::Integer => Val::Int(x as u64),
+                Kind::Floats { .. } => Val::Float(x), // one entry, checked as a number
+                _ => Val::Float(x),
+            };
+            let single = super::fields::Field {
+                kind: if matches!(f.kind, Kind::Integer) {
+                    Kind::Integer
+                } else {
+                    Kind::Float
+                },
+                ..*f
+            };
+            assert!(single.check_value(v).is_ok(), "{} = {x}", f.path);
+        }
+    }
+    assert!(checked >= 80, "{checked} values checked");
 }

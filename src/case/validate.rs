@@ -1,6 +1,13 @@
-//! Validation of a parsed case: every numeric field checked against its physical range.
+//! Validation of a parsed case: every field checked against its entry in the field table
+//! ([`super::fields::FIELDS`]: type, length, range, safe name), then the rules between fields
+//! (coils and magnets must not overlap, rows in order, rotations need moments of inertia, the
+//! gap range above the conductor). The "must be ..." of every message is the table's text.
 
-use super::{Case, CASE_VERSION};
+use super::fields::{
+    FIELDS, RULE_COIL_ROWS, RULE_COIL_SPACING, RULE_CONDUCTOR_AREA, RULE_FREE_DOFS, RULE_GAP_MAX,
+    RULE_GAP_MIN, RULE_MAGNET_ROWS, RULE_POLE_PITCH,
+};
+use super::Case;
 use crate::geometry::Dof;
 use thiserror::Error;
 
@@ -72,200 +79,89 @@ fn invalid(field: &str, value: impl ToString, allowed: impl Into<String>) -> Cas
     }
 }
 
-/// Most coil or magnet rows in a case.
-pub const MAX_ROWS: usize = 8;
-
-/// Row positions `ys` (m): 1 to [`MAX_ROWS`] finite values within ±100 m, in increasing order,
-/// neighbours at least `min_distance` apart (rows of `what` do not overlap).
-fn check_rows(field: &str, ys: &[f64], min_distance: f64, what: &str) -> Result<(), CaseError> {
-    if ys.is_empty() || ys.len() > MAX_ROWS {
-        return Err(invalid(
-            field,
-            format!("a list of {} values", ys.len()),
-            format!("a list of 1 to {MAX_ROWS} lateral positions (m)"),
-        ));
-    }
-    for (k, y) in ys.iter().enumerate() {
-        check_range(&format!("{field}[{k}]"), *y, -100.0, 100.0, false)?;
-        if k > 0 && *y < ys[k - 1] + min_distance {
+/// Row positions `ys` (m), each already in its range: increasing, neighbours at least
+/// `min_distance` apart (`rule` says why).
+fn check_row_order(
+    field: &str,
+    ys: &[f64],
+    min_distance: f64,
+    rule: &str,
+) -> Result<(), CaseError> {
+    for k in 1..ys.len() {
+        if ys[k] < ys[k - 1] + min_distance {
             return Err(invalid(
                 &format!("{field}[{k}]"),
-                y,
-                format!(
-                    ">= {field}[{}] + {min_distance:.4} m (increasing, {what} rows must not overlap)",
-                    k - 1
-                ),
+                ys[k],
+                format!(">= {field}[{}] + {min_distance:.4} m ({rule})", k - 1),
             ));
         }
     }
     Ok(())
 }
 
-/// `value` must be finite and inside `[lo, hi]` (with `lo` excluded when `open_lo`).
-fn check_range(field: &str, value: f64, lo: f64, hi: f64, open_lo: bool) -> Result<(), CaseError> {
-    let above = if open_lo { value > lo } else { value >= lo };
-    if value.is_finite() && above && value <= hi {
-        Ok(())
-    } else {
-        let bracket = if open_lo { "(" } else { "[" };
-        Err(invalid(
-            field,
-            value,
-            format!("a finite number in {bracket}{lo}, {hi}]"),
-        ))
-    }
-}
-
 impl Case {
-    /// Check every field; the first violation is returned.
+    /// Check every field against its table entry, then the rules between fields; the first
+    /// violation is returned.
     pub fn validate(&self) -> Result<(), CaseError> {
-        if self.version != CASE_VERSION {
-            return Err(invalid("version", self.version, format!("{CASE_VERSION}")));
-        }
-        if self.name.trim().is_empty() {
-            return Err(invalid("name", "\"\"", "a non-empty string"));
+        for f in FIELDS {
+            f.check_value((f.get)(self))?;
         }
         self.validate_guideway()?;
         self.validate_magnets()?;
         self.validate_vehicle()?;
-        self.validate_operating()?;
-        self.validate_numerics()
+        self.validate_operating()
     }
 
     fn validate_guideway(&self) -> Result<(), CaseError> {
         let g = &self.guideway;
-        check_range("guideway.coil_length_m", g.coil_length_m, 0.0, 100.0, true)?;
-        check_range("guideway.coil_width_m", g.coil_width_m, 0.0, 100.0, true)?;
-        check_range(
-            "guideway.conductor_area_m2",
-            g.conductor_area_m2,
-            0.0,
-            1.0,
-            true,
-        )?;
-        check_range(
-            "guideway.conductivity_s_m",
-            g.conductivity_s_m,
-            0.0,
-            1e10,
-            true,
-        )?;
         let side = g.conductor_area_m2.sqrt();
         // Neighbouring conductors must not overlap, and a loop must have an opening.
-        check_range("guideway.coil_spacing_m", g.coil_spacing_m, side, 100.0, false).map_err(
-            |_| {
-                invalid(
-                    "guideway.coil_spacing_m",
-                    g.coil_spacing_m,
-                    format!(">= the conductor side sqrt(conductor_area_m2) = {side:.4} m (else neighbouring coils overlap)"),
-                )
-            },
-        )?;
+        if g.coil_spacing_m < side {
+            return Err(invalid(
+                "guideway.coil_spacing_m",
+                g.coil_spacing_m,
+                format!("{RULE_COIL_SPACING}; here {side:.4} m"),
+            ));
+        }
         let min_side = g.coil_length_m.min(g.coil_width_m);
         if side >= min_side {
             return Err(invalid(
                 "guideway.conductor_area_m2",
                 g.conductor_area_m2,
-                format!("a square conductor narrower than the coil's shorter side {min_side} m"),
+                format!("{RULE_CONDUCTOR_AREA}; here {min_side} m"),
             ));
         }
         // Rows side by side: the clear space between them must hold a conductor.
-        check_rows(
+        check_row_order(
             "guideway.rows_y_m",
             &g.rows_y_m,
             g.coil_width_m + side,
-            "coil",
+            RULE_COIL_ROWS,
         )
-    }
-
-    fn validate_magnets_rows(&self) -> Result<(), CaseError> {
-        let m = &self.magnets;
-        check_rows("magnets.rows_y_m", &m.rows_y_m, m.width_m, "magnet")
     }
 
     fn validate_magnets(&self) -> Result<(), CaseError> {
         let m = &self.magnets;
-        if m.count == 0 || m.count > 64 {
-            return Err(invalid("magnets.count", m.count, "an integer in [1, 64]"));
-        }
-        check_range("magnets.length_m", m.length_m, 0.0, 100.0, true)?;
-        check_range("magnets.width_m", m.width_m, 0.0, 100.0, true)?;
-        check_range("magnets.mmf_a", m.mmf_a, 0.0, 1e9, true)?;
-        check_range("magnets.pole_pitch_m", m.pole_pitch_m, 0.0, 1000.0, true)?;
         if m.count > 1 && m.pole_pitch_m < m.length_m {
             return Err(invalid(
                 "magnets.pole_pitch_m",
                 m.pole_pitch_m,
-                format!(
-                    ">= magnets.length_m = {} m (else neighbouring magnets overlap)",
-                    m.length_m
-                ),
+                format!("{RULE_POLE_PITCH}; here {} m", m.length_m),
             ));
         }
-        self.validate_magnets_rows()
+        check_row_order("magnets.rows_y_m", &m.rows_y_m, m.width_m, RULE_MAGNET_ROWS)
     }
 
     fn validate_vehicle(&self) -> Result<(), CaseError> {
         let v = &self.vehicle;
-        check_range("vehicle.mass_kg", v.mass_kg, 0.0, 1e9, true)?;
-        check_range("vehicle.gravity_m_s2", v.gravity_m_s2, 0.0, 1000.0, false)?;
-        check_range(
-            "vehicle.added_damping_n_s_m",
-            v.added_damping_n_s_m,
-            0.0,
-            1e12,
-            false,
-        )?;
-        if v.free_dofs.is_empty() {
-            return Err(invalid(
-                "vehicle.free_dofs",
-                "[]",
-                "a non-empty list of y, z, roll, pitch, yaw",
-            ));
-        }
         for (k, name) in v.free_dofs.iter().enumerate() {
-            let field = format!("vehicle.free_dofs[{k}]");
-            let dof = Dof::from_name(name).ok_or_else(|| {
-                invalid(
-                    &field,
-                    format!("\"{name}\""),
-                    "one of y, z, roll, pitch, yaw",
-                )
-            })?;
-            if dof == Dof::X {
+            let rotation = Dof::from_name(name).is_some_and(Dof::is_rotation);
+            if rotation && v.inertia_kg_m2.is_none() {
                 return Err(invalid(
-                    &field,
-                    "\"x\"",
-                    "one of y, z, roll, pitch, yaw (the speed is held)",
+                    &format!("vehicle.free_dofs[{k}]"),
+                    format!("{name:?}"),
+                    RULE_FREE_DOFS,
                 ));
-            }
-            if v.free_dofs[..k].contains(name) {
-                return Err(invalid(
-                    &field,
-                    format!("\"{name}\""),
-                    "a name not already listed",
-                ));
-            }
-            if dof.is_rotation() && v.inertia_kg_m2.is_none() {
-                return Err(invalid(
-                    &field,
-                    format!("\"{name}\""),
-                    "a translation unless vehicle.inertia_kg_m2 is given",
-                ));
-            }
-        }
-        for (k, ck) in v.center_of_mass_m.iter().enumerate() {
-            check_range(
-                &format!("vehicle.center_of_mass_m[{k}]"),
-                *ck,
-                -100.0,
-                100.0,
-                false,
-            )?;
-        }
-        if let Some(j) = v.inertia_kg_m2 {
-            for (k, jk) in j.iter().enumerate() {
-                check_range(&format!("vehicle.inertia_kg_m2[{k}]"), *jk, 0.0, 1e12, true)?;
             }
         }
         Ok(())
@@ -275,37 +171,18 @@ impl Case {
         let o = &self.operating;
         // The magnet filaments must stay outside the guideway conductor (half its side).
         let half_side = 0.5 * self.guideway.conductor_area_m2.sqrt();
-        check_range("operating.gap_min_m", o.gap_min_m, half_side, 10.0, true).map_err(|_| {
-            invalid(
+        if o.gap_min_m <= half_side {
+            return Err(invalid(
                 "operating.gap_min_m",
                 o.gap_min_m,
-                format!("> half the conductor side ({half_side:.4} m): the magnets would overlap the coils"),
-            )
-        })?;
-        check_range("operating.gap_max_m", o.gap_max_m, o.gap_min_m, 10.0, true)
-    }
-
-    fn validate_numerics(&self) -> Result<(), CaseError> {
-        let n = &self.numerics;
-        check_range(
-            "numerics.window_tolerance",
-            n.window_tolerance,
-            1e-15,
-            1e-2,
-            false,
-        )?;
-        check_range(
-            "numerics.coupling_tolerance",
-            n.coupling_tolerance,
-            1e-9,
-            1e-1,
-            false,
-        )?;
-        if !(8..=4096).contains(&n.samples_per_period) {
+                format!("{RULE_GAP_MIN}; here {half_side:.4} m"),
+            ));
+        }
+        if o.gap_max_m <= o.gap_min_m {
             return Err(invalid(
-                "numerics.samples_per_period",
-                n.samples_per_period,
-                "an integer in [8, 4096]",
+                "operating.gap_max_m",
+                o.gap_max_m,
+                format!("{RULE_GAP_MAX} = {}", o.gap_min_m),
             ));
         }
         Ok(())
