@@ -305,3 +305,69 @@ fn schema_name_pattern_is_the_programs_alphabet() {
         );
     }
 }
+
+fn check(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .arg("check")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// `check` validates and prints the derived quantities: on the report case the coil time
+/// constant (87.9 ms), two opposite 200 kA-turn magnets 1.8 m apart, the weight 6000 kg g; a
+/// bad case exits 2 with nothing on stdout.
+#[test]
+fn check_prints_the_derived_quantities_and_refuses_bad_cases() {
+    let out = check(&["argonne-two-scm", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["coil_pitch_m"].as_f64().unwrap() - 0.6).abs() < 1e-12);
+    assert!((v["time_constant_s"].as_f64().unwrap() - 0.0879).abs() < 1e-4);
+    let r = v["resistance_ohm"].as_f64().unwrap();
+    assert!((r - 2.0 / (3.0e7 * 80e-4)).abs() < 1e-18, "{r}");
+    assert_eq!(v["total_mmf_a"].as_f64(), Some(4e5));
+    assert_eq!(v["weight_n"].as_f64(), Some(6000.0 * 9.81));
+    let xs: Vec<f64> = v["magnets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["x_m"].as_f64().unwrap() * m["mmf_a"].as_f64().unwrap().signum())
+        .collect();
+    assert_eq!(xs, vec![-0.9, -0.9]);
+    assert_eq!(v["gap_min_m"].as_f64(), Some(0.05));
+    for bad in ["name-parent-dirs", "conductivity-subnormal"] {
+        let out = check(&[repo(&format!("tests/cases/bad/{bad}.toml"))
+            .to_str()
+            .unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(out.stdout.is_empty(), "{bad}");
+    }
+}
+
+/// The README shows `check` on every shipped case with its current output.
+#[test]
+fn readme_shows_check_on_every_shipped_case() {
+    let readme = std::fs::read_to_string(repo("README.md")).unwrap();
+    assert!(
+        readme.contains("(cases/REFERENCE.md)"),
+        "README links the reference"
+    );
+    for file in shipped_cases() {
+        let rel = format!("cases/{}", file.file_name().unwrap().to_str().unwrap());
+        let out = check(&[file.to_str().unwrap()]);
+        assert!(out.status.success(), "{rel}");
+        let block = format!(
+            "$ maglev-damping check {rel}\n{}",
+            String::from_utf8(out.stdout).unwrap()
+        );
+        assert!(
+            readme.contains(&block),
+            "README.md lacks the current output of `check {rel}`:\n{block}"
+        );
+    }
+}

@@ -189,6 +189,7 @@ fn argv() -> impl Strategy<Value = Vec<String>> {
 /// Run the input checks of a parsed command (no computation, no output).
 fn check(command: Command) -> Result<(), AppError> {
     match command {
+        Command::Check(a) => super::check::plan(&a).map(drop),
         Command::Coil(a) => super::coil::plan(&a).map(drop),
         Command::Forces(a) => super::forces::plan(&a).map(drop),
         Command::Equilibrium(a) => super::equilibrium::plan(&a).map(drop),

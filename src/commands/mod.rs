@@ -1,6 +1,7 @@
 //! Subcommands. Each validates all of its input before it writes anything.
 
 mod args;
+mod check;
 mod coil;
 mod equilibrium;
 mod forces;
@@ -57,6 +58,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Validate a case and print what follows from it: coil pitch, R, L, time constant, magnets, MMF, weight, gap range.
+    Check(check::CheckArgs),
     /// Guideway coil electrics: resistance, inductances, time constant.
     Coil(coil::CoilArgs),
     /// Time-averaged lift, drag and ripple against speed at a fixed gap (report Figure 6).
@@ -82,6 +85,7 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     faer_sequential();
     let result = match cli.command {
+        Command::Check(a) => check::run(a),
         Command::Coil(a) => coil::run(a),
         Command::Forces(a) => forces::run(a),
         Command::Equilibrium(a) => equilibrium::run(a),

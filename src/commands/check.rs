@@ -1,0 +1,172 @@
+//! `maglev-damping check CASE [--json]`: validate a case and print the quantities derived from
+//! it that a user checks first: coil pitch, R, L0, time constant, magnet layout, total MMF,
+//! mass, weight and the gap range. Writes no file. (No propulsion model exists yet, so none is
+//! shown.) The fields themselves are described in `cases/REFERENCE.md`.
+
+use super::args::load_case;
+use super::AppError;
+use maglev_damping::guideway::Guideway;
+use maglev_damping::vehicle::Vehicle;
+use std::path::PathBuf;
+
+/// Arguments of `check`.
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// Case file (TOML) or embedded case name.
+    case: PathBuf,
+    /// Print JSON on stdout instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// One magnet of the layout (body frame).
+#[derive(serde::Serialize)]
+struct MagnetRow {
+    x_m: f64,
+    y_m: f64,
+    mmf_a: f64,
+}
+
+#[derive(serde::Serialize)]
+struct CheckReport {
+    case: String,
+    description: String,
+    coil_pitch_m: f64,
+    coil_length_m: f64,
+    coil_width_m: f64,
+    conductor_side_m: f64,
+    coil_rows_y_m: Vec<f64>,
+    resistance_ohm: f64,
+    self_inductance_h: f64,
+    time_constant_s: f64,
+    slowest_time_constant_s: f64,
+    coupled_neighbours: usize,
+    magnets_per_row: usize,
+    magnet_rows_y_m: Vec<f64>,
+    pole_pitch_m: f64,
+    pole_pitch_in_coil_pitches: f64,
+    magnet_train_length_m: f64,
+    magnets: Vec<MagnetRow>,
+    total_mmf_a: f64,
+    mass_kg: f64,
+    gravity_m_s2: f64,
+    weight_n: f64,
+    free_dofs: Vec<String>,
+    gap_min_m: f64,
+    gap_max_m: f64,
+}
+
+/// Every input of `check`, checked: the case.
+pub(super) fn plan(a: &CheckArgs) -> Result<maglev_damping::case::Case, AppError> {
+    load_case(&Some(a.case.clone()))
+}
+
+/// Run `check`.
+pub fn run(a: CheckArgs) -> Result<(), AppError> {
+    let case = plan(&a)?;
+    let g = Guideway::from_spec(&case.guideway, case.numerics.coupling_tolerance);
+    let v = Vehicle::from_case(&case);
+    let m = &case.magnets;
+    let magnets: Vec<MagnetRow> = v
+        .magnets
+        .iter()
+        .map(|mg| MagnetRow {
+            x_m: mg.body_loop.center.x,
+            y_m: mg.body_loop.center.y,
+            mmf_a: mg.mmf,
+        })
+        .collect();
+    let report = CheckReport {
+        case: case.name.clone(),
+        description: case.description.clone(),
+        coil_pitch_m: g.pitch,
+        coil_length_m: case.guideway.coil_length_m,
+        coil_width_m: case.guideway.coil_width_m,
+        conductor_side_m: case.guideway.conductor_area_m2.sqrt(),
+        coil_rows_y_m: g.rows_y.clone(),
+        resistance_ohm: g.resistance,
+        self_inductance_h: g.self_inductance,
+        time_constant_s: g.time_constant(),
+        slowest_time_constant_s: g.slowest_time_constant(),
+        coupled_neighbours: g.neighbour_mutuals.len(),
+        magnets_per_row: m.count,
+        magnet_rows_y_m: m.rows_y_m.clone(),
+        pole_pitch_m: m.pole_pitch_m,
+        pole_pitch_in_coil_pitches: m.pole_pitch_m / g.pitch,
+        magnet_train_length_m: (m.count - 1) as f64 * m.pole_pitch_m + m.length_m,
+        total_mmf_a: magnets.iter().map(|mg| mg.mmf_a.abs()).sum(),
+        magnets,
+        mass_kg: v.mass,
+        gravity_m_s2: v.gravity,
+        weight_n: v.weight(),
+        free_dofs: case.vehicle.free_dofs.clone(),
+        gap_min_m: case.operating.gap_min_m,
+        gap_max_m: case.operating.gap_max_m,
+    };
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(|e| AppError::Output(e.to_string()))?
+        );
+        return Ok(());
+    }
+    let r = &report;
+    let list = |ys: &[f64]| {
+        ys.iter()
+            .map(|y| format!("{y}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!("case {}: valid", r.case);
+    println!("guideway");
+    println!(
+        "  coil                  {} m x {} m, conductor side {:.4} m",
+        r.coil_length_m, r.coil_width_m, r.conductor_side_m
+    );
+    println!("  coil pitch p          {:.4} m", r.coil_pitch_m);
+    println!("  coil rows at y        {} m", list(&r.coil_rows_y_m));
+    println!("  resistance R          {:.6e} ohm", r.resistance_ohm);
+    println!("  self inductance L0    {:.6e} H", r.self_inductance_h);
+    println!("  time constant L0/R    {:.5} s", r.time_constant_s);
+    println!(
+        "  slowest row decay     {:.5} s  ({} coupled neighbours)",
+        r.slowest_time_constant_s, r.coupled_neighbours
+    );
+    println!("magnets");
+    println!(
+        "  layout                {} per row x {} row(s) at y = {} m",
+        r.magnets_per_row,
+        r.magnet_rows_y_m.len(),
+        list(&r.magnet_rows_y_m)
+    );
+    println!(
+        "  pole pitch            {} m = {:.4} coil pitches; train {:.4} m long",
+        r.pole_pitch_m, r.pole_pitch_in_coil_pitches, r.magnet_train_length_m
+    );
+    let row0: Vec<String> = r
+        .magnets
+        .iter()
+        .take(r.magnets_per_row)
+        .map(|mg| {
+            format!(
+                "{:+.4} ({})",
+                mg.x_m,
+                if mg.mmf_a > 0.0 { "+" } else { "-" }
+            )
+        })
+        .collect();
+    println!("  magnet x (polarity)   {} m", row0.join(", "));
+    println!("  total MMF             {:.6e} A-turns", r.total_mmf_a);
+    println!("vehicle");
+    println!("  mass                  {} kg", r.mass_kg);
+    println!(
+        "  weight                {:.6e} N  (g = {} m/s²)",
+        r.weight_n, r.gravity_m_s2
+    );
+    println!("  free dofs             {}", r.free_dofs.join(", "));
+    println!(
+        "operating gap range     {} to {} m",
+        r.gap_min_m, r.gap_max_m
+    );
+    Ok(())
+}
