@@ -2,25 +2,26 @@
 //! numeric field never panic; they parse and validate, or give a `CaseError` with a message.
 //! proptest records failing seeds in `tests/case_fuzz.proptest-regressions`.
 
+use maglev_damping::case::fields::{Kind, FIELDS};
 use maglev_damping::case::{Case, DEFAULT_CASE_TOML};
 use proptest::prelude::*;
 
-const NUMERIC_FIELDS: [&str; 14] = [
-    "guideway.coil_length_m",
-    "guideway.coil_width_m",
-    "guideway.coil_spacing_m",
-    "guideway.conductor_area_m2",
-    "guideway.conductivity_s_m",
-    "magnets.count",
-    "magnets.length_m",
-    "magnets.width_m",
-    "magnets.mmf_a",
-    "magnets.pole_pitch_m",
-    "vehicle.mass_kg",
-    "vehicle.added_damping_n_s_m",
-    "operating.gap_min_m",
-    "numerics.window_tolerance",
-];
+/// Every numeric field of the field table (array fields by their first entry), read from the
+/// table so that a new field is fuzzed too.
+fn numeric_fields() -> Vec<String> {
+    FIELDS
+        .iter()
+        .filter(|f| f.path != "version")
+        .filter_map(|f| match f.kind {
+            Kind::Float | Kind::Integer => Some(f.path.to_string()),
+            Kind::Floats { .. } => Some(format!("{}[0]", f.path)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The good case with every field written (so every array entry exists).
+const ALL_FIELDS_TOML: &str = include_str!("cases/good/all-fields.toml");
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
@@ -39,12 +40,18 @@ proptest! {
     }
 
     #[test]
-    fn any_value_of_any_numeric_field_is_accepted_or_named(field in 0usize..NUMERIC_FIELDS.len(), value in prop_oneof![
-        any::<f64>(), -10.0f64..10.0, Just(f64::NAN), Just(f64::INFINITY), Just(0.0), Just(1e300)
+    fn any_value_of_any_numeric_field_is_accepted_or_named(field in 0usize..64, value in prop_oneof![
+        any::<f64>(), -10.0f64..10.0, Just(f64::NAN), Just(f64::INFINITY), Just(0.0), Just(1e300),
+        Just(5e-324), Just(-1e-310), Just(1e-320)
     ]) {
-        let case = Case::default_case();
-        match case.with_field(NUMERIC_FIELDS[field], value) {
-            Ok(c) => prop_assert!(c.validate().is_ok()),
+        let fields = numeric_fields();
+        let case = Case::from_toml_str(ALL_FIELDS_TOML, "all-fields").unwrap();
+        match case.with_field(&fields[field % fields.len()], value) {
+            Ok(c) => {
+                prop_assert!(c.validate().is_ok());
+                // Plausibility limits: an accepted number is finite and not subnormal.
+                prop_assert!(value.is_finite() && !value.is_subnormal(), "{value:e} accepted");
+            }
             Err(e) => {
                 let msg = e.to_string();
                 // The message names the offending field: this one, or one whose allowed range
