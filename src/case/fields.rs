@@ -451,7 +451,7 @@ pub const FIELDS: &[Field] = &[
         default: Default::Required,
         range: Range::closed(1.0, 1e9),
         rule: None,
-        meaning: "Total mass; weight = mass_kg gravity_m_s2.",
+        meaning: "Total mass; weight = mass_kg gravity_m_s2. Up to 1e9 kg (and g up to 1000 m/s²) on purpose: tests/hardening.rs drops such a vehicle onto the coils.",
         source: "report Table 1 (6000 kg)",
         get: |c| Val::Float(c.vehicle.mass_kg),
     },
