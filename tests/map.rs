@@ -73,9 +73,168 @@ fn assert_same_as_reference(dir: &Path, what: &str) {
     }
 }
 
+/// Rows of the journal (after its two header lines; the test grids' rows have no line breaks).
 fn journal_rows(dir: &Path) -> usize {
     std::fs::read_to_string(dir.join("points.partial.csv"))
-        .map_or(0, |t| t.lines().count().saturating_sub(1))
+        .map_or(0, |t| t.lines().count().saturating_sub(2))
+}
+
+/// A finished map of the test grid in `dir` (the reference run's files copied there, so no
+/// point is computed: journal, grid and manifest of a run that completed).
+fn finished_map(dir: &Path) {
+    run_ok(bin(2).arg("--out").arg(dir));
+}
+
+/// Issue 21 item 1: one digit of ζ changed in the journal of a finished map still parsed, and
+/// `--resume` reported "9 already done, 0 to compute" and wrote a different map.csv. The row
+/// now fails its checksum: the resume names the line, computes that point again, and the map
+/// equals the uninterrupted run.
+#[test]
+fn a_damaged_journal_row_is_found_and_computed_again() {
+    let dir = tempfile::tempdir().unwrap();
+    finished_map(dir.path());
+    let journal = dir.path().join("points.partial.csv");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // The ζ field of the first row with modes: change its last digit.
+    let (k, zeta_at) = lines
+        .iter()
+        .enumerate()
+        .skip(2)
+        .find_map(|(k, l)| {
+            l.contains(",modes,").then(|| {
+                (
+                    k,
+                    l.split(',').take(7).map(|f| f.len() + 1).sum::<usize>() - 2,
+                )
+            })
+        })
+        .unwrap();
+    let mut chars: Vec<char> = lines[k].chars().collect();
+    chars[zeta_at] = if chars[zeta_at] == '1' { '2' } else { '1' };
+    lines[k] = chars.into_iter().collect();
+    std::fs::write(&journal, lines.join("\n") + "\n").unwrap();
+    let out = run_ok(bin(1).arg("--resume").arg("--out").arg(dir.path()));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("line {}: checksum does not match", k + 1))
+            && err.contains(&format!("{} already done, 1 to compute", N_POINTS - 1)),
+        "{err}"
+    );
+    assert_same_as_reference(dir.path(), "damaged journal resumed");
+    // The journal was rewritten: verified rows only, the recomputed one appended.
+    assert_eq!(journal_rows(dir.path()), N_POINTS);
+}
+
+/// Issue 21 item 2: two runs into one --out both went ahead. A second writer is refused at
+/// once, naming the folder and the holder, and touches nothing.
+#[test]
+fn a_second_writer_of_an_output_folder_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let held = maglev_damping::report::lock_output_dir(dir.path(), "map").unwrap();
+    for args in [
+        &["map"][..],
+        &["merge", "somewhere"],
+        &["forces", "--speeds", "10"],
+    ] {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_maglev-damping"));
+        if args[0] == "map" {
+            c.arg("map").args(GRID);
+        } else if args[0] == "merge" {
+            // merge reads its shards first: give it a real (finished) shard set of one.
+            let shard = tempfile::tempdir().unwrap();
+            run_ok(bin(2).args(["--shard", "1/1", "--out"]).arg(shard.path()));
+            c.arg("merge").arg(shard.path());
+            std::mem::forget(shard);
+        } else {
+            c.args(args);
+        }
+        let out = c.arg("--out").arg(dir.path()).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(&dir.path().display().to_string())
+                && err.contains("in use by `maglev-damping map`")
+                && err.contains(&format!("process {}", std::process::id())),
+            "{args:?}: {err}"
+        );
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(
+            names,
+            vec![std::ffi::OsString::from(".maglev-damping.lock")],
+            "{args:?} wrote"
+        );
+    }
+    drop(held);
+}
+
+/// Issue 21 items 5 and 6: `merge --json` read map.json before the new one was in place, and
+/// `map` left a partial set under final names when a late write failed. Now merge prints what
+/// it wrote, even into a fresh folder, and a map whose last figure cannot be written leaves no
+/// final file; stale temporary files of killed runs are removed by the next run.
+#[test]
+fn merge_json_prints_what_it_wrote_and_a_failed_map_writes_no_final_file() {
+    let root = tempfile::tempdir().unwrap();
+    let shards: Vec<PathBuf> = (1..=2)
+        .map(|i| root.path().join(format!("shard-{i}")))
+        .collect();
+    for (i, shard) in shards.iter().enumerate() {
+        let out = run_ok(
+            bin(2)
+                .args(["--shard", &format!("{}/2", i + 1), "--json", "--out"])
+                .arg(shard),
+        );
+        let status: serde_json::Value =
+            serde_json::from_slice(&out.stdout).expect("map --shard --json prints JSON");
+        assert_eq!(status["shard"], format!("{}/2", i + 1));
+        assert_eq!(status["points"], if i == 0 { 5 } else { 4 });
+    }
+    let fresh = root.path().join("fresh");
+    let out = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .arg("merge")
+        .args(&shards)
+        .args(["--json", "--out"])
+        .arg(&fresh)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(out.stdout, std::fs::read(fresh.join("map.json")).unwrap());
+    assert_eq!(
+        out.stdout,
+        reference()[2].1,
+        "merge --json prints the merged map"
+    );
+
+    let blocked = root.path().join("blocked");
+    std::fs::create_dir_all(blocked.join("zeta-cut.png")).unwrap();
+    std::fs::write(blocked.join("zeta-cut.png").join("x"), b"x").unwrap();
+    std::fs::write(blocked.join(".map.json.tmp-4242-0"), b"stale").unwrap();
+    let out = bin(2).arg("--out").arg(&blocked).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("zeta-cut.png"), "{err}");
+    let mut names: Vec<String> = std::fs::read_dir(&blocked)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "grid.toml",
+            "points.partial.csv",
+            "shard.toml",
+            "zeta-cut.png"
+        ],
+        "final files of a failed map, or temporaries, left"
+    );
 }
 
 #[test]

@@ -37,16 +37,25 @@ pub fn load_case(arg: &Option<PathBuf>) -> Result<Case, AppError> {
 /// given by mistake from exhausting memory before the parser sees it.
 pub const MAX_CASE_BYTES: u64 = 1 << 20;
 
-/// The text of the case file at `path`, at most [`MAX_CASE_BYTES`] long (pipes work too).
+/// Longest wait for a pipe given as the case file to deliver its text (a named pipe nobody
+/// writes would otherwise block forever, issue 21).
+pub const PIPE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(1);
+
+/// The text of the case file at `path`, at most [`MAX_CASE_BYTES`] long (pipes work too, read
+/// for at most [`PIPE_TIMEOUT`]).
 fn read_case_text(path: &Path) -> Result<String, AppError> {
     use std::io::Read;
     let cannot =
         |why: String| AppError::Input(format!("cannot read case file {}: {why}", path.display()));
-    let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
     let mut bytes = Vec::new();
-    file.take(MAX_CASE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| cannot(e.to_string()))?;
+    if is_fifo(path) {
+        read_pipe(path, &mut bytes).map_err(cannot)?;
+    } else {
+        let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
+        file.take(MAX_CASE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| cannot(e.to_string()))?;
+    }
     if bytes.len() as u64 > MAX_CASE_BYTES {
         return Err(cannot(format!(
             "larger than {MAX_CASE_BYTES} bytes, not a case file"
@@ -55,13 +64,76 @@ fn read_case_text(path: &Path) -> Result<String, AppError> {
     String::from_utf8(bytes).map_err(|e| cannot(format!("not UTF-8 text ({e})")))
 }
 
+#[cfg(unix)]
+fn is_fifo(path: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::metadata(path).is_ok_and(|m| m.file_type().is_fifo())
+}
+#[cfg(not(unix))]
+fn is_fifo(_: &Path) -> bool {
+    false
+}
+
+/// Reads a named or anonymous pipe without blocking: opened non-blocking (an open for reading
+/// of a pipe nobody writes would wait forever), then polled until end of file, at most
+/// [`MAX_CASE_BYTES`] + 1 bytes and [`PIPE_TIMEOUT`].
+#[cfg(unix)]
+fn read_pipe(path: &Path, bytes: &mut Vec<u8>) -> Result<(), String> {
+    use std::io::{ErrorKind, Read};
+    use std::os::unix::fs::OpenOptionsExt;
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(|e| e.to_string())?;
+    let start = std::time::Instant::now();
+    let mut chunk = [0u8; 8192];
+    // A pipe with no writer yet reads as end of file at once: wait for a writer to deliver
+    // something until the time limit, then take end of file as the end.
+    loop {
+        match file.read(&mut chunk) {
+            Ok(0) if !bytes.is_empty() => return Ok(()),
+            Ok(0) => {}
+            Ok(n) => {
+                bytes.extend_from_slice(&chunk[..n]);
+                if bytes.len() as u64 > MAX_CASE_BYTES {
+                    return Ok(());
+                }
+                continue;
+            }
+            Err(e) if e.kind() == ErrorKind::WouldBlock || e.kind() == ErrorKind::Interrupted => {}
+            Err(e) => return Err(e.to_string()),
+        }
+        if start.elapsed() >= PIPE_TIMEOUT {
+            return Err(format!(
+                "a pipe that delivered {} bytes and no end of file within {} s",
+                bytes.len(),
+                PIPE_TIMEOUT.as_secs()
+            ));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+#[cfg(not(unix))]
+fn read_pipe(_: &Path, _: &mut Vec<u8>) -> Result<(), String> {
+    Err("pipes are not supported here".into())
+}
+
 /// Most values a speed list may have: a guard against a mistyped step (`5:80:1e-300`), which
 /// would otherwise hang or exhaust memory before anything is computed. 1e5 speeds is a
 /// 0.01 m/s step over 1000 m/s.
 pub const MAX_SPEEDS: usize = 100_000;
 
+/// Least speed of any speed argument (m/s). The mean lift falls as v² at low speed (0.0018 N at
+/// 1 mm/s on the default case, 1.8e-9 N at 1e-6 m/s) and round-off takes over below ~1e-8 m/s
+/// (at 1e-10 m/s the lift came out 1e6 times too large; at 1e-320 m/s the coil period p/v is
+/// infinite and the results NaN, issue 21 item 4). 1 mm/s keeps every result accurate.
+pub const MIN_SPEED_M_S: f64 = 1e-3;
+/// Largest speed of any speed argument (m/s), far beyond any maglev (the report stops at 100).
+pub const MAX_SPEED_M_S: f64 = 2000.0;
+
 /// Parse `--speeds`: `A:B:STEP` (inclusive of B within half a step) or a comma list, each value
-/// in (0, 2000] m/s, at most [`MAX_SPEEDS`] values.
+/// in [[`MIN_SPEED_M_S`], [`MAX_SPEED_M_S`]], at most [`MAX_SPEEDS`] values.
 pub fn parse_speeds(text: &str) -> Result<Vec<f64>, AppError> {
     parse_speed_list("--speeds", text)
 }
@@ -69,7 +141,7 @@ pub fn parse_speeds(text: &str) -> Result<Vec<f64>, AppError> {
 /// As [`parse_speeds`] for the argument `name` (e.g. `--check-time-domain`).
 pub fn parse_speed_list(name: &str, text: &str) -> Result<Vec<f64>, AppError> {
     let bad = |why: &str| {
-        AppError::Input(format!("{name} `{text}`: {why}; expected A:B:STEP with 0 < A <= B <= 2000 m/s and STEP > 0, or a comma list, at most {MAX_SPEEDS} speeds"))
+        AppError::Input(format!("{name} `{text}`: {why}; expected A:B:STEP with {MIN_SPEED_M_S} <= A <= B <= {MAX_SPEED_M_S} m/s and STEP > 0, or a comma list, at most {MAX_SPEEDS} speeds"))
     };
     let values: Vec<f64> = if text.contains(':') {
         let parts: Vec<f64> = text
@@ -103,9 +175,11 @@ pub fn parse_speed_list(name: &str, text: &str) -> Result<Vec<f64>, AppError> {
     if values.is_empty()
         || values
             .iter()
-            .any(|v| !(v.is_finite() && *v > 0.0 && *v <= 2000.0))
+            .any(|v| !(v.is_finite() && (MIN_SPEED_M_S..=MAX_SPEED_M_S).contains(v)))
     {
-        return Err(bad("every speed must be in (0, 2000] m/s"));
+        return Err(bad(&format!(
+            "every speed must be in [{MIN_SPEED_M_S}, {MAX_SPEED_M_S}] m/s"
+        )));
     }
     Ok(values)
 }
@@ -122,15 +196,24 @@ pub fn check_gap(name: &str, gap: f64, case: &Case) -> Result<f64, AppError> {
     }
 }
 
-/// A positive finite speed argument (m/s).
+/// A speed argument (m/s) in [[`MIN_SPEED_M_S`], [`MAX_SPEED_M_S`]].
 pub fn check_speed(name: &str, v: f64) -> Result<f64, AppError> {
-    if v.is_finite() && v > 0.0 && v <= 2000.0 {
+    if v.is_finite() && (MIN_SPEED_M_S..=MAX_SPEED_M_S).contains(&v) {
         Ok(v)
     } else {
         Err(AppError::Input(format!(
-            "{name} = {v:?} m/s is not allowed: must be in (0, 2000] m/s"
+            "{name} = {v:?} m/s is not allowed: must be in [{MIN_SPEED_M_S}, {MAX_SPEED_M_S}] m/s"
         )))
     }
+}
+
+/// `speeds` ascending with repeats removed: a curve against speed, whose sign changes between
+/// neighbours give the critical speeds, needs them in order (`stability --speeds
+/// 20,15,10,12,25` found the same critical speed twice, issue 21 item 8).
+pub fn ascending(mut speeds: Vec<f64>) -> Vec<f64> {
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    speeds
 }
 
 /// The output folder: `--out` or `reports/<command>/<case name>`.
@@ -142,6 +225,34 @@ pub fn out_dir(arg: &Option<PathBuf>, command: &str, case: &Case) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 21 (minor): a FIFO as the case file blocked forever. Nobody writes it: refused
+    /// within the pipe timeout, naming the file.
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_nobody_writes_is_refused_without_hanging() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("case.toml");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let start = std::time::Instant::now();
+        let Err(AppError::Input(msg)) = load_case(&Some(fifo.clone())) else {
+            panic!("a FIFO without a writer gave a case")
+        };
+        assert!(start.elapsed() < PIPE_TIMEOUT + std::time::Duration::from_secs(1));
+        assert!(
+            msg.contains(&fifo.display().to_string()) && msg.contains("pipe"),
+            "{msg}"
+        );
+        // A pipe that is written is read (and parsed).
+        let writer = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::write(fifo, DEFAULT_CASE_TOML).unwrap())
+        };
+        let case = load_case(&Some(fifo)).unwrap();
+        writer.join().unwrap();
+        assert_eq!(case.name, Case::default_case().name);
+    }
 
     #[test]
     fn speed_ranges_parse_inclusively_and_reject_nonsense() {
@@ -160,6 +271,19 @@ mod tests {
             "{msg}"
         );
         assert!(parse_speeds("1:1000.5:0.01").is_ok()); // 99 951 speeds: within the limit
+                                                        // Issue 21 item 4: 1e-320 m/s gave NaN and -inf in forces.csv; refused naming the range.
+        for tiny in ["1e-320", "1e-4", "1e-320:1:0.5"] {
+            let Err(AppError::Input(msg)) = parse_speeds(tiny) else {
+                panic!("{tiny} accepted")
+            };
+            assert!(msg.contains("[0.001, 2000] m/s"), "{msg}");
+        }
+        assert!(check_speed("--speed", 1e-320).is_err());
+        assert_eq!(parse_speeds("0.001").unwrap(), vec![1e-3]);
+        assert_eq!(
+            ascending(parse_speeds("20,15,10,12,25,10").unwrap()),
+            vec![10.0, 12.0, 15.0, 20.0, 25.0]
+        );
         assert!(parse_speeds("1:1001:0.01").is_err()); // 100 001 speeds
     }
 }

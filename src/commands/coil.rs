@@ -44,6 +44,28 @@ pub fn run(a: CoilArgs) -> Result<(), AppError> {
         slowest_time_constant_s: g.slowest_time_constant(),
         neighbour_mutuals_h: g.neighbour_mutuals.clone(),
     };
+    let named = [
+        ("pitch_m", report.pitch_m),
+        ("resistance_ohm", report.resistance_ohm),
+        ("self_inductance_h", report.self_inductance_h),
+        ("time_constant_s", report.time_constant_s),
+        ("slowest_time_constant_s", report.slowest_time_constant_s),
+    ];
+    let mutuals = report
+        .neighbour_mutuals_h
+        .iter()
+        .map(|&m| ("neighbour_mutuals_h", m));
+    if let Some((name, v)) = named
+        .into_iter()
+        .chain(mutuals)
+        .find(|(_, v)| !v.is_finite())
+    {
+        // A NaN printed as JSON `null` (issue 21 item 4) or as text is no result.
+        return Err(AppError::Output(format!(
+            "case {}: {name} = {v} is not a finite number; the case is outside what the model computes (check guideway.conductivity_s_m and guideway.conductor_area_m2)",
+            report.case
+        )));
+    }
     if a.json {
         println!(
             "{}",

@@ -58,6 +58,18 @@ pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
         message: result.message(lo, hi),
         result,
     };
+    let numbers = [
+        Some(("weight_n", report.weight_n)),
+        report.drag_n.map(|d| ("drag_n", d)),
+        report.lift_to_drag.map(|l| ("lift_to_drag", l)),
+        report.result.gap().map(|g| ("gap_m", g)),
+    ];
+    if let Some((name, v)) = numbers.into_iter().flatten().find(|(_, v)| !v.is_finite()) {
+        return Err(AppError::Output(format!(
+            "{} at {speed} m/s: {name} = {v} is not a finite number; the case is outside what the model computes",
+            report.case
+        )));
+    }
     if a.json {
         println!(
             "{}",

@@ -6,7 +6,7 @@ use maglev_damping::case::Case;
 use maglev_damping::figures::forces::{forces_figure, ripple_figure};
 use maglev_damping::model::Maglev;
 use maglev_damping::report::output::OutputBatch;
-use maglev_damping::report::{prepare_output_dir, CsvTable, CsvValue};
+use maglev_damping::report::{open_output_dir, CsvTable, CsvValue};
 use maglev_damping::steady::{force_curve, ForceRow};
 use std::path::PathBuf;
 
@@ -19,7 +19,7 @@ pub struct ForcesArgs {
     #[arg(long, default_value = "2:120:2")]
     speeds: String,
     /// Gap between magnet and coil planes (m).
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     gap: f64,
     /// Output folder (default reports/forces/<case>).
     #[arg(long)]
@@ -40,10 +40,12 @@ pub(super) fn plan(a: &ForcesArgs) -> Result<(Case, Vec<f64>, f64), AppError> {
 /// Run `forces`.
 pub fn run(a: ForcesArgs) -> Result<(), AppError> {
     let (case, speeds, gap) = plan(&a)?;
+    // The folder is checked and locked before the work, so a bad or busy --out costs nothing.
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "forces", &case), "forces")?;
     let model = Maglev::from_case(&case);
     let rows = force_curve(&model, &speeds, gap);
+    check_finite(&rows)?;
 
-    let dir = prepare_output_dir(&out_dir(&a.out, "forces", &case))?;
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
     let batch = OutputBatch::begin();
     table(&rows).write(&dir.join("forces.csv"))?;
@@ -62,6 +64,26 @@ pub fn run(a: ForcesArgs) -> Result<(), AppError> {
             rows.len(),
             dir.display()
         );
+    }
+    Ok(())
+}
+
+/// Every number of every row finite, else an error naming the speed and the quantity (issue 21:
+/// a non-finite result is a message, never a number in a table); nothing is written then.
+fn check_finite(rows: &[ForceRow]) -> Result<(), AppError> {
+    for r in rows {
+        let t = table(std::slice::from_ref(r));
+        let bad = t
+            .header
+            .iter()
+            .zip(&t.rows[0])
+            .find(|(_, v)| matches!(v, CsvValue::Num(x) if !x.is_finite()));
+        if let Some((name, CsvValue::Num(x))) = bad {
+            return Err(AppError::Output(format!(
+                "no finite result at {} m/s, gap {} m: {name} = {x}; the case is outside what the model computes (nothing written)",
+                r.speed_m_s, r.gap_m
+            )));
+        }
     }
     Ok(())
 }

@@ -7,7 +7,8 @@ use super::AppError;
 use indicatif::{ProgressBar, ProgressStyle};
 use maglev_damping::case::Case;
 use maglev_damping::figures::map::{cut_index, other_combinations, zeta_cut, zeta_map};
-use maglev_damping::report::{prepare_output_dir, write_atomic, write_json, CsvTable, CsvValue};
+use maglev_damping::report::output::OutputBatch;
+use maglev_damping::report::{open_output_dir, write_atomic, CsvTable, CsvValue};
 use maglev_damping::stability::curve::Method;
 use maglev_damping::sweep::{
     build_models, critical_speeds_of_map, field_value, parse_range, prepare_run, run_points,
@@ -147,7 +148,7 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
         shard,
         cut,
     } = plan(&a)?;
-    let dir = prepare_output_dir(&out_dir(&a.out, "map", &case))?;
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "map", &case), "map")?;
     let (journal, done) = prepare_run(&dir, &spec, shard, a.resume).map_err(sweep_error)?;
     let mine = shard.points(spec.n_points());
     let todo: Vec<usize> = mine
@@ -209,9 +210,56 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
     .map_err(sweep_error)?;
     if shard.count > 1 {
         eprintln!("shard {shard}: all {} points done in {}; join the shards with `maglev-damping merge DIR...`", rows.len(), dir.display());
+        if a.json {
+            let status = ShardJson {
+                shard: shard.to_string(),
+                points: rows.len(),
+                dir: dir.display().to_string(),
+                journal: dir
+                    .join(maglev_damping::sweep::JOURNAL_FILE)
+                    .display()
+                    .to_string(),
+                next: "join the shards with `maglev-damping merge DIR... --json`",
+            };
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&status)
+                    .map_err(|e| AppError::Output(e.to_string()))?
+            );
+        }
         return Ok(());
     }
-    write_map(&dir, &spec, &cases, &rows, cut, a.json)
+    // All files or none: a failure midway leaves the previous files of `dir` as they were.
+    let batch = OutputBatch::begin();
+    let json = write_map(&dir, &spec, &cases, &rows, cut)?;
+    batch.commit()?;
+    finish_map(&dir, &json, a.json);
+    Ok(())
+}
+
+/// What `map --shard I/N --json` prints: a shard has no map of its own.
+#[derive(serde::Serialize)]
+struct ShardJson {
+    shard: String,
+    points: usize,
+    dir: String,
+    journal: String,
+    next: &'static str,
+}
+
+/// After the files of a map are in place: `map.json` as written (`json`), or the summary line.
+pub(super) fn finish_map(dir: &Path, written: &WrittenMap, json: bool) {
+    if json {
+        print!("{}", written.json);
+    } else {
+        eprintln!("{}; wrote {}", written.summary, dir.display());
+    }
+}
+
+/// What [`write_map`] wrote: the text of `map.json` and a one-line summary.
+pub(super) struct WrittenMap {
+    json: String,
+    summary: String,
 }
 
 /// Clears the flag and wakes the thread when dropped.
@@ -236,15 +284,15 @@ struct MapJson<'a> {
 
 /// Writes the tables and figures of a complete map (`rows` ordered by point index) into `dir`:
 /// `map.csv`, `map.json`, `critical.csv`, `zeta-map[-K].{svg,png}`, `zeta-cut.{svg,png}`.
-/// Shared by `map` and `merge`, so that a merged map gives the same files as one run.
+/// Shared by `map` and `merge`, so that a merged map gives the same files as one run. Call it
+/// inside an [`OutputBatch`] and print with [`finish_map`] after the commit.
 pub(super) fn write_map(
     dir: &Path,
     spec: &GridSpec,
     cases: &[Case],
     rows: &[PointRow],
     cut: usize,
-    json: bool,
-) -> Result<(), AppError> {
+) -> Result<WrittenMap, AppError> {
     eprintln!(
         "map: root-finding the critical speeds of {} field combinations",
         spec.n_combos()
@@ -276,7 +324,14 @@ pub(super) fn write_map(
         points: rows,
         critical_speeds: &critical,
     };
-    write_json(&dir.join("map.json"), &summary)?;
+    let mut json = serde_json::to_string_pretty(&summary).map_err(|e| {
+        AppError::Output(format!(
+            "cannot serialise {}: {e}",
+            dir.join("map.json").display()
+        ))
+    })?;
+    json.push('\n');
+    write_atomic(&dir.join("map.json"), json.as_bytes())?;
     let maps = other_combinations(spec);
     for (k, others) in maps.iter().enumerate() {
         let stem = if maps.len() == 1 {
@@ -287,24 +342,17 @@ pub(super) fn write_map(
         zeta_map(spec, rows, &critical, others).write(&dir.join(stem))?;
     }
     zeta_cut(spec, rows, &critical, cut).write(&dir.join("zeta-cut"))?;
-    if json {
-        let text = std::fs::read_to_string(dir.join("map.json"))
-            .map_err(|e| AppError::Output(e.to_string()))?;
-        print!("{text}");
-    } else {
-        let list: Vec<String> = critical
-            .iter()
-            .map(|c| format!("{:.3}", c.speed_m_s))
-            .collect();
-        let no_result = rows.iter().filter(|r| r.zeta.is_none()).count();
-        eprintln!(
-            "map: {} points ({no_result} without a damping factor); critical speeds [{}] m/s; wrote {}",
-            rows.len(),
-            list.join(", "),
-            dir.display()
-        );
-    }
-    Ok(())
+    let list: Vec<String> = critical
+        .iter()
+        .map(|c| format!("{:.3}", c.speed_m_s))
+        .collect();
+    let no_result = rows.iter().filter(|r| r.zeta.is_none()).count();
+    let summary = format!(
+        "map: {} points ({no_result} without a damping factor); critical speeds [{}] m/s",
+        rows.len(),
+        list.join(", "),
+    );
+    Ok(WrittenMap { json, summary })
 }
 
 /// Writes the grid spec of a merged map into its output folder.

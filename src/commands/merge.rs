@@ -2,11 +2,11 @@
 //! (`map --shard I/N`) into the same tables and figures as one run.
 
 use super::args::out_dir;
-use super::map::{resolve_cut, sweep_error, write_map, write_spec_copy};
+use super::map::{finish_map, resolve_cut, sweep_error, write_map, write_spec_copy};
 use super::AppError;
 use maglev_damping::case::Case;
+use maglev_damping::report::open_output_dir;
 use maglev_damping::report::output::OutputBatch;
-use maglev_damping::report::prepare_output_dir;
 use maglev_damping::sweep::{merge_dirs, GridSpec, PointRow};
 use std::path::PathBuf;
 
@@ -43,10 +43,13 @@ pub fn run(a: MergeArgs) -> Result<(), AppError> {
         a.dirs.len(),
         rows.len()
     );
-    let dir = prepare_output_dir(&out_dir(&a.out, "map", &spec.case))?;
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "map", &spec.case), "merge")?;
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
     let batch = OutputBatch::begin();
     write_spec_copy(&dir, &spec)?;
-    write_map(&dir, &spec, &cases, &rows, cut, a.json)?;
-    Ok(batch.commit()?)
+    let written = write_map(&dir, &spec, &cases, &rows, cut)?;
+    batch.commit()?;
+    // What was written, from memory: never a file read back (issue 21 item 5).
+    finish_map(&dir, &written, a.json);
+    Ok(())
 }

@@ -12,7 +12,7 @@ use maglev_damping::optimize::{
     Settings, StopReason,
 };
 use maglev_damping::report::output::OutputBatch;
-use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
+use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::steady::equilibrium_gap;
 use std::path::{Path, PathBuf};
 
@@ -185,7 +185,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), AppError> {
         )
     });
 
-    let dir = prepare_output_dir(&out_dir(&a.out, "optimize", &p.base))?;
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "optimize", &p.base), "optimize")?;
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
     let batch = OutputBatch::begin();
     history_table(&result).write(&dir.join("history.csv"))?;

@@ -14,7 +14,7 @@ use maglev_damping::figures::timedomain::{
 };
 use maglev_damping::model::Maglev;
 use maglev_damping::report::output::OutputBatch;
-use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
+use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::steady::{equilibrium_gap, Equilibrium};
 use maglev_damping::timedomain::{
     damping_estimate, simulate, DampingEstimate, EnergyBudget, Run, SimError, SimSpec, Start,
@@ -166,7 +166,7 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
     };
     spec.hold_periods = (hold / period).round() as usize;
     spec.rtol = a.rtol;
-    let dir = prepare_output_dir(&out_dir(&a.out, "simulate", &case))?;
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "simulate", &case), "simulate")?;
 
     let bar = progress(spec.periods as u64);
     let clock = std::time::Instant::now();

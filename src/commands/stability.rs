@@ -1,14 +1,14 @@
 //! `maglev-damping stability [CASE] --speeds A:B:STEP [--method floquet|hill|both] [--out DIR] [--json]`:
 //! damping factor against speed (report Figure 11) and the critical speeds.
 
-use super::args::{load_case, out_dir, parse_speed_list, parse_speeds};
+use super::args::{ascending, load_case, out_dir, parse_speed_list, parse_speeds};
 use super::AppError;
 use maglev_damping::case::Case;
 use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::figures::stability::damping_figure;
 use maglev_damping::model::Maglev;
 use maglev_damping::report::output::OutputBatch;
-use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
+use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{
     critical_speeds, stability_curve, Method, Outcome, StabilityPoint,
 };
@@ -91,7 +91,7 @@ pub(super) struct StabilityPlan {
 /// Every input check of `stability`, before any computation or output.
 pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
     let case = load_case(&a.case)?;
-    let speeds = parse_speeds(&a.speeds)?;
+    let speeds = ascending(parse_speeds(&a.speeds)?);
     let td_speeds = a
         .check_time_domain
         .as_deref()
@@ -141,6 +141,9 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         td_speeds,
         methods,
     } = plan(&a)?;
+    // The folder is checked and locked before the work (a bad --out used to be found only
+    // after the whole computation, issue 21).
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "stability", &case), "stability")?;
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
     let added_damping = a
         .target_zeta
@@ -163,7 +166,6 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         .map(|&v| time_domain_point(&model, v))
         .collect();
 
-    let dir = prepare_output_dir(&out_dir(&a.out, "stability", &case))?;
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
     let batch = OutputBatch::begin();
     table(&points).write(&dir.join("stability.csv"))?;

@@ -111,9 +111,14 @@ impl CsvTable {
         self.rows.push(row);
     }
 
-    /// Writes the table atomically to `path`; a row whose length differs from the header's is
-    /// an error and nothing is written.
+    /// Writes the table atomically to `path`; a row whose length differs from the header's, or
+    /// a number that is NaN or infinite, is an error and nothing is written: a result that is
+    /// not a finite number must reach the table as an outcome with a message (or an empty
+    /// field), never as `NaN` or `inf`.
     pub fn write(&self, path: &Path) -> Result<(), OutputError> {
+        if let Some(e) = self.first_non_finite(path) {
+            return Err(e);
+        }
         let expected = self.header.len();
         if let Some((row, r)) = self
             .rows
@@ -129,6 +134,23 @@ impl CsvTable {
             });
         }
         write_atomic(path, self.to_string().as_bytes())
+    }
+}
+
+impl CsvTable {
+    /// The first NaN or infinite number of the table, as the error that names it.
+    fn first_non_finite(&self, path: &Path) -> Option<OutputError> {
+        self.rows.iter().enumerate().find_map(|(row, r)| {
+            r.iter().enumerate().find_map(|(k, v)| match v {
+                CsvValue::Num(x) if !x.is_finite() => Some(OutputError::NonFinite {
+                    path: path.to_path_buf(),
+                    row,
+                    column: self.header.get(k).cloned().unwrap_or_default(),
+                    value: format_f64(*x),
+                }),
+                _ => None,
+            })
+        })
     }
 }
 
@@ -203,6 +225,25 @@ mod tests {
         let text = std::fs::read_to_string(&path).unwrap();
         let back: Vec<f64> = text.lines().skip(1).map(|l| l.parse().unwrap()).collect();
         assert_eq!(back, xs);
+    }
+
+    /// Issue 21 item 4: `forces` wrote `NaN` and `-inf` into `forces.csv`. A table holding a
+    /// non-finite number is refused, naming the row and column, and nothing is written.
+    #[test]
+    fn non_finite_numbers_are_refused_before_writing() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("nan.csv");
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut t = CsvTable::new(["speed_m_s", "lift_n"]);
+            t.push(vec![1.0.into(), 2.0.into()]);
+            t.push(vec![1.0.into(), bad.into()]);
+            let msg = t.write(&path).unwrap_err().to_string();
+            assert!(
+                msg.contains("row 1") && msg.contains("`lift_n`") && msg.contains(&format_f64(bad)),
+                "{msg}"
+            );
+            assert!(!path.exists());
+        }
     }
 
     #[test]

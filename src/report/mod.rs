@@ -14,6 +14,7 @@
 //! | file | holds |
 //! |---|---|
 //! | `output.rs` | atomic writes, output directory check, JSON, [`output::OutputError`] |
+//! | `lock.rs` | one writer per output folder ([`lock::DirLock`]), removal of stale temporary files |
 //! | `csv.rs` | [`output::CsvTable`], [`output::CsvValue`] |
 //! | `plot.rs` | [`plot::PlotError`], the [`plot::Figure`] trait, [`plot::Series`] |
 //! | `line_chart.rs`, `stacked.rs` | [`plot::LineChart`], [`plot::Stacked`] |
@@ -29,13 +30,17 @@ pub mod contour;
 pub mod csv;
 pub mod heatmap;
 pub mod line_chart;
+pub mod lock;
 pub mod output;
 pub mod plot;
 pub mod stacked;
 pub mod style;
 
 pub use contour::marching_squares;
-pub use output::{prepare_output_dir, write_atomic, write_json, CsvTable, CsvValue, OutputError};
+pub use lock::{lock_output_dir, DirLock};
+pub use output::{
+    open_output_dir, prepare_output_dir, write_atomic, write_json, CsvTable, CsvValue, OutputError,
+};
 pub use plot::{
     write_figure, Figure, Heatmap, LegendPosition, LineChart, PlotError, Series, SeriesKind,
     Stacked,

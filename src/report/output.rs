@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 pub use super::csv::{CsvTable, CsvValue};
+use super::lock::{lock_output_dir, DirLock};
 
 /// A failure to write output, naming the path concerned.
 #[derive(Debug, thiserror::Error)]
@@ -60,6 +61,28 @@ pub enum OutputError {
         path: PathBuf,
         /// Underlying serialisation error.
         source: serde_json::Error,
+    },
+    /// Another run of the program holds the output folder ([`super::lock`]).
+    #[error("output folder {path} is in use by {holder}; wait for that run to end or give another --out")]
+    Locked {
+        /// The folder.
+        path: PathBuf,
+        /// Who holds it, as the holder wrote it into the lock file.
+        holder: String,
+    },
+    /// A number to be written is NaN or infinite ([`CsvTable::write`] refuses them).
+    #[error(
+        "{path}: row {row}, column `{column}` is {value}, not a finite number; nothing written"
+    )]
+    NonFinite {
+        /// The file that was to be written.
+        path: PathBuf,
+        /// Zero-based data row.
+        row: usize,
+        /// The column's name.
+        column: String,
+        /// The value as text (`NaN`, `inf`, `-inf`).
+        value: String,
     },
     /// A CSV row does not have as many fields as the header.
     #[error("CSV table for {path}: row {row} has {got} fields, the header has {expected}")]
@@ -262,6 +285,14 @@ pub fn prepare_output_dir(dir: &Path) -> Result<PathBuf, OutputError> {
         })?;
     let _ = fs::remove_file(&probe);
     Ok(dir.to_path_buf())
+}
+
+/// [`prepare_output_dir`], then the folder's exclusive lock for `command` ([`super::lock`]),
+/// held until the returned [`DirLock`] is dropped (keep it for the whole run).
+pub fn open_output_dir(dir: &Path, command: &str) -> Result<(PathBuf, DirLock), OutputError> {
+    let dir = prepare_output_dir(dir)?;
+    let lock = lock_output_dir(&dir, command)?;
+    Ok((dir, lock))
 }
 
 #[cfg(test)]

@@ -16,7 +16,7 @@
 //! |---|---|
 //! | `grid.toml` | the [`GridSpec`], checked on `--resume` and by `merge` |
 //! | `shard.toml` | the [`Shard`] this directory computes (`1/1` for a whole map) |
-//! | `points.partial.csv` | the journal: one row per finished point, appended and flushed as it finishes |
+//! | `points.partial.csv` | the journal: a grid digest, then one checksummed row per finished point, appended and flushed as it finishes |
 //!
 //! Floats are written in shortest round-trip form ([`crate::report::csv::format_f64`]) and read
 //! back with `str::parse`, so a resumed or merged table is bit-identical to an uninterrupted one.
@@ -41,7 +41,10 @@ pub use critical::{
     critical_speeds_of_map, grid_zero_crossings, CriticalSpeed, GRID_INTERPOLATION_POINTS,
 };
 pub use grid::{field_value, parse_range, read_spec, Axis, GridSpec, MAX_POINTS};
-pub use journal::{prepare_run, Journal, JOURNAL_FILE, SYNC_INTERVAL};
+pub use journal::{
+    journal_line, parse_journal, prepare_run, read_journal, Journal, JournalRead, JOURNAL_FILE,
+    JOURNAL_VERSION, SYNC_INTERVAL,
+};
 pub use point::{evaluate, OutcomeTag, PointRow};
 pub use run::{build_models, run_points};
 pub use shard::{merge_dirs, read_manifest, write_manifest, Shard, ShardManifest, MANIFEST_FILE};

@@ -7,6 +7,7 @@
 use super::grid::GridSpec;
 use crate::case::Case;
 use crate::model::Maglev;
+use crate::report::csv::format_f64;
 use crate::report::CsvValue;
 use crate::stability::curve::{stability_point, Outcome, StabilityPoint};
 use serde::Serialize;
@@ -95,7 +96,7 @@ pub fn evaluate(spec: &GridSpec, index: usize, model: &Maglev, case: &Case) -> P
     match catch_unwind(AssertUnwindSafe(|| {
         stability_point(model, speed, range, spec.method)
     })) {
-        Ok(point) => PointRow::from_point(index, values, &point),
+        Ok(point) => PointRow::from_point(index, values, &point).finite_or_failed(),
         Err(payload) => {
             let text = payload
                 .downcast_ref::<&str>()
@@ -188,23 +189,33 @@ impl PointRow {
         v
     }
 
-    /// The row as one CSV line with its final `\n`.
-    pub fn csv_line(&self) -> String {
-        let fields: Vec<String> = self.csv_values().iter().map(ToString::to_string).collect();
-        format!("{}\n", fields.join(","))
+    /// The row's fields as plain text (unquoted), in [`PointRow::header`] order: what the
+    /// journal writes (through the `csv` crate) and its checksum covers.
+    pub fn text_fields(&self) -> Vec<String> {
+        self.csv_values()
+            .iter()
+            .map(|v| match v {
+                CsvValue::Num(x) => format_f64(*x),
+                CsvValue::Int(i) => i.to_string(),
+                CsvValue::Text(t) => t.clone(),
+                CsvValue::Empty => String::new(),
+            })
+            .collect()
     }
 
-    /// Reads a row from its CSV `line` (without the line end) of a table varying `n_fields`
-    /// fields.
-    pub fn parse(line: &str, n_fields: usize) -> Result<PointRow, String> {
-        let f = split_csv_line(line)?;
+    /// Reads a row from its fields `f` ([`PointRow::text_fields`]) of a table varying
+    /// `n_fields` fields.
+    pub fn from_fields<S: AsRef<str>>(f: &[S], n_fields: usize) -> Result<PointRow, String> {
         let want = 2 + n_fields + RESULT_COLUMNS.len();
         if f.len() != want {
             return Err(format!("{} fields, expected {want}", f.len()));
         }
+        let f: Vec<&str> = f.iter().map(AsRef::as_ref).collect();
         let num = |s: &str| {
             s.parse::<f64>()
-                .map_err(|_| format!("`{s}` is not a number"))
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("`{s}` is not a finite number"))
         };
         let opt = |s: &str| {
             if s.is_empty() {
@@ -214,7 +225,7 @@ impl PointRow {
             }
         };
         let r = &f[2 + n_fields..];
-        let ambiguous = match r[6].as_str() {
+        let ambiguous = match r[6] {
             "" => None,
             "yes" => Some(true),
             "no" => Some(false),
@@ -224,22 +235,51 @@ impl PointRow {
             index: f[0]
                 .parse()
                 .map_err(|_| format!("index `{}` is not a point index", f[0]))?,
-            speed_m_s: num(&f[1])?,
+            speed_m_s: num(f[1])?,
             values: f[2..2 + n_fields]
                 .iter()
                 .map(|s| num(s))
                 .collect::<Result<_, _>>()?,
-            gap_m: opt(&r[0])?,
-            quasi_static_hz: opt(&r[1])?,
-            mode: (!r[2].is_empty()).then(|| r[2].clone()),
-            zeta: opt(&r[3])?,
-            frequency_hz: opt(&r[4])?,
-            exponent_re: opt(&r[5])?,
+            gap_m: opt(r[0])?,
+            quasi_static_hz: opt(r[1])?,
+            mode: (!r[2].is_empty()).then(|| r[2].to_string()),
+            zeta: opt(r[3])?,
+            frequency_hz: opt(r[4])?,
+            exponent_re: opt(r[5])?,
             ambiguous,
-            outcome: OutcomeTag::parse(&r[7])
+            outcome: OutcomeTag::parse(r[7])
                 .ok_or_else(|| format!("unknown outcome `{}`", r[7]))?,
-            message: r[8].clone(),
+            message: r[8].to_string(),
         })
+    }
+
+    /// A row whose numbers are all finite, or else the same point as a `failed` outcome naming
+    /// the first quantity that is not (issue 21: a non-finite result is an outcome with a
+    /// message, never a number in a table).
+    pub fn finite_or_failed(self) -> PointRow {
+        let named = [
+            ("gap_m", self.gap_m),
+            ("quasi_static_hz", self.quasi_static_hz),
+            ("zeta", self.zeta),
+            ("frequency_hz", self.frequency_hz),
+            ("exponent_re", self.exponent_re),
+        ];
+        match named
+            .iter()
+            .find(|(_, v)| v.is_some_and(|x| !x.is_finite()))
+        {
+            None => self,
+            Some((name, v)) => PointRow::empty(
+                self.index,
+                self.speed_m_s,
+                self.values.clone(),
+                OutcomeTag::Failed,
+                &format!(
+                    "{name} = {} is not a finite number",
+                    format_f64(v.unwrap_or(f64::NAN))
+                ),
+            ),
+        }
     }
 
     /// The row's inputs equal point `index` of `spec`, bit for bit.
@@ -255,51 +295,12 @@ impl PointRow {
     }
 }
 
-/// Splits one CSV line into fields (RFC 4180 quoting with doubled inner quotes), the inverse of
-/// [`CsvValue`]'s formatting.
-fn split_csv_line(line: &str) -> Result<Vec<String>, String> {
-    let mut fields = Vec::new();
-    let mut chars = line.chars().peekable();
-    loop {
-        let mut field = String::new();
-        if chars.peek() == Some(&'"') {
-            chars.next();
-            loop {
-                match chars.next() {
-                    Some('"') if chars.peek() == Some(&'"') => {
-                        chars.next();
-                        field.push('"');
-                    }
-                    Some('"') => break,
-                    Some(c) => field.push(c),
-                    None => return Err("unterminated quoted field".into()),
-                }
-            }
-            if !matches!(chars.peek(), None | Some(',')) {
-                return Err("text after a quoted field".into());
-            }
-        } else {
-            while let Some(&c) = chars.peek() {
-                if c == ',' {
-                    break;
-                }
-                field.push(c);
-                chars.next();
-            }
-        }
-        fields.push(field);
-        if chars.next().is_none() {
-            return Ok(fields);
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn rows_round_trip_through_csv_lines() {
+    fn rows_round_trip_through_text_fields() {
         let mut row = PointRow::empty(
             7,
             1.0 / 3.0,
@@ -307,7 +308,7 @@ mod tests {
             OutcomeTag::Failed,
             "a, \"quoted\"\nmessage",
         );
-        let back = PointRow::parse(row.csv_line().trim_end_matches('\n'), 2).unwrap();
+        let back = PointRow::from_fields(&row.text_fields(), 2).unwrap();
         assert_eq!(back, row);
         assert_eq!(back.message, "a, \"quoted\" message");
         row.outcome = OutcomeTag::Modes;
@@ -318,10 +319,31 @@ mod tests {
             Some("z".into()),
             Some(false),
         );
-        let back = PointRow::parse(row.csv_line().trim_end_matches('\n'), 2).unwrap();
+        let back = PointRow::from_fields(&row.text_fields(), 2).unwrap();
         assert_eq!(back, row);
         assert_eq!(back.zeta.unwrap().to_bits(), (-1.5e-7f64).to_bits());
-        assert!(PointRow::parse("1,2", 2).is_err());
-        assert!(PointRow::parse(&row.csv_line().replace("modes", "maybe"), 2).is_err());
+        assert!(PointRow::from_fields(&["1", "2"], 2).is_err());
+        let mut f = row.text_fields();
+        f[11] = "maybe".into();
+        assert!(PointRow::from_fields(&f, 2).is_err());
+        f = row.text_fields();
+        f[7] = "NaN".into();
+        assert!(
+            PointRow::from_fields(&f, 2).is_err(),
+            "a NaN ζ is not read back"
+        );
+    }
+
+    /// A NaN or infinite result becomes a `failed` point naming the quantity.
+    #[test]
+    fn non_finite_results_become_failed_outcomes() {
+        let mut row = PointRow::empty(3, 10.0, vec![1.8], OutcomeTag::Modes, "");
+        (row.gap_m, row.zeta, row.mode) = (Some(0.15), Some(f64::NAN), Some("z".into()));
+        let failed = row.clone().finite_or_failed();
+        assert_eq!(failed.outcome, OutcomeTag::Failed);
+        assert_eq!((failed.zeta, failed.gap_m), (None, None));
+        assert_eq!(failed.message, "zeta = NaN is not a finite number");
+        row.zeta = Some(0.01);
+        assert_eq!(row.clone().finite_or_failed(), row);
     }
 }

@@ -167,7 +167,18 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(GridSpec, Vec<PointRow>), SweepEr
             )));
         }
         seen[shard.index - 1] = Some(dir);
-        let (done, _) = read_journal(dir, &spec, shard)?;
+        let read = read_journal(dir, &spec, shard)?;
+        if let Some((line, why)) = read.damaged.first() {
+            return Err(SweepError::Malformed {
+                path: dir.join(super::journal::JOURNAL_FILE),
+                line: *line,
+                message: format!(
+                    "{why}; {} damaged rows in shard {shard}: run it again with --resume, which computes them again",
+                    read.damaged.len()
+                ),
+            });
+        }
+        let done = read.rows;
         let expected = shard.points(spec.n_points());
         if done.len() != expected.len() {
             let missing = expected

@@ -14,7 +14,10 @@ use maglev_damping::figures::timedomain::{
     forces_figure as td_forces, motion_figure, power_figure, waveforms_figure, RunLabel,
 };
 use maglev_damping::model::Maglev;
-use maglev_damping::report::{prepare_output_dir, write_atomic, CsvTable, CsvValue};
+use maglev_damping::report::output::OutputBatch;
+use maglev_damping::report::{
+    lock::remove_stale_temps, open_output_dir, prepare_output_dir, write_atomic, CsvTable, CsvValue,
+};
 use maglev_damping::stability::curve::{critical_speeds, stability_curve, Method, StabilityPoint};
 use maglev_damping::steady::{equilibrium_gap, force_curve, steady_spectral};
 use maglev_damping::timedomain::{
@@ -51,8 +54,13 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
             a.out.display()
         )));
     }
-    let root = prepare_output_dir(&a.out)?;
+    let (root, _lock) = open_output_dir(&a.out, "report")?;
     let fig_dir = prepare_output_dir(&root.join("figures"))?;
+    remove_stale_temps(&fig_dir); // the lock on `root` covers its figures folder too
+                                  // All files or none (issue 21 item 6): every file is written under a temporary name as its
+                                  // part of the study finishes and renamed into place at the end, so a failure midway (a
+                                  // full disk, a folder in the way) leaves the previous report as it was.
+    let batch = OutputBatch::begin();
     let steps = 10;
     let bar = progress(steps);
     let start = std::time::Instant::now();
@@ -502,6 +510,7 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
         &root.join("README.md"),
         render_markdown(&figures, &rows, plan.quick).as_bytes(),
     )?;
+    batch.commit()?;
     bar.inc(2);
     bar.finish_and_clear();
     eprintln!(
