@@ -16,6 +16,7 @@ pub mod optimize;
 pub mod periodic;
 pub mod quadrature;
 pub mod report;
+pub mod resources;
 pub mod stability;
 pub mod steady;
 pub mod sweep;

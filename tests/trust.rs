@@ -110,3 +110,103 @@ fn stability_checks_its_output_folder_before_computing() {
         start.elapsed()
     );
 }
+
+/// Item 7: valid-looking inputs that exhausted memory or time (coils of 5e-5 m: 6 GB in
+/// `equilibrium`; 5e-10 m: no end; 64 long magnets: 86 s and 7.9 GB in `forces`; a coil row
+/// far from the magnets; 60 `--vary` flags of 1e7 values) are refused with exit 2 in under 2 s,
+/// naming the limit and the fields to change, before anything is computed or written.
+#[test]
+fn runaway_inputs_exit_2_at_once_naming_the_fields_to_change() {
+    use maglev_damping::case::Case;
+    let root = tempfile::tempdir().unwrap();
+    let case_file = |name: &str, pairs: &[(&str, f64)]| {
+        let case = pairs
+            .iter()
+            .try_fold(Case::default_case(), |c, (f, v)| c.with_field(f, *v))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let path = root.path().join(format!("{name}.toml"));
+        std::fs::write(&path, toml::to_string(&case).unwrap()).unwrap();
+        path.display().to_string()
+    };
+    let tiny = |side: f64| {
+        vec![
+            ("guideway.conductor_area_m2", (0.2 * side) * (0.2 * side)),
+            ("guideway.coil_length_m", side),
+            ("guideway.coil_width_m", side),
+            ("guideway.coil_spacing_m", side),
+        ]
+    };
+    let c5 = case_file("coils-5e-5", &tiny(5e-5));
+    let c10 = case_file("coils-5e-10", &tiny(5e-10));
+    let long = case_file(
+        "long-train",
+        &[
+            ("magnets.pole_pitch_m", 100.0),
+            ("magnets.length_m", 100.0),
+            ("magnets.count", 64.0),
+        ],
+    );
+    let far = case_file("far-row", &[("guideway.rows_y_m[0]", 100.0)]);
+    let out_dir = root.path().join("out");
+    let out = out_dir.display().to_string();
+    let vary = |fields: &[&str]| -> Vec<String> {
+        fields
+            .iter()
+            .flat_map(|f| ["--vary".to_string(), format!("{f}=1.6:11.6:1e-6")])
+            .collect()
+    };
+    let map = |v: Vec<String>| -> Vec<String> {
+        ["map", "--out", &out_dir.display().to_string()]
+            .iter()
+            .map(|s| s.to_string())
+            .chain(v)
+            .collect()
+    };
+    let runs: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec!["equilibrium".into(), c5, "--speed".into(), "10".into()],
+            "coils per row",
+        ),
+        (
+            vec!["equilibrium".into(), c10, "--speed".into(), "10".into()],
+            "coils per row",
+        ),
+        (
+            vec![
+                "forces".into(),
+                long,
+                "--speeds".into(),
+                "10".into(),
+                "--out".into(),
+                out.clone(),
+            ],
+            "magnets.count",
+        ),
+        (
+            vec!["equilibrium".into(), far, "--speed".into(), "10".into()],
+            "guideway.rows_y_m",
+        ),
+        (map(vary(&["magnets.pole_pitch_m"; 60])), "given twice"),
+        (
+            map(vary(&["magnets.pole_pitch_m", "vehicle.mass_kg"])),
+            "field combinations",
+        ),
+    ];
+    for (args, want) in runs {
+        let start = Instant::now();
+        let o = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        let took = start.elapsed();
+        assert_eq!(o.status.code(), Some(2), "{:?}: {err}", &args[..2]);
+        assert!(err.contains(want), "{err}");
+        assert!(
+            err.contains("limit") || err.contains("given twice") || err.contains("at most"),
+            "{err}"
+        );
+        assert!(took < Duration::from_secs(2), "{:?}: {took:?}", &args[..2]);
+        assert!(!out_dir.exists(), "{:?} wrote output", &args[..2]);
+    }
+}

@@ -11,8 +11,15 @@ const EMBEDDED: [(&str, &str); 3] = [
     ("argonne-two-scm-coil-0.4m", COIL_04_CASE_TOML),
 ];
 
-/// Load the case at `arg` (a path, or the name of an embedded case); none: the default case.
+/// Load the case at `arg` (a path, or the name of an embedded case; none: the default case)
+/// and check its work size ([`maglev_damping::resources`]) before anything is computed.
 pub fn load_case(arg: &Option<PathBuf>) -> Result<Case, AppError> {
+    let case = load_case_unchecked(arg)?;
+    maglev_damping::resources::check_case(&case).map_err(AppError::Input)?;
+    Ok(case)
+}
+
+fn load_case_unchecked(arg: &Option<PathBuf>) -> Result<Case, AppError> {
     let Some(path) = arg else {
         return Ok(Case::from_toml_str(
             DEFAULT_CASE_TOML,

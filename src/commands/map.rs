@@ -11,9 +11,9 @@ use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_atomic, CsvTable, CsvValue};
 use maglev_damping::stability::curve::Method;
 use maglev_damping::sweep::{
-    build_models, critical_speeds_of_map, field_value, parse_range, prepare_run, run_points,
-    write_manifest, Axis, CriticalSpeed, GridSpec, PointRow, Shard, ShardManifest, SweepError,
-    SYNC_INTERVAL,
+    build_models, check_vary_texts, critical_speeds_of_map, field_value, parse_range, prepare_run,
+    run_points, write_manifest, Axis, CriticalSpeed, GridSpec, PointRow, Shard, ShardManifest,
+    SweepError, SYNC_INTERVAL,
 };
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -113,6 +113,7 @@ pub(super) struct MapPlan {
 pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
+    check_vary_texts(&a.vary).map_err(sweep_error)?;
     let vary = a
         .vary
         .iter()
@@ -129,6 +130,7 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
         .map_err(sweep_error)?;
     let spec = GridSpec::new(case.clone(), method, speeds, vary).map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
+    check_work(&spec, &cases)?;
     let cut = resolve_cut(&spec, a.cut)?;
     Ok(MapPlan {
         case,
@@ -137,6 +139,23 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
         shard,
         cut,
     })
+}
+
+/// The work size of every combination's case ([`maglev_damping::resources`]); the first over a
+/// limit is refused naming its field values.
+pub(super) fn check_work(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
+    for (combo, case) in cases.iter().enumerate() {
+        if let Err(m) = maglev_damping::resources::WorkSize::of(case).check() {
+            let at: Vec<String> = spec
+                .vary
+                .iter()
+                .zip(spec.combo_values(combo))
+                .map(|(a, v)| format!("{} = {v}", a.field))
+                .collect();
+            return Err(AppError::Input(format!("--vary {}: {m}", at.join(", "))));
+        }
+    }
+    Ok(())
 }
 
 /// Run `map`.

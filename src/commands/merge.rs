@@ -2,7 +2,7 @@
 //! (`map --shard I/N`) into the same tables and figures as one run.
 
 use super::args::out_dir;
-use super::map::{finish_map, resolve_cut, sweep_error, write_map, write_spec_copy};
+use super::map::{check_work, finish_map, resolve_cut, sweep_error, write_map, write_spec_copy};
 use super::AppError;
 use maglev_damping::case::Case;
 use maglev_damping::report::open_output_dir;
@@ -31,6 +31,7 @@ pub struct MergeArgs {
 pub(super) fn plan(a: &MergeArgs) -> Result<(GridSpec, Vec<PointRow>, Vec<Case>, usize), AppError> {
     let (spec, rows) = merge_dirs(&a.dirs).map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
+    check_work(&spec, &cases)?;
     let cut = resolve_cut(&spec, a.cut)?;
     Ok((spec, rows, cases, cut))
 }

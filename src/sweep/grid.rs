@@ -99,6 +99,51 @@ pub fn parse_range(what: &str, text: &str) -> Result<Vec<f64>, SweepError> {
     Ok(values)
 }
 
+/// How many values [`parse_range`] would give for `text`, counted without making them (a
+/// comma list counts its items; `A:B:STEP` its steps, in f64 so that no count overflows).
+/// `None` when the text is not a range; [`parse_range`] then says why.
+pub fn range_len(text: &str) -> Option<f64> {
+    if text.contains(':') {
+        let parts: Vec<f64> = text
+            .split(':')
+            .map(|p| p.trim().parse::<f64>().ok())
+            .collect::<Option<_>>()?;
+        let [a, b, step] = parts[..] else { return None };
+        (a.is_finite() && b.is_finite() && step.is_finite() && step > 0.0 && a <= b)
+            .then(|| ((b - a) / step + 0.5).floor() + 1.0)
+    } else {
+        Some(text.split(',').count() as f64)
+    }
+}
+
+/// Checks the size of a grid from the `--vary` texts `FIELD=RANGE` alone, before any value
+/// list is made (issue 21: 60 flags of 1e7 values each were all made, 4.8 GB, before the
+/// duplicate check): each field once, at most [`MAX_COMBINATIONS`] combinations.
+pub fn check_vary_texts(texts: &[String]) -> Result<(), SweepError> {
+    let mut combos = 1.0_f64;
+    let mut fields: Vec<&str> = Vec::new();
+    for t in texts {
+        let Some((field, range)) = t.split_once('=') else {
+            continue;
+        };
+        let field = field.trim();
+        if fields.contains(&field) {
+            return Err(SweepError::BadGrid(format!(
+                "--vary {field} is given twice"
+            )));
+        }
+        fields.push(field);
+        combos *= range_len(range).unwrap_or(1.0);
+    }
+    if combos > MAX_COMBINATIONS as f64 {
+        return Err(SweepError::BadGrid(format!(
+            "--vary: {combos:.3e} field combinations of {}; at most {MAX_COMBINATIONS} (each is a case checked before the run): fewer values (a larger STEP) or fewer --vary fields",
+            fields.join(", ")
+        )));
+    }
+    Ok(())
+}
+
 /// The current value of the numeric field at dotted `path` of `case`, if there is one.
 pub fn field_value(case: &Case, path: &str) -> Option<f64> {
     let v = toml::Value::try_from(case).ok()?;
