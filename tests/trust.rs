@@ -210,3 +210,57 @@ fn runaway_inputs_exit_2_at_once_naming_the_fields_to_change() {
         assert!(!out_dir.exists(), "{:?} wrote output", &args[..2]);
     }
 }
+
+/// Item 4 (output half): `coil --json` printed `"resistance_ohm": null` for a conductivity of
+/// 1e-310 S/m, exit 0. A non-finite result is never printed as a number or `null`: the run
+/// fails with a message naming the quantity (exit 1 here, or exit 2 once validation refuses
+/// the value), and negative speeds reach the program's own check (exit 2, range named).
+#[test]
+fn non_finite_results_are_never_printed_and_negative_speeds_are_checked() {
+    use maglev_damping::case::Case;
+    let root = tempfile::tempdir().unwrap();
+    let path = root.path().join("subnormal.toml");
+    let case = Case::default_case().with_field("guideway.conductivity_s_m", 1e-310);
+    if let Ok(case) = case {
+        std::fs::write(&path, toml::to_string(&case).unwrap()).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .arg("coil")
+            .arg(&path)
+            .arg("--json")
+            .output()
+            .unwrap();
+        let (out, err) = (
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr),
+        );
+        assert!(matches!(o.status.code(), Some(1) | Some(2)), "{out}{err}");
+        assert!(!out.contains("null") && !out.contains("NaN"), "{out}");
+        assert!(
+            err.contains("resistance_ohm") || err.contains("conductivity_s_m"),
+            "{err}"
+        );
+    }
+    for args in [
+        &["equilibrium", "--speed", "-10"][..],
+        &[
+            "simulate",
+            "--speed",
+            "-10",
+            "--initial-gap",
+            "0.2",
+            "--duration",
+            "1",
+        ],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("--speed = -10.0 m/s is not allowed"),
+            "{args:?}: {err}"
+        );
+    }
+}

@@ -13,7 +13,7 @@ pub struct EquilibriumArgs {
     /// Case file (TOML) or embedded case name; default: the embedded report Table 1 case.
     case: Option<PathBuf>,
     /// Speed (m/s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     speed: f64,
     /// Print JSON on stdout.
     #[arg(long)]

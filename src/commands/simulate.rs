@@ -41,10 +41,10 @@ pub struct SimulateArgs {
     /// Case file (TOML) or embedded case name; default: the embedded report Table 1 case.
     case: Option<PathBuf>,
     /// Held speed (m/s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     speed: f64,
     /// Gap at t = 0, vehicle vertically at rest (m).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     initial_gap: f64,
     /// Distance travelled (m); rounded to whole coil pitches.
     #[arg(long)]
