@@ -128,7 +128,7 @@ same_files() { # dir-a dir-b
 }
 rows() { # journal rows of a run directory
     local f=$1/points.partial.csv
-    [ -f "$f" ] && echo $(( $(wc -l <"$f") - 1 )) || echo 0
+    [ -f "$f" ] && echo $(( $(wc -l <"$f") - 2 )) || echo 0  # two header lines: grid digest, columns
 }
 cd "$work/run"
 cluster="$repo/cases/cluster"
