@@ -14,7 +14,7 @@ use maglev_damping::figures::timedomain::{
 };
 use maglev_damping::model::Maglev;
 use maglev_damping::report::output::OutputBatch;
-use maglev_damping::report::{prepare_output_dir, write_json, CsvTable, CsvValue};
+use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::steady::{equilibrium_gap, Equilibrium};
 use maglev_damping::timedomain::{
     damping_estimate, simulate, DampingEstimate, EnergyBudget, Run, SimError, SimSpec, Start,
@@ -41,10 +41,10 @@ pub struct SimulateArgs {
     /// Case file (TOML) or embedded case name; default: the embedded report Table 1 case.
     case: Option<PathBuf>,
     /// Held speed (m/s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     speed: f64,
     /// Gap at t = 0, vehicle vertically at rest (m).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     initial_gap: f64,
     /// Distance travelled (m); rounded to whole coil pitches.
     #[arg(long)]
@@ -166,7 +166,7 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
     };
     spec.hold_periods = (hold / period).round() as usize;
     spec.rtol = a.rtol;
-    let dir = prepare_output_dir(&out_dir(&a.out, "simulate", &case))?;
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "simulate", &case), "simulate")?;
 
     let bar = progress(spec.periods as u64);
     let clock = std::time::Instant::now();
