@@ -190,20 +190,43 @@ mod tests {
                 ("magnets.length_m", 100.0),
                 ("magnets.count", 64.0),
             ]),
+            // The same train inside the validation's ranges: 64 magnets of 20 m at 50 m.
+            set(&[
+                ("magnets.pole_pitch_m", 50.0),
+                ("magnets.length_m", 20.0),
+                ("magnets.count", 64.0),
+            ]),
             set(&[("guideway.rows_y_m[0]", 100.0)]),
             set(&[
                 ("numerics.samples_per_period", 4096.0),
                 ("magnets.pole_pitch_m", 40.0),
-                ("magnets.length_m", 40.0),
+                ("magnets.length_m", 20.0),
                 ("magnets.count", 4.0),
             ]),
         ];
+        let mut checked = 0;
         for case in cases {
-            let case = case.unwrap();
+            // The validation's plausibility ranges refuse some of these first (coils of
+            // 5e-5 m): that is a clean input error too; the rest must be refused here.
+            let case = match case {
+                Ok(c) => c,
+                Err(e) => {
+                    assert!(
+                        e.to_string().contains("allowed") || e.to_string().contains("must"),
+                        "{e}"
+                    );
+                    continue;
+                }
+            };
+            checked += 1;
             let start = std::time::Instant::now();
             let msg = check_case(&case).expect_err("runaway case accepted");
             assert!(start.elapsed().as_millis() < 10);
             assert!(msg.contains("limit") && msg.contains("change"), "{msg}");
         }
+        assert!(
+            checked >= 3,
+            "only {checked} runaway cases reached the estimate"
+        );
     }
 }

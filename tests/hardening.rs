@@ -201,28 +201,50 @@ fn hill_root_not_converged_is_an_error_with_a_message() {
     assert!(hill_modes(&m, 10.0, gap, 2, None, 10.0).is_ok());
 }
 
-/// Ambiguous mode identification, provoked physically: just past critical damping of the heave
-/// (added damping 1.5e5 N s/m ≈ 2 sqrt(k m) at 10 m/s) the two real heave exponents lie close
-/// and both eigenvectors are heave: the runner-up participation (0.56) exceeds
-/// `AMBIGUITY_RATIO` = 0.5 of the winner's (0.65). The point keeps its modes, flagged; the
-/// stability CSV says `ambiguous = yes`. Well away from it (no added damping) the flag is off.
+/// Ambiguous mode identification, provoked physically, and its opposite.
+/// - Just past critical damping of the heave (added damping 1.5e5 N s/m ≈ 2 sqrt(k m) at
+///   10 m/s) the two real heave exponents lie close and both eigenvectors are heave: an
+///   overdamped split pair, one motion. The least-damped member is reported (ζ = 1, real,
+///   Re λ > the partner's) and is not ambiguous (issue 15: the partner is no rival).
+/// - At 2.3 m/s on the default case a real mode (frequency Ω in its eigenfunction) and the
+///   complex heave pair share the heave energy (runner-up participation 0.68 of the winner's,
+///   above `AMBIGUITY_RATIO` = 0.5): the point keeps its modes, flagged with the reason; the
+///   stability CSV says `ambiguous = yes`. Well away from it (10 m/s) the flag is off.
 #[test]
 fn nearly_coalescing_heave_exponents_are_an_ambiguous_identification() {
     sequential();
-    let case = Case::default_case()
+    let damped = Case::default_case()
         .with_field("vehicle.added_damping_n_s_m", 1.5e5)
         .unwrap();
     let p = stability_point(
-        &Maglev::from_case(&case),
+        &Maglev::from_case(&damped),
         10.0,
         (0.05, 0.5),
         Method::Floquet,
     );
     let m = p.least_damped().expect("modes");
+    assert!(
+        !m.ambiguous && m.zeta == 1.0 && m.exponent_im == 0.0,
+        "{m:?}"
+    );
+    assert!(m.runner_up < AMBIGUITY_RATIO * m.participation, "{m:?}");
+    let low = stability_point(&model(), 2.3, (0.05, 0.5), Method::Floquet);
+    let m = low.least_damped().expect("modes");
     assert!(m.ambiguous, "{m:?}");
     assert!(m.runner_up > AMBIGUITY_RATIO * m.participation);
+    assert!(
+        m.ambiguity
+            .as_deref()
+            .unwrap_or("")
+            .contains("identification"),
+        "{m:?}"
+    );
     let plain = stability_point(&model(), 10.0, (0.05, 0.5), Method::Floquet);
     assert!(!plain.least_damped().unwrap().ambiguous);
+    let case = Case::default_case();
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("default.toml");
+    std::fs::write(&file, toml::to_string(&case).unwrap()).unwrap();
     // Through the command: the CSV row carries the flag.
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("damped.toml");
@@ -230,7 +252,7 @@ fn nearly_coalescing_heave_exponents_are_an_ambiguous_identification() {
     let out = bin()
         .arg("stability")
         .arg(&file)
-        .args(["--speeds", "10", "--out"])
+        .args(["--speeds", "2.3", "--out"])
         .arg(dir.path().join("o"))
         .output()
         .unwrap();

@@ -119,13 +119,32 @@ fn stability_checks_its_output_folder_before_computing() {
 fn runaway_inputs_exit_2_at_once_naming_the_fields_to_change() {
     use maglev_damping::case::Case;
     let root = tempfile::tempdir().unwrap();
+    // The files are written without validation (the case's plausibility ranges now refuse
+    // some of these before the work-size estimate: exit 2 either way, naming the field).
     let case_file = |name: &str, pairs: &[(&str, f64)]| {
-        let case = pairs
-            .iter()
-            .try_fold(Case::default_case(), |c, (f, v)| c.with_field(f, *v))
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let text = toml::to_string(&Case::default_case()).unwrap();
+        let mut table: toml::Table = text.parse().unwrap();
+        for (field, v) in pairs {
+            let (path, index) = match field.split_once('[') {
+                Some((p, i)) => (p, i.trim_end_matches(']').parse::<usize>().ok()),
+                None => (*field, None),
+            };
+            let (section, key) = path.split_once('.').unwrap();
+            let entry = table[section].as_table_mut().unwrap();
+            let value = if key == "count" {
+                toml::Value::Integer(*v as i64)
+            } else {
+                toml::Value::Float(*v)
+            };
+            match index {
+                Some(i) => entry[key].as_array_mut().unwrap()[i] = value,
+                None => {
+                    entry.insert(key.to_string(), value);
+                }
+            }
+        }
         let path = root.path().join(format!("{name}.toml"));
-        std::fs::write(&path, toml::to_string(&case).unwrap()).unwrap();
+        std::fs::write(&path, toml::to_string(&table).unwrap()).unwrap();
         path.display().to_string()
     };
     let tiny = |side: f64| {
@@ -141,8 +160,8 @@ fn runaway_inputs_exit_2_at_once_naming_the_fields_to_change() {
     let long = case_file(
         "long-train",
         &[
-            ("magnets.pole_pitch_m", 100.0),
-            ("magnets.length_m", 100.0),
+            ("magnets.pole_pitch_m", 50.0),
+            ("magnets.length_m", 20.0),
             ("magnets.count", 64.0),
         ],
     );
@@ -165,11 +184,11 @@ fn runaway_inputs_exit_2_at_once_naming_the_fields_to_change() {
     let runs: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["equilibrium".into(), c5, "--speed".into(), "10".into()],
-            "coils per row",
+            "guideway.coil_length_m",
         ),
         (
             vec!["equilibrium".into(), c10, "--speed".into(), "10".into()],
-            "coils per row",
+            "guideway.coil_length_m",
         ),
         (
             vec![
@@ -203,7 +222,10 @@ fn runaway_inputs_exit_2_at_once_naming_the_fields_to_change() {
         assert_eq!(o.status.code(), Some(2), "{:?}: {err}", &args[..2]);
         assert!(err.contains(want), "{err}");
         assert!(
-            err.contains("limit") || err.contains("given twice") || err.contains("at most"),
+            err.contains("limit")
+                || err.contains("given twice")
+                || err.contains("at most")
+                || err.contains("is not allowed: must be"),
             "{err}"
         );
         assert!(took < Duration::from_secs(2), "{:?}: {took:?}", &args[..2]);

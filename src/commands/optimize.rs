@@ -299,9 +299,18 @@ fn history_table(r: &OptimizeResult) -> CsvTable {
                 it.step.status.clone().into(),
                 (it.step.solver_iterations as usize).into(),
             ]);
+            // A failed subproblem has no predicted or actual reduction: an empty cell (the
+            // status column says why), never a non-finite number.
+            let reduction = |v: f64| {
+                if v.is_finite() {
+                    CsvValue::from(v)
+                } else {
+                    CsvValue::Empty
+                }
+            };
             row.extend([
-                it.predicted.into(),
-                it.actual.into(),
+                reduction(it.predicted),
+                reduction(it.actual),
                 (if it.accepted { "yes" } else { "no" }).into(),
                 it.steady_states.into(),
             ]);

@@ -13,7 +13,7 @@ use maglev_damping::stability::curve::{
     critical_speeds, route_differences, stability_curve, Method, Outcome, RouteDifference,
     StabilityPoint, ROUTE_AGREEMENT,
 };
-use maglev_damping::timedomain::time_domain_zeta;
+use maglev_damping::timedomain::time_domain_zeta_in;
 use rayon::prelude::*;
 use std::path::PathBuf;
 
@@ -172,7 +172,7 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     let points: Vec<StabilityPoint> = curves.concat();
     let time_domain: Vec<TimeDomainPoint> = td_speeds
         .par_iter()
-        .map(|&v| time_domain_point(&model, v))
+        .map(|&v| time_domain_point(&model, v, range))
         .collect();
 
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
@@ -252,7 +252,8 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     Ok(())
 }
 
-fn time_domain_point(model: &Maglev, v: f64) -> TimeDomainPoint {
+/// A time-domain point at `v` with the equilibrium searched in the case's gap range.
+fn time_domain_point(model: &Maglev, v: f64, range: (f64, f64)) -> TimeDomainPoint {
     let none = |note: String| TimeDomainPoint {
         speed_m_s: v,
         zeta: None,
@@ -262,7 +263,7 @@ fn time_domain_point(model: &Maglev, v: f64) -> TimeDomainPoint {
         energy_residual: None,
         note: Some(note),
     };
-    match time_domain_zeta(model, v, 0.005, 8.0) {
+    match time_domain_zeta_in(model, v, range, 0.005, 8.0) {
         Ok(Some(e)) => TimeDomainPoint {
             speed_m_s: v,
             zeta: Some(e.zeta),

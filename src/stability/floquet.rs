@@ -2,8 +2,9 @@
 //! the coil shift, and its eigenvalues.
 //!
 //! `M = S Φ(T)` with `Φ' = A(t) Φ`, `Φ(0) = I` ([`crate::periodic::monodromy`]); the multipliers
-//! `μ` of `M` give the exponents `λ = ln μ / T` (branch of `Im λ` nearest the quasi-static mode
-//! frequency). The state is scaled before integration so that the error control treats all
+//! `μ` of `M` give the exponents `λ = ln μ / T`, the branch of `Im λ` chosen from the harmonics
+//! of each mode's eigensolution over one period ([`eigen_trajectories`],
+//! [`crate::periodic::branch_from_harmonics`]). The state is scaled before integration so that the error control treats all
 //! entries alike: currents by the current induced per millimetre of gap change, displacements
 //! by 1 mm, velocities by 1 mm times the reference frequency. Scaling is a similarity
 //! transform: the multipliers do not change.

@@ -206,24 +206,43 @@ pub fn hill_modes_adaptive_from(
             *r = find_root(&sys, *r, k)?;
         }
     }
-    let high;
-    let mut sys = &sys;
-    if k == k_mid && k_mid < k_max && !converged(sys, &roots, k) {
+    let modes_at = |sys: &HillSystem, roots: &[c64], k: usize| {
+        let mut modes = Vec::with_capacity(roots.len());
+        let mut physical = Vec::with_capacity(roots.len());
+        for (a, root) in roots.iter().enumerate() {
+            let (s, m) = branch::hill_mode(sys, *root, k, a, omega_ref)?;
+            if k >= 1 {
+                check_truncation(sys, s, k, omega_ref)?;
+            }
+            modes.push(m);
+            physical.push(s);
+        }
+        Ok::<_, StabilityError>((modes, physical))
+    };
+    if k == k_mid && k_mid < k_max && !converged(&sys, &roots, k) {
         k = k_max;
+    }
+    if k < k_max {
+        let (modes, physical) = modes_at(&sys, &roots, k)?;
+        // A split pair near a tongue's edge is sensitive to the truncation (its members
+        // separate like the square root of the distance into the tongue): K = k_max there.
+        if !modes.iter().any(|m| m.parametric_resonance) {
+            return Ok((modes, k));
+        }
+        roots = physical;
+        k = k_max;
+    }
+    let high;
+    let sys = if k <= k_mid {
+        &sys
+    } else {
         high = HillSystem::new(model, speed, gap, k, samples_for(k));
-        sys = &high;
-        for r in roots.iter_mut() {
-            *r = find_root(sys, *r, k)?;
-        }
+        &high
+    };
+    for r in roots.iter_mut() {
+        *r = find_root(sys, *r, k)?;
     }
-    let mut modes = Vec::with_capacity(roots.len());
-    for (a, root) in roots.iter().enumerate() {
-        let (s, m) = branch::hill_mode(sys, *root, k, a, omega_ref)?;
-        if k >= 1 {
-            check_truncation(sys, s, k, omega_ref)?;
-        }
-        modes.push(m);
-    }
+    let (modes, _) = modes_at(sys, &roots, k)?;
     Ok((modes, k))
 }
 

@@ -8,6 +8,7 @@
 //! second half of the data, and `ζ` fitted to the period-averaged vertical speed instead of the
 //! gap (the same exponent `λ` governs both).
 
+use super::dealias::{resolve_frequency, Unresolved};
 use super::fit::{fit_damped_sinusoid, fit_from, SinusoidFit};
 use super::{simulate, SimError, SimSpec};
 use crate::geometry::Dof;
@@ -44,6 +45,18 @@ pub struct DampingEstimate {
     pub points: usize,
     /// Relative energy residual of the run ([`super::EnergyBudget::relative_residual`]).
     pub energy_residual: f64,
+    /// The frequency resolved against the samples within the periods
+    /// ([`super::dealias`]): `Ok(j)`, the alias copy `|ω_a + jΩ|` taken (0: the period means'
+    /// own frequency), or why it could not be resolved, in which case `zeta` and
+    /// `frequency_hz` are those of the period means and must not be used.
+    pub resolution: Result<i64, Unresolved>,
+}
+
+impl DampingEstimate {
+    /// Why the estimate cannot be used, when it cannot.
+    pub fn refusal(&self) -> Option<String> {
+        self.resolution.err().map(|e| e.to_string())
+    }
 }
 
 /// Fit the heave oscillation of `run` (with `z` free); `None` if there is no oscillation to fit
@@ -65,16 +78,27 @@ pub fn damping_estimate_of(model: &Maglev, run: &super::Run, dof: Dof) -> Option
     let vz: Vec<f64> = kept.iter().map(|m| m.qd[dof.index()]).collect();
     let fit = fit_damped_sinusoid(&t, &z)?;
     let half = t.len() / 2;
+    let (raw_t, raw_z): (Vec<f64>, Vec<f64>) = run
+        .samples
+        .iter()
+        .filter(|s| s.t >= start)
+        .map(|s| (s.t, s.q[dof.index()]))
+        .unzip();
+    let resolution = resolve_frequency(&raw_t, &raw_z, fit.sigma, fit.omega, run.period);
+    // ζ of a growth rate at the resolved frequency.
+    let omega = resolution.map_or(fit.omega, |r| r.omega);
+    let zeta_at =
+        |sigma: f64| crate::periodic::damping_factor(num_complex::Complex64::new(sigma, omega));
     let zeta_of = |ts: &[f64], ys: &[f64]| {
-        fit_from(ts, ys, fit.sigma, fit.omega).map_or(f64::NAN, |f| f.zeta())
+        fit_from(ts, ys, fit.sigma, fit.omega).map_or(f64::NAN, |f| zeta_at(f.sigma))
     };
     let (z1, z2) = (
         zeta_of(&t[..half], &z[..half]),
         zeta_of(&t[half..], &z[half..]),
     );
     Some(DampingEstimate {
-        zeta: fit.zeta(),
-        frequency_hz: fit.frequency_hz(),
+        zeta: zeta_at(fit.sigma),
+        frequency_hz: omega / std::f64::consts::TAU,
         equilibrium_gap: fit.offset,
         gap_fit: fit,
         relative_rms: fit.rms_residual / fit.amplitude,
@@ -84,6 +108,7 @@ pub fn damping_estimate_of(model: &Maglev, run: &super::Run, dof: Dof) -> Option
         zeta_vertical_speed: zeta_of(&t, &vz),
         points: t.len(),
         energy_residual: run.energy.relative_residual(),
+        resolution: resolution.map(|r| r.copy),
     })
 }
 
@@ -105,21 +130,41 @@ pub fn reference_trim(model: &Maglev, speed: f64, gap: f64) -> [f64; 6] {
     trim
 }
 
-/// Time-domain `ζ` for the stability engine's overlay: equilibrium gap at `speed` (searched in
-/// [`GAP_SEARCH`]), a run of `duration` seconds from the gap `z_eq + gap_offset` at rest with
-/// the steady start, and its [`damping_estimate`]. `Ok(None)`: no oscillation to fit.
+/// Time-domain `ζ` for the stability engine's overlay with the equilibrium searched in
+/// [`GAP_SEARCH`] (the case files' default range); see [`time_domain_zeta_in`].
 pub fn time_domain_zeta(
     model: &Maglev,
     speed: f64,
     gap_offset: f64,
     duration: f64,
 ) -> Result<Option<DampingEstimate>, SimError> {
-    let (lo, hi) = GAP_SEARCH;
+    time_domain_zeta_in(model, speed, GAP_SEARCH, gap_offset, duration)
+}
+
+/// Time-domain `ζ` for the stability engine's overlay: equilibrium gap at `speed` in
+/// `gap_range` (the case's `[operating]` range), a run of `duration` seconds from the gap
+/// `z_eq + gap_offset` at rest with the steady start, and its [`damping_estimate`].
+/// `Ok(None)`: no oscillation to fit; [`SimError::FrequencyUnresolved`]: the heave frequency
+/// cannot be told from its aliases ([`super::dealias`]).
+pub fn time_domain_zeta_in(
+    model: &Maglev,
+    speed: f64,
+    gap_range: (f64, f64),
+    gap_offset: f64,
+    duration: f64,
+) -> Result<Option<DampingEstimate>, SimError> {
+    let (lo, hi) = gap_range;
     let z_eq = equilibrium_gap(model, speed, lo, hi)
         .gap()
         .ok_or(SimError::NoEquilibrium { speed, lo, hi })?;
     let mut spec = SimSpec::new(model, speed, z_eq + gap_offset, duration);
     spec.trim = reference_trim(model, speed, z_eq);
     let run = simulate(model, &spec, &mut |_, _| {})?;
-    Ok(damping_estimate(model, &run))
+    match damping_estimate(model, &run) {
+        Some(DampingEstimate {
+            resolution: Err(reason),
+            ..
+        }) => Err(SimError::FrequencyUnresolved { speed, reason }),
+        other => Ok(other),
+    }
 }

@@ -53,6 +53,7 @@
 //! [`Maglev::flux_jet`]: crate::model::Maglev::flux_jet
 
 mod damping;
+pub mod dealias;
 pub mod energy;
 pub mod fit;
 mod rhs;
@@ -60,8 +61,8 @@ mod run;
 pub mod window;
 
 pub use damping::{
-    damping_estimate, damping_estimate_of, reference_trim, time_domain_zeta, DampingEstimate,
-    GAP_SEARCH,
+    damping_estimate, damping_estimate_of, reference_trim, time_domain_zeta, time_domain_zeta_in,
+    DampingEstimate, GAP_SEARCH,
 };
 pub use energy::EnergyBudget;
 pub use fit::{fit_damped_sinusoid, SinusoidFit};
@@ -159,6 +160,15 @@ pub enum SimError {
         period: usize,
         /// The integrator's error.
         source: OdeError,
+    },
+    /// The heave frequency of the run cannot be resolved from its samples (it sits near half
+    /// the coil-passing frequency, [`dealias`]).
+    #[error("no time-domain estimate at {speed} m/s: {reason}")]
+    FrequencyUnresolved {
+        /// Speed (m/s).
+        speed: f64,
+        /// Why.
+        reason: dealias::Unresolved,
     },
     /// No equilibrium gap in the search range at this speed.
     #[error("no equilibrium gap in [{lo}, {hi}] m at {speed} m/s")]

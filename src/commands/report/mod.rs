@@ -21,7 +21,7 @@ use maglev_damping::report::{
 use maglev_damping::stability::curve::{critical_speeds, stability_curve, Method, StabilityPoint};
 use maglev_damping::steady::{equilibrium_gap, force_curve, steady_spectral};
 use maglev_damping::timedomain::{
-    damping_estimate, simulate, time_domain_zeta, DampingEstimate, Run, SimSpec,
+    damping_estimate, simulate, time_domain_zeta_in, DampingEstimate, Run, SimSpec,
 };
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -245,7 +245,7 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
         .td_two
         .iter()
         .filter_map(|&v| {
-            time_domain_zeta(&m2, v, 0.005, plan.td_seconds)
+            time_domain_zeta_in(&m2, v, range, 0.005, plan.td_seconds)
                 .ok()
                 .flatten()
                 .map(|e| (v, e.zeta))
@@ -255,7 +255,7 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
         .td_one
         .iter()
         .filter_map(|&v| {
-            time_domain_zeta(&m1, v, 0.005, plan.td_seconds)
+            time_domain_zeta_in(&m1, v, range, 0.005, plan.td_seconds)
                 .ok()
                 .flatten()
                 .map(|e| (v, e.zeta))

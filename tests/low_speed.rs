@@ -1,0 +1,125 @@
+//! Damping factors below 5 m/s, where the heave frequency meets half the coil-passing
+//! frequency `Ω/2 = π v / p` (issue 15): the branch of `Im λ` from the eigenfunction, the
+//! least-damped member of a split pair, and the routes' agreement.
+//!
+//! The report's two-SCM case: `Ω/2` crosses the heave frequency (~2.9 Hz) near 3.5 m/s, a
+//! period-doubling tongue (real negative multipliers); below 2.6 m/s the heave frequency
+//! (~4 Hz) meets `Ω` (second tongue, real positive multipliers).
+
+use maglev_damping::case::Case;
+use maglev_damping::model::Maglev;
+use maglev_damping::stability::curve::{
+    route_differences, stability_curve, stability_point, Method, ROUTE_AGREEMENT,
+};
+use maglev_damping::stability::modes::Mode;
+use maglev_damping::timedomain::{time_domain_zeta_in, SimError};
+
+const RANGE: (f64, f64) = (0.05, 0.5);
+
+fn two_scm() -> Maglev {
+    Maglev::from_case(&Case::default_case())
+}
+
+fn heave(model: &Maglev, v: f64, method: Method) -> Mode {
+    let p = stability_point(model, v, RANGE, method);
+    p.least_damped()
+        .unwrap_or_else(|| panic!("{v} m/s: {p:?}"))
+        .clone()
+}
+
+/// 2.8 m/s: heave at 3.70 Hz, above Ω/2 = 2.33 Hz. The principal branch (or the copy nearest
+/// the 2.32 Hz quasi-static frequency) would give 0.97 Hz and ζ = 0.62; the eigenfunction's
+/// harmonics give 3.70 Hz on both routes, which then agree to ROUTE_AGREEMENT.
+#[test]
+fn heave_above_half_the_coil_frequency_takes_the_physical_branch() {
+    let model = two_scm();
+    let (f, h) = (
+        heave(&model, 2.8, Method::Floquet),
+        heave(&model, 2.8, Method::Hill),
+    );
+    for m in [&f, &h] {
+        assert!((m.frequency_hz - 3.697).abs() < 1e-3, "{m:?}");
+        assert!(!m.ambiguous && !m.parametric_resonance, "{m:?}");
+    }
+    assert!(
+        (f.zeta - h.zeta).abs() < ROUTE_AGREEMENT,
+        "{} vs {}",
+        f.zeta,
+        h.zeta
+    );
+    assert!((f.zeta - 0.2039).abs() < 1e-3, "{f:?}");
+}
+
+/// 3.5 m/s: inside the period-doubling tongue. Both routes report the least-damped member
+/// (ζ = 0.2104 at exactly Ω/2 = 2.9167 Hz; the other member has ζ = 0.2636) marked as a
+/// parametric resonance, stable (|μ| < 1), and agree.
+#[test]
+fn split_pair_reports_the_least_damped_member() {
+    let model = two_scm();
+    let half = 3.5 / (2.0 * model.guideway.pitch);
+    for method in [Method::Floquet, Method::Hill] {
+        let m = heave(&model, 3.5, method);
+        assert!(
+            m.parametric_resonance && !m.parametric_instability,
+            "{method:?}: {m:?}"
+        );
+        assert!(
+            (m.frequency_hz - half).abs() < 1e-6 * half,
+            "{method:?}: {m:?}"
+        );
+        assert!((m.zeta - 0.2104).abs() < 1e-3, "{method:?}: {m:?}");
+        assert_eq!(m.tag(), "parametric_resonance");
+    }
+    let (f, h) = (
+        heave(&model, 3.5, Method::Floquet),
+        heave(&model, 3.5, Method::Hill),
+    );
+    assert!(
+        (f.zeta - h.zeta).abs() < ROUTE_AGREEMENT,
+        "{} vs {}",
+        f.zeta,
+        h.zeta
+    );
+}
+
+/// 2-5 m/s in steps of 0.1: every point agrees to ROUTE_AGREEMENT or is flagged by
+/// `route_differences`, and every flagged point is one whose Floquet mode is ambiguous (the
+/// identification or the branch: the reason is in the mode). Measured: 1 flagged point of 31
+/// (2.3 m/s, where a real mode and the heave pair share the heave energy).
+#[test]
+fn routes_agree_below_5_m_s_or_the_point_is_flagged() {
+    let model = two_scm();
+    let speeds: Vec<f64> = (0..=30).map(|i| 2.0 + 0.1 * i as f64).collect();
+    let fl = stability_curve(&model, &speeds, RANGE, Method::Floquet);
+    let hi = stability_curve(&model, &speeds, RANGE, Method::Hill);
+    let flagged = route_differences(&fl, &hi);
+    for d in &flagged {
+        let p = fl.iter().find(|p| p.speed_m_s == d.speed_m_s).unwrap();
+        let m = p.least_damped();
+        assert!(
+            m.is_none_or(|m| m.ambiguous && m.ambiguity.is_some()),
+            "{} m/s differs ({}) without a flag on the Floquet mode: {m:?}",
+            d.speed_m_s,
+            d.reason
+        );
+    }
+    assert!(
+        flagged.len() <= 3,
+        "{} of 31 points flagged: {flagged:?}",
+        flagged.len()
+    );
+}
+
+/// The time-domain fit at the Ω/2 crossing: either it resolves the frequency within the
+/// periods and agrees with Floquet within its fit uncertainty, or it refuses with a message.
+/// At 3.5 m/s (the mode at exactly Ω/2) it must refuse.
+#[test]
+fn time_domain_at_half_the_coil_frequency_refuses() {
+    let model = two_scm();
+    match time_domain_zeta_in(&model, 3.5, RANGE, 0.005, 4.0) {
+        Err(SimError::FrequencyUnresolved { reason, .. }) => {
+            assert!(reason.to_string().contains("Floquet"), "{reason}");
+        }
+        other => panic!("3.5 m/s accepted: {other:?}"),
+    }
+}
