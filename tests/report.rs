@@ -250,3 +250,28 @@ fn the_critical_speed_read_from_the_map_agrees_with_the_stability_root() {
     let row = |i: usize| grid_zero_crossings(&spec.speeds_m_s, &zeta_grid(&spec, &rows, &[])[i]);
     assert!(row(0)[0] < from_map[0] && from_map[0] < row(2)[0]);
 }
+
+/// Issue 21 item 6: the report is one all-or-nothing batch. A folder named like one of its
+/// last files (`figures/stability_map.png`) makes the final rename fail: the command exits 1,
+/// and no file of the report appears under its final name (only the obstacle is left).
+#[test]
+fn a_late_write_failure_leaves_no_partial_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let obstacle = dir.path().join("figures").join("stability_map.png");
+    std::fs::create_dir_all(obstacle.join("in-the-way")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .args(["report", "--quick", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let left = files(dir.path());
+    let names: Vec<&String> = left.keys().collect();
+    assert!(
+        names
+            .iter()
+            .all(|n| n.contains("in-the-way") || n.ends_with(".lock")),
+        "partial report left: {names:?}"
+    );
+}
