@@ -138,6 +138,10 @@ pub const ADAPTIVE_MIDDLE_HARMONICS: usize = 4;
 /// one SCM (K = 2, 5 m/s, share 2.2e-4); 1e-5, twenty times lower, keeps K = 2 from about
 /// 10 m/s up in the report's cases (tests/hill.rs checks the result against Floquet to 1e-6).
 pub const ADAPTIVE_SHARE: f64 = 1e-5;
+/// The same for the step from [`ADAPTIVE_MIDDLE_HARMONICS`] to `k_max`: tighter, because where
+/// K = 4 does not suffice the heave frequency is near `Ω/2` and the ζ error grows faster than
+/// the cut share (1.2 m coils at 4.7-5.7 m/s: ζ errors of 1-6e-6 at K = 4 with 1e-5).
+pub const ADAPTIVE_SHARE_HIGH: f64 = 1e-7;
 
 /// As [`hill_modes`] with the truncation chosen per point: the roots at `K = 0`, then at
 /// [`ADAPTIVE_FIRST_HARMONICS`]; kept when the outermost harmonics hold less than
@@ -192,9 +196,14 @@ pub fn hill_modes_adaptive_from(
         }
     }
     let converged = |sys: &HillSystem, roots: &[c64], k: usize| {
+        let tol = if k < k_mid {
+            ADAPTIVE_SHARE
+        } else {
+            ADAPTIVE_SHARE_HIGH
+        };
         roots.iter().enumerate().all(|(a, r)| {
             match branch::physical_root(sys, *r, k, a, omega_ref) {
-                Ok((s, _)) => truncation_share(sys, s, k, omega_ref) <= ADAPTIVE_SHARE,
+                Ok((s, _)) => truncation_share(sys, s, k, omega_ref) <= tol,
                 Err(_) => false,
             }
         })
