@@ -123,3 +123,43 @@ fn time_domain_at_half_the_coil_frequency_refuses() {
         other => panic!("3.5 m/s accepted: {other:?}"),
     }
 }
+
+/// The Floquet route skips the eigenfunction of an obvious heave branch
+/// (`BranchSearch::WhereNeeded`, `OBVIOUS_BRANCH`): the modes are the same as with every
+/// eigenfunction integrated, at speeds from below Ω/2 crossings to 60 m/s (two SCMs) and on
+/// 1.2 m coils (whose Ω/2 crossing is near 5.5 m/s).
+#[test]
+fn skipping_obvious_branches_changes_no_mode() {
+    use maglev_damping::stability::floquet::{floquet_modes_with, BranchSearch, MONODROMY_TOL};
+    use maglev_damping::stability::linear::LinearModel;
+    use maglev_damping::steady::{equilibrium_gap, Equilibrium};
+    let long = Case::default_case()
+        .with_field("guideway.coil_length_m", 1.2)
+        .unwrap();
+    for (model, speeds) in [
+        (two_scm(), vec![2.5, 3.0, 4.0, 5.0, 8.0, 15.0, 30.0, 60.0]),
+        (
+            Maglev::from_case(&long),
+            vec![4.0, 5.0, 5.5, 6.0, 7.0, 10.0, 20.0],
+        ),
+    ] {
+        for v in speeds {
+            let Equilibrium::Found { gap, stiffness } =
+                equilibrium_gap(&model, v, RANGE.0, RANGE.1)
+            else {
+                continue;
+            };
+            let w = (stiffness / model.vehicle.mass).sqrt();
+            let lin = LinearModel::new(&model, v, gap);
+            let all = floquet_modes_with(&lin, w, MONODROMY_TOL, BranchSearch::Always).unwrap();
+            let some =
+                floquet_modes_with(&lin, w, MONODROMY_TOL, BranchSearch::WhereNeeded).unwrap();
+            let (a, b) = (&all.modes[0], &some.modes[0]);
+            assert_eq!(a.exponent_im, b.exponent_im, "{v} m/s");
+            assert_eq!(a.zeta, b.zeta, "{v} m/s");
+            assert_eq!(a.parametric_resonance, b.parametric_resonance, "{v} m/s");
+            // The skipped harmonics were clear: no ambiguity lost.
+            assert!(!a.ambiguous || b.ambiguous, "{v} m/s: {a:?}");
+        }
+    }
+}

@@ -19,7 +19,7 @@
 //! two agree to ~1e-12 in ζ (measured at 5-60 m/s, see benches/README.md).
 
 use super::linear::LinearModel;
-use super::modes::{match_dofs, mode_from_branch, Mode};
+use super::modes::{match_dofs, mode_from_branch, Match, Mode};
 use super::StabilityError;
 use crate::geometry::Dof;
 use crate::ode::{integrate, OdeSystem, Options};
@@ -300,6 +300,43 @@ pub fn floquet_modes(
     omega_ref: f64,
     tol: f64,
 ) -> Result<FloquetModes, StabilityError> {
+    floquet_modes_with(lin, omega_ref, tol, BranchSearch::WhereNeeded)
+}
+
+/// When [`floquet_modes_with`] integrates a mode's eigenfunction for its branch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BranchSearch {
+    /// Every mode (the reference).
+    Always,
+    /// Not for a heave mode whose branch is obvious: a complex multiplier whose principal
+    /// exponent and quasi-static frequency both lie within [`OBVIOUS_BRANCH`]` Ω` of zero.
+    WhereNeeded,
+}
+
+/// See [`BranchSearch::WhereNeeded`]. The other copies `|Im λ₀ ± jΩ|` are then at least
+/// `0.8 Ω`, four times the quasi-static frequency, while the dynamic heave frequency exceeds
+/// the quasi-static one by at most 1.8x (measured: 1.74x at 2.3 m/s, less at higher speed);
+/// `tests/low_speed.rs` checks that both settings give the same modes over 2-60 m/s.
+pub const OBVIOUS_BRANCH: f64 = 0.2;
+
+/// The principal branch taken without harmonics (an obvious heave branch).
+fn principal_branch(lambda0: c64) -> crate::periodic::Branch {
+    crate::periodic::Branch {
+        lambda: lambda0,
+        harmonic: 0,
+        runner_up_ratio: 0.0,
+        runner_up_harmonic: 0,
+        parametric: false,
+    }
+}
+
+/// As [`floquet_modes`], choosing which modes' eigenfunctions are integrated.
+pub fn floquet_modes_with(
+    lin: &LinearModel,
+    omega_ref: f64,
+    tol: f64,
+    search: BranchSearch,
+) -> Result<FloquetModes, StabilityError> {
     let (m, phi) = monodromy_matrix(lin, omega_ref, tol)?;
     let n = lin.dim();
     let liouville_residual = liouville(lin, &phi);
@@ -307,21 +344,44 @@ pub fn floquet_modes(
     let mu: Vec<_> = (0..n).map(|k| evd.S().column_vector()[k]).collect();
     let u = evd.U();
     let matches = match_dofs(lin, &mu, u, omega_ref)?;
+    let omega = std::f64::consts::TAU / lin.period;
+    let principal = |m: &Match| floquet_exponent(mu[m.eig], lin.period, BranchRule::Principal);
+    // Which modes need their eigenfunction (module docs of `floquet_modes`).
+    let mut needs = Vec::with_capacity(matches.len());
+    for (a, m) in matches.iter().enumerate() {
+        let obvious = lin.free[a] == Dof::Z
+            && Multiplier::of(mu[m.eig]) == Multiplier::Complex
+            && principal(m)?.im.abs() <= OBVIOUS_BRANCH * omega
+            && omega_ref <= OBVIOUS_BRANCH * omega;
+        needs.push(search == BranchSearch::Always || !obvious);
+    }
     let vectors: Vec<Vec<c64>> = matches
         .iter()
-        .map(|m| (0..n).map(|i| u[(i, m.eig)]).collect())
+        .zip(&needs)
+        .filter(|(_, need)| **need)
+        .map(|(m, _)| (0..n).map(|i| u[(i, m.eig)]).collect())
         .collect();
-    let samples = eigen_trajectories(lin, omega_ref, tol, &vectors, BRANCH_SAMPLES)?;
-    let omega = std::f64::consts::TAU / lin.period;
+    let mut samples = if vectors.is_empty() {
+        Vec::new()
+    } else {
+        eigen_trajectories(lin, omega_ref, tol, &vectors, BRANCH_SAMPLES)?
+    }
+    .into_iter();
     let modes = matches
         .iter()
-        .zip(&samples)
+        .zip(&needs)
         .enumerate()
-        .map(|(a, (m, x))| {
-            let lambda0 = floquet_exponent(mu[m.eig], lin.period, BranchRule::Principal)?;
-            let coeffs = periodic_part_harmonics(lambda0, lin.period, &x[a], BRANCH_HARMONICS);
+        .map(|(a, (m, need))| {
+            let lambda0 = principal(m)?;
             let kind = Multiplier::of(mu[m.eig]);
-            let branch = branch_from_harmonics(lambda0, omega, &coeffs, omega_ref, kind);
+            // `samples` holds the needed modes' trajectories, in order.
+            let branch = match need.then(|| samples.next()).flatten() {
+                Some(x) => {
+                    let c = periodic_part_harmonics(lambda0, lin.period, &x[a], BRANCH_HARMONICS);
+                    branch_from_harmonics(lambda0, omega, &c, omega_ref, kind)
+                }
+                None => principal_branch(lambda0),
+            };
             let name = lin.free[a].name();
             let (part, runner_up) = (m.participation, m.runner_up);
             let mut mode = mode_from_branch(name, &branch, kind, omega, part, runner_up);

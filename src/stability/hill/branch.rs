@@ -27,8 +27,8 @@ use faer::c64;
 /// heave root also moves by ~0.15 Ω between its split and unsplit forms); 0.25 covers it.
 pub const LINE_BAND: f64 = 0.25;
 /// The same for the real axis (`j = 0`), where a split pair is an overdamped or statically
-/// unstable pair: narrower, so that the ordinary heave root at high speed (`ω ≈ 0.1-0.2 Ω`)
-/// is not searched.
+/// unstable pair; searched only for nearly real roots (`|Im s| < |Re s|`), so that the
+/// ordinary heave root at high speed (`ω ≈ 0.04-0.2 Ω`) is not.
 pub const AXIS_BAND: f64 = 0.05;
 
 /// Starts of the partner search, as multiples of `max(|Re s₁|, 0.05 Ω)` along the real axis
@@ -108,7 +108,17 @@ pub fn hill_mode(
         )
     };
     let j = (2.0 * s1.im / omega).round();
-    let band = if j == 0.0 { AXIS_BAND } else { LINE_BAND };
+    // The real axis only for a nearly real root (ζ > 1/√2): an ordinary oscillation at high
+    // speed also lies within AXIS_BAND Ω of it and must not pay for the search.
+    let band = if j == 0.0 {
+        if s1.im.abs() < s1.re.abs() {
+            AXIS_BAND
+        } else {
+            0.0
+        }
+    } else {
+        LINE_BAND
+    };
     if harmonics == 0 || (s1.im - j * omega / 2.0).abs() >= band * omega {
         return Ok(plain(s1, &branch, part[a]));
     }
