@@ -24,9 +24,9 @@
 use faer::c64;
 
 /// Energy ratio (second candidate / first) above which the branch is ambiguous. Chosen as
-/// in [`crate::stability::modes::AMBIGUITY_RATIO`]: a runner-up holding more than half the
-/// winner's energy is not a minor sideband. Measured on the report's cases: outside a band of
-/// about ±0.1 Ω around `Ω/2` the ratio stays below 0.2 (heave at 5-60 m/s: < 1e-3).
+/// [`crate::stability::modes::AMBIGUITY_RATIO`]: a runner-up holding more than half the
+/// winner's energy is not a minor sideband. On the report's cases no heave mode from 5 to
+/// 60 m/s is flagged by it (`examples/route_agreement.rs`, `tests/low_speed.rs`).
 pub const BRANCH_AMBIGUITY: f64 = 0.5;
 
 /// Kind of a Floquet multiplier, for grouping mirror harmonics.

@@ -24,12 +24,13 @@
 use crate::periodic::BRANCH_AMBIGUITY;
 use nalgebra::{DMatrix, DVector};
 
-/// Ripple harmonics `R` fitted alongside (the coil-passing ripple of the gap falls off
-/// fast: its sixth harmonic is below 1e-9 m in the report's cases).
+/// Ripple harmonics `R` fitted alongside (the coil-passing ripple of the gap is the double
+/// integral of the force ripple, so its harmonics fall off like `F_k / k²`; six leave the
+/// residual to the higher ones).
 pub const RIPPLE_HARMONICS: usize = 6;
-/// Alias copies `|j| <= J` of the oscillation (the periodic part of a Floquet mode's
-/// displacement: harmonics beyond the third hold < 1e-4 of its energy at 2-60 m/s in the
-/// report's case, Floquet route).
+/// Alias copies `|j| <= J` of the oscillation: the sidebands of the periodic part of a Floquet
+/// mode's displacement, which fall off like the ripple; a choice, not a measured bound (the
+/// 10 m/s overlay point keeps its period-mean ζ and frequency with it, copy 0).
 pub const ALIAS_COPIES: i64 = 3;
 /// Beat cycles over the fit window needed to separate two candidate frequencies.
 pub const MIN_BEATS: f64 = 2.0;

@@ -23,8 +23,8 @@ use faer::c64;
 
 /// Half-width (in units of `Ω`) of the band around the lines `Im s = jΩ/2`, `j >= 1`, where a
 /// split partner is searched for. A tongue's width in `ω` is of the order of the stiffness
-/// ripple over the mean (tens of per cent at low speed in the report's cases, where the
-/// heave root also moves by ~0.15 Ω between its split and unsplit forms); 0.25 covers it.
+/// ripple over the mean, large at low speed (at 2.3 m/s on the report's guideway the heave root
+/// sits 0.13 Ω from the line `Im s = Ω` where a real mode of the dof lies); 0.25 covers it.
 pub const LINE_BAND: f64 = 0.25;
 /// The same for the real axis (`j = 0`), where a split pair is an overdamped or statically
 /// unstable pair; searched only for nearly real roots (`|Im s| < |Re s|`), so that the
