@@ -391,10 +391,7 @@ pub const HILL_TRUNCATION_TOL: f64 = 1e-3;
 /// `p` of `T(root)` (weights as in [`participation`]): the size of what the truncation cuts.
 pub fn truncation_share(sys: &HillSystem, root: c64, harmonics: usize, omega_ref: f64) -> f64 {
     let nf = sys.n_free();
-    let dim = nf * (2 * harmonics + 1);
-    let lu = Lu::new(sys.matrix(root, harmonics), dim);
-    let b: Vec<c64> = (0..dim).map(|i| c64::new(1.0, 0.1 * i as f64)).collect();
-    let p = lu.solve(&b);
+    let p = branch::null_vector(sys, root, harmonics);
     let (mut outer, mut total) = (0.0, 0.0);
     for (i, pi) in p.iter().enumerate() {
         let (k, a) = ((i / nf) as f64 - harmonics as f64, i % nf);
@@ -420,10 +417,7 @@ fn participation_of(sys: &HillSystem, root: c64, harmonics: usize, omega_ref: f6
         // One dof: all the mechanical energy is in it (no need to solve for the null vector).
         return vec![1.0];
     }
-    let dim = nf * (2 * harmonics + 1);
-    let lu = Lu::new(sys.matrix(root, harmonics), dim);
-    let b: Vec<c64> = (0..dim).map(|i| c64::new(1.0, 0.1 * i as f64)).collect();
-    let p = lu.solve(&b);
+    let p = branch::null_vector(sys, root, harmonics);
     let mut e = vec![0.0; nf];
     for (i, pi) in p.iter().enumerate() {
         let (k, a) = ((i / nf) as f64 - harmonics as f64, i % nf);

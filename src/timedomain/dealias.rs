@@ -121,31 +121,7 @@ pub fn resolve_frequency(
             window_s: window,
         });
     }
-    let t0 = t[0];
-    let cols = 1 + 2 * RIPPLE_HARMONICS + 2 * freqs.len();
-    let a = DMatrix::from_fn(t.len(), cols, |i, c| {
-        let s = t[i] - t0;
-        if c == 0 {
-            1.0
-        } else if c <= 2 * RIPPLE_HARMONICS {
-            let k = c.div_ceil(2);
-            let ph = k as f64 * big * t[i];
-            if c % 2 == 1 {
-                ph.cos()
-            } else {
-                ph.sin()
-            }
-        } else {
-            let j = (c - 1 - 2 * RIPPLE_HARMONICS) / 2;
-            let ph = freqs[j].1 * s;
-            let env = (sigma * s).exp();
-            if (c - 1 - 2 * RIPPLE_HARMONICS).is_multiple_of(2) {
-                env * ph.cos()
-            } else {
-                env * ph.sin()
-            }
-        }
-    });
+    let a = design_matrix(t, sigma, big, &freqs);
     let b = DVector::from_column_slice(y);
     let x = a
         .svd(true, true)
@@ -176,6 +152,36 @@ pub fn resolve_frequency(
         omega: freqs[win].1,
         copy: freqs[win].0,
         runner_up_ratio: ratio,
+    })
+}
+
+/// The least-squares basis of the module docs at the times `t`: the constant, `R` ripple
+/// harmonics of `Ω = big`, and the damped copies at `freqs` (cos and sin each).
+fn design_matrix(t: &[f64], sigma: f64, big: f64, freqs: &[(i64, f64)]) -> DMatrix<f64> {
+    let t0 = t[0];
+    let cols = 1 + 2 * RIPPLE_HARMONICS + 2 * freqs.len();
+    DMatrix::from_fn(t.len(), cols, |i, c| {
+        let s = t[i] - t0;
+        if c == 0 {
+            1.0
+        } else if c <= 2 * RIPPLE_HARMONICS {
+            let k = c.div_ceil(2);
+            let ph = k as f64 * big * t[i];
+            if c % 2 == 1 {
+                ph.cos()
+            } else {
+                ph.sin()
+            }
+        } else {
+            let j = (c - 1 - 2 * RIPPLE_HARMONICS) / 2;
+            let ph = freqs[j].1 * s;
+            let env = (sigma * s).exp();
+            if (c - 1 - 2 * RIPPLE_HARMONICS).is_multiple_of(2) {
+                env * ph.cos()
+            } else {
+                env * ph.sin()
+            }
+        }
     })
 }
 

@@ -45,8 +45,8 @@ pub const ON_LINE: f64 = 1e-4;
 /// boundary, where the result is flagged ambiguous anyway).
 const MAX_RECENTRE: usize = 3;
 
-/// Null vector of `T(root)` by one step of inverse iteration from a fixed generic vector
-/// (the same as the participation weights use).
+/// Null vector of `T(root)` by one step of inverse iteration from a fixed generic vector; the
+/// branch, the participation and the truncation share all read it.
 pub fn null_vector(sys: &HillSystem, root: c64, harmonics: usize) -> Vec<c64> {
     let dim = sys.n_free() * (2 * harmonics + 1);
     let lu = Lu::new(sys.matrix(root, harmonics), dim);
