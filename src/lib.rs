@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod case;
+pub mod effects;
 pub mod figures;
 pub mod geometry;
 pub mod guideway;

@@ -8,7 +8,7 @@
 //! its pose; rotations are about it. The centre of mass sits at `c` (`vehicle.center_of_mass_m`,
 //! default the origin); the small-angle kinetic energy is `½ m |ṫ + θ̇ × c|² + ½ Σ J_a θ̇_a²`
 //! with the principal moments `J` about the centre of mass (body axes are principal axes), see
-//! [`Vehicle::mass_matrix`]; gravity is exact ([`Vehicle::gravity_potential`]).
+//! [`Vehicle::mass_matrix`]; gravity is exact ([`crate::effects::gravity`]).
 
 use crate::case::Case;
 use crate::geometry::{Dof, RectLoop};
@@ -115,65 +115,9 @@ impl Vehicle {
         out
     }
 
-    /// The mass matrix restricted to the dofs `free` (row-major `n x n`) and its inverse.
-    pub fn free_mass_matrix(&self, free: &[Dof]) -> (Vec<f64>, Vec<f64>) {
-        let full = self.mass_matrix();
-        let n = free.len();
-        let mut m = nalgebra::DMatrix::<f64>::zeros(n, n);
-        for (a, da) in free.iter().enumerate() {
-            for (b, db) in free.iter().enumerate() {
-                m[(a, b)] = full[da.index()][db.index()];
-            }
-        }
-        let inv = m
-            .clone()
-            .try_inverse()
-            .unwrap_or_else(|| nalgebra::DMatrix::from_element(n, n, f64::NAN));
-        let rows = |x: &nalgebra::DMatrix<f64>| (0..n * n).map(|i| x[(i / n, i % n)]).collect();
-        (rows(&m), rows(&inv))
-    }
-
     /// True when the centre of mass is off the body origin.
     pub fn has_com_offset(&self) -> bool {
         self.center_of_mass != [0.0; 3]
-    }
-
-    /// Gravity potential `m g (z + (R(θ) c)_z)` at pose `q` (J), with
-    /// `(R c)_z = -sin θy c_x + cos θy sin θx c_y + cos θy cos θx c_z` (`R = Rz Ry Rx`).
-    pub fn gravity_potential(&self, q: &[f64; 6]) -> f64 {
-        let [cx, cy, cz] = self.center_of_mass;
-        let (sx, cxs) = q[3].sin_cos();
-        let (sy, cys) = q[4].sin_cos();
-        self.weight() * (q[2] - sy * cx + cys * sx * cy + cys * cxs * cz)
-    }
-
-    /// Gravity generalised force `-∂V/∂q` at pose `q` (N, N m), exact.
-    pub fn gravity_force(&self, q: &[f64; 6]) -> [f64; 6] {
-        let [cx, cy, cz] = self.center_of_mass;
-        let (sx, cxs) = q[3].sin_cos();
-        let (sy, cys) = q[4].sin_cos();
-        let w = self.weight();
-        [
-            0.0,
-            0.0,
-            -w,
-            -w * (cys * cxs * cy - cys * sx * cz),
-            -w * (-cys * cx - sy * sx * cy - sy * cxs * cz),
-            0.0,
-        ]
-    }
-
-    /// Derivative of the gravity generalised force `∂Q_a/∂q_b = -∂²V/∂q_a∂q_b` at the reference
-    /// attitude (no rotation), in the sign of the linearised `M δq'' = ... + K δq` (positive
-    /// destabilises): `∂²(Rc)_z/∂θx² = ∂²(Rc)_z/∂θy² = -c_z` and `∂²(Rc)_z/∂θx∂θy = 0` at zero
-    /// angles, so `m g c_z` on roll and on pitch (a centre of mass above the magnets is an
-    /// inverted pendulum), zero elsewhere.
-    pub fn gravity_force_derivative(&self, a: Dof, b: Dof) -> f64 {
-        let cz = self.center_of_mass[2];
-        match (a, b) {
-            (Dof::Roll, Dof::Roll) | (Dof::Pitch, Dof::Pitch) => self.weight() * cz,
-            _ => 0.0,
-        }
     }
 
     /// Weight m g (N).
@@ -248,42 +192,6 @@ mod tests {
                     0.0
                 };
                 assert_eq!(*entry, want);
-            }
-        }
-    }
-
-    /// Gravity force and force derivative against central differences of the potential
-    /// (h = 1e-6: truncation ~1e-12 |V''' |, round-off ~1e-16 |V| / h; tolerance 1e-6 N m).
-    #[test]
-    fn gravity_force_is_minus_the_potential_gradient() {
-        let v = offset_vehicle();
-        let q = [0.0, 0.0, 0.15, 0.03, -0.02, 0.01];
-        let f = v.gravity_force(&q);
-        let h = 1e-6;
-        for a in 1..6 {
-            let (mut p, mut m) = (q, q);
-            p[a] += h;
-            m[a] -= h;
-            let fd = -(v.gravity_potential(&p) - v.gravity_potential(&m)) / (2.0 * h);
-            assert!(
-                (fd - f[a]).abs() < 1e-6 * v.weight(),
-                "dof {a}: {fd} vs {}",
-                f[a]
-            );
-        }
-        // Derivative at the reference attitude.
-        let zero = [0.0, 0.0, 0.15, 0.0, 0.0, 0.0];
-        for (a, da) in Dof::ALL.iter().enumerate().skip(1) {
-            for (b, db) in Dof::ALL.iter().enumerate().skip(1) {
-                let (mut p, mut m) = (zero, zero);
-                p[b] += h;
-                m[b] -= h;
-                let fd = (v.gravity_force(&p)[a] - v.gravity_force(&m)[a]) / (2.0 * h);
-                let an = v.gravity_force_derivative(*da, *db);
-                assert!(
-                    (fd - an).abs() < 1e-6 * v.weight(),
-                    "{da:?} {db:?}: {fd} vs {an}"
-                );
             }
         }
     }

@@ -269,42 +269,68 @@ fn energy_balance_closes_with_every_dof_free() {
     }
 }
 
-/// The Hill route handles one coil row: on the two-row case it is an outcome with a message
-/// (library) and an input error with exit code 2 (command line).
+/// The Hill route on several coil rows (the rows' `G(s)` and `K` summed) and with a
+/// centre-of-mass offset (the full mass matrix and the gravity stiffness of
+/// [`maglev_damping::effects::Mechanics`] on the central block): every mode agrees with the
+/// Floquet route to the routes' agreement (`ROUTE_AGREEMENT` = 1e-6; measured ≤ 5e-9 at
+/// 10 m/s, where the adaptive Hill truncation is K = 2 with a cut share ≤ 1e-5), including
+/// the statically unstable sway of the unguided vehicle (real exponent, ζ = -1). The
+/// command line accepts `--method both` on such cases (exit 0).
 #[test]
-fn hill_route_refuses_several_rows() {
-    let p = stability_point(&two_row(&["z"]), 10.0, GAPS, Method::Hill);
-    match &p.outcome {
-        Outcome::Failed { message } => assert!(message.contains("one coil row"), "{message}"),
-        other => panic!("{other:?}"),
-    }
+fn hill_route_handles_several_rows_and_an_offset_centre_of_mass() {
+    use maglev_damping::stability::curve::ROUTE_AGREEMENT;
+    let agree = |model: &Maglev, what: &str| {
+        let f = stability_point(model, 10.0, GAPS, Method::Floquet);
+        let h = stability_point(model, 10.0, GAPS, Method::Hill);
+        for m in modes(&f) {
+            let mh = mode(&h, &m.dof);
+            assert!(
+                (m.zeta - mh.zeta).abs() < ROUTE_AGREEMENT,
+                "{what}, {}: Floquet ζ = {}, Hill ζ = {}",
+                m.dof,
+                m.zeta,
+                mh.zeta
+            );
+            assert!((m.frequency_hz - mh.frequency_hz).abs() < 1e-6 * m.frequency_hz.max(1.0));
+        }
+        f
+    };
+    let f = agree(&two_row(&["y", "z"]), "two rows, sway and heave");
+    assert_eq!(
+        mode(&f, "y").zeta,
+        -1.0,
+        "the unguided vehicle is unstable in sway"
+    );
+    let mut case = Case::from_toml_str(TWO_ROW, "two-row-vehicle").unwrap();
+    case.vehicle.center_of_mass_m = [0.1, 0.0, 0.4];
+    case.vehicle.free_dofs = vec!["z".into(), "pitch".into()];
+    case.validate().unwrap();
+    agree(&Maglev::from_case(&case), "centre of mass offset");
+
     let dir = tempfile::tempdir().unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
         .args([
             "stability",
             "cases/two-row-vehicle.toml",
             "--method",
-            "hill",
+            "both",
         ])
-        .args(["--speeds", "10", "--out"])
+        .args(["--speeds", "30", "--json", "--out"])
         .arg(dir.path().join("o"))
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--method") && err.contains("rows"), "{err}");
-    assert!(
-        !dir.path().join("o").exists(),
-        "no output on an input error"
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
-    // Nor with a centre-of-mass offset on one row.
-    let mut case = Case::default_case();
-    case.vehicle.center_of_mass_m = [0.0, 0.0, 0.4];
-    let p = stability_point(&Maglev::from_case(&case), 10.0, GAPS, Method::Hill);
-    match &p.outcome {
-        Outcome::Failed { message } => assert!(message.contains("centre of mass"), "{message}"),
-        other => panic!("{other:?}"),
-    }
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        json["route_differences"].as_array().map(|a| a.len()),
+        Some(0),
+        "{json}"
+    );
 }
 
 /// A centre of mass 0.4 m above the magnet plane (and off-centre by 0.1 m, 0.05 m): the

@@ -32,7 +32,7 @@ fn jacobian_matches_finite_differences_of_the_nonlinear_equations() {
     let model = two_scm();
     let (v, gap, h) = (20.0, 0.18, 1e-6);
     let lin = LinearModel::new(&model, v, gap);
-    let (n, dim) = (lin.n_coils, lin.dim());
+    let (n, dim) = (lin.n_coils(), lin.dim());
     let lw = model.guideway.window_matrix(n);
     for t in [0.0, 0.3 * lin.period, 0.77 * lin.period] {
         let mut a = vec![0.0; dim * dim];
@@ -90,7 +90,7 @@ fn steady_currents_of_the_linearisation_reproduce_the_steady_lift() {
     let model = two_scm();
     let lin = LinearModel::new(&model, 25.0, 0.19);
     for (s, &t) in lin.steady.times.iter().enumerate().step_by(37) {
-        let lift: f64 = (0..lin.n_coils)
+        let lift: f64 = (0..lin.n_coils())
             .map(|k| {
                 let xi = 25.0 * t - (lin.j_rear + k as i64) as f64 * model.guideway.pitch;
                 lin.steady_current(k, t)

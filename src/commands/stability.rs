@@ -116,21 +116,6 @@ pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
         return Err(AppError::Input(msg));
     }
     let model = Maglev::from_case(&case);
-    let hill_needed = methods.contains(&Method::Hill) || a.target_zeta.is_some();
-    if hill_needed && model.n_rows() > 1 {
-        let msg = format!(
-            "--method hill/both and --target-zeta are not allowed for a case with {} coil rows (guideway.rows_y_m): the Hill route handles one row; use --method floquet",
-            model.n_rows()
-        );
-        return Err(AppError::Input(msg));
-    }
-    if hill_needed && model.vehicle.has_com_offset() {
-        let msg = format!(
-            "--method hill/both and --target-zeta are not allowed with vehicle.center_of_mass_m = {:?}: the Hill route needs the centre of mass at the body origin; use --method floquet",
-            model.vehicle.center_of_mass
-        );
-        return Err(AppError::Input(msg));
-    }
     Ok(StabilityPlan {
         case,
         model,

@@ -12,7 +12,6 @@ use super::floquet::{floquet_modes, MONODROMY_TOL};
 use super::hill::hill_modes_adaptive_from;
 use super::linear::LinearModel;
 use super::modes::Mode;
-use super::StabilityError;
 use crate::model::Maglev;
 use crate::quadrature::brent_root;
 use crate::steady::equilibrium::equilibrium_with_profile;
@@ -141,17 +140,6 @@ pub fn stability_point(
             MONODROMY_TOL,
         )
         .map(|r| (r.modes, Some(r.liouville_residual))),
-        Method::Hill if model.n_rows() > 1 => Err(StabilityError::Unsupported {
-            what: format!(
-                "the Hill route handles one coil row (this case has {}); use the Floquet route",
-                model.n_rows()
-            ),
-        }),
-        Method::Hill if model.vehicle.has_com_offset() => Err(StabilityError::Unsupported {
-            what: "the Hill route needs the centre of mass at the body origin \
-                   (vehicle.center_of_mass_m); use the Floquet route"
-                .to_string(),
-        }),
         Method::Hill => hill_modes_adaptive_from(
             model,
             speed,

@@ -18,7 +18,7 @@
 //! dense route with direct jets ([`monodromy_matrix_dense`]) is kept as the reference: the
 //! two agree to ~1e-12 in ζ (measured at 5-60 m/s, see benches/README.md).
 
-use super::linear::LinearModel;
+use super::linear::{CoilTerms, LinearModel};
 use super::modes::{match_dofs, mode_from_branch, Match, Mode};
 use super::StabilityError;
 use crate::geometry::Dof;
@@ -67,8 +67,8 @@ pub fn state_scale(lin: &LinearModel, omega_ref: f64) -> Vec<f64> {
         .iter()
         .fold(0.0_f64, |m, p| m.max(p.1.abs()));
     let di = (peak * dq / lin.gap).max(f64::MIN_POSITIVE);
-    let nf = lin.free.len();
-    let mut s = vec![di; lin.n_coils];
+    let nf = lin.layout.nf();
+    let mut s = vec![di; lin.n_coils()];
     s.extend(std::iter::repeat_n(dq, nf));
     s.extend(std::iter::repeat_n(dq * omega_ref.max(1.0), nf));
     s
@@ -95,7 +95,7 @@ pub fn monodromy_matrix(
     tol: f64,
 ) -> Result<(Mat<f64>, Mat<f64>), StabilityError> {
     let n = lin.dim();
-    let nc = lin.n_coils;
+    let nc = lin.n_coils();
     let scale = state_scale(lin, omega_ref);
     let mut sys = Modal::new(lin, &scale);
     let opts = Options {
@@ -114,7 +114,7 @@ pub fn monodromy_matrix(
     let (v, _) = lin.window_modes();
     let p = Mat::from_fn(n, n, |i, j| {
         if i < nc && j < nc {
-            v[i * nc + j]
+            v[(i, j)]
         } else if i == j {
             1.0
         } else {
@@ -122,8 +122,7 @@ pub fn monodromy_matrix(
         }
     });
     let phi = &p * &phi_w * p.transpose();
-    let s = lin.shift_map();
-    let m = Mat::from_fn(n, n, |i, j| (0..n).map(|k| s[(i, k)] * phi[(k, j)]).sum());
+    let m = lin.shift_map() * &phi;
     Ok((m, phi))
 }
 
@@ -150,8 +149,7 @@ pub fn monodromy_matrix_dense(
     let phi_scaled = monodromy(&mut sys, &opts, None)?;
     // Back to physical variables: Φ = D Φ_s D^{-1}; then apply the shift.
     let phi = Mat::from_fn(n, n, |i, j| phi_scaled[(i, j)] * scale[i] / scale[j]);
-    let s = lin.shift_map();
-    let m = Mat::from_fn(n, n, |i, j| (0..n).map(|k| s[(i, k)] * phi[(k, j)]).sum());
+    let m = lin.shift_map() * &phi;
     Ok((m, phi))
 }
 
@@ -161,7 +159,7 @@ struct Modal<'a, 'b> {
     lin: &'b LinearModel<'a>,
     /// Number of state vectors integrated side by side (`n` for the monodromy).
     cols: usize,
-    /// `-R / ℓ_m`.
+    /// `-R / ℓ_m` ([`crate::effects::circuit::modal_decay`]).
     decay: Vec<f64>,
     /// `1 / ℓ_m`.
     inv_ell: Vec<f64>,
@@ -169,13 +167,9 @@ struct Modal<'a, 'b> {
     sc: f64,
     sq: Vec<f64>,
     sv: Vec<f64>,
-    /// `M^{-1}` of the free dofs (row-major) and the column of `z` (for the added damping).
-    inv_mass: Vec<f64>,
-    z_col: Option<usize>,
-    added_damping: f64,
-    b: Vec<f64>,
-    c: Vec<f64>,
-    kmat: Vec<f64>,
+    /// `M^{-1} D` of the mechanical effects, scaled (row a, column b; constant).
+    dv: Vec<f64>,
+    terms: CoilTerms,
     /// `M^{-1} K` of the current step, scaled.
     kq: Vec<f64>,
     /// `(Vᵀ B)` of one coil mode, per free dof (scratch).
@@ -188,24 +182,29 @@ struct Modal<'a, 'b> {
 
 impl<'a, 'b> Modal<'a, 'b> {
     fn new(lin: &'b LinearModel<'a>, scale: &[f64]) -> Modal<'a, 'b> {
-        let (n, nf) = (lin.n_coils, lin.free.len());
+        let (n, nf) = (lin.n_coils(), lin.layout.nf());
         let (_, ell) = lin.window_modes();
         let r = lin.model().guideway.resistance;
-        let vehicle = &lin.model().vehicle;
+        let (sq, sv) = (scale[n..n + nf].to_vec(), scale[n + nf..].to_vec());
+        let minv = &lin.mechanics.mass_inv;
+        let d = &lin.mechanical_damping;
+        let dv = (0..nf * nf)
+            .map(|i| {
+                let (a, b) = (i / nf, i % nf);
+                let md: f64 = (0..nf).map(|c| minv[(a, c)] * d[(c, b)]).sum();
+                md * sv[b] / sv[a]
+            })
+            .collect();
         Modal {
             lin,
             cols: lin.dim(),
-            decay: ell.iter().map(|l| -r / l).collect(),
+            decay: crate::effects::circuit::modal_decay(r, ell),
             inv_ell: ell.iter().map(|l| 1.0 / l).collect(),
             sc: scale[0],
-            sq: scale[n..n + nf].to_vec(),
-            sv: scale[n + nf..].to_vec(),
-            inv_mass: lin.mass_inv.clone(),
-            z_col: lin.free.iter().position(|d| *d == Dof::Z),
-            added_damping: vehicle.added_damping,
-            b: vec![0.0; n * nf],
-            c: vec![0.0; n * nf],
-            kmat: vec![0.0; nf * nf],
+            sq,
+            sv,
+            dv,
+            terms: CoilTerms::zeros(n, nf),
             kq: vec![0.0; nf * nf],
             vb_row: vec![0.0; nf],
             from_q: vec![0.0; n * nf],
@@ -221,36 +220,34 @@ impl OdeSystem for Modal<'_, '_> {
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
-        let (n, nf, dim) = (self.lin.n_coils, self.lin.free.len(), self.lin.dim());
-        self.lin
-            .coil_terms(t, &mut self.b, &mut self.c, &mut self.kmat);
+        let (n, nf, dim) = (self.lin.n_coils(), self.lin.layout.nf(), self.lin.dim());
+        self.lin.coil_terms(t, &mut self.terms);
         let (v, _) = self.lin.window_modes();
         // Modal coefficients Vᵀ C, Vᵀ B, scaled; q'' rows through M^{-1}.
-        let minv = &self.inv_mass;
+        let minv = &self.lin.mechanics.mass_inv;
         let vb_row = &mut self.vb_row;
         for m in 0..n {
+            let vm = v.col_as_slice(m);
             for (a, vb_slot) in vb_row.iter_mut().enumerate() {
+                let (ca, ba) = (self.terms.c.col_as_slice(a), self.terms.b.col_as_slice(a));
                 let (mut vc, mut vb) = (0.0, 0.0);
                 for i in 0..n {
-                    let vim = v[i * n + m];
-                    vc += vim * self.c[i * nf + a];
-                    vb += vim * self.b[i * nf + a];
+                    vc += vm[i] * ca[i];
+                    vb += vm[i] * ba[i];
                 }
                 self.from_q[m * nf + a] = -vc * self.inv_ell[m] * self.sq[a] / self.sc;
                 self.from_v[m * nf + a] = -vb * self.inv_ell[m] * self.sv[a] / self.sc;
                 *vb_slot = vb;
             }
             for a in 0..nf {
-                let acc: f64 = (0..nf).map(|c| minv[a * nf + c] * vb_row[c]).sum();
+                let acc: f64 = (0..nf).map(|c| minv[(a, c)] * vb_row[c]).sum();
                 self.to_v[a * n + m] = acc * self.sc / self.sv[a];
             }
         }
         // M^{-1} K, scaled, into `kq` (row a, column b).
         for a in 0..nf {
             for bb in 0..nf {
-                let mk: f64 = (0..nf)
-                    .map(|c| minv[a * nf + c] * self.kmat[c * nf + bb])
-                    .sum();
+                let mk: f64 = (0..nf).map(|c| minv[(a, c)] * self.terms.k[(c, bb)]).sum();
                 self.kq[a * nf + bb] = mk * self.sq[bb] / self.sv[a];
             }
         }
@@ -274,8 +271,8 @@ impl OdeSystem for Modal<'_, '_> {
                 for (bb, q) in xq.iter().enumerate() {
                     s += self.kq[a * nf + bb] * q;
                 }
-                if let Some(iz) = self.z_col {
-                    s -= self.added_damping * minv[a * nf + iz] * xv[iz] * self.sv[iz] / self.sv[a];
+                for (bb, w) in xv.iter().enumerate() {
+                    s += self.dv[a * nf + bb] * w;
                 }
                 ax[n + nf + a] = s;
             }
@@ -349,7 +346,7 @@ pub fn floquet_modes_with(
     // Which modes need their eigenfunction (module docs of `floquet_modes`).
     let mut needs = Vec::with_capacity(matches.len());
     for (a, m) in matches.iter().enumerate() {
-        let obvious = lin.free[a] == Dof::Z
+        let obvious = lin.free()[a] == Dof::Z
             && Multiplier::of(mu[m.eig]) == Multiplier::Complex
             && principal(m)?.im.abs() <= OBVIOUS_BRANCH * omega
             && omega_ref <= OBVIOUS_BRANCH * omega;
@@ -382,7 +379,7 @@ pub fn floquet_modes_with(
                 }
                 None => principal_branch(lambda0),
             };
-            let name = lin.free[a].name();
+            let name = lin.free()[a].name();
             let (part, runner_up) = (m.participation, m.runner_up);
             let mut mode = mode_from_branch(name, &branch, kind, omega, part, runner_up);
             mode.shares = m.shares.clone();
@@ -407,7 +404,7 @@ pub fn eigen_trajectories(
     vectors: &[Vec<c64>],
     samples: usize,
 ) -> Result<Vec<Vec<Vec<c64>>>, StabilityError> {
-    let (n, nc, nf) = (lin.dim(), lin.n_coils, lin.free.len());
+    let (n, nc, nf) = (lin.dim(), lin.n_coils(), lin.layout.nf());
     let scale = state_scale(lin, omega_ref);
     let mut sys = Modal::new(lin, &scale);
     sys.cols = 2 * vectors.len();
@@ -419,7 +416,7 @@ pub fn eigen_trajectories(
             let col = &mut w[(2 * c + part) * n..(2 * c + part + 1) * n];
             let pick = |z: c64| if part == 0 { z.re } else { z.im };
             for (m, slot) in col.iter_mut().enumerate().take(nc) {
-                *slot = (0..nc).map(|i| v[i * nc + m] * pick(x0[i])).sum::<f64>() / scale[m];
+                *slot = (0..nc).map(|i| v[(i, m)] * pick(x0[i])).sum::<f64>() / scale[m];
             }
             for i in nc..n {
                 col[i] = pick(x0[i]) / scale[i];

@@ -84,29 +84,8 @@ pub fn hill_modes(
     start: Option<c64>,
     omega_ref: f64,
 ) -> Result<Vec<Mode>, StabilityError> {
-    supported(model)?;
     let sys = HillSystem::new(model, speed, gap, harmonics, samples_for(harmonics));
     hill_modes_of(&sys, start, omega_ref)
-}
-
-/// The Hill route's scope: one coil row, centre of mass at the body origin (diagonal masses).
-fn supported(model: &Maglev) -> Result<(), StabilityError> {
-    if model.n_rows() > 1 {
-        return Err(StabilityError::Unsupported {
-            what: format!(
-                "the Hill route handles one coil row (this case has {}); use the Floquet route",
-                model.n_rows()
-            ),
-        });
-    }
-    if model.vehicle.has_com_offset() {
-        return Err(StabilityError::Unsupported {
-            what: "the Hill route needs the centre of mass at the body origin \
-                   (vehicle.center_of_mass_m); use the Floquet route"
-                .to_string(),
-        });
-    }
-    Ok(())
 }
 
 /// As [`hill_modes`] on a prepared system, at its truncation `sys.k_max`. Without `start` the
@@ -174,14 +153,14 @@ pub fn hill_modes_adaptive_from(
     k_max: usize,
     omega_ref: f64,
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
-    supported(model)?;
     // The ladder K = 2, 4, k_max (each at most k_max): the next truncation while any mode's
     // outermost harmonics hold more than ADAPTIVE_SHARE of its energy. Truncations above
     // ADAPTIVE_MIDDLE_HARMONICS get a system of their own (more samples per period); they are
     // needed at low speed only, where the heave frequency exceeds the coil-passing one.
     let k_mid = ADAPTIVE_MIDDLE_HARMONICS.min(k_max);
     let s_per = samples_for(k_mid);
-    let covers = model.vehicle.free_dofs.iter().all(|d| !d.is_rotation());
+    // The equilibrium's profile is one row's, without rotations.
+    let covers = model.n_rows() == 1 && model.vehicle.free_dofs.iter().all(|d| !d.is_rotation());
     let usable = profile
         .filter(|p| p.gap == gap && covers && system::grid_stride(model, p, s_per).is_some());
     let sys = match usable {
@@ -264,7 +243,6 @@ pub fn hill_convergence(
     start: Option<c64>,
     omega_ref: f64,
 ) -> Result<Vec<Vec<Mode>>, StabilityError> {
-    supported(model)?;
     let sys = HillSystem::new(model, speed, gap, k_max, samples_for(k_max));
     let ks: Vec<usize> = (0..=k_max).collect();
     continuation(&sys, &ks, start, omega_ref)

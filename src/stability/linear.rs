@@ -28,6 +28,9 @@
 //! ([`LinearModel::mean_forces`]); a constant force does not enter the Jacobian. The
 //! time-domain simulator applies the same trim.
 
+use crate::effects::circuit::current_jacobian;
+use crate::effects::magnetic::Coupling;
+use crate::effects::{Mechanics, StateLayout};
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
@@ -35,7 +38,7 @@ use crate::quadrature::lagrange_weights;
 use crate::steady::profile::FluxProfile;
 use crate::steady::spectral::steady_from_profile;
 use crate::steady::{PulseGrid, SteadyState};
-use nalgebra::DMatrix;
+use faer::Mat;
 
 /// Points of the local Lagrange interpolation of the flux jets in [`LinearModel::coil_terms`]
 /// (the same rule and grid as the steady pulse, [`PulseGrid::at`]).
@@ -43,6 +46,29 @@ const JET_INTERP_POINTS: usize = 10;
 
 /// Samples per coil period of the steady pulse used for `i0(t)` (interpolation error < 1e-12).
 pub const PULSE_SAMPLES: usize = 256;
+
+/// The time-varying coefficients of `A(t)` at one instant
+/// ([`crate::effects::magnetic::Coupling`] of every window coil, summed stiffness).
+#[derive(Clone, Debug)]
+pub struct CoilTerms {
+    /// `B_ka = ∂Ψ_k/∂q_a` (`n x n_f`).
+    pub b: Mat<f64>,
+    /// `C_ka = v ∂²Ψ_k/∂x∂q_a` (`n x n_f`).
+    pub c: Mat<f64>,
+    /// `K_ab = Σ_k i0_k ∂²Ψ_k/∂q_a∂q_b + K^mech_ab` (`n_f x n_f`).
+    pub k: Mat<f64>,
+}
+
+impl CoilTerms {
+    /// Zero coefficients for `n` coils and `nf` free dofs.
+    pub fn zeros(n: usize, nf: usize) -> CoilTerms {
+        CoilTerms {
+            b: Mat::zeros(n, nf),
+            c: Mat::zeros(n, nf),
+            k: Mat::zeros(nf, nf),
+        }
+    }
+}
 
 /// One coil row's part of the linearisation: its jet table and steady pulse.
 #[derive(Clone, Debug)]
@@ -66,36 +92,137 @@ pub struct LinearModel<'a> {
     pub gap: f64,
     /// Coil period T = p / v (s).
     pub period: f64,
-    /// Free pose coordinates, in state order.
-    pub free: Vec<Dof>,
+    /// The state layout: window coil currents (all rows), free dofs, their rates.
+    pub layout: StateLayout,
     /// World index of the rear window coil at t = 0 (the front one is `j_rear + n_per_row - 1`).
     pub j_rear: i64,
-    /// Number of window coils of all rows (`n_rows · n_per_row`).
-    pub n_coils: usize,
     /// Window coils per row.
     pub n_per_row: usize,
     x_edge: f64,
     /// Inverse of one row's window inductance matrix (every row's block of `L_w^{-1}`).
-    l_inv: DMatrix<f64>,
+    l_inv: Mat<f64>,
+    /// `-R L^{-1}` of one row's window ([`crate::effects::circuit::current_jacobian`]).
+    current_jac: Mat<f64>,
     rows: Vec<RowTerms>,
     /// Eigen-decomposition of the window inductance matrix `L_w = V diag(ℓ) Vᵀ`: `V`
-    /// (row-major `n x n`, block diagonal by row) and `ℓ`.
-    modal: (Vec<f64>, Vec<f64>),
+    /// (`n x n`, block diagonal by row) and `ℓ`.
+    modal: (Mat<f64>, Vec<f64>),
     /// Mean magnetic generalised forces `mean Q_a` of the steady motion over all rows, in
     /// [`Dof`] order (N, N m), for the translations and the free rotations (zero otherwise).
     pub mean_forces: [f64; 6],
     /// The steady state about which the system is linearised (all rows summed).
     pub steady: SteadyState,
-    /// Inverse of the free dofs' mass matrix ([`crate::vehicle::Vehicle::free_mass_matrix`]),
-    /// row-major `n_f x n_f` (diagonal without a centre-of-mass offset).
-    pub mass_inv: Vec<f64>,
-    /// Gravity force derivative `∂Q_a/∂q_b` of the free dofs (row-major `n_f x n_f`), added to
-    /// the magnetic `K` ([`crate::vehicle::Vehicle::gravity_force_derivative`]).
-    pub gravity_k: Vec<f64>,
+    /// Inertia and mechanical effects of the free dofs (gravity, added damping, trim).
+    pub mechanics: Mechanics,
+    /// `K^mech = ∂Q/∂q` of the mechanical effects at the reference motion (gravity of an offset
+    /// centre of mass), added to the magnetic `K`.
+    pub mechanical_stiffness: Mat<f64>,
+    /// `D^mech = ∂Q/∂q̇` of the mechanical effects (the added damping).
+    pub mechanical_damping: Mat<f64>,
+}
+
+impl RowTerms {
+    /// Row `row_model`'s jet table (Hessians in `dofs`, on the pulse grid `step`, to a margin
+    /// beyond the influence edge `x_edge`) and its steady state; adds the row's mean magnetic
+    /// generalised forces `mean Q_a = (1/S) Σ_m g(τ_m) ∂Ψ/∂q_a(ξ_m)` to `mean_forces`.
+    fn new(
+        row_model: Maglev,
+        speed: f64,
+        gap: f64,
+        (step, x_edge): (f64, f64),
+        dofs: &[Dof],
+        mean_forces: &mut [f64; 6],
+    ) -> (RowTerms, SteadyState) {
+        let margin = (JET_INTERP_POINTS + 2) as f64 * step;
+        let m_cut = (x_edge / step).floor() as usize;
+        let m_cut = if m_cut as f64 * step > x_edge {
+            m_cut - 1
+        } else {
+            m_cut
+        };
+        let table = FluxProfile::with_edge(
+            &row_model,
+            gap,
+            step,
+            x_edge + margin,
+            dofs,
+            JetOrder::Hessian,
+        );
+        // The same table, cut at the edge, serves the steady state.
+        let cut_jets = (-(m_cut as i64)..=m_cut as i64)
+            .map(|m| *table.at(m))
+            .collect();
+        let cut = FluxProfile::from_jets(gap, step, x_edge, m_cut, cut_jets);
+        let (steady, pulse) = steady_from_profile(&row_model, speed, &cut, PULSE_SAMPLES);
+        let ns = pulse.g.len() as i64;
+        for m in -(m_cut as i64)..=m_cut as i64 {
+            let k = m + pulse.k0 as i64;
+            if (0..ns).contains(&k) {
+                let jet = cut.at(m);
+                for d in dofs {
+                    mean_forces[d.index()] +=
+                        pulse.g[k as usize] * jet.grad[d.index()] / PULSE_SAMPLES as f64;
+                }
+            }
+        }
+        let terms = RowTerms {
+            model: row_model,
+            pulse,
+            table,
+        };
+        (terms, steady)
+    }
+}
+
+/// `L_w = V diag(ℓ) Vᵀ` of one row's window matrix, repeated block-diagonally for `n_rows`.
+fn window_eigen(window: nalgebra::DMatrix<f64>, n_rows: usize) -> (Mat<f64>, Vec<f64>) {
+    let n_per_row = window.nrows();
+    let eig = nalgebra::SymmetricEigen::new(window);
+    let n_coils = n_rows * n_per_row;
+    let mut v = Mat::zeros(n_coils, n_coils);
+    let mut ell = Vec::with_capacity(n_coils);
+    for r in 0..n_rows {
+        let o = r * n_per_row;
+        for i in 0..n_per_row {
+            for j in 0..n_per_row {
+                v[(o + i, o + j)] = eig.eigenvectors[(i, j)];
+            }
+        }
+        ell.extend(eig.eigenvalues.iter().copied());
+    }
+    (v, ell)
+}
+
+/// The mechanics of the free dofs at the reference motion (`x = v t` at `gap`, no rotation),
+/// trimmed: the gravity moment of an offset centre of mass joins the mean forces (trimmed with
+/// them, `-∂V/∂q` at the reference attitude). Returns the mechanics, `K^mech` and `D^mech`.
+fn reference_mechanics(
+    model: &Maglev,
+    speed: f64,
+    gap: f64,
+    dofs: &[Dof],
+    mean_forces: &mut [f64; 6],
+) -> (Mechanics, Mat<f64>, Mat<f64>) {
+    let free = &model.vehicle.free_dofs;
+    let q_ref = [0.0, 0.0, gap, 0.0, 0.0, 0.0];
+    let qd_ref = [speed, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let untrimmed = Mechanics::new(&model.vehicle, free, [0.0; 6]);
+    let mut g = [0.0; 6];
+    crate::effects::MechanicalEffect::add_force(&untrimmed.gravity, &q_ref, &qd_ref, &mut g);
+    for d in [Dof::Roll, Dof::Pitch] {
+        if dofs.contains(&d) {
+            mean_forces[d.index()] += g[d.index()];
+        }
+    }
+    let mechanics = Mechanics::new(&model.vehicle, free, reference_trim(free, mean_forces));
+    let (k, d) = mechanics.jacobian(&q_ref, &qd_ref);
+    (mechanics, k, d)
 }
 
 impl<'a> LinearModel<'a> {
-    /// Linearise `model` at `speed` (m/s) and `gap` (m).
+    /// Linearise `model` at `speed` (m/s) and `gap` (m): the window, one jet table and steady
+    /// pulse per coil row ([`RowTerms::new`]), the window's eigen-decomposition, and the
+    /// trimmed mechanics ([`reference_mechanics`]).
     pub fn new(model: &'a Maglev, speed: f64, gap: f64) -> LinearModel<'a> {
         let p = model.guideway.pitch;
         let x_edge = model.influence_half_length(gap);
@@ -104,12 +231,8 @@ impl<'a> LinearModel<'a> {
         let n_per_row = (reach - j_rear + 1) as usize;
         let n_rows = model.n_rows();
         let window = model.guideway.window_matrix(n_per_row);
-        let l_inv = window
-            .clone()
-            .try_inverse()
-            .unwrap_or_else(|| DMatrix::from_element(n_per_row, n_per_row, f64::NAN));
-        // One table of Hessian jets per row serves the steady state (cut at the edge) and the
-        // interpolated coefficients of the monodromy (a margin beyond the edge).
+        let l_inv =
+            crate::effects::inverse(&Mat::from_fn(n_per_row, n_per_row, |i, j| window[(i, j)]));
         let step = p / PULSE_SAMPLES as f64;
         let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
         dofs.extend(
@@ -120,97 +243,44 @@ impl<'a> LinearModel<'a> {
                 .copied()
                 .filter(|d| d.is_rotation()),
         );
-        let margin = (JET_INTERP_POINTS + 2) as f64 * step;
-        let m_cut = (x_edge / step).floor() as usize;
-        let m_cut = if m_cut as f64 * step > x_edge {
-            m_cut - 1
-        } else {
-            m_cut
-        };
-        let mut states = Vec::with_capacity(n_rows);
-        let mut rows = Vec::with_capacity(n_rows);
         let mut mean_forces = [0.0; 6];
-        for row_model in model.rows() {
-            let table = FluxProfile::with_edge(
-                &row_model,
-                gap,
-                step,
-                x_edge + margin,
-                &dofs,
-                JetOrder::Hessian,
-            );
-            let cut_jets = (-(m_cut as i64)..=m_cut as i64)
-                .map(|m| *table.at(m))
-                .collect();
-            let cut = FluxProfile::from_jets(gap, step, x_edge, m_cut, cut_jets);
-            let (steady, pulse) = steady_from_profile(&row_model, speed, &cut, PULSE_SAMPLES);
-            // mean Q_a = (1/S) Σ_m g(τ_m) ∂Ψ/∂q_a(ξ_m), as the steady forces.
-            let ns = pulse.g.len() as i64;
-            for m in -(m_cut as i64)..=m_cut as i64 {
-                let k = m + pulse.k0 as i64;
-                if (0..ns).contains(&k) {
-                    let jet = cut.at(m);
-                    for d in &dofs {
-                        mean_forces[d.index()] +=
-                            pulse.g[k as usize] * jet.grad[d.index()] / PULSE_SAMPLES as f64;
-                    }
-                }
-            }
-            states.push(steady);
-            rows.push(RowTerms {
-                model: row_model,
-                pulse,
-                table,
-            });
-        }
-        let eig = nalgebra::SymmetricEigen::new(window);
-        let n_coils = n_rows * n_per_row;
-        let mut v_rows = vec![0.0; n_coils * n_coils];
-        let mut ell = Vec::with_capacity(n_coils);
-        for r in 0..n_rows {
-            let o = r * n_per_row;
-            for i in 0..n_per_row {
-                for j in 0..n_per_row {
-                    v_rows[(o + i) * n_coils + o + j] = eig.eigenvectors[(i, j)];
-                }
-            }
-            ell.extend(eig.eigenvalues.iter().copied());
-        }
-        let free = model.vehicle.free_dofs.clone();
-        let (_, mass_inv) = model.vehicle.free_mass_matrix(&free);
-        let gravity_k = free
-            .iter()
-            .flat_map(|a| {
-                free.iter()
-                    .map(|b| model.vehicle.gravity_force_derivative(*a, *b))
-            })
-            .collect();
-        // The gravity moment of an offset centre of mass is part of the mean forces (trimmed
-        // with them): -∂V/∂q at the reference attitude.
-        let g = model.vehicle.gravity_force(&[0.0, 0.0, gap, 0.0, 0.0, 0.0]);
-        for d in [Dof::Roll, Dof::Pitch] {
-            if dofs.contains(&d) {
-                mean_forces[d.index()] += g[d.index()];
-            }
-        }
+        let (rows, states): (Vec<_>, Vec<_>) = model
+            .rows()
+            .into_iter()
+            .map(|row| RowTerms::new(row, speed, gap, (step, x_edge), &dofs, &mut mean_forces))
+            .unzip();
+        let modal = window_eigen(window, n_rows);
+        let (mechanics, mechanical_stiffness, mechanical_damping) =
+            reference_mechanics(model, speed, gap, &dofs, &mut mean_forces);
         LinearModel {
             model,
             speed,
             gap,
             period: p / speed,
-            free,
-            mass_inv,
-            gravity_k,
+            layout: StateLayout::new(n_rows * n_per_row, &model.vehicle.free_dofs),
+            mechanics,
+            mechanical_stiffness,
+            mechanical_damping,
             j_rear,
-            n_coils,
             n_per_row,
             x_edge,
+            current_jac: current_jacobian(model.guideway.resistance, &l_inv),
             l_inv,
             rows,
-            modal: (v_rows, ell),
+            modal,
             mean_forces,
             steady: SteadyState::sum_rows(states),
         }
+    }
+
+    /// Free pose coordinates, in state order.
+    pub fn free(&self) -> &[Dof] {
+        &self.layout.free
+    }
+
+    /// Number of window coils of all rows (`n_rows · n_per_row`).
+    pub fn n_coils(&self) -> usize {
+        self.layout.coils
     }
 
     /// Number of coil rows.
@@ -226,30 +296,27 @@ impl<'a> LinearModel<'a> {
         )
     }
 
-    /// Eigenvectors `V` (row-major, column `i` the `i`-th mode) and eigenvalues `ℓ` (H) of the
-    /// window inductance matrix, `L_w = V diag(ℓ) Vᵀ`.
-    pub fn window_modes(&self) -> (&[f64], &[f64]) {
+    /// Eigenvectors `V` (column `i` the `i`-th mode) and eigenvalues `ℓ` (H) of the window
+    /// inductance matrix, `L_w = V diag(ℓ) Vᵀ`.
+    pub fn window_modes(&self) -> (&Mat<f64>, &[f64]) {
         (&self.modal.0, &self.modal.1)
     }
 
     /// The coefficients of [`LinearModel::fill_matrix`] at time `t` from the jet table by local
     /// Lagrange interpolation (10 points on the 256-per-period grid, the rule of the steady
-    /// pulse; agrees with the direct jets to ~1e-13 of the peak): `b[k n_f + a] = ∂Ψ_k/∂q_a`,
-    /// `c[k n_f + a] = v ∂²Ψ_k/∂x∂q_a`, `kmat[a n_f + b] = Σ_k i0_k ∂²Ψ_k/∂q_a∂q_b`. Coils beyond
-    /// the influence edge get zeros, as in the direct evaluation.
-    pub fn coil_terms(&self, t: f64, b: &mut [f64], c: &mut [f64], kmat: &mut [f64]) {
-        let (n, nf) = (self.n_coils, self.free.len());
+    /// pulse; agrees with the direct jets to ~1e-13 of the peak). Coils beyond the influence
+    /// edge get zeros, as in the direct evaluation.
+    pub fn coil_terms(&self, t: f64, out: &mut CoilTerms) {
+        let n = self.n_coils();
+        let free = self.free();
         let s_per = PULSE_SAMPLES as i64;
-        b.iter_mut().for_each(|x| *x = 0.0);
-        c.iter_mut().for_each(|x| *x = 0.0);
-        kmat.iter_mut().for_each(|x| *x = 0.0);
         // Grid position u = t / dt; the same fraction for every coil, row and pulse.
         let u = t / self.rows[0].pulse.dt;
         let half = JET_INTERP_POINTS as i64 / 2 - 1;
         let base = u.floor() as i64 - half;
         let w = lagrange_weights::<JET_INTERP_POINTS>(u, base as f64);
-        let x = Dof::X.index();
         let p = self.model.guideway.pitch;
+        self.start_terms(out);
         for k in 0..n {
             let (r, j) = self.coil_of(k);
             let RowTerms { pulse, table, .. } = &self.rows[r];
@@ -259,47 +326,47 @@ impl<'a> LinearModel<'a> {
                 continue;
             }
             let m0 = base - j * s_per;
+            let mut coupling = Coupling::default();
             let mut i0 = 0.0;
             for (a, wa) in w.iter().enumerate() {
                 let m = m0 + a as i64;
-                let jet = table.at(m);
                 i0 += wa * pulse.g[(m + pulse.k0 as i64).rem_euclid(ns) as usize];
-                for (ia, da) in self.free.iter().enumerate() {
-                    b[k * nf + ia] += wa * jet.grad[da.index()];
-                    c[k * nf + ia] += wa * jet.hess[x][da.index()];
-                }
+                coupling.add_jet(*wa, table.at(m), self.speed, free);
             }
-            for ia in 0..nf {
-                c[k * nf + ia] *= self.speed;
-            }
-            for (a, wa) in w.iter().enumerate() {
-                let jet = table.at(m0 + a as i64);
-                for (ia, da) in self.free.iter().enumerate() {
-                    for (ib, db) in self.free.iter().enumerate() {
-                        kmat[ia * nf + ib] += i0 * wa * jet.hess[da.index()][db.index()];
-                    }
-                }
+            self.add_coil(k, i0, &coupling, out);
+        }
+    }
+
+    /// Reset `out` to the coefficients without coils (the mechanical stiffness).
+    fn start_terms(&self, out: &mut CoilTerms) {
+        out.b.fill(0.0);
+        out.c.fill(0.0);
+        out.k.copy_from(&self.mechanical_stiffness);
+    }
+
+    /// Enter window coil `k`'s coupling and its steady current `i0` into `out`.
+    fn add_coil(&self, k: usize, i0: f64, coupling: &Coupling, out: &mut CoilTerms) {
+        let nf = self.layout.nf();
+        for a in 0..nf {
+            out.b[(k, a)] = coupling.b[a];
+            out.c[(k, a)] = coupling.c[a];
+            for b in 0..nf {
+                out.k[(a, b)] += i0 * coupling.h[a][b];
             }
         }
-        kmat.iter_mut()
-            .zip(&self.gravity_k)
-            .for_each(|(k, g)| *k += g);
     }
 
     /// `A(t)` as [`LinearModel::fill_matrix`], with the flux jets interpolated
     /// ([`LinearModel::coil_terms`]) instead of evaluated.
     pub fn fill_matrix_interpolated(&self, t: f64, a: &mut [f64]) {
-        let (n, nf) = (self.n_coils, self.free.len());
-        let mut b = vec![0.0; n * nf];
-        let mut c = vec![0.0; n * nf];
-        let mut kmat = vec![0.0; nf * nf];
-        self.coil_terms(t, &mut b, &mut c, &mut kmat);
-        self.assemble(&b, &c, &kmat, a);
+        let mut terms = CoilTerms::zeros(self.n_coils(), self.layout.nf());
+        self.coil_terms(t, &mut terms);
+        self.assemble(&terms, a);
     }
 
     /// State dimension `n + 2 n_f`.
     pub fn dim(&self) -> usize {
-        self.n_coils + 2 * self.free.len()
+        self.layout.dim()
     }
 
     /// The model linearised.
@@ -313,15 +380,13 @@ impl<'a> LinearModel<'a> {
         self.rows[r].pulse.at(t - j as f64 * self.period)
     }
 
-    /// Write `A(t)` (row-major, `dim x dim`) into `a`.
+    /// Write `A(t)` (row-major, `dim x dim`) into `a`, the flux jets evaluated directly.
     pub fn fill_matrix(&self, t: f64, a: &mut [f64]) {
-        let (n, nf) = (self.n_coils, self.free.len());
+        let n = self.n_coils();
         let mut dofs = vec![Dof::X];
-        dofs.extend(self.free.iter().copied().filter(|d| *d != Dof::X));
-        // Flux derivatives B, C of every window coil, and the stiffness K.
-        let mut b = vec![0.0; n * nf];
-        let mut c = vec![0.0; n * nf];
-        let mut kmat = vec![0.0; nf * nf];
+        dofs.extend(self.free().iter().copied().filter(|d| *d != Dof::X));
+        let mut terms = CoilTerms::zeros(n, self.layout.nf());
+        self.start_terms(&mut terms);
         for k in 0..n {
             let (r, j) = self.coil_of(k);
             let xi = self.speed * t - j as f64 * self.model.guideway.pitch;
@@ -331,60 +396,51 @@ impl<'a> LinearModel<'a> {
             let jet = self.rows[r]
                 .model
                 .flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian);
-            let i0 = self.steady_current(k, t);
-            for (ia, da) in self.free.iter().enumerate() {
-                b[k * nf + ia] = jet.grad[da.index()];
-                c[k * nf + ia] = self.speed * jet.hess[Dof::X.index()][da.index()];
-                for (ib, db) in self.free.iter().enumerate() {
-                    kmat[ia * nf + ib] += i0 * jet.hess[da.index()][db.index()];
-                }
-            }
+            let coupling = Coupling::of(&jet, self.speed, self.free());
+            self.add_coil(k, self.steady_current(k, t), &coupling, &mut terms);
         }
-        kmat.iter_mut()
-            .zip(&self.gravity_k)
-            .for_each(|(k, g)| *k += g);
-        self.assemble(&b, &c, &kmat, a);
+        self.assemble(&terms, a);
     }
 
-    /// Write `A` from the coefficients `b`, `c`, `kmat` (layout of [`LinearModel::coil_terms`]).
-    fn assemble(&self, b: &[f64], c: &[f64], kmat: &[f64], a: &mut [f64]) {
-        let (n, nf, dim) = (self.n_coils, self.free.len(), self.dim());
-        let r = self.model.guideway.resistance;
+    /// Write `A` (row-major) from the coefficients `terms`:
+    ///
+    /// ```text
+    /// δi'  = -R L⁻¹ δi - L⁻¹ C δq - L⁻¹ B δq'       (circuit, magnetic flux rate)
+    /// δq'' = M⁻¹ (Bᵀ δi + K δq + D δq')            (magnetic force, K and D of the effects)
+    /// ```
+    fn assemble(&self, terms: &CoilTerms, a: &mut [f64]) {
+        let (n, nf, dim) = (self.n_coils(), self.layout.nf(), self.dim());
+        let (b, c) = (&terms.b, &terms.c);
         a.iter_mut().for_each(|x| *x = 0.0);
         let np = self.n_per_row;
         for row in 0..n {
             // Block of this coil row in L_w^{-1}.
             let (o, lr) = (row / np * np, row % np);
             for lc in 0..np {
-                a[row * dim + o + lc] = -r * self.l_inv[(lr, lc)];
+                a[row * dim + o + lc] = self.current_jac[(lr, lc)];
             }
             for ib in 0..nf {
                 let (mut sc, mut sb) = (0.0, 0.0);
                 for lk in 0..np {
-                    sc += self.l_inv[(lr, lk)] * c[(o + lk) * nf + ib];
-                    sb += self.l_inv[(lr, lk)] * b[(o + lk) * nf + ib];
+                    sc += self.l_inv[(lr, lk)] * c[(o + lk, ib)];
+                    sb += self.l_inv[(lr, lk)] * b[(o + lk, ib)];
                 }
-                a[row * dim + n + ib] = -sc;
-                a[row * dim + n + nf + ib] = -sb;
+                a[row * dim + self.layout.pos(ib)] = -sc;
+                a[row * dim + self.layout.vel(ib)] = -sb;
             }
         }
-        // q'' = M^{-1} (Bᵀ δi + K δq - c ż e_z).
-        let vehicle = &self.model.vehicle;
-        let minv = &self.mass_inv;
-        let iz = self.free.iter().position(|d| *d == Dof::Z);
+        let minv = &self.mechanics.mass_inv;
+        let d = &self.mechanical_damping;
         for ia in 0..nf {
-            a[(n + ia) * dim + n + nf + ia] = 1.0;
-            let row = (n + nf + ia) * dim;
+            a[self.layout.pos(ia) * dim + self.layout.vel(ia)] = 1.0;
+            let row = self.layout.vel(ia) * dim;
             for k in 0..n {
-                a[row + k] = (0..nf).map(|ic| minv[ia * nf + ic] * b[k * nf + ic]).sum();
+                a[row + k] = (0..nf).map(|ic| minv[(ia, ic)] * b[(k, ic)]).sum();
             }
             for ib in 0..nf {
-                a[row + n + ib] = (0..nf)
-                    .map(|ic| minv[ia * nf + ic] * kmat[ic * nf + ib])
-                    .sum();
-            }
-            if let Some(iz) = iz {
-                a[row + n + nf + iz] = -vehicle.added_damping * minv[ia * nf + iz];
+                a[row + self.layout.pos(ib)] =
+                    (0..nf).map(|ic| minv[(ia, ic)] * terms.k[(ic, ib)]).sum();
+                a[row + self.layout.vel(ib)] = (0..nf).map(|ic| minv[(ia, ic)] * d[(ic, ib)]).sum();
             }
         }
     }
@@ -392,9 +448,9 @@ impl<'a> LinearModel<'a> {
     /// The map applied after each period: in every coil row the window shifts by one (the rear
     /// coil leaves, a coil with zero perturbation current enters in front); mechanical states
     /// unchanged.
-    pub fn shift_map(&self) -> DMatrix<f64> {
-        let (n, dim, np) = (self.n_coils, self.dim(), self.n_per_row);
-        DMatrix::from_fn(dim, dim, |row, col| {
+    pub fn shift_map(&self) -> Mat<f64> {
+        let (n, dim, np) = (self.n_coils(), self.dim(), self.n_per_row);
+        Mat::from_fn(dim, dim, |row, col| {
             if row < n {
                 if col == row + 1 && row % np + 1 < np {
                     1.0
@@ -408,4 +464,16 @@ impl<'a> LinearModel<'a> {
             }
         })
     }
+}
+
+/// The trim forces that hold the reference attitude: `-mean Q_a` for the free dofs other
+/// than heave (module docs), zero otherwise.
+pub fn reference_trim(free: &[Dof], mean_forces: &[f64; 6]) -> [f64; 6] {
+    let mut trim = [0.0; 6];
+    for d in free {
+        if *d != Dof::Z {
+            trim[d.index()] = -mean_forces[d.index()];
+        }
+    }
+    trim
 }

@@ -35,12 +35,6 @@ pub enum StabilityError {
         /// `|f(s)| / (m |s|²)` at the last iterate.
         residual: f64,
     },
-    /// The route does not handle this case.
-    #[error("not supported: {what}")]
-    Unsupported {
-        /// What is not supported, and the alternative.
-        what: String,
-    },
     /// The Hill truncation has not converged: the outermost harmonics hold too much energy.
     #[error("Hill truncation not converged at K = {harmonics}: the outermost harmonics hold {share:e} of the mode energy, allowed {tolerance:e} (raise K or use the Floquet route)")]
     HillTruncation {

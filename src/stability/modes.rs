@@ -140,15 +140,10 @@ pub fn match_dofs(
     u: MatRef<'_, c64>,
     omega_ref: f64,
 ) -> Result<Vec<Match>, StabilityError> {
-    let (n, nf) = (lin.n_coils, lin.free.len());
+    let (n, nf) = (lin.n_coils(), lin.layout.nf());
     let l0 = lin.model().guideway.self_inductance;
     // Diagonal of the mass matrix (the generalised masses without a centre-of-mass offset).
-    let full = lin.model().vehicle.mass_matrix();
-    let masses: Vec<f64> = lin
-        .free
-        .iter()
-        .map(|d| full[d.index()][d.index()])
-        .collect();
+    let masses: Vec<f64> = (0..nf).map(|a| lin.mechanics.mass[(a, a)]).collect();
     let weights: Vec<(usize, Vec<f64>)> = (0..mu.len())
         .filter(|&k| mu[k].norm() > 1e-300 && mu[k].im >= 0.0)
         .map(|k| {
@@ -169,7 +164,7 @@ pub fn match_dofs(
     let real = |k: usize| mu[k].im == 0.0;
     let same_sign = |k: usize, k2: usize| real(k2) && (mu[k].re > 0.0) == (mu[k2].re > 0.0);
     let mut out = Vec::with_capacity(nf);
-    for (a, dof) in lin.free.iter().enumerate() {
+    for (a, dof) in lin.free().iter().enumerate() {
         let Some(mut w) = chosen[a] else {
             return Err(StabilityError::NoMode {
                 dof: dof.name().to_string(),
@@ -208,7 +203,7 @@ pub fn match_dofs(
             .map(|(_, (_, s))| s[a])
             .fold(0.0, f64::max);
         let mut shares: Vec<DofShare> = lin
-            .free
+            .free()
             .iter()
             .zip(&weights[w].1)
             .map(|(d, s)| DofShare {

@@ -117,17 +117,11 @@ pub fn damping_estimate_of(model: &Maglev, run: &super::Run, dof: Dof) -> Option
 /// is the only free dof, without computing anything). The stability routes linearise about
 /// the same trimmed motion ([`crate::stability::linear`]).
 pub fn reference_trim(model: &Maglev, speed: f64, gap: f64) -> [f64; 6] {
-    let mut trim = [0.0; 6];
     if model.vehicle.free_dofs.iter().all(|d| *d == Dof::Z) {
-        return trim;
+        return [0.0; 6];
     }
     let lin = crate::stability::linear::LinearModel::new(model, speed, gap);
-    for d in &model.vehicle.free_dofs {
-        if *d != Dof::Z {
-            trim[d.index()] = -lin.mean_forces[d.index()];
-        }
-    }
-    trim
+    lin.mechanics.trim.forces
 }
 
 /// Time-domain `ζ` for the stability engine's overlay with the equilibrium searched in

@@ -74,24 +74,3 @@ impl EnergyBudget {
         self.damper_loss += powers[3];
     }
 }
-
-/// Mechanical energy `½ q̇ᵀ M q̇ + V_g(q) - trim · q` of a state (J; `x` excluded: its
-/// speed is held, and the terms linear in `q̇` it adds to the kinetic energy are a total
-/// derivative that does not enter the energy function), `V_g` the exact gravity potential
-/// ([`crate::vehicle::Vehicle::gravity_potential`]).
-pub(crate) fn mechanical_energy(
-    vehicle: &crate::vehicle::Vehicle,
-    trim: &[f64; 6],
-    q: &[f64; 6],
-    qd: &[f64; 6],
-) -> f64 {
-    let trim_potential: f64 = (1..6).map(|a| -trim[a] * q[a]).sum();
-    let m = vehicle.mass_matrix();
-    let mut kinetic = 0.0;
-    for a in 1..6 {
-        for b in 1..6 {
-            kinetic += 0.5 * qd[a] * m[a][b] * qd[b];
-        }
-    }
-    kinetic + vehicle.gravity_potential(q) + trim_potential
-}

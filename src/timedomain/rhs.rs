@@ -19,6 +19,7 @@
 //! force (as in the steady-state routes).
 
 use super::window::Window;
+use crate::effects::{circuit, magnetic, Mechanics, StateLayout};
 use crate::geometry::{Dof, Pose, RectLoop};
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
@@ -31,34 +32,41 @@ const RATE_SCALE: f64 = 10.0;
 /// Number of power integrals: propulsion, resistive, vertical, damper.
 pub(crate) const N_POWERS: usize = 4;
 
-/// Offsets and scales of the state vector.
+/// Offsets and scales of the state vector: the shared [`StateLayout`] (currents, free
+/// coordinates, rates), then the period integrals of the coordinates and of the powers.
 #[derive(Clone, Debug)]
 pub(crate) struct Layout {
-    pub n: usize,
-    pub free: Vec<Dof>,
+    pub state: StateLayout,
     pub i_scale: f64,
     pub e_scale: f64,
     pub period: f64,
 }
 
 impl Layout {
+    /// Window coil currents of all rows.
+    pub fn n(&self) -> usize {
+        self.state.coils
+    }
+    pub fn free(&self) -> &[Dof] {
+        &self.state.free
+    }
     pub fn nf(&self) -> usize {
-        self.free.len()
+        self.state.nf()
     }
     pub fn dim(&self) -> usize {
-        self.n + 3 * self.nf() + N_POWERS
+        self.state.dim() + self.nf() + N_POWERS
     }
     pub fn pos(&self, a: usize) -> usize {
-        self.n + a
+        self.state.pos(a)
     }
     pub fn vel(&self, a: usize) -> usize {
-        self.n + self.nf() + a
+        self.state.vel(a)
     }
     pub fn qint(&self, a: usize) -> usize {
-        self.n + 2 * self.nf() + a
+        self.state.dim() + a
     }
     pub fn power(&self, p: usize) -> usize {
-        self.n + 3 * self.nf() + p
+        self.state.dim() + self.nf() + p
     }
     pub fn pose_scale(&self) -> f64 {
         POSE_SCALE
@@ -91,12 +99,11 @@ pub(crate) struct Coupled<'a> {
     pub base: Pose,
     /// True while the pose is held at its initial value.
     pub held: bool,
-    /// Constant trim forces ([`super::SimSpec::trim`]).
-    pub trim: [f64; 6],
+    /// Inertia and mechanical effects of the free dofs: gravity, added damping and the
+    /// constant trim forces ([`super::SimSpec::trim`]).
+    pub mechanics: Mechanics,
     /// Coil 0 of each row.
     row_coils: Vec<RectLoop>,
-    /// Inverse mass matrix of the free dofs (row-major).
-    mass_inv: Vec<f64>,
     dofs: Vec<Dof>,
     dpsi: Vec<f64>,
 }
@@ -112,9 +119,9 @@ impl<'a> Coupled<'a> {
     ) -> Coupled<'a> {
         // Lift, drag and lateral force are outputs even when locked; rotations only when free.
         let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
-        dofs.extend(layout.free.iter().copied().filter(|d| d.is_rotation()));
-        let n = layout.n;
-        let mass_inv = model.vehicle.free_mass_matrix(&layout.free).1;
+        dofs.extend(layout.free().iter().copied().filter(|d| d.is_rotation()));
+        let n = layout.n();
+        let mechanics = Mechanics::new(&model.vehicle, layout.free(), trim);
         Coupled {
             model,
             window,
@@ -122,9 +129,8 @@ impl<'a> Coupled<'a> {
             speed,
             base,
             held: false,
-            trim,
+            mechanics,
             row_coils: model.rows().iter().map(|r| r.guideway.coil).collect(),
-            mass_inv,
             dofs,
             dpsi: vec![0.0; n],
         }
@@ -140,15 +146,16 @@ impl<'a> Coupled<'a> {
         };
         out.q[0] = self.speed * tau;
         out.qd[0] = self.speed;
-        for (a, d) in lay.free.iter().enumerate() {
+        for (a, d) in lay.free().iter().enumerate() {
             out.q[d.index()] = y[lay.pos(a)] * lay.pose_scale();
             out.qd[d.index()] = y[lay.vel(a)] * lay.rate_scale();
         }
         let mut pose = Pose { q: out.q };
         let wn = self.window.n;
-        for k in 0..lay.n {
+        out.resistive =
+            circuit::resistive_power(g.resistance, y[..lay.n()].iter().map(|y| y * lay.i_scale));
+        for k in 0..lay.n() {
             let i = y[k] * lay.i_scale;
-            out.resistive += g.resistance * i * i;
             let xi = out.q[0] - (self.window.j_rear + (k % wn) as i64) as f64 * g.pitch;
             if xi.abs() > self.window.x_edge {
                 dpsi[k] = 0.0;
@@ -161,10 +168,9 @@ impl<'a> Coupled<'a> {
                 &self.dofs,
                 JetOrder::Gradient,
             );
-            dpsi[k] = (0..6).map(|a| jet.grad[a] * out.qd[a]).sum();
-            for a in 0..6 {
-                out.gen[a] += i * jet.grad[a];
-            }
+            dpsi[k] = magnetic::flux_rate(&jet, &out.qd);
+            let q = magnetic::generalised_force(i, &jet);
+            out.gen.iter_mut().zip(q).for_each(|(g, q)| *g += q);
         }
         out
     }
@@ -180,36 +186,24 @@ impl OdeSystem for Coupled<'_> {
         let now = self.evaluate(tau, y, &mut dpsi);
         let lay = &self.layout;
         let r = self.model.guideway.resistance;
-        for k in 0..lay.n {
-            dydt[k] = -(r * y[k] * lay.i_scale + dpsi[k]);
+        for k in 0..lay.n() {
+            dydt[k] = circuit::driving_voltage(r, y[k] * lay.i_scale, dpsi[k]);
         }
-        for block in dydt[..lay.n].chunks_exact_mut(self.window.n) {
+        for block in dydt[..lay.n()].chunks_exact_mut(self.window.n) {
             self.window.solve_in_place(block);
         }
-        dydt[..lay.n].iter_mut().for_each(|d| *d /= lay.i_scale);
+        dydt[..lay.n()].iter_mut().for_each(|d| *d /= lay.i_scale);
         self.dpsi = dpsi;
 
-        // Generalised forces of the free dofs: magnetic + trim + exact gravity - damper;
-        // accelerations M^{-1} F (M of the free dofs, constant).
-        let vehicle = &self.model.vehicle;
-        let gravity = vehicle.gravity_force(&now.q);
-        let nf = lay.nf();
-        let mut damper = 0.0;
-        let mut force = [0.0; 6];
-        for (a, d) in lay.free.iter().enumerate() {
-            let qd = now.qd[d.index()];
-            force[a] = now.gen[d.index()] + self.trim[d.index()] + gravity[d.index()];
-            if *d == Dof::Z {
-                force[a] -= vehicle.added_damping * qd;
-                damper = vehicle.added_damping * qd * qd;
-            }
-        }
-        for (a, d) in lay.free.iter().enumerate() {
-            let acc = if self.held {
-                0.0
-            } else {
-                (0..nf).map(|b| self.mass_inv[a * nf + b] * force[b]).sum()
-            };
+        // Generalised forces: magnetic + the mechanical effects (trim, exact gravity, damper);
+        // accelerations M^{-1} F of the free dofs (M constant).
+        let mech = &self.mechanics;
+        let mut force = mech.force(&now.q, &now.qd);
+        force.iter_mut().zip(&now.gen).for_each(|(f, g)| *f += g);
+        let damper = -mech.nonconservative_power(&now.q, &now.qd);
+        let acc = mech.acceleration(&force);
+        for (a, d) in lay.free().iter().enumerate() {
+            let acc = if self.held { 0.0 } else { acc[a] };
             dydt[lay.pos(a)] = now.qd[d.index()] / lay.pose_scale();
             dydt[lay.vel(a)] = acc / lay.rate_scale();
             dydt[lay.qint(a)] = now.q[d.index()] / (lay.pose_scale() * lay.period);

@@ -7,10 +7,11 @@
 //! Output: [`Sample`]s at `samples_per_period` equally spaced times of every period (plus the
 //! final time), and one [`PeriodMean`] per period.
 
-use super::energy::{mechanical_energy, EnergyBudget};
+use super::energy::EnergyBudget;
 use super::rhs::{Coupled, Instant, Layout, N_POWERS};
 use super::window::Window;
 use super::{SimError, SimSpec, Start};
+use crate::effects::StateLayout;
 use crate::geometry::{Dof, Pose};
 use crate::model::Maglev;
 use crate::ode::{integrate, Options};
@@ -137,8 +138,7 @@ pub fn simulate(
         .collect();
     let e_scale = model.guideway.resistance * i_ref * i_ref * period;
     let layout = Layout {
-        n: n_all,
-        free,
+        state: StateLayout::new(n_all, &free),
         i_scale: i_ref,
         e_scale,
         period,
@@ -156,7 +156,7 @@ pub fn simulate(
             *yk = pulses[k / window.n].at(-(j as f64) * period) / i_ref;
         }
     }
-    for (a, d) in layout.free.iter().enumerate() {
+    for (a, d) in layout.free().iter().enumerate() {
         y[layout.pos(a)] = base.q[d.index()] / layout.pose_scale();
     }
 
@@ -168,7 +168,7 @@ pub fn simulate(
     let first = sys.evaluate(0.0, &y, &mut vec![0.0; n_all]);
     let mut energy = EnergyBudget {
         stored_start: window.stored_energy_rows(&currents(&y, &layout)),
-        mechanical_start: mechanical_energy(&model.vehicle, &spec.trim, &first.q, &first.qd),
+        mechanical_start: sys.mechanics.energy(&first.q, &first.qd),
         ..EnergyBudget::default()
     };
     let mut stats = RunStats::default();
@@ -219,7 +219,7 @@ pub fn simulate(
     }
     let last = sys.evaluate(0.0, &y, &mut vec![0.0; n_all]);
     energy.stored_end = window.stored_energy_rows(&currents(&y, &layout));
-    energy.mechanical_end = mechanical_energy(&model.vehicle, &spec.trim, &last.q, &last.qd);
+    energy.mechanical_end = sys.mechanics.energy(&last.q, &last.qd);
     let final_currents = currents(&y, &layout);
     Ok(Run {
         spec: spec.clone(),
@@ -252,7 +252,7 @@ fn check(spec: &SimSpec) -> Result<(), SimError> {
 }
 
 fn currents(y: &[f64], layout: &Layout) -> Vec<f64> {
-    y[..layout.n].iter().map(|c| c * layout.i_scale).collect()
+    y[..layout.n()].iter().map(|c| c * layout.i_scale).collect()
 }
 
 fn period_mean(layout: &Layout, start: &[f64], end: &[f64], t0: f64, spec: &SimSpec) -> PeriodMean {
@@ -260,7 +260,7 @@ fn period_mean(layout: &Layout, start: &[f64], end: &[f64], t0: f64, spec: &SimS
     let mut q = [0.0, 0.0, spec.initial_gap, 0.0, 0.0, 0.0];
     q[0] = spec.speed * t_mid;
     let mut qd = [spec.speed, 0.0, 0.0, 0.0, 0.0, 0.0];
-    for (a, d) in layout.free.iter().enumerate() {
+    for (a, d) in layout.free().iter().enumerate() {
         q[d.index()] = end[layout.qint(a)] * layout.pose_scale();
         qd[d.index()] =
             (end[layout.pos(a)] - start[layout.pos(a)]) * layout.pose_scale() / layout.period;
@@ -283,11 +283,10 @@ impl Collector {
     }
 
     fn push(&mut self, sys: &Coupled<'_>, t0: f64, tau: f64, y: &[f64]) {
-        self.dpsi.resize(sys.layout.n, 0.0);
+        self.dpsi.resize(sys.layout.n(), 0.0);
         let now: Instant = sys.evaluate(tau, y, &mut self.dpsi);
         let mut q = now.q;
         q[0] = sys.speed * (t0 + tau);
-        let vehicle = &sys.model.vehicle;
         self.samples.push(Sample {
             t: t0 + tau,
             q,
@@ -299,7 +298,7 @@ impl Collector {
             vertical_power: now.gen[Dof::Z.index()] * now.qd[Dof::Z.index()],
             resistive_power: now.resistive,
             stored_energy: sys.window.stored_energy_rows(&currents(y, &sys.layout)),
-            mechanical_energy: mechanical_energy(vehicle, &sys.trim, &now.q, &now.qd),
+            mechanical_energy: sys.mechanics.energy(&now.q, &now.qd),
         });
     }
 }

@@ -28,12 +28,14 @@
 //! Index of the unknown `p_{a,k}` in `T`: `(k + K) n_f + a` (harmonic-major).
 
 use super::lu::Lu;
+use crate::effects::Mechanics;
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
 use crate::steady::profile::FluxProfile;
 use crate::steady::spectral::{fft_plan, pulse_from_profile, Ring};
-use faer::c64;
+use faer::linalg::solvers::Solve;
+use faer::{c64, Mat};
 use std::borrow::Cow;
 use std::f64::consts::PI;
 
@@ -62,20 +64,30 @@ pub struct HillSystem {
     pub samples_per_period: usize,
     /// Spectral half-width: bins `|j| <= cutoff` of the flux spectra are kept.
     pub cutoff: usize,
+    /// Mass matrix `M` of the free dofs (row-major).
     masses: Vec<f64>,
-    damping: Vec<f64>,
+    /// `K^mech`, `D^mech` of the mechanical effects (row-major; [`crate::effects::Mechanics`]).
+    mech_stiffness: Vec<f64>,
+    mech_damping: Vec<f64>,
     resistance: f64,
     ring_samples: usize,
     k0: usize,
     dt: f64,
-    /// Kept bins `j = -cutoff..=cutoff` of the spectra of `Ψ_a` and `v Ψ_xa`, real and
-    /// imaginary parts apart (index `j + cutoff`).
+    /// The flux spectra of every coil row (rows are not coupled: `G` sums over them).
+    rows: Vec<RowSpectra>,
+    lambda: Vec<f64>,
+    /// `K_{ab,k}` summed over the rows.
+    stiffness: Vec<c64>,
+}
+
+/// Kept bins `j = -cutoff..=cutoff` of one row's spectra of `Ψ_a` and `v Ψ_xa`, real and
+/// imaginary parts apart (index `j + cutoff`).
+#[derive(Clone, Debug)]
+struct RowSpectra {
     psi_re: Vec<Vec<f64>>,
     psi_im: Vec<Vec<f64>>,
     vx_re: Vec<Vec<f64>>,
     vx_im: Vec<Vec<f64>>,
-    lambda: Vec<f64>,
-    stiffness: Vec<c64>,
 }
 
 /// Samples of `Ψ_a`, `v Ψ_xa` and `g Ψ_ab` on the ring (zero outside the influence region).
@@ -88,7 +100,9 @@ struct FluxSamples {
 
 impl HillSystem {
     /// Build the spectra for truncations up to `k_max` at `speed` (m/s) and `gap` (m), sampling
-    /// `s_per` points per coil period (the steady pulse is recomputed on that grid).
+    /// `s_per` points per coil period (the steady pulse is recomputed on that grid). One flux
+    /// profile per coil row, all cut at the influence edge of the whole model (as the
+    /// linearisation, [`crate::stability::linear`]), so that the rows share one ring.
     pub fn new(model: &Maglev, speed: f64, gap: f64, k_max: usize, s_per: usize) -> HillSystem {
         let mut dofs = vec![Dof::X];
         dofs.extend(
@@ -100,12 +114,18 @@ impl HillSystem {
                 .filter(|d| *d != Dof::X),
         );
         let step = model.guideway.pitch / s_per as f64;
-        let profile = FluxProfile::new(model, gap, step, &dofs, JetOrder::Hessian);
-        Self::from_profile(model, speed, &profile, k_max, s_per)
+        let x_edge = model.influence_half_length(gap);
+        let profiles: Vec<FluxProfile> = model
+            .rows()
+            .iter()
+            .map(|row| FluxProfile::with_edge(row, gap, step, x_edge, &dofs, JetOrder::Hessian))
+            .collect();
+        Self::from_profiles(model, speed, &profiles, k_max, s_per)
     }
 
-    /// As [`HillSystem::new`] from a flux profile (Hessians in x and the free dofs) whose grid
-    /// step is `pitch / s_per` or an integer fraction of it (the profile is then subsampled).
+    /// As [`HillSystem::new`] from a flux profile (Hessians in x and the free dofs) of a
+    /// one-row model whose grid step is `pitch / s_per` or an integer fraction of it (the
+    /// profile is then subsampled).
     #[track_caller]
     pub fn from_profile(
         model: &Maglev,
@@ -114,30 +134,72 @@ impl HillSystem {
         k_max: usize,
         s_per: usize,
     ) -> HillSystem {
+        Self::from_profiles(model, speed, std::slice::from_ref(profile), k_max, s_per)
+    }
+
+    /// As [`HillSystem::from_profile`] with one profile per coil row (row `r` of
+    /// [`Maglev::rows`]), all with the same influence edge.
+    #[track_caller]
+    pub fn from_profiles(
+        model: &Maglev,
+        speed: f64,
+        profiles: &[FluxProfile],
+        k_max: usize,
+        s_per: usize,
+    ) -> HillSystem {
         assert!(
             4 * k_max < s_per,
             "HillSystem: {k_max} harmonics need more than {s_per} samples per period"
         );
-        let gap = profile.gap;
-        let Some(stride) = grid_stride(model, profile, s_per) else {
-            panic!(
-                "HillSystem: profile step {} does not divide the grid step",
-                profile.step
-            )
-        };
-        let sub = subsample(profile, stride);
-        let grid = pulse_from_profile(model, speed, &sub, s_per);
-        let ns = grid.g.len();
+        assert_eq!(
+            profiles.len(),
+            model.n_rows(),
+            "HillSystem: one flux profile per coil row"
+        );
+        let gap = profiles[0].gap;
         let period = model.guideway.pitch / speed;
         let free = model.vehicle.free_dofs.clone();
-        let samples = sample_flux(&sub, speed, &free, &grid, s_per, k_max);
-        let psi_hat_full: Vec<Vec<c64>> = samples.psi.iter().map(|x| fft(x)).collect();
-        let vx_hat_full: Vec<Vec<c64>> = samples.vx.iter().map(|x| fft(x)).collect();
+        let row_models = model.rows();
+        let mut rows_hat = Vec::with_capacity(profiles.len());
+        let mut stiffness = Vec::new();
+        let mut grid0 = None;
+        for (profile, row_model) in profiles.iter().zip(&row_models) {
+            let Some(stride) = grid_stride(model, profile, s_per) else {
+                panic!(
+                    "HillSystem: profile step {} does not divide the grid step",
+                    profile.step
+                )
+            };
+            let sub = subsample(profile, stride);
+            let grid = pulse_from_profile(row_model, speed, &sub, s_per);
+            let samples = sample_flux(&sub, speed, &free, &grid, s_per, k_max);
+            if stiffness.is_empty() {
+                stiffness = samples.stiffness.clone();
+            } else {
+                stiffness
+                    .iter_mut()
+                    .zip(&samples.stiffness)
+                    .for_each(|(a, b)| *a += b);
+            }
+            let psi: Vec<Vec<c64>> = samples.psi.iter().map(|x| fft(x)).collect();
+            let vx: Vec<Vec<c64>> = samples.vx.iter().map(|x| fft(x)).collect();
+            if let Some((ns, k0)) = grid0 {
+                assert_eq!(
+                    (ns, k0),
+                    (grid.g.len(), grid.k0),
+                    "HillSystem: the rows' profiles must share one ring (same influence edge)"
+                );
+            }
+            grid0 = Some((grid.g.len(), grid.k0));
+            rows_hat.push((psi, vx, grid.dt));
+        }
+        let (ns, k0) = grid0.expect("at least one coil row");
+        let dt = rows_hat[0].2;
         let ring_coils = ns / s_per;
         let limit = ns / 2 - 1 - k_max * ring_coils;
-        let cutoff = psi_hat_full
+        let cutoff = rows_hat
             .iter()
-            .chain(&vx_hat_full)
+            .flat_map(|(psi, vx, _)| psi.iter().chain(vx))
             .map(|x| spectral_width(x))
             .max()
             .unwrap_or(0)
@@ -147,19 +209,44 @@ impl HillSystem {
                 .map(|j| x[j.rem_euclid(ns as i64) as usize])
                 .collect()
         };
+        let parts = |x: &[Vec<c64>]| -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+            x.iter()
+                .map(|x| {
+                    let w = window(x);
+                    (
+                        w.iter().map(|c| c.re).collect(),
+                        w.iter().map(|c| c.im).collect(),
+                    )
+                })
+                .unzip()
+        };
+        let rows = rows_hat
+            .iter()
+            .map(|(psi, vx, _)| {
+                let (psi_re, psi_im) = parts(psi);
+                let (vx_re, vx_im) = parts(vx);
+                RowSpectra {
+                    psi_re,
+                    psi_im,
+                    vx_re,
+                    vx_im,
+                }
+            })
+            .collect();
         let l_max = (cutoff + k_max * ring_coils) as i64;
         // Λ(ω_l) depends on l mod N only (ω_l T = 2π l / N): N values, computed once.
-        let ring = Ring {
-            dt: grid.dt,
-            k0: grid.k0,
-            ns,
-            s_per,
-        };
+        let ring = Ring { dt, k0, ns, s_per };
         let symbols = ring.symbols(model);
         let lambda = (-l_max..=l_max)
             .map(|l| symbols[l.rem_euclid(ns as i64) as usize])
             .collect();
-        let vehicle = &model.vehicle;
+        // The mechanical effects at the reference motion, as in the linearisation.
+        let q_ref = [0.0, 0.0, gap, 0.0, 0.0, 0.0];
+        let qd_ref = [speed, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mech = Mechanics::new(&model.vehicle, &free, [0.0; 6]);
+        let (k_mech, d_mech) = mech.jacobian(&q_ref, &qd_ref);
+        let nf = free.len();
+        let flat = |m: &faer::Mat<f64>| (0..nf * nf).map(|i| m[(i / nf, i % nf)]).collect();
         HillSystem {
             speed,
             gap,
@@ -169,40 +256,17 @@ impl HillSystem {
             ring_coils,
             samples_per_period: s_per,
             cutoff,
-            masses: free.iter().map(|d| vehicle.generalised_mass(*d)).collect(),
-            damping: free
-                .iter()
-                .map(|d| {
-                    if *d == Dof::Z {
-                        vehicle.added_damping
-                    } else {
-                        0.0
-                    }
-                })
-                .collect(),
+            masses: flat(&mech.mass),
+            mech_stiffness: flat(&k_mech),
+            mech_damping: flat(&d_mech),
             free,
             resistance: model.guideway.resistance,
             ring_samples: ns,
-            k0: grid.k0,
-            dt: grid.dt,
-            psi_re: psi_hat_full
-                .iter()
-                .map(|x| window(x).iter().map(|c| c.re).collect())
-                .collect(),
-            psi_im: psi_hat_full
-                .iter()
-                .map(|x| window(x).iter().map(|c| c.im).collect())
-                .collect(),
-            vx_re: vx_hat_full
-                .iter()
-                .map(|x| window(x).iter().map(|c| c.re).collect())
-                .collect(),
-            vx_im: vx_hat_full
-                .iter()
-                .map(|x| window(x).iter().map(|c| c.im).collect())
-                .collect(),
+            k0,
+            dt,
+            rows,
             lambda,
-            stiffness: samples.stiffness,
+            stiffness,
         }
     }
 
@@ -211,9 +275,9 @@ impl HillSystem {
         self.free.len()
     }
 
-    /// Generalised mass of free dof `a` (kg or kg m²).
+    /// Generalised mass of free dof `a` (kg or kg m²): the diagonal of the mass matrix.
     pub fn mass(&self, a: usize) -> f64 {
-        self.masses[a]
+        self.masses[a * self.n_free() + a]
     }
 
     /// Steady-current stiffness coefficient `K_{ab,k}` (N/m), `|k| <= 2 k_max`.
@@ -242,68 +306,86 @@ impl HillSystem {
         let (mut ur, mut ui) = (vec![0.0; width], vec![0.0; width]);
         for k in -kk..=kk {
             let inv_d = self.inverse_symbol(s, k);
-            for a in 0..nf {
-                // u = conj(PA_a) / D on the kept bins, split into real and imaginary parts.
-                let (pr, pi) = (&self.psi_re[a], &self.psi_im[a]);
-                for j in 0..width {
-                    let u = c64::new(pr[j], -pi[j]) * inv_d[j];
-                    (ur[j], ui[j]) = (u.re, u.im);
-                }
-                for kp in -kk..=kk {
-                    let d = k - kp;
-                    let phase = c64::from_polar(norm, 2.0 * PI * (d * self.k0 as i64) as f64 / sp);
-                    let sk = s + c64::new(0.0, kp as f64 * self.omega);
-                    let shift = d * nr;
-                    // Bins j with j and j + shift both kept.
-                    let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
-                    if lo > hi {
-                        for b in 0..nf {
-                            t[idx(k, a) * dim + idx(kp, b)] = -self.stiffness(a, b, d);
-                        }
-                        continue;
-                    }
-                    let (ja, jb, len) = (
-                        (lo + cut) as usize,
-                        (lo + shift + cut) as usize,
-                        (hi - lo + 1) as usize,
-                    );
+            for kp in -kk..=kk {
+                for a in 0..nf {
                     for b in 0..nf {
-                        let (vx, pb) = dot2(
-                            (&ur[ja..ja + len], &ui[ja..ja + len]),
-                            (&self.vx_re[b][jb..jb + len], &self.vx_im[b][jb..jb + len]),
-                            (&self.psi_re[b][jb..jb + len], &self.psi_im[b][jb..jb + len]),
-                        );
-                        // -G = +phase Σ (the sum carries G's minus sign).
-                        let sum = vx + sk * pb;
-                        t[idx(k, a) * dim + idx(kp, b)] = phase * sum - self.stiffness(a, b, d);
+                        t[idx(k, a) * dim + idx(kp, b)] = -self.stiffness(a, b, k - kp);
                     }
                 }
             }
+            for row in &self.rows {
+                for a in 0..nf {
+                    // u = conj(PA_a) / D on the kept bins, split into real and imaginary parts.
+                    let (pr, pi) = (&row.psi_re[a], &row.psi_im[a]);
+                    for j in 0..width {
+                        let u = c64::new(pr[j], -pi[j]) * inv_d[j];
+                        (ur[j], ui[j]) = (u.re, u.im);
+                    }
+                    for kp in -kk..=kk {
+                        let d = k - kp;
+                        let phase =
+                            c64::from_polar(norm, 2.0 * PI * (d * self.k0 as i64) as f64 / sp);
+                        let sk = s + c64::new(0.0, kp as f64 * self.omega);
+                        let shift = d * nr;
+                        // Bins j with j and j + shift both kept.
+                        let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
+                        if lo > hi {
+                            continue;
+                        }
+                        let (ja, jb, len) = (
+                            (lo + cut) as usize,
+                            (lo + shift + cut) as usize,
+                            (hi - lo + 1) as usize,
+                        );
+                        for b in 0..nf {
+                            let (vx, pb) = dot2(
+                                (&ur[ja..ja + len], &ui[ja..ja + len]),
+                                (&row.vx_re[b][jb..jb + len], &row.vx_im[b][jb..jb + len]),
+                                (&row.psi_re[b][jb..jb + len], &row.psi_im[b][jb..jb + len]),
+                            );
+                            // -G = +phase Σ (the sum carries G's minus sign).
+                            t[idx(k, a) * dim + idx(kp, b)] += phase * (vx + sk * pb);
+                        }
+                    }
+                }
+            }
+            // Inertia and the mechanical effects: M s_k² - D s_k - K^mech on the block (k, k).
             let sk = s + c64::new(0.0, k as f64 * self.omega);
             for a in 0..nf {
-                t[idx(k, a) * dim + idx(k, a)] += self.masses[a] * sk * sk + self.damping[a] * sk;
+                for b in 0..nf {
+                    let ab = a * nf + b;
+                    t[idx(k, a) * dim + idx(k, b)] += self.masses[ab] * sk * sk
+                        - self.mech_damping[ab] * sk
+                        - self.mech_stiffness[ab];
+                }
             }
         }
         t
     }
 
     /// Characteristic function `det T(s) / det T_rr(s)` (the determinant of the Schur
-    /// complement onto the central harmonic `k = 0`) and the scale `Π_a m_a |s|²` of its terms.
+    /// complement `S = T_cc - T_cr T_rr⁻¹ T_rc` onto the central harmonic `k = 0`, formed
+    /// directly: `det T` alone overflows for several dofs, ~`(m |s|²)^{n_f (2K+1)}`) and the
+    /// scale `Π_a m_a |s|²` of its terms.
     pub fn characteristic(&self, s: c64, harmonics: usize) -> (c64, f64) {
         let nf = self.n_free();
         let dim = nf * (2 * harmonics + 1);
         let t = self.matrix(s, harmonics);
+        let centre: Vec<usize> = (harmonics * nf..(harmonics + 1) * nf).collect();
         let outer: Vec<usize> = (0..dim).filter(|&i| i / nf != harmonics).collect();
-        let t_rr: Vec<c64> = outer
-            .iter()
-            .flat_map(|&i| outer.iter().map(move |&j| (i, j)))
-            .map(|(i, j)| t[i * dim + j])
-            .collect();
-        let f = Lu::new(t, dim).determinant() / Lu::new(t_rr, outer.len()).determinant();
-        let scale = self
-            .masses
-            .iter()
-            .map(|m| m * s.norm_sqr())
+        let block = |rows: &[usize], cols: &[usize]| {
+            Mat::from_fn(rows.len(), cols.len(), |i, j| t[rows[i] * dim + cols[j]])
+        };
+        let mut schur = block(&centre, &centre);
+        if !outer.is_empty() {
+            let x = block(&outer, &outer)
+                .partial_piv_lu()
+                .solve(block(&outer, &centre));
+            schur -= block(&centre, &outer) * x;
+        }
+        let f = Lu::of(&schur).determinant();
+        let scale = (0..nf)
+            .map(|a| self.mass(a) * s.norm_sqr())
             .product::<f64>()
             .max(f64::MIN_POSITIVE);
         (f, scale)

@@ -1,0 +1,139 @@
+//! The vehicle's rigid-body mechanics over its free dofs: inertia, and the sum of the
+//! mechanical effects (gravity, added damping, trim).
+//!
+//! ```text
+//! M_ff q̈_f = Q_f(q, q̇) + (magnetic forces)        T = ½ q̇_fᵀ M_ff q̇_f
+//! K = ∂Q_f/∂q_f,  D = ∂Q_f/∂q̇_f                   (the linearised M δq'' = ... + K δq + D δq')
+//! ```
+//!
+//! `M_ff` is the mass matrix of the free dofs ([`crate::vehicle::Vehicle::mass_matrix`]:
+//! diagonal unless the centre of mass is off the body origin).
+
+use super::damper::Damper;
+use super::gravity::Gravity;
+use super::trim::Trim;
+use super::{MechanicalEffect, Pose6};
+use crate::geometry::Dof;
+use crate::vehicle::Vehicle;
+use faer::linalg::solvers::DenseSolveCore;
+use faer::Mat;
+
+/// Inertia and mechanical effects of the free dofs.
+#[derive(Clone, Debug)]
+pub struct Mechanics {
+    /// Free pose coordinates, in state order.
+    pub free: Vec<Dof>,
+    /// Mass matrix of the free dofs (kg, kg m, kg m²).
+    pub mass: Mat<f64>,
+    /// Its inverse (NaN where singular).
+    pub mass_inv: Mat<f64>,
+    /// Gravity.
+    pub gravity: Gravity,
+    /// Added vertical damping.
+    pub damper: Damper,
+    /// Trim forces.
+    pub trim: Trim,
+}
+
+impl Mechanics {
+    /// The mechanics of `vehicle` with the free dofs `free` and trim forces `trim`.
+    pub fn new(vehicle: &Vehicle, free: &[Dof], trim: Pose6) -> Mechanics {
+        let full = vehicle.mass_matrix();
+        let n = free.len();
+        let mass = Mat::from_fn(n, n, |a, b| full[free[a].index()][free[b].index()]);
+        let mass_inv = inverse(&mass);
+        Mechanics {
+            free: free.to_vec(),
+            mass,
+            mass_inv,
+            gravity: Gravity {
+                weight: vehicle.weight(),
+                center_of_mass: vehicle.center_of_mass,
+            },
+            damper: Damper {
+                rate: vehicle.added_damping,
+            },
+            trim: Trim { forces: trim },
+        }
+    }
+
+    /// The effects, for sums and tests.
+    pub fn effects(&self) -> [&dyn MechanicalEffect; 3] {
+        [&self.gravity, &self.damper, &self.trim]
+    }
+
+    /// Sum of the effects' generalised forces (all six coordinates).
+    pub fn force(&self, q: &Pose6, qd: &Pose6) -> Pose6 {
+        let mut f = [0.0; 6];
+        for e in self.effects() {
+            e.add_force(q, qd, &mut f);
+        }
+        f
+    }
+
+    /// `(K, D)` of the effects over the free dofs at `(q, q̇)`.
+    pub fn jacobian(&self, q: &Pose6, qd: &Pose6) -> (Mat<f64>, Mat<f64>) {
+        let (mut k, mut d) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+        for e in self.effects() {
+            e.add_jacobian(q, qd, &mut k, &mut d);
+        }
+        let n = self.free.len();
+        let pick = |m: &[Pose6; 6]| {
+            Mat::from_fn(n, n, |a, b| m[self.free[a].index()][self.free[b].index()])
+        };
+        (pick(&k), pick(&d))
+    }
+
+    /// Potential of the conservative effects (J).
+    pub fn potential(&self, q: &Pose6) -> f64 {
+        self.effects().iter().filter_map(|e| e.potential(q)).sum()
+    }
+
+    /// Power of the non-conservative effects (W; negative: dissipated).
+    pub fn nonconservative_power(&self, q: &Pose6, qd: &Pose6) -> f64 {
+        self.effects()
+            .iter()
+            .filter(|e| e.potential(q).is_none())
+            .map(|e| e.power(q, qd))
+            .sum()
+    }
+
+    /// Kinetic energy `½ q̇_fᵀ M_ff q̇_f` of the free dofs' rates (J).
+    pub fn kinetic_energy(&self, qd: &Pose6) -> f64 {
+        let n = self.free.len();
+        let v = |a: usize| qd[self.free[a].index()];
+        (0..n)
+            .flat_map(|a| (0..n).map(move |b| (a, b)))
+            .map(|(a, b)| 0.5 * v(a) * self.mass[(a, b)] * v(b))
+            .sum()
+    }
+
+    /// Mechanical energy `T + V` (J).
+    pub fn energy(&self, q: &Pose6, qd: &Pose6) -> f64 {
+        self.kinetic_energy(qd) + self.potential(q)
+    }
+
+    /// Accelerations of the free dofs `M_ff⁻¹ f_f` from the generalised forces `f` (all six).
+    pub fn acceleration(&self, f: &Pose6) -> Vec<f64> {
+        let n = self.free.len();
+        (0..n)
+            .map(|a| {
+                (0..n)
+                    .map(|b| self.mass_inv[(a, b)] * f[self.free[b].index()])
+                    .sum()
+            })
+            .collect()
+    }
+}
+
+/// Inverse of a small dense matrix by faer's partial-pivot LU; NaN entries when it is
+/// singular (the callers report a NaN result as a failed point).
+pub fn inverse(m: &Mat<f64>) -> Mat<f64> {
+    let n = m.nrows();
+    let lu = m.partial_piv_lu();
+    let inv = lu.inverse();
+    if (0..n).any(|i| (0..n).any(|j| !inv[(i, j)].is_finite())) {
+        return Mat::from_fn(n, n, |_, _| f64::NAN);
+    }
+    inv
+}

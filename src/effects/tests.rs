@@ -1,0 +1,258 @@
+//! Each effect's Jacobian against central differences of its force, and its power against
+//! its energy balance along a trajectory.
+//!
+//! Tolerances. Central differences with step `H` have truncation error `|f'''| H²/6` and
+//! round-off `ε |f| / H`. The mechanical forces are trigonometric in angles of order 0.1 and
+//! linear elsewhere: with `H = 1e-5` the truncation is ~1e-11 and the round-off ~1e-11 of the
+//! force scale (`m g`), so `DIFF_TOL = 1e-8` relative to that scale leaves a margin of 1000.
+//! The magnetic coefficients are differenced on the exact jets (`mutual_jet`, same budget as
+//! `inductance/tests/jets.rs`: truncation `(H ℓ_lever/ℓ)²/6 ≲ 1e-7` at gaps ≥ 0.1 m),
+//! `MAGNETIC_TOL = 1e-5` of the largest entry. The energy balances integrate the power by
+//! 40-point Gauss-Legendre over a smooth trajectory of one period: exact to ~1e-14 relative.
+
+use super::magnetic::{flux_rate, generalised_force, power, Coupling};
+use super::{damper::Damper, gravity::Gravity, trim::Trim, MechanicalEffect, Mechanics, Pose6};
+use crate::case::Case;
+use crate::geometry::{Dof, Pose};
+use crate::inductance::JetOrder;
+use crate::model::Maglev;
+use crate::quadrature::gauss_legendre;
+
+const H: f64 = 1e-5;
+const DIFF_TOL: f64 = 1e-8;
+const MAGNETIC_TOL: f64 = 1e-5;
+const ENERGY_TOL: f64 = 1e-12;
+
+/// A pose and rates away from every symmetry.
+const Q: Pose6 = [0.3, 0.012, 0.17, 0.08, -0.11, 0.05];
+const QD: Pose6 = [25.0, 0.04, -0.07, 0.3, -0.2, 0.1];
+
+fn gravity() -> Gravity {
+    Gravity {
+        weight: 3.0e4 * 9.81,
+        center_of_mass: [0.3, -0.2, 0.5],
+    }
+}
+
+fn effects() -> Vec<Box<dyn MechanicalEffect>> {
+    vec![
+        Box::new(gravity()),
+        Box::new(Damper { rate: 4.0e4 }),
+        Box::new(Trim {
+            forces: [0.0, 120.0, 0.0, -30.0, 4.0e3, 7.0],
+        }),
+    ]
+}
+
+fn force(e: &dyn MechanicalEffect, q: &Pose6, qd: &Pose6) -> Pose6 {
+    let mut f = [0.0; 6];
+    e.add_force(q, qd, &mut f);
+    f
+}
+
+fn shifted(q: &Pose6, k: usize, h: f64) -> Pose6 {
+    let mut p = *q;
+    p[k] += h;
+    p
+}
+
+#[test]
+fn mechanical_jacobians_are_the_derivatives_of_the_forces() {
+    let scale = gravity().weight;
+    for e in effects() {
+        let (mut k, mut d) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+        e.add_jacobian(&Q, &QD, &mut k, &mut d);
+        for b in 0..6 {
+            let fq = |h| force(e.as_ref(), &shifted(&Q, b, h), &QD);
+            let fv = |h| force(e.as_ref(), &Q, &shifted(&QD, b, h));
+            let (qp, qm, vp, vm) = (fq(H), fq(-H), fv(H), fv(-H));
+            for a in 0..6 {
+                let dk = (qp[a] - qm[a]) / (2.0 * H);
+                let dd = (vp[a] - vm[a]) / (2.0 * H);
+                assert!(
+                    (k[a][b] - dk).abs() < DIFF_TOL * scale,
+                    "{}: K[{a}][{b}] = {} against {dk}",
+                    e.name(),
+                    k[a][b]
+                );
+                assert!(
+                    (d[a][b] - dd).abs() < DIFF_TOL * scale,
+                    "{}: D[{a}][{b}] = {} against {dd}",
+                    e.name(),
+                    d[a][b]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn conservative_forces_are_minus_the_gradient_of_their_potential() {
+    let scale = gravity().weight;
+    for e in effects() {
+        let Some(_) = e.potential(&Q) else { continue };
+        let f = force(e.as_ref(), &Q, &QD);
+        for (a, fa) in f.iter().enumerate() {
+            let v = |h| e.potential(&shifted(&Q, a, h)).unwrap();
+            let grad = (v(H) - v(-H)) / (2.0 * H);
+            assert!(
+                (fa + grad).abs() < DIFF_TOL * scale,
+                "{}: Q[{a}] = {fa} against -dV/dq = {}",
+                e.name(),
+                -grad
+            );
+        }
+    }
+}
+
+/// `q(t) = Q + A sin(2π t)`, `q̇ = 2π A cos(2π t)` on `t ∈ [0, 0.3]`.
+fn trajectory(t: f64) -> (Pose6, Pose6) {
+    let amp: Pose6 = [0.1, 0.02, 0.01, 0.05, 0.04, 0.03];
+    let w = std::f64::consts::TAU;
+    let q = std::array::from_fn(|a| Q[a] + amp[a] * (w * t).sin());
+    let qd = std::array::from_fn(|a| w * amp[a] * (w * t).cos());
+    (q, qd)
+}
+
+/// `∫ P dt` over the trajectory by Gauss-Legendre.
+fn work(p: impl Fn(&Pose6, &Pose6) -> f64, t1: f64) -> f64 {
+    let (x, w) = gauss_legendre(40);
+    x.iter()
+        .zip(&w)
+        .map(|(x, w)| {
+            let t = 0.5 * t1 * (x + 1.0);
+            let (q, qd) = trajectory(t);
+            0.5 * t1 * w * p(&q, &qd)
+        })
+        .sum()
+}
+
+#[test]
+fn powers_close_the_energy_balance() {
+    let t1 = 0.3;
+    let (q0, _) = trajectory(0.0);
+    let (q1, _) = trajectory(t1);
+    for e in effects() {
+        let w = work(|q, qd| e.power(q, qd), t1);
+        match (e.potential(&q0), e.potential(&q1)) {
+            // Conservative: the work is the loss of potential.
+            (Some(v0), Some(v1)) => {
+                let scale = w.abs().max((v0 - v1).abs()).max(1.0);
+                assert!(
+                    (w - (v0 - v1)).abs() < ENERGY_TOL * scale * 1e3,
+                    "{}: work {w} against V0 - V1 = {}",
+                    e.name(),
+                    v0 - v1
+                );
+            }
+            // The damper: its power is -c ż², never positive.
+            _ => {
+                let (q, qd) = trajectory(0.1);
+                let p = e.power(&q, &qd);
+                let z = Dof::Z.index();
+                assert!((p + 4.0e4 * qd[z] * qd[z]).abs() < 1e-9 * p.abs().max(1.0));
+                assert!(
+                    w < 0.0,
+                    "{}: dissipated work {w} must be negative",
+                    e.name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn mechanics_sums_its_effects_over_the_free_dofs() {
+    let mut case = Case::default_case();
+    case.vehicle.center_of_mass_m = [0.1, 0.0, 0.4];
+    case.vehicle.added_damping_n_s_m = 2.0e4;
+    let model = Maglev::from_case(&case);
+    let free = [Dof::Z, Dof::Pitch, Dof::Roll];
+    let mech = Mechanics::new(&model.vehicle, &free, [0.0, 0.0, 0.0, 1.0, 2.0, 0.0]);
+    let (k, d) = mech.jacobian(&Q, &QD);
+    let (mut k6, mut d6) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+    for e in effects_of(&mech) {
+        e.add_jacobian(&Q, &QD, &mut k6, &mut d6);
+    }
+    for (a, da) in free.iter().enumerate() {
+        for (b, db) in free.iter().enumerate() {
+            assert_eq!(k[(a, b)], k6[da.index()][db.index()]);
+            assert_eq!(d[(a, b)], d6[da.index()][db.index()]);
+        }
+    }
+    // M M⁻¹ = I, and the acceleration of M q̈ = f.
+    let f = mech.force(&Q, &QD);
+    let acc = mech.acceleration(&f);
+    for (a, da) in free.iter().enumerate() {
+        let back: f64 = (0..free.len()).map(|b| mech.mass[(a, b)] * acc[b]).sum();
+        assert!((back - f[da.index()]).abs() < 1e-9 * f[da.index()].abs().max(1.0));
+    }
+    // At the reference attitude gravity stiffens roll and pitch by -m g c_z (closed form:
+    // ∂²(R c)_z/∂θ² = -c_z there), nothing else.
+    let (k0, _) = mech.jacobian(&[0.0, 0.0, 0.17, 0.0, 0.0, 0.0], &[0.0; 6]);
+    let w_cz = model.vehicle.weight() * 0.4;
+    for (a, da) in free.iter().enumerate() {
+        for b in 0..free.len() {
+            let expect = if a == b && *da != Dof::Z { w_cz } else { 0.0 };
+            assert!((k0[(a, b)] - expect).abs() < 1e-12 * w_cz, "K0[{a}][{b}]");
+        }
+    }
+}
+
+fn effects_of(m: &Mechanics) -> [&dyn MechanicalEffect; 3] {
+    m.effects()
+}
+
+#[test]
+fn magnetic_coupling_is_the_derivative_of_force_and_flux_rate() {
+    let mut case = Case::default_case();
+    case.vehicle.free_dofs = vec!["z".into(), "roll".into(), "pitch".into(), "yaw".into()];
+    let model = Maglev::from_case(&case);
+    let coil = model.guideway.coil;
+    let free = [Dof::Y, Dof::Z, Dof::Roll, Dof::Pitch, Dof::Yaw];
+    let dofs = [Dof::X, Dof::Y, Dof::Z, Dof::Roll, Dof::Pitch, Dof::Yaw];
+    let q0: Pose6 = [0.37, 0.01, 0.16, 0.004, -0.003, 0.002];
+    let speed = 30.0;
+    let current = 2.0e4;
+    let jet = |q: &Pose6| model.flux_jet(&coil, &Pose { q: *q }, &dofs, JetOrder::Hessian);
+    let j0 = jet(&q0);
+    let cpl = Coupling::of(&j0, speed, &free);
+    let qd: Pose6 = [speed, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let f_scale = current * j0.grad.iter().fold(0.0_f64, |m, g| m.max(g.abs())) / 0.1;
+    let r_scale = speed * j0.grad[0].abs() / 0.1;
+    for (b, db) in free.iter().enumerate() {
+        let (p, m) = (
+            jet(&shifted(&q0, db.index(), H)),
+            jet(&shifted(&q0, db.index(), -H)),
+        );
+        // ∂Ψ̇/∂q_b at the steady rates is c_b.
+        let dr = (flux_rate(&p, &qd) - flux_rate(&m, &qd)) / (2.0 * H);
+        assert!(
+            (cpl.c[b] - dr).abs() < MAGNETIC_TOL * r_scale,
+            "c[{b}] = {} against {dr}",
+            cpl.c[b]
+        );
+        // ∂Ψ̇/∂q̇_b = b_b exactly (linear in the rates); ∂Q_a/∂i = b_a.
+        let rate = flux_rate(&j0, &shifted(&qd, db.index(), 1.0)) - flux_rate(&j0, &qd);
+        assert!((rate - cpl.b[b]).abs() < 1e-12 * cpl.b[b].abs().max(1e-300) + 1e-18);
+        assert_eq!(generalised_force(1.0, &j0)[db.index()], cpl.b[b]);
+        for (a, da) in free.iter().enumerate() {
+            let dq = (generalised_force(current, &p)[da.index()]
+                - generalised_force(current, &m)[da.index()])
+                / (2.0 * H);
+            assert!(
+                (current * cpl.h[a][b] - dq).abs() < MAGNETIC_TOL * f_scale,
+                "i h[{a}][{b}] = {} against {dq}",
+                current * cpl.h[a][b]
+            );
+        }
+    }
+    // The force's power is the current times the flux rate.
+    let qd = QD;
+    let pw: f64 = generalised_force(current, &j0)
+        .iter()
+        .zip(&qd)
+        .map(|(f, v)| f * v)
+        .sum();
+    assert!((pw - power(current, &j0, &qd)).abs() < 1e-12 * pw.abs());
+}
