@@ -256,3 +256,59 @@ fn magnetic_coupling_is_the_derivative_of_force_and_flux_rate() {
         .sum();
     assert!((pw - power(current, &j0, &qd)).abs() < 1e-12 * pw.abs());
 }
+
+/// The circuit's power balance `d/dt(½ iᵀ L_w i) = -Σ R i² - Σ i Ψ̇` with `di/dt` from the
+/// driving voltages (a 9-coil window of the report's guideway, arbitrary currents and flux
+/// rates), and `-R L_w⁻¹` as the derivative of `di/dt` in the currents. Round-off only:
+/// `L_w` has condition number ~3, so 1e-12 of the powers' scale.
+#[test]
+fn circuit_power_closes_and_its_jacobian_is_minus_r_l_inverse() {
+    use super::circuit::{current_jacobian, driving_voltage, resistive_power};
+    let model = Maglev::from_case(&Case::default_case());
+    let g = &model.guideway;
+    let n = 9;
+    let l = g.window_matrix(n);
+    let l_f = faer::Mat::from_fn(n, n, |i, j| l[(i, j)]);
+    let l_inv = super::inverse(&l_f);
+    let i: Vec<f64> = (0..n)
+        .map(|k| 1e4 * ((k as f64 * 0.7).sin() + 0.3))
+        .collect();
+    let psi_dot: Vec<f64> = (0..n).map(|k| 50.0 * (k as f64 * 1.3).cos()).collect();
+    let rate = |i: &[f64]| -> Vec<f64> {
+        let v: Vec<f64> = (0..n)
+            .map(|k| driving_voltage(g.resistance, i[k], psi_dot[k]))
+            .collect();
+        (0..n)
+            .map(|r| (0..n).map(|c| l_inv[(r, c)] * v[c]).sum())
+            .collect()
+    };
+    let di = rate(&i);
+    let stored_rate: f64 = (0..n)
+        .map(|r| (0..n).map(|c| i[r] * l[(r, c)] * di[c]).sum::<f64>())
+        .sum();
+    let loss = resistive_power(g.resistance, i.iter().copied());
+    let drawn: f64 = i.iter().zip(&psi_dot).map(|(i, p)| i * p).sum();
+    let scale = loss.abs() + drawn.abs();
+    assert!(
+        (stored_rate + loss + drawn).abs() < 1e-12 * scale,
+        "d/dt(½ iᵀLi) = {stored_rate}, -ΣRi² - ΣiΨ̇ = {}",
+        -loss - drawn
+    );
+    // di/dt is affine in i: its derivative is -R L⁻¹, up to the round-off of the difference
+    // of two rates (ε max |di/dt|; tolerance 1e-10 max |di/dt|).
+    let jac = current_jacobian(g.resistance, &l_inv);
+    let rate_scale = di.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
+    for c in 0..n {
+        let mut e = i.clone();
+        e[c] += 1.0;
+        let de = rate(&e);
+        for r in 0..n {
+            let d = de[r] - di[r];
+            assert!(
+                (d - jac[(r, c)]).abs() < 1e-10 * rate_scale,
+                "∂(di_{r}/dt)/∂i_{c} = {d} against {}",
+                jac[(r, c)]
+            );
+        }
+    }
+}
