@@ -84,6 +84,12 @@ impl Mechanics {
         (pick(&k), pick(&d))
     }
 
+    /// `(K, D)` at the reference motion of the stability routes ([`reference_motion`]).
+    pub fn reference_jacobian(&self, speed: f64, gap: f64) -> (Mat<f64>, Mat<f64>) {
+        let (q, qd) = reference_motion(speed, gap);
+        self.jacobian(&q, &qd)
+    }
+
     /// Potential of the conservative effects (J).
     pub fn potential(&self, q: &Pose6) -> f64 {
         self.effects().iter().filter_map(|e| e.potential(q)).sum()
@@ -124,6 +130,15 @@ impl Mechanics {
             })
             .collect()
     }
+}
+
+/// The steady motion the stability routes linearise about: `x = v t` (pose at `t = 0`), at
+/// the gap `gap`, `y = 0`, no rotation. Returns the pose and its rates.
+pub fn reference_motion(speed: f64, gap: f64) -> (Pose6, Pose6) {
+    (
+        [0.0, 0.0, gap, 0.0, 0.0, 0.0],
+        [speed, 0.0, 0.0, 0.0, 0.0, 0.0],
+    )
 }
 
 /// Inverse of a small dense matrix by faer's partial-pivot LU; NaN entries when it is

@@ -28,7 +28,7 @@ pub mod trim;
 #[cfg(test)]
 mod tests;
 
-pub use mechanics::{inverse, Mechanics};
+pub use mechanics::{inverse, reference_motion, Mechanics};
 pub use state::StateLayout;
 
 /// Six pose coordinates or rates in [`crate::geometry::Dof`] order.

@@ -204,8 +204,7 @@ fn reference_mechanics(
     mean_forces: &mut [f64; 6],
 ) -> (Mechanics, Mat<f64>, Mat<f64>) {
     let free = &model.vehicle.free_dofs;
-    let q_ref = [0.0, 0.0, gap, 0.0, 0.0, 0.0];
-    let qd_ref = [speed, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let (q_ref, qd_ref) = crate::effects::reference_motion(speed, gap);
     let untrimmed = Mechanics::new(&model.vehicle, free, [0.0; 6]);
     let mut g = [0.0; 6];
     crate::effects::MechanicalEffect::add_force(&untrimmed.gravity, &q_ref, &qd_ref, &mut g);
@@ -215,7 +214,7 @@ fn reference_mechanics(
         }
     }
     let mechanics = Mechanics::new(&model.vehicle, free, reference_trim(free, mean_forces));
-    let (k, d) = mechanics.jacobian(&q_ref, &qd_ref);
+    let (k, d) = mechanics.reference_jacobian(speed, gap);
     (mechanics, k, d)
 }
 

@@ -241,10 +241,8 @@ impl HillSystem {
             .map(|l| symbols[l.rem_euclid(ns as i64) as usize])
             .collect();
         // The mechanical effects at the reference motion, as in the linearisation.
-        let q_ref = [0.0, 0.0, gap, 0.0, 0.0, 0.0];
-        let qd_ref = [speed, 0.0, 0.0, 0.0, 0.0, 0.0];
         let mech = Mechanics::new(&model.vehicle, &free, [0.0; 6]);
-        let (k_mech, d_mech) = mech.jacobian(&q_ref, &qd_ref);
+        let (k_mech, d_mech) = mech.reference_jacobian(speed, gap);
         let nf = free.len();
         let flat = |m: &faer::Mat<f64>| (0..nf * nf).map(|i| m[(i / nf, i % nf)]).collect();
         HillSystem {
