@@ -28,6 +28,34 @@ fn inductance(c: &mut Criterion) {
             )
         })
     });
+    // The reference attitude (unrotated), all six dofs: closed-form rotational jets, and the
+    // same loop pair 2 m aside (another row: most side pairs by the far-pair rule).
+    c.bench_function("mutual_jet attitude path, Hessian in all 6", |b| {
+        b.iter(|| {
+            mutual_jet(
+                black_box(&magnet),
+                &coil,
+                &pose,
+                &Dof::ALL,
+                JetOrder::Hessian,
+            )
+        })
+    });
+    let aside = RectLoop::new(Point3::new(0.3, -2.0, 0.0), 0.5, 0.5);
+    c.bench_function(
+        "mutual_jet attitude path, other row, Hessian in all 6",
+        |b| {
+            b.iter(|| {
+                mutual_jet(
+                    black_box(&magnet),
+                    &aside,
+                    &pose,
+                    &Dof::ALL,
+                    JetOrder::Hessian,
+                )
+            })
+        },
+    );
     let rotated = Pose {
         q: [0.1, 0.02, 0.15, 0.01, -0.02, 0.03],
     };

@@ -18,6 +18,7 @@
 //! quadrature error of about $10^{-13}$ relative, they agree with the exact derivatives to
 //! about $10^{-12}$ relative.
 
+use super::attitude::attitude_jet;
 use super::fast::translation_jet;
 use super::filament::{ends, side_integral};
 use super::vec3::{Scalar, V3};
@@ -85,11 +86,31 @@ pub fn mutual_jet(
         }
     }
     let unique = &buf[..n];
-    if pose.is_unrotated() && unique.iter().all(|d| !d.is_rotation()) {
-        fast_jet(body_loop, fixed_loop, pose, unique, order)
-    } else {
-        general_jet(body_loop, fixed_loop, pose, unique, order, false)
+    if pose.is_unrotated() {
+        if unique.iter().all(|d| !d.is_rotation()) || order == JetOrder::Value {
+            return fast_jet(body_loop, fixed_loop, pose, unique, order);
+        }
+        let t = [pose.q[0], pose.q[1], pose.q[2]];
+        let second = order == JetOrder::Hessian;
+        if let Some(full) = attitude_jet(body_loop, fixed_loop, t, second) {
+            return select(&full, unique, second);
+        }
     }
+    general_jet(body_loop, fixed_loop, pose, unique, order, false)
+}
+
+/// The entries of `full` for `dofs` (the Hessian only if `second`), zeros elsewhere.
+fn select(full: &MutualJet, dofs: &[Dof], second: bool) -> MutualJet {
+    let mut out = MutualJet::value_only(full.value);
+    for a in dofs {
+        out.grad[a.index()] = full.grad[a.index()];
+        if second {
+            for b in dofs {
+                out.hess[a.index()][b.index()] = full.hess[a.index()][b.index()];
+            }
+        }
+    }
+    out
 }
 
 /// The analytic translation route, scattered into [`MutualJet`].

@@ -28,6 +28,7 @@
 //! return `NaN` then (never panic). Colinear segments that merely share an end point have a
 //! finite mutual inductance and get it. Zero-length segments contribute 0.
 
+mod attitude;
 mod fast;
 mod filament;
 mod gauss;

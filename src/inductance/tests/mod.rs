@@ -2,6 +2,7 @@
 //!
 //! Every tolerance is named where it is used, with the error budget it comes from.
 
+mod attitude;
 mod jets;
 mod kernels;
 mod loops;
