@@ -42,9 +42,28 @@ mod vec3;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use attitude::attitude_jet;
 pub(crate) use fast::{translation_jet, TranslationJet};
 pub use filament::{mutual_loops, mutual_segments};
 pub use jet::{mutual_jet, JetOrder, MutualJet};
+
+/// The dual-number kernel's six-dof Hessian jet (every side pair by quadrature), for tests of
+/// the closed-form routes elsewhere in the crate.
+#[cfg(test)]
+pub(crate) fn dual_jet_for_tests(
+    body: &crate::geometry::RectLoop,
+    fixed: &crate::geometry::RectLoop,
+    pose: &crate::geometry::Pose,
+) -> MutualJet {
+    jet::general_jet(
+        body,
+        fixed,
+        pose,
+        &crate::geometry::Dof::ALL,
+        JetOrder::Hessian,
+        false,
+    )
+}
 pub use self_inductance::{gmd_square, rect_self_inductance};
 
 /// $\mu_0 / 4\pi$ in H/m (the SI value to the precision used here).

@@ -7,25 +7,29 @@
 //! [`FluxProfile`] holds the jets at `ξ_m`, `|ξ_m| <= x_edge` (the influence half-length of
 //! [`Maglev::influence_half_length`]; zero beyond, as everywhere in the crate).
 //!
-//! Cost: the jets are sums over the magnets of one loop-pair jet each. When every magnet is the
-//! same loop shifted along x by a whole number of grid steps and only translations are
-//! differentiated (the report's cases), the loop-pair jet of a magnet centred over the origin is
-//! computed once per grid offset and reused by every magnet, and only for `ξ >= 0`: the pair is
-//! symmetric under `x -> -x`, so `M(-ξ)` is `M(ξ)` with the sign `(-1)^(number of x
-//! derivatives)`. For two magnets at 0.6 m coil pitch this is 3.7 times fewer loop-pair jets
-//! than summing per magnet over the whole range; the values agree to round-off. Magnets off the
-//! grid (`x_s = n step + c`, e.g. pole pitches that are not a multiple of the grid step) share
-//! one table per distinct fractional offset `|c|` over both signs of `u`, a magnet at `-c`
-//! reading the `+c` table reflected (two magnets at `±x_s`: one table, ~2x fewer jets than the
-//! per-magnet sum). Other cases (rotational dofs, magnets at different `y` or `z`, such as two
-//! rows) evaluate [`Maglev::flux_at_offset`] per offset.
+//! Cost: the jets are sums over the magnets of one loop-pair jet each. Magnets that are the
+//! same loop (size, `y`, `z`) shifted along x form a group; when each is shifted by a whole
+//! number of grid steps, the loop-pair jet of the group's loop centred over the origin is
+//! computed once per grid offset and reused by every magnet of the group, and only for `ξ >= 0`:
+//! the pair is symmetric under `x -> -x`, so `M(-ξ)` is `M(ξ)` with the sign `(-1)^(number of
+//! x, pitch and yaw derivatives)`. For two magnets at 0.6 m coil pitch this is 3.7 times fewer
+//! loop-pair jets than summing per magnet over the whole range; the values agree to round-off.
+//! Magnets off the grid (`x_s = n step + c`, e.g. pole pitches that are not a multiple of the
+//! grid step) share one table per distinct fractional offset `|c|` over both signs of `u`, a
+//! magnet at `-c` reading the `+c` table reflected (two magnets at `±x_s`: one table, ~2x fewer
+//! jets than the per-magnet sum). Several magnet rows (the two-row vehicle) are several groups.
+//! Rotational dofs: the tables hold the closed-form six-dof jets at the reference attitude
+//! (`inductance::attitude`), moved to each magnet's lever arm about the body origin
+//! ([`shared_jets`]); before, every magnet and offset went through the dual-number kernel.
+//! Other cases (a coil row not centred at `x = 0`, a magnet in the coil plane with rotational
+//! dofs) evaluate [`Maglev::flux_at_offset`] per offset.
 //!
-//! Far field: in the shared tables, offsets 1.5 m or more beyond the loops' corners are
-//! interpolated (10-point Lagrange) from exact jets on a node grid at most 0.04 m apart
+//! Far field: in the shared tables, offsets 1.5 m or more from the loop pair's singularities
+//! (beyond the loops' corners, or beside them for another row) are interpolated (10-point Lagrange) from exact jets on a node grid at most 0.04 m apart
 //! (`table_jets`; measured error ≤ 2e-13 of each entry's peak, tested to 1e-12).
 
 use crate::geometry::{Dof, RectLoop};
-use crate::inductance::{translation_jet, JetOrder, MutualJet, TranslationJet};
+use crate::inductance::{attitude_jet, translation_jet, JetOrder, MutualJet, TranslationJet};
 use crate::model::Maglev;
 use crate::quadrature::lagrange_weights;
 
@@ -79,12 +83,18 @@ impl FluxProfile {
         } else {
             m_edge
         };
-        let jets = match shared_magnets(model, step, dofs) {
-            Some(placed) => shared_jets(model, gap, step, m_edge, &placed, dofs, order),
-            None => (-(m_edge as i64)..=m_edge as i64)
+        let shared = shared_magnets(model, step, gap, dofs).and_then(|groups| {
+            let mut total = vec![ZERO; 2 * m_edge + 1];
+            for g in &groups {
+                shared_jets(model, gap, step, m_edge, g, dofs, order, &mut total)?;
+            }
+            Some(total)
+        });
+        let jets = shared.unwrap_or_else(|| {
+            (-(m_edge as i64)..=m_edge as i64)
                 .map(|m| model.flux_at_offset(m as f64 * step, gap, dofs, order))
-                .collect(),
-        };
+                .collect()
+        });
         FluxProfile {
             gap,
             step,
@@ -139,24 +149,31 @@ struct Placed {
     mmf: f64,
     n: i64,
     c: f64,
+    /// Centre `x_s` (body frame, m): the lever arm of rotations about the body origin.
+    x: f64,
 }
 
-/// The magnets placed on the grid when the shared evaluation applies (see module docs): same
-/// loop, same `y` and `z`, translations only.
-fn shared_magnets(model: &Maglev, step: f64, dofs: &[Dof]) -> Option<Vec<Placed>> {
+/// Magnets that are one loop shifted along x: the loop centred at `x = 0` (body frame) and
+/// the placed copies.
+struct Group {
+    centred: RectLoop,
+    placed: Vec<Placed>,
+}
+
+/// The magnets in groups of one loop (same size, `y` and `z`) placed on the grid, when the
+/// shared evaluation applies (see module docs): coil 0 centred at `x = 0`, and for rotational
+/// dofs no magnet in the coil plane (the closed-form attitude jets need a height `h != 0`).
+fn shared_magnets(model: &Maglev, step: f64, gap: f64, dofs: &[Dof]) -> Option<Vec<Group>> {
     let magnets = &model.vehicle.magnets;
-    let first = magnets.first()?;
-    if dofs.iter().any(|d| d.is_rotation()) || model.guideway.coil.center.x != 0.0 {
+    let coil = &model.guideway.coil;
+    if magnets.is_empty() || coil.center.x != 0.0 {
         return None;
     }
-    let mut out = Vec::with_capacity(magnets.len());
+    let rotations = dofs.iter().any(|d| d.is_rotation());
+    let mut groups: Vec<Group> = Vec::new();
     for m in magnets {
-        let (a, b) = (&m.body_loop, &first.body_loop);
-        if a.length_x != b.length_x
-            || a.width_y != b.width_y
-            || a.center.y != b.center.y
-            || a.center.z != b.center.z
-        {
+        let a = &m.body_loop;
+        if rotations && a.center.z + gap == coil.center.z {
             return None;
         }
         let n = (a.center.x / step).round();
@@ -164,47 +181,111 @@ fn shared_magnets(model: &Maglev, step: f64, dofs: &[Dof]) -> Option<Vec<Placed>
         if c.abs() <= 1e-12 * step.max(a.center.x.abs()) {
             c = 0.0;
         }
-        out.push(Placed {
+        let placed = Placed {
             mmf: m.mmf,
             n: n as i64,
             c,
-        });
+            x: a.center.x,
+        };
+        let centred = a.shifted_x(-a.center.x);
+        match groups.iter_mut().find(|g| g.centred == centred) {
+            Some(g) => g.placed.push(placed),
+            None => groups.push(Group {
+                centred,
+                placed: vec![placed],
+            }),
+        }
     }
-    Some(out)
+    Some(groups)
+}
+
+/// A loop-pair jet that the tables hold and interpolate.
+trait TableJet: Copy + Default {
+    /// `self += w other`.
+    fn axpy(&mut self, w: f64, other: &Self);
+}
+
+impl TableJet for TranslationJet {
+    fn axpy(&mut self, w: f64, o: &Self) {
+        self.value += w * o.value;
+        for a in 0..3 {
+            self.grad[a] += w * o.grad[a];
+            for b in 0..3 {
+                self.hess[a][b] += w * o.hess[a][b];
+            }
+        }
+    }
+}
+
+/// A six-dof jet (the closed-form attitude jets); `Default` is the zero jet.
+#[derive(Clone, Copy, Debug)]
+struct FullJet(MutualJet);
+
+impl Default for FullJet {
+    fn default() -> Self {
+        FullJet(ZERO)
+    }
+}
+
+impl TableJet for FullJet {
+    fn axpy(&mut self, w: f64, o: &Self) {
+        self.0.value += w * o.0.value;
+        for a in 0..6 {
+            self.0.grad[a] += w * o.0.grad[a];
+            for b in 0..6 {
+                self.0.hess[a][b] += w * o.0.hess[a][b];
+            }
+        }
+    }
 }
 
 /// A table of loop-pair jets of a centred magnet at `u step + c`, `u = lo ..= lo + len - 1`
 /// (for `c = 0` only `u >= 0`, the rest by reflection).
-struct OffsetTable {
+struct OffsetTable<J> {
     c: f64,
     lo: i64,
-    jets: Vec<TranslationJet>,
+    jets: Vec<J>,
 }
 
-impl OffsetTable {
-    fn at(&self, u: i64) -> &TranslationJet {
+impl<J> OffsetTable<J> {
+    fn at(&self, u: i64) -> &J {
         &self.jets[(u - self.lo) as usize]
     }
 }
 
-/// Shared evaluation: loop-pair jets of a centred magnet on the grid shifted by each distinct
-/// fractional offset `|c|` (a magnet at `-c` uses the `+c` table reflected, `M(-ξ) = ±M(ξ)`),
-/// summed over the magnets. Magnets on the grid (`c = 0`) need only `u >= 0`. Each table holds
-/// only the offsets its magnets read.
+/// Parity under the reflection `x -> -x` of each pose coordinate: `x`, pitch and yaw change
+/// sign (the rotation `P R(θx, θy, θz) P` is `R(θx, -θy, -θz)` for `P = diag(-1, 1, 1)`).
+const X_PARITY: [bool; 6] = [true, false, false, false, true, true];
+
+/// Shared evaluation for one group of magnets: loop-pair jets of the centred magnet on the grid
+/// shifted by each distinct fractional offset `|c|` (a magnet at `-c` uses the `+c` table
+/// reflected, `M(-ξ) = ±M(ξ)`), summed over the group's magnets into `out`. Magnets on the
+/// grid (`c = 0`) need only `u >= 0`. Each table holds only the offsets its magnets read.
+///
+/// Rotational dofs: the tables hold the closed-form six-dof jets of the centred loop
+/// (`inductance::attitude`); a magnet at `x_s` is the centred loop moved by
+/// `τ = t + x_s R(θ) e_x`, so its jet is `Tᵀ H T + g_t · ∂²τ` with `T = ∂(τ, θ)/∂(t, θ)`:
+/// `∂/∂θy += -x_s ∂/∂z`, `∂/∂θz += x_s ∂/∂y` (both as row and column operations on the
+/// Hessian), and `∂²τ/∂θy² = ∂²τ/∂θz² = -x_s e_x` (the other second derivatives of
+/// `R e_x` vanish at 0). `None` if a closed-form jet is unavailable.
+#[allow(clippy::too_many_arguments)] // one group: geometry, grid, range and output
+#[allow(clippy::needless_range_loop)] // index arithmetic over matrix blocks
 fn shared_jets(
     model: &Maglev,
     gap: f64,
     step: f64,
     m_edge: usize,
-    placed: &[Placed],
+    group: &Group,
     dofs: &[Dof],
     order: JetOrder,
-) -> Vec<MutualJet> {
-    let body = model.vehicle.magnets[0].body_loop;
-    let centred = body.shifted_x(-body.center.x);
+    out: &mut [MutualJet],
+) -> Option<()> {
+    let centred = &group.centred;
+    let placed = &group.placed;
     let coil = &model.guideway.coil;
     let derivs = order != JetOrder::Value && !dofs.is_empty();
     let hessian = derivs && order == JetOrder::Hessian;
+    let rotations = derivs && dofs.iter().any(|d| d.is_rotation());
     let m_edge = m_edge as i64;
     // Distinct |c| (equal to 1e-12 step), one table each.
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * step;
@@ -223,7 +304,7 @@ fn shared_jets(
             (t, p.c < 0.0 && keys[t] != 0.0)
         })
         .collect();
-    let tables: Vec<OffsetTable> = keys
+    let ranges: Vec<(i64, i64)> = keys
         .iter()
         .enumerate()
         .map(|(t, &key)| {
@@ -249,91 +330,203 @@ fn shared_jets(
                 lo = lo.min(a);
                 hi = hi.max(b);
             }
-            let jets = table_jets(&centred, coil, gap, step, key, lo, hi, derivs);
-            OffsetTable { c: key, lo, jets }
+            (lo, hi)
         })
         .collect();
-    let x = Dof::X.index();
+    let far = FarGeometry::new(centred, coil);
     let mut idx: Vec<usize> = dofs.iter().map(|d| d.index()).collect();
     idx.sort_unstable();
     idx.dedup();
-    let mut out = vec![ZERO; (2 * m_edge + 1) as usize];
-    for (total, m) in out.iter_mut().zip(-m_edge..=m_edge) {
-        for (p, &(t, negative)) in placed.iter().zip(&uses) {
-            let table = &tables[t];
-            let u = m + p.n;
-            // The jet at u step + c: from the table at u (c >= 0), or reflected from the table
-            // at -u (c < 0); for c = 0 the table holds u >= 0 and negative u are reflected.
-            let (j, flip) = if table.c == 0.0 {
-                (table.at(u.abs()), u < 0)
-            } else if negative {
-                (table.at(-u), true)
-            } else {
-                (table.at(u), false)
-            };
-            // Reflection x -> -x: each x derivative changes sign.
-            let flip = if flip { -1.0 } else { 1.0 };
-            let mmf = p.mmf;
-            total.value += mmf * j.value;
-            if !derivs {
-                continue;
-            }
-            for &a in &idx {
-                let sa = if a == x { flip * mmf } else { mmf };
-                total.grad[a] += sa * j.grad[a];
-                if hessian {
-                    for &b in &idx {
-                        let sb = if b == x { flip * sa } else { sa };
-                        total.hess[a][b] += sb * j.hess[a][b];
-                    }
+    // The jet of the table entry at `u` for magnet `p`, reflected if `flip`, scattered.
+    let add = |total: &mut MutualJet, j: &MutualJet, p: &Placed, flip: bool| {
+        let mmf = p.mmf;
+        let sign = |a: usize| if flip && X_PARITY[a] { -1.0 } else { 1.0 };
+        total.value += mmf * j.value;
+        if !derivs {
+            return;
+        }
+        for &a in &idx {
+            let sa = sign(a) * mmf;
+            total.grad[a] += sa * j.grad[a];
+            if hessian {
+                for &b in &idx {
+                    total.hess[a][b] += sign(b) * sa * j.hess[a][b];
                 }
             }
         }
+    };
+    if !rotations {
+        let tables: Vec<OffsetTable<TranslationJet>> = keys
+            .iter()
+            .zip(&ranges)
+            .map(|(&key, &(lo, hi))| {
+                let exact = |u: i64| {
+                    translation_jet(centred, coil, [u as f64 * step + key, 0.0, gap], derivs)
+                };
+                let jets = table_jets(exact, &far, step, key, lo, hi);
+                OffsetTable { c: key, lo, jets }
+            })
+            .collect();
+        for (total, m) in out.iter_mut().zip(-m_edge..=m_edge) {
+            for (p, &(t, negative)) in placed.iter().zip(&uses) {
+                let (tj, flip) = read(&tables[t], m + p.n, negative);
+                let j = MutualJet {
+                    value: tj.value,
+                    grad: [tj.grad[0], tj.grad[1], tj.grad[2], 0.0, 0.0, 0.0],
+                    hess: std::array::from_fn(|a| {
+                        std::array::from_fn(|b| if a < 3 && b < 3 { tj.hess[a][b] } else { 0.0 })
+                    }),
+                };
+                add(total, &j, p, flip);
+            }
+        }
+        return Some(());
     }
-    out
+    let mut tables: Vec<OffsetTable<FullJet>> = Vec::with_capacity(keys.len());
+    for (&key, &(lo, hi)) in keys.iter().zip(&ranges) {
+        let exact = |u: i64| {
+            attitude_jet(centred, coil, [u as f64 * step + key, 0.0, gap], hessian)
+                .map(FullJet)
+                .unwrap_or_else(|| {
+                    FullJet(MutualJet {
+                        value: f64::NAN,
+                        ..ZERO
+                    })
+                })
+        };
+        let jets = table_jets(exact, &far, step, key, lo, hi);
+        if jets.iter().any(|j| j.0.value.is_nan()) {
+            return None;
+        }
+        tables.push(OffsetTable { c: key, lo, jets });
+    }
+    for (total, m) in out.iter_mut().zip(-m_edge..=m_edge) {
+        for (p, &(t, negative)) in placed.iter().zip(&uses) {
+            let (fj, flip) = read(&tables[t], m + p.n, negative);
+            let mut j = fj.0;
+            if flip {
+                // Reflect first (the table holds the centred loop at the mirrored offset).
+                for a in 0..6 {
+                    if X_PARITY[a] {
+                        j.grad[a] = -j.grad[a];
+                    }
+                    for b in 0..6 {
+                        if X_PARITY[a] != X_PARITY[b] {
+                            j.hess[a][b] = -j.hess[a][b];
+                        }
+                    }
+                }
+            }
+            lever(&mut j, p.x);
+            add(total, &j, p, false);
+        }
+    }
+    Some(())
+}
+
+/// The table entry for the jet at `u step + c` of a magnet, and whether it is reflected: from
+/// the table at `u` (c >= 0), or reflected from the table at `-u` (c < 0); for c = 0 the table
+/// holds `u >= 0` and negative `u` are reflected.
+fn read<J>(table: &OffsetTable<J>, u: i64, negative: bool) -> (&J, bool) {
+    if table.c == 0.0 {
+        (table.at(u.abs()), u < 0)
+    } else if negative {
+        (table.at(-u), true)
+    } else {
+        (table.at(u), false)
+    }
+}
+
+/// The jet of the centred loop at `τ` turned into that of the magnet at `x_s` (see
+/// [`shared_jets`]): rotations about the body origin, `x_s` ahead of the loop's centre.
+#[allow(clippy::needless_range_loop)] // index arithmetic over matrix blocks
+fn lever(j: &mut MutualJet, xs: f64) {
+    if xs == 0.0 {
+        return;
+    }
+    let (y, z, pitch, yaw) = (1, 2, 4, 5);
+    let g = j.grad;
+    j.grad[pitch] -= xs * g[z];
+    j.grad[yaw] += xs * g[y];
+    // H T (columns), then Tᵀ (H T) (rows).
+    for i in 0..6 {
+        let (hz, hy) = (j.hess[i][z], j.hess[i][y]);
+        j.hess[i][pitch] -= xs * hz;
+        j.hess[i][yaw] += xs * hy;
+    }
+    let (rz, ry) = (j.hess[z], j.hess[y]);
+    for b in 0..6 {
+        j.hess[pitch][b] -= xs * rz[b];
+        j.hess[yaw][b] += xs * ry[b];
+    }
+    j.hess[pitch][pitch] -= xs * g[0];
+    j.hess[yaw][yaw] -= xs * g[0];
 }
 
 /// Interpolation nodes per far-field point (Lagrange, equispaced).
 const FAR_NODES: usize = 10;
 /// Largest node spacing of the far-field interpolation (m).
 const FAR_SPACING: f64 = 0.04;
-/// Smallest distance (m) along x from every node of a far-field stencil to the outermost
-/// conductor corner offset of the loop pair.
+/// Smallest distance (m) from every node of a far-field stencil to the singularities of the
+/// loop-pair jet in the complex offset plane (see [`table_jets`]).
 const FAR_CLEARANCE: f64 = 1.5;
 
-/// Loop-pair jets of the centred magnet `body` against `coil` at `ξ_u = u step + c`,
-/// `u = lo ..= hi`, at `gap`.
+/// Where the loop-pair jet of a centred magnet and a coil is singular in the complex offset
+/// plane: at real parts within `corner` of 0 (the corner offsets `±(l_m ± l_c)/2`) and
+/// imaginary parts at least `lateral` (the lateral clearance between the loops' y ranges; the
+/// gap is ignored, as a margin).
+struct FarGeometry {
+    corner: f64,
+    lateral: f64,
+}
+
+impl FarGeometry {
+    fn new(body: &RectLoop, coil: &RectLoop) -> FarGeometry {
+        let dy = (body.center.y - coil.center.y).abs() - 0.5 * (body.width_y + coil.width_y);
+        FarGeometry {
+            corner: 0.5 * (body.length_x + coil.length_x),
+            lateral: dy.max(0.0),
+        }
+    }
+
+    /// Smallest distance from the real offsets `[a, b]` to the singularities.
+    fn distance(&self, a: f64, b: f64) -> f64 {
+        let dx = (a - self.corner).max(-self.corner - b).max(0.0);
+        dx.hypot(self.lateral)
+    }
+}
+
+/// Loop-pair jets `exact(u)` of a centred magnet at `ξ_u = u step + c`, `u = lo ..= hi`, with
+/// the far field interpolated.
 ///
 /// Far from the loops the jet is a smooth function of `ξ`: its singularities (the branch points
-/// of Grover's terms) lie at `Re ξ` = the corner offsets `±(l_m ± l_c)/2`, `|Im ξ| >= gap`. Where
-/// a whole stencil of [`FAR_NODES`] nodes on the coarser grid `q step` (`q = ⌊FAR_SPACING /
-/// step⌋ >= 2`; nodes at the multiples of `q`) keeps [`FAR_CLEARANCE`] from every corner
-/// offset, the jet is interpolated from the nodes; elsewhere, and at the nodes, it is exact. The
+/// of Grover's terms, where the complex distance of two conductor points vanishes) lie at
+/// `Re ξ` within the corner offsets `±(l_m ± l_c)/2` and `|Im ξ| >= sqrt(dy² + gap²)`, `dy` the
+/// lateral clearance of the loops (0 for a magnet over its coil row, ~1.5 m for the other row).
+/// Where a whole stencil of [`FAR_NODES`] nodes on the coarser grid `q step` (`q = ⌊FAR_SPACING /
+/// step⌋ >= 2`; nodes at the multiples of `q`) keeps [`FAR_CLEARANCE`] from every singularity,
+/// the jet is interpolated from the nodes; elsewhere, and at the nodes, it is exact. The
 /// equispaced Lagrange error is about `max |f| ∏|t - t_i| / ρ^n`, `max |f|` over a complex
 /// neighbourhood of radius `ρ` (the clearance) about the stencil: `872 (H / ρ)^10 ≈ 1.6e-13`
 /// times that maximum with `H = q step <= 0.04 m` and `ρ >= 1.5 m` (a guide, not a bound: the
 /// neighbourhood reaches near the branch points, where Hessian entries grow). Measured: at most
 /// 2e-13 of each entry's peak; tested to 1e-12 against the exact table
-/// (`tests::far_field_interpolation_equals_exact_jets`). At the case's 64 samples per period and
-/// a 10 m influence edge this computes ~45 % of the jets.
-#[allow(clippy::too_many_arguments)] // one table: geometry, grid and range
-fn table_jets(
-    body: &RectLoop,
-    coil: &RectLoop,
-    gap: f64,
+/// (`tests::far_field_interpolation_equals_exact_jets`, with the rotational entries and the
+/// other row in `tests::rotational_far_field_equals_exact_jets`). At the case's 64 samples per
+/// period and a 10 m influence edge this computes ~45 % of a row's own jets, and for the other
+/// row only the nodes.
+fn table_jets<J: TableJet>(
+    exact: impl Fn(i64) -> J,
+    far: &FarGeometry,
     step: f64,
     c: f64,
     lo: i64,
     hi: i64,
-    derivs: bool,
-) -> Vec<TranslationJet> {
-    let exact = |u: i64| translation_jet(body, coil, [u as f64 * step + c, 0.0, gap], derivs);
+) -> Vec<J> {
     let q = (FAR_SPACING / step).floor() as i64;
     if q < 2 || lo > hi {
         return (lo..=hi).map(exact).collect();
     }
-    let corner = 0.5 * (body.length_x + coil.length_x);
-    let far = |u: i64| (u as f64 * step + c).abs() >= corner + FAR_CLEARANCE;
     // Stencil of a point in (base, base + q): nodes base + q (i - below), i < FAR_NODES.
     let below = (FAR_NODES / 2 - 1) as i64;
     let above = FAR_NODES as i64 - 1 - below;
@@ -344,8 +537,8 @@ fn table_jets(
     // Node jets, computed on demand: node index k holds u = (k_lo + k) q.
     let k_lo = lo.div_euclid(q) - below;
     let k_hi = hi.div_euclid(q) + above;
-    let mut nodes: Vec<Option<TranslationJet>> = vec![None; (k_hi - k_lo + 1) as usize];
-    let mut node = |k: i64| -> TranslationJet {
+    let mut nodes: Vec<Option<J>> = vec![None; (k_hi - k_lo + 1) as usize];
+    let mut node = |k: i64| -> J {
         let slot = &mut nodes[(k - k_lo) as usize];
         *slot.get_or_insert_with(|| exact(k * q))
     };
@@ -356,24 +549,14 @@ fn table_jets(
                 return node(base);
             }
             let (first, last) = ((base - below) * q, (base + above) * q);
-            // The stencil lies on one side of the loops (both ends far, same sign).
-            let one_side = (first as f64 * step + c).signum() == (last as f64 * step + c).signum();
-            if !(one_side && far(first) && far(last)) {
+            let (a, b) = (first as f64 * step + c, last as f64 * step + c);
+            if far.distance(a, b) < FAR_CLEARANCE {
                 return exact(u);
             }
             let w = &weights[(r - 1) as usize];
-            let mut out = TranslationJet::default();
+            let mut out = J::default();
             for (i, wi) in w.iter().enumerate() {
-                let n = node(base - below + i as i64);
-                out.value += wi * n.value;
-                if derivs {
-                    for a in 0..3 {
-                        out.grad[a] += wi * n.grad[a];
-                        for b in 0..3 {
-                            out.hess[a][b] += wi * n.hess[a][b];
-                        }
-                    }
-                }
+                out.axpy(*wi, &node(base - below + i as i64));
             }
             out
         })
@@ -399,7 +582,7 @@ mod tests {
             let step = model.guideway.pitch / 64.0;
             let gap = 0.15;
             let x_edge = 3.0;
-            assert!(shared_magnets(&model, step, &dofs).is_some());
+            assert!(shared_magnets(&model, step, 0.15, &dofs).is_some());
             let profile =
                 FluxProfile::with_edge(&model, gap, step, x_edge, &dofs, JetOrder::Hessian);
             let direct: Vec<MutualJet> = (-(profile.m_edge as i64)..=profile.m_edge as i64)
@@ -462,7 +645,11 @@ mod tests {
             for gap in [0.05, 0.15, 0.3, 0.5] {
                 let reach = (model.influence_half_length(gap) / step).ceil() as i64 + 200;
                 for c in [0.0, 0.3 * step, -0.45 * step] {
-                    let table = table_jets(&body, coil, gap, step, c, -reach, reach, true);
+                    let exact = |u: i64| {
+                        translation_jet(&body, coil, [u as f64 * step + c, 0.0, gap], true)
+                    };
+                    let far = FarGeometry::new(&body, coil);
+                    let table = table_jets(exact, &far, step, c, -reach, reach);
                     let exact: Vec<TranslationJet> = (-reach..=reach)
                         .map(|u| {
                             translation_jet(&body, coil, [u as f64 * step + c, 0.0, gap], true)
@@ -498,6 +685,166 @@ mod tests {
                         interpolated > table.len() / 4,
                         "S {s_per}, gap {gap}: {interpolated}"
                     );
+                }
+            }
+        }
+    }
+
+    /// Largest magnitude of each of the 43 entries (value, gradient, Hessian) over `jets`.
+    fn entry_peaks(jets: &[MutualJet]) -> Vec<f64> {
+        let mut peak = vec![0.0_f64; 43];
+        for j in jets {
+            let e = std::iter::once(j.value)
+                .chain(j.grad)
+                .chain(j.hess.into_iter().flatten());
+            for (p, v) in peak.iter_mut().zip(e) {
+                *p = p.max(v.abs());
+            }
+        }
+        peak
+    }
+
+    /// Entries of `a` and `b` agree to `tol` of each entry's scale: its peak in `peaks`, at
+    /// least `floor` of the largest peak of its kind (entries that vanish by symmetry are
+    /// round-off in both).
+    fn assert_close(a: &MutualJet, b: &MutualJet, peaks: &[f64], tol: f64, floor: f64, at: &str) {
+        let kind = |k: usize| match k {
+            0 => 0..1,
+            1..=6 => 1..7,
+            _ => 7..43,
+        };
+        let ea: Vec<f64> = std::iter::once(a.value)
+            .chain(a.grad)
+            .chain(a.hess.into_iter().flatten())
+            .collect();
+        let eb: Vec<f64> = std::iter::once(b.value)
+            .chain(b.grad)
+            .chain(b.hess.into_iter().flatten())
+            .collect();
+        for k in 0..43 {
+            let kind_peak = peaks[kind(k)].iter().fold(0.0_f64, |m, v| m.max(*v));
+            let scale = peaks[k].max(floor * kind_peak);
+            let err = (ea[k] - eb[k]).abs();
+            assert!(
+                err <= tol * scale,
+                "{at}: entry {k}: {} vs {} ({:e} of {scale:e})",
+                ea[k],
+                eb[k],
+                err / scale
+            );
+        }
+    }
+
+    /// Rotational dofs: the shared tables (closed-form attitude jets of the centred loop,
+    /// reflected and moved to each magnet's lever arm, far field interpolated) equal the
+    /// per-magnet sum of [`Maglev::flux_at_offset`] (the same closed form, no sharing) to
+    /// 1e-12 of each entry's scale over the whole range, and the per-magnet sum of the
+    /// dual-number kernel (module `inductance::jet`) at every 40th offset to 1e-12: the
+    /// report case (one row, magnets of both polarities), the two-row vehicle (both row
+    /// models: magnets over the row and in the other row), off-grid pole pitch, three magnets.
+    #[test]
+    fn rotational_shared_jets_equal_the_per_magnet_sums() {
+        use crate::inductance::dual_jet_for_tests;
+        let two_row = Case::from_toml_str(
+            &std::fs::read_to_string("cases/two-row-vehicle.toml").expect("case file"),
+            "two-row",
+        )
+        .expect("case");
+        let mut cases = vec![
+            (Case::default_case(), "report"),
+            (two_row.clone(), "two-row"),
+        ];
+        let mut off = Case::default_case();
+        off.magnets.pole_pitch_m = 1.75;
+        off.magnets.count = 3;
+        cases.push((off, "1.75 m x 3"));
+        for (case, name) in cases {
+            let model = Maglev::from_case(&case);
+            let step = model.guideway.pitch / 256.0;
+            for row in model.rows() {
+                for gap in [0.1, 0.19] {
+                    let x_edge = 4.0;
+                    let dofs = Dof::ALL;
+                    let groups = shared_magnets(&row, step, gap, &dofs).expect("shared");
+                    assert!(!groups.is_empty());
+                    let profile =
+                        FluxProfile::with_edge(&row, gap, step, x_edge, &dofs, JetOrder::Hessian);
+                    let ms: Vec<i64> = (-(profile.m_edge as i64)..=profile.m_edge as i64).collect();
+                    let direct: Vec<MutualJet> = ms
+                        .iter()
+                        .map(|&m| {
+                            row.flux_at_offset(m as f64 * step, gap, &dofs, JetOrder::Hessian)
+                        })
+                        .collect();
+                    let peaks = entry_peaks(&direct);
+                    for ((s, d), m) in profile.jets().iter().zip(&direct).zip(&ms) {
+                        let at = format!(
+                            "{name}, row y {}, gap {gap}, m {m}",
+                            row.guideway.coil.center.y
+                        );
+                        assert_close(s, d, &peaks, 1e-12, 1e-3, &at);
+                        if m % 40 == 0 {
+                            let pose = crate::geometry::Pose::at(*m as f64 * step, gap);
+                            let mut dual = ZERO;
+                            for mag in &row.vehicle.magnets {
+                                let j =
+                                    dual_jet_for_tests(&mag.body_loop, &row.guideway.coil, &pose);
+                                dual.value += mag.mmf * j.value;
+                                for a in 0..6 {
+                                    dual.grad[a] += mag.mmf * j.grad[a];
+                                    for b in 0..6 {
+                                        dual.hess[a][b] += mag.mmf * j.hess[a][b];
+                                    }
+                                }
+                            }
+                            assert_close(s, &dual, &peaks, 1e-12, 1e-3, &format!("{at} (dual)"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The far-field interpolation of six-dof tables equals the exact closed-form jets to
+    /// 1e-12 of each entry's peak, for the magnet over its own coil row and over the other row
+    /// (lateral clearance 1.5 m: interpolated everywhere between the nodes). The other row's
+    /// jets enter a coil's flux only beside the row's own, ~100x larger: its errors are measured
+    /// against the peaks of the own row's table (its closed-form jets carry round-off of ~6e-13
+    /// of their own peak, which the interpolation, if anything, smooths).
+    #[test]
+    fn rotational_far_field_equals_exact_jets() {
+        let body = RectLoop::new(nalgebra::Point3::new(0.0, -1.0, 0.0), 1.5, 0.5);
+        let mut own_peaks: Vec<Vec<f64>> = Vec::new();
+        for coil_y in [-1.0, 1.0] {
+            let coil = RectLoop::new(nalgebra::Point3::new(0.0, coil_y, 0.0), 0.5, 0.5);
+            let step = 0.6 / 256.0;
+            for gap in [0.1, 0.3] {
+                let reach = (10.0 / step) as i64;
+                for c in [0.0, 0.3 * step] {
+                    let exact = |u: i64| {
+                        FullJet(
+                            attitude_jet(&body, &coil, [u as f64 * step + c, 0.0, gap], true)
+                                .unwrap(),
+                        )
+                    };
+                    let far = FarGeometry::new(&body, &coil);
+                    let table = table_jets(exact, &far, step, c, -reach, reach);
+                    let want: Vec<MutualJet> = (-reach..=reach).map(|u| exact(u).0).collect();
+                    if coil_y == -1.0 {
+                        own_peaks.push(entry_peaks(&want));
+                    }
+                    let slot = (gap == 0.3) as usize * 2 + (c != 0.0) as usize;
+                    let peaks = own_peaks[slot].clone();
+                    let mut interpolated = 0;
+                    for (k, (t, e)) in table.iter().zip(&want).enumerate() {
+                        interpolated += usize::from(t.0.value != e.value);
+                        let at = format!(
+                            "coil y {coil_y}, gap {gap}, c {c:e}, u {}",
+                            k as i64 - reach
+                        );
+                        assert_close(&t.0, e, &peaks, 1e-12, 1e-3, &at);
+                    }
+                    assert!(interpolated > table.len() / 4, "{interpolated}");
                 }
             }
         }
