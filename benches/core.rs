@@ -98,6 +98,27 @@ fn stability(c: &mut Criterion) {
     group.bench_function("one speed point (equilibrium + Floquet), 25 m/s", |b| {
         b.iter(|| stability_point(&model, black_box(25.0), (0.05, 0.5), Method::Floquet))
     });
+    // The two-row vehicle, five free dofs (y, z, roll, pitch, yaw), one Floquet point at
+    // 30 m/s: equilibrium, linearisation (two rows of six-dof Hessian jet tables), monodromy
+    // and modes; and the linearisation alone.
+    let text = std::fs::read_to_string("cases/two-row-vehicle.toml").expect("case file");
+    let case = Case::from_toml_str(&text, "two-row-vehicle").expect("case");
+    let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+    let two_row = Maglev::from_case(&case);
+    group.bench_function("two-row vehicle, 5 dofs, one Floquet point, 30 m/s", |b| {
+        b.iter(|| stability_point(&two_row, black_box(30.0), range, Method::Floquet))
+    });
+    let gap = equilibrium_gap(&two_row, 30.0, range.0, range.1)
+        .gap()
+        .unwrap();
+    group.bench_function("two-row vehicle, 5 dofs, linearisation, 30 m/s", |b| {
+        b.iter(|| LinearModel::new(&two_row, black_box(30.0), gap))
+    });
+    let lin = LinearModel::new(&two_row, 30.0, gap);
+    group.bench_function(
+        "two-row vehicle, 5 dofs, Floquet monodromy + modes, 30 m/s",
+        |b| b.iter(|| floquet_modes(&lin, 10.4, 1e-11)),
+    );
     group.finish();
 }
 
