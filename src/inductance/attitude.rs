@@ -77,7 +77,8 @@
 //! ellipse $\rho = 4 + \sqrt{17}$ (semi-minor axis 4) with at most $5^3$ times its size on the
 //! side; the bound $\tfrac{64}{15} M \rho^{-2n}/(\rho^2-1)$ is $\approx 5\cdot10^{-18}$ of the
 //! local size for $n = 10$. Near pairs: the closed forms, with $|w|/\Delta \lesssim 4.5$ for
-//! the model's loops (coil sides no longer than the magnet's).
+//! the model's loops (coil sides no longer than the magnet's); beyond `NEAR_RATIO_MAX` = 6 the
+//! caller falls back to the dual-number kernel.
 //!
 //! Accuracy (`tests::attitude`): against the dual-number kernel within 4.5e-13 of each entry's
 //! scale (tested to 1e-12); the translation block equals the fast path to 1e-13.
@@ -401,6 +402,12 @@ const FAR_ORDER: usize = 10;
 /// least this multiple of the moving side's length.
 const FAR_RATIO: f64 = 3.0;
 
+/// Largest ratio of a corner offset along the moving side to the side's length for the closed
+/// forms (round-off ~ `ε ratio³` of the terms, module docs); a near pair beyond it (a coil side
+/// much longer than the magnet's) sends the loop pair to the dual-number kernel. The model's
+/// loops stay below ~4.5.
+const NEAR_RATIO_MAX: f64 = 6.0;
+
 /// The far-pair rule on `[0, 1]`: `(σ_i, w_i)`.
 fn far_rule() -> &'static [(f64, f64); FAR_ORDER] {
     static RULE: OnceLock<[(f64, f64); FAR_ORDER]> = OnceLock::new();
@@ -475,7 +482,8 @@ fn cross_axis(r: usize, p: [f64; 3]) -> [f64; 3] {
 
 /// Full six-dof jet (H, H/m, H/rad, ...) of the mutual inductance of `body` moved by the
 /// translation `t` without rotation and `fixed`, both horizontal with sides along x and y;
-/// `None` when the loops are coplanar (`h = 0`: colinear or touching sides). With
+/// `None` when the loops are coplanar (`h = 0`: colinear or touching sides) or a near side
+/// pair is beyond [`NEAR_RATIO_MAX`]. With
 /// `second == false` the Hessian is left 0.
 #[allow(clippy::needless_range_loop)] // index arithmetic over matrix blocks
 pub(crate) fn attitude_jet(
@@ -522,6 +530,9 @@ pub(crate) fn attitude_jet(
             a_w[1] + 0.5 * d_b[1],
             a_w[2] + 0.5 * d_b[2],
         ];
+        // Offsets along the moving side of its ends from the fixed loop's ends.
+        let along = if bs.axis == 0 { cs.dx } else { cs.dy };
+        let along_max = along.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         for fs in &SIDES {
             let sigma_f = if fs.from < fs.to { 1.0 } else { -1.0 };
             let parallel = bs.axis == fs.axis;
@@ -546,6 +557,9 @@ pub(crate) fn attitude_jet(
                 let v = |p: [f64; 3]| V3::new(p[0], p[1], p[2]);
                 far_moments(a_w, d_b, v(r0), v(r1), second && parallel)
             } else {
+                if along_max > NEAR_RATIO_MAX * delta.abs() {
+                    return None;
+                }
                 let ends = [bs.from, bs.to];
                 // ix = 2 i_body_x + i_fixed_x, iy likewise.
                 let mo = if parallel {

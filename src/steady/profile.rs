@@ -767,6 +767,22 @@ mod tests {
                     let dofs = Dof::ALL;
                     let groups = shared_magnets(&row, step, gap, &dofs).expect("shared");
                     assert!(!groups.is_empty());
+                    // The closed form applies at every offset (no silent per-magnet fallback).
+                    let m_edge = (x_edge / step) as usize;
+                    let mut sink = vec![ZERO; 2 * m_edge + 1];
+                    for g in &groups {
+                        let got = shared_jets(
+                            &row,
+                            gap,
+                            step,
+                            m_edge,
+                            g,
+                            &dofs,
+                            JetOrder::Hessian,
+                            &mut sink,
+                        );
+                        assert!(got.is_some(), "{name}: shared tables refused");
+                    }
                     let profile =
                         FluxProfile::with_edge(&row, gap, step, x_edge, &dofs, JetOrder::Hessian);
                     let ms: Vec<i64> = (-(profile.m_edge as i64)..=profile.m_edge as i64).collect();
