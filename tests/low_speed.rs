@@ -163,3 +163,79 @@ fn skipping_obvious_branches_changes_no_mode() {
         }
     }
 }
+
+fn one_scm() -> Maglev {
+    let case = Case::from_toml_str(maglev_damping::case::ONE_SCM_CASE_TOML, "one").unwrap();
+    Maglev::from_case(&case)
+}
+
+fn long_coils() -> Maglev {
+    let case = Case::default_case()
+        .with_field("guideway.coil_length_m", 1.2)
+        .unwrap();
+    Maglev::from_case(&case)
+}
+
+/// One SCM at 2.5 and 2.6 m/s (closing note of session 4: routes differed without a flag).
+/// Beside the complex heave root a real multiplier of another motion sits on the line
+/// Im s = Ω (it holds 2 % and 26 % of the heave energy in its Floquet eigenvector, the complex
+/// pair 60 % and 80 %). The Floquet route reports the complex pair (ζ 0.1952 and 0.2126); the
+/// Hill route, which weighs no coil energy, reports the least-damped root on the line
+/// (ζ 0.1529, 0.1271) and flags its mode with the rival root named, so the difference is
+/// flagged with a reason. Both routes agree on the root values: the rival Hill names is the
+/// Floquet mode's exponent (to 1e-4 in the 4-decimal text).
+#[test]
+fn a_rival_root_beside_the_hill_root_flags_the_mode() {
+    let model = one_scm();
+    for (v, zeta_floquet, zeta_hill) in [(2.5, 0.1952, 0.1529), (2.6, 0.2126, 0.1271)] {
+        let (f, h) = (
+            heave(&model, v, Method::Floquet),
+            heave(&model, v, Method::Hill),
+        );
+        assert!((f.zeta - zeta_floquet).abs() < 1e-4, "{v}: {f:?}");
+        assert!(!f.ambiguous && !f.parametric_resonance, "{v}: {f:?}");
+        assert!((h.zeta - zeta_hill).abs() < 1e-4, "{v}: {h:?}");
+        assert!(h.parametric_resonance && h.ambiguous, "{v}: {h:?}");
+        let why = h.ambiguity.clone().unwrap();
+        assert!(why.contains("not a split partner"), "{why}");
+        // The rival named (to 4 decimals) is the Floquet mode's exponent.
+        let text = why.split("s = ").nth(1).unwrap().split('i').next().unwrap();
+        let cut = text.rfind(['+', '-']).unwrap();
+        let (re, im): (f64, f64) = (text[..cut].parse().unwrap(), text[cut..].parse().unwrap());
+        assert!(
+            (re - f.exponent_re).abs() < 1e-4 && (im - f.exponent_im).abs() < 1e-4,
+            "{v}: {re}{im:+}i against {f:?}"
+        );
+    }
+}
+
+/// 2-5 m/s in steps of 0.1 for the one-SCM case and 1.2 m coils (the two-SCM case above):
+/// every point where the routes differ by more than ROUTE_AGREEMENT carries a reason in a
+/// route's mode (ambiguous) or, where both report the same split pair, names the different
+/// members (the Floquet route takes a split partner only with at least half of the matched
+/// member's share, `modes::match_dofs`: 1.2 m coils at 3.0 m/s, where the Hill route reports
+/// the less damped member, Re s = -3.5460 against -3.9778). Measured: one SCM 3 points
+/// (2.4-2.6 m/s), 1.2 m coils 5 (2.3-2.6 and 3.0 m/s).
+#[test]
+fn every_route_difference_below_5_m_s_carries_a_reason() {
+    let speeds: Vec<f64> = (0..=30).map(|i| 2.0 + 0.1 * i as f64).collect();
+    for (name, model, most) in [("one SCM", one_scm(), 3), ("1.2 m coils", long_coils(), 5)] {
+        let fl = stability_curve(&model, &speeds, RANGE, Method::Floquet);
+        let hi = stability_curve(&model, &speeds, RANGE, Method::Hill);
+        let flagged = route_differences(&fl, &hi);
+        for d in &flagged {
+            assert!(
+                d.reason.contains("a route's mode is ambiguous")
+                    || d.reason.contains("different members"),
+                "{name}, {} m/s: {}",
+                d.speed_m_s,
+                d.reason
+            );
+        }
+        assert!(flagged.len() <= most, "{name}: {flagged:?}");
+    }
+    let model = long_coils();
+    let h = heave(&model, 3.0, Method::Hill);
+    assert!(h.parametric_resonance, "{h:?}");
+    assert!((h.exponent_re + 3.5460).abs() < 1e-3, "{h:?}");
+}

@@ -273,6 +273,11 @@ pub fn route_differences(
                     if ambiguous(f) || ambiguous(h) {
                         r.push_str(" (a route's mode is ambiguous)");
                     }
+                    if let (Some(mf), Some(mh)) = (f.least_damped(), h.least_damped()) {
+                        if let Some(why) = split_members_differ(mf, mh) {
+                            r.push_str(&format!(" ({why})"));
+                        }
+                    }
                     r
                 }
                 (Some(_), None) => "the Hill route has no modes".to_string(),
@@ -287,4 +292,31 @@ pub fn route_differences(
             })
         })
         .collect()
+}
+
+/// Relative frequency difference within which two routes' parametric resonances are at the
+/// same line `jΩ/2` (both report exactly `jΩ/2`: measured equal to ~1e-12 relative).
+const SAME_LINE: f64 = 1e-9;
+
+/// Why two parametric resonances at the same frequency have different ζ: the routes report
+/// different members of the split pair (the real parts differ), naming the less damped. The
+/// Floquet route takes a split partner only when it holds at least
+/// [`AMBIGUITY_RATIO`](super::modes::AMBIGUITY_RATIO) of the matched member's energy share
+/// (`modes::match_dofs`); on 1.2 m coils at 3.0 m/s the less damped member holds 0.40 against
+/// 0.945, and the Hill route, which takes the largest real part on the line, finds it.
+fn split_members_differ(floquet: &Mode, hill: &Mode) -> Option<String> {
+    let same_line = (floquet.frequency_hz - hill.frequency_hz).abs()
+        <= SAME_LINE * floquet.frequency_hz.abs().max(hill.frequency_hz.abs());
+    if !(floquet.parametric_resonance && hill.parametric_resonance && same_line) {
+        return None;
+    }
+    let less_damped = if hill.exponent_re > floquet.exponent_re {
+        "Hill's; the Floquet route takes a split partner only with at least half the matched member's energy share"
+    } else {
+        "Floquet's"
+    };
+    Some(format!(
+        "both routes find the split pair at {:.4} Hz but report different members, Re λ = {:.4} (Floquet) and {:.4} (Hill) 1/s; the less damped is {less_damped}",
+        floquet.frequency_hz, floquet.exponent_re, hill.exponent_re
+    ))
 }

@@ -10,10 +10,16 @@
 //! Split pairs. Inside a parametric-resonance tongue a dof has two roots on the line
 //! `Im s = jΩ/2` with different real parts (the Floquet multipliers are real). Near such a
 //! line (within [`LINE_BAND`]` Ω`, [`AXIS_BAND`]` Ω` of the real axis) the deflated characteristic function `f(s) / (s - s₁)` is
-//! solved from either side of `s₁` for a second root `s₂` of the dof; when
-//! `|Re s₂ - Re s₁| > |Im s₂ - Im s₁|` the two are a split pair (outside a tongue the second
-//! root is the conjugate copy `jΩ - ω`, with the same real part), and the larger real part is
-//! reported, marked as a parametric resonance for `j >= 1`.
+//! solved from either side of `s₁` for further roots of the dof, within a bounded region
+//! ([`PARTNER_REGION`]: the deflated function decays away from the roots met, and an
+//! unbounded secant ran to Re s ~ -110 1/s, several Ω away; leaving the region ends that start as not
+//! converged, `HillNotConverged`, and the next start is tried). The least-damped root found (largest real part) is reported, marked as a
+//! parametric resonance for `j >= 1` when it lies on the line. Two roots both on the line with
+//! `|Re s₂ - Re s₁| > |Im s₂ - Im s₁|` are the members of a split pair; outside a tongue the
+//! second root found is the conjugate copy `jΩ - ω` (the same real part). Any other root
+//! beside the reported one, with a comparable decay rate ([`RIVAL_RATE`]), belongs to another
+//! motion of the coupled system: the Hill route weighs only the mechanical energy and cannot
+//! tell which is the dof's, so the mode is flagged ambiguous naming that root.
 
 use super::{participation_of, secant, HillSystem, Lu};
 use crate::periodic::{branch_from_harmonics, Branch, Multiplier};
@@ -124,13 +130,54 @@ pub fn hill_mode(
     }
     let line = j * omega / 2.0;
     let roots = roots_near_line(sys, s1, line, harmonics, a, omega_ref, part[a]);
-    // The least-damped root of the dof; ties keep s1 (first).
+    let on_line = |s: c64| (s.im - line).abs() < ON_LINE * omega;
+    // The least-damped root of the dof near the line (issue 15: not the one the start led to);
+    // copies of s1 (the same real part) and ties keep s1.
+    let copy_of = |s: c64, r: c64| (s.re - r.re).abs() <= COPY_TOL * r.norm();
     let best = roots
         .iter()
         .copied()
+        .filter(|&s| !copy_of(s, s1))
         .fold(s1, |b, s| if s.re > b.re { s } else { b });
-    if (best.im - line).abs() >= ON_LINE * omega {
-        return Ok(plain(s1, &branch, part[a]));
+    // Roots beside it that are neither its split partner (both on the line, module docs) nor
+    // copies of it, with a decay rate within RIVAL_RATE of its own, belong to another motion
+    // of the coupled system: the Hill route weighs only mechanical energy, so it cannot tell
+    // which is the dof's mode, and the mode is flagged. (At 2.5-2.6 m/s on the one-SCM case a
+    // real multiplier holding only 2-26 % of the heave energy of its Floquet eigenvector sits
+    // on the line Im s = Ω beside the complex heave root; the Floquet route reports the
+    // complex one.)
+    let rival = std::iter::once(s1).chain(roots.iter().copied()).find(|&s| {
+        let partner = on_line(s) && on_line(best) && is_split_partner(best, s);
+        !partner && !copy_of(s, best) && (s.re - best.re).abs() < RIVAL_RATE * best.re.abs()
+    });
+    let flag = |mut mode: Mode| {
+        if let Some(r) = rival {
+            mode.ambiguous = true;
+            let reason = format!(
+                "root: another root of the characteristic equation, s = {:.4}{:+.4}i (ζ {:.4}), not a split partner, lies beside the least-damped one near Im s = {}Ω/2; the Hill route weighs no coil energy and cannot tell which is the {name} mode's (the Floquet route's energy shares can)",
+                r.re,
+                r.im,
+                crate::periodic::damping_factor(r),
+                j
+            );
+            mode.ambiguity = Some(match mode.ambiguity.take() {
+                Some(first) => format!("{first}; {reason}"),
+                None => reason,
+            });
+        }
+        mode
+    };
+    if !on_line(best) {
+        // A complex root: s1, or a less damped one of another motion (then flagged: s1 is
+        // its rival unless more than RIVAL_RATE apart), on its own physical branch.
+        let (s, b, share) = if best == s1 {
+            (s1, branch, part[a])
+        } else {
+            let (s, b) = physical_root(sys, best, harmonics, a, omega_ref)?;
+            (s, b, participation_of(sys, s, harmonics, omega_ref)[a])
+        };
+        let (s, mode) = plain(s, &b, share);
+        return Ok((s, flag(mode)));
     }
     // A real multiplier: on the line's principal exponent λ₀ (Im 0 or Ω/2).
     let odd = (j as i64).rem_euclid(2) == 1;
@@ -158,8 +205,39 @@ pub fn hill_mode(
         .collect();
     let b = branch_from_harmonics(lambda0, omega, &shifted, omega_ref, kind);
     let part = participation_of(sys, best, harmonics, omega_ref);
-    Ok((best, mode_from_branch(name, &b, kind, omega, part[a], 0.0)))
+    Ok((
+        best,
+        flag(mode_from_branch(name, &b, kind, omega, part[a], 0.0)),
+    ))
 }
+
+/// Relative difference of real parts `|Re s2 - Re s1| / |s1|` below which a root found by the
+/// partner search is a copy of s1 (its conjugate copy `jΩ - ω` has the same real part; the
+/// truncation moves copies by ~1e-8 relative, measured at 3.5 m/s with K = 4). Secant roots
+/// converge to ~1e-10 relative ([`super::ROOT_TOL`]).
+pub const COPY_TOL: f64 = 1e-6;
+
+/// A root of another motion near the line is a rival of the reported root `s` (the mode is
+/// flagged ambiguous) when its real part is within `RIVAL_RATE |Re s|` of it, i.e. its decay
+/// rate within a factor 2: such roots can hold much of the dof's energy (26-50 % in the
+/// Floquet eigenvectors at 2.4-2.6 m/s) or little (2 %), which the Hill route cannot tell.
+/// Roots of the mostly electrical motions decay at about `1/τ` (11 /s, twice the heave's
+/// 4-6 /s at 2.4-2.6 m/s) and fall outside. A choice, not a measured bound.
+pub const RIVAL_RATE: f64 = 1.0;
+
+/// `s2` and `s1` are the two members of a split pair (both on the line, checked by the
+/// caller): further apart along the real axis than across it
+/// (`|Re s2 - Re s1| > |Im s2 - Im s1|`; on the line `ΔIm` is the truncation's ~1e-6 Ω).
+fn is_split_partner(s1: c64, s2: c64) -> bool {
+    (s2.re - s1.re).abs() > (s2.im - s1.im).abs()
+}
+
+/// Half-extent of the region the partner search may explore, in units of its `reach`
+/// (`max(|Re s₁|, 0.05 Ω)`) along the real axis: split members lie within a few `|Re s₁|` of
+/// each other (the starts go out to one reach). Across it the search stays within `Ω/2` of the
+/// line (farther is another line's copy). An iterate outside is abandoned: the deflated
+/// function decays like `|s|^-2n` away from the roots met, and its secant can run to infinity.
+pub const PARTNER_REGION: f64 = 8.0;
 
 /// Further roots of dof `a` near the line `Im s = line`: the characteristic function deflated
 /// by `s1`, every root met so far and their conjugates, solved from [`PARTNER_STARTS`] on the
@@ -179,8 +257,16 @@ fn roots_near_line(
     let mut met: Vec<c64> = vec![s1, s1.conj()];
     let mut found: Vec<c64> = Vec::new();
     let reach = s1.re.abs().max(0.05 * sys.omega);
+    let inside = |x: c64| {
+        (x.re - s1.re).abs() <= PARTNER_REGION * reach && (x.im - line).abs() <= 0.5 * sys.omega
+    };
     for side in PARTNER_STARTS {
         let deflated = |x: c64| {
+            // Outside the region (or not finite): NaN, which ends the secant with
+            // `HillNotConverged` before the system is evaluated there.
+            if !inside(x) {
+                return (c64::new(f64::NAN, f64::NAN), f64::NAN);
+            }
             let (mut f, mut scale) = sys.characteristic(x, harmonics);
             for r in &met {
                 let d = x - r;
