@@ -456,7 +456,8 @@ fn points_without_a_damping_factor_stay_in_the_table() {
         .collect();
     assert_eq!(slow.len(), 3);
     for l in &slow {
-        assert!(l.contains(",no_equilibrium,lift "), "{l}");
+        // Outcome, then the empty route-check columns and note, then the message.
+        assert!(l.contains(",no_equilibrium,,,,,lift "), "{l}");
         assert_eq!(l.split(',').nth(6), Some(""), "no ζ: {l}");
     }
     assert_eq!(
@@ -528,5 +529,168 @@ fn bad_grids_exit_2_naming_the_field_and_value_without_output() {
         assert!(err.contains(want), "{args:?}: expected `{want}` in `{err}`");
         assert!(!err.contains("panicked"));
         assert!(!target.exists(), "{args:?}: output written for a bad grid");
+    }
+}
+
+/// `map --method both` (issue 15): every point by Floquet and Hill, the Hill ζ, their
+/// difference and `routes_differ` per point, the reason in `note`, the outcome tag of the
+/// least-damped mode, and the same files from two shards merged and from a resumed run.
+///
+/// Grid: 2.5 and 3 m/s on 0.5 m and 1.2 m coils. Measured (examples/route_agreement.rs): on
+/// 0.5 m coils both routes report the parametric resonance at 2.5 m/s (ζ 0.129264, Floquet
+/// and Hill within 1.1e-7, both flagged ambiguous) and agree to 2e-9 at 3 m/s; on 1.2 m coils
+/// 2.5 m/s differs (both modes ambiguous) and 3 m/s differs with both routes at the split pair
+/// 3.4615 Hz = 3Ω/2 but different members (Floquet takes the more damped one, modes.rs).
+#[test]
+fn a_map_by_both_routes_marks_where_they_differ_and_merges_like_one_run() {
+    let grid = [
+        "--speeds",
+        "2.5,3",
+        "--vary",
+        "guideway.coil_length_m=0.5,1.2",
+        "--method",
+        "both",
+    ];
+    let root = tempfile::tempdir().unwrap();
+    let one = root.path().join("one");
+    let map = |extra: &[&str], out: &Path| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_maglev-damping"));
+        c.arg("map").args(grid).args(extra).arg("--out").arg(out);
+        run_ok(&mut c)
+    };
+    let out = map(&[], &one);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("differ by more than 1e-6 (or one has no modes) at 2 of 4 points"),
+        "{err}"
+    );
+    assert!(
+        err.contains("routes differ at 3 m/s, guideway.coil_length_m = 1.2"),
+        "{err}"
+    );
+    let text = std::fs::read_to_string(one.join("map.csv")).unwrap();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 4);
+    let num = |r: &csv::StringRecord, c: &str| r[col(c)].parse::<f64>().unwrap();
+    for r in &rows {
+        // The difference column is the two ζ columns' difference, and the flag follows it.
+        let d = (num(r, "zeta") - num(r, "zeta_hill")).abs();
+        assert_eq!(num(r, "route_difference"), d, "{r:?}");
+        let differ = &r[col("routes_differ")];
+        assert_eq!(differ == "yes", d > 1e-6, "{r:?}");
+        if differ == "yes" {
+            assert!(
+                r[col("note")].contains("routes differ: |ζ_Floquet - ζ_Hill|"),
+                "{r:?}"
+            );
+        }
+        // A flagged mode carries its reason.
+        if &r[col("ambiguous")] == "yes" {
+            assert!(!r[col("note")].is_empty(), "{r:?}");
+        }
+    }
+    // 2.5 m/s, 0.5 m coils: the parametric resonance at Ω = 4.1667 Hz on both routes.
+    assert_eq!(&rows[0][col("outcome")], "parametric_resonance");
+    assert!(
+        (num(&rows[0], "zeta") - 0.129264).abs() < 1e-5,
+        "{:?}",
+        rows[0]
+    );
+    assert!((num(&rows[0], "frequency_hz") - 2.5 / 0.6).abs() < 1e-9);
+    assert_eq!(&rows[0][col("routes_differ")], "no");
+    assert_eq!(&rows[1][col("routes_differ")], "no");
+    // 3 m/s, 1.2 m coils: the split pair's members differ, and the note says so.
+    assert_eq!(&rows[3][col("routes_differ")], "yes");
+    assert!(
+        rows[3][col("note")].contains("different members"),
+        "{:?}",
+        rows[3]
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(one.join("map.json")).unwrap()).unwrap();
+    assert_eq!(json["method"], "both");
+    assert_eq!(json["route_agreement"], 1e-6);
+    assert_eq!(json["routes_differ"], serde_json::json!([2, 3]));
+    assert_eq!(json["points"][3]["routes_differ"], true);
+
+    // Two shards merged, and a resumed run after a journal cut to its first row, give the
+    // same files (the new columns go through the journal and back bit for bit).
+    let files = |dir: &Path| -> Vec<Vec<u8>> {
+        ["map.csv", "map.json", "critical.csv"]
+            .iter()
+            .map(|f| std::fs::read(dir.join(f)).unwrap())
+            .collect()
+    };
+    let shards: Vec<PathBuf> = (1..=2).map(|i| root.path().join(format!("s{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        map(&["--shard", &format!("{}/2", i + 1)], dir);
+    }
+    let merged = root.path().join("merged");
+    let out = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .arg("merge")
+        .args(&shards)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        files(&merged) == files(&one),
+        "merged shards differ from one run"
+    );
+    let resumed = root.path().join("resumed");
+    map(&[], &resumed);
+    let journal = resumed.join("points.partial.csv");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let kept: Vec<&str> = text.lines().take(3).collect();
+    std::fs::write(&journal, kept.join("\n") + "\n").unwrap();
+    for f in ["map.csv", "map.json"] {
+        std::fs::remove_file(resumed.join(f)).unwrap();
+    }
+    let out = map(&["--resume"], &resumed);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("1 already done, 3 to compute"), "{err}");
+    assert!(
+        files(&resumed) == files(&one),
+        "the resumed run differs from one run"
+    );
+}
+
+/// The Hill route handles one coil row with the centre of mass at the body origin: a map by
+/// it (`hill` or `both`) of another case is refused before any output, naming the field.
+#[test]
+fn a_map_by_the_hill_route_of_a_two_row_case_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    for method in ["hill", "both"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .args([
+                "map",
+                "cases/two-row-vehicle.toml",
+                "--speeds",
+                "10",
+                "--vary",
+            ])
+            .arg("vehicle.mass_kg=12000")
+            .args(["--method", method, "--out"])
+            .arg(&out_dir)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{method}: {err}");
+        assert!(
+            err.contains(&format!("--method {method} is not allowed"))
+                && err.contains("guideway.rows_y_m"),
+            "{err}"
+        );
+        assert!(!out_dir.exists(), "{method}: output written");
     }
 }

@@ -1,6 +1,8 @@
 //! `maglev-damping map [CASE] --speeds A:B:STEP --vary FIELD=A:B:STEP [--vary ...]
-//! [--method floquet|hill] [--cut VALUE] [--shard I/N] [--resume] [--out DIR] [--json]`:
+//! [--method floquet|hill|both] [--cut VALUE] [--shard I/N] [--resume] [--out DIR] [--json]`:
 //! the least-damped ζ over speed × case fields, in parallel, journalled, resumable, shardable.
+//! `--method both` computes every point by Floquet and Hill and marks the points where they
+//! differ (`routes_differ`, the reason in `note`, listed on stderr).
 
 use super::args::{load_case, out_dir, parse_speeds};
 use super::AppError;
@@ -9,11 +11,11 @@ use maglev_damping::case::Case;
 use maglev_damping::figures::map::{cut_index, other_combinations, zeta_cut, zeta_map};
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_atomic, CsvTable, CsvValue};
-use maglev_damping::stability::curve::Method;
+use maglev_damping::stability::curve::ROUTE_AGREEMENT;
 use maglev_damping::sweep::{
     build_models, check_vary_texts, critical_speeds_of_map, field_value, parse_range, prepare_run,
-    run_points, write_manifest, Axis, CriticalSpeed, GridSpec, PointRow, Shard, ShardManifest,
-    SweepError, SYNC_INTERVAL,
+    run_points, write_manifest, Axis, CriticalSpeed, GridSpec, MapMethod, PointRow, Shard,
+    ShardManifest, SweepError, SYNC_INTERVAL,
 };
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -33,9 +35,9 @@ pub struct MapArgs {
     /// `magnets.pole_pitch_m=1.6:2.0:0.1`; repeat for more fields (the first is the heat map's y axis).
     #[arg(long, value_name = "FIELD=A:B:STEP", required = true)]
     vary: Vec<String>,
-    /// Eigenvalue route.
-    #[arg(long, value_enum, default_value_t = MapMethod::Floquet)]
-    method: MapMethod,
+    /// Eigenvalue route; `both`: Floquet, every point checked against Hill (routes_differ).
+    #[arg(long, value_enum, default_value_t = MethodArg::Floquet)]
+    method: MethodArg,
     /// Value of the first varied field for the ζ-against-speed cut (nearest grid value);
     /// default: the case's own value if in range, else the middle value.
     #[arg(long, allow_negative_numbers = true)]
@@ -55,9 +57,10 @@ pub struct MapArgs {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum MapMethod {
+enum MethodArg {
     Floquet,
     Hill,
+    Both,
 }
 
 /// A sweep error as a command error: bad input exits 2, failed writes 1.
@@ -120,8 +123,9 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
         .map(|v| parse_vary(v))
         .collect::<Result<Vec<_>, _>>()?;
     let method = match a.method {
-        MapMethod::Floquet => Method::Floquet,
-        MapMethod::Hill => Method::Hill,
+        MethodArg::Floquet => MapMethod::Floquet,
+        MethodArg::Hill => MapMethod::Hill,
+        MethodArg::Both => MapMethod::Both,
     };
     let shard = a
         .shard
@@ -131,6 +135,7 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
     let spec = GridSpec::new(case.clone(), method, speeds, vary).map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
     check_work(&spec, &cases)?;
+    check_hill(&spec, &cases)?;
     let cut = resolve_cut(&spec, a.cut)?;
     Ok(MapPlan {
         case,
@@ -153,6 +158,32 @@ pub(super) fn check_work(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError
                 .map(|(a, v)| format!("{} = {v}", a.field))
                 .collect();
             return Err(AppError::Input(format!("--vary {}: {m}", at.join(", "))));
+        }
+    }
+    Ok(())
+}
+
+/// The Hill route handles one coil row with the centre of mass at the body origin: a map by it
+/// (`hill`, `both`) of a combination outside that is refused naming the field and the value
+/// (as `stability --method hill` is), rather than filled with failed points.
+pub(super) fn check_hill(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
+    if !spec.method.uses_hill() {
+        return Ok(());
+    }
+    let method = spec.method.name();
+    for case in cases {
+        let rows = &case.guideway.rows_y_m;
+        if rows.len() > 1 {
+            return Err(AppError::Input(format!(
+                "--method {method} is not allowed for a case with {} coil rows (guideway.rows_y_m = {rows:?}): the Hill route handles one row; use --method floquet",
+                rows.len()
+            )));
+        }
+        let c = case.vehicle.center_of_mass_m;
+        if c != [0.0; 3] {
+            return Err(AppError::Input(format!(
+                "--method {method} is not allowed with vehicle.center_of_mass_m = {c:?}: the Hill route needs the centre of mass at the body origin; use --method floquet"
+            )));
         }
     }
     Ok(())
@@ -299,6 +330,30 @@ struct MapJson<'a> {
     vary: &'a [Axis],
     points: &'a [PointRow],
     critical_speeds: &'a [CriticalSpeed],
+    /// Maps by both routes: the agreement tolerance of `routes_differ`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    route_agreement: Option<f64>,
+    /// Maps by both routes: the largest |ζ_Floquet - ζ_Hill| over the points.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_route_difference: Option<f64>,
+    /// Maps by both routes: the indices of the points where the routes differ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    routes_differ: Option<Vec<usize>>,
+}
+
+/// Most points listed one by one on stderr where the routes differ (the rest are counted; all
+/// are in map.csv and map.json).
+const LISTED_DIFFERENCES: usize = 20;
+
+/// `speed, field = value, ...` of a row.
+fn point_label(spec: &GridSpec, row: &PointRow) -> String {
+    let fields: Vec<String> = spec
+        .vary
+        .iter()
+        .zip(&row.values)
+        .map(|(a, v)| format!("{} = {v}", a.field))
+        .collect();
+    format!("{} m/s, {}", row.speed_m_s, fields.join(", "))
 }
 
 /// Writes the tables and figures of a complete map (`rows` ordered by point index) into `dir`:
@@ -334,14 +389,25 @@ pub(super) fn write_map(
         crit.push(row);
     }
     crit.write(&dir.join("critical.csv"))?;
-    let method = format!("{:?}", spec.method).to_lowercase();
+    let both = spec.method.check().is_some();
+    let differ: Vec<&PointRow> = rows
+        .iter()
+        .filter(|r| r.routes_differ == Some(true))
+        .collect();
+    let max_difference = rows
+        .iter()
+        .filter_map(|r| r.route_difference)
+        .fold(0.0, f64::max);
     let summary = MapJson {
         case: &spec.case.name,
-        method: &method,
+        method: spec.method.name(),
         speeds_m_s: &spec.speeds_m_s,
         vary: &spec.vary,
         points: rows,
         critical_speeds: &critical,
+        route_agreement: both.then_some(ROUTE_AGREEMENT),
+        max_route_difference: both.then_some(max_difference),
+        routes_differ: both.then(|| differ.iter().map(|r| r.index).collect()),
     };
     let mut json = serde_json::to_string_pretty(&summary).map_err(|e| {
         AppError::Output(format!(
@@ -366,11 +432,31 @@ pub(super) fn write_map(
         .map(|c| format!("{:.3}", c.speed_m_s))
         .collect();
     let no_result = rows.iter().filter(|r| r.zeta.is_none()).count();
-    let summary = format!(
+    let mut summary = format!(
         "map: {} points ({no_result} without a damping factor); critical speeds [{}] m/s",
         rows.len(),
         list.join(", "),
     );
+    if both {
+        summary.push_str(&format!(
+            "\nmap: Floquet and Hill differ by more than {ROUTE_AGREEMENT:e} (or one has no modes) at {} of {} points; largest |ζ_Floquet - ζ_Hill| {max_difference:.2e}",
+            differ.len(),
+            rows.len()
+        ));
+        for r in differ.iter().take(LISTED_DIFFERENCES) {
+            summary.push_str(&format!(
+                "\nroutes differ at {}: {}",
+                point_label(spec, r),
+                r.note
+            ));
+        }
+        if differ.len() > LISTED_DIFFERENCES {
+            summary.push_str(&format!(
+                "\n... and {} more (routes_differ in map.csv)",
+                differ.len() - LISTED_DIFFERENCES
+            ));
+        }
+    }
     Ok(WrittenMap { json, summary })
 }
 

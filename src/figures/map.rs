@@ -3,7 +3,9 @@
 //!
 //! With more than one varied field, one heat map is drawn per combination of the other fields
 //! (`others`: their value indices), and the cut has one line per such combination. Points
-//! without a damping factor are NaN: grey hatched cells, gaps in the cut's lines.
+//! without a damping factor are NaN: grey hatched cells, gaps in the cut's lines. Points whose
+//! least-damped mode is a parametric resonance, and points flagged (an ambiguous mode, or the
+//! routes of a map by both routes differing), are marked on the heat map.
 
 use crate::report::{Heatmap, LineChart, Series, SeriesKind};
 use crate::sweep::{CriticalSpeed, GridSpec, PointRow};
@@ -11,6 +13,53 @@ use crate::sweep::{CriticalSpeed, GridSpec, PointRow};
 /// Palette index of the critical-speed overlay (bluish green: distinct from the black contour
 /// and from both ends of the diverging colour map).
 const CRITICAL_COLOR: usize = 2;
+/// Palette index of the parametric-resonance markers (reddish purple).
+pub const PARAMETRIC_COLOR: usize = 3;
+/// Palette index of the flagged-point markers (black: on both ends of the colour map).
+pub const FLAGGED_COLOR: usize = 6;
+
+/// How a point is marked on a heat map, the most serious first: flagged (an ambiguous mode or
+/// routes that differ: the reason is in the row's `note`), then parametric resonance (the
+/// least-damped mode's pair has split at `jΩ/2`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PointMark {
+    /// Ambiguous, or the routes differ.
+    Flagged,
+    /// A parametric resonance or instability, not flagged.
+    Parametric,
+}
+
+impl PointMark {
+    /// The mark of `row`, if any.
+    pub fn of(row: &PointRow) -> Option<PointMark> {
+        if row.ambiguous == Some(true) || row.routes_differ == Some(true) {
+            Some(PointMark::Flagged)
+        } else if row.outcome.is_parametric() {
+            Some(PointMark::Parametric)
+        } else {
+            None
+        }
+    }
+}
+
+/// Marker series of the flagged and the parametric-resonance points of `rows` (each point in
+/// one series, [`PointMark`]) at (speed, `y(row)`); empty series are left out.
+pub fn mark_series(rows: &[&PointRow], y: impl Fn(&PointRow) -> f64) -> Vec<Series> {
+    [
+        (PointMark::Parametric, "parametric", PARAMETRIC_COLOR),
+        (PointMark::Flagged, "flagged", FLAGGED_COLOR),
+    ]
+    .into_iter()
+    .filter_map(|(mark, name, color)| {
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| PointMark::of(r) == Some(mark))
+            .map(|r| (r.speed_m_s, y(r)))
+            .collect();
+        (!pts.is_empty()).then(|| Series::markers(name, pts).with_color(color))
+    })
+    .collect()
+}
 
 /// Combination index of first-axis value `i` with the other axes at `others`.
 fn combo(spec: &GridSpec, i: usize, others: &[usize]) -> usize {
@@ -104,7 +153,19 @@ fn critical_series(spec: &GridSpec, critical: &[CriticalSpeed], others: &[usize]
         .collect()
 }
 
-/// The ζ heat map over speed × first field, other axes at `others`.
+/// The rows of the heat map with the other axes at `others`.
+fn map_rows<'a>(spec: &GridSpec, rows: &'a [PointRow], others: &[usize]) -> Vec<&'a PointRow> {
+    let nv = spec.speeds_m_s.len();
+    (0..spec.vary[0].values.len())
+        .flat_map(|i| {
+            let c = combo(spec, i, others);
+            rows[c * nv..(c + 1) * nv].iter()
+        })
+        .collect()
+}
+
+/// The ζ heat map over speed × first field, other axes at `others`, with the flagged and
+/// parametric-resonance points marked ([`mark_series`]).
 pub fn zeta_map(
     spec: &GridSpec,
     rows: &[PointRow],
@@ -113,10 +174,13 @@ pub fn zeta_map(
 ) -> Heatmap {
     let rest = others_label(spec, others);
     let sep = if rest.is_empty() { "" } else { ", " };
+    let mut overlays = critical_series(spec, critical, others);
+    overlays.extend(mark_series(&map_rows(spec, rows, others), |r| r.values[0]));
     Heatmap {
         title: format!(
-            "Damping factor of the least-damped mode, {} ({:?}){sep}{rest}",
-            spec.case.name, spec.method
+            "Damping factor of the least-damped mode, {} ({}){sep}{rest}",
+            spec.case.name,
+            spec.method.label()
         ),
         x_label: "speed v (m/s)".into(),
         y_label: field_label(&spec.vary[0].field),
@@ -126,7 +190,74 @@ pub fn zeta_map(
         z: zeta_grid(spec, rows, others),
         contour_level: Some(0.0),
         contour_label: "ζ = 0 (grid interpolation)".into(),
-        overlays: critical_series(spec, critical, others),
+        overlays,
+    }
+}
+
+/// Palette indices of the lines heave frequency = `jΩ/2`, `j = 1, 2` (vermillion, orange: both
+/// stand out on the blue, damped side of the colour map where the tongues lie).
+const RESONANCE_COLORS: [usize; 2] = [1, 4];
+
+/// Where the least-damped mode's frequency `f` equals `j Ω/2 = j v / (2p)` along the speed axis
+/// of each first-axis value `i` (coil pitch `pitches[i]`; one varied field): scanning down from
+/// the highest speed (where `f < jΩ/2`), the first grid speed where `g = f - j v / (2p)` is no
+/// longer negative, interpolated linearly with the speed before it (inside a tongue the
+/// frequency is exactly `jΩ/2`, `g = 0`: the line then runs along the tongue's upper edge).
+/// Points without modes are skipped; a value without a crossing gives NaN (a gap in the line).
+/// Returns (speed, first-axis value) per value.
+pub fn resonance_line(
+    spec: &GridSpec,
+    rows: &[PointRow],
+    pitches: &[f64],
+    j: u32,
+) -> Vec<(f64, f64)> {
+    let nv = spec.speeds_m_s.len();
+    spec.vary[0]
+        .values
+        .iter()
+        .zip(pitches)
+        .enumerate()
+        .map(|(i, (&y, &p))| {
+            let g: Vec<(f64, f64)> = rows[i * nv..(i + 1) * nv]
+                .iter()
+                .filter_map(|r| {
+                    let f = r.frequency_hz?;
+                    Some((r.speed_m_s, f - f64::from(j) * r.speed_m_s / (2.0 * p)))
+                })
+                .collect();
+            let crossing = g.windows(2).rev().find_map(|w| {
+                let ((v0, g0), (v1, g1)) = (w[0], w[1]);
+                (g1 < 0.0 && g0 >= 0.0).then(|| v1 - g1 * (v1 - v0) / (g1 - g0))
+            });
+            (crossing.unwrap_or(f64::NAN), y)
+        })
+        .collect()
+}
+
+/// The ζ heat map of a map over speed × one field that moves the coil pitch (`pitches[i]` at
+/// first-axis value `i`): the ζ = 0 contour, the lines where the heave frequency equals `Ω/2`
+/// and `Ω` ([`resonance_line`]), and the flagged and parametric-resonance points.
+pub fn resonance_map(spec: &GridSpec, rows: &[PointRow], pitches: &[f64], title: &str) -> Heatmap {
+    let mut overlays: Vec<Series> = [(1, "f = Ω/2"), (2, "f = Ω")]
+        .into_iter()
+        .zip(RESONANCE_COLORS)
+        .map(|((j, name), color)| {
+            Series::line(name, resonance_line(spec, rows, pitches, j)).with_color(color)
+        })
+        .collect();
+    let all: Vec<&PointRow> = rows.iter().collect();
+    overlays.extend(mark_series(&all, |r| r.values[0]));
+    Heatmap {
+        title: title.into(),
+        x_label: "speed v (m/s)".into(),
+        y_label: field_label(&spec.vary[0].field),
+        colorbar_label: "ζ (-)".into(),
+        x: spec.speeds_m_s.clone(),
+        y: spec.vary[0].values.clone(),
+        z: zeta_grid(spec, rows, &[]),
+        contour_level: Some(0.0),
+        contour_label: "ζ = 0".into(),
+        overlays,
     }
 }
 
@@ -140,8 +271,11 @@ pub fn zeta_cut(
 ) -> LineChart {
     let axis = &spec.vary[0];
     let title = format!(
-        "Damping factor against speed, {} ({:?}), {} = {}",
-        spec.case.name, spec.method, axis.field, axis.values[cut]
+        "Damping factor against speed, {} ({}), {} = {}",
+        spec.case.name,
+        spec.method.label(),
+        axis.field,
+        axis.values[cut]
     );
     let mut chart = LineChart::new(title, "speed v (m/s)", "damping factor ζ (-)");
     let mut roots = Vec::new();

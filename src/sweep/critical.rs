@@ -49,7 +49,7 @@ fn as_stability_point(row: &PointRow, spec: &GridSpec) -> StabilityPoint {
         speed_m_s: row.speed_m_s,
         gap_m: row.gap_m,
         quasi_static_hz: row.quasi_static_hz,
-        method: spec.method,
+        method: spec.method.primary(),
         liouville_residual: None,
         outcome,
     }
@@ -79,7 +79,7 @@ pub fn critical_speeds_of_map(
             let model = Maglev::from_case(case);
             let range = (case.operating.gap_min_m, case.operating.gap_max_m);
             let values = spec.combo_values(combo);
-            let mut speeds = critical_speeds(&model, &points, range, spec.method);
+            let mut speeds = critical_speeds(&model, &points, range, spec.method.primary());
             speeds.sort_by(f64::total_cmp);
             let at = |(branch, speed_m_s)| CriticalSpeed {
                 combo,

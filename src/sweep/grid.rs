@@ -26,15 +26,77 @@ pub struct Axis {
     pub values: Vec<f64>,
 }
 
+/// The route or routes of a map: one eigenvalue route, or the Floquet route checked point by
+/// point against the Hill route (`both`: the table's ζ is Floquet's, with Hill's ζ beside it and
+/// the points where they differ by more than
+/// [`ROUTE_AGREEMENT`](crate::stability::curve::ROUTE_AGREEMENT) marked).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapMethod {
+    /// The Floquet route.
+    Floquet,
+    /// The Hill route.
+    Hill,
+    /// The Floquet route, checked against the Hill route.
+    Both,
+}
+
+impl MapMethod {
+    /// The route whose ζ fills the table, the figures and the critical speeds.
+    pub fn primary(self) -> Method {
+        match self {
+            MapMethod::Floquet | MapMethod::Both => Method::Floquet,
+            MapMethod::Hill => Method::Hill,
+        }
+    }
+
+    /// The route every point is checked against, if any.
+    pub fn check(self) -> Option<Method> {
+        (self == MapMethod::Both).then_some(Method::Hill)
+    }
+
+    /// The name in `grid.toml`, `map.json` and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            MapMethod::Floquet => "floquet",
+            MapMethod::Hill => "hill",
+            MapMethod::Both => "both",
+        }
+    }
+
+    /// The name in figure titles.
+    pub fn label(self) -> &'static str {
+        match self {
+            MapMethod::Floquet => "Floquet",
+            MapMethod::Hill => "Hill",
+            MapMethod::Both => "Floquet, checked by Hill",
+        }
+    }
+
+    /// Whether the Hill route is used (it handles one coil row with the centre of mass at the
+    /// body origin only).
+    pub fn uses_hill(self) -> bool {
+        self != MapMethod::Floquet
+    }
+}
+
+impl From<Method> for MapMethod {
+    fn from(m: Method) -> MapMethod {
+        match m {
+            Method::Floquet => MapMethod::Floquet,
+            Method::Hill => MapMethod::Hill,
+        }
+    }
+}
+
 /// Everything that determines a map's numbers.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GridSpec {
     /// Format version of the spec file.
     pub version: u32,
-    /// Eigenvalue route.
+    /// Eigenvalue route(s).
     #[serde(with = "method_name")]
-    pub method: Method,
+    pub method: MapMethod,
     /// Speeds (m/s), strictly increasing.
     pub speeds_m_s: Vec<f64>,
     /// Varied fields; the first is the heat map's y axis, the last runs fastest in the index.
@@ -44,24 +106,21 @@ pub struct GridSpec {
 }
 
 mod method_name {
-    use crate::stability::curve::Method;
+    use super::MapMethod;
     use serde::{Deserialize, Deserializer, Serializer};
 
-    pub fn serialize<S: Serializer>(m: &Method, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(match m {
-            Method::Floquet => "floquet",
-            Method::Hill => "hill",
-        })
+    pub fn serialize<S: Serializer>(m: &MapMethod, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(m.name())
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Method, D::Error> {
-        match String::deserialize(d)?.as_str() {
-            "floquet" => Ok(Method::Floquet),
-            "hill" => Ok(Method::Hill),
-            other => Err(serde::de::Error::custom(format!(
-                "unknown method `{other}` (floquet or hill)"
-            ))),
-        }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<MapMethod, D::Error> {
+        let text = String::deserialize(d)?;
+        [MapMethod::Floquet, MapMethod::Hill, MapMethod::Both]
+            .into_iter()
+            .find(|m| m.name() == text)
+            .ok_or_else(|| {
+                serde::de::Error::custom(format!("unknown method `{text}` (floquet, hill or both)"))
+            })
     }
 }
 
@@ -161,10 +220,11 @@ impl GridSpec {
     /// are checked by [`GridSpec::cases`].
     pub fn new(
         case: Case,
-        method: Method,
+        method: impl Into<MapMethod>,
         speeds_m_s: Vec<f64>,
         vary: Vec<Axis>,
     ) -> Result<GridSpec, SweepError> {
+        let method = method.into();
         let ascending = |v: &[f64]| {
             !v.is_empty() && v.iter().all(|x| x.is_finite()) && v.windows(2).all(|w| w[1] > w[0])
         };
@@ -312,7 +372,11 @@ impl GridSpec {
         }
         let fields = |s: &GridSpec| s.vary.iter().map(|a| a.field.clone()).collect::<Vec<_>>();
         Some(if self.method != other.method {
-            format!("method {:?} differs from {:?}", other.method, self.method)
+            format!(
+                "method {} differs from {}",
+                other.method.name(),
+                self.method.name()
+            )
         } else if self.speeds_m_s != other.speeds_m_s {
             "the speeds differ".into()
         } else if fields(self) != fields(other) {

@@ -6,10 +6,10 @@
 //! most the rows of the last two intervals, which `--resume` recomputes. (A sync after every point
 //! cost ~30 % of a Hill map's wall time at ~400 points/s.)
 //!
-//! Format (version [`JOURNAL_VERSION`]), written and read by the `csv` crate (so a field with a
+//! Format (version [`JOURNAL_VERSION`]; 3 added the route-check columns and the note), written and read by the `csv` crate (so a field with a
 //! comma, a quote or a line break reads back as written):
 //!
-//! 1. `# maglev-damping map journal, format 2, grid <crc32>`: the CRC-32 of the grid spec
+//! 1. `# maglev-damping map journal, format 3, grid <crc32>`: the CRC-32 of the grid spec
 //!    (`grid.toml`, which holds the whole base case), so a journal of another grid or case is
 //!    recognised even when copied next to a foreign `grid.toml`;
 //! 2. the column header ([`PointRow::header`] and `row_crc32`);
@@ -86,7 +86,7 @@ impl Journal {
 }
 
 /// Format version of the journal.
-pub const JOURNAL_VERSION: u32 = 2;
+pub const JOURNAL_VERSION: u32 = 3;
 
 /// Name of the checksum column.
 const CRC_COLUMN: &str = "row_crc32";
@@ -384,6 +384,14 @@ mod tests {
                     } else {
                         OutcomeTag::NoEquilibrium
                     },
+                    zeta_hill: modes.then_some(0.0293 - i as f64 * 0.011 / 3.0 + 1e-9),
+                    route_difference: modes.then_some(1e-9),
+                    routes_differ: modes.then_some(i % 3 == 0),
+                    note: if modes && i % 2 == 0 {
+                        format!("runner-up harmonic, \"k = -1\" ({i})")
+                    } else {
+                        String::new()
+                    },
                     message: if modes {
                         String::new()
                     } else {
@@ -501,6 +509,16 @@ mod tests {
         let (line, msg) = parse_journal(text.as_bytes(), &s, Shard::WHOLE).unwrap_err();
         assert_eq!(line, 1);
         assert!(msg.contains("not the journal of this grid"), "{msg}");
+        // A journal of the same grid written by the previous format (2: no route-check
+        // columns) is refused at its first line, not read as damaged rows.
+        let previous = journal(&s, &rows(&s)).replacen(
+            &format!("format {JOURNAL_VERSION},"),
+            &format!("format {},", JOURNAL_VERSION - 1),
+            1,
+        );
+        let (line, msg) = parse_journal(previous.as_bytes(), &s, Shard::WHOLE).unwrap_err();
+        assert_eq!(line, 1);
+        assert!(msg.contains("another program version"), "{msg}");
         let old = "index,speed_m_s,magnets.pole_pitch_m,gap_m\n";
         assert_eq!(
             parse_journal(old.as_bytes(), &s, Shard::WHOLE)

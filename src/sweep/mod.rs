@@ -41,7 +41,8 @@ pub use critical::{
     critical_speeds_of_map, grid_zero_crossings, CriticalSpeed, GRID_INTERPOLATION_POINTS,
 };
 pub use grid::{
-    check_vary_texts, field_value, parse_range, range_len, read_spec, Axis, GridSpec, MAX_POINTS,
+    check_vary_texts, field_value, parse_range, range_len, read_spec, Axis, GridSpec, MapMethod,
+    MAX_POINTS,
 };
 pub use journal::{
     journal_line, parse_journal, prepare_run, read_journal, Journal, JournalRead, JOURNAL_FILE,

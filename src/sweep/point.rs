@@ -1,24 +1,39 @@
 //! One grid point: its computation and its row in the tables.
 //!
 //! A row holds the inputs (index, speed, field values), the equilibrium gap, the least-damped
-//! mode (dof, ζ, frequency, Re λ, ambiguity) and the outcome. Points without a damping factor
-//! (no equilibrium, numerical failure) keep their row with empty mode fields and a message.
+//! mode (dof, ζ, frequency, Re λ, ambiguity) and the outcome, tagged as the `stability` command
+//! tags a mode (`parametric_resonance`, `static_instability`, ...). `note` says why a mode is
+//! ambiguous. A map computed by both routes (`--method both`) holds the Floquet mode, the Hill
+//! route's ζ, their difference and `routes_differ` (difference above
+//! [`ROUTE_AGREEMENT`](crate::stability::curve::ROUTE_AGREEMENT), or one route without modes,
+//! as [`route_differences`] decides for `stability --method both`), the reason in `note`.
+//! Points without a damping factor (no equilibrium, numerical failure) keep their row with
+//! empty mode fields and a message.
 
 use super::grid::GridSpec;
 use crate::case::Case;
 use crate::model::Maglev;
 use crate::report::csv::format_f64;
 use crate::report::CsvValue;
-use crate::stability::curve::{stability_point, Outcome, StabilityPoint};
+use crate::stability::curve::{
+    route_differences, stability_point, Method, Outcome, StabilityPoint,
+};
 use serde::Serialize;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// What a point produced.
+/// What a point produced: for a point with modes, the tag of its least-damped mode
+/// ([`crate::stability::modes::Mode::tag`], as in the `stability` table).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OutcomeTag {
-    /// Modes were computed; the row holds the least-damped one.
+    /// Modes were computed; the row holds the least-damped one, an ordinary mode.
     Modes,
+    /// The least-damped mode is a real growing exponent (ζ = -1).
+    StaticInstability,
+    /// The least-damped mode's pair has split at `jΩ/2` and decays (`|μ| < 1`).
+    ParametricResonance,
+    /// The same, growing (`|μ| > 1`).
+    ParametricInstability,
     /// No equilibrium gap in the case's range.
     NoEquilibrium,
     /// A numerical failure.
@@ -26,23 +41,42 @@ pub enum OutcomeTag {
 }
 
 impl OutcomeTag {
+    const ALL: [OutcomeTag; 6] = [
+        OutcomeTag::Modes,
+        OutcomeTag::StaticInstability,
+        OutcomeTag::ParametricResonance,
+        OutcomeTag::ParametricInstability,
+        OutcomeTag::NoEquilibrium,
+        OutcomeTag::Failed,
+    ];
+
     /// The name used in tables.
     pub fn name(self) -> &'static str {
         match self {
             OutcomeTag::Modes => "modes",
+            OutcomeTag::StaticInstability => "static_instability",
+            OutcomeTag::ParametricResonance => "parametric_resonance",
+            OutcomeTag::ParametricInstability => "parametric_instability",
             OutcomeTag::NoEquilibrium => "no_equilibrium",
             OutcomeTag::Failed => "failed",
         }
     }
 
     fn parse(s: &str) -> Option<OutcomeTag> {
-        [
-            OutcomeTag::Modes,
-            OutcomeTag::NoEquilibrium,
-            OutcomeTag::Failed,
-        ]
-        .into_iter()
-        .find(|t| t.name() == s)
+        Self::ALL.into_iter().find(|t| t.name() == s)
+    }
+
+    /// The point has a damping factor (modes of any kind).
+    pub fn has_modes(self) -> bool {
+        !matches!(self, OutcomeTag::NoEquilibrium | OutcomeTag::Failed)
+    }
+
+    /// A parametric resonance or instability.
+    pub fn is_parametric(self) -> bool {
+        matches!(
+            self,
+            OutcomeTag::ParametricResonance | OutcomeTag::ParametricInstability
+        )
     }
 }
 
@@ -71,12 +105,21 @@ pub struct PointRow {
     pub ambiguous: Option<bool>,
     /// What the point produced.
     pub outcome: OutcomeTag,
+    /// Maps by both routes: the Hill route's least-damped ζ.
+    pub zeta_hill: Option<f64>,
+    /// Maps by both routes: `|ζ - ζ_hill|` when both routes have modes.
+    pub route_difference: Option<f64>,
+    /// Maps by both routes: the routes differ (by more than `ROUTE_AGREEMENT`, or one has no
+    /// modes).
+    pub routes_differ: Option<bool>,
+    /// Why the mode is ambiguous, and why the routes differ; empty otherwise; one line.
+    pub note: String,
     /// Why there is no damping factor (empty for modes); one line.
     pub message: String,
 }
 
 /// Columns of the fixed part after the field values.
-const RESULT_COLUMNS: [&str; 9] = [
+const RESULT_COLUMNS: [&str; 13] = [
     "gap_m",
     "quasi_static_hz",
     "mode",
@@ -85,32 +128,64 @@ const RESULT_COLUMNS: [&str; 9] = [
     "exponent_re",
     "ambiguous",
     "outcome",
+    "zeta_hill",
+    "route_difference",
+    "routes_differ",
+    "note",
     "message",
 ];
 
-/// Computes point `index` of `spec` with `model` built from `case` (the point's case). A panic
-/// inside the numerics becomes a `failed` outcome rather than ending the run.
+/// `yes`/`no` of a flag in the tables.
+fn yes_no(flag: Option<bool>) -> CsvValue {
+    flag.map(|a| if a { "yes" } else { "no" }).into()
+}
+
+/// A flag read back from `yes`/`no`/empty.
+fn parse_yes_no(what: &str, s: &str) -> Result<Option<bool>, String> {
+    match s {
+        "" => Ok(None),
+        "yes" => Ok(Some(true)),
+        "no" => Ok(Some(false)),
+        other => Err(format!("{what} `{other}` is not yes or no")),
+    }
+}
+
+/// The text of a panic's payload.
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_default()
+}
+
+/// Computes point `index` of `spec` with `model` built from `case` (the point's case): by the
+/// map's route, and for a map by both routes by the Hill route too ([`PointRow::compare`]). A
+/// panic inside the numerics becomes a `failed` outcome rather than ending the run.
 pub fn evaluate(spec: &GridSpec, index: usize, model: &Maglev, case: &Case) -> PointRow {
     let (speed, values) = spec.inputs(index);
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
-    match catch_unwind(AssertUnwindSafe(|| {
-        stability_point(model, speed, range, spec.method)
-    })) {
-        Ok(point) => PointRow::from_point(index, values, &point).finite_or_failed(),
-        Err(payload) => {
-            let text = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            PointRow::empty(
-                index,
-                speed,
-                values,
-                OutcomeTag::Failed,
-                &format!("panicked: {text}"),
-            )
+    let point = |method: Method| {
+        catch_unwind(AssertUnwindSafe(|| {
+            stability_point(model, speed, range, method)
+        }))
+        .map_err(|payload| format!("panicked: {}", panic_text(payload.as_ref())))
+    };
+    match point(spec.method.primary()) {
+        Ok(p) => {
+            let mut row = PointRow::from_point(index, values, &p);
+            if let Some(check) = spec.method.check() {
+                match point(check) {
+                    Ok(h) => row.compare(&p, &h),
+                    Err(text) => {
+                        row.routes_differ = Some(true);
+                        row.push_note(&format!("routes differ: the Hill route {text}"));
+                    }
+                }
+            }
+            row.finite_or_failed()
         }
+        Err(text) => PointRow::empty(index, speed, values, OutcomeTag::Failed, &text),
     }
 }
 
@@ -134,14 +209,53 @@ impl PointRow {
             exponent_re: None,
             ambiguous: None,
             outcome,
+            zeta_hill: None,
+            route_difference: None,
+            routes_differ: None,
+            note: String::new(),
             message: message.replace(['\n', '\r'], " "),
+        }
+    }
+
+    /// Appends `text` to the note (`; ` between parts), on one line.
+    fn push_note(&mut self, text: &str) {
+        if !self.note.is_empty() {
+            self.note.push_str("; ");
+        }
+        self.note.push_str(&text.replace(['\n', '\r'], " "));
+    }
+
+    /// Adds the check of Floquet point `floquet` (this row's) against Hill point `hill` of the
+    /// same speed: Hill's ζ, the difference, the flag and its reason ([`route_differences`],
+    /// the rule of `stability --method both`), and the Hill mode's ambiguity.
+    pub fn compare(&mut self, floquet: &StabilityPoint, hill: &StabilityPoint) {
+        let h = hill.least_damped();
+        self.zeta_hill = h.map(|m| m.zeta);
+        self.route_difference = self.zeta.zip(self.zeta_hill).map(|(a, b)| (a - b).abs());
+        let differences =
+            route_differences(std::slice::from_ref(floquet), std::slice::from_ref(hill));
+        self.routes_differ = Some(!differences.is_empty());
+        if let Some(reason) = h.and_then(|m| m.ambiguity.as_deref()) {
+            self.push_note(&format!("Hill: {reason}"));
+        }
+        for d in &differences {
+            self.push_note(&format!("routes differ: {}", d.reason));
         }
     }
 
     /// The row of a computed stability point.
     pub fn from_point(index: usize, values: Vec<f64>, p: &StabilityPoint) -> PointRow {
+        let tag_of = |tag: &str| {
+            OutcomeTag::parse(tag)
+                .filter(|t| t.has_modes())
+                .unwrap_or(OutcomeTag::Modes)
+        };
         let (tag, message) = match &p.outcome {
-            Outcome::Modes { .. } => (OutcomeTag::Modes, ""),
+            Outcome::Modes { .. } => (
+                p.least_damped()
+                    .map_or(OutcomeTag::Modes, |m| tag_of(m.tag())),
+                "",
+            ),
             Outcome::NoEquilibrium { reason } => (OutcomeTag::NoEquilibrium, reason.as_str()),
             Outcome::Failed { message } => (OutcomeTag::Failed, message.as_str()),
         };
@@ -154,6 +268,9 @@ impl PointRow {
             row.frequency_hz = Some(m.frequency_hz);
             row.exponent_re = Some(m.exponent_re);
             row.ambiguous = Some(m.ambiguous);
+            if let Some(reason) = &m.ambiguity {
+                row.push_note(reason);
+            }
         }
         row
     }
@@ -182,8 +299,12 @@ impl PointRow {
             self.zeta.into(),
             self.frequency_hz.into(),
             self.exponent_re.into(),
-            self.ambiguous.map(|a| if a { "yes" } else { "no" }).into(),
+            yes_no(self.ambiguous),
             self.outcome.name().into(),
+            self.zeta_hill.into(),
+            self.route_difference.into(),
+            yes_no(self.routes_differ),
+            self.note.as_str().into(),
             self.message.as_str().into(),
         ]);
         v
@@ -225,12 +346,7 @@ impl PointRow {
             }
         };
         let r = &f[2 + n_fields..];
-        let ambiguous = match r[6] {
-            "" => None,
-            "yes" => Some(true),
-            "no" => Some(false),
-            other => return Err(format!("ambiguous `{other}` is not yes or no")),
-        };
+        let ambiguous = parse_yes_no("ambiguous", r[6])?;
         Ok(PointRow {
             index: f[0]
                 .parse()
@@ -249,7 +365,11 @@ impl PointRow {
             ambiguous,
             outcome: OutcomeTag::parse(r[7])
                 .ok_or_else(|| format!("unknown outcome `{}`", r[7]))?,
-            message: r[8].to_string(),
+            zeta_hill: opt(r[8])?,
+            route_difference: opt(r[9])?,
+            routes_differ: parse_yes_no("routes_differ", r[10])?,
+            note: r[11].to_string(),
+            message: r[12].to_string(),
         })
     }
 
@@ -263,6 +383,8 @@ impl PointRow {
             ("zeta", self.zeta),
             ("frequency_hz", self.frequency_hz),
             ("exponent_re", self.exponent_re),
+            ("zeta_hill", self.zeta_hill),
+            ("route_difference", self.route_difference),
         ];
         match named
             .iter()
@@ -322,6 +444,22 @@ mod tests {
         let back = PointRow::from_fields(&row.text_fields(), 2).unwrap();
         assert_eq!(back, row);
         assert_eq!(back.zeta.unwrap().to_bits(), (-1.5e-7f64).to_bits());
+        // The columns of a map by both routes, and every outcome tag.
+        row.outcome = OutcomeTag::ParametricResonance;
+        (row.zeta_hill, row.route_difference, row.routes_differ) =
+            (Some(-1.5e-7 + 3e-6), Some(3e-6), Some(true));
+        row.note = "runner-up harmonic 0.6 of the winner, \"k = -1\"; routes differ: x".into();
+        let back = PointRow::from_fields(&row.text_fields(), 2).unwrap();
+        assert_eq!(back, row);
+        for tag in OutcomeTag::ALL {
+            assert_eq!(OutcomeTag::parse(tag.name()), Some(tag));
+        }
+        let mut f = row.text_fields();
+        f[14] = "perhaps".into();
+        assert!(
+            PointRow::from_fields(&f, 2).is_err(),
+            "routes_differ is yes or no"
+        );
         assert!(PointRow::from_fields(&["1", "2"], 2).is_err());
         let mut f = row.text_fields();
         f[11] = "maybe".into();

@@ -265,7 +265,7 @@ impl MapStudy {
         let mut map = zeta_map(&self.spec, &self.rows, &self.critical, &[]);
         map.title = format!(
             "Damping factor over speed and pole pitch, two SCMs ({})",
-            method_name(self.spec.method)
+            method_name(self.spec.method.primary())
         );
         map.write(&fig_dir.join("stability_map"))?;
         Ok(())
