@@ -298,6 +298,12 @@ pub fn route_differences(
 /// same line `jΩ/2` (both report exactly `jΩ/2`: measured equal to ~1e-12 relative).
 const SAME_LINE: f64 = 1e-9;
 
+/// Relative difference of the real parts above which two routes' split-pair exponents are
+/// different members: the members measured differ by 12-115 % (1.2 m coils at 3.0 m/s, 0.7 m
+/// coils at 4 m/s), the routes' numerical disagreement on one member is below 2e-4 relative
+/// (1.2 m coils at 2.6 m/s, K = 8).
+const DIFFERENT_MEMBERS: f64 = 1e-2;
+
 /// Why two parametric resonances at the same frequency have different ζ: the routes report
 /// different members of the split pair (the real parts differ), naming the less damped. The
 /// Floquet route takes a split partner only when it holds at least
@@ -307,7 +313,9 @@ const SAME_LINE: f64 = 1e-9;
 fn split_members_differ(floquet: &Mode, hill: &Mode) -> Option<String> {
     let same_line = (floquet.frequency_hz - hill.frequency_hz).abs()
         <= SAME_LINE * floquet.frequency_hz.abs().max(hill.frequency_hz.abs());
-    if !(floquet.parametric_resonance && hill.parametric_resonance && same_line) {
+    let apart = (floquet.exponent_re - hill.exponent_re).abs()
+        > DIFFERENT_MEMBERS * floquet.exponent_re.abs().max(hill.exponent_re.abs());
+    if !(floquet.parametric_resonance && hill.parametric_resonance && same_line && apart) {
         return None;
     }
     let less_damped = if hill.exponent_re > floquet.exponent_re {

@@ -113,10 +113,10 @@ pub fn hill_mode(
             mode_from_branch(name, b, Multiplier::Complex, omega, share, 0.0),
         )
     };
-    let j = (2.0 * s1.im / omega).round();
+    let j1 = (2.0 * s1.im / omega).round();
     // The real axis only for a nearly real root (ζ > 1/√2): an ordinary oscillation at high
     // speed also lies within AXIS_BAND Ω of it and must not pay for the search.
-    let band = if j == 0.0 {
+    let band = if j1 == 0.0 {
         if s1.im.abs() < s1.re.abs() {
             AXIS_BAND
         } else {
@@ -125,20 +125,58 @@ pub fn hill_mode(
     } else {
         LINE_BAND
     };
-    if harmonics == 0 || (s1.im - j * omega / 2.0).abs() >= band * omega {
+    let mut lines = Vec::new();
+    if harmonics > 0 && (s1.im - j1 * omega / 2.0).abs() < band * omega {
+        lines.push(j1);
+    }
+    // The line nearest the quasi-static frequency too, at low speed (ω_ref within LINE_BAND Ω
+    // of a line jΩ/2, j >= 1): the start may have led to a strongly damped root of another
+    // motion (1.06 Hz, ζ 0.80 at 4 m/s on 0.7 m coils) while the dof's least-damped root is
+    // a parametric resonance on that line (2.5 Hz = Ω/2, ζ 0.151, as the Floquet route finds).
+    let j_ref = (2.0 * omega_ref / omega).round();
+    if harmonics > 0
+        && j_ref >= 1.0
+        && j_ref != j1
+        && (omega_ref - j_ref * omega / 2.0).abs() < LINE_BAND * omega
+    {
+        lines.push(j_ref);
+    }
+    if lines.is_empty() {
         return Ok(plain(s1, &branch, part[a]));
     }
-    let line = j * omega / 2.0;
-    let roots = roots_near_line(sys, s1, line, harmonics, a, omega_ref, part[a]);
-    let on_line = |s: c64| (s.im - line).abs() < ON_LINE * omega;
-    // The least-damped root of the dof near the line (issue 15: not the one the start led to);
-    // copies of s1 (the same real part) and ties keep s1.
+    let mut roots: Vec<c64> = Vec::new();
+    for &j in &lines {
+        let line = j * omega / 2.0;
+        let found = roots_near_line(sys, s1, line, harmonics, a, omega_ref, part[a]);
+        // A root on the line found from an s1 off it is one member of a split pair; its
+        // partner lies within a few of its own decay rates, so the search is repeated from it
+        // (at 4 m/s on 0.7 m coils the search from the ζ 0.80 root finds the member at
+        // Re s = -5.157 only, the least-damped one at -2.406 from there).
+        let members: Vec<c64> = found
+            .iter()
+            .copied()
+            .filter(|&r| {
+                (s1.im - line).abs() >= ON_LINE * omega && (r.im - line).abs() < ON_LINE * omega
+            })
+            .collect();
+        roots.extend(found);
+        for r in members {
+            roots.extend(roots_near_line(
+                sys, r, line, harmonics, a, omega_ref, part[a],
+            ));
+        }
+    }
+    // The least-damped root of the dof near the lines (issue 15: not the one the start led
+    // to); copies of s1 (the same real part) and ties keep s1.
     let copy_of = |s: c64, r: c64| (s.re - r.re).abs() <= COPY_TOL * r.norm();
     let best = roots
         .iter()
         .copied()
         .filter(|&s| !copy_of(s, s1))
         .fold(s1, |b, s| if s.re > b.re { s } else { b });
+    let j = (2.0 * best.im / omega).round();
+    let line = j * omega / 2.0;
+    let on_line = |s: c64| (s.im - line).abs() < ON_LINE * omega;
     // Roots beside it that are neither its split partner (both on the line, module docs) nor
     // copies of it, with a decay rate within RIVAL_RATE of its own, belong to another motion
     // of the coupled system: the Hill route weighs only mechanical energy, so it cannot tell
