@@ -73,6 +73,7 @@ fn a_rerun_of_the_report_gives_the_same_bytes_in_every_file() {
         "optimize_waveforms",
         "pole_pitch",
         "fig07_motion_10ms",
+        "low_speed_map",
     ] {
         assert!(
             html.contains(&format!("src=\"figures/{stem}.png\"")),
@@ -128,7 +129,33 @@ fn a_rerun_of_the_report_gives_the_same_bytes_in_every_file() {
     assert!(rel(num(&opt[1][3]), 0.066739) < 1e-4, "{:?}", opt[1]);
     assert!((num(&opt[1][1]) - 1.760).abs() < 1e-3 && (num(&opt[1][2]) - 0.548).abs() < 1e-3);
     assert!(rel(num(&opt[1][4]), 0.0386) < 1e-2 && rel(num(&opt[1][5]), 0.1617) < 1e-2);
+    // The low-speed map (issue 15): the counts the page prints are those of its table.
+    let low = String::from_utf8(fa["low_speed_map.csv"].clone()).unwrap();
+    let mut reader = csv::Reader::from_reader(low.as_bytes());
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    let with_modes = rows.iter().filter(|r| !r[col("zeta")].is_empty()).count();
+    let differ = rows
+        .iter()
+        .filter(|r| &r[col("routes_differ")] == "yes")
+        .count();
+    let unstable = rows
+        .iter()
+        .filter(|r| &r[col("outcome")] == "parametric_instability")
+        .count();
+    assert!(with_modes > 0 && rows.len() == 30, "{} rows", rows.len());
+    let printed = format!("{differ} of {with_modes} points differ");
+    assert!(md.contains(&printed), "`{printed}` not on the page");
+    assert!(md.contains(&format!("{unstable} parametric instabilities")));
+    for r in rows.iter().filter(|r| &r[col("routes_differ")] == "yes") {
+        assert!(
+            !r[col("note")].is_empty(),
+            "a flagged point without its reason: {r:?}"
+        );
+    }
     for table in [
+        "low_speed_map.csv",
         "stability.csv",
         "stability_map.csv",
         "stability_map_critical.csv",

@@ -13,8 +13,9 @@ use crate::sweep::{CriticalSpeed, GridSpec, PointRow};
 /// Palette index of the critical-speed overlay (bluish green: distinct from the black contour
 /// and from both ends of the diverging colour map).
 const CRITICAL_COLOR: usize = 2;
-/// Palette index of the parametric-resonance markers (reddish purple).
-pub const PARAMETRIC_COLOR: usize = 3;
+/// Palette index of the parametric-resonance markers (yellow: they lie at low speed, on the
+/// red, well-damped end of the colour map, where yellow stands out).
+pub const PARAMETRIC_COLOR: usize = 7;
 /// Palette index of the flagged-point markers (black: on both ends of the colour map).
 pub const FLAGGED_COLOR: usize = 6;
 
@@ -194,9 +195,9 @@ pub fn zeta_map(
     }
 }
 
-/// Palette indices of the lines heave frequency = `jΩ/2`, `j = 1, 2` (vermillion, orange: both
-/// stand out on the blue, damped side of the colour map where the tongues lie).
-const RESONANCE_COLORS: [usize; 2] = [1, 4];
+/// Palette indices of the lines heave frequency = `jΩ/2`, `j = 1, 2` (blue, sky blue: both
+/// stand out on the red, well-damped end of the colour map where the tongues lie).
+const RESONANCE_COLORS: [usize; 2] = [0, 5];
 
 /// Where the least-damped mode's frequency `f` equals `j Ω/2 = j v / (2p)` along the speed axis
 /// of each first-axis value `i` (coil pitch `pitches[i]`; one varied field): scanning down from
@@ -328,6 +329,65 @@ pub fn cut_index(spec: &GridSpec, wanted: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The line f = jΩ/2 = j v / (2p) of a heave frequency that falls linearly with speed,
+    /// f = 4 - 0.1 v (Hz), on pitches 0.6 and 1.3 m: g = f - j v / (2p) is linear, so the
+    /// interpolated crossing is exact, v = 4 / (0.1 + j / (2p)). A value whose frequency
+    /// never meets the line (a row without modes) gives NaN; the highest crossing is taken.
+    #[test]
+    fn resonance_lines_cross_where_the_frequency_meets_j_half_omega() {
+        use crate::case::Case;
+        use crate::sweep::{Axis, OutcomeTag};
+        let speeds: Vec<f64> = (2..=40).map(|k| k as f64 * 0.5).collect();
+        let spec = GridSpec::new(
+            Case::default_case(),
+            crate::stability::curve::Method::Floquet,
+            speeds.clone(),
+            vec![Axis {
+                field: "guideway.coil_length_m".into(),
+                values: vec![0.5, 1.2, 1.3],
+            }],
+        )
+        .unwrap();
+        let pitches = [0.6, 1.3, 1.4];
+        let mut rows = Vec::new();
+        for (c, &y) in spec.vary[0].values.iter().enumerate() {
+            for (i, &v) in speeds.iter().enumerate() {
+                let mut f = 4.0 - 0.1 * v;
+                if c == 1 && (v - 6.0).abs() < 0.3 {
+                    f = v / (2.0 * pitches[1]); // a tongue point at exactly Ω/2
+                }
+                rows.push(PointRow {
+                    index: c * speeds.len() + i,
+                    speed_m_s: v,
+                    values: vec![y],
+                    gap_m: Some(0.1),
+                    quasi_static_hz: Some(2.0),
+                    mode: Some("z".into()),
+                    zeta: Some(0.1),
+                    frequency_hz: (c != 2).then_some(f),
+                    exponent_re: Some(-1.0),
+                    ambiguous: Some(false),
+                    outcome: OutcomeTag::Modes,
+                    zeta_hill: None,
+                    route_difference: None,
+                    routes_differ: None,
+                    note: String::new(),
+                    message: String::new(),
+                });
+            }
+        }
+        for j in [1_u32, 2] {
+            let line = resonance_line(&spec, &rows, &pitches, j);
+            let exact = |p: f64| 4.0 / (0.1 + f64::from(j) / (2.0 * p));
+            assert!((line[0].0 - exact(0.6)).abs() < 1e-12, "{j}: {line:?}");
+            assert_eq!(line[0].1, 0.5);
+            assert!(line[2].0.is_nan(), "no modes, no crossing");
+            // Below the crossing: the tongue point at 6 m/s on the 1.3 m pitch (f = Ω/2
+            // exactly) does not move the highest crossing.
+            assert!((line[1].0 - exact(1.3)).abs() < 1e-12, "{line:?}");
+        }
+    }
 
     #[test]
     fn field_labels_carry_the_unit_of_the_key_suffix() {

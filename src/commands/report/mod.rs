@@ -61,7 +61,7 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
                                   // part of the study finishes and renamed into place at the end, so a failure midway (a
                                   // full disk, a folder in the way) leaves the previous report as it was.
     let batch = OutputBatch::begin();
-    let steps = 10;
+    let steps = 11;
     let bar = progress(steps);
     let start = std::time::Instant::now();
     let mut figures = Vec::new();
@@ -429,6 +429,45 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
         "about 18 m/s",
         format!("{v0:.2} m/s at {t0} m to {v1:.2} m/s at {t1} m"),
         String::from("sensitivity"),
+    ));
+    bar.inc(1);
+
+    bar.set_message("low-speed map over speed and coil length");
+    let low = low_speed_map(&two, &plan)?;
+    low.write(&root, &fig_dir)?;
+    let n = low.counts();
+    let axis = |v: &[f64]| (v[0], v[v.len() - 1], v[1] - v[0]);
+    let ((v0, v1, dv), (l0, l1, dl)) = (axis(&plan.low_speeds), axis(&plan.low_lengths));
+    let (dv, dl) = (
+        maglev_damping::report::csv::format_f64((dv * 1e6).round() / 1e6),
+        maglev_damping::report::csv::format_f64((dl * 1e6).round() / 1e6),
+    );
+    figures.push(FigureEntry::new(
+        "low_speed_map",
+        &format!(
+            "Low speeds, parametric resonance: damping factor ζ of the heave mode over speed {v0}-{v1} m/s (step {dv} m/s) and coil length {l0}-{l1} m (step {dl} m), two SCMs, at the equilibrium gap of every point ({points} points), {method}. The coil spacing is held at the case's 0.1 m, so the coil pitch is p = coil length + 0.1 m and the coil-passing frequency Ω = 2π v / p. The passing coils make the linearised motion periodic, so a mode's frequency is defined only modulo Ω: the program takes the copy whose harmonic carries the most energy in the mode's eigenfunction. Where the heave frequency meets Ω/2 (blue line, the Floquet heave frequency against Ω/2 interpolated linearly along speed) the heave pair splits into two real negative multipliers: a period-doubling tongue, where the mode oscillates at exactly Ω/2 and the less damped member is reported (yellow markers: parametric resonance; it would be a parametric instability if it grew). Where it meets Ω (sky-blue line) a second tongue has real positive multipliers. Black markers: points flagged, either ambiguous (two harmonics or two eigenvalues hold comparable heave energy) or with Floquet and Hill differing by more than 1e-6 in ζ; low_speed_map.csv gives each one's reason (note). Grey hatched: no equilibrium in the gap range (at the lowest speeds the lift stays below the weight). Of {with_modes} points with modes, {parametric} are parametric resonances not flagged ({unstable} of all the parametric points grow: parametric instability, ζ < 0 at Ω/2) and {flagged} are flagged; Floquet and Hill differ at {differ} points, each with its reason in the note (an ambiguous mode, a split pair whose members the routes pick differently, or only the difference itself, a few 1e-6 on long coils), and elsewhere agree to {max_ok:.1e} in ζ.",
+            points = n.points,
+            method = low.spec.method.label(),
+            with_modes = n.with_modes,
+            parametric = n.parametric,
+            unstable = n.unstable,
+            flagged = n.flagged,
+            differ = n.differ,
+            max_ok = n.max_agreeing,
+        ),
+        &format!(
+            "maglev-damping map argonne-two-scm --speeds {v0}:{v1}:{dv} --vary guideway.coil_length_m={l0}:{l1}:{dl} --method {}",
+            low.spec.method.name()
+        ),
+    ));
+    rows.push(Comparison::new(
+        &format!("low speeds {v0}-{v1} m/s × coil length {l0}-{l1} m: Floquet against Hill (ζ to 1e-6)"),
+        "- (the report starts at 5 m/s)",
+        format!(
+            "{} of {} points differ ({} flagged: ambiguous or differing; {} parametric resonances, {} parametric instabilities); elsewhere within {:.1e}",
+            n.differ, n.with_modes, n.flagged, n.parametric, n.unstable, n.max_agreeing
+        ),
+        String::from("-"),
     ));
     bar.inc(1);
 

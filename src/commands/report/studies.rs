@@ -4,7 +4,7 @@
 
 use super::super::AppError;
 use maglev_damping::case::Case;
-use maglev_damping::figures::map::{zeta_grid, zeta_map};
+use maglev_damping::figures::map::{resonance_map, zeta_grid, zeta_map, PointMark};
 use maglev_damping::figures::optimize::{landscape_figure, waveform_figure};
 use maglev_damping::model::Maglev;
 use maglev_damping::optimize::evaluate::{design_states, start_and_best_states};
@@ -17,7 +17,7 @@ use maglev_damping::stability::curve::Method;
 use maglev_damping::steady::equilibrium_gap;
 use maglev_damping::sweep::{
     build_models, critical_speeds_of_map, grid_zero_crossings, run_points, Axis, CriticalSpeed,
-    GridSpec, PointRow,
+    GridSpec, MapMethod, OutcomeTag, PointRow,
 };
 use std::path::Path;
 
@@ -145,6 +145,11 @@ pub(super) struct Plan {
     pub(super) map_method: Method,
     /// Pole pitches of the sensitivity figure.
     pub(super) pole_pitches: Vec<f64>,
+    /// The low-speed map over speed × coil length (heave against Ω/2 and Ω): speeds, coil
+    /// lengths, route(s).
+    pub(super) low_speeds: Vec<f64>,
+    pub(super) low_lengths: Vec<f64>,
+    pub(super) low_method: MapMethod,
     /// The optimisation: starts and landscape points per axis.
     pub(super) opt_starts: usize,
     pub(super) opt_landscape: usize,
@@ -175,6 +180,9 @@ impl Plan {
                 map_pitches: range(160, 240, 20, 100.0),
                 map_method: Method::Hill,
                 pole_pitches: vec![1.5, 1.8, 2.1, 2.4],
+                low_speeds: range(1, 19, 2, 1.0),
+                low_lengths: range(30, 140, 55, 100.0),
+                low_method: MapMethod::Both,
                 opt_starts: 2,
                 opt_landscape: 9,
             }
@@ -192,6 +200,9 @@ impl Plan {
                 map_pitches: range(160, 240, 5, 100.0),
                 map_method: Method::Floquet,
                 pole_pitches: POLE_PITCHES.to_vec(),
+                low_speeds: range(2, 40, 1, 2.0),
+                low_lengths: range(30, 140, 10, 100.0),
+                low_method: MapMethod::Both,
                 opt_starts: 6,
                 opt_landscape: 41,
             }
@@ -211,26 +222,12 @@ pub(super) struct MapStudy {
 }
 
 pub(super) fn stability_map(base: &Case, plan: &Plan) -> Result<MapStudy, AppError> {
-    use super::super::map::sweep_error;
     let start = std::time::Instant::now();
     let axis = Axis {
         field: "magnets.pole_pitch_m".into(),
         values: plan.map_pitches.clone(),
     };
-    let spec = GridSpec::new(
-        base.clone(),
-        plan.map_method,
-        plan.map_speeds.clone(),
-        vec![axis],
-    )
-    .map_err(sweep_error)?;
-    let cases = spec.cases().map_err(sweep_error)?;
-    let all: Vec<usize> = (0..spec.n_points()).collect();
-    let models = build_models(&spec, &cases, &all);
-    let rows = run_points(&spec, &cases, &models, &all, |_| {
-        Ok::<(), std::convert::Infallible>(())
-    })
-    .unwrap_or_else(|never| match never {});
+    let (spec, cases, rows) = run_map(base, plan.map_method.into(), &plan.map_speeds, axis)?;
     let critical = critical_speeds_of_map(&spec, &cases, &rows);
     let at = plan
         .map_pitches
@@ -279,6 +276,111 @@ impl MapStudy {
             _ => (f64::NAN, f64::NAN, f64::NAN, f64::NAN),
         }
     }
+}
+
+/// The map of ζ over speed × coil length at low speed (issue 15): where the heave frequency
+/// meets `Ω/2` and `Ω` (`Ω = 2π v / p`, coil pitch `p` = coil length + the case's 0.1 m
+/// spacing, as [`Case::with_field`] sets it), computed by both routes.
+pub(super) struct LowSpeedMap {
+    pub(super) spec: GridSpec,
+    pub(super) rows: Vec<PointRow>,
+    /// Coil pitch (m) of each coil length.
+    pub(super) pitches: Vec<f64>,
+}
+
+/// Evaluates every point of a one-field map of `base` (no journal: the report's maps are short).
+fn run_map(
+    base: &Case,
+    method: MapMethod,
+    speeds: &[f64],
+    axis: Axis,
+) -> Result<(GridSpec, Vec<Case>, Vec<PointRow>), AppError> {
+    use super::super::map::sweep_error;
+    let spec =
+        GridSpec::new(base.clone(), method, speeds.to_vec(), vec![axis]).map_err(sweep_error)?;
+    let cases = spec.cases().map_err(sweep_error)?;
+    let all: Vec<usize> = (0..spec.n_points()).collect();
+    let models = build_models(&spec, &cases, &all);
+    let rows = run_points(&spec, &cases, &models, &all, |_| {
+        Ok::<(), std::convert::Infallible>(())
+    })
+    .unwrap_or_else(|never| match never {});
+    Ok((spec, cases, rows))
+}
+
+pub(super) fn low_speed_map(base: &Case, plan: &Plan) -> Result<LowSpeedMap, AppError> {
+    let axis = Axis {
+        field: "guideway.coil_length_m".into(),
+        values: plan.low_lengths.clone(),
+    };
+    let (spec, cases, rows) = run_map(base, plan.low_method, &plan.low_speeds, axis)?;
+    Ok(LowSpeedMap {
+        spec,
+        rows,
+        pitches: cases.iter().map(Case::coil_pitch_m).collect(),
+    })
+}
+
+impl LowSpeedMap {
+    pub(super) fn write(&self, root: &Path, fig_dir: &Path) -> Result<(), AppError> {
+        let mut table = CsvTable::new(PointRow::header(&["guideway.coil_length_m".to_string()]));
+        table.rows = self.rows.iter().map(PointRow::csv_values).collect();
+        table.write(&root.join("low_speed_map.csv"))?;
+        let title = format!(
+            "Damping factor at low speed over speed and coil length, two SCMs ({})",
+            self.spec.method.label()
+        );
+        resonance_map(&self.spec, &self.rows, &self.pitches, &title)
+            .write(&fig_dir.join("low_speed_map"))?;
+        Ok(())
+    }
+
+    /// Points with modes, and among them: flagged (ambiguous or routes differing), parametric
+    /// resonance (not flagged), routes differing; the largest route difference where the
+    /// routes are not flagged as differing.
+    pub(super) fn counts(&self) -> LowSpeedCounts {
+        let with_modes: Vec<&PointRow> = self.rows.iter().filter(|r| r.zeta.is_some()).collect();
+        let count = |m: PointMark| {
+            with_modes
+                .iter()
+                .filter(|r| PointMark::of(r) == Some(m))
+                .count()
+        };
+        LowSpeedCounts {
+            points: self.rows.len(),
+            with_modes: with_modes.len(),
+            flagged: count(PointMark::Flagged),
+            parametric: count(PointMark::Parametric),
+            unstable: self
+                .rows
+                .iter()
+                .filter(|r| r.outcome == OutcomeTag::ParametricInstability)
+                .count(),
+            differ: self
+                .rows
+                .iter()
+                .filter(|r| r.routes_differ == Some(true))
+                .count(),
+            max_agreeing: self
+                .rows
+                .iter()
+                .filter(|r| r.routes_differ == Some(false))
+                .filter_map(|r| r.route_difference)
+                .fold(0.0, f64::max),
+        }
+    }
+}
+
+/// What [`LowSpeedMap::counts`] counts.
+pub(super) struct LowSpeedCounts {
+    pub(super) points: usize,
+    pub(super) with_modes: usize,
+    pub(super) flagged: usize,
+    pub(super) parametric: usize,
+    /// Parametric instabilities (flagged or not).
+    pub(super) unstable: usize,
+    pub(super) differ: usize,
+    pub(super) max_agreeing: f64,
 }
 
 pub(super) fn method_name(m: Method) -> &'static str {
