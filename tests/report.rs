@@ -147,7 +147,7 @@ fn a_rerun_of_the_report_gives_the_same_bytes_in_every_file() {
     assert!(with_modes > 0 && rows.len() == 30, "{} rows", rows.len());
     let printed = format!("{differ} of {with_modes} points differ");
     assert!(md.contains(&printed), "`{printed}` not on the page");
-    assert!(md.contains(&format!("{unstable} parametric instabilities")));
+    assert!(md.contains(&format!("{unstable} parametric instability points")));
     for r in rows.iter().filter(|r| &r[col("routes_differ")] == "yes") {
         assert!(
             !r[col("note")].is_empty(),

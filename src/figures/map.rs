@@ -199,6 +199,10 @@ pub fn zeta_map(
 /// stand out on the red, well-damped end of the colour map where the tongues lie).
 const RESONANCE_COLORS: [usize; 2] = [0, 5];
 
+/// Largest ζ the colours of [`resonance_map`] show (the heave modes off the tongues stay below
+/// 0.25 at 1-20 m/s; overdamped points have ζ = 1).
+pub const RESONANCE_ZETA_CLIP: f64 = 0.3;
+
 /// Where the least-damped mode's frequency `f` equals `j Ω/2 = j v / (2p)` along the speed axis
 /// of each first-axis value `i` (coil pitch `pitches[i]`; one varied field): scanning down from
 /// the highest speed (where `f < jΩ/2`), the first grid speed where `g = f - j v / (2p)` is no
@@ -248,14 +252,31 @@ pub fn resonance_map(spec: &GridSpec, rows: &[PointRow], pitches: &[f64], title:
         .collect();
     let all: Vec<&PointRow> = rows.iter().collect();
     overlays.extend(mark_series(&all, |r| r.values[0]));
+    // Overdamped points (ζ = 1, flagged where they sit beside a tongue) would stretch the colour
+    // scale over the whole map; the colours stop at RESONANCE_ZETA_CLIP (the tables keep ζ).
+    let z = zeta_grid(spec, rows, &[])
+        .into_iter()
+        .map(|row| {
+            row.into_iter()
+                // NaN (no result) stays NaN: f64::min would return the clip.
+                .map(|v| {
+                    if v > RESONANCE_ZETA_CLIP {
+                        RESONANCE_ZETA_CLIP
+                    } else {
+                        v
+                    }
+                })
+                .collect()
+        })
+        .collect();
     Heatmap {
         title: title.into(),
         x_label: "speed v (m/s)".into(),
         y_label: field_label(&spec.vary[0].field),
-        colorbar_label: "ζ (-)".into(),
+        colorbar_label: format!("ζ (-), drawn at most {RESONANCE_ZETA_CLIP}"),
         x: spec.speeds_m_s.clone(),
         y: spec.vary[0].values.clone(),
-        z: zeta_grid(spec, rows, &[]),
+        z,
         contour_level: Some(0.0),
         contour_label: "ζ = 0".into(),
         overlays,
@@ -387,6 +408,13 @@ mod tests {
             // exactly) does not move the highest crossing.
             assert!((line[1].0 - exact(1.3)).abs() < 1e-12, "{line:?}");
         }
+        // The figure clips ζ above RESONANCE_ZETA_CLIP and keeps a missing result missing.
+        rows[0].zeta = Some(1.0);
+        rows[1].zeta = None;
+        let map = resonance_map(&spec, &rows, &pitches, "t");
+        assert_eq!(map.z[0][0], RESONANCE_ZETA_CLIP);
+        assert!(map.z[0][1].is_nan());
+        assert_eq!(map.z[0][2], 0.1);
     }
 
     #[test]
