@@ -239,3 +239,28 @@ fn every_route_difference_below_5_m_s_carries_a_reason() {
     assert!(h.parametric_resonance, "{h:?}");
     assert!((h.exponent_re + 3.5460).abs() < 1e-3, "{h:?}");
 }
+
+/// 2.8 m/s: the heave mode (ζ 0.204 at 3.70 Hz, Floquet; σ = ζ|λ| = 4.7 /s) appears in the
+/// period means as its alias |3.70 - 4.67| = 0.97 Hz and decays by e^-2.4 per half cycle of
+/// it, so after the fit start (4 slowest coil time constants, 0.41 s) fewer than 3 crossings
+/// of the mean are left. The estimate is refused with that reason (it was `Ok(None)`, shown as
+/// "no oscillation to fit").
+#[test]
+fn time_domain_refuses_a_strongly_damped_mode_with_the_reason() {
+    use maglev_damping::timedomain::dealias::Unresolved;
+    let model = two_scm();
+    match time_domain_zeta_in(&model, 2.8, RANGE, 0.005, 8.0) {
+        Err(SimError::FrequencyUnresolved {
+            reason:
+                reason @ Unresolved::NoOscillation {
+                    means, crossings, ..
+                },
+            ..
+        }) => {
+            assert!(crossings < 3 && means >= 8, "{reason}");
+            let text = reason.to_string();
+            assert!(text.contains("no oscillation left to fit"), "{text}");
+        }
+        other => panic!("2.8 m/s: {other:?}"),
+    }
+}

@@ -144,8 +144,9 @@ pub fn time_domain_zeta(
 /// Time-domain `ζ` for the stability engine's overlay: equilibrium gap at `speed` in
 /// `gap_range` (the case's `[operating]` range), a run of `duration` seconds from the gap
 /// `z_eq + gap_offset` at rest with the steady start, and its [`damping_estimate`].
-/// `Ok(None)`: no oscillation to fit; [`SimError::FrequencyUnresolved`]: the heave frequency
-/// cannot be told from its aliases ([`super::dealias`]).
+/// `Ok(None)` only with `z` locked; [`SimError::FrequencyUnresolved`]: the heave frequency
+/// cannot be told from its aliases ([`super::dealias`]), or no oscillation is left to fit
+/// ([`Unresolved::NoOscillation`], a strongly damped mode at low speed: ζ 0.20 at 2.8 m/s).
 pub fn time_domain_zeta_in(
     model: &Maglev,
     speed: f64,
@@ -165,6 +166,33 @@ pub fn time_domain_zeta_in(
             resolution: Err(reason),
             ..
         }) => Err(SimError::FrequencyUnresolved { speed, reason }),
+        None if model.vehicle.free_dofs.contains(&Dof::Z) => Err(SimError::FrequencyUnresolved {
+            speed,
+            reason: no_oscillation(model, &run),
+        }),
         other => Ok(other),
+    }
+}
+
+/// Why a run with `z` free has no heave oscillation to fit: its period means after the fit
+/// start and their crossings of their mean (as [`super::fit`] counts them).
+fn no_oscillation(model: &Maglev, run: &super::Run) -> Unresolved {
+    let skip = SKIP_TIME_CONSTANTS * model.guideway.slowest_time_constant();
+    let start = run.release_time() + skip;
+    let z: Vec<f64> = run
+        .means
+        .iter()
+        .filter(|m| m.t_mid >= start)
+        .map(|m| m.q[Dof::Z.index()])
+        .collect();
+    let mean = z.iter().sum::<f64>() / z.len().max(1) as f64;
+    let crossings = z
+        .windows(2)
+        .filter(|w| w[0] == mean || (w[0] - mean).signum() != (w[1] - mean).signum())
+        .count();
+    Unresolved::NoOscillation {
+        means: z.len(),
+        crossings,
+        fit_start_s: skip,
     }
 }

@@ -59,6 +59,16 @@ pub enum Unresolved {
     },
     /// The least-squares solve failed.
     Solve,
+    /// No oscillation left to fit after the fit start (a strongly damped mode decays within
+    /// the electrical transients that the fit skips), see [`super::damping`].
+    NoOscillation {
+        /// Period means after the fit start.
+        means: usize,
+        /// Crossings of their mean (a fit needs 3).
+        crossings: usize,
+        /// The fit start after release (s).
+        fit_start_s: f64,
+    },
 }
 
 impl std::fmt::Display for Unresolved {
@@ -73,6 +83,14 @@ impl std::fmt::Display for Unresolved {
                 "two aliases of the oscillation, {first_hz:.4} Hz and {second_hz:.4} Hz, hold comparable energy (ratio {ratio:.3} > {BRANCH_AMBIGUITY}): the mode sits near half the coil-passing frequency (use the Floquet or Hill route)"
             ),
             Unresolved::Solve => write!(f, "the in-period least-squares fit failed"),
+            Unresolved::NoOscillation { means, crossings, fit_start_s } if crossings >= 3 && means >= 8 => write!(
+                f,
+                "the damped-sinusoid fit of the {means} period means after the fit start {fit_start_s:.3} s after release failed ({crossings} crossings of their mean; use the Floquet or Hill route)"
+            ),
+            Unresolved::NoOscillation { means, crossings, fit_start_s } => write!(
+                f,
+                "no oscillation left to fit: {crossings} crossings of their mean in the {means} period means after the fit start {fit_start_s:.3} s after release (a fit needs 3 crossings and 8 means); a strongly damped mode decays within the electrical transients the fit skips (use the Floquet or Hill route)"
+            ),
         }
     }
 }
