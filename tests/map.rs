@@ -663,34 +663,36 @@ fn a_map_by_both_routes_marks_where_they_differ_and_merges_like_one_run() {
     );
 }
 
-/// The Hill route handles one coil row with the centre of mass at the body origin: a map by
-/// it (`hill` or `both`) of another case is refused before any output, naming the field.
+/// The Hill route handles several coil rows (and a centre-of-mass offset): a map of the
+/// two-row vehicle with its five free dofs by both routes runs, and the routes agree there
+/// (10 m/s: every mode within 1e-6; measured 3.5e-11, `tests/sixdof.rs`).
 #[test]
-fn a_map_by_the_hill_route_of_a_two_row_case_exits_2() {
+fn a_map_of_a_two_row_case_by_both_routes_agrees() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("out");
-    for method in ["hill", "both"] {
-        let out = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
-            .args([
-                "map",
-                "cases/two-row-vehicle.toml",
-                "--speeds",
-                "10",
-                "--vary",
-            ])
-            .arg("vehicle.mass_kg=12000")
-            .args(["--method", method, "--out"])
-            .arg(&out_dir)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{method}: {err}");
-        assert!(
-            err.contains(&format!("--method {method} is not allowed"))
-                && err.contains("guideway.rows_y_m"),
-            "{err}"
-        );
-        assert!(!out_dir.exists(), "{method}: output written");
-    }
+    let out = Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .args([
+            "map",
+            "cases/two-row-vehicle.toml",
+            "--speeds",
+            "10",
+            "--vary",
+        ])
+        .arg("vehicle.mass_kg=12000")
+        .args(["--method", "both", "--out"])
+        .arg(&out_dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let text = std::fs::read_to_string(out_dir.join("map.csv")).unwrap();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 1);
+    assert_eq!(&rows[0][col("routes_differ")], "no", "{:?}", rows[0]);
+    let d: f64 = rows[0][col("route_difference")].parse().unwrap();
+    assert!(d < 1e-6, "{d}");
 }

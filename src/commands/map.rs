@@ -135,7 +135,6 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
     let spec = GridSpec::new(case.clone(), method, speeds, vary).map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
     check_work(&spec, &cases)?;
-    check_hill(&spec, &cases)?;
     let cut = resolve_cut(&spec, a.cut)?;
     Ok(MapPlan {
         case,
@@ -158,32 +157,6 @@ pub(super) fn check_work(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError
                 .map(|(a, v)| format!("{} = {v}", a.field))
                 .collect();
             return Err(AppError::Input(format!("--vary {}: {m}", at.join(", "))));
-        }
-    }
-    Ok(())
-}
-
-/// The Hill route handles one coil row with the centre of mass at the body origin: a map by it
-/// (`hill`, `both`) of a combination outside that is refused naming the field and the value
-/// (as `stability --method hill` is), rather than filled with failed points.
-pub(super) fn check_hill(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
-    if !spec.method.uses_hill() {
-        return Ok(());
-    }
-    let method = spec.method.name();
-    for case in cases {
-        let rows = &case.guideway.rows_y_m;
-        if rows.len() > 1 {
-            return Err(AppError::Input(format!(
-                "--method {method} is not allowed for a case with {} coil rows (guideway.rows_y_m = {rows:?}): the Hill route handles one row; use --method floquet",
-                rows.len()
-            )));
-        }
-        let c = case.vehicle.center_of_mass_m;
-        if c != [0.0; 3] {
-            return Err(AppError::Input(format!(
-                "--method {method} is not allowed with vehicle.center_of_mass_m = {c:?}: the Hill route needs the centre of mass at the body origin; use --method floquet"
-            )));
         }
     }
     Ok(())

@@ -71,12 +71,6 @@ impl MapMethod {
             MapMethod::Both => "Floquet, checked by Hill",
         }
     }
-
-    /// Whether the Hill route is used (it handles one coil row with the centre of mass at the
-    /// body origin only).
-    pub fn uses_hill(self) -> bool {
-        self != MapMethod::Floquet
-    }
 }
 
 impl From<Method> for MapMethod {
