@@ -539,8 +539,8 @@ fn bad_grids_exit_2_naming_the_field_and_value_without_output() {
 /// Grid: 2.5 and 3 m/s on 0.5 m and 1.2 m coils. Measured (examples/route_agreement.rs): on
 /// 0.5 m coils both routes report the parametric resonance at 2.5 m/s (ζ 0.129264, Floquet
 /// and Hill within 1.1e-7, both flagged ambiguous) and agree to 2e-9 at 3 m/s; on 1.2 m coils
-/// 2.5 m/s differs (both modes ambiguous) and 3 m/s differs with both routes at the split pair
-/// 3.4615 Hz = 3Ω/2 but different members (Floquet takes the more damped one, modes.rs).
+/// 2.5 m/s differs (both modes ambiguous); at 3 m/s both routes report the less damped
+/// member of the split pair at 3.4615 Hz = 3Ω/2 (Re λ = -3.546; `SPLIT_MEMBER_RATIO`).
 #[test]
 fn a_map_by_both_routes_marks_where_they_differ_and_merges_like_one_run() {
     let grid = [
@@ -561,11 +561,11 @@ fn a_map_by_both_routes_marks_where_they_differ_and_merges_like_one_run() {
     let out = map(&[], &one);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("differ by more than 1e-6 (or one has no modes) at 2 of 4 points"),
+        err.contains("differ by more than 1e-6 (or one has no modes) at 1 of 4 points"),
         "{err}"
     );
     assert!(
-        err.contains("routes differ at 3 m/s, guideway.coil_length_m = 1.2"),
+        err.contains("routes differ at 2.5 m/s, guideway.coil_length_m = 1.2"),
         "{err}"
     );
     let text = std::fs::read_to_string(one.join("map.csv")).unwrap();
@@ -602,10 +602,13 @@ fn a_map_by_both_routes_marks_where_they_differ_and_merges_like_one_run() {
     assert!((num(&rows[0], "frequency_hz") - 2.5 / 0.6).abs() < 1e-9);
     assert_eq!(&rows[0][col("routes_differ")], "no");
     assert_eq!(&rows[1][col("routes_differ")], "no");
-    // 3 m/s, 1.2 m coils: the split pair's members differ, and the note says so.
-    assert_eq!(&rows[3][col("routes_differ")], "yes");
+    // 2.5 m/s, 1.2 m coils: the routes differ where the mode is ambiguous, and say why;
+    // 3 m/s: the split pair's less damped member on both routes.
+    assert_eq!(&rows[2][col("routes_differ")], "yes");
+    assert!(rows[2][col("note")].contains("ambiguous"), "{:?}", rows[2]);
+    assert_eq!(&rows[3][col("routes_differ")], "no", "{:?}", rows[3]);
     assert!(
-        rows[3][col("note")].contains("different members"),
+        (num(&rows[3], "exponent_re") + 3.546).abs() < 1e-3,
         "{:?}",
         rows[3]
     );
@@ -613,8 +616,8 @@ fn a_map_by_both_routes_marks_where_they_differ_and_merges_like_one_run() {
         serde_json::from_slice(&std::fs::read(one.join("map.json")).unwrap()).unwrap();
     assert_eq!(json["method"], "both");
     assert_eq!(json["route_agreement"], 1e-6);
-    assert_eq!(json["routes_differ"], serde_json::json!([2, 3]));
-    assert_eq!(json["points"][3]["routes_differ"], true);
+    assert_eq!(json["routes_differ"], serde_json::json!([2]));
+    assert_eq!(json["points"][2]["routes_differ"], true);
 
     // Two shards merged, and a resumed run after a journal cut to its first row, give the
     // same files (the new columns go through the journal and back bit for bit).

@@ -27,6 +27,13 @@ use faer::{c64, MatRef};
 /// Runner-up / winner participation ratio above which a mode identification is ambiguous.
 pub const AMBIGUITY_RATIO: f64 = 0.5;
 
+/// Smallest share of the dof, relative to the matched real multiplier's, for an untaken real
+/// multiplier of the same sign to count as the other member of a split pair (or saddle) and
+/// replace it when it is less damped. Looser than [`AMBIGUITY_RATIO`]: inside a tongue the
+/// members share the dof unevenly (1.2 m coils at 3.0 m/s: μ = -0.1784 with share 0.945 and
+/// the less damped μ = -0.2151 with 0.40, which the Hill route reports); 0.25 takes it.
+pub const SPLIT_MEMBER_RATIO: f64 = 0.25;
+
 /// Shares below this fraction of a mode's largest are not listed among its dominant dofs.
 pub const DOMINANT_SHARE: f64 = 0.1;
 
@@ -132,7 +139,7 @@ pub struct Match {
 /// Dofs are matched greedily by descending share (the strongest pair first), so two dofs of
 /// one coupled motion get the two eigenvalues of that motion. Where the matched multiplier is
 /// real, the untaken real multiplier of the same sign with the largest `|μ|` among those with
-/// a comparable share (at least [`AMBIGUITY_RATIO`] of it) replaces it: the least-damped
+/// a share of at least [`SPLIT_MEMBER_RATIO`] of it replaces it: the least-damped
 /// member of a split pair, the growing member of a saddle.
 pub fn match_dofs(
     lin: &LinearModel,
@@ -184,8 +191,15 @@ pub fn match_dofs(
             {
                 partner = Some(w2);
             }
-            let least_damped = candidates
-                .filter(|(w2, _)| !taken[*w2])
+            let least_damped = weights
+                .iter()
+                .enumerate()
+                .filter(|(w2, (k2, s))| {
+                    *w2 != best
+                        && !taken[*w2]
+                        && same_sign(k, *k2)
+                        && s[a] >= SPLIT_MEMBER_RATIO * part
+                })
                 .max_by(|x, y| mu[x.1 .0].norm().total_cmp(&mu[y.1 .0].norm()));
             if let Some((w2, _)) = least_damped {
                 if mu[weights[w2].0].norm() > mu[k].norm() {
