@@ -6,7 +6,7 @@
 
 use super::args::{load_case, out_dir, parse_speeds};
 use super::AppError;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use maglev_damping::case::Case;
 use maglev_damping::figures::map::{cut_index, other_combinations, zeta_cut, zeta_map};
 use maglev_damping::report::output::OutputBatch;
@@ -456,12 +456,12 @@ const PLAIN_EVERY: Duration = Duration::from_secs(10);
 
 impl Progress {
     fn new(total: usize) -> Progress {
+        // Not a terminal: plain lines instead (below), no bar.
         let bar = std::io::stderr().is_terminal().then(|| {
-            let style = ProgressStyle::with_template(
+            super::progress_bar(
+                total as u64,
                 "{elapsed_precise} {wide_bar} {pos}/{len} points, {per_sec}, ETA {eta}",
             )
-            .unwrap_or_else(|_| ProgressStyle::default_bar());
-            ProgressBar::new(total as u64).with_style(style)
         });
         let now = Instant::now();
         Progress {

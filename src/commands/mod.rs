@@ -111,6 +111,22 @@ pub fn run() -> ExitCode {
 
 /// faer's default parallelism is slower than sequential at our matrix sizes; parallelism comes
 /// from sweeping points with rayon instead.
+/// A progress bar of `len` steps drawn on stderr with `template` when stderr is a terminal;
+/// hidden otherwise (logs and pipes get no control characters).
+pub(crate) fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    use std::io::IsTerminal;
+    let bar = ProgressBar::new(len);
+    if std::io::stderr().is_terminal() {
+        bar.set_style(
+            ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
 fn faer_sequential() {
     faer::set_global_parallelism(faer::Par::Seq);
 }

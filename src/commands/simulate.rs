@@ -7,7 +7,7 @@
 
 use super::args::{check_gap, check_speed, load_case, out_dir};
 use super::AppError;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use maglev_damping::case::Case;
 use maglev_damping::figures::timedomain::{
     forces_figure, motion_figure, power_figure, waveforms_figure, RunLabel,
@@ -19,7 +19,6 @@ use maglev_damping::steady::{equilibrium_gap, Equilibrium};
 use maglev_damping::timedomain::{
     damping_estimate, simulate, DampingEstimate, EnergyBudget, Run, SimError, SimSpec, Start,
 };
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Largest number of coil periods a run may take (a 1e6-period run is hours long).
@@ -233,16 +232,10 @@ fn sim_error(e: SimError) -> AppError {
 }
 
 fn progress(periods: u64) -> ProgressBar {
-    let bar = ProgressBar::new(periods);
-    if std::io::stderr().is_terminal() {
-        bar.set_style(
-            ProgressStyle::with_template("{bar:30} {pos}/{len} coil periods [{elapsed}<{eta}]")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-    } else {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
-    }
-    bar
+    super::progress_bar(
+        periods,
+        "{bar:30} {pos}/{len} coil periods [{elapsed}<{eta}]",
+    )
 }
 
 fn summarise(

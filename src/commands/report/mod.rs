@@ -5,7 +5,7 @@ mod studies;
 use studies::*;
 
 use super::AppError;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use maglev_damping::case::{Case, COIL_04_CASE_TOML, DEFAULT_CASE_TOML, ONE_SCM_CASE_TOML};
 use maglev_damping::figures::forces::{forces_figure, ripple_figure};
 use maglev_damping::figures::report_page::{render_html, render_markdown, Comparison, FigureEntry};
@@ -23,7 +23,6 @@ use maglev_damping::steady::{equilibrium_gap, force_curve, steady_spectral};
 use maglev_damping::timedomain::{
     damping_estimate, simulate, time_domain_zeta_in, DampingEstimate, Run, SimSpec,
 };
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments of `report`.
@@ -572,16 +571,7 @@ fn diff(ours: f64, theirs: f64) -> String {
 }
 
 fn progress(steps: u64) -> ProgressBar {
-    let bar = ProgressBar::new(steps);
-    if std::io::stderr().is_terminal() {
-        bar.set_style(
-            ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-    } else {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
-    }
-    bar
+    super::progress_bar(steps, "{bar:30} {pos}/{len} {msg} [{elapsed}]")
 }
 
 fn stability_table(curves: &[(&str, &[StabilityPoint])]) -> CsvTable {
