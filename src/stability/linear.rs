@@ -205,15 +205,15 @@ fn reference_mechanics(
 ) -> (Mechanics, Mat<f64>, Mat<f64>) {
     let free = &model.vehicle.free_dofs;
     let (q_ref, qd_ref) = crate::effects::reference_motion(speed, gap);
-    let untrimmed = Mechanics::new(&model.vehicle, free, [0.0; 6]);
+    let mut mechanics = Mechanics::new(&model.vehicle, free, [0.0; 6]);
     let mut g = [0.0; 6];
-    crate::effects::MechanicalEffect::add_force(&untrimmed.gravity, &q_ref, &qd_ref, &mut g);
+    crate::effects::MechanicalEffect::add_force(&mechanics.gravity, &q_ref, &qd_ref, &mut g);
     for d in [Dof::Roll, Dof::Pitch] {
         if dofs.contains(&d) {
             mean_forces[d.index()] += g[d.index()];
         }
     }
-    let mechanics = Mechanics::new(&model.vehicle, free, reference_trim(free, mean_forces));
+    mechanics.trim.forces = reference_trim(free, mean_forces);
     let (k, d) = mechanics.reference_jacobian(speed, gap);
     (mechanics, k, d)
 }

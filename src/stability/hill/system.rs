@@ -159,47 +159,13 @@ impl HillSystem {
         let gap = profiles[0].gap;
         let period = model.guideway.pitch / speed;
         let free = model.vehicle.free_dofs.clone();
-        let row_models = model.rows();
-        let mut rows_hat = Vec::with_capacity(profiles.len());
-        let mut stiffness = Vec::new();
-        let mut grid0 = None;
-        for (profile, row_model) in profiles.iter().zip(&row_models) {
-            let Some(stride) = grid_stride(model, profile, s_per) else {
-                panic!(
-                    "HillSystem: profile step {} does not divide the grid step",
-                    profile.step
-                )
-            };
-            let sub = subsample(profile, stride);
-            let grid = pulse_from_profile(row_model, speed, &sub, s_per);
-            let samples = sample_flux(&sub, speed, &free, &grid, s_per, k_max);
-            if stiffness.is_empty() {
-                stiffness = samples.stiffness.clone();
-            } else {
-                stiffness
-                    .iter_mut()
-                    .zip(&samples.stiffness)
-                    .for_each(|(a, b)| *a += b);
-            }
-            let psi: Vec<Vec<c64>> = samples.psi.iter().map(|x| fft(x)).collect();
-            let vx: Vec<Vec<c64>> = samples.vx.iter().map(|x| fft(x)).collect();
-            if let Some((ns, k0)) = grid0 {
-                assert_eq!(
-                    (ns, k0),
-                    (grid.g.len(), grid.k0),
-                    "HillSystem: the rows' profiles must share one ring (same influence edge)"
-                );
-            }
-            grid0 = Some((grid.g.len(), grid.k0));
-            rows_hat.push((psi, vx, grid.dt));
-        }
-        let (ns, k0) = grid0.expect("at least one coil row");
-        let dt = rows_hat[0].2;
+        let (rows_hat, stiffness, (ns, k0, dt)) =
+            row_spectra(model, speed, profiles, &free, k_max, s_per);
         let ring_coils = ns / s_per;
         let limit = ns / 2 - 1 - k_max * ring_coils;
         let cutoff = rows_hat
             .iter()
-            .flat_map(|(psi, vx, _)| psi.iter().chain(vx))
+            .flat_map(|(psi, vx)| psi.iter().chain(vx))
             .map(|x| spectral_width(x))
             .max()
             .unwrap_or(0)
@@ -222,7 +188,7 @@ impl HillSystem {
         };
         let rows = rows_hat
             .iter()
-            .map(|(psi, vx, _)| {
+            .map(|(psi, vx)| {
                 let (psi_re, psi_im) = parts(psi);
                 let (vx_re, vx_im) = parts(vx);
                 RowSpectra {
@@ -401,6 +367,59 @@ impl HillSystem {
             })
             .collect()
     }
+}
+
+/// Full spectra of `Ψ_a` and `v Ψ_xa` of every coil row (row `r` of [`Maglev::rows`] from
+/// `profiles[r]`), their stiffness coefficients `K_{ab,k}` summed over the rows, and the ring
+/// they share `(N S, k0, dt)` (asserted equal across rows: same influence edge).
+#[allow(clippy::type_complexity)]
+fn row_spectra(
+    model: &Maglev,
+    speed: f64,
+    profiles: &[FluxProfile],
+    free: &[Dof],
+    k_max: usize,
+    s_per: usize,
+) -> (
+    Vec<(Vec<Vec<c64>>, Vec<Vec<c64>>)>,
+    Vec<c64>,
+    (usize, usize, f64),
+) {
+    let mut rows_hat = Vec::with_capacity(profiles.len());
+    let mut stiffness: Vec<c64> = Vec::new();
+    let mut ring: Option<(usize, usize, f64)> = None;
+    for (profile, row_model) in profiles.iter().zip(&model.rows()) {
+        let Some(stride) = grid_stride(model, profile, s_per) else {
+            panic!(
+                "HillSystem: profile step {} does not divide the grid step",
+                profile.step
+            )
+        };
+        let sub = subsample(profile, stride);
+        let grid = pulse_from_profile(row_model, speed, &sub, s_per);
+        let samples = sample_flux(&sub, speed, free, &grid, s_per, k_max);
+        if stiffness.is_empty() {
+            stiffness = samples.stiffness;
+        } else {
+            stiffness
+                .iter_mut()
+                .zip(&samples.stiffness)
+                .for_each(|(a, b)| *a += b);
+        }
+        let psi: Vec<Vec<c64>> = samples.psi.iter().map(|x| fft(x)).collect();
+        let vx: Vec<Vec<c64>> = samples.vx.iter().map(|x| fft(x)).collect();
+        if let Some((ns, k0, _)) = ring {
+            assert_eq!(
+                (ns, k0),
+                (grid.g.len(), grid.k0),
+                "HillSystem: the rows' profiles must share one ring (same influence edge)"
+            );
+        } else {
+            ring = Some((grid.g.len(), grid.k0, grid.dt));
+        }
+        rows_hat.push((psi, vx));
+    }
+    (rows_hat, stiffness, ring.expect("at least one coil row"))
 }
 
 /// `(Σ u x, Σ u y)` for complex vectors given as (real, imaginary) slices of equal length;
