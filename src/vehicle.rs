@@ -11,6 +11,7 @@
 //! [`Vehicle::mass_matrix`]; gravity is exact ([`crate::effects::gravity`]).
 
 use crate::case::Case;
+use crate::effects::propulsion::ThrustLaw;
 use crate::geometry::{Dof, RectLoop};
 use nalgebra::Point3;
 
@@ -32,8 +33,13 @@ pub struct Vehicle {
     pub mass: f64,
     /// Principal moments of inertia (Jx, Jy, Jz) (kg m^2), zero when not given.
     pub inertia: [f64; 3],
-    /// Degrees of freedom that move (never X: the speed is held).
+    /// Degrees of freedom that move: `X` first when the propulsion frees the surge
+    /// (`propulsion.model` not `held`), then the case's `vehicle.free_dofs` in its order.
     pub free_dofs: Vec<Dof>,
+    /// How the thrust is set ([`crate::effects::propulsion`]).
+    pub thrust_law: ThrustLaw,
+    /// Aerodynamic drag coefficient `½ ρ C_d A` (N s²/m²).
+    pub aero_drag: f64,
     /// Added vertical viscous damping (N s/m).
     pub added_damping: f64,
     /// Gravitational acceleration (m/s^2).
@@ -70,16 +76,19 @@ impl Vehicle {
             })
             .collect();
         let v = &case.vehicle;
-        let free_dofs = v
-            .free_dofs
-            .iter()
-            .filter_map(|n| Dof::from_name(n))
+        let thrust_law = ThrustLaw::from_spec(&case.propulsion, v.mass_kg);
+        let surge = thrust_law.frees_surge().then_some(Dof::X);
+        let free_dofs = surge
+            .into_iter()
+            .chain(v.free_dofs.iter().filter_map(|n| Dof::from_name(n)))
             .collect();
         Vehicle {
             magnets,
             mass: v.mass_kg,
             inertia: v.inertia_kg_m2.unwrap_or([0.0; 3]),
             free_dofs,
+            thrust_law,
+            aero_drag: case.propulsion.aero_drag_n_s2_m2,
             added_damping: v.added_damping_n_s_m,
             gravity: v.gravity_m_s2,
             center_of_mass: v.center_of_mass_m,

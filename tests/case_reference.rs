@@ -95,6 +95,14 @@ fn table_schema_and_reader_accept_the_same_fields() {
     let all = Case::from_toml_str(&all_fields_text(), "all-fields").unwrap();
     let mut reader = BTreeSet::new();
     toml_paths(&toml::Value::try_from(&all).unwrap(), "", &mut reader);
+    // The speed loop's gains exclude its bandwidth: their paths from a second case.
+    let mut by_gains = all.clone();
+    by_gains.propulsion.bandwidth_hz = None;
+    by_gains.propulsion.damping_ratio = None;
+    by_gains.propulsion.proportional_gain_n_s_m = Some(1.0e4);
+    by_gains.propulsion.integral_gain_n_m = Some(5.0e4);
+    by_gains.validate().unwrap();
+    toml_paths(&toml::Value::try_from(&by_gains).unwrap(), "", &mut reader);
     let table: BTreeSet<String> = FIELDS.iter().map(|f| f.path.to_string()).collect();
     assert_eq!(table.len(), FIELDS.len(), "a path listed twice");
     let mut schema = BTreeSet::new();

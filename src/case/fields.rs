@@ -65,6 +65,11 @@ pub enum Kind {
         /// Most entries.
         max_len: usize,
     },
+    /// One name from a list.
+    Choice {
+        /// The names allowed.
+        of: &'static [&'static str],
+    },
     /// An array of distinct names from a list.
     Names {
         /// The names allowed.
@@ -195,7 +200,7 @@ pub struct Section {
 }
 
 /// The tables of the case file, in file order.
-pub const SECTIONS: [Section; 6] = [
+pub const SECTIONS: [Section; 7] = [
     Section {
         name: "",
         required: true,
@@ -215,6 +220,11 @@ pub const SECTIONS: [Section; 6] = [
         name: "vehicle",
         required: true,
         meaning: "Rigid-body data of the vehicle; the pose is that of the body origin (in the magnet plane).",
+    },
+    Section {
+        name: "propulsion",
+        required: false,
+        meaning: "Optional: the longitudinal motion (report Eq. 14): held speed (the default), constant thrust or a PI speed loop, and the aerodynamic drag; with any model but held the surge x is free.",
     },
     Section {
         name: "operating",
@@ -244,6 +254,11 @@ pub const RULE_POLE_PITCH: &str =
     ">= magnets.length_m when count > 1 (else neighbouring magnets overlap)";
 /// Rule of `vehicle.free_dofs`.
 pub const RULE_FREE_DOFS: &str = "a translation (y, z) unless vehicle.inertia_kg_m2 is given";
+/// Rule of the speed-loop fields of `propulsion`.
+pub const RULE_CONTROLLER: &str = "given only with model = \"speed_control\", which needs bandwidth_hz (and optionally damping_ratio) or both gains, not both ways";
+/// Rule of `propulsion.thrust_limit_n`.
+pub const RULE_THRUST_LIMIT: &str =
+    "only with model = \"speed_control\", and above the drag at the operating point";
 /// Rule of `operating.gap_min_m`.
 pub const RULE_GAP_MIN: &str = "> half the conductor side, 0.5 sqrt(guideway.conductor_area_m2) (else the magnets would overlap the coils)";
 /// Rule of `operating.gap_max_m`.
@@ -496,7 +511,7 @@ pub const FIELDS: &[Field] = &[
         default: Default::Value("[\"z\"]"),
         range: None,
         rule: Some(RULE_FREE_DOFS),
-        meaning: "Degrees of freedom that move, each named once; x is never free (the speed is held: ideal propulsion control).",
+        meaning: "Degrees of freedom that move, each named once; x is not listed here: it is free when propulsion.model is not held.",
         source: "report: z only",
         get: |c| Val::Names(&c.vehicle.free_dofs),
     },
@@ -521,6 +536,85 @@ pub const FIELDS: &[Field] = &[
         meaning: "Gravitational acceleration.",
         source: "",
         get: |c| Val::Float(c.vehicle.gravity_m_s2),
+    },
+    Field {
+        path: "propulsion.model",
+        kind: Kind::Choice {
+            of: &crate::case::PROPULSION_MODELS,
+        },
+        unit: "-",
+        default: Default::Value("\"held\""),
+        range: None,
+        rule: None,
+        meaning: "held: the speed is held (ideal propulsion, x not free); constant_thrust: F_p = the mean drag at the operating point; speed_control: F_p from a PI loop on the speed error.",
+        source: "report Eq. 14 (the report's study holds the speed)",
+        get: |c| Val::Text(&c.propulsion.model),
+    },
+    Field {
+        path: "propulsion.bandwidth_hz",
+        kind: Kind::Float,
+        unit: "Hz",
+        default: Default::Absent("none: speed_control needs it or both gains"),
+        range: Range::closed(1e-4, 1e4),
+        rule: Some(RULE_CONTROLLER),
+        meaning: "Speed loop: natural frequency f_c of the closed loop m dv/dt = -k_p dv - k_i dx; k_i = m (2 pi f_c)^2, k_p = 2 zeta_c m (2 pi f_c).",
+        source: "",
+        get: |c| opt(&c.propulsion.bandwidth_hz),
+    },
+    Field {
+        path: "propulsion.damping_ratio",
+        kind: Kind::Float,
+        unit: "-",
+        default: Default::Absent("0.7071 (1/sqrt 2) with bandwidth_hz"),
+        range: Range::closed(1e-3, 100.0),
+        rule: Some(RULE_CONTROLLER),
+        meaning: "Speed loop: damping ratio zeta_c of the closed loop.",
+        source: "",
+        get: |c| opt(&c.propulsion.damping_ratio),
+    },
+    Field {
+        path: "propulsion.proportional_gain_n_s_m",
+        kind: Kind::Float,
+        unit: "N s/m",
+        default: Default::Absent("none: from bandwidth_hz"),
+        range: Range::closed(0.0, 1e12),
+        rule: Some(RULE_CONTROLLER),
+        meaning: "Speed loop given by its gains instead of its bandwidth: proportional gain k_p.",
+        source: "",
+        get: |c| opt(&c.propulsion.proportional_gain_n_s_m),
+    },
+    Field {
+        path: "propulsion.integral_gain_n_m",
+        kind: Kind::Float,
+        unit: "N/m",
+        default: Default::Absent("none: from bandwidth_hz"),
+        range: Range::closed(0.0, 1e15),
+        rule: Some(RULE_CONTROLLER),
+        meaning: "Speed loop given by its gains instead of its bandwidth: integral gain k_i.",
+        source: "",
+        get: |c| opt(&c.propulsion.integral_gain_n_m),
+    },
+    Field {
+        path: "propulsion.thrust_limit_n",
+        kind: Kind::Float,
+        unit: "N",
+        default: Default::Absent("none: unlimited"),
+        range: Range::closed(1.0, 1e9),
+        rule: Some(RULE_THRUST_LIMIT),
+        meaning: "Speed loop: largest thrust magnitude F_max; the integrator stops while the thrust is at the limit (anti-windup).",
+        source: "",
+        get: |c| opt(&c.propulsion.thrust_limit_n),
+    },
+    Field {
+        path: "propulsion.aero_drag_n_s2_m2",
+        kind: Kind::Float,
+        unit: "N s²/m²",
+        default: Default::Value("0.0"),
+        range: Range::closed(0.0, 1e4),
+        rule: None,
+        meaning: "Aerodynamic drag coefficient k_ad = 0.5 rho C_d A: F_ad = k_ad v^2 (for example 0.5 * 1.2 kg/m^3 * 0.3 * 10 m^2 = 1.8). Acts on a free surge; with held the propulsion supplies it.",
+        source: "report Eq. 14 (F_ad)",
+        get: |c| Val::Float(c.propulsion.aero_drag_n_s2_m2),
     },
     Field {
         path: "operating.gap_min_m",
@@ -579,6 +673,14 @@ pub const FIELDS: &[Field] = &[
     },
 ];
 
+/// An optional number as [`Field::get`] reads it.
+fn opt(x: &Option<f64>) -> Val<'_> {
+    match x {
+        Some(x) => Val::Float(*x),
+        None => Val::Absent,
+    }
+}
+
 /// The entry of `path` (`guideway.rows_y_m[1]` finds `guideway.rows_y_m`).
 pub fn field(path: &str) -> Option<&'static Field> {
     let base = path.split('[').next().unwrap_or(path);
@@ -619,6 +721,7 @@ impl Field {
                 "a list of at least {min_len} distinct names from {}",
                 of.join(", ")
             ),
+            Kind::Choice { of } => format!("one of {}", of.join(", ")),
         }
     }
 
@@ -682,6 +785,9 @@ impl Field {
                 }
                 Ok(())
             }
+            (Kind::Choice { of }, Val::Text(name)) if !of.contains(&name) => {
+                Err(invalid(path, format!("{name:?}"), self.allowed()))
+            }
             (Kind::Names { of, min_len }, Val::Names(names)) => {
                 if names.len() < min_len {
                     return Err(invalid(path, "[]", self.allowed()));
@@ -691,7 +797,11 @@ impl Field {
                     let at = format!("{path}[{k}]");
                     let shown = format!("{name:?}");
                     if name == "x" && path == "vehicle.free_dofs" {
-                        return Err(invalid(&at, shown, format!("{one_of} (the speed is held)")));
+                        return Err(invalid(
+                            &at,
+                            shown,
+                            format!("{one_of} (x is free when propulsion.model is not \"held\")"),
+                        ));
                     }
                     if !of.contains(&name.as_str()) {
                         return Err(invalid(&at, shown, one_of));
@@ -717,7 +827,7 @@ fn kind_text(kind: Kind) -> &'static str {
         Kind::Integer => "integer",
         Kind::Float => "number",
         Kind::Bool => "boolean",
-        Kind::Text | Kind::FileName => "string",
+        Kind::Text | Kind::FileName | Kind::Choice { .. } => "string",
         Kind::Floats { .. } => "array of numbers",
         Kind::Names { .. } => "array of strings",
     }
@@ -844,6 +954,9 @@ fn field_schema(f: &Field) -> Value {
             ("minItems".into(), json!(min_len)),
             ("maxItems".into(), json!(max_len)),
         ]),
+        Kind::Choice { of } => {
+            Map::from_iter([("type".into(), json!("string")), ("enum".into(), json!(of))])
+        }
         Kind::Names { of, min_len } => Map::from_iter([
             ("type".into(), json!("array")),
             ("items".into(), json!({ "type": "string", "enum": of })),

@@ -13,6 +13,7 @@
 //! [guideway]   # coil_length_m, coil_width_m, coil_spacing_m, conductor_area_m2, conductivity_s_m, coupling, rows_y_m
 //! [magnets]    # count, length_m, width_m, mmf_a, pole_pitch_m, alternating, rows_y_m
 //! [vehicle]    # mass_kg, center_of_mass_m, inertia_kg_m2, free_dofs, added_damping_n_s_m, gravity_m_s2
+//! [propulsion] # optional: model (held, constant_thrust, speed_control), controller, aerodynamic drag
 //! [operating]  # optional: gap search range for the equilibrium
 //! [numerics]   # optional: tolerances and resolutions
 //! ```
@@ -53,6 +54,9 @@ pub struct Case {
     pub magnets: MagnetSpec,
     /// Rigid-body properties of the vehicle.
     pub vehicle: VehicleSpec,
+    /// Longitudinal motion: how the speed is held (report Eq. 14).
+    #[serde(default)]
+    pub propulsion: PropulsionSpec,
     /// Operating range (equilibrium gap search).
     #[serde(default)]
     pub operating: OperatingSpec,
@@ -136,6 +140,71 @@ pub struct VehicleSpec {
     /// Gravitational acceleration (m/s^2).
     #[serde(default = "default_gravity")]
     pub gravity_m_s2: f64,
+}
+
+/// The propulsion and the longitudinal motion (report Eq. 14, `m dv_x/dt = F_p + Q_x - F_ad`).
+///
+/// `model` is one of [`PROPULSION_MODELS`]: `held` (the speed is held, ideal propulsion of
+/// infinite stiffness: `x` is not a degree of freedom; the default, the report's study),
+/// `constant_thrust` (`F_p` equal to the mean drag at the operating point), `speed_control`
+/// (a PI loop on the speed error, `F_p = F_0 + k_p (v_0 - v_x) + k_i ∫(v_0 - v_x) dt`, given by
+/// its bandwidth and damping ratio or by its gains, optionally limited to `|F_p| <= F_max`).
+/// With any model but `held` the surge `x` is free.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PropulsionSpec {
+    /// `held`, `constant_thrust` or `speed_control`.
+    #[serde(default = "default_propulsion_model")]
+    pub model: String,
+    /// Speed loop: natural frequency of the closed loop `f_c` (Hz); `k_i = m (2π f_c)²`,
+    /// `k_p = 2 ζ_c m (2π f_c)` with `m` the vehicle mass.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandwidth_hz: Option<f64>,
+    /// Speed loop: damping ratio `ζ_c` of the closed loop (default `1/√2` with
+    /// `bandwidth_hz`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ratio: Option<f64>,
+    /// Speed loop given by its gains instead: proportional gain `k_p` (N s/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proportional_gain_n_s_m: Option<f64>,
+    /// Speed loop given by its gains instead: integral gain `k_i` (N/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integral_gain_n_m: Option<f64>,
+    /// Largest thrust magnitude `F_max` of the speed loop (N), none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrust_limit_n: Option<f64>,
+    /// Aerodynamic drag coefficient `k_ad = ½ ρ C_d A` (N s²/m²): `F_ad = k_ad v_x |v_x|`;
+    /// default 0. Used when the surge is free (with `held` the propulsion supplies it).
+    #[serde(default)]
+    pub aero_drag_n_s2_m2: f64,
+}
+
+/// The propulsion models of [`PropulsionSpec::model`].
+pub const PROPULSION_MODELS: [&str; 3] = ["held", "constant_thrust", "speed_control"];
+
+fn default_propulsion_model() -> String {
+    "held".to_string()
+}
+
+impl Default for PropulsionSpec {
+    fn default() -> Self {
+        PropulsionSpec {
+            model: default_propulsion_model(),
+            bandwidth_hz: None,
+            damping_ratio: None,
+            proportional_gain_n_s_m: None,
+            integral_gain_n_m: None,
+            thrust_limit_n: None,
+            aero_drag_n_s2_m2: 0.0,
+        }
+    }
+}
+
+impl PropulsionSpec {
+    /// The speed is held (`x` is not free).
+    pub fn is_held(&self) -> bool {
+        self.model == "held"
+    }
 }
 
 /// Operating range used by the equilibrium search.

@@ -199,9 +199,22 @@ fn every_numeric_range_of_the_table_is_enforced() {
         "all-fields",
     )
     .unwrap();
+    // The speed loop given by its gains instead of its bandwidth (the two ways exclude each
+    // other, so one case cannot hold every field).
+    let mut by_gains = all.clone();
+    by_gains.propulsion.bandwidth_hz = None;
+    by_gains.propulsion.damping_ratio = None;
+    by_gains.propulsion.proportional_gain_n_s_m = Some(1.0e4);
+    by_gains.propulsion.integral_gain_n_m = Some(5.0e4);
+    by_gains.validate().unwrap();
     let mut checked = 0;
     for f in FIELDS {
         let Some(r) = f.range else { continue };
+        let all = if f.path.contains("_gain_") {
+            &by_gains
+        } else {
+            &all
+        };
         let (path, step) = match f.kind {
             Kind::Floats { .. } => (format!("{}[0]", f.path), 1e-9),
             Kind::Integer => (f.path.to_string(), 1.0),

@@ -4,8 +4,9 @@
 //! gap range above the conductor). The "must be ..." of every message is the table's text.
 
 use super::fields::{
-    FIELDS, RULE_COIL_ROWS, RULE_COIL_SPACING, RULE_CONDUCTOR_AREA, RULE_FREE_DOFS, RULE_GAP_MAX,
-    RULE_GAP_MIN, RULE_MAGNET_ROWS, RULE_POLE_PITCH,
+    FIELDS, RULE_COIL_ROWS, RULE_COIL_SPACING, RULE_CONDUCTOR_AREA, RULE_CONTROLLER,
+    RULE_FREE_DOFS, RULE_GAP_MAX, RULE_GAP_MIN, RULE_MAGNET_ROWS, RULE_POLE_PITCH,
+    RULE_THRUST_LIMIT,
 };
 use super::Case;
 use crate::geometry::Dof;
@@ -109,6 +110,7 @@ impl Case {
         self.validate_guideway()?;
         self.validate_magnets()?;
         self.validate_vehicle()?;
+        self.validate_propulsion()?;
         self.validate_operating()
     }
 
@@ -165,6 +167,57 @@ impl Case {
             }
         }
         Ok(())
+    }
+
+    fn validate_propulsion(&self) -> Result<(), CaseError> {
+        let p = &self.propulsion;
+        let given = |x: &Option<f64>| x.map(crate::case::fields::shown);
+        let loop_fields = [
+            ("propulsion.bandwidth_hz", given(&p.bandwidth_hz)),
+            ("propulsion.damping_ratio", given(&p.damping_ratio)),
+            (
+                "propulsion.proportional_gain_n_s_m",
+                given(&p.proportional_gain_n_s_m),
+            ),
+            ("propulsion.integral_gain_n_m", given(&p.integral_gain_n_m)),
+        ];
+        if p.model != "speed_control" {
+            for (field, value) in &loop_fields {
+                if let Some(v) = value {
+                    return Err(invalid(field, v, RULE_CONTROLLER));
+                }
+            }
+            if let Some(v) = given(&p.thrust_limit_n) {
+                return Err(invalid("propulsion.thrust_limit_n", v, RULE_THRUST_LIMIT));
+            }
+            return Ok(());
+        }
+        let gains = [p.proportional_gain_n_s_m, p.integral_gain_n_m];
+        match (p.bandwidth_hz, gains) {
+            (Some(_), [None, None]) => Ok(()),
+            (None, [Some(_), Some(_)]) if p.damping_ratio.is_none() => Ok(()),
+            (None, [Some(_), Some(_)]) => Err(invalid(
+                "propulsion.damping_ratio",
+                given(&p.damping_ratio).unwrap_or_default(),
+                RULE_CONTROLLER,
+            )),
+            (Some(b), _) => {
+                let (field, v) = loop_fields[2..]
+                    .iter()
+                    .find(|(_, v)| v.is_some())
+                    .cloned()
+                    .unwrap_or(("propulsion.bandwidth_hz", Some(b.to_string())));
+                Err(invalid(field, v.unwrap_or_default(), RULE_CONTROLLER))
+            }
+            (None, [kp, _]) => {
+                let field = if kp.is_none() {
+                    "propulsion.proportional_gain_n_s_m"
+                } else {
+                    "propulsion.integral_gain_n_m"
+                };
+                Err(invalid(field, "missing", RULE_CONTROLLER))
+            }
+        }
     }
 
     fn validate_operating(&self) -> Result<(), CaseError> {

@@ -1,16 +1,20 @@
 //! The vehicle's rigid-body mechanics over its free dofs: inertia, and the sum of the
-//! mechanical effects (gravity, added damping, trim).
+//! mechanical effects (gravity, added damping, trim, aerodynamic drag, propulsion).
 //!
 //! ```text
-//! M_ff q̈_f = Q_f(q, q̇) + (magnetic forces)        T = ½ q̇_fᵀ M_ff q̇_f
-//! K = ∂Q_f/∂q_f,  D = ∂Q_f/∂q̇_f                   (the linearised M δq'' = ... + K δq + D δq')
+//! M_ff q̈_f = Q_f(q, q̇, s) + (magnetic forces)     T = ½ q̇_fᵀ M_ff q̇_f
+//! ṡ = r(q̇, s)                                      (controller states: the speed loop's integral)
+//! K = ∂Q_f/∂q_f,  D = ∂Q_f/∂q̇_f,  H = ∂Q_f/∂s,  G = ∂r/∂q̇_f
 //! ```
+//! (the linearised `M δq'' = ... + K δq + D δq' + H δs`, `δs' = G δq'`).
 //!
 //! `M_ff` is the mass matrix of the free dofs ([`crate::vehicle::Vehicle::mass_matrix`]:
 //! diagonal unless the centre of mass is off the body origin).
 
+use super::aero::AeroDrag;
 use super::damper::Damper;
 use super::gravity::Gravity;
+use super::propulsion::Propulsion;
 use super::trim::Trim;
 use super::{MechanicalEffect, Pose6};
 use crate::geometry::Dof;
@@ -33,6 +37,11 @@ pub struct Mechanics {
     pub damper: Damper,
     /// Trim forces.
     pub trim: Trim,
+    /// Aerodynamic drag of a free surge.
+    pub aero: AeroDrag,
+    /// Thrust of a free surge and its controller; its operating point (`base`, `speed`) is set
+    /// by the route ([`Mechanics::set_operating_point`]).
+    pub propulsion: Propulsion,
 }
 
 impl Mechanics {
@@ -42,6 +51,7 @@ impl Mechanics {
         let n = free.len();
         let mass = Mat::from_fn(n, n, |a, b| full[free[a].index()][free[b].index()]);
         let mass_inv = inverse(&mass);
+        let surge = free.contains(&Dof::X);
         Mechanics {
             free: free.to_vec(),
             mass,
@@ -54,28 +64,77 @@ impl Mechanics {
                 rate: vehicle.added_damping,
             },
             trim: Trim { forces: trim },
+            aero: AeroDrag {
+                coefficient: if surge { vehicle.aero_drag } else { 0.0 },
+            },
+            propulsion: Propulsion {
+                law: if surge {
+                    vehicle.thrust_law
+                } else {
+                    super::propulsion::ThrustLaw::Held
+                },
+                base: 0.0,
+                speed: 0.0,
+            },
         }
     }
 
-    /// The effects, for sums and tests.
-    pub fn effects(&self) -> [&dyn MechanicalEffect; 3] {
-        [&self.gravity, &self.damper, &self.trim]
+    /// Set the propulsion's steady thrust `F_0` (N) and operating speed `v_0` (m/s).
+    pub fn set_operating_point(&mut self, speed: f64, base_thrust: f64) {
+        self.propulsion.speed = speed;
+        self.propulsion.base = base_thrust;
     }
 
-    /// Sum of the effects' generalised forces (all six coordinates).
-    pub fn force(&self, q: &Pose6, qd: &Pose6) -> Pose6 {
+    /// Number of controller states.
+    pub fn controller_states(&self) -> usize {
+        self.propulsion.law.controller_states()
+    }
+
+    /// The effects with a force of the pose and its rates, for sums and tests (the
+    /// propulsion, which also reads the controller states, is summed apart).
+    pub fn effects(&self) -> [&dyn MechanicalEffect; 4] {
+        [&self.gravity, &self.damper, &self.trim, &self.aero]
+    }
+
+    /// Sum of the effects' generalised forces (all six coordinates), the thrust with the
+    /// controller states `s`.
+    pub fn force(&self, q: &Pose6, qd: &Pose6, s: &[f64]) -> Pose6 {
         let mut f = [0.0; 6];
         for e in self.effects() {
             e.add_force(q, qd, &mut f);
         }
+        self.propulsion.add_force(qd, s, &mut f);
         f
     }
 
-    /// `(K, D)` of the effects over the free dofs at `(q, q̇)`.
+    /// Rates of the controller states `ṡ` at `(q̇, s)`.
+    pub fn controller_rate(&self, qd: &Pose6, s: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.controller_states()];
+        self.propulsion
+            .controller_rate(qd[Dof::X.index()], s, &mut out);
+        out
+    }
+
+    /// `H = ∂Q_f/∂s` (`n_f x n_c`) and `G = ∂ṡ/∂q̇_f` (`n_c x n_f`) at the steady motion.
+    pub fn controller_jacobian(&self) -> (Mat<f64>, Mat<f64>) {
+        let (nf, nc) = (self.free.len(), self.controller_states());
+        let j = self.propulsion.jacobian();
+        let x = self.free.iter().position(|d| *d == Dof::X);
+        let h = Mat::from_fn(nf, nc, |a, _| if Some(a) == x { j.ds } else { 0.0 });
+        let g = Mat::from_fn(nc, nf, |_, b| if Some(b) == x { j.rate_dv } else { 0.0 });
+        (h, g)
+    }
+
+    /// `(K, D)` of the effects over the free dofs at `(q, q̇)` (the thrust linearised about
+    /// the steady motion, [`Propulsion::jacobian`]).
     pub fn jacobian(&self, q: &Pose6, qd: &Pose6) -> (Mat<f64>, Mat<f64>) {
         let (mut k, mut d) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
         for e in self.effects() {
             e.add_jacobian(q, qd, &mut k, &mut d);
+        }
+        if self.propulsion.law.frees_surge() {
+            let x = Dof::X.index();
+            d[x][x] += self.propulsion.jacobian().dv;
         }
         let n = self.free.len();
         let pick = |m: &[Pose6; 6]| {
@@ -95,7 +154,12 @@ impl Mechanics {
         self.effects().iter().filter_map(|e| e.potential(q)).sum()
     }
 
-    /// Power of the non-conservative effects (W; negative: dissipated).
+    /// Power of the thrust `F_p ẋ` (W) with the controller states `s`.
+    pub fn propulsion_power(&self, qd: &Pose6, s: &[f64]) -> f64 {
+        self.propulsion.power(qd[Dof::X.index()], s)
+    }
+
+    /// Power of the non-conservative effects but the thrust (W; negative: dissipated).
     pub fn nonconservative_power(&self, q: &Pose6, qd: &Pose6) -> f64 {
         self.effects()
             .iter()

@@ -13,15 +13,19 @@
 //! | [`gravity`] | exact gravity of an offset centre of mass | `-∂V/∂q`, `V = m g (z + (R c)_z)` | `-∂²V/∂q∂q` | `-dV/dt` |
 //! | [`damper`] | added vertical damping to the ground | `Q_z = -c ż` | `∂Q_z/∂ż = -c` | `-c ż²` |
 //! | [`trim`] | constant trim of the reference attitude | `T` | 0 | `T·q̇ = -d(-T·q)/dt` |
+//! | [`aero`] | aerodynamic drag of a free surge | `Q_x = -k ẋ|ẋ|` | `∂Q_x/∂ẋ = -2k|ẋ|` | `-k|ẋ|³` |
+//! | [`propulsion`] | thrust of a free surge, PI speed loop | `F_p = F_0 + k_p (v_0 - ẋ) + k_i s`, `ṡ = v_0 - ẋ` | `-k_p`, `∂F_p/∂s = k_i`, `∂ṡ/∂ẋ = -1` | `F_p ẋ` |
 //!
 //! The inertia (mass matrix of the free dofs, kinetic energy) is [`Mechanics`]; the state
 //! layout shared by the routes is [`StateLayout`].
 
+pub mod aero;
 pub mod circuit;
 pub mod damper;
 pub mod gravity;
 pub mod magnetic;
 mod mechanics;
+pub mod propulsion;
 mod state;
 pub mod trim;
 

@@ -1,7 +1,8 @@
 //! The state layout of the coupled coil-vehicle system, shared by every route:
 //!
 //! ```text
-//! [ coil currents (n, row after row) | free pose coordinates q (n_f) | their rates q̇ (n_f) ]
+//! [ coil currents (n, row after row) | free pose coordinates q (n_f) | their rates q̇ (n_f)
+//!   | controller states s (n_c: the integral of the speed error of a PI speed loop) ]
 //! ```
 //!
 //! The linearisation, the Floquet monodromy and its modal system index perturbations with
@@ -17,14 +18,18 @@ pub struct StateLayout {
     pub coils: usize,
     /// Free pose coordinates, in state order.
     pub free: Vec<Dof>,
+    /// Number of controller states ([`crate::effects::propulsion`]).
+    pub controllers: usize,
 }
 
 impl StateLayout {
-    /// The layout of `coils` currents and the free dofs `free`.
-    pub fn new(coils: usize, free: &[Dof]) -> StateLayout {
+    /// The layout of `coils` currents, the free dofs `free` and `controllers` controller
+    /// states.
+    pub fn new(coils: usize, free: &[Dof], controllers: usize) -> StateLayout {
         StateLayout {
             coils,
             free: free.to_vec(),
+            controllers,
         }
     }
 
@@ -33,9 +38,19 @@ impl StateLayout {
         self.free.len()
     }
 
-    /// State dimension `n + 2 n_f`.
+    /// State dimension `n + 2 n_f + n_c`.
     pub fn dim(&self) -> usize {
-        self.coils + 2 * self.nf()
+        self.coils + 2 * self.nf() + self.controllers
+    }
+
+    /// Index of controller state `c`.
+    pub fn ctrl(&self, c: usize) -> usize {
+        self.coils + 2 * self.nf() + c
+    }
+
+    /// The controller states' block.
+    pub fn controller_block(&self) -> Range<usize> {
+        self.coils + 2 * self.nf()..self.dim()
     }
 
     /// Index of free coordinate `a`.
@@ -60,7 +75,7 @@ impl StateLayout {
 
     /// The rates' block.
     pub fn velocities(&self) -> Range<usize> {
-        self.coils + self.nf()..self.dim()
+        self.coils + self.nf()..self.coils + 2 * self.nf()
     }
 
     /// State position of dof `d`, if it is free.

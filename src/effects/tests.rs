@@ -11,7 +11,9 @@
 //! 40-point Gauss-Legendre over a smooth trajectory of one period: exact to ~1e-14 relative.
 
 use super::magnetic::{flux_rate, generalised_force, power, Coupling};
-use super::{damper::Damper, gravity::Gravity, trim::Trim, MechanicalEffect, Mechanics, Pose6};
+use super::propulsion::{Propulsion, ThrustLaw};
+use super::{aero::AeroDrag, damper::Damper, gravity::Gravity, trim::Trim};
+use super::{MechanicalEffect, Mechanics, Pose6};
 use crate::case::Case;
 use crate::geometry::{Dof, Pose};
 use crate::inductance::JetOrder;
@@ -41,6 +43,7 @@ fn effects() -> Vec<Box<dyn MechanicalEffect>> {
         Box::new(Trim {
             forces: [0.0, 120.0, 0.0, -30.0, 4.0e3, 7.0],
         }),
+        Box::new(AeroDrag { coefficient: 1.8 }),
     ]
 }
 
@@ -145,12 +148,15 @@ fn powers_close_the_energy_balance() {
                     v0 - v1
                 );
             }
-            // The damper: its power is -c ż², never positive.
+            // Dissipative (damper -c ż², aerodynamic drag -k |ẋ|³): never positive.
             _ => {
                 let (q, qd) = trajectory(0.1);
                 let p = e.power(&q, &qd);
-                let z = Dof::Z.index();
-                assert!((p + 4.0e4 * qd[z] * qd[z]).abs() < 1e-9 * p.abs().max(1.0));
+                let expect = match e.name() {
+                    "added damping" => -4.0e4 * qd[Dof::Z.index()].powi(2),
+                    _ => -1.8 * qd[Dof::X.index()].abs().powi(3),
+                };
+                assert!((p - expect).abs() < 1e-9 * p.abs().max(1.0), "{}", e.name());
                 assert!(
                     w < 0.0,
                     "{}: dissipated work {w} must be negative",
@@ -181,7 +187,7 @@ fn mechanics_sums_its_effects_over_the_free_dofs() {
         }
     }
     // M M⁻¹ = I, and the acceleration of M q̈ = f.
-    let f = mech.force(&Q, &QD);
+    let f = mech.force(&Q, &QD, &[]);
     let acc = mech.acceleration(&f);
     for (a, da) in free.iter().enumerate() {
         let back: f64 = (0..free.len()).map(|b| mech.mass[(a, b)] * acc[b]).sum();
@@ -199,7 +205,7 @@ fn mechanics_sums_its_effects_over_the_free_dofs() {
     }
 }
 
-fn effects_of(m: &Mechanics) -> [&dyn MechanicalEffect; 3] {
+fn effects_of(m: &Mechanics) -> [&dyn MechanicalEffect; 4] {
     m.effects()
 }
 
@@ -311,4 +317,87 @@ fn circuit_power_closes_and_its_jacobian_is_minus_r_l_inverse() {
             );
         }
     }
+}
+
+/// The speed loop: `∂F_p/∂ẋ = -k_p`, `∂F_p/∂s = k_i`, `∂ṡ/∂ẋ = -1` against central differences
+/// (the thrust is affine off the limit: exact to round-off, tolerance 1e-9 of `k_p`); the
+/// gains of a bandwidth `f_c` and damping ratio `ζ_c` give the closed loop
+/// `m s² + k_p s + k_i` the roots `ω_c (-ζ_c ± i √(1-ζ_c²))` (to 1e-12); at the limit the thrust
+/// is clamped and the integrator stops only while the error drives it further.
+#[test]
+fn speed_loop_thrust_jacobian_bandwidth_and_anti_windup() {
+    let mut case = Case::default_case();
+    case.propulsion.model = "speed_control".into();
+    case.propulsion.bandwidth_hz = Some(0.5);
+    case.propulsion.damping_ratio = Some(0.6);
+    let m = case.vehicle.mass_kg;
+    let law = ThrustLaw::from_spec(&case.propulsion, m);
+    let ThrustLaw::SpeedControl { kp, ki, .. } = law else {
+        panic!("speed control expected")
+    };
+    let root = num_complex::Complex64::new(-kp, (4.0 * m * ki - kp * kp).sqrt()) / (2.0 * m);
+    let wc = std::f64::consts::TAU * 0.5;
+    assert!((root.norm() - wc).abs() < 1e-12 * wc);
+    assert!((-root.re / root.norm() - 0.6).abs() < 1e-12);
+    let p = Propulsion {
+        law,
+        base: 1.2e4,
+        speed: 20.0,
+    };
+    let (v, s) = (20.3, 0.02);
+    let j = p.jacobian();
+    let dv = (p.thrust(v + H, &[s]) - p.thrust(v - H, &[s])) / (2.0 * H);
+    let ds = (p.thrust(v, &[s + H]) - p.thrust(v, &[s - H])) / (2.0 * H);
+    assert!((dv - j.dv).abs() < 1e-9 * kp && (j.dv + kp).abs() == 0.0);
+    assert!((ds - j.ds).abs() < 1e-9 * ki);
+    let rate = |v: f64| {
+        let mut r = [0.0];
+        p.controller_rate(v, &[s], &mut r);
+        r[0]
+    };
+    assert!(((rate(v + H) - rate(v - H)) / (2.0 * H) - j.rate_dv).abs() < 1e-9);
+    // Power F_p ẋ.
+    assert_eq!(p.power(v, &[s]), p.thrust(v, &[s]) * v);
+    // The limit: a large speed deficit saturates the thrust; the integrator holds while the
+    // error pushes further and runs again once it reverses.
+    let limited = Propulsion {
+        law: ThrustLaw::SpeedControl {
+            kp,
+            ki,
+            limit: Some(1.5e4),
+        },
+        ..p
+    };
+    assert_eq!(limited.thrust(15.0, &[0.0]), 1.5e4);
+    let mut r = [1.0];
+    limited.controller_rate(15.0, &[0.0], &mut r);
+    assert_eq!(r[0], 0.0);
+    limited.controller_rate(15.0, &[-1e3], &mut r);
+    assert_eq!(r[0], 5.0);
+}
+
+/// A free surge: `c_x = 0` and `h_ax = 0` (its position is neutral), `h_xb` the Hessian, `b_x`
+/// the gradient; the circuits' rate coefficient `-R i0 / v`.
+#[test]
+fn a_free_surge_couples_through_its_rate_only() {
+    let model = Maglev::from_case(&Case::default_case());
+    let coil = model.guideway.coil;
+    let dofs = [Dof::X, Dof::Y, Dof::Z];
+    let pose = Pose {
+        q: [0.37, 0.0, 0.16, 0.0, 0.0, 0.0],
+    };
+    let jet = model.flux_jet(&coil, &pose, &dofs, JetOrder::Hessian);
+    let free = [Dof::X, Dof::Z];
+    let cpl = Coupling::of(&jet, 20.0, &free);
+    let (x, z) = (Dof::X.index(), Dof::Z.index());
+    assert_eq!(cpl.c[0], 0.0);
+    assert_eq!(cpl.c[1], 20.0 * jet.hess[x][z]);
+    assert_eq!([cpl.h[0][0], cpl.h[1][0]], [0.0, 0.0]);
+    assert_eq!([cpl.h[0][1], cpl.h[1][1]], [jet.hess[x][z], jet.hess[z][z]]);
+    assert_eq!([cpl.b[0], cpl.b[1]], [jet.grad[x], jet.grad[z]]);
+    let r = model.guideway.resistance;
+    assert_eq!(
+        super::magnetic::surge_rate_emf(r, 3.0e4, 20.0),
+        -r * 3.0e4 / 20.0
+    );
 }

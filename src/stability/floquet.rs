@@ -71,6 +71,8 @@ pub fn state_scale(lin: &LinearModel, omega_ref: f64) -> Vec<f64> {
     let mut s = vec![di; lin.n_coils()];
     s.extend(std::iter::repeat_n(dq, nf));
     s.extend(std::iter::repeat_n(dq * omega_ref.max(1.0), nf));
+    // Controller states (the integral of the speed error, m).
+    s.extend(std::iter::repeat_n(dq, lin.layout.controllers));
     s
 }
 
@@ -169,6 +171,9 @@ struct Modal<'a, 'b> {
     sv: Vec<f64>,
     /// `M^{-1} D` of the mechanical effects, scaled (row a, column b; constant).
     dv: Vec<f64>,
+    /// `M^{-1} H` (row a, controller state c) and `G` (row c, column b), scaled; constant.
+    hs: Vec<f64>,
+    gs: Vec<f64>,
     terms: CoilTerms,
     /// `M^{-1} K` of the current step, scaled.
     kq: Vec<f64>,
@@ -185,7 +190,10 @@ impl<'a, 'b> Modal<'a, 'b> {
         let (n, nf) = (lin.n_coils(), lin.layout.nf());
         let (_, ell) = lin.window_modes();
         let r = lin.model().guideway.resistance;
-        let (sq, sv) = (scale[n..n + nf].to_vec(), scale[n + nf..].to_vec());
+        let (sq, sv) = (
+            scale[n..n + nf].to_vec(),
+            scale[n + nf..n + 2 * nf].to_vec(),
+        );
         let minv = &lin.mechanics.mass_inv;
         let d = &lin.mechanical_damping;
         let dv = (0..nf * nf)
@@ -195,8 +203,26 @@ impl<'a, 'b> Modal<'a, 'b> {
                 md * sv[b] / sv[a]
             })
             .collect();
+        let nc = lin.layout.controllers;
+        let ss = &scale[n + 2 * nf..];
+        let (h, g) = &lin.controller;
+        let hs = (0..nf * nc)
+            .map(|i| {
+                let (a, c) = (i / nc, i % nc);
+                let mh: f64 = (0..nf).map(|b| minv[(a, b)] * h[(b, c)]).sum();
+                mh * ss[c] / sv[a]
+            })
+            .collect();
+        let gs = (0..nc * nf)
+            .map(|i| {
+                let (c, b) = (i / nf, i % nf);
+                g[(c, b)] * sv[b] / ss[c]
+            })
+            .collect();
         Modal {
             lin,
+            hs,
+            gs,
             cols: lin.dim(),
             decay: crate::effects::circuit::modal_decay(r, ell),
             inv_ell: ell.iter().map(|l| 1.0 / l).collect(),
@@ -230,13 +256,15 @@ impl OdeSystem for Modal<'_, '_> {
             let vm = v.col_as_slice(m);
             for (a, vb_slot) in vb_row.iter_mut().enumerate() {
                 let (ca, ba) = (self.terms.c.col_as_slice(a), self.terms.b.col_as_slice(a));
-                let (mut vc, mut vb) = (0.0, 0.0);
+                let ea = self.terms.e.col_as_slice(a);
+                let (mut vc, mut vb, mut ve) = (0.0, 0.0, 0.0);
                 for i in 0..n {
                     vc += vm[i] * ca[i];
                     vb += vm[i] * ba[i];
+                    ve += vm[i] * ea[i];
                 }
                 self.from_q[m * nf + a] = -vc * self.inv_ell[m] * self.sq[a] / self.sc;
-                self.from_v[m * nf + a] = -vb * self.inv_ell[m] * self.sv[a] / self.sc;
+                self.from_v[m * nf + a] = -ve * self.inv_ell[m] * self.sv[a] / self.sc;
                 *vb_slot = vb;
             }
             for a in 0..nf {
@@ -251,9 +279,11 @@ impl OdeSystem for Modal<'_, '_> {
                 self.kq[a * nf + bb] = mk * self.sq[bb] / self.sv[a];
             }
         }
+        let nc = self.lin.layout.controllers;
         for (x, ax) in y.chunks_exact(dim).zip(dydt.chunks_exact_mut(dim)) {
             let (xc, xm) = x.split_at(n);
-            let (xq, xv) = xm.split_at(nf);
+            let (xq, xm) = xm.split_at(nf);
+            let (xv, xs) = xm.split_at(nf);
             for m in 0..n {
                 let mut s = self.decay[m] * xc[m];
                 for a in 0..nf {
@@ -274,7 +304,13 @@ impl OdeSystem for Modal<'_, '_> {
                 for (bb, w) in xv.iter().enumerate() {
                     s += self.dv[a * nf + bb] * w;
                 }
+                for (c, z) in xs.iter().enumerate() {
+                    s += self.hs[a * nc + c] * z;
+                }
                 ax[n + nf + a] = s;
+            }
+            for c in 0..nc {
+                ax[n + 2 * nf + c] = (0..nf).map(|b| self.gs[c * nf + b] * xv[b]).sum();
             }
         }
     }

@@ -284,7 +284,9 @@ pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> 
     };
     (0..nf)
         .map(|a| {
-            if sys.free[a] == Dof::Z {
+            if Some(a) == sys.surge_index() {
+                sys.surge_start().unwrap_or(c64::new(-1e-3, 0.0))
+            } else if sys.free[a] == Dof::Z {
                 start.unwrap_or(c64::new(0.0, omega_ref))
             } else {
                 // T_aa(0) = -K^qs_aa; s² = K^qs_aa / m_a.

@@ -4,7 +4,7 @@
 //! coordinates `q = q0 + δq` (x = v t is held). To first order (Eqs. 13 and 15-19 of the report):
 //!
 //! ```text
-//! L_w δi' = -R δi - C(t) δq - B(t) δq'          B_kb = ∂Ψ_k/∂q_b,  C_kb = v ∂²Ψ_k/∂x∂q_b
+//! L_w δi' = -R δi - C(t) δq - E(t) δq'          B_kb = ∂Ψ_k/∂q_b,  C_kb = v ∂²Ψ_k/∂x∂q_b
 //! M δq''  = Bᵀ(t) δi + K(t) δq - c δq'           K_ab = Σ_k i0_k(t) ∂²Ψ_k/∂q_a∂q_b + K^g_ab
 //! ```
 //! with `Ψ_k` the flux of window coil `k` along the steady motion, `i0_k(t) = g(t - j_k T)` the
@@ -29,7 +29,7 @@
 //! time-domain simulator applies the same trim.
 
 use crate::effects::circuit::current_jacobian;
-use crate::effects::magnetic::Coupling;
+use crate::effects::magnetic::{surge_rate_emf, Coupling};
 use crate::effects::{Mechanics, StateLayout};
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
@@ -51,8 +51,11 @@ pub const PULSE_SAMPLES: usize = 256;
 /// ([`crate::effects::magnetic::Coupling`] of every window coil, summed stiffness).
 #[derive(Clone, Debug)]
 pub struct CoilTerms {
-    /// `B_ka = ∂Ψ_k/∂q_a` (`n x n_f`).
+    /// `B_ka = ∂Ψ_k/∂q_a` (`n x n_f`): the force `Bᵀ δi` on the vehicle.
     pub b: Mat<f64>,
+    /// `E_ka` (`n x n_f`): the flux rate `E δq'` in the circuits; `B` but for a free surge
+    /// ([`crate::effects::magnetic::surge_rate_emf`]).
+    pub e: Mat<f64>,
     /// `C_ka = v ∂²Ψ_k/∂x∂q_a` (`n x n_f`).
     pub c: Mat<f64>,
     /// `K_ab = Σ_k i0_k ∂²Ψ_k/∂q_a∂q_b + K^mech_ab` (`n_f x n_f`).
@@ -64,6 +67,7 @@ impl CoilTerms {
     pub fn zeros(n: usize, nf: usize) -> CoilTerms {
         CoilTerms {
             b: Mat::zeros(n, nf),
+            e: Mat::zeros(n, nf),
             c: Mat::zeros(n, nf),
             k: Mat::zeros(nf, nf),
         }
@@ -119,6 +123,9 @@ pub struct LinearModel<'a> {
     pub mechanical_stiffness: Mat<f64>,
     /// `D^mech = ∂Q/∂q̇` of the mechanical effects (the added damping).
     pub mechanical_damping: Mat<f64>,
+    /// `H = ∂Q/∂s` (`n_f x n_c`) and `G = ∂ṡ/∂q̇` (`n_c x n_f`) of the controller states
+    /// ([`crate::effects::propulsion`]).
+    pub controller: (Mat<f64>, Mat<f64>),
 }
 
 impl RowTerms {
@@ -214,6 +221,13 @@ fn reference_mechanics(
         }
     }
     mechanics.trim.forces = reference_trim(free, mean_forces);
+    if free.contains(&Dof::X) {
+        // A free surge: the propulsion supplies the mean drag (magnetic and aerodynamic).
+        let x = Dof::X.index();
+        mechanics.trim.forces[x] = 0.0;
+        let base = -mean_forces[x] + mechanics.aero.drag(speed);
+        mechanics.set_operating_point(speed, base);
+    }
     let (k, d) = mechanics.reference_jacobian(speed, gap);
     (mechanics, k, d)
 }
@@ -256,7 +270,12 @@ impl<'a> LinearModel<'a> {
             speed,
             gap,
             period: p / speed,
-            layout: StateLayout::new(n_rows * n_per_row, &model.vehicle.free_dofs),
+            layout: StateLayout::new(
+                n_rows * n_per_row,
+                &model.vehicle.free_dofs,
+                mechanics.controller_states(),
+            ),
+            controller: mechanics.controller_jacobian(),
             mechanics,
             mechanical_stiffness,
             mechanical_damping,
@@ -322,6 +341,7 @@ impl<'a> LinearModel<'a> {
             let ns = pulse.g.len() as i64;
             let xi = self.speed * t - j as f64 * p;
             if xi.abs() > self.x_edge {
+                self.add_outside(k, t, out);
                 continue;
             }
             let m0 = base - j * s_per;
@@ -339,15 +359,31 @@ impl<'a> LinearModel<'a> {
     /// Reset `out` to the coefficients without coils (the mechanical stiffness).
     fn start_terms(&self, out: &mut CoilTerms) {
         out.b.fill(0.0);
+        out.e.fill(0.0);
         out.c.fill(0.0);
         out.k.copy_from(&self.mechanical_stiffness);
+    }
+
+    /// A coil beyond the influence edge has no flux coupling, but its steady current drives it
+    /// when the surge is free ([`crate::effects::magnetic::surge_rate_emf`]).
+    fn add_outside(&self, k: usize, t: f64, out: &mut CoilTerms) {
+        if let Some(x) = self.layout.position_of(Dof::X) {
+            let r = self.model.guideway.resistance;
+            out.e[(k, x)] = surge_rate_emf(r, self.steady_current(k, t), self.speed);
+        }
     }
 
     /// Enter window coil `k`'s coupling and its steady current `i0` into `out`.
     fn add_coil(&self, k: usize, i0: f64, coupling: &Coupling, out: &mut CoilTerms) {
         let nf = self.layout.nf();
+        let r = self.model.guideway.resistance;
         for a in 0..nf {
             out.b[(k, a)] = coupling.b[a];
+            out.e[(k, a)] = if self.layout.free[a] == Dof::X {
+                surge_rate_emf(r, i0, self.speed)
+            } else {
+                coupling.b[a]
+            };
             out.c[(k, a)] = coupling.c[a];
             for b in 0..nf {
                 out.k[(a, b)] += i0 * coupling.h[a][b];
@@ -363,7 +399,7 @@ impl<'a> LinearModel<'a> {
         self.assemble(&terms, a);
     }
 
-    /// State dimension `n + 2 n_f`.
+    /// State dimension `n + 2 n_f + n_c`.
     pub fn dim(&self) -> usize {
         self.layout.dim()
     }
@@ -390,6 +426,7 @@ impl<'a> LinearModel<'a> {
             let (r, j) = self.coil_of(k);
             let xi = self.speed * t - j as f64 * self.model.guideway.pitch;
             if xi.abs() > self.x_edge {
+                self.add_outside(k, t, &mut terms);
                 continue;
             }
             let jet = self.rows[r]
@@ -404,12 +441,13 @@ impl<'a> LinearModel<'a> {
     /// Write `A` (row-major) from the coefficients `terms`:
     ///
     /// ```text
-    /// δi'  = -R L⁻¹ δi - L⁻¹ C δq - L⁻¹ B δq'       (circuit, magnetic flux rate)
-    /// δq'' = M⁻¹ (Bᵀ δi + K δq + D δq')            (magnetic force, K and D of the effects)
+    /// δi'  = -R L⁻¹ δi - L⁻¹ C δq - L⁻¹ E δq'       (circuit, magnetic flux rate)
+    /// δq'' = M⁻¹ (Bᵀ δi + K δq + D δq' + H δs)     (magnetic force, K, D, H of the effects)
+    /// δs'  = G δq'                                  (controller states)
     /// ```
     fn assemble(&self, terms: &CoilTerms, a: &mut [f64]) {
         let (n, nf, dim) = (self.n_coils(), self.layout.nf(), self.dim());
-        let (b, c) = (&terms.b, &terms.c);
+        let (b, e, c) = (&terms.b, &terms.e, &terms.c);
         a.iter_mut().for_each(|x| *x = 0.0);
         let np = self.n_per_row;
         for row in 0..n {
@@ -422,7 +460,7 @@ impl<'a> LinearModel<'a> {
                 let (mut sc, mut sb) = (0.0, 0.0);
                 for lk in 0..np {
                     sc += self.l_inv[(lr, lk)] * c[(o + lk, ib)];
-                    sb += self.l_inv[(lr, lk)] * b[(o + lk, ib)];
+                    sb += self.l_inv[(lr, lk)] * e[(o + lk, ib)];
                 }
                 a[row * dim + self.layout.pos(ib)] = -sc;
                 a[row * dim + self.layout.vel(ib)] = -sb;
@@ -440,6 +478,16 @@ impl<'a> LinearModel<'a> {
                 a[row + self.layout.pos(ib)] =
                     (0..nf).map(|ic| minv[(ia, ic)] * terms.k[(ic, ib)]).sum();
                 a[row + self.layout.vel(ib)] = (0..nf).map(|ic| minv[(ia, ic)] * d[(ic, ib)]).sum();
+            }
+            let (h, _) = &self.controller;
+            for c in 0..self.layout.controllers {
+                a[row + self.layout.ctrl(c)] = (0..nf).map(|ic| minv[(ia, ic)] * h[(ic, c)]).sum();
+            }
+        }
+        let (_, g) = &self.controller;
+        for c in 0..self.layout.controllers {
+            for ib in 0..nf {
+                a[self.layout.ctrl(c) * dim + self.layout.vel(ib)] = g[(c, ib)];
             }
         }
     }

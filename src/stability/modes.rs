@@ -151,8 +151,9 @@ pub fn match_dofs(
     let l0 = lin.model().guideway.self_inductance;
     // Diagonal of the mass matrix (the generalised masses without a centre-of-mass offset).
     let masses: Vec<f64> = (0..nf).map(|a| lin.mechanics.mass[(a, a)]).collect();
+    let neutral = neutral_translation(lin, u);
     let weights: Vec<(usize, Vec<f64>)> = (0..mu.len())
-        .filter(|&k| mu[k].norm() > 1e-300 && mu[k].im >= 0.0)
+        .filter(|&k| mu[k].norm() > 1e-300 && mu[k].im >= 0.0 && Some(k) != neutral)
         .map(|k| {
             let col = u.col(k);
             let e_coils: f64 = 0.5 * l0 * (0..n).map(|i| col[i].norm_sqr()).sum::<f64>();
@@ -234,6 +235,23 @@ pub fn match_dofs(
         });
     }
     Ok(out)
+}
+
+/// The eigenvector of the neutral translation of a free surge: `e_x` exactly, multiplier 1
+/// (the position `δx` enters no equation, [`crate::effects::magnetic`]); the column of `u`
+/// with the largest `|δx|` component relative to its norm. It is no mode and is left out of
+/// the matching. `None` without a free surge.
+pub fn neutral_translation(lin: &LinearModel, u: MatRef<'_, c64>) -> Option<usize> {
+    let x = lin
+        .layout
+        .pos(lin.layout.position_of(crate::geometry::Dof::X)?);
+    (0..u.ncols())
+        .map(|k| {
+            let norm: f64 = (0..u.nrows()).map(|i| u[(i, k)].norm_sqr()).sum();
+            (k, u[(x, k)].norm_sqr() / norm.max(f64::MIN_POSITIVE))
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
 }
 
 /// Greedy matching of `nf` dofs to distinct candidates by descending share: the chosen

@@ -117,11 +117,22 @@ pub fn damping_estimate_of(model: &Maglev, run: &super::Run, dof: Dof) -> Option
 /// is the only free dof, without computing anything). The stability routes linearise about
 /// the same trimmed motion ([`crate::stability::linear`]).
 pub fn reference_trim(model: &Maglev, speed: f64, gap: f64) -> [f64; 6] {
+    reference_operating_point(model, speed, gap).0
+}
+
+/// The trim forces of [`reference_trim`] and, with a free surge, the steady thrust `F_0` of
+/// the stability routes' reference motion (mean magnetic drag at `gap` plus the aerodynamic
+/// drag, [`crate::effects::propulsion`]) for [`SimSpec::thrust`].
+pub fn reference_operating_point(model: &Maglev, speed: f64, gap: f64) -> ([f64; 6], Option<f64>) {
     if model.vehicle.free_dofs.iter().all(|d| *d == Dof::Z) {
-        return [0.0; 6];
+        return ([0.0; 6], None);
     }
     let lin = crate::stability::linear::LinearModel::new(model, speed, gap);
-    lin.mechanics.trim.forces
+    let surge = model.vehicle.free_dofs.contains(&Dof::X);
+    (
+        lin.mechanics.trim.forces,
+        surge.then_some(lin.mechanics.propulsion.base),
+    )
 }
 
 /// Time-domain `ζ` for the stability engine's overlay with the equilibrium searched in
@@ -153,7 +164,7 @@ pub fn time_domain_zeta_in(
         .gap()
         .ok_or(SimError::NoEquilibrium { speed, lo, hi })?;
     let mut spec = SimSpec::new(model, speed, z_eq + gap_offset, duration);
-    spec.trim = reference_trim(model, speed, z_eq);
+    (spec.trim, spec.thrust) = reference_operating_point(model, speed, z_eq);
     let run = simulate(model, &spec, &mut |_, _| {})?;
     match damping_estimate(model, &run) {
         Some(DampingEstimate {

@@ -1,15 +1,16 @@
 //! The energy balance of a run (report Eq. 1; DESIGN.md section 2).
 //!
-//! With the speed held and the magnet currents constant, over `[0, t]`
+//! With the magnet currents constant, over `[0, t]`
 //!
 //! ```text
 //! W_p = ΔE_mag + E_out + W_R + W_c + ΔE_mech
-//! W_p   = ∫ F_p v dt              propulsion work (F_p = drag = -Q_x)
+//! W_p   = ∫ F_p ẋ dt              propulsion work (speed held: F_p = drag = -Q_x, ẋ = v)
 //! ΔE_mag = ½ iᵀ L_w i |_0^t       stored magnetic energy of the window coils
 //! E_out = Σ ΔE_out                energy carried out by the coils leaving the window
 //! W_R   = ∫ Σ R i² dt             resistive loss in the window
-//! W_c   = ∫ c ż² dt               added damper loss
-//! ΔE_mech = ½ q̇ᵀ M q̇ + V_g(q) - T · q |_0^t   (x excluded; V_g = m g (z + (R c)_z); T: trim)
+//! W_c   = ∫ (c ż² + k_ad ẋ³) dt   added damper and aerodynamic loss (free surge)
+//! ΔE_mech = ½ q̇ᵀ M q̇ + V_g(q) - T · q |_0^t   (free dofs: x only when the surge is free;
+//!                                              V_g = m g (z + (R c)_z); T: trim)
 //! ```
 //! The residual `W_p - (right-hand side)` vanishes for the exact solution; it measures the
 //! integration error and is reported relative to the dissipated energy `W_R + E_out + W_c`.
@@ -27,7 +28,8 @@ pub struct EnergyBudget {
     pub resistive_loss: f64,
     /// Energy stored in the coils when they left the window (dissipated later, behind).
     pub carried_out: f64,
-    /// `∫ c ż² dt` of the added damper.
+    /// `∫ c ż² dt` of the added damper, plus the aerodynamic loss `∫ k_ad ẋ³ dt` of a
+    /// free surge.
     pub damper_loss: f64,
     /// `∫ Q_z ż dt`, work of the lift on the vertical motion (positive: the motion gains
     /// energy, i.e. negative damping).

@@ -13,9 +13,11 @@
 //! with `L_w` the Toeplitz window inductance matrix, `M_a` the mass or moment of inertia and `c`
 //! the case's added vertical damping, `T_a` a constant trim force ([`SimSpec::trim`]). With
 //! several coil rows, each row has its own window (same coils, rows not coupled) and the
-//! forces sum over all rows. The speed is held (`x = v t`, ideal propulsion control):
-//! the propulsion force is `F_p = -Q_x` = drag. Free longitudinal motion with thrust (Eq. 14) is
-//! not implemented. Signs as in [`crate::model`]: lift `Q_z`, drag `-Q_x`.
+//! forces sum over all rows. With `propulsion.model = "held"` the speed is held (`x = v t`,
+//! ideal propulsion control) and the propulsion force is `F_p = -Q_x` = drag; otherwise the
+//! surge is free (report Eq. 14, `m ẍ = F_p + Q_x - F_ad`, the thrust and the controller
+//! state of [`crate::effects::propulsion`], the drag of [`crate::effects::aero`]).
+//! Signs as in [`crate::model`]: lift `Q_z`, drag `-Q_x`.
 //!
 //! # Moving window
 //! Coil `j` sits at `x = j p`; the vehicle passes one coil per period `T = p / v`. In period `m`
@@ -61,8 +63,8 @@ mod run;
 pub mod window;
 
 pub use damping::{
-    damping_estimate, damping_estimate_of, reference_trim, time_domain_zeta, time_domain_zeta_in,
-    DampingEstimate, GAP_SEARCH,
+    damping_estimate, damping_estimate_of, reference_operating_point, reference_trim,
+    time_domain_zeta, time_domain_zeta_in, DampingEstimate, GAP_SEARCH,
 };
 pub use energy::EnergyBudget;
 pub use fit::{fit_damped_sinusoid, SinusoidFit};
@@ -104,6 +106,10 @@ pub struct SimSpec {
     /// ([`crate::stability::linear::LinearModel::mean_forces`]); zero by default. Their
     /// potential `-trim · q` is part of the mechanical energy.
     pub trim: [f64; 6],
+    /// Steady thrust `F_0` of a free surge (N): the propulsion's thrust at the operating
+    /// point; `None`: the mean drag of the steady state at `initial_gap` plus the aerodynamic
+    /// drag ([`reference_trim`] gives the one of the stability routes' reference motion).
+    pub thrust: Option<f64>,
     /// Initial displacement of the lateral and rotational coordinates (`y`, roll, pitch, yaw;
     /// m and rad) in [`crate::geometry::Dof`] order; `x` and `z` entries are ignored (the gap
     /// starts at `initial_gap`). A locked coordinate is held at its offset. Zero by default.
@@ -136,6 +142,7 @@ impl SimSpec {
             rtol: DEFAULT_RTOL,
             samples_per_period: DEFAULT_SAMPLES_PER_PERIOD,
             trim: [0.0; 6],
+            thrust: None,
             initial_offset: [0.0; 6],
         }
     }
@@ -169,6 +176,16 @@ pub enum SimError {
         speed: f64,
         /// Why.
         reason: dealias::Unresolved,
+    },
+    /// A free surge left the steady motion by more than the moving window allows.
+    #[error("the surge departed {drift} m from the steady motion in coil period {period} (more than {limit} m: the window of coils moves with the steady motion)")]
+    SurgeDrift {
+        /// Coil period at whose end it was found.
+        period: usize,
+        /// The departure `x - v t` (m).
+        drift: f64,
+        /// The limit (m), [`run::SURGE_DRIFT_PITCHES`] coil pitches.
+        limit: f64,
     },
     /// No equilibrium gap in the search range at this speed.
     #[error("no equilibrium gap in [{lo}, {hi}] m at {speed} m/s")]

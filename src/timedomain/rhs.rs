@@ -8,8 +8,12 @@
 //! | `0..n` | window coil currents `i_k`, row after row (`n = rows · window.n`) | `I_ref` = peak steady current |
 //! | `n..n+f` | free pose coordinates `q_a` | `ℓ` = 1 cm (1e-2 rad) |
 //! | `n+f..n+2f` | their rates `q̇_a` | `ℓ ω_ref`, `ω_ref = 10 s⁻¹` |
-//! | `n+2f..n+3f` | `∫ q_a dτ` over the period | `ℓ T` |
-//! | `n+3f..n+3f+4` | `∫ (F_p v, Σ R i², Q_z ż, c ż²) dτ` over the period | `R I_ref² T` |
+//! | `n+2f..n+2f+c` | controller states (the speed loop's integral of the speed error) | `ℓ` |
+//! | `..+f` | `∫ q_a dτ` over the period | `ℓ T` |
+//! | `..+4` | `∫ (F_p v, Σ R i², Q_z ż, c ż² + k_ad ẋ³) dτ` over the period | `R I_ref² T` |
+//!
+//! A free surge `x` is held as its departure `x - v τ` from the steady motion (and `ẋ - v`),
+//! so that the window of coils moves with the steady motion as with the speed held.
 //!
 //! The integrals restart from zero in every period, so their relative accuracy does not
 //! degrade over a long run.
@@ -74,6 +78,23 @@ impl Layout {
     pub fn rate_scale(&self) -> f64 {
         POSE_SCALE * RATE_SCALE
     }
+    /// The controller states (SI: m) of the scaled state `y`.
+    pub fn controllers(&self, y: &[f64]) -> Vec<f64> {
+        y[self.state.controller_block()]
+            .iter()
+            .map(|s| s * POSE_SCALE)
+            .collect()
+    }
+    /// Coordinate `d` and its rate as the state holds them: their values, or for a free
+    /// surge its departure `x - v τ`, `ẋ - v` from the steady motion.
+    pub fn departure(&self, now: &Instant, d: Dof, speed: f64, tau: f64) -> (f64, f64) {
+        let (q, qd) = (now.q[d.index()], now.qd[d.index()]);
+        if d == Dof::X {
+            (q - speed * tau, qd - speed)
+        } else {
+            (q, qd)
+        }
+    }
 }
 
 /// Everything the state gives at one instant (SI).
@@ -95,7 +116,8 @@ pub(crate) struct Coupled<'a> {
     pub window: &'a Window,
     pub layout: Layout,
     pub speed: f64,
-    /// Values of the locked pose coordinates (x is replaced by `v τ`).
+    /// Values of the locked pose coordinates (x is replaced by `v τ`, plus the departure of
+    /// a free surge).
     pub base: Pose,
     /// True while the pose is held at its initial value.
     pub held: bool,
@@ -147,8 +169,18 @@ impl<'a> Coupled<'a> {
         out.q[0] = self.speed * tau;
         out.qd[0] = self.speed;
         for (a, d) in lay.free().iter().enumerate() {
-            out.q[d.index()] = y[lay.pos(a)] * lay.pose_scale();
-            out.qd[d.index()] = y[lay.vel(a)] * lay.rate_scale();
+            // A free surge is held as its departure from the steady motion `x = v τ`.
+            let (q, qd) = (
+                y[lay.pos(a)] * lay.pose_scale(),
+                y[lay.vel(a)] * lay.rate_scale(),
+            );
+            if *d == Dof::X {
+                out.q[0] += q;
+                out.qd[0] += qd;
+            } else {
+                out.q[d.index()] = q;
+                out.qd[d.index()] = qd;
+            }
         }
         let mut pose = Pose { q: out.q };
         let wn = self.window.n;
@@ -176,6 +208,17 @@ impl<'a> Coupled<'a> {
     }
 }
 
+impl Coupled<'_> {
+    /// The propulsion power: `F_p ẋ` of a free surge, else the drag times the held speed.
+    pub fn propulsion_power(&self, now: &Instant, ctrl: &[f64]) -> f64 {
+        if self.layout.free().contains(&Dof::X) {
+            self.mechanics.propulsion_power(&now.qd, ctrl)
+        } else {
+            -now.gen[Dof::X.index()] * self.speed
+        }
+    }
+}
+
 impl OdeSystem for Coupled<'_> {
     fn dim(&self) -> usize {
         self.layout.dim()
@@ -198,22 +241,27 @@ impl OdeSystem for Coupled<'_> {
         // Generalised forces: magnetic + the mechanical effects (trim, exact gravity, damper);
         // accelerations M^{-1} F of the free dofs (M constant).
         let mech = &self.mechanics;
-        let mut force = mech.force(&now.q, &now.qd);
+        let ctrl = lay.controllers(y);
+        let mut force = mech.force(&now.q, &now.qd, &ctrl);
         force.iter_mut().zip(&now.gen).for_each(|(f, g)| *f += g);
-        let damper = -mech.nonconservative_power(&now.q, &now.qd);
+        let losses = -mech.nonconservative_power(&now.q, &now.qd);
         let acc = mech.acceleration(&force);
         for (a, d) in lay.free().iter().enumerate() {
             let acc = if self.held { 0.0 } else { acc[a] };
-            dydt[lay.pos(a)] = now.qd[d.index()] / lay.pose_scale();
+            let (q, qd) = lay.departure(&now, *d, self.speed, tau);
+            dydt[lay.pos(a)] = qd / lay.pose_scale();
             dydt[lay.vel(a)] = acc / lay.rate_scale();
-            dydt[lay.qint(a)] = now.q[d.index()] / (lay.pose_scale() * lay.period);
+            dydt[lay.qint(a)] = q / (lay.pose_scale() * lay.period);
+        }
+        for (c, rate) in mech.controller_rate(&now.qd, &ctrl).iter().enumerate() {
+            dydt[lay.state.ctrl(c)] = rate / lay.pose_scale();
         }
         let vertical = now.gen[Dof::Z.index()] * now.qd[Dof::Z.index()];
         let powers = [
-            -now.gen[Dof::X.index()] * self.speed,
+            self.propulsion_power(&now, &ctrl),
             now.resistive,
             vertical,
-            damper,
+            losses,
         ];
         for (p, value) in powers.iter().enumerate() {
             dydt[lay.power(p)] = value / lay.e_scale;

@@ -21,7 +21,13 @@ use crate::steady::steady_spectral_grid;
 /// Step attempts allowed per coil period.
 const MAX_STEPS_PER_PERIOD: usize = 200_000;
 
-/// The state at one output time (SI; the pose `x` is the vehicle position `v t`).
+/// Largest departure of a free surge from the steady motion, in coil pitches: the window of
+/// coils moves with the steady motion and reaches one pitch beyond the influence edge, so the
+/// departure must stay well inside that pitch.
+pub const SURGE_DRIFT_PITCHES: f64 = 0.5;
+
+/// The state at one output time (SI; the pose `x` is the vehicle position: `v t` with the
+/// speed held).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Sample {
     /// Time (s).
@@ -36,8 +42,10 @@ pub struct Sample {
     pub drag: f64,
     /// Lateral force `Q_y` (N).
     pub lateral: f64,
-    /// Propulsion power `F_p v` = drag · v (W).
+    /// Propulsion power `F_p ẋ` (W): drag · v with the speed held.
     pub propulsion_power: f64,
+    /// Thrust `F_p` (N): the drag with the speed held.
+    pub thrust: f64,
     /// Vertical power `Q_z ż` (W).
     pub vertical_power: f64,
     /// Resistive power `Σ R i²` of the window coils (W).
@@ -129,16 +137,11 @@ pub fn simulate(
         .fold(0.0_f64, |m, g| m.max(g.abs()))
         .max(f64::MIN_POSITIVE);
     let n_all = window.n * pulses.len();
-    let free: Vec<Dof> = model
-        .vehicle
-        .free_dofs
-        .iter()
-        .copied()
-        .filter(|d| *d != Dof::X)
-        .collect();
+    let free = &model.vehicle.free_dofs;
     let e_scale = model.guideway.resistance * i_ref * i_ref * period;
+    let controllers = model.vehicle.thrust_law.controller_states();
     let layout = Layout {
-        state: StateLayout::new(n_all, &free),
+        state: StateLayout::new(n_all, free, controllers),
         i_scale: i_ref,
         e_scale,
         period,
@@ -148,6 +151,19 @@ pub fn simulate(
         base.q[a.index()] = spec.initial_offset[a.index()];
     }
     let mut sys = Coupled::new(model, &window, layout.clone(), spec.speed, base, spec.trim);
+    if free.contains(&Dof::X) {
+        // The thrust of the steady motion: the given one, or the mean drag at the start.
+        let base_thrust = spec.thrust.unwrap_or_else(|| {
+            let drag: f64 = model
+                .rows()
+                .iter()
+                .map(|row| steady_spectral_grid(row, spec.speed, spec.initial_gap, 64).0)
+                .map(|s| s.drag_ripple.mean)
+                .sum();
+            drag + sys.mechanics.aero.drag(spec.speed)
+        });
+        sys.mechanics.set_operating_point(spec.speed, base_thrust);
+    }
 
     let mut y = vec![0.0; layout.dim()];
     if spec.start == Start::Steady {
@@ -157,7 +173,10 @@ pub fn simulate(
         }
     }
     for (a, d) in layout.free().iter().enumerate() {
-        y[layout.pos(a)] = base.q[d.index()] / layout.pose_scale();
+        // A free surge starts on the steady motion (departure 0).
+        if *d != Dof::X {
+            y[layout.pos(a)] = base.q[d.index()] / layout.pose_scale();
+        }
     }
 
     let s_per = spec.samples_per_period.max(1);
@@ -212,6 +231,16 @@ pub fn simulate(
         }
         energy.add_period(powers);
         (0..layout.nf()).for_each(|a| y[layout.qint(a)] = 0.0);
+        if let Some(a) = layout.state.position_of(Dof::X) {
+            let drift = y[layout.pos(a)] * layout.pose_scale();
+            if drift.abs() > SURGE_DRIFT_PITCHES * model.guideway.pitch {
+                return Err(SimError::SurgeDrift {
+                    period: m,
+                    drift,
+                    limit: SURGE_DRIFT_PITCHES * model.guideway.pitch,
+                });
+            }
+        }
         let i = currents(&y, &layout);
         energy.carried_out += window.exit_energy_rows(&i);
         window.shift_rows(&mut y[..n_all]);
@@ -257,12 +286,19 @@ fn currents(y: &[f64], layout: &Layout) -> Vec<f64> {
 
 fn period_mean(layout: &Layout, start: &[f64], end: &[f64], t0: f64, spec: &SimSpec) -> PeriodMean {
     let t_mid = t0 + 0.5 * layout.period;
+    // Free coordinates but the surge are replaced by their means; x and ẋ are the steady
+    // motion's plus the mean departure.
     let mut q = [0.0, 0.0, spec.initial_gap, 0.0, 0.0, 0.0];
-    q[0] = spec.speed * t_mid;
     let mut qd = [spec.speed, 0.0, 0.0, 0.0, 0.0, 0.0];
+    for d in layout.free().iter().filter(|d| **d != Dof::X) {
+        q[d.index()] = 0.0;
+        qd[d.index()] = 0.0;
+    }
+    q[0] = spec.speed * t_mid;
     for (a, d) in layout.free().iter().enumerate() {
-        q[d.index()] = end[layout.qint(a)] * layout.pose_scale();
-        qd[d.index()] =
+        // A free surge: the departure's mean added to the steady motion's.
+        q[d.index()] += end[layout.qint(a)] * layout.pose_scale();
+        qd[d.index()] +=
             (end[layout.pos(a)] - start[layout.pos(a)]) * layout.pose_scale() / layout.period;
     }
     PeriodMean { t_mid, q, qd }
@@ -286,7 +322,8 @@ impl Collector {
         self.dpsi.resize(sys.layout.n(), 0.0);
         let now: Instant = sys.evaluate(tau, y, &mut self.dpsi);
         let mut q = now.q;
-        q[0] = sys.speed * (t0 + tau);
+        q[0] += sys.speed * t0;
+        let ctrl = sys.layout.controllers(y);
         self.samples.push(Sample {
             t: t0 + tau,
             q,
@@ -294,7 +331,12 @@ impl Collector {
             lift: now.gen[Dof::Z.index()],
             drag: -now.gen[Dof::X.index()],
             lateral: now.gen[Dof::Y.index()],
-            propulsion_power: -now.gen[Dof::X.index()] * sys.speed,
+            propulsion_power: sys.propulsion_power(&now, &ctrl),
+            thrust: if sys.layout.free().contains(&Dof::X) {
+                sys.mechanics.propulsion.thrust(now.qd[0], &ctrl)
+            } else {
+                -now.gen[Dof::X.index()]
+            },
             vertical_power: now.gen[Dof::Z.index()] * now.qd[Dof::Z.index()],
             resistive_power: now.resistive,
             stored_energy: sys.window.stored_energy_rows(&currents(y, &sys.layout)),

@@ -57,7 +57,16 @@ pub fn null_vector(sys: &HillSystem, root: c64, harmonics: usize) -> Vec<c64> {
     let dim = sys.n_free() * (2 * harmonics + 1);
     let lu = Lu::new(sys.matrix(root, harmonics), dim);
     let b: Vec<c64> = (0..dim).map(|i| c64::new(1.0, 0.1 * i as f64)).collect();
-    lu.solve(&b)
+    let mut p = lu.solve(&b);
+    // A free surge's unknowns are rate amplitudes (s + ikΩ) p_{x,k}: back to displacements.
+    if let Some(x) = sys.surge_index() {
+        let nf = sys.n_free();
+        for k in -(harmonics as i64)..=harmonics as i64 {
+            let sk = root + c64::new(0.0, k as f64 * sys.omega);
+            p[(k + harmonics as i64) as usize * nf + x] /= sk;
+        }
+    }
+    p
 }
 
 /// Harmonics `p_{a,k}`, `k = -K..K`, of dof `a` in the null vector `p`.

@@ -28,6 +28,7 @@
 //! Index of the unknown `p_{a,k}` in `T`: `(k + K) n_f + a` (harmonic-major).
 
 use super::lu::Lu;
+use crate::effects::magnetic::{surge_rate_emf, Coupling};
 use crate::effects::Mechanics;
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
@@ -73,6 +74,10 @@ pub struct HillSystem {
     ring_samples: usize,
     k0: usize,
     dt: f64,
+    /// Position of a free surge among the free dofs: its unknowns are the rate amplitudes
+    /// `(s + ikΩ) p_{x,k}` (the position is neutral, [`crate::effects::magnetic`]), and the
+    /// integral gain `k_i` of a speed loop, whose state `δs_k = -p_{x,k}` is eliminated.
+    surge: Option<(usize, f64)>,
     /// The flux spectra of every coil row (rows are not coupled: `G` sums over them).
     rows: Vec<RowSpectra>,
     lambda: Vec<f64>,
@@ -86,6 +91,10 @@ pub struct HillSystem {
 struct RowSpectra {
     psi_re: Vec<Vec<f64>>,
     psi_im: Vec<Vec<f64>>,
+    /// The rate coefficients of the circuits, `Ψ_a` but for a free surge
+    /// ([`crate::effects::magnetic::surge_rate_emf`]).
+    rate_re: Vec<Vec<f64>>,
+    rate_im: Vec<Vec<f64>>,
     vx_re: Vec<Vec<f64>>,
     vx_im: Vec<Vec<f64>>,
 }
@@ -93,6 +102,7 @@ struct RowSpectra {
 /// Samples of `Ψ_a`, `v Ψ_xa` and `g Ψ_ab` on the ring (zero outside the influence region).
 struct FluxSamples {
     psi: Vec<Vec<f64>>,
+    rate: Vec<Vec<f64>>,
     vx: Vec<Vec<f64>>,
     /// `K_{ab,k}`, layout `[(a n_f + b)(4K + 1) + k + 2K]`.
     stiffness: Vec<c64>,
@@ -165,7 +175,7 @@ impl HillSystem {
         let limit = ns / 2 - 1 - k_max * ring_coils;
         let cutoff = rows_hat
             .iter()
-            .flat_map(|(psi, vx)| psi.iter().chain(vx))
+            .flat_map(|(psi, vx, rate)| psi.iter().chain(vx).chain(rate))
             .map(|x| spectral_width(x))
             .max()
             .unwrap_or(0)
@@ -188,12 +198,15 @@ impl HillSystem {
         };
         let rows = rows_hat
             .iter()
-            .map(|(psi, vx)| {
+            .map(|(psi, vx, rate)| {
                 let (psi_re, psi_im) = parts(psi);
                 let (vx_re, vx_im) = parts(vx);
+                let (rate_re, rate_im) = parts(rate);
                 RowSpectra {
                     psi_re,
                     psi_im,
+                    rate_re,
+                    rate_im,
                     vx_re,
                     vx_im,
                 }
@@ -210,6 +223,12 @@ impl HillSystem {
         let mech = Mechanics::new(&model.vehicle, &free, [0.0; 6]);
         let (k_mech, d_mech) = mech.reference_jacobian(speed, gap);
         let nf = free.len();
+        // The controller state eliminated: δs = G δq (δs' = G δq'), a stiffness H G on x.
+        let (h, g) = mech.controller_jacobian();
+        let surge = free.iter().position(|d| *d == Dof::X).map(|x| {
+            let hg: f64 = (0..h.ncols()).map(|c| h[(x, c)] * g[(c, x)]).sum();
+            (x, -hg)
+        });
         let flat = |m: &faer::Mat<f64>| (0..nf * nf).map(|i| m[(i / nf, i % nf)]).collect();
         HillSystem {
             speed,
@@ -224,6 +243,7 @@ impl HillSystem {
             mech_stiffness: flat(&k_mech),
             mech_damping: flat(&d_mech),
             free,
+            surge,
             resistance: model.guideway.resistance,
             ring_samples: ns,
             k0,
@@ -305,7 +325,7 @@ impl HillSystem {
                             let (vx, pb) = dot2(
                                 (&ur[ja..ja + len], &ui[ja..ja + len]),
                                 (&row.vx_re[b][jb..jb + len], &row.vx_im[b][jb..jb + len]),
-                                (&row.psi_re[b][jb..jb + len], &row.psi_im[b][jb..jb + len]),
+                                (&row.rate_re[b][jb..jb + len], &row.rate_im[b][jb..jb + len]),
                             );
                             // -G = +phase Σ (the sum carries G's minus sign).
                             t[idx(k, a) * dim + idx(kp, b)] += phase * (vx + sk * pb);
@@ -324,7 +344,40 @@ impl HillSystem {
                 }
             }
         }
+        if let Some((x, ki)) = self.surge {
+            // Unknown w = (s + ik'Ω) p_{x,k'}: every entry of its column carries that factor
+            // (no position terms; the circuits' rate term is s_k' times the surge coefficient);
+            // the speed loop's k_i p_x = k_i w / s_k on the diagonal.
+            for kp in -kk..=kk {
+                let sk = s + c64::new(0.0, kp as f64 * self.omega);
+                let col = idx(kp, x);
+                for row in 0..dim {
+                    t[row * dim + col] /= sk;
+                }
+                t[col * dim + col] += ki / sk;
+            }
+        }
         t
+    }
+
+    /// Free-dof index of a free surge, if any.
+    pub fn surge_index(&self) -> Option<usize> {
+        self.surge.map(|(x, _)| x)
+    }
+
+    /// The start of the surge root: `T_xx(s) ≈ m s + d + k_i / s` near the axis, `d` from the
+    /// averaged model at a small real `s` (module docs of [`super`]); the root of
+    /// `m s² + d s + k_i` with `Im s >= 0`, or `-d/m` without a speed loop.
+    pub fn surge_start(&self) -> Option<c64> {
+        let (x, ki) = self.surge?;
+        let nf = self.n_free();
+        let probe = c64::new(-1e-6, 0.0);
+        let t = self.matrix(probe, 0);
+        let m = self.mass(x);
+        let d = t[x * nf + x] - m * probe - ki / probe;
+        let disc = (d * d - 4.0 * m * ki).sqrt();
+        let r = (-d + disc) / (2.0 * m);
+        Some(if r.im < 0.0 { r.conj() } else { r })
     }
 
     /// Characteristic function `det T(s) / det T_rr(s)` (the determinant of the Schur
@@ -380,11 +433,7 @@ fn row_spectra(
     free: &[Dof],
     k_max: usize,
     s_per: usize,
-) -> (
-    Vec<(Vec<Vec<c64>>, Vec<Vec<c64>>)>,
-    Vec<c64>,
-    (usize, usize, f64),
-) {
+) -> (Vec<RowHat>, Vec<c64>, (usize, usize, f64)) {
     let mut rows_hat = Vec::with_capacity(profiles.len());
     let mut stiffness: Vec<c64> = Vec::new();
     let mut ring: Option<(usize, usize, f64)> = None;
@@ -397,7 +446,8 @@ fn row_spectra(
         };
         let sub = subsample(profile, stride);
         let grid = pulse_from_profile(row_model, speed, &sub, s_per);
-        let samples = sample_flux(&sub, speed, free, &grid, s_per, k_max);
+        let r = row_model.guideway.resistance;
+        let samples = sample_flux(&sub, (speed, r), free, &grid, s_per, k_max);
         if stiffness.is_empty() {
             stiffness = samples.stiffness;
         } else {
@@ -408,6 +458,7 @@ fn row_spectra(
         }
         let psi: Vec<Vec<c64>> = samples.psi.iter().map(|x| fft(x)).collect();
         let vx: Vec<Vec<c64>> = samples.vx.iter().map(|x| fft(x)).collect();
+        let rate: Vec<Vec<c64>> = samples.rate.iter().map(|x| fft(x)).collect();
         if let Some((ns, k0, _)) = ring {
             assert_eq!(
                 (ns, k0),
@@ -417,10 +468,13 @@ fn row_spectra(
         } else {
             ring = Some((grid.g.len(), grid.k0, grid.dt));
         }
-        rows_hat.push((psi, vx));
+        rows_hat.push((psi, vx, rate));
     }
     (rows_hat, stiffness, ring.expect("at least one coil row"))
 }
+
+/// One row's spectra of `Ψ_a`, `v Ψ_xa` and the circuits' rate coefficients.
+type RowHat = (Vec<Vec<c64>>, Vec<Vec<c64>>, Vec<Vec<c64>>);
 
 /// `(Σ u x, Σ u y)` for complex vectors given as (real, imaginary) slices of equal length;
 /// four independent accumulators per sum so that the loop vectorises.
@@ -478,7 +532,7 @@ fn subsample(profile: &FluxProfile, stride: usize) -> Cow<'_, FluxProfile> {
 /// Flux derivatives of coil 0 along the passage and the stiffness coefficients `K_{ab,k}`.
 fn sample_flux(
     profile: &FluxProfile,
-    speed: f64,
+    (speed, resistance): (f64, f64),
     free: &[Dof],
     grid: &crate::steady::PulseGrid,
     s_per: usize,
@@ -487,6 +541,13 @@ fn sample_flux(
     let (ns, nf) = (grid.g.len(), free.len());
     let mut psi = vec![vec![0.0; ns]; nf];
     let mut vx = vec![vec![0.0; ns]; nf];
+    let mut rate = vec![vec![0.0; ns]; nf];
+    if let Some(x) = free.iter().position(|d| *d == Dof::X) {
+        // The surge's circuit coefficient is the steady current's, over the whole ring.
+        for (r, g) in rate[x].iter_mut().zip(&grid.g) {
+            *r = surge_rate_emf(resistance, *g, speed);
+        }
+    }
     let w = 4 * k_max + 1;
     let mut stiffness = vec![c64::new(0.0, 0.0); nf * nf * w];
     let m_edge = profile.m_edge as i64;
@@ -500,12 +561,15 @@ fn sample_flux(
             continue;
         }
         let n = n as usize;
-        let jet = profile.at(tau_steps);
-        for (a, da) in free.iter().enumerate() {
-            psi[a][n] = jet.grad[da.index()];
-            vx[a][n] = speed * jet.hess[Dof::X.index()][da.index()];
-            for (b, db) in free.iter().enumerate() {
-                let gh = grid.g[n] * jet.hess[da.index()][db.index()] / s_per as f64;
+        let coupling = Coupling::of(profile.at(tau_steps), speed, free);
+        for a in 0..nf {
+            psi[a][n] = coupling.b[a];
+            if free[a] != Dof::X {
+                rate[a][n] = coupling.b[a];
+            }
+            vx[a][n] = coupling.c[a];
+            for b in 0..nf {
+                let gh = grid.g[n] * coupling.h[a][b] / s_per as f64;
                 for (h, kc) in stiffness[(a * nf + b) * w..(a * nf + b + 1) * w]
                     .iter_mut()
                     .enumerate()
@@ -516,7 +580,12 @@ fn sample_flux(
             }
         }
     }
-    FluxSamples { psi, vx, stiffness }
+    FluxSamples {
+        psi,
+        rate,
+        vx,
+        stiffness,
+    }
 }
 
 /// Forward DFT of a real sequence.
