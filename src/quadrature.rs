@@ -1,16 +1,29 @@
-//! Gauss-Legendre quadrature nodes and weights, equispaced Lagrange interpolation weights, and a
-//! Brent-style bracketed root finder.
+//! Gauss-Legendre quadrature nodes and weights, Lagrange interpolation (equispaced weights and
+//! the polynomial through arbitrary nodes), and a Brent-style bracketed root finder.
+
+/// The Lagrange basis polynomial of node `i` of the `n` nodes `x(0), ..., x(n - 1)` at `t`:
+/// `Π_{j≠i} (t - x_j) / (x_i - x_j)`, the factors multiplied in the order of `j`.
+fn lagrange_basis(i: usize, n: usize, x: impl Fn(usize) -> f64, t: f64) -> f64 {
+    (0..n)
+        .filter(|&j| j != i)
+        .map(|j| (t - x(j)) / (x(i) - x(j)))
+        .product()
+}
 
 /// Lagrange interpolation weights at `t` for the `N` unit-spaced nodes `first, first + 1, ...,
-/// first + N - 1`: `w_i = Π_{j≠i} (t - x_j) / (i - j)`, so `Σ w_i f(x_i)` is the interpolating
-/// polynomial at `t`. (With integral `first` every node and denominator is exact.)
+/// first + N - 1`: `w_i = Π_{j≠i} (t - x_j) / (x_i - x_j)`, so `Σ w_i f(x_i)` is the
+/// interpolating polynomial at `t`. (With integral `first` every node and denominator is exact:
+/// `x_i - x_j` is the integer `i - j`.)
 pub fn lagrange_weights<const N: usize>(t: f64, first: f64) -> [f64; N] {
-    std::array::from_fn(|i| {
-        (0..N)
-            .filter(|&j| j != i)
-            .map(|j| (t - (first + j as f64)) / (i as f64 - j as f64))
-            .product()
-    })
+    std::array::from_fn(|i| lagrange_basis(i, N, |j| first + j as f64, t))
+}
+
+/// The polynomial through the points `(xs[i], ys[i])` (distinct `xs`, Lagrange form) at `t`.
+pub fn lagrange_interpolate(xs: &[f64], ys: &[f64], t: f64) -> f64 {
+    let n = xs.len().min(ys.len());
+    (0..n)
+        .map(|i| ys[i] * lagrange_basis(i, n, |j| xs[j], t))
+        .sum()
 }
 
 /// Gauss-Legendre nodes and weights on [-1, 1] for `n` points (Newton on the Legendre
@@ -147,6 +160,49 @@ mod tests {
         }
         let w = lagrange_weights::<4>(2.0, 0.0);
         assert_eq!(w, [0.0, 0.0, 1.0, 0.0]);
+    }
+
+    /// The shared basis gives the same bits as the formulas it replaced: the unit-spaced
+    /// weights with `i - j` as denominator (integral `first`, as every caller passes), and the
+    /// polynomial through arbitrary nodes of `sweep::grid_zero_crossings`.
+    #[test]
+    fn lagrange_forms_keep_the_bits_of_the_formulas_they_replaced() {
+        for first in -12..12 {
+            for k in 0..50 {
+                let t = first as f64 + 0.173 * k as f64 - 1.3;
+                let old: [f64; 10] = std::array::from_fn(|i| {
+                    (0..10)
+                        .filter(|&j| j != i)
+                        .map(|j| (t - (first as f64 + j as f64)) / (i as f64 - j as f64))
+                        .product()
+                });
+                let new = lagrange_weights::<10>(t, first as f64);
+                assert!(old
+                    .iter()
+                    .zip(&new)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()));
+            }
+        }
+        let xs = [5.0, 6.0, 7.5, 9.0];
+        let ys = [0.031, 0.012, -0.004, -0.0101];
+        for k in 0..40 {
+            let t = 5.0 + 0.1 * k as f64;
+            let old: f64 = xs
+                .iter()
+                .zip(&ys)
+                .enumerate()
+                .map(|(i, (&xi, &yi))| {
+                    let w: f64 = xs
+                        .iter()
+                        .enumerate()
+                        .filter(|&(j, _)| j != i)
+                        .map(|(_, &xj)| (t - xj) / (xi - xj))
+                        .product();
+                    yi * w
+                })
+                .sum();
+            assert_eq!(old.to_bits(), lagrange_interpolate(&xs, &ys, t).to_bits());
+        }
     }
 
     #[test]

@@ -133,29 +133,12 @@ pub fn grid_zero_crossings(speeds: &[f64], zeta: &[f64]) -> Vec<f64> {
         } else {
             (&speeds[k..k + 2], &zeta[k..k + 2])
         };
-        let p = |v: f64| lagrange(xs, ys, v);
+        let p = |v: f64| crate::quadrature::lagrange_interpolate(xs, ys, v);
         if let Some(v) = crate::quadrature::brent_root(p, speeds[k], speeds[k + 1], 1e-12) {
             roots.push(v);
         }
     }
     roots
-}
-
-/// The polynomial through `(xs[i], ys[i])` at `x`.
-fn lagrange(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    xs.iter()
-        .zip(ys)
-        .enumerate()
-        .map(|(i, (&xi, &yi))| {
-            let w: f64 = xs
-                .iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, &xj)| (x - xj) / (xi - xj))
-                .product();
-            yi * w
-        })
-        .sum()
 }
 
 #[cfg(test)]
