@@ -61,7 +61,7 @@ pub fn run(a: CoilArgs) -> Result<(), AppError> {
         .find(|(_, v)| !v.is_finite())
     {
         // A NaN printed as JSON `null` (issue 21 item 4) or as text is no result.
-        return Err(AppError::Output(format!(
+        return Err(AppError::Failed(format!(
             "case {}: {name} = {v} is not a finite number; the case is outside what the model computes (check guideway.conductivity_s_m and guideway.conductor_area_m2)",
             report.case
         )));

@@ -65,7 +65,7 @@ pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
         report.result.gap().map(|g| ("gap_m", g)),
     ];
     if let Some((name, v)) = numbers.into_iter().flatten().find(|(_, v)| !v.is_finite()) {
-        return Err(AppError::Output(format!(
+        return Err(AppError::Failed(format!(
             "{} at {speed} m/s: {name} = {v} is not a finite number; the case is outside what the model computes",
             report.case
         )));

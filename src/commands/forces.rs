@@ -79,7 +79,7 @@ fn check_finite(rows: &[ForceRow]) -> Result<(), AppError> {
             .zip(&t.rows[0])
             .find(|(_, v)| matches!(v, CsvValue::Num(x) if !x.is_finite()));
         if let Some((name, CsvValue::Num(x))) = bad {
-            return Err(AppError::Output(format!(
+            return Err(AppError::Failed(format!(
                 "no finite result at {} m/s, gap {} m: {name} = {x}; the case is outside what the model computes (nothing written)",
                 r.speed_m_s, r.gap_m
             )));

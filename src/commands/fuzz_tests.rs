@@ -244,7 +244,7 @@ proptest! {
                 prop_assert!(clock.elapsed() < CHECK_TIME_LIMIT, "{argv:?}: {:?}", clock.elapsed());
                 match result {
                     Ok(()) => {}
-                    Err(AppError::Input(msg)) | Err(AppError::Output(msg)) => assert_clean(&msg)?,
+                    Err(AppError::Input(msg)) | Err(AppError::Output(msg)) | Err(AppError::Failed(msg)) => assert_clean(&msg)?,
                 }
             }
         }
@@ -266,7 +266,7 @@ proptest! {
                 assert_clean(&m)?;
                 prop_assert!(m.contains("--speeds") && m.contains(&speeds), "{m}");
             }
-            Err(AppError::Output(m)) => prop_assert!(false, "output error {m}"),
+            Err(AppError::Output(m)) | Err(AppError::Failed(m)) => prop_assert!(false, "not an input error: {m}"),
         }
         let axis = parse_range(&format!("--vary {field}"), &vary);
         if let Err(e) = &axis {
@@ -347,7 +347,7 @@ fn hostile_arguments_are_refused_by_name() {
         let argv = std::iter::once("maglev-damping").chain(args.iter().copied());
         let cli = Cli::try_parse_from(argv).unwrap_or_else(|e| panic!("{args:?}: {e}"));
         match check(cli.command) {
-            Err(AppError::Input(msg)) | Err(AppError::Output(msg)) => {
+            Err(AppError::Input(msg)) | Err(AppError::Output(msg)) | Err(AppError::Failed(msg)) => {
                 assert!(msg.contains(want), "{args:?}: `{msg}` lacks `{want}`")
             }
             Ok(()) => panic!("{args:?} accepted"),

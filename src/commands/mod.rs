@@ -25,6 +25,9 @@ pub enum AppError {
     Input(String),
     /// Output could not be written: exit code 1.
     Output(String),
+    /// A computation gave no usable result where the command needs one (a numerical failure,
+    /// a non-finite number, no equilibrium where one is required): exit code 1.
+    Failed(String),
 }
 
 impl From<maglev_damping::case::CaseError> for AppError {
@@ -104,6 +107,10 @@ pub fn run() -> ExitCode {
         }
         Err(AppError::Output(msg)) => {
             eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+        Err(AppError::Failed(msg)) => {
+            eprintln!("error: computation failed: {msg}");
             ExitCode::from(1)
         }
     }
