@@ -94,6 +94,13 @@ fn a_rerun_of_the_report_gives_the_same_bytes_in_every_file() {
     assert!(html.contains("least-ripple design"));
     let md = String::from_utf8(fa["README.md"].clone()).unwrap();
     assert!(md.contains("index-screenshot.png") && md.contains("read from the map"));
+    // The report's values are listed with where they stand; the numbers beside them are
+    // computed (lift/drag at the reference's 80 m/s is not on the quick force grid: it is
+    // evaluated there, not typed).
+    assert!(md.contains("## The report's values") && md.contains("| about 18 m/s | Section 4.2"));
+    assert!(md.contains("35.6 (28.5 at 80 m/s)"), "lift/drag row");
+    // The quick page states its own grids, not the full study's.
+    assert!(md.contains("--speeds 5:60:5 --method both --check-time-domain 10,25"));
     // The numbers the report prints beside its map and optimisation figures, as the quick run
     // computes them (same code; 2 starts instead of 6, a 9 x 9 landscape).
     let csv = |name: &str| -> Vec<Vec<String>> {

@@ -48,17 +48,39 @@ impl Comparison {
     }
 }
 
+/// One value the report states, as the page lists it under the comparison table.
+#[derive(Clone, Debug)]
+pub struct ReportValue {
+    /// What the report states.
+    pub quantity: String,
+    /// The report's words.
+    pub report: String,
+    /// Where in the report.
+    pub source: String,
+    /// How this program obtains the value compared with it.
+    pub ours: String,
+}
+
+/// The page as data: its introduction, figures, comparison rows and whether it is a quick run.
+#[derive(Clone, Debug)]
+pub struct Page {
+    /// The introduction (what is reproduced, with which parameters).
+    pub intro: String,
+    /// The figures, in page order.
+    pub figures: Vec<FigureEntry>,
+    /// The comparison table.
+    pub rows: Vec<Comparison>,
+    /// The report's values the rows compare with, where they stand and how ours are obtained.
+    pub values: Vec<ReportValue>,
+    /// A `report --quick` page (a banner says so).
+    pub quick: bool,
+}
+
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
 }
-
-const INTRO: &str = "Reproduction of the Argonne report on magnetic damping in EDS maglev (two 1.5 m x 0.5 m \
-superconducting magnets of 200 kA-turn over 0.5 m x 0.5 m loop coils, Table 1). The pole pitch, \
-which the report does not state, is 1.8 m; see ARCHITECTURE.md for this choice and \
-examples/pole_pitch_study.rs for how the numbers move with it. A correct model may differ from a \
-1990s report with unstated parameters; differences are explained in the issue notes, never tuned away.";
 
 /// Banner of a `report --quick` page: its numbers come from reduced grids.
 const QUICK: &str = "QUICK REPORT (report --quick): reduced grids and shortened runs for tests; the numbers are not the study's. Run maglev-damping report for the real one.";
@@ -82,16 +104,17 @@ fn figure_title(f: &FigureEntry) -> String {
 
 /// The HTML page. It holds nothing that changes between runs (no time, no path), so that a
 /// re-run gives the same bytes.
-pub fn render_html(figures: &[FigureEntry], rows: &[Comparison], quick: bool) -> String {
+pub fn render_html(page: &Page) -> String {
+    let (figures, rows) = (&page.figures, &page.rows);
     let mut h = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>maglev-damping report</title>\n<style>{CSS}</style></head><body>\n");
     h += "<h1>maglev-damping: the report's study regenerated</h1>\n";
-    if quick {
+    if page.quick {
         h += &format!(
             "<p class=\"quick\"><strong>{}</strong></p>\n",
             escape(QUICK)
         );
     }
-    h += &format!("<p>{}</p>\n", escape(INTRO));
+    h += &format!("<p>{}</p>\n", escape(&page.intro));
     h += "<h2>The report's numbers against ours</h2>\n<table><thead><tr><th>quantity</th><th>report</th><th>this program</th><th>difference</th></tr></thead><tbody>\n";
     for r in rows {
         h += &format!(
@@ -100,6 +123,16 @@ pub fn render_html(figures: &[FigureEntry], rows: &[Comparison], quick: bool) ->
             escape(&r.report),
             escape(&r.ours),
             escape(&r.difference)
+        );
+    }
+    h += "</tbody></table>\n<h2>The report's values</h2>\n<table><thead><tr><th>quantity</th><th>report</th><th>where in the report</th><th>how this program obtains its value</th></tr></thead><tbody>\n";
+    for v in &page.values {
+        h += &format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            escape(&v.quantity),
+            escape(&v.report),
+            escape(&v.source),
+            escape(&v.ours)
         );
     }
     h += "</tbody></table>\n<h2>Figures</h2>\n<ol class=\"toc\">\n";
@@ -125,12 +158,13 @@ pub fn render_html(figures: &[FigureEntry], rows: &[Comparison], quick: bool) ->
 }
 
 /// The Markdown page.
-pub fn render_markdown(figures: &[FigureEntry], rows: &[Comparison], quick: bool) -> String {
+pub fn render_markdown(page: &Page) -> String {
+    let (figures, rows) = (&page.figures, &page.rows);
     let mut m = String::from("# maglev-damping: the report's study regenerated\n\n");
-    if quick {
+    if page.quick {
         m += &format!("**{QUICK}**\n\n");
     }
-    m += INTRO;
+    m += &page.intro;
     m += "\n\nRegenerate with `cargo run --release -- report`. The same page as HTML: `index.html` \
 (figures beside it, no network needed); `index-screenshot.png` is how headless Chromium renders it.\n\n\
 ## The report's numbers against ours\n\n| quantity | report | this program | difference |\n|---|---|---|---|\n";
@@ -138,6 +172,13 @@ pub fn render_markdown(figures: &[FigureEntry], rows: &[Comparison], quick: bool
         m += &format!(
             "| {} | {} | {} | {} |\n",
             r.quantity, r.report, r.ours, r.difference
+        );
+    }
+    m += "\n## The report's values\n\n| quantity | report | where in the report | how this program obtains its value |\n|---|---|---|---|\n";
+    for v in &page.values {
+        m += &format!(
+            "| {} | {} | {} | {} |\n",
+            v.quantity, v.report, v.source, v.ours
         );
     }
     m += "\n## Figures\n\n";

@@ -16,7 +16,7 @@
 //! | `output.rs` | atomic writes, output directory check, JSON, [`output::OutputError`] |
 //! | `lock.rs` | one writer per output folder ([`lock::DirLock`]), removal of stale temporary files |
 //! | `csv.rs` | [`output::CsvTable`], [`output::CsvValue`] |
-//! | `plot.rs` | [`plot::PlotError`], the [`plot::Figure`] trait, [`plot::Series`] |
+//! | `plot.rs` | [`plot::PlotError`], the [`plot::Figure`] trait, [`plot::Chart`] (any figure type), [`plot::Series`] |
 //! | `line_chart.rs`, `stacked.rs` | [`plot::LineChart`], [`plot::Stacked`] |
 //! | `heatmap.rs`, `colorbar.rs` | [`plot::Heatmap`] and its colour scale and bar |
 //! | `contour.rs` | [`contour::marching_squares`] |
@@ -42,7 +42,7 @@ pub use output::{
     open_output_dir, prepare_output_dir, write_atomic, write_json, CsvTable, CsvValue, OutputError,
 };
 pub use plot::{
-    write_figure, Figure, Heatmap, LegendPosition, LineChart, PlotError, Series, SeriesKind,
+    write_figure, Chart, Figure, Heatmap, LegendPosition, LineChart, PlotError, Series, SeriesKind,
     Stacked,
 };
 pub use style::ensure_fonts;

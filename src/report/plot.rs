@@ -80,6 +80,61 @@ pub trait Figure {
     }
 }
 
+/// Any of the figure types, for code that collects figures as data and draws them later (the
+/// report computes every section before it writes a file).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Chart {
+    /// A line chart.
+    Line(LineChart),
+    /// Panels on one x axis.
+    Stacked(Stacked),
+    /// A heat map.
+    Heatmap(Heatmap),
+}
+
+impl Chart {
+    /// Writes `stem.svg` and `stem.png` as the figure itself would; returns their paths.
+    pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
+        write_figure(self, stem)
+    }
+}
+
+impl Figure for Chart {
+    fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
+        match self {
+            Chart::Line(c) => c.draw_on(area),
+            Chart::Stacked(c) => c.draw_on(area),
+            Chart::Heatmap(c) => c.draw_on(area),
+        }
+    }
+
+    fn size(&self) -> (u32, u32) {
+        match self {
+            Chart::Line(c) => c.size(),
+            Chart::Stacked(c) => c.size(),
+            Chart::Heatmap(c) => c.size(),
+        }
+    }
+}
+
+impl From<LineChart> for Chart {
+    fn from(c: LineChart) -> Chart {
+        Chart::Line(c)
+    }
+}
+
+impl From<Stacked> for Chart {
+    fn from(c: Stacked) -> Chart {
+        Chart::Stacked(c)
+    }
+}
+
+impl From<Heatmap> for Chart {
+    fn from(c: Heatmap) -> Chart {
+        Chart::Heatmap(c)
+    }
+}
+
 /// `stem` with `.ext` appended to its file name (`out/gap` -> `out/gap.svg`; a dot already in
 /// the stem, as in `v1.5`, is kept).
 pub fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
