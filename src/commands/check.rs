@@ -64,8 +64,18 @@ pub(super) fn plan(a: &CheckArgs) -> Result<maglev_damping::case::Case, AppError
 /// Run `check`.
 pub fn run(a: CheckArgs) -> Result<(), AppError> {
     let case = plan(&a)?;
+    let report = check_report(&case);
+    if a.json {
+        return super::print_json(&report);
+    }
+    print_report(&report);
+    Ok(())
+}
+
+/// What follows from the case.
+fn check_report(case: &maglev_damping::case::Case) -> CheckReport {
     let g = Guideway::from_spec(&case.guideway, case.numerics.coupling_tolerance);
-    let v = Vehicle::from_case(&case);
+    let v = Vehicle::from_case(case);
     let m = &case.magnets;
     let magnets: Vec<MagnetRow> = v
         .magnets
@@ -76,7 +86,7 @@ pub fn run(a: CheckArgs) -> Result<(), AppError> {
             mmf_a: mg.mmf,
         })
         .collect();
-    let report = CheckReport {
+    CheckReport {
         case: case.name.clone(),
         description: case.description.clone(),
         coil_pitch_m: g.pitch,
@@ -102,15 +112,11 @@ pub fn run(a: CheckArgs) -> Result<(), AppError> {
         free_dofs: case.vehicle.free_dofs.clone(),
         gap_min_m: case.operating.gap_min_m,
         gap_max_m: case.operating.gap_max_m,
-    };
-    if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).map_err(|e| AppError::Output(e.to_string()))?
-        );
-        return Ok(());
     }
-    let r = &report;
+}
+
+/// The report as text on stdout.
+fn print_report(r: &CheckReport) {
     let list = |ys: &[f64]| {
         ys.iter()
             .map(|y| format!("{y}"))
@@ -168,5 +174,4 @@ pub fn run(a: CheckArgs) -> Result<(), AppError> {
         "operating gap range     {} to {} m",
         r.gap_min_m, r.gap_max_m
     );
-    Ok(())
 }

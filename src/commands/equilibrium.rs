@@ -71,10 +71,7 @@ pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
         )));
     }
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).map_err(|e| AppError::Output(e.to_string()))?
-        );
+        super::print_json(&report)?;
         return Ok(());
     }
     match &report.result {

@@ -53,10 +53,7 @@ pub fn run(a: ForcesArgs) -> Result<(), AppError> {
     ripple_figure(&rows, &case.name).write(&dir.join("ripple"))?;
     batch.commit()?;
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&rows).map_err(|e| AppError::Output(e.to_string()))?
-        );
+        super::print_json(&rows)?;
     } else {
         let best = rows.iter().map(|r| r.lift_to_drag).fold(f64::MIN, f64::max);
         eprintln!(

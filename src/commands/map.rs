@@ -162,6 +162,52 @@ pub(super) fn check_work(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError
     Ok(())
 }
 
+/// Computes the points `todo`, each appended to the journal as it finishes (synced by a
+/// background thread each [`SYNC_INTERVAL`] and at the end).
+fn compute_points(
+    spec: &GridSpec,
+    cases: &[Case],
+    todo: &[usize],
+    journal: maglev_damping::sweep::Journal,
+) -> Result<Vec<PointRow>, AppError> {
+    let models = build_models(spec, cases, todo);
+    let journal = Mutex::new(journal);
+    let progress = Progress::new(todo.len());
+    let running = AtomicBool::new(true);
+    let fresh = std::thread::scope(|scope| {
+        // Rows reach the disk within two SYNC_INTERVALs of being written, even when points are
+        // slow (a failed sync here is reported by the final one).
+        let syncer = scope.spawn(|| {
+            while running.load(Ordering::Acquire) {
+                std::thread::park_timeout(SYNC_INTERVAL);
+                let _ = journal
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .sync_if_due();
+            }
+        });
+        // Stops the syncer however the points end (also on a panic, which the scope would
+        // otherwise wait on forever).
+        let _stop = StopOnDrop(&running, syncer.thread().clone());
+        run_points(spec, cases, &models, todo, |row| {
+            journal
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .append(row)?;
+            progress.tick();
+            Ok::<(), SweepError>(())
+        })
+    })
+    .map_err(sweep_error)?;
+    journal
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .sync()
+        .map_err(sweep_error)?;
+    progress.finish();
+    Ok(fresh)
+}
+
 /// Run `map`.
 pub fn run(a: MapArgs) -> Result<(), AppError> {
     let MapPlan {
@@ -188,41 +234,7 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
         done.len(),
         todo.len()
     );
-    let models = build_models(&spec, &cases, &todo);
-    let journal = Mutex::new(journal);
-    let progress = Progress::new(todo.len());
-    let running = AtomicBool::new(true);
-    let fresh = std::thread::scope(|scope| {
-        // Rows reach the disk within two SYNC_INTERVALs of being written, even when points are
-        // slow (a failed sync here is reported by the final one).
-        let syncer = scope.spawn(|| {
-            while running.load(Ordering::Acquire) {
-                std::thread::park_timeout(SYNC_INTERVAL);
-                let _ = journal
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .sync_if_due();
-            }
-        });
-        // Stops the syncer however the points end (also on a panic, which the scope would
-        // otherwise wait on forever).
-        let _stop = StopOnDrop(&running, syncer.thread().clone());
-        run_points(&spec, &cases, &models, &todo, |row| {
-            journal
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .append(row)?;
-            progress.tick();
-            Ok::<(), SweepError>(())
-        })
-    })
-    .map_err(sweep_error)?;
-    journal
-        .into_inner()
-        .unwrap_or_else(|e| e.into_inner())
-        .sync()
-        .map_err(sweep_error)?;
-    progress.finish();
+    let fresh = compute_points(&spec, &cases, &todo, journal)?;
     let mut rows = done;
     rows.extend(fresh);
     rows.sort_by_key(|r| r.index);
@@ -244,11 +256,7 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
                     .to_string(),
                 next: "join the shards with `maglev-damping merge DIR... --json`",
             };
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&status)
-                    .map_err(|e| AppError::Output(e.to_string()))?
-            );
+            super::print_json(&status)?;
         }
         return Ok(());
     }
@@ -329,6 +337,64 @@ fn point_label(spec: &GridSpec, row: &PointRow) -> String {
     format!("{} m/s, {}", row.speed_m_s, fields.join(", "))
 }
 
+/// `critical.csv`: a row per critical speed with its combination's field values.
+fn critical_table(fields: &[String], critical: &[CriticalSpeed]) -> CsvTable {
+    let mut crit = CsvTable::new(
+        ["combo".to_string()]
+            .into_iter()
+            .chain(fields.iter().cloned())
+            .chain(["branch".into(), "critical_speed_m_s".into()]),
+    );
+    for c in critical {
+        let mut row: Vec<CsvValue> = vec![c.combo.into()];
+        row.extend(c.values.iter().map(|&v| CsvValue::from(v)));
+        row.extend([c.branch.into(), c.speed_m_s.into()]);
+        crit.push(row);
+    }
+    crit
+}
+
+/// The summary lines of a written map: points, critical speeds and where the routes differ.
+fn summary_text(
+    spec: &GridSpec,
+    rows: &[PointRow],
+    critical: &[CriticalSpeed],
+    differ: &[&PointRow],
+    max_difference: f64,
+) -> String {
+    let list: Vec<String> = critical
+        .iter()
+        .map(|c| format!("{:.3}", c.speed_m_s))
+        .collect();
+    let no_result = rows.iter().filter(|r| r.zeta.is_none()).count();
+    let mut summary = format!(
+        "map: {} points ({no_result} without a damping factor); critical speeds [{}] m/s",
+        rows.len(),
+        list.join(", "),
+    );
+    if spec.method.check().is_some() {
+        summary.push_str(&format!(
+            "\nmap: Floquet and Hill differ by more than {ROUTE_AGREEMENT:e} (or one has no modes) at {} of {} points; largest |ζ_Floquet - ζ_Hill| {max_difference:.2e}",
+            differ.len(),
+            rows.len()
+        ));
+        for r in differ.iter().take(LISTED_DIFFERENCES) {
+            summary.push_str(&format!(
+                "\nroutes differ at {}: {}",
+                point_label(spec, r),
+                r.note
+            ));
+        }
+        if differ.len() > LISTED_DIFFERENCES {
+            summary.push_str(&format!(
+                "\n... and {} more (routes_differ in map.csv)",
+                differ.len() - LISTED_DIFFERENCES
+            ));
+        }
+    }
+    summary
+}
+
 /// Writes the tables and figures of a complete map (`rows` ordered by point index) into `dir`:
 /// `map.csv`, `map.json`, `critical.csv`, `zeta-map[-K].{svg,png}`, `zeta-cut.{svg,png}`.
 /// Shared by `map` and `merge`, so that a merged map gives the same files as one run. Call it
@@ -349,18 +415,7 @@ pub(super) fn write_map(
     let mut table = CsvTable::new(PointRow::header(&fields));
     table.rows = rows.iter().map(PointRow::csv_values).collect();
     table.write(&dir.join("map.csv"))?;
-    let mut crit = CsvTable::new(
-        ["combo".to_string()]
-            .into_iter()
-            .chain(fields.iter().cloned())
-            .chain(["branch".into(), "critical_speed_m_s".into()]),
-    );
-    for c in &critical {
-        let mut row: Vec<CsvValue> = vec![c.combo.into()];
-        row.extend(c.values.iter().map(|&v| CsvValue::from(v)));
-        row.extend([c.branch.into(), c.speed_m_s.into()]);
-        crit.push(row);
-    }
+    let crit = critical_table(&fields, &critical);
     crit.write(&dir.join("critical.csv"))?;
     let both = spec.method.check().is_some();
     let differ: Vec<&PointRow> = rows
@@ -382,13 +437,12 @@ pub(super) fn write_map(
         max_route_difference: both.then_some(max_difference),
         routes_differ: both.then(|| differ.iter().map(|r| r.index).collect()),
     };
-    let mut json = serde_json::to_string_pretty(&summary).map_err(|e| {
+    let json = maglev_damping::report::json_text(&summary).map_err(|e| {
         AppError::Output(format!(
             "cannot serialise {}: {e}",
             dir.join("map.json").display()
         ))
     })?;
-    json.push('\n');
     write_atomic(&dir.join("map.json"), json.as_bytes())?;
     let maps = other_combinations(spec);
     for (k, others) in maps.iter().enumerate() {
@@ -400,36 +454,7 @@ pub(super) fn write_map(
         zeta_map(spec, rows, &critical, others).write(&dir.join(stem))?;
     }
     zeta_cut(spec, rows, &critical, cut).write(&dir.join("zeta-cut"))?;
-    let list: Vec<String> = critical
-        .iter()
-        .map(|c| format!("{:.3}", c.speed_m_s))
-        .collect();
-    let no_result = rows.iter().filter(|r| r.zeta.is_none()).count();
-    let mut summary = format!(
-        "map: {} points ({no_result} without a damping factor); critical speeds [{}] m/s",
-        rows.len(),
-        list.join(", "),
-    );
-    if both {
-        summary.push_str(&format!(
-            "\nmap: Floquet and Hill differ by more than {ROUTE_AGREEMENT:e} (or one has no modes) at {} of {} points; largest |ζ_Floquet - ζ_Hill| {max_difference:.2e}",
-            differ.len(),
-            rows.len()
-        ));
-        for r in differ.iter().take(LISTED_DIFFERENCES) {
-            summary.push_str(&format!(
-                "\nroutes differ at {}: {}",
-                point_label(spec, r),
-                r.note
-            ));
-        }
-        if differ.len() > LISTED_DIFFERENCES {
-            summary.push_str(&format!(
-                "\n... and {} more (routes_differ in map.csv)",
-                differ.len() - LISTED_DIFFERENCES
-            ));
-        }
-    }
+    let summary = summary_text(spec, rows, &critical, &differ, max_difference);
     Ok(WrittenMap { json, summary })
 }
 

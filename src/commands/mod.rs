@@ -116,6 +116,15 @@ pub fn run() -> ExitCode {
     }
 }
 
+/// Prints `value` on stdout as pretty JSON with a final newline: the `--json` output of every
+/// command (the same text as its JSON files, [`maglev_damping::report::json_text`]).
+pub(crate) fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), AppError> {
+    let text = maglev_damping::report::json_text(value)
+        .map_err(|e| AppError::Output(format!("cannot serialise the JSON output: {e}")))?;
+    print!("{text}");
+    Ok(())
+}
+
 /// faer's default parallelism is slower than sequential at our matrix sizes; parallelism comes
 /// from sweeping points with rayon instead.
 /// A progress bar of `len` steps drawn on stderr with `template` when stderr is a terminal;

@@ -208,10 +208,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), AppError> {
     write_waveforms(&p, &dir, best_x.as_deref())?;
     batch.commit()?;
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?
-        );
+        super::print_json(&summary)?;
     } else {
         report(&result, &dir);
     }

@@ -193,10 +193,7 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
     write_json(&dir.join("summary.json"), &summary)?;
     batch.commit()?;
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?
-        );
+        super::print_json(&summary)?;
     } else {
         let z = summary
             .zeta

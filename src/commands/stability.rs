@@ -185,10 +185,30 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
             eprintln!("added damping for ζ >= {z}: {c:.1} N s/m ({st:?}, binding speed {at})");
         }
     }
-    let title = format!("Magnetic damping factor against speed, {}", case.name);
+    figures(&dir, &case.name, &model, &methods, &curves, &summary)?;
+    batch.commit()?;
+    if a.json {
+        super::print_json(&summary)?;
+    } else {
+        print_summary(&summary, speeds.len(), &dir, max_route_difference);
+    }
+    Ok(())
+}
+
+/// `damping.{svg,png}` (every route, the time-domain markers) and, with several free dofs,
+/// `modes.{svg,png}`.
+fn figures(
+    dir: &std::path::Path,
+    case_name: &str,
+    model: &Maglev,
+    methods: &[Method],
+    curves: &[Vec<StabilityPoint>],
+    summary: &Summary,
+) -> Result<(), AppError> {
+    let title = format!("Magnetic damping factor against speed, {}", case_name);
     let labelled: Vec<(String, &[StabilityPoint])> = methods
         .iter()
-        .zip(&curves)
+        .zip(curves)
         .map(|(m, c)| (format!("{m:?}").to_lowercase(), c.as_slice()))
         .collect();
     let td: Vec<(f64, f64)> = summary
@@ -210,31 +230,36 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
             .iter()
             .map(|d| d.name().to_string())
             .collect();
-        let title = format!("Damping factor of every mode, {}", case.name);
+        let title = format!("Damping factor of every mode, {}", case_name);
         modes_figure(&title, &curves[0], &dofs).write(&dir.join("modes"))?;
     }
-    batch.commit()?;
-    if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(|e| AppError::Output(e.to_string()))?
-        );
-    } else {
-        let list: Vec<String> = critical.iter().map(|v| format!("{v:.3}")).collect();
-        eprintln!(
-            "{} speeds; critical speeds (ζ = 0): [{}] m/s; wrote {}",
-            speeds.len(),
-            list.join(", "),
-            dir.display()
-        );
-        if let Some(d) = max_route_difference {
-            eprintln!("largest |ζ_Floquet - ζ_Hill| over the speeds: {d:.2e}");
-        }
-        for d in summary.route_differences.iter().flatten() {
-            eprintln!("routes differ at {} m/s: {}", d.speed_m_s, d.reason);
-        }
-    }
     Ok(())
+}
+
+/// The summary lines on stderr.
+fn print_summary(
+    summary: &Summary,
+    speeds: usize,
+    dir: &std::path::Path,
+    max_route_difference: Option<f64>,
+) {
+    let list: Vec<String> = summary
+        .critical_speeds_m_s
+        .iter()
+        .map(|v| format!("{v:.3}"))
+        .collect();
+    eprintln!(
+        "{} speeds; critical speeds (ζ = 0): [{}] m/s; wrote {}",
+        speeds,
+        list.join(", "),
+        dir.display()
+    );
+    if let Some(d) = max_route_difference {
+        eprintln!("largest |ζ_Floquet - ζ_Hill| over the speeds: {d:.2e}");
+    }
+    for d in summary.route_differences.iter().flatten() {
+        eprintln!("routes differ at {} m/s: {}", d.speed_m_s, d.reason);
+    }
 }
 
 /// A time-domain point at `v` with the equilibrium searched in the case's gap range.

@@ -39,7 +39,8 @@ pub mod style;
 pub use contour::marching_squares;
 pub use lock::{lock_output_dir, DirLock};
 pub use output::{
-    open_output_dir, prepare_output_dir, write_atomic, write_json, CsvTable, CsvValue, OutputError,
+    json_text, open_output_dir, prepare_output_dir, write_atomic, write_json, CsvTable, CsvValue,
+    OutputError,
 };
 pub use plot::{
     write_figure, Chart, Figure, Heatmap, LegendPosition, LineChart, PlotError, Series, SeriesKind,

@@ -250,13 +250,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     commit_temp(&tmp, path)
 }
 
-/// Writes `value` as pretty-printed JSON (with a final newline) to `path`, atomically.
+/// `value` as pretty-printed JSON with a final newline: the text of every JSON file and of
+/// every `--json` output.
+pub fn json_text<T: serde::Serialize + ?Sized>(value: &T) -> Result<String, serde_json::Error> {
+    let mut text = serde_json::to_string_pretty(value)?;
+    text.push('\n');
+    Ok(text)
+}
+
+/// Writes `value` as pretty-printed JSON ([`json_text`]) to `path`, atomically.
 pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), OutputError> {
-    let mut text = serde_json::to_string_pretty(value).map_err(|source| OutputError::Json {
+    let text = json_text(value).map_err(|source| OutputError::Json {
         path: path.to_path_buf(),
         source,
     })?;
-    text.push('\n');
     write_atomic(path, text.as_bytes())
 }
 
