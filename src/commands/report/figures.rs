@@ -50,8 +50,21 @@ pub(super) fn forces_section(c: &ReportCases, plan: &Plan) -> Result<Section, Ap
         range_text(&plan.force_speeds)
     );
     let cm = gap * 100.0;
-    s.figure("forces", forces_figure(&forces, &c.two.name), &format!("Report Figure 6: time-averaged lift, drag and lift/drag against speed at a {cm} cm gap, two SCMs (Table 1, pole pitch {} m, coil coupling on).", c.two.magnets.pole_pitch_m), &command);
-    s.figure("ripple", ripple_figure(&forces, &c.two.name), &format!("Force ripple: peak-to-peak and first harmonic of lift and drag over one coil period against speed, % of the mean, {cm} cm gap, two SCMs."), &command);
+    s.figure(
+        "forces",
+        forces_figure(&forces, &c.two.name),
+        &format!(
+            "Report Figure 6: time-averaged lift, drag and lift/drag against speed at a {cm} cm gap, two SCMs (Table 1, pole pitch {} m, coil coupling on).",
+            c.two.magnets.pole_pitch_m,
+        ),
+        &command,
+    );
+    s.figure(
+        "ripple",
+        ripple_figure(&forces, &c.two.name),
+        &format!("Force ripple: peak-to-peak and first harmonic of lift and drag over one coil period against speed, % of the mean, {cm} cm gap, two SCMs."),
+        &command,
+    );
     let at = |v: f64| steady_spectral(&m2, v, gap);
     for (key, case) in [
         (Key::CoilTimeConstant, &c.two),
@@ -184,17 +197,55 @@ fn run_figures(s: &mut Section, r: &Runs, c: &ReportCases) {
     );
     let coils_short = format!("{} m coils", c.c04.guideway.coil_length_m);
     let (cmd10, cmd04) = (r.slow.command(), r.c04.command());
-    s.figure("fig07_motion_10ms", motion_figure(&r.slow.run, r.slow.fit.as_ref(), &l10), &format!("Report Figure 7: gap and vertical speed against time, two SCMs at {v10} m/s from a {} m gap over {} m (steady start), with the fitted damped sinusoid.", slow.initial_gap_m, slow.distance_m), &cmd10);
+    s.figure(
+        "fig07_motion_10ms",
+        motion_figure(&r.slow.run, r.slow.fit.as_ref(), &l10),
+        &format!(
+            "Report Figure 7: gap and vertical speed against time, two SCMs at {v10} m/s from a {} m gap over {} m (steady start), with the fitted damped sinusoid.",
+            slow.initial_gap_m,
+            slow.distance_m,
+        ),
+        &cmd10,
+    );
     s.figure(
         "fig08_forces_10ms",
         td_forces(&r.slow.run, &l10),
         &format!("Report Figure 8: lift and drag against time, two SCMs at {v10} m/s."),
         &cmd10,
     );
-    s.figure("fig09_power_10ms", power_figure(&r.slow.run, &l10), &format!("Report Figure 9: power waveforms (propulsion power holding the speed, vertical power f_z v_z, resistive power), two SCMs at {v10} m/s."), &cmd10);
-    s.figure("fig10_waveforms_25ms", waveforms_figure(&r.fast.run, r.fast.fit.as_ref(), &r.fast.label()), &format!("Report Figure 10: lift, gap and vertical speed, two SCMs at {v25} m/s from {:.2} m over {} m: the oscillation grows slowly (negative damping).", fast.initial_gap_m, fast.distance_m), &r.fast.command());
-    s.figure("fig12_one_scm_25ms", waveforms_figure(&r.one.run, r.one.fit.as_ref(), &r.one.label()), &format!("Report Figure 12: one SCM ({} kg) at {v25} m/s from {:.2} m over {} m: the oscillation decays.", c.one.vehicle.mass_kg, fast.initial_gap_m, fast.distance_m), &r.one.command());
-    s.figure("fig13_forces_coil04", td_forces(&r.c04.run, &l04), &format!("Report Figure 13: lift and drag against time with {coils} at {v10} m/s: smaller coil-passing ripple."), &cmd04);
+    s.figure(
+        "fig09_power_10ms",
+        power_figure(&r.slow.run, &l10),
+        &format!("Report Figure 9: power waveforms (propulsion power holding the speed, vertical power f_z v_z, resistive power), two SCMs at {v10} m/s."),
+        &cmd10,
+    );
+    s.figure(
+        "fig10_waveforms_25ms",
+        waveforms_figure(&r.fast.run, r.fast.fit.as_ref(), &r.fast.label()),
+        &format!(
+            "Report Figure 10: lift, gap and vertical speed, two SCMs at {v25} m/s from {:.2} m over {} m: the oscillation grows slowly (negative damping).",
+            fast.initial_gap_m,
+            fast.distance_m,
+        ),
+        &r.fast.command(),
+    );
+    s.figure(
+        "fig12_one_scm_25ms",
+        waveforms_figure(&r.one.run, r.one.fit.as_ref(), &r.one.label()),
+        &format!(
+            "Report Figure 12: one SCM ({} kg) at {v25} m/s from {:.2} m over {} m: the oscillation decays.",
+            c.one.vehicle.mass_kg,
+            fast.initial_gap_m,
+            fast.distance_m,
+        ),
+        &r.one.command(),
+    );
+    s.figure(
+        "fig13_forces_coil04",
+        td_forces(&r.c04.run, &l04),
+        &format!("Report Figure 13: lift and drag against time with {coils} at {v10} m/s: smaller coil-passing ripple."),
+        &cmd04,
+    );
     s.figure(
         "fig14_motion_coil04",
         motion_figure(&r.c04.run, r.c04.fit.as_ref(), &l04),
@@ -383,7 +434,21 @@ pub(super) fn damping_section(c: &ReportCases, plan: &Plan) -> Result<(Section, 
     let figure = damping_figure("Magnetic damping factor against speed", &curves, &markers);
     let hill_caption = format!("Hill (adaptive {})", hill_ladder());
     let checks: Vec<String> = plan.td_two.iter().map(|v| v.to_string()).collect();
-    s.figure("damping", figure, &format!("Report Figure 11: damping factor of the heave mode against speed at the equilibrium gap of each speed: Floquet curves for one and two SCMs and for two SCMs over {} m coils; {} and time-domain fits ({} s runs from {offset_mm} mm above equilibrium) as markers.", c.c04.guideway.coil_length_m, hill_caption, plan.td_seconds), &format!("maglev-damping stability <case> --speeds {} --method both --check-time-domain {}", range_text(&plan.stability_speeds), checks.join(",")));
+    s.figure(
+        "damping",
+        figure,
+        &format!(
+            "Report Figure 11: damping factor of the heave mode against speed at the equilibrium gap of each speed: Floquet curves for one and two SCMs and for two SCMs over {} m coils; {} and time-domain fits ({} s runs from {offset_mm} mm above equilibrium) as markers.",
+            c.c04.guideway.coil_length_m,
+            hill_caption,
+            plan.td_seconds,
+        ),
+        &format!(
+            "maglev-damping stability <case> --speeds {} --method both --check-time-domain {}",
+            range_text(&plan.stability_speeds),
+            checks.join(","),
+        ),
+    );
     let table = stability_table(&[
         (&c.two.name, &k.two),
         (&c.one.name, &k.one),

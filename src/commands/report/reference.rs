@@ -64,7 +64,7 @@ pub(super) const REFERENCES: &[Reference] = &[
         stated: "87.7 ms",
         detail: "(88 ms)",
         source: "Section 4.2 (coil data; also quoted as 88 ms)",
-        ours: "R and the GMD self inductance of one coil (`maglev-damping coil`)",
+        ours: "R and the GMD self inductance of one coil, as the coil command prints them",
     },
     Reference {
         key: Key::CoilTimeConstant04,

@@ -621,7 +621,20 @@ pub(super) fn pole_pitch_section(c: &ReportCases, plan: &Plan) -> Result<Section
     let speeds = (z10.speed_m_s, z25.speed_m_s);
     let study = pole_pitch_study(&c.two, c.range(), &plan.pole_pitches, speeds)?;
     let mut s = Section::default();
-    s.figure("pole_pitch", study.figure(), &format!("Pole-pitch sensitivity: how the report's damping numbers move with the unstated pole pitch and with the coil-to-coil coupling: ζ at {} and {} m/s (Hill, adaptive {}, at the equilibrium gap) and the critical speed (root of ζ = 0), two SCMs.", speeds.0, speeds.1, hill_ladder()), &format!("maglev-damping stability {} --method hill (with magnets.pole_pitch_m and guideway.coupling varied)", c.two.name));
+    s.figure(
+        "pole_pitch",
+        study.figure(),
+        &format!(
+            "Pole-pitch sensitivity: how the report's damping numbers move with the unstated pole pitch and with the coil-to-coil coupling: ζ at {} and {} m/s (Hill, adaptive {}, at the equilibrium gap) and the critical speed (root of ζ = 0), two SCMs.",
+            speeds.0,
+            speeds.1,
+            hill_ladder(),
+        ),
+        &format!(
+            "maglev-damping stability {} --method hill (with magnets.pole_pitch_m and guideway.coupling varied)",
+            c.two.name,
+        ),
+    );
     let stated = format!("{}, {}, ~{} {}", z10.value, z25.value, vc.value, vc.unit);
     for (tau, a, b, v) in study.rows.iter().filter(|r| POLE_PITCH_ROWS.contains(&r.0)) {
         s.row(
@@ -651,8 +664,16 @@ pub(super) fn stability_map_section(
     let (m, pitch) = (&c.two.magnets, c.two.magnets.pole_pitch_m);
     let caption = format!(
         "Stability map: damping factor ζ of the least-damped mode (heave) over speed {} m/s (step {step} m/s) and pole pitch {} m (step {} m), two SCMs (report Table 1, coupling on), {}, at the equilibrium gap of every point ({} points). Black: the ζ = 0 contour interpolated on the grid; green: the critical speed root-found at every pole pitch. Pole pitch range: the {} m magnets need a pitch above {} m plus a cryostat clearance ({:.1} m at {} m; the report geometry, {pitch} m, leaves {:.1} m).",
-        span_text(speeds), span_text(pitches), pitches[1] - pitches[0], method_name(plan.map_method), map.rows.len(),
-        m.length_m, m.length_m, pitches[0] - m.length_m, pitches[0], pitch - m.length_m,
+        span_text(speeds),
+        span_text(pitches),
+        pitches[1] - pitches[0],
+        method_name(plan.map_method),
+        map.rows.len(),
+        m.length_m,
+        m.length_m,
+        pitches[0] - m.length_m,
+        pitches[0],
+        pitch - m.length_m,
     );
     let command = format!(
         "maglev-damping map {} --speeds {} --vary magnets.pole_pitch_m={} --method {}",
@@ -748,8 +769,20 @@ pub(super) fn optimisation_section(c: &ReportCases, plan: &Plan) -> Result<Secti
     );
     let caption = format!(
         "Design optimisation: ripple objective (root-sum-square of the first {} harmonics of lift and drag, % of the mean) over pole pitch {}-{} m × coil length {}-{} m (coil spacing held at {} m, so the coil pitch is the coil length + {} m), two SCMs at {OPT_SPEED} m/s and the report design's equilibrium gap {:.1} mm, lift ≥ weight; on a {n} × {n} grid, with the paths of the sequential convex programming (Clarabel subproblems, trust region) from {starts} starts and its optimum: pole pitch {:.3} m, coil length {:.3} m, objective {:.2} % ({} steady states against {} for the grid, whose best is {:.2} %).",
-        opt.result.problem.harmonics, p.1, p.2, l.1, l.2, g.coil_spacing_m, g.coil_spacing_m,
-        opt.gap * 1e3, bx[0], bx[1], 100.0 * bf, opt.result.steady_states, opt.grid.steady_states, 100.0 * gf,
+        opt.result.problem.harmonics,
+        p.1,
+        p.2,
+        l.1,
+        l.2,
+        g.coil_spacing_m,
+        g.coil_spacing_m,
+        opt.gap * 1e3,
+        bx[0],
+        bx[1],
+        100.0 * bf,
+        opt.result.steady_states,
+        opt.grid.steady_states,
+        100.0 * gf,
         n = opt.grid.x.len(),
         starts = opt.result.runs.len(),
     );
@@ -770,6 +803,20 @@ pub(super) fn optimisation_section(c: &ReportCases, plan: &Plan) -> Result<Secti
         [(&caption, &landscape_command), (&waveforms, &command)],
     )?;
     s.tables.push(("optimization.csv", opt.table()));
+    optimisation_rows(&mut s, c, &opt);
+    Ok(s)
+}
+
+/// The optimisation's rows: the least-ripple design, the objective and the ripple.
+fn optimisation_rows(s: &mut Section, c: &ReportCases, opt: &OptStudy) {
+    let bx = opt
+        .result
+        .best
+        .as_ref()
+        .map_or(vec![f64::NAN; 2], |b| b.x.clone());
+    let bf = opt.result.best.as_ref().map_or(f64::NAN, |b| b.objective);
+    let gf = opt.grid.best.as_ref().map_or(f64::NAN, |b| b.objective);
+    let g = &c.two.guideway;
     s.row(
         &format!("least-ripple design at {OPT_SPEED} m/s (pole pitch, coil length)"),
         &format!(
@@ -807,5 +854,4 @@ pub(super) fn optimisation_section(c: &ReportCases, plan: &Plan) -> Result<Secti
         ),
         String::from("-"),
     );
-    Ok(s)
 }
