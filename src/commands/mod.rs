@@ -101,17 +101,21 @@ pub fn run() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(AppError::Input(msg)) => {
-            eprintln!("error: {msg}");
-            ExitCode::from(2)
+        Err(e) => {
+            let (code, message) = e.exit();
+            eprintln!("{message}");
+            ExitCode::from(code)
         }
-        Err(AppError::Output(msg)) => {
-            eprintln!("error: {msg}");
-            ExitCode::from(1)
-        }
-        Err(AppError::Failed(msg)) => {
-            eprintln!("error: computation failed: {msg}");
-            ExitCode::from(1)
+    }
+}
+
+impl AppError {
+    /// The exit code and the line printed on stderr.
+    fn exit(&self) -> (u8, String) {
+        match self {
+            AppError::Input(msg) => (2, format!("error: {msg}")),
+            AppError::Output(msg) => (1, format!("error: {msg}")),
+            AppError::Failed(msg) => (1, format!("error: computation failed: {msg}")),
         }
     }
 }
@@ -125,8 +129,6 @@ pub(crate) fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), 
     Ok(())
 }
 
-/// faer's default parallelism is slower than sequential at our matrix sizes; parallelism comes
-/// from sweeping points with rayon instead.
 /// A progress bar of `len` steps drawn on stderr with `template` when stderr is a terminal;
 /// hidden otherwise (logs and pipes get no control characters).
 pub(crate) fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
@@ -143,6 +145,24 @@ pub(crate) fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
     bar
 }
 
+/// faer's default parallelism is slower than sequential at our matrix sizes; parallelism comes
+/// from sweeping points with rayon instead.
 fn faer_sequential() {
     faer::set_global_parallelism(faer::Par::Seq);
+}
+
+#[cfg(test)]
+mod exit_tests {
+    use super::AppError;
+
+    /// Bad input exits 2; output and failed computations exit 1, a failed computation saying
+    /// so (it used to be reported as output that could not be written).
+    #[test]
+    fn each_error_has_its_exit_code_and_words() {
+        assert_eq!(AppError::Input("x".into()).exit(), (2, "error: x".into()));
+        assert_eq!(AppError::Output("x".into()).exit(), (1, "error: x".into()));
+        let (code, line) = AppError::Failed("no equilibrium".into()).exit();
+        assert_eq!(code, 1);
+        assert_eq!(line, "error: computation failed: no equilibrium");
+    }
 }
