@@ -61,16 +61,13 @@ pub fn run(a: CoilArgs) -> Result<(), AppError> {
         .find(|(_, v)| !v.is_finite())
     {
         // A NaN printed as JSON `null` (issue 21 item 4) or as text is no result.
-        return Err(AppError::Output(format!(
+        return Err(AppError::Failed(format!(
             "case {}: {name} = {v} is not a finite number; the case is outside what the model computes (check guideway.conductivity_s_m and guideway.conductor_area_m2)",
             report.case
         )));
     }
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).map_err(|e| AppError::Output(e.to_string()))?
-        );
+        super::print_json(&report)?;
         return Ok(());
     }
     println!("case {}", report.case);

@@ -53,10 +53,7 @@ pub fn run(a: ForcesArgs) -> Result<(), AppError> {
     ripple_figure(&rows, &case.name).write(&dir.join("ripple"))?;
     batch.commit()?;
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&rows).map_err(|e| AppError::Output(e.to_string()))?
-        );
+        super::print_json(&rows)?;
     } else {
         let best = rows.iter().map(|r| r.lift_to_drag).fold(f64::MIN, f64::max);
         eprintln!(
@@ -79,7 +76,7 @@ fn check_finite(rows: &[ForceRow]) -> Result<(), AppError> {
             .zip(&t.rows[0])
             .find(|(_, v)| matches!(v, CsvValue::Num(x) if !x.is_finite()));
         if let Some((name, CsvValue::Num(x))) = bad {
-            return Err(AppError::Output(format!(
+            return Err(AppError::Failed(format!(
                 "no finite result at {} m/s, gap {} m: {name} = {x}; the case is outside what the model computes (nothing written)",
                 r.speed_m_s, r.gap_m
             )));
