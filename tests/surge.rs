@@ -200,3 +200,43 @@ fn time_domain_matches_floquet_with_speed_control() {
 fn time_domain_matches_floquet_with_constant_thrust() {
     time_domain_matches_floquet(case_with("constant_thrust", None));
 }
+
+/// A thrust limit below the drag at the operating point is bad input: exit 2 naming
+/// `propulsion.thrust_limit_n`, nothing written; above it the run goes through and the JSON
+/// names the propulsion model.
+#[test]
+fn a_thrust_limit_below_the_drag_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |limit: f64| {
+        let mut text = maglev_damping::case::DEFAULT_CASE_TOML.to_string();
+        text.push_str(&format!(
+            "\n[propulsion]\nmodel = \"speed_control\"\nbandwidth_hz = 0.5\nthrust_limit_n = {limit:?}\n"
+        ));
+        let path = dir.path().join(format!("limit-{limit}.toml"));
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let run = |case: &std::path::Path, out: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .args(["stability", "--speeds", "10,25", "--json", "--out"])
+            .arg(out)
+            .arg(case)
+            .output()
+            .unwrap()
+    };
+    // The drag at 10 m/s is 14.3 kN (two SCMs, equilibrium gap 0.152 m).
+    let out_low = dir.path().join("low");
+    let low = run(&write(1.0e4), &out_low);
+    let stderr = String::from_utf8_lossy(&low.stderr);
+    assert_eq!(low.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("propulsion.thrust_limit_n") && stderr.contains("10 m/s"));
+    assert!(!out_low.exists());
+    let ok = run(&write(5.0e4), &dir.path().join("high"));
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
+    assert_eq!(json["propulsion"], "speed_control");
+}

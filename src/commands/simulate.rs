@@ -106,6 +106,7 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, AppError> {
     let case = load_case(&a.case)?;
     let speed = check_speed("--speed", a.speed)?;
     let gap = check_gap("--initial-gap", a.initial_gap, &case)?;
+    super::args::check_thrust_limit(&case, &Maglev::from_case(&case), &[speed])?;
     let period = case.coil_pitch_m() / speed;
     let duration = match (a.distance, a.duration) {
         (Some(d), _) => positive("--distance", d, "m")? / speed,

@@ -70,6 +70,8 @@ enum MethodArg {
 #[derive(serde::Serialize)]
 struct Summary<'a> {
     case: &'a str,
+    /// The propulsion model (`propulsion.model`: held, constant_thrust, speed_control).
+    propulsion: &'a str,
     critical_speeds_m_s: &'a [f64],
     points: &'a [StabilityPoint],
     /// With `--method both`: the largest |ζ_Floquet - ζ_Hill| over the speeds.
@@ -116,6 +118,7 @@ pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
         return Err(AppError::Input(msg));
     }
     let model = Maglev::from_case(&case);
+    super::args::check_thrust_limit(&case, &model, &speeds)?;
     Ok(StabilityPlan {
         case,
         model,
@@ -166,6 +169,7 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     table(&points, &flagged).write(&dir.join("stability.csv"))?;
     let summary = Summary {
         case: &case.name,
+        propulsion: model.vehicle.thrust_law.name(),
         critical_speeds_m_s: &critical,
         points: &points,
         max_route_difference,
