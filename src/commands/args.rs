@@ -229,6 +229,39 @@ pub fn out_dir(arg: &Option<PathBuf>, command: &str, case: &Case) -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("reports").join(command).join(&case.name))
 }
 
+/// A speed loop's thrust limit must exceed the thrust of the steady motion (mean magnetic drag
+/// at the equilibrium gap plus the aerodynamic drag) at every speed of the run; else the
+/// propulsion cannot hold the operating point. Checked before any output (exit 2).
+pub fn check_thrust_limit(
+    case: &Case,
+    model: &maglev_damping::model::Maglev,
+    speeds: &[f64],
+) -> Result<(), AppError> {
+    use maglev_damping::effects::propulsion::ThrustLaw;
+    let ThrustLaw::SpeedControl {
+        limit: Some(limit), ..
+    } = model.vehicle.thrust_law
+    else {
+        return Ok(());
+    };
+    let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
+    for &v in speeds {
+        let Some(gap) = maglev_damping::steady::equilibrium_gap(model, v, lo, hi).gap() else {
+            continue; // no equilibrium: reported as the point's outcome
+        };
+        let magnetic = maglev_damping::steady::steady_spectral(model, v, gap)
+            .drag_ripple
+            .mean;
+        let thrust = magnetic + model.vehicle.aero_drag * v * v;
+        if thrust > limit {
+            return Err(AppError::Input(format!(
+                "field `propulsion.thrust_limit_n` = {limit} is not allowed: must be above the drag at the operating point, {thrust:.1} N at {v} m/s (gap {gap:.4} m)"
+            )));
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -293,37 +326,4 @@ mod tests {
         );
         assert!(parse_speeds("1:1001:0.01").is_err()); // 100 001 speeds
     }
-}
-
-/// A speed loop's thrust limit must exceed the thrust of the steady motion (mean magnetic drag
-/// at the equilibrium gap plus the aerodynamic drag) at every speed of the run; else the
-/// propulsion cannot hold the operating point. Checked before any output (exit 2).
-pub fn check_thrust_limit(
-    case: &Case,
-    model: &maglev_damping::model::Maglev,
-    speeds: &[f64],
-) -> Result<(), AppError> {
-    use maglev_damping::effects::propulsion::ThrustLaw;
-    let ThrustLaw::SpeedControl {
-        limit: Some(limit), ..
-    } = model.vehicle.thrust_law
-    else {
-        return Ok(());
-    };
-    let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
-    for &v in speeds {
-        let Some(gap) = maglev_damping::steady::equilibrium_gap(model, v, lo, hi).gap() else {
-            continue; // no equilibrium: reported as the point's outcome
-        };
-        let magnetic = maglev_damping::steady::steady_spectral(model, v, gap)
-            .drag_ripple
-            .mean;
-        let thrust = magnetic + model.vehicle.aero_drag * v * v;
-        if thrust > limit {
-            return Err(AppError::Input(format!(
-                "field `propulsion.thrust_limit_n` = {limit} is not allowed: must be above the drag at the operating point, {thrust:.1} N at {v} m/s (gap {gap:.4} m)"
-            )));
-        }
-    }
-    Ok(())
 }
