@@ -45,8 +45,16 @@ proptest! {
         Just(5e-324), Just(-1e-310), Just(1e-320)
     ]) {
         let fields = numeric_fields();
-        let case = Case::from_toml_str(ALL_FIELDS_TOML, "all-fields").unwrap();
-        match case.with_field(&fields[field % fields.len()], value) {
+        let mut case = Case::from_toml_str(ALL_FIELDS_TOML, "all-fields").unwrap();
+        let path = &fields[field % fields.len()];
+        if path.contains("_gain_") {
+            // The speed loop given by its gains: they exclude its bandwidth.
+            case.propulsion.bandwidth_hz = None;
+            case.propulsion.damping_ratio = None;
+            case.propulsion.proportional_gain_n_s_m = Some(1.0e4);
+            case.propulsion.integral_gain_n_m = Some(5.0e4);
+        }
+        match case.with_field(path, value) {
             Ok(c) => {
                 prop_assert!(c.validate().is_ok());
                 // Plausibility limits: an accepted number is finite and not subnormal.

@@ -7,6 +7,7 @@
 //! when every step has succeeded are the files written, all in one [`OutputBatch`].
 
 mod figures;
+mod propulsion;
 mod reference;
 mod studies;
 
@@ -140,8 +141,8 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     Ok(())
 }
 
-/// Steps of the progress bar: the seven sections and the writing.
-const STEPS: u64 = 8;
+/// Steps of the progress bar: the eight sections and the writing.
+const STEPS: u64 = 9;
 
 /// The report's steps, one per section, each computed in full before the next.
 fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Computed, AppError> {
@@ -167,8 +168,11 @@ fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Comput
     step("design optimisation");
     let opt = studies::optimisation_section(cases, plan)?;
     bar.inc(1);
+    step("free surge: propulsion models (Eq. 14)");
+    let surge = propulsion::propulsion_section(cases, plan)?;
+    bar.inc(1);
     Ok(Computed {
-        sections: vec![forces, runs, damping, pitch, map, low, opt],
+        sections: vec![forces, runs, damping, pitch, map, low, opt, surge],
         map_points,
         map_seconds,
     })

@@ -401,8 +401,12 @@ impl HillSystem {
             schur -= block(&centre, &outer) * x;
         }
         let f = Lu::of(&schur).determinant();
+        // A free surge's column is per unit rate: its terms scale as `m |s|`.
         let scale = (0..nf)
-            .map(|a| self.mass(a) * s.norm_sqr())
+            .map(|a| match self.surge_index() {
+                Some(x) if x == a => self.mass(a) * s.norm(),
+                _ => self.mass(a) * s.norm_sqr(),
+            })
             .product::<f64>()
             .max(f64::MIN_POSITIVE);
         (f, scale)
