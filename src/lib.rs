@@ -12,6 +12,7 @@ pub mod geometry;
 pub mod guideway;
 pub mod inductance;
 pub mod model;
+pub mod network;
 pub mod ode;
 pub mod optimize;
 pub mod periodic;
