@@ -1,7 +1,30 @@
-//! Guideway coil circuits: filament loops in horizontal or sidewall planes, grouped into
-//! branches and meshes (DESIGN §9, "Coil circuits").
+//! Guideway coil circuits (DESIGN §9, "Coil circuits"): filament loops in horizontal or
+//! sidewall planes, grouped into branches between nodes, repeated at the coil pitch; the
+//! independent meshes and their matrices.
 //!
-//! Not wired into the routes yet: the routes still use [`crate::guideway::Guideway`].
+//! # Equations
+//! Branch currents `i_b` obey Kirchhoff's current law `A i_b = 0` (`A` the node incidence);
+//! with a cycle basis `C` (branches × meshes, `A C = 0`, full rank; [`topology`]) they are
+//! `i_b = C i_mesh`. A branch is loops in series with winding signs `s_k` (winding matrix `W`,
+//! loops × branches) plus cable `R_c`, `L_c`; its flux is `Ψ_b = Σ_k s_k Ψ_k = (Wᵀ Ψ_loop)_b`.
+//! Kirchhoff's voltage law around each mesh of unit `j`:
+//! $$ \sum_m L_{\rm mesh}^{(m)}\,\frac{d i_{{\rm mesh},j+m}}{dt} + R_{\rm mesh}\, i_{{\rm mesh},j}
+//!    = -\frac{d\Psi_{{\rm mesh},j}}{dt},\quad
+//!    L_{\rm mesh}^{(m)} = C^{\mathsf T} L_b^{(m)} C,\ R_{\rm mesh} = C^{\mathsf T} R_b C,\
+//!    \Psi_{\rm mesh} = C^{\mathsf T}\Psi_b, $$
+//! `L_b⁽ᵐ⁾ = Wᵀ M⁽ᵐ⁾ W` from the loop self and mutual inductances between unit 0 and unit `m`
+//! ([`unit`]). The generalised force and the dissipation keep their form in mesh currents:
+//! `Q_a = i_meshᵀ ∂Ψ_mesh/∂q_a = i_bᵀ ∂Ψ_b/∂q_a`, `i_bᵀ R_b i_b = i_meshᵀ R_mesh i_mesh`.
+//!
+//! Modules: [`loops`] (rectangles in a horizontal or sidewall plane), [`topology`] (graph,
+//! incidence, cycle basis), [`unit`] (loops, branches, matrices), [`figure_eight`] (null-flux
+//! coils, facing and cross-connected pairs), [`close`] (mutuals averaged over the conductor
+//! sections).
+//!
+//! Not wired into the routes yet: they still use [`crate::guideway::Guideway`], which equals
+//! the unit of [`unit::UnitSpec::flat_coil`].
 pub mod close;
+pub mod figure_eight;
 pub mod loops;
 pub mod topology;
+pub mod unit;
