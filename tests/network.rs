@@ -3,8 +3,9 @@
 //! sidewall geometry.
 
 use maglev_damping::case::Case;
-use maglev_damping::geometry::Segment;
+use maglev_damping::geometry::{Dof, Pose, RectLoop, Segment};
 use maglev_damping::guideway::Guideway;
+use maglev_damping::inductance::{circuit_jet, mutual_jet, JetOrder};
 use maglev_damping::network::close::{CloseConductors, SectionModel};
 use maglev_damping::network::figure_eight::{self, FigureEight, Pairing};
 use maglev_damping::network::loops::{PlaneLoop, Wall};
@@ -520,4 +521,120 @@ fn bad_units_name_the_fault() {
             neighbour: 0
         }
     );
+}
+
+/// `circuit_jet` (any orientation) equals `mutual_jet` for horizontal loops.
+#[test]
+fn circuit_jet_is_mutual_jet_for_horizontal_loops() {
+    let body = RectLoop::new(Point3::new(0.9, 0.0, 0.0), 1.5, 0.5);
+    let coil = RectLoop::new(Point3::new(0.0, 0.0, 0.0), 0.5, 0.5);
+    let poses = [
+        Pose::at(0.31, 0.15),
+        Pose {
+            q: [-0.2, 0.03, 0.17, 0.0, 0.0, 0.0],
+        },
+        Pose {
+            q: [0.4, -0.02, 0.16, 0.01, -0.015, 0.02],
+        },
+    ];
+    for pose in poses {
+        for dofs in [&[Dof::Z][..], &[Dof::X, Dof::Y, Dof::Z], &Dof::ALL] {
+            let a = mutual_jet(&body, &coil, &pose, dofs, JetOrder::Hessian);
+            let b = circuit_jet(
+                &body.segments(),
+                &coil.segments(),
+                &pose,
+                dofs,
+                JetOrder::Hessian,
+            );
+            assert!(rel(b.value, a.value) <= 1e-12);
+            let g = a.grad.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let h = a.hess.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+            for i in 0..6 {
+                assert!(
+                    (a.grad[i] - b.grad[i]).abs() <= 1e-10 * g,
+                    "{pose:?} grad {i}"
+                );
+                for j in 0..6 {
+                    assert!(
+                        (a.hess[i][j] - b.hess[i][j]).abs() <= 1e-10 * h,
+                        "{pose:?} hess {i}{j}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Today's magnet over a flat coil, turned about x into the right sidewall: the value, the
+/// translation gradient and Hessian, and the rotational gradient are the flat ones rotated,
+/// to 1e-10 (flat `(x, y, z)` is the wall's `(x, Z, a − Y)`; flat pitch is the wall's yaw, flat
+/// yaw the wall's negative pitch).
+#[test]
+fn flat_system_turned_into_a_sidewall_has_the_rotated_forces() {
+    let a = 1.5;
+    let flat_body = RectLoop::new(Point3::new(0.0, 0.0, 0.0), 1.5, 0.5).segments();
+    let flat_coil = RectLoop::new(Point3::origin(), 0.5, 0.5).segments();
+    let wall_body = PlaneLoop::sidewall(Wall::Right, Point3::origin(), 1.5, 0.5).segments();
+    let wall_coil = PlaneLoop::sidewall(Wall::Right, Point3::new(0.0, a, 0.0), 0.5, 0.5).segments();
+    // Flat dof k is `sign * (wall dof map[k])`.
+    let map = [(0, 1.0), (2, 1.0), (1, -1.0), (3, 1.0), (5, 1.0), (4, -1.0)];
+    for (x, y, gap) in [(0.0, 0.0, 0.15), (0.37, 0.02, 0.14), (-1.1, -0.03, 0.2)] {
+        let flat_pose = Pose {
+            q: [x, y, gap, 0.0, 0.0, 0.0],
+        };
+        let wall_pose = Pose {
+            q: [x, a - gap, y, 0.0, 0.0, 0.0],
+        };
+        let f = circuit_jet(
+            &flat_body,
+            &flat_coil,
+            &flat_pose,
+            &Dof::ALL,
+            JetOrder::Gradient,
+        );
+        let w = circuit_jet(
+            &wall_body,
+            &wall_coil,
+            &wall_pose,
+            &Dof::ALL,
+            JetOrder::Gradient,
+        );
+        assert!(rel(w.value, f.value) <= 1e-10);
+        let g = f.grad.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (k, (wk, s)) in map.iter().enumerate() {
+            assert!(
+                (f.grad[k] - s * w.grad[*wk]).abs() <= 1e-10 * g,
+                "dof {k}: {} vs {}",
+                f.grad[k],
+                s * w.grad[*wk]
+            );
+        }
+        let t = [Dof::X, Dof::Y, Dof::Z];
+        let f = circuit_jet(&flat_body, &flat_coil, &flat_pose, &t, JetOrder::Hessian);
+        let w = circuit_jet(&wall_body, &wall_coil, &wall_pose, &t, JetOrder::Hessian);
+        let h = f.hess.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for i in 0..3 {
+            for j in 0..3 {
+                let (wi, si) = map[i];
+                let (wj, sj) = map[j];
+                assert!(
+                    (f.hess[i][j] - si * sj * w.hess[wi][wj]).abs() <= 1e-10 * h,
+                    "hess {i}{j}"
+                );
+            }
+        }
+        // And the flat route itself.
+        let m = mutual_jet(
+            &RectLoop::new(Point3::origin(), 1.5, 0.5),
+            &RectLoop::new(Point3::origin(), 0.5, 0.5),
+            &flat_pose,
+            &t,
+            JetOrder::Hessian,
+        );
+        assert!(
+            rel(f.value, m.value) <= 1e-12
+                && (f.grad[2] - m.grad[2]).abs() <= 1e-12 * m.grad[2].abs()
+        );
+    }
 }

@@ -29,6 +29,7 @@
 //! finite mutual inductance and get it. Zero-length segments contribute 0.
 
 mod attitude;
+mod circuit_jet;
 mod fast;
 mod filament;
 mod gauss;
@@ -43,6 +44,7 @@ mod vec3;
 mod tests;
 
 pub(crate) use attitude::attitude_jet;
+pub use circuit_jet::circuit_jet;
 pub(crate) use fast::{translation_jet, TranslationJet};
 pub use filament::{mutual_loops, mutual_segments};
 pub use jet::{mutual_jet, JetOrder, MutualJet};
