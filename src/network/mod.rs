@@ -13,13 +13,17 @@
 //!    L_{\rm mesh}^{(m)} = C^{\mathsf T} L_b^{(m)} C,\ R_{\rm mesh} = C^{\mathsf T} R_b C,\
 //!    \Psi_{\rm mesh} = C^{\mathsf T}\Psi_b, $$
 //! `L_b⁽ᵐ⁾ = Wᵀ M⁽ᵐ⁾ W` from the loop self and mutual inductances between unit 0 and unit `m`
-//! ([`unit`]). The generalised force and the dissipation keep their form in mesh currents:
+//! ([`mod@unit`]). The generalised force and the dissipation keep their form in mesh currents:
 //! `Q_a = i_meshᵀ ∂Ψ_mesh/∂q_a = i_bᵀ ∂Ψ_b/∂q_a`, `i_bᵀ R_b i_b = i_meshᵀ R_mesh i_mesh`.
 //!
 //! Modules: [`loops`] (rectangles in a horizontal or sidewall plane), [`topology`] (graph,
-//! incidence, cycle basis), [`unit`] (loops, branches, matrices), [`figure_eight`] (null-flux
+//! incidence, cycle basis), [`mod@unit`] (loops, branches, matrices), [`figure_eight`] (null-flux
 //! coils, facing and cross-connected pairs), [`close`] (mutuals averaged over the conductor
 //! sections).
+//!
+//! Pose derivatives of the flux of loops in any plane: [`crate::inductance::circuit_jet`] (the
+//! dual-number route over segments; [`crate::inductance::mutual_jet`] and its fast routes
+//! take horizontal loops only).
 //!
 //! Not wired into the routes yet: they still use [`crate::guideway::Guideway`], which equals
 //! the unit of [`unit::UnitSpec::flat_coil`].
