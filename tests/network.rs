@@ -638,3 +638,38 @@ fn flat_system_turned_into_a_sidewall_has_the_rotated_forces() {
         );
     }
 }
+
+/// Without the cross-connection (two separate figure-eights) a lateral offset at the null line
+/// drives nothing; only with a vertical sag does the nearer side's levitation flux grow (by a
+/// share linear in the lateral offset): the guidance then comes from the levitation currents.
+#[test]
+fn facing_figure_eights_without_cross_connection() {
+    let unit = built(figure_eight::facing(
+        &coil(Wall::Left),
+        Pairing::Mirror,
+        PITCH,
+    ));
+    let s = {
+        let m = magnet(Wall::Left, 0.0, -MAGNET_Y, coil(Wall::Left).null_z);
+        unit.loop_fluxes(0, &[(&m, 1.0)]).amax()
+    };
+    let fluxes = |dy: f64, dz: f64| cross_fluxes(&unit, Pairing::Mirror, 0.0, dy, dz);
+    assert!(
+        fluxes(0.01, 0.0).amax() <= 1e-13 * s,
+        "lateral offset alone: no EMF"
+    );
+    let sag = -0.03;
+    let centred = fluxes(0.0, sag);
+    assert!((centred[0] - centred[1]).abs() <= 1e-12 * s);
+    let (a, b) = (fluxes(0.005, sag), fluxes(0.01, sag));
+    // Right side (index 1) nearer: larger; the share grows linearly with the offset.
+    let share = |f: &DVector<f64>| (f[1] - f[0]) / (f[1] + f[0]);
+    // Odd in the offset: the ratio at 1 cm and 5 mm is 2 up to (dy / lateral gap)^2 (measured
+    // 1.9964).
+    assert!(share(&a) > 0.0 && (share(&b) / share(&a) - 2.0).abs() < 5e-3);
+    eprintln!(
+        "sag 3 cm: levitation flux {:e} Wb/A per side; at dy 1 cm the right/left difference is {:.4} of the sum",
+        centred[0],
+        share(&b)
+    );
+}
