@@ -56,14 +56,21 @@ fn models(base: &Case) -> Vec<Model> {
 }
 
 /// The mode `dof` of a point, when computed.
-fn mode_of<'a>(p: &'a StabilityPoint, dof: &str) -> Option<&'a maglev_damping::stability::modes::Mode> {
+fn mode_of<'a>(
+    p: &'a StabilityPoint,
+    dof: &str,
+) -> Option<&'a maglev_damping::stability::modes::Mode> {
     match &p.outcome {
         Outcome::Modes { modes } => modes.iter().find(|m| m.dof == dof),
         _ => None,
     }
 }
 
-fn series_of(points: &[StabilityPoint], dof: &str, f: impl Fn(&maglev_damping::stability::modes::Mode) -> f64) -> Vec<(f64, f64)> {
+fn series_of(
+    points: &[StabilityPoint],
+    dof: &str,
+    f: impl Fn(&maglev_damping::stability::modes::Mode) -> f64,
+) -> Vec<(f64, f64)> {
     points
         .iter()
         .map(|p| (p.speed_m_s, mode_of(p, dof).map_or(f64::NAN, &f)))
@@ -86,15 +93,28 @@ impl Curves {
         Curves { models, points }
     }
 
-    fn heave_figure(&self, title: &str) -> LineChart {
-        let mut chart = LineChart::new(title, "speed v (m/s)", "heave damping factor ζ (-)");
+    /// ζ of the heave against speed, and its difference from the held speed's (the models
+    /// differ by ~1e-3, too little to see on the first panel).
+    fn heave_figure(&self, title: &str) -> Stacked {
+        let v_label = "speed v (m/s)";
+        let mut chart = LineChart::new("", v_label, "heave damping factor ζ (-)");
+        let mut diff = LineChart::new("", v_label, "ζ - ζ(speed held) (-)");
+        let held = series_of(&self.points[0], "z", |m| m.zeta);
         for (k, (m, pts)) in self.models.iter().zip(&self.points).enumerate() {
+            let z = series_of(pts, "z", |m| m.zeta);
+            let d = z.iter().zip(&held).map(|(a, b)| (a.0, a.1 - b.1)).collect();
             chart
                 .series
-                .push(Series::line(m.label.clone(), series_of(pts, "z", |m| m.zeta)).with_color(k));
+                .push(Series::line(m.label.clone(), z).with_color(k));
+            diff.series
+                .push(Series::line(m.label.clone(), d).with_color(k));
         }
         chart.hlines = vec![0.0];
-        chart
+        diff.hlines = vec![0.0];
+        Stacked {
+            title: title.to_string(),
+            panels: vec![chart, diff],
+        }
     }
 
     /// ζ of `dof` of model `k` at `speed` (NaN when not computed).
@@ -131,15 +151,23 @@ fn surge_figure(two: &Curves, markers: Vec<(f64, f64)>) -> LineChart {
         );
     }
     chart.series.push(
-        Series::new("-(dF_d/dv)/m along the equilibrium", markers, SeriesKind::Markers)
-            .with_color(two.models.len()),
+        Series::new(
+            "-(dF_d/dv)/m along the equilibrium",
+            markers,
+            SeriesKind::Markers,
+        )
+        .with_color(two.models.len()),
     );
     chart.hlines = vec![0.0];
     chart
 }
 
 /// A run from `RUN_OFFSET` above the equilibrium with the operating point's thrust.
-fn run_of(case: &Case, seconds: f64, range: (f64, f64)) -> Result<maglev_damping::timedomain::Run, AppError> {
+fn run_of(
+    case: &Case,
+    seconds: f64,
+    range: (f64, f64),
+) -> Result<maglev_damping::timedomain::Run, AppError> {
     let model = Maglev::from_case(case);
     let gap = equilibrium_gap(&model, RUN_SPEED, range.0, range.1)
         .gap()
@@ -168,12 +196,16 @@ fn power_figure(runs: &[(String, maglev_damping::timedomain::Run)]) -> Stacked {
             .push(Series::line(label.clone(), pts(&|s| (s.qd[0] - RUN_SPEED) * 1e3)).with_color(k));
     }
     Stacked {
-        title: format!("Propulsion power, two SCMs at {RUN_SPEED} m/s from {} mm above equilibrium", RUN_OFFSET * 1e3),
+        title: format!(
+            "Propulsion power, two SCMs at {RUN_SPEED} m/s from {} mm above equilibrium",
+            RUN_OFFSET * 1e3
+        ),
         panels: vec![power, speed],
     }
 }
 
-/// Every curve as one table: `case, model, speed, heave ζ, surge Re λ, surge ζ`.
+/// Every curve as one table: `case, model, speed, heave ζ, surge Re λ, surge ζ` (empty where
+/// the point has no such mode: no equilibrium, a failed point).
 fn table(cases: &[(&str, &Curves)]) -> CsvTable {
     let mut t = CsvTable::new([
         "case",
@@ -190,7 +222,6 @@ fn table(cases: &[(&str, &Curves)]) -> CsvTable {
             for p in pts {
                 let z = mode_of(p, "z");
                 let x = mode_of(p, "x");
-                let num = |v: Option<f64>| CsvValue::from(v.unwrap_or(f64::NAN));
                 let opt = |v: Option<f64>| match v {
                     Some(v) => CsvValue::from(v),
                     None => CsvValue::from(""),
@@ -199,8 +230,8 @@ fn table(cases: &[(&str, &Curves)]) -> CsvTable {
                     (*name).into(),
                     m.label.as_str().into(),
                     p.speed_m_s.into(),
-                    num(z.map(|m| m.zeta)),
-                    num(z.map(|m| m.frequency_hz)),
+                    opt(z.map(|m| m.zeta)),
+                    opt(z.map(|m| m.frequency_hz)),
                     opt(x.map(|m| m.exponent_re)),
                     opt(x.map(|m| m.exponent_im)),
                     opt(x.map(|m| m.zeta)),
@@ -224,7 +255,10 @@ pub(super) fn propulsion_section(c: &ReportCases, plan: &Plan) -> Result<Section
         "maglev-damping stability <case with [propulsion]> --speeds {} --method hill",
         range_text(speeds)
     );
-    for (stem, curves, who) in [("propulsion_two_scm", &two, "two SCMs"), ("propulsion_one_scm", &one, "one SCM")] {
+    for (stem, curves, who) in [
+        ("propulsion_two_scm", &two, "two SCMs"),
+        ("propulsion_one_scm", &one, "one SCM"),
+    ] {
         s.figure(
             stem,
             curves.heave_figure(&format!("Heave damping with the surge free, {who} ({route})")),
@@ -247,8 +281,14 @@ pub(super) fn propulsion_section(c: &ReportCases, plan: &Plan) -> Result<Section
     let seconds = 4.0 * plan.run_scale.max(0.25);
     let runs = vec![
         ("speed held".to_string(), run_of(&c.two, seconds, range)?),
-        ("constant thrust".to_string(), run_of(&models(&c.two)[1].case, seconds, range)?),
-        ("speed loop 0.5 Hz".to_string(), run_of(&models(&c.two)[3].case, seconds, range)?),
+        (
+            "constant thrust".to_string(),
+            run_of(&models(&c.two)[1].case, seconds, range)?,
+        ),
+        (
+            "speed loop 0.5 Hz".to_string(),
+            run_of(&models(&c.two)[3].case, seconds, range)?,
+        ),
     ];
     s.figure(
         "propulsion_power_25ms",
@@ -256,14 +296,24 @@ pub(super) fn propulsion_section(c: &ReportCases, plan: &Plan) -> Result<Section
         &format!("Report Figure 9's analogue with the surge free: propulsion power F_p v and the speed departure, two SCMs at {RUN_SPEED} m/s released {} mm above equilibrium ({seconds} s).", RUN_OFFSET * 1e3),
         &format!("maglev-damping simulate <case with [propulsion]> --speed {RUN_SPEED} --duration {seconds}"),
     );
-    s.tables.push(("propulsion.csv", table(&[(&c.two.name, &two), (&c.one.name, &one)])));
+    s.tables.push((
+        "propulsion.csv",
+        table(&[(&c.two.name, &two), (&c.one.name, &one)]),
+    ));
     rows(&mut s, &two, &one, &marks, &model, range);
     Ok(s)
 }
 
 /// The comparison-table rows: heave ζ at the first speed and at 25 m/s by model, and the
 /// surge exponent against its closed form.
-fn rows(s: &mut Section, two: &Curves, one: &Curves, marks: &[(f64, f64)], model: &Maglev, range: (f64, f64)) {
+fn rows(
+    s: &mut Section,
+    two: &Curves,
+    one: &Curves,
+    marks: &[(f64, f64)],
+    model: &Maglev,
+    range: (f64, f64),
+) {
     let report = "- (the report holds the speed: Eq. 14 not studied)";
     for (curves, who) in [(two, "two SCMs"), (one, "one SCM")] {
         for v in [10.0, RUN_SPEED] {
@@ -275,7 +325,10 @@ fn rows(s: &mut Section, two: &Curves, one: &Curves, marks: &[(f64, f64)], model
                 &format!("heave ζ at {v} m/s, {who}: {}", labels.join(" / ")),
                 report,
                 z.join(" / "),
-                format!("{:+.4} (constant thrust - held)", curves.zeta(1, "z", v) - curves.zeta(0, "z", v)),
+                format!(
+                    "{:+.4} (constant thrust - held)",
+                    curves.zeta(1, "z", v) - curves.zeta(0, "z", v)
+                ),
             );
         }
     }
@@ -289,13 +342,16 @@ fn rows(s: &mut Section, two: &Curves, one: &Curves, marks: &[(f64, f64)], model
             &format!("surge exponent at {v} m/s, two SCMs, constant thrust"),
             report,
             format!("{got:.4} 1/s (static instability of x)"),
-            format!("{:+.1e} relative to -(dF_d/dv)/m = {closed:.4} 1/s", got / closed - 1.0),
+            format!(
+                "{:+.1e} relative to -(dF_d/dv)/m = {closed:.4} 1/s",
+                got / closed - 1.0
+            ),
         );
     }
     for v in [10.0, RUN_SPEED] {
         let (ripple, bound) = ripple_bound(model, two, v, range);
         s.row(
-            &format!("neglected speed ripple of the steady motion at {v} m/s, two SCMs, constant thrust: Σ_h F_h / (m h Ω), and |dζ/dv| times it"),
+            &format!("neglected speed ripple of the steady motion at {v} m/s, two SCMs, constant thrust: Σ_h F_h / (m h Ω), and abs(dζ/dv) times it"),
             report,
             format!("{ripple:.2e} m/s"),
             format!("moves the heave ζ by at most {bound:.1e}"),
@@ -322,8 +378,17 @@ pub(super) fn ripple_bound(model: &Maglev, two: &Curves, v: f64, range: (f64, f6
         .map(|(h, a)| a * mean / (model.vehicle.mass * (h + 1) as f64 * omega))
         .sum();
     let pts = &two.points[1];
-    let at = |k: usize| (pts[k].speed_m_s, mode_of(&pts[k], "z").map_or(f64::NAN, |m| m.zeta));
-    let k = pts.iter().position(|p| p.speed_m_s >= v).unwrap_or(0).clamp(1, pts.len() - 2);
+    let at = |k: usize| {
+        (
+            pts[k].speed_m_s,
+            mode_of(&pts[k], "z").map_or(f64::NAN, |m| m.zeta),
+        )
+    };
+    let k = pts
+        .iter()
+        .position(|p| p.speed_m_s >= v)
+        .unwrap_or(0)
+        .clamp(1, pts.len() - 2);
     let ((v0, z0), (v1, z1)) = (at(k - 1), at(k + 1));
     (ripple, ((z1 - z0) / (v1 - v0)).abs() * ripple)
 }
