@@ -1,7 +1,8 @@
 //! Criterion benches of the damping curve (issue 4): 100 speeds from 5 to 60 m/s for the
 //! default two-SCM case, equilibrium gap search included, by the Floquet and the Hill routes
 //! (points in parallel on the rayon pool), one speed point of each, and one time-domain ζ for
-//! comparison. Run: `cargo bench --bench curve`; figures recorded in benches/README.md.
+//! comparison, and the same point with the surge free. Run: `cargo bench --bench curve`;
+//! figures recorded in benches/README.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_damping::case::Case;
@@ -33,6 +34,29 @@ fn curve(c: &mut Criterion) {
     group.finish();
 }
 
+/// A heave point with the surge free (issue 16: no slower than 1.5x a held-speed point):
+/// constant thrust and a 0.5 Hz speed loop, both routes, 25 m/s.
+fn surge(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let mut group = c.benchmark_group("surge");
+    group.sample_size(10);
+    for (name, model, bw) in [
+        ("constant thrust", "constant_thrust", None),
+        ("0.5 Hz loop", "speed_control", Some(0.5)),
+    ] {
+        let mut case = Case::default_case();
+        case.propulsion.model = model.into();
+        case.propulsion.bandwidth_hz = bw;
+        let m = Maglev::from_case(&case);
+        for (route, method) in [("Floquet", Method::Floquet), ("Hill", Method::Hill)] {
+            group.bench_function(format!("surge free, {name}, {route}, 25 m/s"), |b| {
+                b.iter(|| stability_point(&m, black_box(25.0), RANGE, method))
+            });
+        }
+    }
+    group.finish();
+}
+
 fn time_domain(c: &mut Criterion) {
     let model = Maglev::from_case(&Case::default_case());
     let mut group = c.benchmark_group("time domain");
@@ -44,5 +68,5 @@ fn time_domain(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, curve, time_domain);
+criterion_group!(benches, curve, surge, time_domain);
 criterion_main!(benches);

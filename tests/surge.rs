@@ -240,3 +240,53 @@ fn a_thrust_limit_below_the_drag_is_refused() {
     let json: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
     assert_eq!(json["propulsion"], "speed_control");
 }
+
+/// A map over a propulsion field (`--vary propulsion.bandwidth_hz`) runs like any other: one
+/// row per point, the heave the least damped with a speed loop, and its ζ that of the
+/// stability route at the same point.
+#[test]
+fn a_map_varies_the_speed_loop_bandwidth() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("loop.toml");
+    let mut text = maglev_damping::case::DEFAULT_CASE_TOML.to_string();
+    text.push_str("\n[propulsion]\nmodel = \"speed_control\"\nbandwidth_hz = 0.5\n");
+    std::fs::write(&case, text).unwrap();
+    let out = dir.path().join("map");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .args([
+            "map",
+            "--speeds",
+            "10,25",
+            "--vary",
+            "propulsion.bandwidth_hz=0.5:2:1.5",
+            "--out",
+        ])
+        .arg(&out)
+        .arg(&case)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        let (v, bw, dof, zeta): (f64, f64, &str, f64) = (
+            r[1].parse().unwrap(),
+            r[2].parse().unwrap(),
+            r[5],
+            r[6].parse().unwrap(),
+        );
+        assert_eq!(dof, "z", "{r:?}");
+        let c = case_with("speed_control", Some(bw));
+        let p = stability_point(&Maglev::from_case(&c), v, GAPS, Method::Floquet);
+        assert!((mode(&p, "z").zeta - zeta).abs() < 1e-12, "{r:?}");
+    }
+}

@@ -150,7 +150,10 @@ pub fn hill_mode(
     {
         lines.push(j_ref);
     }
-    if lines.is_empty() {
+    // A free surge's root far below every line (the slow drag-slope mode, a speed loop of a
+    // few Hz at speed): no split pair to search for.
+    let slow_surge = Some(a) == sys.surge_index() && s1.norm() < SLOW_SURGE * omega;
+    if lines.is_empty() || slow_surge {
         return Ok(plain(s1, &branch, part[a]));
     }
     let mut roots: Vec<c64> = Vec::new();
@@ -257,6 +260,11 @@ pub fn hill_mode(
         flag(mode_from_branch(name, &b, kind, omega, part[a], 0.0)),
     ))
 }
+
+/// `|s| / Ω` below which the root of a free surge is taken as it is, without the search for
+/// a split partner near `Im s = 0` (the constant-thrust surge, `|s| ≈ 0.01-0.5 s⁻¹`, and a speed
+/// loop of a few Hz lie far below `Ω/2 ≥ 26 s⁻¹` from 5 m/s up; the search cost 50 ms a point).
+pub const SLOW_SURGE: f64 = 0.1;
 
 /// Relative difference of real parts `|Re s2 - Re s1| / |s1|` below which a root found by the
 /// partner search is a copy of s1 (its conjugate copy `jΩ - ω` has the same real part; the
