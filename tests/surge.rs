@@ -290,3 +290,46 @@ fn a_map_varies_the_speed_loop_bandwidth() {
         assert!((mode(&p, "z").zeta - zeta).abs() < 1e-12, "{r:?}");
     }
 }
+
+/// The speed ripple of the steady motion with constant thrust, which the linearisation
+/// neglects (the report bounds what it can move, `propulsion.rs`'s `ripple_bound`): the
+/// time domain released at the equilibrium shows it, half the peak-to-peak speed within a
+/// coil period, between 0.5 and 1 times the sum `Σ_h |F_h| / (m h Ω)` of the drag harmonics
+/// (the sum bounds the amplitude; the harmonics' phases decide how close it comes).
+#[test]
+fn the_speed_ripple_of_the_time_domain_is_the_drag_ripple_over_m_omega() {
+    let model = Maglev::from_case(&case_with("constant_thrust", None));
+    let v = 25.0;
+    let gap = equilibrium_gap(&model, v, GAPS.0, GAPS.1).gap().unwrap();
+    let steady = steady_spectral(&model, v, gap);
+    let omega = std::f64::consts::TAU * v / model.guideway.pitch;
+    let mean = steady.drag_ripple.mean.abs();
+    let bound: f64 = steady
+        .drag_ripple
+        .harmonics
+        .iter()
+        .enumerate()
+        .map(|(h, a)| a * mean / (model.vehicle.mass * (h + 1) as f64 * omega))
+        .sum();
+    let mut spec = SimSpec::new(&model, v, gap, 0.3);
+    (spec.trim, spec.thrust) = reference_operating_point(&model, v, gap);
+    let run = simulate(&model, &spec, &mut |_, _| {}).unwrap();
+    let per = spec.samples_per_period;
+    // The last five periods: half the peak-to-peak speed in each.
+    let n = run.samples.len();
+    let amps: Vec<f64> = (1..=5)
+        .map(|k| {
+            let w = &run.samples[n - 1 - k * per..n - 1 - (k - 1) * per];
+            let (lo, hi) = w.iter().fold((f64::MAX, f64::MIN), |(lo, hi), s| {
+                (lo.min(s.qd[0]), hi.max(s.qd[0]))
+            });
+            0.5 * (hi - lo)
+        })
+        .collect();
+    for a in amps {
+        assert!(
+            a <= bound && a >= 0.5 * bound,
+            "speed ripple {a} m/s against the bound {bound} m/s"
+        );
+    }
+}
