@@ -73,29 +73,7 @@ pub fn landscape_figure(
     }
     let best_pt: Vec<(f64, f64)> = best.map(project).into_iter().collect();
     let Some(ky) = ky else {
-        let row = |z: &[Vec<f64>]| {
-            grid.x
-                .iter()
-                .zip(&z[0])
-                .map(|(x, z)| (*x, 100.0 * z))
-                .collect::<Vec<_>>()
-        };
-        let mut chart = LineChart::new(
-            title,
-            field_label(problem, kx),
-            "ripple objective (% of mean)",
-        );
-        chart
-            .series
-            .push(Series::line("grid", row(&grid.objective)));
-        let on_curve = |p: (f64, f64)| (p.0, 100.0 * interpolate(&grid.x, &grid.objective[0], p.0));
-        for (i, run) in runs.iter().enumerate() {
-            let path = run.path().iter().map(|x| on_curve(project(x))).collect();
-            chart.series.push(
-                Series::new(format!("run {i}"), path, SeriesKind::LineMarkers).with_color(1 + i),
-            );
-        }
-        return Landscape::Line(chart);
+        return Landscape::Line(landscape_line(problem, grid, runs, title));
     };
     let boundary = joined(marching_squares(
         &grid.x,
@@ -137,6 +115,40 @@ pub fn landscape_figure(
         overlays,
         ..Default::default()
     })
+}
+
+/// The landscape of one design field: the grid's objective against it, with each run's path
+/// on the curve.
+fn landscape_line(problem: &Problem, grid: &GridResult, runs: &[Run], title: &str) -> LineChart {
+    let kx = grid.x_field;
+    let row = |z: &[Vec<f64>]| {
+        grid.x
+            .iter()
+            .zip(&z[0])
+            .map(|(x, z)| (*x, 100.0 * z))
+            .collect::<Vec<_>>()
+    };
+    let mut chart = LineChart::new(
+        title,
+        field_label(problem, kx),
+        "ripple objective (% of mean)",
+    );
+    chart
+        .series
+        .push(Series::line("grid", row(&grid.objective)));
+    let on_curve = |x: &[f64]| {
+        (
+            x[kx],
+            100.0 * interpolate(&grid.x, &grid.objective[0], x[kx]),
+        )
+    };
+    for (i, run) in runs.iter().enumerate() {
+        let path = run.path().iter().map(|x| on_curve(x)).collect();
+        chart
+            .series
+            .push(Series::new(format!("run {i}"), path, SeriesKind::LineMarkers).with_color(1 + i));
+    }
+    chart
 }
 
 /// Linear interpolation of `(xs, ys)` at `x` (clamped to the ends).

@@ -303,20 +303,13 @@ fn run_from(problem: &Problem, s: &Settings, linear: &[(Vec<f64>, f64)], u0: &[f
         );
         let merit = current.merit(penalty);
         let predicted = merit - model.model_merit(&step.d, penalty);
-        let mut it = Iterate {
-            iteration: run.history.len(),
-            x: current.x.clone(),
-            objective: current.objective,
-            violation: current.violation(),
-            radius,
-            penalty,
-            trial_x: current.x.clone(),
+        let mut it = Iterate::at(
+            run.history.len(),
+            &current,
+            (radius, penalty),
             step,
             predicted,
-            actual: f64::NAN,
-            accepted: false,
-            steady_states: 0,
-        };
+        );
         if !it.step.solved || predicted <= s.tolerance * merit.max(1e-3) {
             let stop = if it.step.solved {
                 StopReason::Converged
@@ -359,6 +352,33 @@ fn run_from(problem: &Problem, s: &Settings, linear: &[(Vec<f64>, f64)], u0: &[f
     };
     run.end = Some(current);
     finish(run, &ev)
+}
+
+impl Iterate {
+    /// Iteration `iteration` from `current` with trust radius and penalty `(radius, penalty)`,
+    /// the subproblem's `step` and its predicted merit decrease; not yet tried.
+    fn at(
+        iteration: usize,
+        current: &Evaluation,
+        (radius, penalty): (f64, f64),
+        step: Step,
+        predicted: f64,
+    ) -> Iterate {
+        Iterate {
+            iteration,
+            x: current.x.clone(),
+            objective: current.objective,
+            violation: current.violation(),
+            radius,
+            penalty,
+            trial_x: current.x.clone(),
+            step,
+            predicted,
+            actual: f64::NAN,
+            accepted: false,
+            steady_states: 0,
+        }
+    }
 }
 
 /// An infeasible stationary point of the merit: raise μ tenfold (restoring the initial radius)

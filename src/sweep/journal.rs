@@ -173,23 +173,7 @@ pub fn parse_journal(
     if bytes.is_empty() {
         return Ok(out);
     }
-    if !bytes.starts_with(header.as_bytes()) {
-        let first = digest_line(spec);
-        return Err(if !bytes.starts_with(first.as_bytes()) {
-            (
-                1,
-                format!(
-                    "not the journal of this grid: expected `{}` (another grid or case, another program version, or a damaged header); use another --out or remove it",
-                    first.trim_end()
-                ),
-            )
-        } else {
-            (
-                2,
-                "damaged column header; remove the journal or use another --out".to_string(),
-            )
-        });
-    }
+    check_header(bytes, &header, spec)?;
     let body = &bytes[header.len()..];
     let n_columns = PointRow::header(&vec![String::new(); spec.vary.len()]).len() + 1;
     let mut reader = csv::ReaderBuilder::new()
@@ -227,6 +211,40 @@ pub fn parse_journal(
             Err(why) => out.damaged.push((line, why)),
         }
     }
+    out.rows = checked_rows(rows, spec, shard)?;
+    Ok(out)
+}
+
+/// The journal's first lines must be this grid's header: the digest line (another grid, case
+/// or program version otherwise) and the column header.
+fn check_header(bytes: &[u8], header: &str, spec: &GridSpec) -> Result<(), (usize, String)> {
+    if bytes.starts_with(header.as_bytes()) {
+        return Ok(());
+    }
+    let first = digest_line(spec);
+    Err(if !bytes.starts_with(first.as_bytes()) {
+        (
+            1,
+            format!(
+                "not the journal of this grid: expected `{}` (another grid or case, another program version, or a damaged header); use another --out or remove it",
+                first.trim_end()
+            ),
+        )
+    } else {
+        (
+            2,
+            "damaged column header; remove the journal or use another --out".to_string(),
+        )
+    })
+}
+
+/// The verified rows `(line, row)` in point order: each on the grid and in `shard`, a point
+/// written twice only with the same results (kept once).
+fn checked_rows(
+    mut rows: Vec<(usize, PointRow)>,
+    spec: &GridSpec,
+    shard: Shard,
+) -> Result<Vec<PointRow>, (usize, String)> {
     for (line, row) in &rows {
         if !row.matches_grid(spec) {
             return Err((
@@ -242,8 +260,9 @@ pub fn parse_journal(
         }
     }
     rows.sort_by_key(|(_, r)| r.index);
+    let mut out: Vec<PointRow> = Vec::with_capacity(rows.len());
     for (line, row) in rows {
-        match out.rows.last() {
+        match out.last() {
             Some(last) if last.index == row.index && *last == row => {}
             Some(last) if last.index == row.index => {
                 return Err((
@@ -251,7 +270,7 @@ pub fn parse_journal(
                     format!("point {} appears twice with different results", row.index),
                 ))
             }
-            _ => out.rows.push(row),
+            _ => out.push(row),
         }
     }
     Ok(out)
