@@ -175,8 +175,33 @@ fn defaults_of_the_table_are_the_readers() {
     }
     let minimal = Case::from_toml_str(&toml::to_string(&doc).unwrap(), "minimal").unwrap();
     let read = toml::Value::try_from(&minimal).unwrap();
+    // A section that is absent as a whole when not written (`[suspension]`) is read again with
+    // only its required fields, which then give every other field its default.
+    let full: toml::Table = toml::from_str(&all_fields_text()).unwrap();
+    let mut with_required = doc.clone();
+    for s in SECTIONS
+        .iter()
+        .filter(|s| !s.name.is_empty() && read.get(s.name).is_none())
+    {
+        let mut t = toml::Table::new();
+        for f in FIELDS.iter().filter(|f| f.default == Default::Required) {
+            if let Some((sec, k)) = f.path.split_once('.').filter(|(sec, _)| *sec == s.name) {
+                t.insert(k.to_string(), full[sec][k].clone());
+            }
+        }
+        with_required.insert(s.name.to_string(), toml::Value::Table(t));
+    }
+    let text = toml::to_string(&with_required).unwrap();
+    let read_required =
+        toml::Value::try_from(Case::from_toml_str(&text, "minimal with sections").unwrap())
+            .unwrap();
     for f in FIELDS {
-        let value = maglev_damping::case::field_slot(&read, f.path);
+        let section = f.path.split_once('.').map(|(s, _)| s).unwrap_or("");
+        let read = match read.get(section) {
+            None if !section.is_empty() => &read_required,
+            _ => &read,
+        };
+        let value = maglev_damping::case::field_slot(read, f.path);
         match f.default {
             Default::Required => assert!(value.is_some(), "{}", f.path),
             Default::Absent(_) => assert!(value.is_none(), "{}: {value:?}", f.path),

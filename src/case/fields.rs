@@ -200,7 +200,7 @@ pub struct Section {
 }
 
 /// The tables of the case file, in file order.
-pub const SECTIONS: [Section; 7] = [
+pub const SECTIONS: [Section; 8] = [
     Section {
         name: "",
         required: true,
@@ -225,6 +225,11 @@ pub const SECTIONS: [Section; 7] = [
         name: "propulsion",
         required: false,
         meaning: "Optional: the longitudinal motion (report Eq. 14): held speed (the default), constant thrust or a PI speed loop, and the aerodynamic drag; with any model but held the surge x is free.",
+    },
+    Section {
+        name: "suspension",
+        required: false,
+        meaning: "Optional: a car body above the magnet-carrying vehicle (the bogie), joined to it by identical secondary suspension elements at elements_x_m (a spring and a damper per axis each); the magnetic forces act on the bogie, gravity on both, and the bogie's lift carries the total weight.",
     },
     Section {
         name: "operating",
@@ -259,6 +264,13 @@ pub const RULE_CONTROLLER: &str = "given only with model = \"speed_control\", wh
 /// Rule of `propulsion.thrust_limit_n`.
 pub const RULE_THRUST_LIMIT: &str =
     "only with model = \"speed_control\", and above the drag at the operating point";
+/// Rule of `suspension.body_free_dofs`.
+pub const RULE_BODY_DOFS: &str = "pitch only with suspension.body_inertia_kg_m2";
+/// Rule of `suspension.between`.
+pub const RULE_BETWEEN: &str = "two different bodies: an element cannot join a body to itself";
+/// Rule of `suspension.spring_n_m`.
+pub const RULE_BODY_SPRING: &str =
+    "spring_n_m[2] > 0 when the body's z is free (the springs carry its weight)";
 /// Rule of `operating.gap_min_m`.
 pub const RULE_GAP_MIN: &str = "> half the conductor side, 0.5 sqrt(guideway.conductor_area_m2) (else the magnets would overlap the coils)";
 /// Rule of `operating.gap_max_m`.
@@ -617,6 +629,150 @@ pub const FIELDS: &[Field] = &[
         get: |c| Val::Float(c.propulsion.aero_drag_n_s2_m2),
     },
     Field {
+        path: "suspension.body_mass_kg",
+        kind: Kind::Float,
+        unit: "kg",
+        default: Default::Required,
+        range: Range::closed(1.0, 1e7),
+        rule: None,
+        meaning: "Mass of the car body (required in the section: a body has mass).",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Float(s.body_mass_kg),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.body_inertia_kg_m2",
+        kind: Kind::Floats {
+            min_len: 3,
+            max_len: 3,
+        },
+        unit: "kg m²",
+        default: Default::Absent("none: needed when the body's pitch is free"),
+        range: Range::closed(1.0, 1e12),
+        rule: None,
+        meaning: "Principal moments of inertia (Jx, Jy, Jz) of the car body about its centre of mass.",
+        source: "",
+        get: |c| match c.suspension.as_ref().and_then(|s| s.body_inertia_kg_m2.as_ref()) {
+            Some(j) => Val::Floats(j),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.body_free_dofs",
+        kind: Kind::Names {
+            of: &crate::case::BODY_DOF_NAMES,
+            min_len: 1,
+        },
+        unit: "-",
+        default: Default::Value("[\"z\"]"),
+        range: None,
+        rule: Some(RULE_BODY_DOFS),
+        meaning: "Degrees of freedom of the car body (its centre of mass), each named once.",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Names(&s.body_free_dofs),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.between",
+        kind: Kind::Names {
+            of: &crate::case::BODY_NAMES,
+            min_len: 2,
+        },
+        unit: "-",
+        default: Default::Value("[\"bogie\", \"body\"]"),
+        range: None,
+        rule: Some(RULE_BETWEEN),
+        meaning: "The two bodies each element joins (bogie: the magnet-carrying vehicle of [vehicle]; body: the car body); the force acts on both with opposite signs.",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Names(&s.between),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.elements_x_m",
+        kind: Kind::Floats {
+            min_len: 1,
+            max_len: MAX_ROWS,
+        },
+        unit: "m",
+        default: Default::Value("[0.0]"),
+        range: Range::closed(-100.0, 100.0),
+        rule: None,
+        meaning: "Longitudinal position of each element (on both bodies, y = 0): one entry per element.",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Floats(&s.elements_x_m),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.bogie_point_z_m",
+        kind: Kind::Float,
+        unit: "m",
+        default: Default::Value("0.0"),
+        range: Range::closed(-10.0, 10.0),
+        rule: None,
+        meaning: "Height of the attachment points above the bogie origin (the magnet plane).",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Float(s.bogie_point_z_m),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.body_point_z_m",
+        kind: Kind::Float,
+        unit: "m",
+        default: Default::Value("0.0"),
+        range: Range::closed(-10.0, 10.0),
+        rule: None,
+        meaning: "Height of the attachment points relative to the car body's centre of mass (negative: below it).",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Float(s.body_point_z_m),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.spring_n_m",
+        kind: Kind::Floats {
+            min_len: 3,
+            max_len: 3,
+        },
+        unit: "N/m",
+        default: Default::Required,
+        range: Range::closed(0.0, 1e10),
+        rule: Some(RULE_BODY_SPRING),
+        meaning: "Spring rates (k_x, k_y, k_z) of each element on the relative displacement of its two points.",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Floats(&s.spring_n_m),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.damper_n_s_m",
+        kind: Kind::Floats {
+            min_len: 3,
+            max_len: 3,
+        },
+        unit: "N s/m",
+        default: Default::Value("[0.0, 0.0, 0.0]"),
+        range: Range::closed(0.0, 1e9),
+        rule: None,
+        meaning: "Damper rates (c_x, c_y, c_z) of each element on the relative velocity of its two points; dissipates c |dv|^2.",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Floats(&s.damper_n_s_m),
+            None => Val::Absent,
+        },
+    },
+    Field {
         path: "operating.gap_min_m",
         kind: Kind::Float,
         unit: "m",
@@ -807,7 +963,12 @@ impl Field {
                         return Err(invalid(&at, shown, one_of));
                     }
                     if names[..k].contains(name) {
-                        return Err(invalid(&at, shown, "a name not already listed"));
+                        let why = if path == "suspension.between" {
+                            RULE_BETWEEN
+                        } else {
+                            "a name not already listed"
+                        };
+                        return Err(invalid(&at, shown, why));
                     }
                 }
                 Ok(())

@@ -14,6 +14,7 @@
 //! [magnets]    # count, length_m, width_m, mmf_a, pole_pitch_m, alternating, rows_y_m
 //! [vehicle]    # mass_kg, center_of_mass_m, inertia_kg_m2, free_dofs, added_damping_n_s_m, gravity_m_s2
 //! [propulsion] # optional: model (held, constant_thrust, speed_control), controller, aerodynamic drag
+//! [suspension] # optional: a car body on secondary springs and dampers above the vehicle (the bogie)
 //! [operating]  # optional: gap search range for the equilibrium
 //! [numerics]   # optional: tolerances and resolutions
 //! ```
@@ -57,6 +58,10 @@ pub struct Case {
     /// Longitudinal motion: how the speed is held (report Eq. 14).
     #[serde(default)]
     pub propulsion: PropulsionSpec,
+    /// A car body on a secondary suspension above the magnet-carrying vehicle (the bogie);
+    /// none by default (one rigid vehicle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub suspension: Option<SuspensionSpec>,
     /// Operating range (equilibrium gap search).
     #[serde(default)]
     pub operating: OperatingSpec,
@@ -205,6 +210,55 @@ impl PropulsionSpec {
     pub fn is_held(&self) -> bool {
         self.model == "held"
     }
+}
+
+/// A car body above the magnet-carrying vehicle (the bogie, `[vehicle]`), joined to it by
+/// identical secondary suspension elements (a spring and a damper per axis each).
+///
+/// Element `e` sits at `x_e` (`elements_x_m[e]`, `y = 0`) on both bodies: at height
+/// `bogie_point_z_m` above the bogie origin and `body_point_z_m` from the car body's centre of
+/// mass. The car body's coordinates are the displacements of its centre of mass (and its
+/// rotations) from the position where every element is relaxed with the bogie at the same
+/// coordinates; its weight compresses the springs by `m_b g / Σ k_z` at the equilibrium
+/// ([`crate::effects::suspension`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuspensionSpec {
+    /// Mass of the car body (kg).
+    pub body_mass_kg: f64,
+    /// Principal moments of inertia (Jx, Jy, Jz) of the car body about its centre of mass
+    /// (kg m^2); needed when its pitch is free.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_inertia_kg_m2: Option<[f64; 3]>,
+    /// Free dofs of the car body: from [`BODY_DOF_NAMES`] (default `["z"]`).
+    #[serde(default = "default_free_dofs")]
+    pub body_free_dofs: Vec<String>,
+    /// The two bodies each element joins, from [`BODY_NAMES`] (default `["bogie", "body"]`).
+    #[serde(default = "default_between")]
+    pub between: Vec<String>,
+    /// Longitudinal positions of the elements (m), the same on both bodies (default `[0.0]`).
+    #[serde(default = "default_rows")]
+    pub elements_x_m: Vec<f64>,
+    /// Height of the attachment points above the bogie origin (m).
+    #[serde(default)]
+    pub bogie_point_z_m: f64,
+    /// Height of the attachment points relative to the car body's centre of mass (m).
+    #[serde(default)]
+    pub body_point_z_m: f64,
+    /// Spring rates of each element along x, y, z (N/m).
+    pub spring_n_m: [f64; 3],
+    /// Damper rates of each element along x, y, z (N s/m).
+    #[serde(default)]
+    pub damper_n_s_m: [f64; 3],
+}
+
+/// The bodies a suspension element may join: the magnet-carrying vehicle and the car body.
+pub const BODY_NAMES: [&str; 2] = ["bogie", "body"];
+/// The dofs the car body may have free.
+pub const BODY_DOF_NAMES: [&str; 2] = ["z", "pitch"];
+
+fn default_between() -> Vec<String> {
+    vec!["bogie".to_string(), "body".to_string()]
 }
 
 /// Operating range used by the equilibrium search.

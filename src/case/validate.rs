@@ -4,9 +4,9 @@
 //! gap range above the conductor). The "must be ..." of every message is the table's text.
 
 use super::fields::{
-    FIELDS, RULE_COIL_ROWS, RULE_COIL_SPACING, RULE_CONDUCTOR_AREA, RULE_CONTROLLER,
-    RULE_FREE_DOFS, RULE_GAP_MAX, RULE_GAP_MIN, RULE_MAGNET_ROWS, RULE_POLE_PITCH,
-    RULE_THRUST_LIMIT,
+    FIELDS, RULE_BETWEEN, RULE_BODY_DOFS, RULE_BODY_SPRING, RULE_COIL_ROWS, RULE_COIL_SPACING,
+    RULE_CONDUCTOR_AREA, RULE_CONTROLLER, RULE_FREE_DOFS, RULE_GAP_MAX, RULE_GAP_MIN,
+    RULE_MAGNET_ROWS, RULE_POLE_PITCH, RULE_THRUST_LIMIT,
 };
 use super::Case;
 use crate::geometry::Dof;
@@ -111,6 +111,7 @@ impl Case {
         self.validate_magnets()?;
         self.validate_vehicle()?;
         self.validate_propulsion()?;
+        self.validate_suspension()?;
         self.validate_operating()
     }
 
@@ -218,6 +219,37 @@ impl Case {
                 Err(invalid(field, "missing", RULE_CONTROLLER))
             }
         }
+    }
+
+    fn validate_suspension(&self) -> Result<(), CaseError> {
+        let Some(s) = &self.suspension else {
+            return Ok(());
+        };
+        // `check_value` has refused repeated names; the list must still name two bodies.
+        if s.between.len() != 2 {
+            return Err(invalid(
+                "suspension.between",
+                format!("{:?}", s.between),
+                RULE_BETWEEN,
+            ));
+        }
+        for (k, name) in s.body_free_dofs.iter().enumerate() {
+            if name == "pitch" && s.body_inertia_kg_m2.is_none() {
+                return Err(invalid(
+                    &format!("suspension.body_free_dofs[{k}]"),
+                    format!("{name:?}"),
+                    RULE_BODY_DOFS,
+                ));
+            }
+        }
+        if s.body_free_dofs.iter().any(|d| d == "z") && s.spring_n_m[2] <= 0.0 {
+            return Err(invalid(
+                "suspension.spring_n_m[2]",
+                s.spring_n_m[2],
+                RULE_BODY_SPRING,
+            ));
+        }
+        Ok(())
     }
 
     fn validate_operating(&self) -> Result<(), CaseError> {
