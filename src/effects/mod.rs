@@ -14,6 +14,7 @@
 //! | [`damper`] | added vertical damping to the ground | `Q_z = -c ż` | `∂Q_z/∂ż = -c` | `-c ż²` |
 //! | [`trim`] | constant trim of the reference attitude | `T` | 0 | `T·q̇ = -d(-T·q)/dt` |
 //! | [`aero`] | aerodynamic drag of a free surge | `Q_x = -k ẋ|ẋ|` | `∂Q_x/∂ẋ = -2k|ẋ|` | `-k|ẋ|³` |
+//! | [`suspension`] | secondary spring-damper between points `a` (body A) and `b` (body B) | `f = -(k Δ + c Δ̇)` on `b`, `-f` on `a`, `Δ = u_b - u_a`, `u = t + θ × r` | `-Jᵀ k J`, `-Jᵀ c J` over both bodies | `-Σ c Δ̇²` dissipated, `V = ½ Σ k Δ²` |
 //! | [`propulsion`] | thrust of a free surge, PI speed loop | `F_p = F_0 + k_p (v_0 - ẋ) + k_i s`, `ṡ = v_0 - ẋ` | `-k_p`, `∂F_p/∂s = k_i`, `∂ṡ/∂ẋ = -1` | `F_p ẋ` |
 //!
 //! The inertia (mass matrix of the free dofs, kinetic energy) is [`Mechanics`]; the state
@@ -27,6 +28,7 @@ pub mod magnetic;
 mod mechanics;
 pub mod propulsion;
 mod state;
+pub mod suspension;
 pub mod trim;
 
 #[cfg(test)]

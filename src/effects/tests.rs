@@ -401,3 +401,105 @@ fn a_free_surge_couples_through_its_rate_only() {
         -r * 3.0e4 / 20.0
     );
 }
+
+/// An element between point `a` of body 0 and point `b` of body 1, every rate different.
+fn element() -> super::suspension::Element {
+    super::suspension::Element {
+        a: (0, [1.9, -0.3, 0.4]),
+        b: (1, [2.1, 0.2, -1.1]),
+        spring: [1.0e5, 2.0e5, 4.0e5],
+        damper: [1.0e4, 2.0e4, 3.0e4],
+    }
+}
+
+/// Poses and rates of two bodies away from every symmetry (body 1 shifted from body 0).
+fn two_bodies(t: f64) -> ([Pose6; 2], [Pose6; 2]) {
+    let (q0, qd0) = trajectory(t);
+    let (q1, qd1) = trajectory(t + 0.17);
+    let q1 = std::array::from_fn(|a| 0.7 * q1[a] - 0.2 * Q[a]);
+    let qd1 = std::array::from_fn(|a| 0.7 * qd1[a]);
+    ([q0, q1], [qd0, qd1])
+}
+
+/// Element forces over both bodies' 12 coordinates.
+fn element_force(q: &[Pose6; 2], qd: &[Pose6; 2]) -> [f64; 12] {
+    let mut f = [[0.0; 6]; 2];
+    element().add_force(q, qd, &mut f);
+    std::array::from_fn(|c| f[c / 6][c % 6])
+}
+
+fn shifted2(q: &[Pose6; 2], c: usize, h: f64) -> [Pose6; 2] {
+    let mut p = *q;
+    p[c / 6][c % 6] += h;
+    p
+}
+
+/// The element's `K`, `D` over both bodies against central differences of its force (the
+/// force is linear in `q` and `q̇`: only round-off, `DIFF_TOL` of the force scale `k Δ`);
+/// its force at rest is `-∂V/∂q`; the translational forces on the two bodies are opposite
+/// (action and reaction).
+#[test]
+fn suspension_jacobian_and_potential_are_the_derivatives_of_its_force() {
+    let (q, qd) = two_bodies(0.05);
+    let (mut k, mut d) = (faer::Mat::zeros(12, 12), faer::Mat::zeros(12, 12));
+    element().add_jacobian(&mut k, &mut d);
+    let scale = 4.0e5;
+    for b in 0..12 {
+        let (qp, qm) = (
+            element_force(&shifted2(&q, b, H), &qd),
+            element_force(&shifted2(&q, b, -H), &qd),
+        );
+        let (vp, vm) = (
+            element_force(&q, &shifted2(&qd, b, H)),
+            element_force(&q, &shifted2(&qd, b, -H)),
+        );
+        for a in 0..12 {
+            let dk = (qp[a] - qm[a]) / (2.0 * H);
+            let dd = (vp[a] - vm[a]) / (2.0 * H);
+            assert!((k[(a, b)] - dk).abs() < DIFF_TOL * scale, "K[{a}][{b}]");
+            assert!((d[(a, b)] - dd).abs() < DIFF_TOL * scale, "D[{a}][{b}]");
+        }
+    }
+    let still = [[0.0; 6]; 2];
+    let f = element_force(&q, &still);
+    for (c, fc) in f.iter().enumerate() {
+        let v = |h| element().potential(&shifted2(&q, c, h));
+        let grad = (v(H) - v(-H)) / (2.0 * H);
+        assert!(
+            (fc + grad).abs() < DIFF_TOL * scale,
+            "Q[{c}] = {fc}, -dV/dq = {}",
+            -grad
+        );
+    }
+    let f = element_force(&q, &qd);
+    for i in 0..3 {
+        assert!((f[i] + f[6 + i]).abs() < 1e-9 * scale, "translation {i}");
+    }
+}
+
+/// Along a two-body trajectory the element's work is the loss of its spring energy plus the
+/// damper's dissipation `∫ -Σ c Δ̇² dt` (40-point Gauss-Legendre: exact to ~1e-14 relative,
+/// `ENERGY_TOL` x 1e3 of the larger term), and the dissipation is negative.
+#[test]
+fn suspension_power_closes_its_energy_balance() {
+    let t1 = 0.3;
+    let (x, w) = gauss_legendre(40);
+    let (mut work, mut dissipated) = (0.0, 0.0);
+    for (x, w) in x.iter().zip(&w) {
+        let t = 0.5 * t1 * (x + 1.0);
+        let (q, qd) = two_bodies(t);
+        let f = element_force(&q, &qd);
+        let p: f64 = (0..12).map(|c| f[c] * qd[c / 6][c % 6]).sum();
+        work += 0.5 * t1 * w * p;
+        dissipated += 0.5 * t1 * w * element().damper_power(&qd);
+    }
+    let v0 = element().potential(&two_bodies(0.0).0);
+    let v1 = element().potential(&two_bodies(t1).0);
+    let scale = work.abs().max((v0 - v1).abs()).max(dissipated.abs());
+    assert!(dissipated < 0.0, "dissipation {dissipated}");
+    assert!(
+        (work - (v0 - v1) - dissipated).abs() < ENERGY_TOL * 1e3 * scale,
+        "work {work} against V0 - V1 = {} plus dissipation {dissipated}",
+        v0 - v1
+    );
+}

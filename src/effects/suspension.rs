@@ -1,0 +1,122 @@
+//! A secondary suspension element: a spring and a damper per axis between point `a` of body
+//! `A` and point `b` of body `B` (small-angle kinematics, every body's pose a [`Pose6`] of
+//! displacements and rotations `q = (t, θ)` of its origin):
+//!
+//! ```text
+//! u_p   = t + θ × r_p = J_p q,  J_p = [I | -[r_p]×]      displacement of a body point r_p
+//! Δ     = u_b - u_a,  Δ̇ = J_b q̇_B - J_a q̇_A              relative displacement, rate
+//! f     = -(k Δ + c Δ̇)   (k, c diagonal: one rate per axis x, y, z), the force on b
+//! Q_B   = J_bᵀ f = (f, r_b × f),   Q_A = -J_aᵀ f = (-f, -r_a × f)
+//! K     = ∂Q/∂q = -Jᵀ k J,   D = ∂Q/∂q̇ = -Jᵀ c J      over both bodies' 12 coordinates
+//! V     = ½ Δᵀ k Δ,   power of the damper -Δ̇ᵀ c Δ̇ = -Σ c_i Δ̇_i² (dissipated)
+//! ```
+//! with `J = [-J_a | J_b]` (`3 x 12`, body `A`'s columns first when `A < B`). The element is
+//! relaxed at `Δ = 0`; the bodies' coordinates are chosen so that this is the state where
+//! every body sits at the same coordinates (the car body's coordinates are those of its
+//! centre of mass relative to its design position above the bogie). The static deflection
+//! under the body's weight follows from the equilibrium ([`crate::effects::Mechanics`]).
+//! The kinematics is linear in `q`, so `K`, `D` are exact and constant and the force is
+//! exactly `-∂V/∂q - (damper)`.
+
+use super::Pose6;
+use faer::Mat;
+
+/// One spring-damper element between two bodies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Element {
+    /// Body `A` (index into the poses) and its attachment point (m, body frame).
+    pub a: (usize, [f64; 3]),
+    /// Body `B` and its attachment point (m, body frame).
+    pub b: (usize, [f64; 3]),
+    /// Spring rates along x, y, z (N/m).
+    pub spring: [f64; 3],
+    /// Damper rates along x, y, z (N s/m).
+    pub damper: [f64; 3],
+}
+
+/// `t + θ × r` of a pose (or its rates) `q`.
+fn point_motion(q: &Pose6, r: &[f64; 3]) -> [f64; 3] {
+    let (t, w) = ([q[0], q[1], q[2]], [q[3], q[4], q[5]]);
+    [
+        t[0] + w[1] * r[2] - w[2] * r[1],
+        t[1] + w[2] * r[0] - w[0] * r[2],
+        t[2] + w[0] * r[1] - w[1] * r[0],
+    ]
+}
+
+/// `J_p` (`3 x 6`): the displacement of point `r` per pose coordinate, `[I | -[r]×]`.
+fn point_jacobian(r: &[f64; 3]) -> [[f64; 6]; 3] {
+    [
+        [1.0, 0.0, 0.0, 0.0, r[2], -r[1]],
+        [0.0, 1.0, 0.0, -r[2], 0.0, r[0]],
+        [0.0, 0.0, 1.0, r[1], -r[0], 0.0],
+    ]
+}
+
+impl Element {
+    /// Relative displacement `Δ = u_b - u_a` (m) of the poses `q` (one per body); the same
+    /// function of the rates gives `Δ̇`.
+    pub fn relative(&self, q: &[Pose6]) -> [f64; 3] {
+        let ua = point_motion(&q[self.a.0], &self.a.1);
+        let ub = point_motion(&q[self.b.0], &self.b.1);
+        std::array::from_fn(|i| ub[i] - ua[i])
+    }
+
+    /// The force on point `b`, `f = -(k Δ + c Δ̇)` (N).
+    pub fn force_on_b(&self, q: &[Pose6], qd: &[Pose6]) -> [f64; 3] {
+        let (d, dd) = (self.relative(q), self.relative(qd));
+        std::array::from_fn(|i| -(self.spring[i] * d[i] + self.damper[i] * dd[i]))
+    }
+
+    /// Add the generalised forces `Q_B = J_bᵀ f`, `Q_A = -J_aᵀ f` to `out` (one per body).
+    pub fn add_force(&self, q: &[Pose6], qd: &[Pose6], out: &mut [Pose6]) {
+        let f = self.force_on_b(q, qd);
+        for (body, r, sign) in [(self.a.0, self.a.1, -1.0), (self.b.0, self.b.1, 1.0)] {
+            let j = point_jacobian(&r);
+            for (c, o) in out[body].iter_mut().enumerate() {
+                *o += sign * (0..3).map(|i| j[i][c] * f[i]).sum::<f64>();
+            }
+        }
+    }
+
+    /// `J = ∂Δ/∂q` (`3 x 6 n_b`, coordinate `6 body + dof`) for `n_b` bodies.
+    fn jacobian_of_relative(&self, bodies: usize) -> Mat<f64> {
+        let mut j = Mat::zeros(3, 6 * bodies);
+        for (body, r, sign) in [(self.a.0, self.a.1, -1.0), (self.b.0, self.b.1, 1.0)] {
+            let jp = point_jacobian(&r);
+            for i in 0..3 {
+                for c in 0..6 {
+                    j[(i, 6 * body + c)] += sign * jp[i][c];
+                }
+            }
+        }
+        j
+    }
+
+    /// Add `K = -Jᵀ k J` and `D = -Jᵀ c J` (`6 n_b x 6 n_b`, coordinate `6 body + dof`).
+    pub fn add_jacobian(&self, k: &mut Mat<f64>, d: &mut Mat<f64>) {
+        let n = k.nrows();
+        let j = self.jacobian_of_relative(n / 6);
+        for p in 0..n {
+            for q in 0..n {
+                for i in 0..3 {
+                    let jj = j[(i, p)] * j[(i, q)];
+                    k[(p, q)] -= self.spring[i] * jj;
+                    d[(p, q)] -= self.damper[i] * jj;
+                }
+            }
+        }
+    }
+
+    /// Potential of the springs `½ Σ k_i Δ_i²` (J).
+    pub fn potential(&self, q: &[Pose6]) -> f64 {
+        let d = self.relative(q);
+        (0..3).map(|i| 0.5 * self.spring[i] * d[i] * d[i]).sum()
+    }
+
+    /// Power of the dampers `-Σ c_i Δ̇_i²` (W, negative: dissipated).
+    pub fn damper_power(&self, qd: &[Pose6]) -> f64 {
+        let dd = self.relative(qd);
+        -(0..3).map(|i| self.damper[i] * dd[i] * dd[i]).sum::<f64>()
+    }
+}
