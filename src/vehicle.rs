@@ -12,6 +12,7 @@
 
 use crate::case::Case;
 use crate::effects::propulsion::ThrustLaw;
+use crate::effects::suspension::CarBody;
 use crate::geometry::{Dof, RectLoop};
 use nalgebra::Point3;
 
@@ -46,6 +47,8 @@ pub struct Vehicle {
     pub gravity: f64,
     /// Centre of mass in the body frame (m).
     pub center_of_mass: [f64; 3],
+    /// A car body on a secondary suspension above this vehicle (the bogie), if any.
+    pub body: Option<CarBody>,
 }
 
 impl Vehicle {
@@ -92,6 +95,10 @@ impl Vehicle {
             added_damping: v.added_damping_n_s_m,
             gravity: v.gravity_m_s2,
             center_of_mass: v.center_of_mass_m,
+            body: case
+                .suspension
+                .as_ref()
+                .map(|s| CarBody::from_spec(s, v.gravity_m_s2)),
         }
     }
 
@@ -132,6 +139,15 @@ impl Vehicle {
     /// Weight m g (N).
     pub fn weight(&self) -> f64 {
         self.mass * self.gravity
+    }
+
+    /// Weight the magnetic lift carries: this vehicle's and its car body's (N); exactly
+    /// [`Vehicle::weight`] without a car body.
+    pub fn total_weight(&self) -> f64 {
+        match &self.body {
+            Some(b) => self.weight() + b.weight(),
+            None => self.weight(),
+        }
     }
 
     /// Generalised mass for a pose coordinate: m for translations, J for rotations.

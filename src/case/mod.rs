@@ -220,7 +220,8 @@ impl PropulsionSpec {
 /// mass. The car body's coordinates are the displacements of its centre of mass (and its
 /// rotations) from the position where every element is relaxed with the bogie at the same
 /// coordinates; its weight compresses the springs by `m_b g / Σ k_z` at the equilibrium
-/// ([`crate::effects::suspension`]).
+/// ([`crate::effects::suspension`]). The car body's surge is not free: with a free bogie
+/// surge its longitudinal springs act between the bogie and the steady motion `x = v t`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SuspensionSpec {

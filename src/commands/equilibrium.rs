@@ -51,7 +51,7 @@ pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
     let report = EquilibriumReport {
         case: case.name.clone(),
         speed_m_s: speed,
-        weight_n: model.vehicle.weight(),
+        weight_n: model.vehicle.total_weight(),
         gap_search_m: [lo, hi],
         drag_n: steady.as_ref().map(|s| s.mean_drag()),
         lift_to_drag: steady.as_ref().map(|s| s.lift_to_drag()),

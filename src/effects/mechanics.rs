@@ -10,11 +10,17 @@
 //!
 //! `M_ff` is the mass matrix of the free dofs ([`crate::vehicle::Vehicle::mass_matrix`]:
 //! diagonal unless the centre of mass is off the body origin).
+//!
+//! With a car body ([`CarBody`], `[suspension]`) the coordinates are `[bogie's free dofs |
+//! car body's free dofs]` (`n_f` counts both): `M = diag(M_ff, M_body)`, and `K`, `D` add the
+//! suspension elements' `-Jᵀ k J`, `-Jᵀ c J` over both bodies
+//! ([`crate::effects::suspension`]); the magnetic forces act on the bogie's coordinates only.
 
 use super::aero::AeroDrag;
 use super::damper::Damper;
 use super::gravity::Gravity;
 use super::propulsion::Propulsion;
+use super::suspension::CarBody;
 use super::trim::Trim;
 use super::{MechanicalEffect, Pose6};
 use crate::geometry::Dof;
@@ -42,14 +48,25 @@ pub struct Mechanics {
     /// Thrust of a free surge and its controller; its operating point (`base`, `speed`) is set
     /// by the route ([`Mechanics::set_operating_point`]).
     pub propulsion: Propulsion,
+    /// The car body on its secondary suspension, if any (its coordinates follow `free`).
+    pub body: Option<CarBody>,
 }
 
 impl Mechanics {
     /// The mechanics of `vehicle` with the free dofs `free` and trim forces `trim`.
     pub fn new(vehicle: &Vehicle, free: &[Dof], trim: Pose6) -> Mechanics {
         let full = vehicle.mass_matrix();
-        let n = free.len();
-        let mass = Mat::from_fn(n, n, |a, b| full[free[a].index()][free[b].index()]);
+        let nb = free.len();
+        let body = vehicle.body.clone();
+        let body_free = body.as_ref().map_or(&[][..], |b| &b.free[..]);
+        let n = nb + body_free.len();
+        let mass = Mat::from_fn(n, n, |a, b| match (a < nb, b < nb) {
+            (true, true) => full[free[a].index()][free[b].index()],
+            (false, false) if a == b => body
+                .as_ref()
+                .map_or(0.0, |c| c.generalised_mass(body_free[a - nb])),
+            _ => 0.0,
+        });
         let mass_inv = inverse(&mass);
         let surge = free.contains(&Dof::X);
         Mechanics {
@@ -76,7 +93,13 @@ impl Mechanics {
                 base: 0.0,
                 speed: 0.0,
             },
+            body,
         }
+    }
+
+    /// Number of coordinates `n_f`: the bogie's free dofs and the car body's.
+    pub fn nf(&self) -> usize {
+        self.free.len() + self.body.as_ref().map_or(0, |b| b.free.len())
     }
 
     /// Set the propulsion's steady thrust `F_0` (N) and operating speed `v_0` (m/s).
@@ -117,7 +140,7 @@ impl Mechanics {
 
     /// `H = ∂Q_f/∂s` (`n_f x n_c`) and `G = ∂ṡ/∂q̇_f` (`n_c x n_f`) at the steady motion.
     pub fn controller_jacobian(&self) -> (Mat<f64>, Mat<f64>) {
-        let (nf, nc) = (self.free.len(), self.controller_states());
+        let (nf, nc) = (self.nf(), self.controller_states());
         let j = self.propulsion.jacobian();
         let x = self.free.iter().position(|d| *d == Dof::X);
         let h = Mat::from_fn(nf, nc, |a, _| if Some(a) == x { j.ds } else { 0.0 });
@@ -140,7 +163,21 @@ impl Mechanics {
         let pick = |m: &[Pose6; 6]| {
             Mat::from_fn(n, n, |a, b| m[self.free[a].index()][self.free[b].index()])
         };
-        (pick(&k), pick(&d))
+        let (k, d) = (pick(&k), pick(&d));
+        match &self.body {
+            // The elements are linear in both poses: their K, D are constant.
+            Some(body) => {
+                let (ks, ds) = body.jacobian(&self.free);
+                let nf = ks.nrows();
+                let grow = |m: &Mat<f64>, s: &Mat<f64>| {
+                    Mat::from_fn(nf, nf, |a, b| {
+                        s[(a, b)] + if a < n && b < n { m[(a, b)] } else { 0.0 }
+                    })
+                };
+                (grow(&k, &ks), grow(&d, &ds))
+            }
+            None => (k, d),
+        }
     }
 
     /// `(K, D)` at the reference motion of the stability routes ([`reference_motion`]).

@@ -4,6 +4,7 @@
 //! [ coil currents (n, row after row) | free pose coordinates q (n_f) | their rates q̇ (n_f)
 //!   | controller states s (n_c: the integral of the speed error of a PI speed loop) ]
 //! ```
+//! With a car body the coordinates are the bogie's free dofs, then the car body's.
 //!
 //! The linearisation, the Floquet monodromy and its modal system index perturbations with
 //! it; the time domain appends its integral blocks after it ([`crate::timedomain`]).
@@ -20,6 +21,9 @@ pub struct StateLayout {
     pub free: Vec<Dof>,
     /// Number of controller states ([`crate::effects::propulsion`]).
     pub controllers: usize,
+    /// Free dofs of a car body ([`crate::effects::suspension::CarBody`]), after `free` in the
+    /// coordinates and rates; empty without one.
+    pub body: Vec<Dof>,
 }
 
 impl StateLayout {
@@ -30,12 +34,35 @@ impl StateLayout {
             coils,
             free: free.to_vec(),
             controllers,
+            body: Vec::new(),
         }
     }
 
-    /// Number of free dofs `n_f`.
+    /// The layout with a car body's free dofs `body` after the bogie's.
+    pub fn with_body(mut self, body: &[Dof]) -> StateLayout {
+        self.body = body.to_vec();
+        self
+    }
+
+    /// Number of coordinates `n_f` (the bogie's free dofs and the car body's).
     pub fn nf(&self) -> usize {
-        self.free.len()
+        self.free.len() + self.body.len()
+    }
+
+    /// Name of coordinate `a`: the dof's name (`z`) without a car body, else `bogie.z`,
+    /// `body.pitch`.
+    pub fn name(&self, a: usize) -> String {
+        let nb = self.free.len();
+        match (self.body.is_empty(), a < nb) {
+            (true, _) => self.free[a].name().to_string(),
+            (false, true) => format!("bogie.{}", self.free[a].name()),
+            (false, false) => format!("body.{}", self.body[a - nb].name()),
+        }
+    }
+
+    /// The bogie's dof of coordinate `a` (`None` for a car-body coordinate).
+    pub fn bogie_dof(&self, a: usize) -> Option<Dof> {
+        self.free.get(a).copied()
     }
 
     /// State dimension `n + 2 n_f + n_c`.

@@ -19,6 +19,8 @@
 //! exactly `-∂V/∂q - (damper)`.
 
 use super::Pose6;
+use crate::case::SuspensionSpec;
+use crate::geometry::Dof;
 use faer::Mat;
 
 /// One spring-damper element between two bodies.
@@ -118,5 +120,120 @@ impl Element {
     pub fn damper_power(&self, qd: &[Pose6]) -> f64 {
         let dd = self.relative(qd);
         -(0..3).map(|i| self.damper[i] * dd[i] * dd[i]).sum::<f64>()
+    }
+}
+
+/// A car body on secondary suspension elements above the magnet-carrying vehicle (the
+/// bogie, body 0 of the elements; the car body is body 1). Its coordinates are those of its
+/// centre of mass relative to the position where every element is relaxed with the bogie at
+/// the same coordinates ([`crate::case::SuspensionSpec`]); gravity `-m_b g` acts on its `z`
+/// (no moment: the body origin is its centre of mass).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarBody {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Principal moments of inertia (kg m²), zero when not given.
+    pub inertia: [f64; 3],
+    /// Free dofs, in state order (after the bogie's).
+    pub free: Vec<Dof>,
+    /// The elements (body 0: the bogie, body 1: the car body).
+    pub elements: Vec<Element>,
+    /// Gravitational acceleration (m/s²).
+    pub gravity: f64,
+}
+
+impl CarBody {
+    /// The car body of a validated `[suspension]` section under gravity `g`.
+    pub fn from_spec(s: &SuspensionSpec, g: f64) -> CarBody {
+        let element = |x: f64| Element {
+            a: (0, [x, 0.0, s.bogie_point_z_m]),
+            b: (1, [x, 0.0, s.body_point_z_m]),
+            spring: s.spring_n_m,
+            damper: s.damper_n_s_m,
+        };
+        CarBody {
+            mass: s.body_mass_kg,
+            inertia: s.body_inertia_kg_m2.unwrap_or([0.0; 3]),
+            free: s
+                .body_free_dofs
+                .iter()
+                .filter_map(|n| Dof::from_name(n))
+                .collect(),
+            elements: s.elements_x_m.iter().map(|&x| element(x)).collect(),
+            gravity: g,
+        }
+    }
+
+    /// Weight `m_b g` (N).
+    pub fn weight(&self) -> f64 {
+        self.mass * self.gravity
+    }
+
+    /// Generalised mass of dof `d`: `m_b` for translations, `J` for rotations.
+    pub fn generalised_mass(&self, d: Dof) -> f64 {
+        if d.is_rotation() {
+            self.inertia[d.index() - 3]
+        } else {
+            self.mass
+        }
+    }
+
+    /// `(K, D)` of the elements over the coordinates `[bogie_free | self.free]`.
+    pub fn jacobian(&self, bogie_free: &[Dof]) -> (Mat<f64>, Mat<f64>) {
+        let (mut k, mut d) = (Mat::zeros(12, 12), Mat::zeros(12, 12));
+        for e in &self.elements {
+            e.add_jacobian(&mut k, &mut d);
+        }
+        let index: Vec<usize> = bogie_free
+            .iter()
+            .map(|f| f.index())
+            .chain(self.free.iter().map(|f| 6 + f.index()))
+            .collect();
+        let n = index.len();
+        let pick = |m: &Mat<f64>| Mat::from_fn(n, n, |a, b| m[(index[a], index[b])]);
+        (pick(&k), pick(&d))
+    }
+
+    /// Generalised forces of the elements and of the body's gravity on the bogie pose `q`
+    /// and the body pose `p` (with their rates): `(on the bogie, on the body)`.
+    pub fn forces(&self, q: &Pose6, qd: &Pose6, p: &Pose6, pd: &Pose6) -> [Pose6; 2] {
+        let mut out = [[0.0; 6]; 2];
+        for e in &self.elements {
+            e.add_force(&[*q, *p], &[*qd, *pd], &mut out);
+        }
+        out[1][Dof::Z.index()] -= self.weight();
+        out
+    }
+
+    /// Potential of the springs and of the body's weight (J).
+    pub fn potential(&self, q: &Pose6, p: &Pose6) -> f64 {
+        let springs: f64 = self.elements.iter().map(|e| e.potential(&[*q, *p])).sum();
+        springs + self.weight() * p[Dof::Z.index()]
+    }
+
+    /// Power of the dampers (W, negative).
+    pub fn damper_power(&self, qd: &Pose6, pd: &Pose6) -> f64 {
+        self.elements
+            .iter()
+            .map(|e| e.damper_power(&[*qd, *pd]))
+            .sum()
+    }
+
+    /// The body's static pose over the bogie pose `q` at rest: the free coordinates solve
+    /// `K_bb δp = -(Q_body at p = q)` (the elements are linear, so one solve is exact); the
+    /// vertical deflection with the body's z free and no pitch coupling is `-m_b g / Σ k_z`.
+    pub fn static_pose(&self, q: &Pose6) -> Pose6 {
+        let still = [0.0; 6];
+        let f = self.forces(q, &still, q, &still)[1];
+        let (k, _) = self.jacobian(&[]);
+        let n = self.free.len();
+        let rhs = Mat::from_fn(n, 1, |a, _| -f[self.free[a].index()]);
+        // K = ∂Q/∂p (negative definite), δp = K⁻¹ (-f).
+        let dp = super::inverse(&k) * rhs;
+        let mut p = *q;
+        for (a, d) in self.free.iter().enumerate() {
+            p[d.index()] += dp[(a, 0)];
+        }
+        p
     }
 }

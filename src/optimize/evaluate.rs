@@ -131,7 +131,7 @@ impl<'a> Evaluator<'a> {
         let p = self.problem;
         let x = p.to_physical(u);
         let model = Maglev::from_case(&p.case_at(&x).ok()?);
-        let weight = model.vehicle.weight();
+        let weight = model.vehicle.total_weight();
         let per_speed: Vec<(Vec<f64>, Vec<f64>, SpeedMetrics)> = p
             .speeds
             .par_iter()

@@ -382,7 +382,7 @@ pub fn floquet_modes_with(
     // Which modes need their eigenfunction (module docs of `floquet_modes`).
     let mut needs = Vec::with_capacity(matches.len());
     for (a, m) in matches.iter().enumerate() {
-        let obvious = lin.free()[a] == Dof::Z
+        let obvious = lin.layout.bogie_dof(a) == Some(Dof::Z)
             && Multiplier::of(mu[m.eig]) == Multiplier::Complex
             && principal(m)?.im.abs() <= OBVIOUS_BRANCH * omega
             && omega_ref <= OBVIOUS_BRANCH * omega;
@@ -415,7 +415,8 @@ pub fn floquet_modes_with(
                 }
                 None => principal_branch(lambda0),
             };
-            let name = lin.free()[a].name();
+            let name = lin.layout.name(a);
+            let name = name.as_str();
             let (part, runner_up) = (m.participation, m.runner_up);
             let mut mode = mode_from_branch(name, &branch, kind, omega, part, runner_up);
             mode.shares = m.shares.clone();

@@ -84,6 +84,7 @@ pub fn hill_modes(
     start: Option<c64>,
     omega_ref: f64,
 ) -> Result<Vec<Mode>, StabilityError> {
+    refuse_car_body(model)?;
     let sys = HillSystem::new(model, speed, gap, harmonics, samples_for(harmonics));
     hill_modes_of(&sys, start, omega_ref)
 }
@@ -103,6 +104,15 @@ pub fn hill_modes_of(
     };
     let mut all = continuation(sys, &ks, start, omega_ref)?;
     Ok(all.pop().unwrap_or_default())
+}
+
+/// The Hill system has the bogie's unknowns only: a car body is refused
+/// ([`StabilityError::NoCarBody`]) rather than left out.
+fn refuse_car_body(model: &Maglev) -> Result<(), StabilityError> {
+    match model.vehicle.body {
+        Some(_) => Err(StabilityError::NoCarBody { route: "Hill" }),
+        None => Ok(()),
+    }
 }
 
 /// Truncation tried first by [`hill_modes_adaptive`].
@@ -153,6 +163,7 @@ pub fn hill_modes_adaptive_from(
     k_max: usize,
     omega_ref: f64,
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
+    refuse_car_body(model)?;
     // The ladder K = 2, 4, k_max (each at most k_max): the next truncation while any mode's
     // outermost harmonics hold more than ADAPTIVE_SHARE of its energy. Truncations above
     // ADAPTIVE_MIDDLE_HARMONICS get a system of their own (more samples per period); they are

@@ -274,7 +274,8 @@ impl<'a> LinearModel<'a> {
                 n_rows * n_per_row,
                 &model.vehicle.free_dofs,
                 mechanics.controller_states(),
-            ),
+            )
+            .with_body(mechanics.body.as_ref().map_or(&[][..], |b| &b.free[..])),
             controller: mechanics.controller_jacobian(),
             mechanics,
             mechanical_stiffness,
@@ -374,8 +375,10 @@ impl<'a> LinearModel<'a> {
     }
 
     /// Enter window coil `k`'s coupling and its steady current `i0` into `out`.
+    /// The car body's coordinates (after the bogie's) have no magnetic coupling: their
+    /// columns stay zero.
     fn add_coil(&self, k: usize, i0: f64, coupling: &Coupling, out: &mut CoilTerms) {
-        let nf = self.layout.nf();
+        let nf = self.layout.free.len();
         let r = self.model.guideway.resistance;
         for a in 0..nf {
             out.b[(k, a)] = coupling.b[a];

@@ -45,6 +45,14 @@ pub enum StabilityError {
         /// The allowed share.
         tolerance: f64,
     },
+    /// The route does not yet model a car body on a secondary suspension (`[suspension]`).
+    #[error(
+        "the {route} route does not model a car body ([suspension]) yet: use the Floquet route"
+    )]
+    NoCarBody {
+        /// The route.
+        route: &'static str,
+    },
     /// No eigenvalue could be attributed to a degree of freedom.
     #[error("no mode found for degree of freedom {dof}")]
     NoMode {

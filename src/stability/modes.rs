@@ -172,10 +172,10 @@ pub fn match_dofs(
     let real = |k: usize| mu[k].im == 0.0;
     let same_sign = |k: usize, k2: usize| real(k2) && (mu[k].re > 0.0) == (mu[k2].re > 0.0);
     let mut out = Vec::with_capacity(nf);
-    for (a, dof) in lin.free().iter().enumerate() {
+    for a in 0..nf {
         let Some(mut w) = chosen[a] else {
             return Err(StabilityError::NoMode {
-                dof: dof.name().to_string(),
+                dof: lin.layout.name(a),
             });
         };
         let mut partner = None;
@@ -217,12 +217,10 @@ pub fn match_dofs(
             .filter(|(w2, _)| *w2 != w && Some(*w2) != partner)
             .map(|(_, (_, s))| s[a])
             .fold(0.0, f64::max);
-        let mut shares: Vec<DofShare> = lin
-            .free()
-            .iter()
+        let mut shares: Vec<DofShare> = (0..nf)
             .zip(&weights[w].1)
             .map(|(d, s)| DofShare {
-                dof: d.name().to_string(),
+                dof: lin.layout.name(d),
                 share: *s,
             })
             .collect();

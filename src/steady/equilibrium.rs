@@ -209,7 +209,7 @@ pub fn equilibrium_with_profile(
     gap_min: f64,
     gap_max: f64,
 ) -> (Equilibrium, Option<FluxProfile>) {
-    let weight = model.vehicle.weight();
+    let weight = model.vehicle.total_weight();
     let fine = model.samples_per_period;
     let coarse = if fine.is_multiple_of(4) && fine >= 32 {
         fine / 4
@@ -393,7 +393,7 @@ mod tests {
                 let Equilibrium::Found { gap, stiffness } = eq else {
                     panic!("{pitch} {speed}: {eq:?}")
                 };
-                let weight = model.vehicle.weight();
+                let weight = model.vehicle.total_weight();
                 let root = brent_root(|z| fine_lift(&model, speed, z).0 - weight, lo, hi, 1e-14)
                     .expect("bracketed");
                 assert!(

@@ -123,6 +123,11 @@ pub fn simulate(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Run, SimError> {
     check(spec)?;
+    if model.vehicle.body.is_some() {
+        return Err(SimError::Input(
+            "the time domain does not model a car body ([suspension]) yet".into(),
+        ));
+    }
     let period = spec.period(model);
     let window = Window::new(model, spec.initial_gap);
     // One steady pulse per coil row (rows are independent circuits).
