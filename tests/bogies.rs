@@ -1,0 +1,227 @@
+//! A car body on a secondary suspension above the magnet-carrying bogie (issue 19):
+//! - the mechanics of the two bodies with the magnetic forces replaced by a linear spring
+//!   `k_g` and damper `c_g` to the ground against the closed-form two-mass system;
+//! - the shipped case's body bounce (bogie held) at its documented 1 Hz and 25 % of critical;
+//! - the static deflection `m_b g / Σ k_z` and the lift carrying the total weight;
+//! - very stiff secondary springs against today's rigid vehicle by the Floquet route;
+//! - cases without `[suspension]` keep one coordinate per free dof, named as before.
+
+use faer::{c64, Mat};
+use maglev_damping::case::Case;
+use maglev_damping::effects::Mechanics;
+use maglev_damping::geometry::Dof;
+use maglev_damping::model::Maglev;
+use maglev_damping::stability::curve::{stability_point, Method, Outcome, StabilityPoint};
+use maglev_damping::stability::modes::Mode;
+use maglev_damping::vehicle::Vehicle;
+
+const GAPS: (f64, f64) = (0.05, 0.5);
+/// Eigenvalues of a 4x4 real matrix (faer's QR) against the closed form: round-off of
+/// `ε κ` with entries up to ~1e3 s⁻²; 1e-9 relative to |λ| leaves a margin of ~1e4.
+const EIGEN_TOL: f64 = 1e-9;
+
+fn bogie_case() -> Case {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/argonne-two-scm-bogie.toml"),
+    )
+    .unwrap();
+    Case::from_toml_str(&text, "argonne-two-scm-bogie").unwrap()
+}
+
+/// Eigenvalues of `[[0, I], [M⁻¹K, M⁻¹D]]` (the linearised `M q'' = K q + D q'`).
+fn eigenvalues(mech: &Mechanics, k: &Mat<f64>, d: &Mat<f64>) -> Vec<c64> {
+    let n = k.nrows();
+    let mk = &mech.mass_inv * k;
+    let md = &mech.mass_inv * d;
+    let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => mk[(i - n, j)],
+        (false, false) => md[(i - n, j - n)],
+    });
+    let evd = a.eigen().unwrap();
+    let mut out: Vec<c64> = (0..2 * n).map(|i| evd.S().column_vector()[i]).collect();
+    out.sort_by(|x, y| x.im.total_cmp(&y.im));
+    out
+}
+
+/// With the magnetic forces replaced by a ground spring `k_g` (and, second, a ground damper
+/// `c_g`) on the bogie, the two-body mechanics' modes are the two-mass system's: undamped,
+/// `m_1 m_2 ω⁴ - (m_1 k + m_2 (k + k_g)) ω² + k k_g = 0` (`k = Σ k_z` of the elements);
+/// damped, every eigenvalue is a root of `det [[m_1 s² + (c + c_g) s + k + k_g, -(c s + k)],
+/// [-(c s + k), m_2 s² + c s + k]]` (relative residual below `EIGEN_TOL`).
+#[test]
+fn two_body_mechanics_are_the_closed_form_two_mass_system() {
+    let case = bogie_case();
+    let vehicle = Vehicle::from_case(&case);
+    let body = vehicle.body.clone().unwrap();
+    let (m1, m2) = (vehicle.mass, body.mass);
+    let k: f64 = body.elements.iter().map(|e| e.spring[2]).sum();
+    let c: f64 = body.elements.iter().map(|e| e.damper[2]).sum();
+    let k_g = 6000.0 * (std::f64::consts::TAU * 1.65).powi(2);
+    let c_g = 3.0e3;
+    let mut mech = Mechanics::new(&vehicle, &[Dof::Z], [0.0; 6]);
+    mech.damper.rate = 0.0;
+    let (mut kk, dd) = mech.reference_jacobian(30.0, 0.2);
+    kk[(0, 0)] -= k_g;
+    // Undamped: the springs alone (the element dampers removed).
+    let zero = Mat::zeros(2, 2);
+    let lambda = eigenvalues(&mech, &kk, &zero);
+    let b = m1 * k + m2 * (k + k_g);
+    let root = (b * b - 4.0 * m1 * m2 * k * k_g).sqrt();
+    let w2 = [(b - root) / (2.0 * m1 * m2), (b + root) / (2.0 * m1 * m2)];
+    let pos: Vec<f64> = lambda.iter().filter(|l| l.im > 0.0).map(|l| l.im).collect();
+    for (got, want) in pos.iter().zip(w2.iter().map(|w| w.sqrt())) {
+        assert!(
+            (got - want).abs() < EIGEN_TOL * want,
+            "ω {got} against {want}"
+        );
+    }
+    assert!(lambda.iter().all(|l| l.re.abs() < EIGEN_TOL * l.norm()));
+    // Damped: the element dampers and a ground damper.
+    let mut dg = dd.clone();
+    dg[(0, 0)] -= c_g;
+    for s in eigenvalues(&mech, &kk, &dg) {
+        let p11 = s * s * m1 + s * (c + c_g) + (k + k_g);
+        let p22 = s * s * m2 + s * c + k;
+        let p12 = s * c + k;
+        let det = p11 * p22 - p12 * p12;
+        let scale = (m1 * m2 * s.norm().powi(4)).max(k * k_g);
+        assert!(
+            det.norm() < EIGEN_TOL * scale,
+            "s = {s}: |det| = {}",
+            det.norm()
+        );
+        assert!(s.re < 0.0, "s = {s} must decay");
+    }
+}
+
+/// The shipped case's body bounce with the bogie held: `ω = sqrt(Σ k_z / m_b)` = 1 Hz and
+/// `ζ = Σ c_z / (2 sqrt(Σ k_z m_b))` = 0.25, as its comments say (to the 5 significant digits
+/// of the rates written in the case: 1e-4).
+#[test]
+fn shipped_bogie_case_body_bounces_at_1_hz_with_a_quarter_of_critical_damping() {
+    let vehicle = Vehicle::from_case(&bogie_case());
+    let mech = Mechanics::new(&vehicle, &[], [0.0; 6]);
+    let (k, d) = mech.reference_jacobian(30.0, 0.2);
+    let m = mech.mass[(0, 0)];
+    let f = (-k[(0, 0)] / m).sqrt() / std::f64::consts::TAU;
+    let zeta = -d[(0, 0)] / (2.0 * (-k[(0, 0)] * m).sqrt());
+    assert!((f - 1.0).abs() < 1e-4, "body bounce {f} Hz");
+    assert!((zeta - 0.25).abs() < 1e-4, "body zeta {zeta}");
+}
+
+/// The body's static pose over the bogie is `z - m_b g / Σ k_z` (one linear solve: to
+/// round-off, 1e-12 m); the lift the equilibrium search matches is the total weight.
+#[test]
+fn static_deflection_and_total_weight() {
+    let vehicle = Vehicle::from_case(&bogie_case());
+    let body = vehicle.body.clone().unwrap();
+    let q = [0.0, 0.0, 0.19, 0.0, 0.0, 0.0];
+    let p = body.static_pose(&q);
+    let k: f64 = body.elements.iter().map(|e| e.spring[2]).sum();
+    let want = 0.19 - body.weight() / k;
+    assert!((p[2] - want).abs() < 1e-12, "{} against {want}", p[2]);
+    let still = [0.0; 6];
+    let f = body.forces(&q, &still, &p, &still);
+    assert!(
+        f[1][2].abs() < 1e-9 * body.weight(),
+        "body force {}",
+        f[1][2]
+    );
+    assert!((f[0][2] + body.weight()).abs() < 1e-9 * body.weight());
+    let total = vehicle.total_weight();
+    assert_eq!(total, vehicle.weight() + body.weight());
+    let rigid = Vehicle::from_case(&Case::default_case());
+    assert!(
+        (total - rigid.weight()).abs() < 1e-9 * total,
+        "6000 kg in all"
+    );
+}
+
+fn modes(p: &StabilityPoint) -> &[Mode] {
+    match &p.outcome {
+        Outcome::Modes { modes } => modes,
+        other => panic!("no modes at {} m/s: {other:?}", p.speed_m_s),
+    }
+}
+
+/// The bogie case with secondary springs `k` (N/m per element, vertical) and no dampers.
+fn stiff_case(k: f64) -> Case {
+    let mut case = bogie_case();
+    let s = case.suspension.as_mut().unwrap();
+    s.spring_n_m[2] = k;
+    s.damper_n_s_m = [0.0; 3];
+    case.validate().unwrap();
+    case
+}
+
+/// Very stiff secondary springs: the two bodies heave as today's rigid 6000 kg vehicle. The
+/// mode nearest the rigid heave frequency tends to its frequency and ζ as the internal mode
+/// `ω_s = sqrt(Σ k (1/m_1 + 1/m_2))` moves away, the differences falling as
+/// `r = (ω_h / ω_s)²`. Measured at 30 m/s (rigid ζ = -0.00927, 1.6457 Hz): `k` = 1e8 N/m per
+/// element (ω_s/2π = 62 Hz, r = 7.1e-4) moves ζ by 1.8e-5 and the frequency by 7e-4
+/// relative; 1e9 N/m (195 Hz, r = 7.1e-5) by 1.8e-6 and 7e-5. Allowed: frequency `2 r`
+/// relative, ζ `0.1 r` (measured 0.025 r), and a factor 5 less at ten times the stiffness.
+#[test]
+fn very_stiff_secondary_springs_give_the_rigid_vehicle() {
+    let v = 30.0;
+    let rigid = stability_point(
+        &Maglev::from_case(&Case::default_case()),
+        v,
+        GAPS,
+        Method::Floquet,
+    );
+    let z = &modes(&rigid)[0];
+    let mut diffs = Vec::new();
+    for k in [1.0e8, 1.0e9] {
+        let case = stiff_case(k);
+        let p = stability_point(&Maglev::from_case(&case), v, GAPS, Method::Floquet);
+        assert_eq!(p.gap_m, rigid.gap_m, "the lift carries the same 6000 kg");
+        let heave = modes(&p)
+            .iter()
+            .min_by(|a, b| {
+                let d = |m: &Mode| (m.exponent_im - z.exponent_im).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let m1 = case.vehicle.mass_kg;
+        let m2 = case.suspension.as_ref().unwrap().body_mass_kg;
+        let omega_s2 = 2.0 * k * (1.0 / m1 + 1.0 / m2);
+        let r = (std::f64::consts::TAU * z.frequency_hz).powi(2) / omega_s2;
+        let diff = (heave.zeta - z.zeta).abs();
+        let df = (heave.frequency_hz / z.frequency_hz - 1.0).abs();
+        eprintln!(
+            "k = {k:e} N/m per element, r = {r:.2e}: heave ({}) zeta {} against rigid {}: \
+             {diff:.2e}; frequency {df:.2e} relative",
+            heave.dof, heave.zeta, z.zeta
+        );
+        assert!(df < 2.0 * r, "frequency {df:e} against r = {r:e}");
+        assert!(diff < 0.1 * r, "zeta {diff:e} against r = {r:e}");
+        diffs.push(diff);
+    }
+    assert!(diffs[1] < 0.2 * diffs[0], "converges as 1/k: {diffs:?}");
+}
+
+/// Without `[suspension]` the layout and names are those of one rigid vehicle.
+#[test]
+fn no_suspension_keeps_one_body() {
+    let model = Maglev::from_case(&Case::default_case());
+    assert!(model.vehicle.body.is_none());
+    let p = stability_point(&model, 30.0, GAPS, Method::Floquet);
+    let names: Vec<&str> = modes(&p).iter().map(|m| m.dof.as_str()).collect();
+    assert_eq!(names, ["z"]);
+    let b = stability_point(
+        &Maglev::from_case(&bogie_case()),
+        30.0,
+        GAPS,
+        Method::Floquet,
+    );
+    let mut names: Vec<&str> = modes(&b).iter().map(|m| m.dof.as_str()).collect();
+    names.sort();
+    assert_eq!(names, ["body.z", "bogie.z"]);
+    for m in modes(&b) {
+        let total: f64 = m.shares.iter().map(|s| s.share).sum();
+        assert!(total <= 1.0 + 1e-12 && m.participation > 0.5, "{m:?}");
+    }
+}
