@@ -109,6 +109,9 @@ fn shipped_bogie_case_body_bounces_at_1_hz_with_a_quarter_of_critical_damping() 
     let zeta = -d[(0, 0)] / (2.0 * (-k[(0, 0)] * m).sqrt());
     assert!((f - 1.0).abs() < 1e-4, "body bounce {f} Hz");
     assert!((zeta - 0.25).abs() < 1e-4, "body zeta {zeta}");
+    // `check` prints `CarBody::bounce`: the same numbers.
+    let (fb, zb) = vehicle.body.as_ref().unwrap().bounce().unwrap();
+    assert!((fb - f).abs() < 1e-12 && (zb - zeta).abs() < 1e-12);
 }
 
 /// The body's static pose over the bogie is `z - m_b g / Σ k_z` (one linear solve: to

@@ -54,6 +54,40 @@ struct CheckReport {
     free_dofs: Vec<String>,
     gap_min_m: f64,
     gap_max_m: f64,
+    /// The car body of `[suspension]`, when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    suspension: Option<SuspensionReport>,
+}
+
+/// The car body on its secondary suspension.
+#[derive(serde::Serialize)]
+struct SuspensionReport {
+    body_mass_kg: f64,
+    body_weight_n: f64,
+    total_weight_n: f64,
+    body_free_dofs: Vec<String>,
+    elements: usize,
+    /// Static deflection of the springs under the body's weight (m).
+    static_deflection_m: f64,
+    /// Body bounce on the springs with the bogie held (Hz) and its damping ratio.
+    body_bounce_hz: Option<f64>,
+    body_bounce_zeta: Option<f64>,
+}
+
+fn suspension_report(v: &Vehicle) -> Option<SuspensionReport> {
+    let b = v.body.as_ref()?;
+    let q = [0.0; 6];
+    let bounce = b.bounce();
+    Some(SuspensionReport {
+        body_mass_kg: b.mass,
+        body_weight_n: b.weight(),
+        total_weight_n: v.total_weight(),
+        body_free_dofs: b.free.iter().map(|d| d.name().to_string()).collect(),
+        elements: b.elements.len(),
+        static_deflection_m: -b.static_pose(&q)[2],
+        body_bounce_hz: bounce.map(|x| x.0),
+        body_bounce_zeta: bounce.map(|x| x.1),
+    })
 }
 
 /// Every input of `check`, checked: the case.
@@ -112,6 +146,7 @@ fn check_report(case: &maglev_damping::case::Case) -> CheckReport {
         free_dofs: case.vehicle.free_dofs.clone(),
         gap_min_m: case.operating.gap_min_m,
         gap_max_m: case.operating.gap_max_m,
+        suspension: suspension_report(&v),
     }
 }
 
@@ -170,8 +205,27 @@ fn print_report(r: &CheckReport) {
         r.weight_n, r.gravity_m_s2
     );
     println!("  free dofs             {}", r.free_dofs.join(", "));
+    if let Some(s) = &r.suspension {
+        print_suspension(s);
+    }
     println!(
         "operating gap range     {} to {} m",
         r.gap_min_m, r.gap_max_m
     );
+}
+
+/// The `[suspension]` block of the text report.
+fn print_suspension(s: &SuspensionReport) {
+    println!("car body (suspension)");
+    println!("  mass                  {} kg", s.body_mass_kg);
+    println!(
+        "  weight                {:.6e} N; total {:.6e} N (the lift carries it)",
+        s.body_weight_n, s.total_weight_n
+    );
+    println!("  free dofs             {}", s.body_free_dofs.join(", "));
+    println!("  elements              {}", s.elements);
+    println!("  static deflection     {:.6} m", s.static_deflection_m);
+    if let (Some(f), Some(z)) = (s.body_bounce_hz, s.body_bounce_zeta) {
+        println!("  body bounce           {f:.4} Hz, zeta {z:.4} (bogie held)");
+    }
 }

@@ -236,4 +236,15 @@ impl CarBody {
         }
         p
     }
+
+    /// The body's bounce on the springs with the bogie held: `(f, ζ)` with
+    /// `f = sqrt(K / m_b) / 2π` (Hz), `ζ = D / (2 sqrt(K m_b))` from the elements' vertical
+    /// `K`, `D` on the body's `z`; `None` when its `z` is not free.
+    pub fn bounce(&self) -> Option<(f64, f64)> {
+        let a = self.free.iter().position(|d| *d == Dof::Z)?;
+        let (k, d) = self.jacobian(&[]);
+        let (k, d) = (-k[(a, a)], -d[(a, a)]);
+        let f = (k / self.mass).sqrt() / std::f64::consts::TAU;
+        Some((f, d / (2.0 * (k * self.mass).sqrt())))
+    }
 }
