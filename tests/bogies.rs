@@ -228,3 +228,39 @@ fn no_suspension_keeps_one_body() {
         assert!(total <= 1.0 + 1e-12 && m.participation > 0.5, "{m:?}");
     }
 }
+
+/// Floquet = Hill on the bogie case (bogie and body modes) to the routes' agreement
+/// `ROUTE_AGREEMENT` = 1e-6 in ζ (measured 5.9e-9 at most over 9-60 m/s).
+#[test]
+fn floquet_and_hill_agree_on_bogie_and_body_modes() {
+    let model = Maglev::from_case(&bogie_case());
+    for v in [10.0, 30.0, 60.0] {
+        let f = stability_point(&model, v, GAPS, Method::Floquet);
+        let h = stability_point(&model, v, GAPS, Method::Hill);
+        for name in ["bogie.z", "body.z"] {
+            let pick = |p: &StabilityPoint| modes(p).iter().find(|m| m.dof == name).unwrap().zeta;
+            let (zf, zh) = (pick(&f), pick(&h));
+            assert!(
+                (zf - zh).abs() < maglev_damping::stability::curve::ROUTE_AGREEMENT,
+                "{v} m/s {name}: Floquet {zf} Hill {zh}"
+            );
+        }
+    }
+}
+
+/// Below ~9 m/s the Hill secant from the bogie's start reaches the body's root: the point
+/// fails (two unknowns, one root) instead of reporting the body mode twice.
+#[test]
+fn hill_never_reports_one_root_for_two_bodies() {
+    let model = Maglev::from_case(&bogie_case());
+    for v in [5.0, 8.0] {
+        let h = stability_point(&model, v, GAPS, Method::Hill);
+        if let Outcome::Modes { modes } = &h.outcome {
+            let (a, b) = (&modes[0], &modes[1]);
+            assert!(
+                (a.exponent_re - b.exponent_re).abs() > 1e-6 * a.exponent_re.abs(),
+                "{v} m/s: one root twice: {a:?} {b:?}"
+            );
+        }
+    }
+}

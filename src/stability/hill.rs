@@ -84,7 +84,6 @@ pub fn hill_modes(
     start: Option<c64>,
     omega_ref: f64,
 ) -> Result<Vec<Mode>, StabilityError> {
-    refuse_car_body(model)?;
     let sys = HillSystem::new(model, speed, gap, harmonics, samples_for(harmonics));
     hill_modes_of(&sys, start, omega_ref)
 }
@@ -104,15 +103,6 @@ pub fn hill_modes_of(
     };
     let mut all = continuation(sys, &ks, start, omega_ref)?;
     Ok(all.pop().unwrap_or_default())
-}
-
-/// The Hill system has the bogie's unknowns only: a car body is refused
-/// ([`StabilityError::NoCarBody`]) rather than left out.
-fn refuse_car_body(model: &Maglev) -> Result<(), StabilityError> {
-    match model.vehicle.body {
-        Some(_) => Err(StabilityError::NoCarBody { route: "Hill" }),
-        None => Ok(()),
-    }
 }
 
 /// Truncation tried first by [`hill_modes_adaptive`].
@@ -163,7 +153,6 @@ pub fn hill_modes_adaptive_from(
     k_max: usize,
     omega_ref: f64,
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
-    refuse_car_body(model)?;
     // The ladder K = 2, 4, k_max (each at most k_max): the next truncation while any mode's
     // outermost harmonics hold more than ADAPTIVE_SHARE of its energy. Truncations above
     // ADAPTIVE_MIDDLE_HARMONICS get a system of their own (more samples per period); they are
@@ -216,6 +205,7 @@ pub fn hill_modes_adaptive_from(
             modes.push(m);
             physical.push(s);
         }
+        same_root_refused(sys, &modes)?;
         Ok::<_, StabilityError>((modes, physical))
     };
     if k == k_mid && k_mid < k_max && !converged(&sys, &roots, k) {
@@ -279,15 +269,49 @@ fn continuation(
             }
             modes.push(m);
         }
+        same_root_refused(sys, &modes)?;
         out.push(modes);
     }
     Ok(out)
 }
 
+/// Relative distance below which two unknowns' roots are one root ([`same_root_refused`]):
+/// converged roots agree to the secant's tolerance, ~1e-10, and distinct modes of the report's
+/// cases lie > 1e-2 apart.
+const SAME_ROOT: f64 = 1e-6;
+
+/// With a car body, the secant from a bogie's start (or the search for the least-damped root
+/// near a line `Im s = jΩ/2`) can reach the body's root (the Hill route weighs no energy to
+/// tell them apart); two unknowns with one mode exponent (or conjugates) fail the point
+/// ([`StabilityError::HillSameRoot`]) rather than report one mode twice.
+fn same_root_refused(sys: &HillSystem, modes: &[Mode]) -> Result<(), StabilityError> {
+    if sys.body.is_empty() {
+        return Ok(());
+    }
+    let roots: Vec<c64> = modes
+        .iter()
+        .map(|m| c64::new(m.exponent_re, m.exponent_im))
+        .collect();
+    for (a, ra) in roots.iter().enumerate() {
+        // A root and its conjugate are one mode.
+        let same = |b: usize| {
+            let d = (roots[b] - ra).norm().min((roots[b] - ra.conj()).norm());
+            d < SAME_ROOT * ra.norm()
+        };
+        if let Some(b) = (0..a).find(|&b| same(b)) {
+            return Err(StabilityError::HillSameRoot {
+                dof: sys.name(a),
+                other: sys.name(b),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Initial exponent per free dof (see the module docs).
 pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> Vec<c64> {
     let nf = sys.n_free();
-    let needs_qs = sys.free.iter().any(|d| *d != Dof::Z);
+    let needs_qs = sys.free.iter().any(|d| *d != Dof::Z) || !sys.body.is_empty();
     let t0 = if needs_qs {
         sys.matrix(c64::new(0.0, 0.0), 0)
     } else {
@@ -297,8 +321,13 @@ pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> 
         .map(|a| {
             if Some(a) == sys.surge_index() {
                 sys.surge_start().unwrap_or(c64::new(-1e-3, 0.0))
-            } else if sys.free[a] == Dof::Z {
+            } else if sys.free.get(a) == Some(&Dof::Z) && sys.body.is_empty() {
                 start.unwrap_or(c64::new(0.0, omega_ref))
+            } else if sys.free.get(a) == Some(&Dof::Z) {
+                // Under a car body the bogie also bounces on the secondary springs:
+                // s² = -(ω_ref² + K^susp_zz / m) (ω_ref: the magnetic spring on the bogie).
+                let extra = -sys.mechanical_stiffness(a, a) / sys.mass(a);
+                start.unwrap_or(c64::new(0.0, (omega_ref * omega_ref + extra).sqrt()))
             } else {
                 // T_aa(0) = -K^qs_aa; s² = K^qs_aa / m_a.
                 let s2 = c64::new(-t0[a * nf + a].re / sys.mass(a), 0.0);

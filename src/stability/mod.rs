@@ -45,13 +45,14 @@ pub enum StabilityError {
         /// The allowed share.
         tolerance: f64,
     },
-    /// The route does not yet model a car body on a secondary suspension (`[suspension]`).
-    #[error(
-        "the {route} route does not model a car body ([suspension]) yet: use the Floquet route"
-    )]
-    NoCarBody {
-        /// The route.
-        route: &'static str,
+    /// Two unknowns of the Hill route converged to one root (a bogie's start reached the car
+    /// body's root).
+    #[error("Hill route: the roots of {dof} and {other} are one root (the secant from {dof}'s start reached {other}'s mode); use the Floquet route")]
+    HillSameRoot {
+        /// The unknown whose root repeats.
+        dof: String,
+        /// The unknown that had it first.
+        other: String,
     },
     /// No eigenvalue could be attributed to a degree of freedom.
     #[error("no mode found for degree of freedom {dof}")]

@@ -114,7 +114,8 @@ pub fn hill_mode(
 ) -> Result<(c64, Mode), StabilityError> {
     let (s1, branch) = physical_root(sys, root, harmonics, a, omega_ref)?;
     let omega = sys.omega;
-    let name = sys.free[a].name();
+    let name = sys.name(a);
+    let name = name.as_str();
     let part = participation_of(sys, s1, harmonics, omega_ref);
     let plain = |s: c64, b: &Branch, share: f64| {
         (

@@ -65,6 +65,8 @@ pub struct HillSystem {
     pub samples_per_period: usize,
     /// Spectral half-width: bins `|j| <= cutoff` of the flux spectra are kept.
     pub cutoff: usize,
+    /// Free dofs of a car body: mechanical unknowns after the bogie's, with no magnetic terms.
+    pub body: Vec<Dof>,
     /// Mass matrix `M` of the free dofs (row-major).
     masses: Vec<f64>,
     /// `K^mech`, `D^mech` of the mechanical effects (row-major; [`crate::effects::Mechanics`]).
@@ -222,7 +224,8 @@ impl HillSystem {
         // The mechanical effects at the reference motion, as in the linearisation.
         let mech = Mechanics::new(&model.vehicle, &free, [0.0; 6]);
         let (k_mech, d_mech) = mech.reference_jacobian(speed, gap);
-        let nf = free.len();
+        let nf = mech.nf();
+        let body = mech.body.as_ref().map_or(Vec::new(), |b| b.free.clone());
         // The controller state eliminated: δs = G δq (δs' = G δq'), a stiffness H G on x.
         let (h, g) = mech.controller_jacobian();
         let surge = free.iter().position(|d| *d == Dof::X).map(|x| {
@@ -243,6 +246,7 @@ impl HillSystem {
             mech_stiffness: flat(&k_mech),
             mech_damping: flat(&d_mech),
             free,
+            body,
             surge,
             resistance: model.guideway.resistance,
             ring_samples: ns,
@@ -254,9 +258,20 @@ impl HillSystem {
         }
     }
 
-    /// Number of free dofs `n_f`.
+    /// Number of mechanical unknowns per harmonic `n_f`: the bogie's free dofs, then a car
+    /// body's.
     pub fn n_free(&self) -> usize {
-        self.free.len()
+        self.free.len() + self.body.len()
+    }
+
+    /// Name of unknown `a`, as [`crate::effects::StateLayout::name`].
+    pub fn name(&self, a: usize) -> String {
+        let nb = self.free.len();
+        match (self.body.is_empty(), a < nb) {
+            (true, _) => self.free[a].name().to_string(),
+            (false, true) => format!("bogie.{}", self.free[a].name()),
+            (false, false) => format!("body.{}", self.body[a - nb].name()),
+        }
     }
 
     /// Generalised mass of free dof `a` (kg or kg m²): the diagonal of the mass matrix.
@@ -264,10 +279,15 @@ impl HillSystem {
         self.masses[a * self.n_free() + a]
     }
 
+    /// `K^mech_ab` of the mechanical effects (N/m).
+    pub fn mechanical_stiffness(&self, a: usize, b: usize) -> f64 {
+        self.mech_stiffness[a * self.n_free() + b]
+    }
+
     /// Steady-current stiffness coefficient `K_{ab,k}` (N/m), `|k| <= 2 k_max`.
     pub fn stiffness(&self, a: usize, b: usize, k: i64) -> c64 {
         let w = 4 * self.k_max + 1;
-        self.stiffness[(a * self.n_free() + b) * w + (k + 2 * self.k_max as i64) as usize]
+        self.stiffness[(a * self.free.len() + b) * w + (k + 2 * self.k_max as i64) as usize]
     }
 
     /// The Hill matrix `T(s)` truncated at `|k| <= harmonics`, row-major, dimension
@@ -280,6 +300,8 @@ impl HillSystem {
             self.k_max
         );
         let (nf, kk) = (self.n_free(), harmonics as i64);
+        // The magnetic terms couple the bogie's unknowns only.
+        let nb = self.free.len();
         let dim = nf * (2 * harmonics + 1);
         let mut t = vec![c64::new(0.0, 0.0); dim * dim];
         let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
@@ -291,14 +313,14 @@ impl HillSystem {
         for k in -kk..=kk {
             let inv_d = self.inverse_symbol(s, k);
             for kp in -kk..=kk {
-                for a in 0..nf {
-                    for b in 0..nf {
+                for a in 0..nb {
+                    for b in 0..nb {
                         t[idx(k, a) * dim + idx(kp, b)] = -self.stiffness(a, b, k - kp);
                     }
                 }
             }
             for row in &self.rows {
-                for a in 0..nf {
+                for a in 0..nb {
                     // u = conj(PA_a) / D on the kept bins, split into real and imaginary parts.
                     let (pr, pi) = (&row.psi_re[a], &row.psi_im[a]);
                     for j in 0..width {
@@ -321,7 +343,7 @@ impl HillSystem {
                             (lo + shift + cut) as usize,
                             (hi - lo + 1) as usize,
                         );
-                        for b in 0..nf {
+                        for b in 0..nb {
                             let (vx, pb) = dot2(
                                 (&ur[ja..ja + len], &ui[ja..ja + len]),
                                 (&row.vx_re[b][jb..jb + len], &row.vx_im[b][jb..jb + len]),
