@@ -38,6 +38,12 @@
 //! quasi-static `i ω_ref`; other dofs from `sqrt(K^qs_aa / m_a)`, the quasi-static stiffness
 //! `K^qs = K_{·,0} + G_00(0)` of the averaged model. Without `start`, `K = 0` is solved first
 //! and the root continued in `K`.
+//!
+//! A car body (`[suspension]`) adds its free dofs as mechanical unknowns after the bogie's:
+//! their rows and columns hold only `M s² - D s - K^mech` (the suspension's `-Jᵀ k J`,
+//! `-Jᵀ c J` couple them to the bogie), no `G` or `K_{ab,k}`. The bogie's heave starts from
+//! `i sqrt(ω_ref² - K^mech_zz / m)` (its secondary springs added); a root reached from two
+//! starts fails the point ([`StabilityError::HillSameRoot`]).
 
 pub mod branch;
 mod lu;
