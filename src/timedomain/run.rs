@@ -130,127 +130,54 @@ pub fn simulate(
     }
     let period = spec.period(model);
     let window = Window::new(model, spec.initial_gap);
-    // One steady pulse per coil row (rows are independent circuits).
-    let pulses: Vec<_> = model
-        .rows()
-        .iter()
-        .map(|row| steady_spectral_grid(row, spec.speed, spec.initial_gap, PULSE_SAMPLES).1)
-        .collect();
-    let i_ref = pulses
-        .iter()
-        .flat_map(|p| p.g.iter())
-        .fold(0.0_f64, |m, g| m.max(g.abs()))
-        .max(f64::MIN_POSITIVE);
-    let n_all = window.n * pulses.len();
+    let (layout, pulses) = layout_and_pulses(model, spec, &window);
+    let n_all = layout.n();
     let free = &model.vehicle.free_dofs;
-    let e_scale = model.guideway.resistance * i_ref * i_ref * period;
-    let controllers = model.vehicle.thrust_law.controller_states();
-    let layout = Layout {
-        state: StateLayout::new(n_all, free, controllers),
-        i_scale: i_ref,
-        e_scale,
-        period,
-    };
     let mut base = Pose::at(0.0, spec.initial_gap);
     for a in [Dof::Y, Dof::Roll, Dof::Pitch, Dof::Yaw] {
         base.q[a.index()] = spec.initial_offset[a.index()];
     }
     let mut sys = Coupled::new(model, &window, layout.clone(), spec.speed, base, spec.trim);
     if free.contains(&Dof::X) {
-        // The thrust of the steady motion: the given one, or the mean drag at the start.
-        let base_thrust = spec.thrust.unwrap_or_else(|| {
-            let drag: f64 = model
-                .rows()
-                .iter()
-                .map(|row| steady_spectral_grid(row, spec.speed, spec.initial_gap, 64).0)
-                .map(|s| s.drag_ripple.mean)
-                .sum();
-            drag + sys.mechanics.aero.drag(spec.speed)
-        });
+        let base_thrust = steady_thrust(model, spec, &sys);
         sys.mechanics.set_operating_point(spec.speed, base_thrust);
     }
-
-    let mut y = vec![0.0; layout.dim()];
-    if spec.start == Start::Steady {
-        for (k, yk) in y[..n_all].iter_mut().enumerate() {
-            let j = window.j_rear + (k % window.n) as i64;
-            *yk = pulses[k / window.n].at(-(j as f64) * period) / i_ref;
-        }
-    }
-    for (a, d) in layout.free().iter().enumerate() {
-        // A free surge starts on the steady motion (departure 0).
-        if *d != Dof::X {
-            y[layout.pos(a)] = base.q[d.index()] / layout.pose_scale();
-        }
-    }
+    let mut y = initial_state(spec, &layout, &window, &pulses, &base);
 
     let s_per = spec.samples_per_period.max(1);
     let times: Vec<f64> = (0..s_per)
         .map(|s| s as f64 * period / s_per as f64)
         .collect();
-    let mut out = Collector::new(spec.periods * s_per + 1);
+    let out = Collector::new(spec.periods * s_per + 1);
     let first = sys.evaluate(0.0, &y, &mut vec![0.0; n_all]);
-    let mut energy = EnergyBudget {
+    let energy = EnergyBudget {
         stored_start: window.stored_energy_rows(&currents(&y, &layout)),
         mechanical_start: sys.mechanics.energy(&first.q, &first.qd),
         ..EnergyBudget::default()
     };
-    let mut stats = RunStats::default();
     let mut opts = Options {
         rtol: spec.rtol,
         atol: spec.rtol,
         max_steps: MAX_STEPS_PER_PERIOD,
         ..Options::default()
     };
-    let mut means = Vec::with_capacity(spec.periods);
+    let mut acc = Accumulated {
+        out,
+        means: Vec::with_capacity(spec.periods),
+        energy,
+        stats: RunStats::default(),
+    };
     for m in 0..spec.periods {
         sys.held = m < spec.hold_periods;
-        let y_start = y.clone();
-        let mut raw: Vec<(f64, Vec<f64>)> = Vec::with_capacity(s_per);
-        let st = integrate(
-            &mut sys,
-            0.0,
-            &mut y,
-            period,
-            &opts,
-            &times,
-            |tau, state| raw.push((tau, state.to_vec())),
-        )
-        .map_err(|source| SimError::Ode { period: m, source })?;
-        opts.h_init = st.h_last.abs();
-        stats.steps += st.accepted;
-        stats.rejected += st.rejected;
-        stats.rhs_evals += st.rhs_evals;
-        let t0 = m as f64 * period;
-        for (tau, state) in &raw {
-            out.push(&sys, t0, *tau, state);
-        }
-        if m + 1 == spec.periods {
-            out.push(&sys, t0, period, &y);
-        }
-        means.push(period_mean(&layout, &y_start, &y, t0, spec));
-        let mut powers = [0.0; N_POWERS];
-        for (p, w) in powers.iter_mut().enumerate() {
-            *w = y[layout.power(p)] * e_scale;
-            y[layout.power(p)] = 0.0;
-        }
-        energy.add_period(powers);
-        (0..layout.nf()).for_each(|a| y[layout.qint(a)] = 0.0);
-        if let Some(a) = layout.state.position_of(Dof::X) {
-            let drift = y[layout.pos(a)] * layout.pose_scale();
-            if drift.abs() > SURGE_DRIFT_PITCHES * model.guideway.pitch {
-                return Err(SimError::SurgeDrift {
-                    period: m,
-                    drift,
-                    limit: SURGE_DRIFT_PITCHES * model.guideway.pitch,
-                });
-            }
-        }
-        let i = currents(&y, &layout);
-        energy.carried_out += window.exit_energy_rows(&i);
-        window.shift_rows(&mut y[..n_all]);
+        run_period(&mut sys, &mut y, (&mut opts, &times), (spec, m), &mut acc)?;
         progress(m + 1, spec.periods);
     }
+    let Accumulated {
+        out,
+        means,
+        mut energy,
+        stats,
+    } = acc;
     let last = sys.evaluate(0.0, &y, &mut vec![0.0; n_all]);
     energy.stored_end = window.stored_energy_rows(&currents(&y, &layout));
     energy.mechanical_end = sys.mechanics.energy(&last.q, &last.qd);
@@ -266,6 +193,144 @@ pub fn simulate(
         final_currents,
         weight: model.vehicle.weight(),
     })
+}
+
+/// The state layout of a run (its scales from the peak steady current) and the steady pulse
+/// of each coil row at the initial gap (rows are independent circuits).
+fn layout_and_pulses(
+    model: &Maglev,
+    spec: &SimSpec,
+    window: &Window,
+) -> (Layout, Vec<crate::steady::PulseGrid>) {
+    let period = spec.period(model);
+    let pulses: Vec<_> = model
+        .rows()
+        .iter()
+        .map(|row| steady_spectral_grid(row, spec.speed, spec.initial_gap, PULSE_SAMPLES).1)
+        .collect();
+    let i_ref = pulses
+        .iter()
+        .flat_map(|p| p.g.iter())
+        .fold(0.0_f64, |m, g| m.max(g.abs()))
+        .max(f64::MIN_POSITIVE);
+    let n_all = window.n * pulses.len();
+    let controllers = model.vehicle.thrust_law.controller_states();
+    let layout = Layout {
+        state: StateLayout::new(n_all, &model.vehicle.free_dofs, controllers),
+        i_scale: i_ref,
+        e_scale: model.guideway.resistance * i_ref * i_ref * period,
+        period,
+    };
+    (layout, pulses)
+}
+
+/// What the periods of a run accumulate: samples, period means, the energy budget, work counts.
+struct Accumulated {
+    out: Collector,
+    means: Vec<PeriodMean>,
+    energy: EnergyBudget,
+    stats: RunStats,
+}
+
+/// Coil period `m` of `spec`: integrate it (error control `opts`, dense output at `times`),
+/// collect its samples, mean and power integrals, restart the period integrals, book the
+/// energy of the leaving coil and shift the window.
+fn run_period(
+    sys: &mut Coupled<'_>,
+    y: &mut [f64],
+    (opts, times): (&mut Options, &[f64]),
+    (spec, m): (&SimSpec, usize),
+    acc: &mut Accumulated,
+) -> Result<(), SimError> {
+    let layout = sys.layout.clone();
+    let (period, n_all) = (layout.period, layout.n());
+    let y_start = y.to_vec();
+    let mut raw: Vec<(f64, Vec<f64>)> = Vec::with_capacity(times.len());
+    let st = integrate(sys, 0.0, y, period, opts, times, |tau, state| {
+        raw.push((tau, state.to_vec()))
+    })
+    .map_err(|source| SimError::Ode { period: m, source })?;
+    opts.h_init = st.h_last.abs();
+    acc.stats.steps += st.accepted;
+    acc.stats.rejected += st.rejected;
+    acc.stats.rhs_evals += st.rhs_evals;
+    let t0 = m as f64 * period;
+    for (tau, state) in &raw {
+        acc.out.push(sys, t0, *tau, state);
+    }
+    if m + 1 == spec.periods {
+        acc.out.push(sys, t0, period, y);
+    }
+    acc.means.push(period_mean(&layout, &y_start, y, t0, spec));
+    let mut powers = [0.0; N_POWERS];
+    for (p, w) in powers.iter_mut().enumerate() {
+        *w = y[layout.power(p)] * layout.e_scale;
+        y[layout.power(p)] = 0.0;
+    }
+    acc.energy.add_period(powers);
+    (0..layout.nf()).for_each(|a| y[layout.qint(a)] = 0.0);
+    check_drift(sys.model, &layout, y, m)?;
+    let i = currents(y, &layout);
+    acc.energy.carried_out += sys.window.exit_energy_rows(&i);
+    sys.window.shift_rows(&mut y[..n_all]);
+    Ok(())
+}
+
+/// The thrust of the steady motion of a free surge: the given one, or the mean magnetic drag
+/// at the initial gap plus the aerodynamic drag.
+fn steady_thrust(model: &Maglev, spec: &SimSpec, sys: &Coupled<'_>) -> f64 {
+    spec.thrust.unwrap_or_else(|| {
+        let drag: f64 = model
+            .rows()
+            .iter()
+            .map(|row| steady_spectral_grid(row, spec.speed, spec.initial_gap, 64).0)
+            .map(|s| s.drag_ripple.mean)
+            .sum();
+        drag + sys.mechanics.aero.drag(spec.speed)
+    })
+}
+
+/// The scaled state at `t = 0`: the steady currents (or none, [`Start`]) and the pose `base`;
+/// a free surge starts on the steady motion (departure 0).
+fn initial_state(
+    spec: &SimSpec,
+    layout: &Layout,
+    window: &Window,
+    pulses: &[crate::steady::PulseGrid],
+    base: &Pose,
+) -> Vec<f64> {
+    let n_all = layout.n();
+    let mut y = vec![0.0; layout.dim()];
+    if spec.start == Start::Steady {
+        for (k, yk) in y[..n_all].iter_mut().enumerate() {
+            let j = window.j_rear + (k % window.n) as i64;
+            *yk = pulses[k / window.n].at(-(j as f64) * layout.period) / layout.i_scale;
+        }
+    }
+    for (a, d) in layout.free().iter().enumerate() {
+        if *d != Dof::X {
+            y[layout.pos(a)] = base.q[d.index()] / layout.pose_scale();
+        }
+    }
+    y
+}
+
+/// A free surge must stay within [`SURGE_DRIFT_PITCHES`] of the steady motion (the window
+/// moves with it), checked at the end of period `m`.
+fn check_drift(model: &Maglev, layout: &Layout, y: &[f64], m: usize) -> Result<(), SimError> {
+    let Some(a) = layout.state.position_of(Dof::X) else {
+        return Ok(());
+    };
+    let drift = y[layout.pos(a)] * layout.pose_scale();
+    let limit = SURGE_DRIFT_PITCHES * model.guideway.pitch;
+    if drift.abs() > limit {
+        return Err(SimError::SurgeDrift {
+            period: m,
+            drift,
+            limit,
+        });
+    }
+    Ok(())
 }
 
 fn check(spec: &SimSpec) -> Result<(), SimError> {
