@@ -292,7 +292,7 @@ fn a_map_varies_the_speed_loop_bandwidth() {
 }
 
 /// The speed ripple of the steady motion with constant thrust, which the linearisation
-/// neglects (the report bounds what it can move, `propulsion.rs`'s `ripple_bound`): the
+/// neglects (the report bounds what it can move with `SteadyState::speed_ripple`): the
 /// time domain released at the equilibrium shows it, half the peak-to-peak speed within a
 /// coil period, between 0.5 and 1 times the sum `Σ_h |F_h| / (m h Ω)` of the drag harmonics
 /// (the sum bounds the amplitude; the harmonics' phases decide how close it comes).
@@ -301,16 +301,7 @@ fn the_speed_ripple_of_the_time_domain_is_the_drag_ripple_over_m_omega() {
     let model = Maglev::from_case(&case_with("constant_thrust", None));
     let v = 25.0;
     let gap = equilibrium_gap(&model, v, GAPS.0, GAPS.1).gap().unwrap();
-    let steady = steady_spectral(&model, v, gap);
-    let omega = std::f64::consts::TAU * v / model.guideway.pitch;
-    let mean = steady.drag_ripple.mean.abs();
-    let bound: f64 = steady
-        .drag_ripple
-        .harmonics
-        .iter()
-        .enumerate()
-        .map(|(h, a)| a * mean / (model.vehicle.mass * (h + 1) as f64 * omega))
-        .sum();
+    let bound = steady_spectral(&model, v, gap).speed_ripple(model.vehicle.mass);
     let mut spec = SimSpec::new(&model, v, gap, 0.3);
     (spec.trim, spec.thrust) = reference_operating_point(&model, v, gap);
     let run = simulate(&model, &spec, &mut |_, _| {}).unwrap();

@@ -35,7 +35,7 @@ pub mod trim;
 mod tests;
 
 pub use mechanics::{inverse, reference_motion, Mechanics};
-pub use state::StateLayout;
+pub use state::{coordinate_name, StateLayout};
 
 /// Six pose coordinates or rates in [`crate::geometry::Dof`] order.
 pub type Pose6 = [f64; 6];

@@ -52,12 +52,7 @@ impl StateLayout {
     /// Name of coordinate `a`: the dof's name (`z`) without a car body, else `bogie.z`,
     /// `body.pitch`.
     pub fn name(&self, a: usize) -> String {
-        let nb = self.free.len();
-        match (self.body.is_empty(), a < nb) {
-            (true, _) => self.free[a].name().to_string(),
-            (false, true) => format!("bogie.{}", self.free[a].name()),
-            (false, false) => format!("body.{}", self.body[a - nb].name()),
-        }
+        coordinate_name(&self.free, &self.body, a)
     }
 
     /// The bogie's dof of coordinate `a` (`None` for a car-body coordinate).
@@ -108,5 +103,16 @@ impl StateLayout {
     /// State position of dof `d`, if it is free.
     pub fn position_of(&self, d: Dof) -> Option<usize> {
         self.free.iter().position(|f| *f == d)
+    }
+}
+
+/// Name of coordinate `a` of `[free | body]`: the dof's name (`z`) without a car body, else
+/// `bogie.z`, `body.pitch` (shared by the state layout and the Hill unknowns).
+pub fn coordinate_name(free: &[Dof], body: &[Dof], a: usize) -> String {
+    let nb = free.len();
+    match (body.is_empty(), a < nb) {
+        (true, _) => free[a].name().to_string(),
+        (false, true) => format!("bogie.{}", free[a].name()),
+        (false, false) => format!("body.{}", body[a - nb].name()),
     }
 }

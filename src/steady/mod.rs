@@ -103,6 +103,21 @@ pub struct SteadyState {
 }
 
 impl SteadyState {
+    /// The speed ripple a free surge of mass `mass` (kg) would have on this steady motion
+    /// under constant thrust: `Σ_h |F_h| / (m h Ω)` from the drag harmonics `F_h` (an upper
+    /// bound of the ripple's amplitude; the linearisation neglects it, report section "free
+    /// surge").
+    pub fn speed_ripple(&self, mass: f64) -> f64 {
+        let omega = std::f64::consts::TAU / self.period;
+        let mean = self.drag_ripple.mean.abs();
+        self.drag_ripple
+            .harmonics
+            .iter()
+            .enumerate()
+            .map(|(h, a)| a * mean / (mass * (h + 1) as f64 * omega))
+            .sum()
+    }
+
     /// Assemble from force samples over one period (each argument is one named quantity of the
     /// state; a parameter struct would only rename them).
     #[allow(clippy::too_many_arguments)]

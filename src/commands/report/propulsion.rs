@@ -367,16 +367,7 @@ pub(super) fn ripple_bound(model: &Maglev, two: &Curves, v: f64, range: (f64, f6
     let Some(gap) = equilibrium_gap(model, v, range.0, range.1).gap() else {
         return (f64::NAN, f64::NAN);
     };
-    let steady = steady_spectral(model, v, gap);
-    let omega = std::f64::consts::TAU * v / model.guideway.pitch;
-    let mean = steady.drag_ripple.mean.abs();
-    let ripple: f64 = steady
-        .drag_ripple
-        .harmonics
-        .iter()
-        .enumerate()
-        .map(|(h, a)| a * mean / (model.vehicle.mass * (h + 1) as f64 * omega))
-        .sum();
+    let ripple = steady_spectral(model, v, gap).speed_ripple(model.vehicle.mass);
     let pts = &two.points[1];
     let at = |k: usize| {
         (

@@ -266,12 +266,7 @@ impl HillSystem {
 
     /// Name of unknown `a`, as [`crate::effects::StateLayout::name`].
     pub fn name(&self, a: usize) -> String {
-        let nb = self.free.len();
-        match (self.body.is_empty(), a < nb) {
-            (true, _) => self.free[a].name().to_string(),
-            (false, true) => format!("bogie.{}", self.free[a].name()),
-            (false, false) => format!("body.{}", self.body[a - nb].name()),
-        }
+        crate::effects::coordinate_name(&self.free, &self.body, a)
     }
 
     /// Generalised mass of free dof `a` (kg or kg m²): the diagonal of the mass matrix.
