@@ -175,15 +175,7 @@ fn run<S: OdeSystem, K: StepSink>(
     };
     let (mut t, mut rejected_last) = (t0, false);
     loop {
-        if stats.accepted + stats.rejected >= opts.max_steps {
-            return Err(OdeError::TooManySteps {
-                t,
-                steps: stats.accepted + stats.rejected,
-            });
-        }
-        if h.abs() <= opts.h_min.max(10.0 * f64::EPSILON * t.abs()) || !h.is_finite() {
-            return Err(OdeError::StepSizeTooSmall { t, h });
-        }
+        step_guard(&stats, opts, t, h)?;
         let last = (t + 1.01 * h - t1) * dir >= 0.0;
         if last {
             h = t1 - t;
@@ -215,18 +207,37 @@ fn run<S: OdeSystem, K: StepSink>(
             if last || flow.is_break() {
                 return Ok(stats);
             }
-            let fac = (fac11 / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-            let mut h_new = (h / fac).abs().min(h_max);
-            if rejected_last {
-                h_new = h_new.min(h.abs());
-            }
+            h = accepted_next_step(fac11, h, h_max, rejected_last) * dir;
             rejected_last = false;
-            h = h_new * dir;
         } else {
             h /= (1.0 / FAC_MIN).min(fac11 / SAFE);
             rejected_last = true;
             stats.rejected += 1;
         }
+    }
+}
+
+/// The step loop's limits: the step budget and the smallest step.
+fn step_guard(stats: &Stats, opts: &Options, t: f64, h: f64) -> Result<(), OdeError> {
+    let steps = stats.accepted + stats.rejected;
+    if steps >= opts.max_steps {
+        return Err(OdeError::TooManySteps { t, steps });
+    }
+    if h.abs() <= opts.h_min.max(10.0 * f64::EPSILON * t.abs()) || !h.is_finite() {
+        return Err(OdeError::StepSizeTooSmall { t, h });
+    }
+    Ok(())
+}
+
+/// Size of the step after an accepted step `h` with error factor `fac11 = err^EXPO` (Hairer's
+/// controller: growth limited to `FAC_MAX`, none right after a rejection), at most `h_max`.
+fn accepted_next_step(fac11: f64, h: f64, h_max: f64, rejected_last: bool) -> f64 {
+    let fac = (fac11 / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+    let h_new = (h / fac).abs().min(h_max);
+    if rejected_last {
+        h_new.min(h.abs())
+    } else {
+        h_new
     }
 }
 

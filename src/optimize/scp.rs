@@ -325,17 +325,7 @@ fn run_from(problem: &Problem, s: &Settings, linear: &[(Vec<f64>, f64)], u0: &[f
             }
             break stop;
         }
-        let u: Vec<f64> = current
-            .u
-            .iter()
-            .zip(&it.step.d)
-            .map(|(u, d)| (u + d).clamp(0.0, 1.0))
-            .collect();
-        it.trial_x = problem.to_physical(&u);
-        let trial = ev.evaluate(&u);
-        it.actual = trial
-            .as_ref()
-            .map_or(f64::NAN, |t| merit - t.merit(penalty));
+        let trial = try_step(problem, &ev, &current, &mut it, merit, penalty);
         let ratio = it.actual / predicted;
         let step_len = it.step.d.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
         it.accepted = ratio >= s.accept_ratio;
@@ -352,6 +342,30 @@ fn run_from(problem: &Problem, s: &Settings, linear: &[(Vec<f64>, f64)], u0: &[f
     };
     run.end = Some(current);
     finish(run, &ev)
+}
+
+/// Evaluate the trial point of `it`'s step from `current` (clamped to the box), recording
+/// its physical values and the actual merit decrease in `it`.
+fn try_step(
+    problem: &Problem,
+    ev: &Evaluator<'_>,
+    current: &Evaluation,
+    it: &mut Iterate,
+    merit: f64,
+    penalty: f64,
+) -> Option<Evaluation> {
+    let u: Vec<f64> = current
+        .u
+        .iter()
+        .zip(&it.step.d)
+        .map(|(u, d)| (u + d).clamp(0.0, 1.0))
+        .collect();
+    it.trial_x = problem.to_physical(&u);
+    let trial = ev.evaluate(&u);
+    it.actual = trial
+        .as_ref()
+        .map_or(f64::NAN, |t| merit - t.merit(penalty));
+    trial
 }
 
 impl Iterate {

@@ -147,70 +147,21 @@ pub fn match_dofs(
     u: MatRef<'_, c64>,
     omega_ref: f64,
 ) -> Result<Vec<Match>, StabilityError> {
-    let (n, nf) = (lin.n_coils(), lin.layout.nf());
-    let l0 = lin.model().guideway.self_inductance;
-    // Diagonal of the mass matrix (the generalised masses without a centre-of-mass offset).
-    let masses: Vec<f64> = (0..nf).map(|a| lin.mechanics.mass[(a, a)]).collect();
-    let neutral = neutral_translation(lin, u);
-    let weights: Vec<(usize, Vec<f64>)> = (0..mu.len())
-        .filter(|&k| mu[k].norm() > 1e-300 && mu[k].im >= 0.0 && Some(k) != neutral)
-        .map(|k| {
-            let col = u.col(k);
-            let e_coils: f64 = 0.5 * l0 * (0..n).map(|i| col[i].norm_sqr()).sum::<f64>();
-            let e_dofs: Vec<f64> = (0..nf)
-                .map(|a| {
-                    0.5 * masses[a]
-                        * (col[n + nf + a].norm_sqr()
-                            + omega_ref * omega_ref * col[n + a].norm_sqr())
-                })
-                .collect();
-            let total = e_coils + e_dofs.iter().sum::<f64>();
-            (k, e_dofs.iter().map(|e| e / total).collect())
-        })
-        .collect();
+    let nf = lin.layout.nf();
+    let weights = candidate_shares(lin, mu, u, omega_ref);
     let (chosen, mut taken) = greedy_match(&weights, nf);
-    let real = |k: usize| mu[k].im == 0.0;
-    let same_sign = |k: usize, k2: usize| real(k2) && (mu[k].re > 0.0) == (mu[k2].re > 0.0);
     let mut out = Vec::with_capacity(nf);
     for a in 0..nf {
-        let Some(mut w) = chosen[a] else {
+        let Some(w) = chosen[a] else {
             return Err(StabilityError::NoMode {
                 dof: lin.layout.name(a),
             });
         };
-        let mut partner = None;
-        if real(weights[w].0) {
-            // The dof's other real eigenvalue of the same sign, if one has a comparable share.
-            let part = weights[w].1[a];
-            let (k, best) = (weights[w].0, w);
-            let candidates = weights.iter().enumerate().filter(|(w2, (k2, s))| {
-                *w2 != best && same_sign(k, *k2) && s[a] >= AMBIGUITY_RATIO * part
-            });
-            if let Some((w2, _)) = candidates
-                .clone()
-                .max_by(|x, y| x.1 .1[a].total_cmp(&y.1 .1[a]))
-            {
-                partner = Some(w2);
-            }
-            let least_damped = weights
-                .iter()
-                .enumerate()
-                .filter(|(w2, (k2, s))| {
-                    *w2 != best
-                        && !taken[*w2]
-                        && same_sign(k, *k2)
-                        && s[a] >= SPLIT_MEMBER_RATIO * part
-                })
-                .max_by(|x, y| mu[x.1 .0].norm().total_cmp(&mu[y.1 .0].norm()));
-            if let Some((w2, _)) = least_damped {
-                if mu[weights[w2].0].norm() > mu[k].norm() {
-                    taken[w] = false;
-                    taken[w2] = true;
-                    partner = Some(w);
-                    w = w2;
-                }
-            }
-        }
+        let (w, partner) = if mu[weights[w].0].im == 0.0 {
+            real_partner(mu, &weights, &mut taken, a, w)
+        } else {
+            (w, None)
+        };
         let runner_up = weights
             .iter()
             .enumerate()
@@ -233,6 +184,77 @@ pub fn match_dofs(
         });
     }
     Ok(out)
+}
+
+/// The candidates of [`match_dofs`] with the energy shares of every free dof: each multiplier
+/// of the upper half plane (one of each complex pair) but the neutral translation, with
+/// `E_a = ½ m_a (|δq̇_a|² + ω_ref² |δq_a|²)` over the total including the coils' `½ L0 |δi|²`.
+fn candidate_shares(
+    lin: &LinearModel,
+    mu: &[c64],
+    u: MatRef<'_, c64>,
+    omega_ref: f64,
+) -> Vec<(usize, Vec<f64>)> {
+    let (n, nf) = (lin.n_coils(), lin.layout.nf());
+    let l0 = lin.model().guideway.self_inductance;
+    // Diagonal of the mass matrix (the generalised masses without a centre-of-mass offset).
+    let masses: Vec<f64> = (0..nf).map(|a| lin.mechanics.mass[(a, a)]).collect();
+    let neutral = neutral_translation(lin, u);
+    (0..mu.len())
+        .filter(|&k| mu[k].norm() > 1e-300 && mu[k].im >= 0.0 && Some(k) != neutral)
+        .map(|k| {
+            let col = u.col(k);
+            let e_coils: f64 = 0.5 * l0 * (0..n).map(|i| col[i].norm_sqr()).sum::<f64>();
+            let e_dofs: Vec<f64> = (0..nf)
+                .map(|a| {
+                    0.5 * masses[a]
+                        * (col[n + nf + a].norm_sqr()
+                            + omega_ref * omega_ref * col[n + a].norm_sqr())
+                })
+                .collect();
+            let total = e_coils + e_dofs.iter().sum::<f64>();
+            (k, e_dofs.iter().map(|e| e / total).collect())
+        })
+        .collect()
+}
+
+/// Dof `a` matched to candidate `w` whose multiplier is real: its other real candidate of the
+/// same sign with a comparable share (the partner of a split pair or saddle, left out of the
+/// runner-up), and the untaken one with the largest `|μ|` among those with at least
+/// [`SPLIT_MEMBER_RATIO`] of its share, which replaces it when larger (`taken` updated). Returns
+/// the candidate kept and the partner.
+fn real_partner(
+    mu: &[c64],
+    weights: &[(usize, Vec<f64>)],
+    taken: &mut [bool],
+    a: usize,
+    w: usize,
+) -> (usize, Option<usize>) {
+    let same_sign = |k: usize, k2: usize| mu[k2].im == 0.0 && (mu[k].re > 0.0) == (mu[k2].re > 0.0);
+    let part = weights[w].1[a];
+    let k = weights[w].0;
+    let mut partner = weights
+        .iter()
+        .enumerate()
+        .filter(|(w2, (k2, s))| *w2 != w && same_sign(k, *k2) && s[a] >= AMBIGUITY_RATIO * part)
+        .max_by(|x, y| x.1 .1[a].total_cmp(&y.1 .1[a]))
+        .map(|(w2, _)| w2);
+    let least_damped = weights
+        .iter()
+        .enumerate()
+        .filter(|(w2, (k2, s))| {
+            *w2 != w && !taken[*w2] && same_sign(k, *k2) && s[a] >= SPLIT_MEMBER_RATIO * part
+        })
+        .max_by(|x, y| mu[x.1 .0].norm().total_cmp(&mu[y.1 .0].norm()));
+    if let Some((w2, _)) = least_damped {
+        if mu[weights[w2].0].norm() > mu[k].norm() {
+            taken[w] = false;
+            taken[w2] = true;
+            partner = Some(w);
+            return (w2, partner);
+        }
+    }
+    (w, partner)
 }
 
 /// The eigenvector of the neutral translation of a free surge: `e_x` exactly, multiplier 1

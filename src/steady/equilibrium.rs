@@ -209,150 +209,185 @@ pub fn equilibrium_with_profile(
     gap_min: f64,
     gap_max: f64,
 ) -> (Equilibrium, Option<FluxProfile>) {
-    let weight = model.vehicle.total_weight();
-    let fine = model.samples_per_period;
-    let coarse = if fine.is_multiple_of(4) && fine >= 32 {
-        fine / 4
-    } else {
-        fine
+    let search = Search {
+        model,
+        speed,
+        gap_min,
+        gap_max,
+        weight: model.vehicle.total_weight(),
     };
-    let mut z = 0.5 * (gap_min + gap_max);
-    let mut bracket = Bracket {
-        a: gap_min,
-        b: gap_max,
-        a_known: false,
-        b_known: false,
+    let z = match search.coarse_stage() {
+        Ok(z) => z,
+        Err(outcome) => return (outcome, None),
     };
-    // Coarse stage, with the influence edge of the middle of the range held until the steps are
-    // small (the coarse lift only has to bring the fine iteration within its last step).
-    let mut x_edge = model.influence_half_length(z);
-    let mut edge_of_iterate = false;
-    for _ in 0..60 {
-        let (lift, slope, _) = lift_at(model, speed, z, coarse, x_edge);
-        bracket.update(z, lift, weight);
-        if z == gap_min && lift < weight {
-            let (lift_at_min_gap, ..) = fine_lift(model, speed, gap_min);
-            if lift_at_min_gap < weight {
-                let outcome = Equilibrium::LiftBelowWeight {
-                    lift_at_min_gap,
-                    weight,
-                };
-                return (outcome, None);
-            }
-        }
-        if z == gap_max && lift > weight {
-            let (lift_at_max_gap, ..) = fine_lift(model, speed, gap_max);
-            if lift_at_max_gap > weight {
-                let outcome = Equilibrium::LiftAboveWeight {
-                    lift_at_max_gap,
-                    weight,
-                };
-                return (outcome, None);
-            }
-        }
-        let next = bracket.next(z, lift, slope, weight);
-        let step = (next - z).abs();
-        z = next;
-        if coarse == fine {
-            break;
-        }
-        if step < EDGE_UPDATE_STEP && !edge_of_iterate {
-            // Once: the edge at the iterate; if it moved, at least one more coarse step on it.
-            edge_of_iterate = true;
-            let at_iterate = model.influence_half_length(z);
-            if at_iterate != x_edge {
-                x_edge = at_iterate;
-                continue;
-            }
-        }
-        if step < 1e-7 {
-            break;
+    if let Some(found) = search.fine_stage(z) {
+        return found;
+    }
+    (search.brent_fallback(), None)
+}
+
+/// One equilibrium search: the model, the speed, the gap range and the weight to carry.
+struct Search<'a> {
+    model: &'a Maglev,
+    speed: f64,
+    gap_min: f64,
+    gap_max: f64,
+    weight: f64,
+}
+
+impl Search<'_> {
+    /// A bracket of the whole range, neither end evaluated.
+    fn whole_range(&self) -> Bracket {
+        Bracket {
+            a: self.gap_min,
+            b: self.gap_max,
+            a_known: false,
+            b_known: false,
         }
     }
-    // Fine stage; the coarse bracket may miss the fine root by the coarse error, so the fine
-    // iteration has its own bracket over the whole range.
-    let mut bracket = Bracket {
-        a: gap_min,
-        b: gap_max,
-        a_known: false,
-        b_known: false,
-    };
-    for _ in 0..30 {
-        let (lift, slope, profile) = fine_lift(model, speed, z);
-        bracket.update(z, lift, weight);
-        if z == gap_min && lift < weight {
-            let outcome = Equilibrium::LiftBelowWeight {
+
+    /// The outcome when an evaluated end of the range has no root beyond it (`lift` there).
+    fn outcome_at_end(&self, z: f64, lift: f64) -> Option<Equilibrium> {
+        let weight = self.weight;
+        if z == self.gap_min && lift < weight {
+            Some(Equilibrium::LiftBelowWeight {
                 lift_at_min_gap: lift,
                 weight,
-            };
-            return (outcome, None);
-        }
-        if z == gap_max && lift > weight {
-            let outcome = Equilibrium::LiftAboveWeight {
+            })
+        } else if z == self.gap_max && lift > weight {
+            Some(Equilibrium::LiftAboveWeight {
                 lift_at_max_gap: lift,
                 weight,
-            };
-            return (outcome, None);
+            })
+        } else {
+            None
         }
-        // Convergence is judged on the Newton step itself, not on the bracketed iterate (a zero
-        // step onto the end of the bracket would otherwise be replaced by the midpoint).
-        let newton = newton_iterate(z, lift, slope, weight);
-        let newton_ok = newton.is_finite();
-        if (newton - z).abs() < GAP_TOLERANCE && newton_ok {
-            // The evaluated gap is the root to within the tolerance: return it with its own
-            // (exact) stiffness and profile.
-            let outcome = Equilibrium::Found {
-                gap: z,
-                stiffness: -slope,
-            };
-            return (outcome, profile);
+    }
+
+    /// Coarse stage (`S / 4` samples per period), with the influence edge of the middle of the
+    /// range held until the steps are small (the coarse lift only has to bring the fine
+    /// iteration within its last step): the gap to start the fine stage from, or the outcome
+    /// when an end of the range has no root beyond it on the fine grid too.
+    fn coarse_stage(&self) -> Result<f64, Equilibrium> {
+        let (model, speed, weight) = (self.model, self.speed, self.weight);
+        let fine = model.samples_per_period;
+        let coarse = if fine.is_multiple_of(4) && fine >= 32 {
+            fine / 4
+        } else {
+            fine
+        };
+        let mut z = 0.5 * (self.gap_min + self.gap_max);
+        let mut bracket = self.whole_range();
+        let mut x_edge = model.influence_half_length(z);
+        let mut edge_of_iterate = false;
+        for _ in 0..60 {
+            let (lift, slope, _) = lift_at(model, speed, z, coarse, x_edge);
+            bracket.update(z, lift, weight);
+            if self.outcome_at_end(z, lift).is_some() {
+                // Confirmed on the fine grid.
+                let (fine_lift_at_end, ..) = fine_lift(model, speed, z);
+                if let Some(outcome) = self.outcome_at_end(z, fine_lift_at_end) {
+                    return Err(outcome);
+                }
+            }
+            let next = bracket.next(z, lift, slope, weight);
+            let step = (next - z).abs();
+            z = next;
+            if coarse == fine {
+                break;
+            }
+            if step < EDGE_UPDATE_STEP && !edge_of_iterate {
+                // Once: the edge at the iterate; if it moved, at least one more coarse step on it.
+                edge_of_iterate = true;
+                let at_iterate = model.influence_half_length(z);
+                if at_iterate != x_edge {
+                    x_edge = at_iterate;
+                    continue;
+                }
+            }
+            if step < 1e-7 {
+                break;
+            }
         }
-        if (newton - z).abs() < FINAL_STEP && newton_ok && (gap_min..=gap_max).contains(&newton) {
-            // The Newton step itself is the last correction: its error is ~ f''/(2f') Δ² with
-            // f = ln F nearly linear (< 1e-14 m for Δ < 1e-8 m). The slope moves to first order
-            // as for an exponential lift, F'' = F'² / F (error ~ Δ |f''| / |f'| relative).
-            let gap = newton;
-            let slope_at_gap = slope + (gap - z) * slope * slope / lift;
-            let outcome = Equilibrium::Found {
+        Ok(z)
+    }
+
+    /// Fine stage from `z` on the case's grid; the coarse bracket may miss the fine root by the
+    /// coarse error, so the fine iteration has its own bracket over the whole range. `None`
+    /// when it does not converge in 30 steps.
+    fn fine_stage(&self, mut z: f64) -> Option<(Equilibrium, Option<FluxProfile>)> {
+        let (model, speed, weight) = (self.model, self.speed, self.weight);
+        let mut bracket = self.whole_range();
+        for _ in 0..30 {
+            let (lift, slope, profile) = fine_lift(model, speed, z);
+            bracket.update(z, lift, weight);
+            if let Some(outcome) = self.outcome_at_end(z, lift) {
+                return Some((outcome, None));
+            }
+            // Convergence is judged on the Newton step itself, not on the bracketed iterate (a
+            // zero step onto the end of the bracket would otherwise be replaced by the midpoint).
+            let newton = newton_iterate(z, lift, slope, weight);
+            let newton_ok = newton.is_finite();
+            if (newton - z).abs() < GAP_TOLERANCE && newton_ok {
+                // The evaluated gap is the root to within the tolerance: return it with its own
+                // (exact) stiffness and profile.
+                let outcome = Equilibrium::Found {
+                    gap: z,
+                    stiffness: -slope,
+                };
+                return Some((outcome, profile));
+            }
+            let in_range = (self.gap_min..=self.gap_max).contains(&newton);
+            if (newton - z).abs() < FINAL_STEP && newton_ok && in_range {
+                // The Newton step itself is the last correction: its error is ~ f''/(2f') Δ²
+                // with f = ln F nearly linear (< 1e-14 m for Δ < 1e-8 m). The slope moves to
+                // first order as for an exponential lift, F'' = F'² / F (error ~ Δ |f''| / |f'|
+                // relative).
+                let gap = newton;
+                let slope_at_gap = slope + (gap - z) * slope * slope / lift;
+                let outcome = Equilibrium::Found {
+                    gap,
+                    stiffness: -slope_at_gap,
+                };
+                return Some((outcome, None));
+            }
+            // (A last step beyond an end of the range goes on with the bracketed iterate, which
+            // evaluates that end and classifies the outcome there.)
+            z = bracket.next(z, lift, slope, weight);
+        }
+        None
+    }
+
+    /// Not converged (a lift that does not fall with the gap?): the bracket test and Brent's
+    /// method on the fine lift.
+    fn brent_fallback(&self) -> Equilibrium {
+        let (model, speed, weight) = (self.model, self.speed, self.weight);
+        let excess = |z: f64| fine_lift(model, speed, z).0 - weight;
+        let at_min = excess(self.gap_min);
+        if at_min < 0.0 {
+            return Equilibrium::LiftBelowWeight {
+                lift_at_min_gap: at_min + weight,
+                weight,
+            };
+        }
+        let at_max = excess(self.gap_max);
+        if at_max > 0.0 {
+            return Equilibrium::LiftAboveWeight {
+                lift_at_max_gap: at_max + weight,
+                weight,
+            };
+        }
+        match brent_root(excess, self.gap_min, self.gap_max, GAP_TOLERANCE) {
+            Some(gap) => Equilibrium::Found {
                 gap,
-                stiffness: -slope_at_gap,
-            };
-            return (outcome, None);
+                stiffness: -fine_lift(model, speed, gap).1,
+            },
+            None => Equilibrium::LiftBelowWeight {
+                lift_at_min_gap: at_min + weight,
+                weight,
+            },
         }
-        // (A last step beyond an end of the range goes on with the bracketed iterate, which
-        // evaluates that end and classifies the outcome there.)
-        z = bracket.next(z, lift, slope, weight);
     }
-    // Not converged (a lift that does not fall with the gap?): the bracket test and Brent's
-    // method on the fine lift.
-    let excess = |z: f64| fine_lift(model, speed, z).0 - weight;
-    let at_min = excess(gap_min);
-    if at_min < 0.0 {
-        let outcome = Equilibrium::LiftBelowWeight {
-            lift_at_min_gap: at_min + weight,
-            weight,
-        };
-        return (outcome, None);
-    }
-    let at_max = excess(gap_max);
-    if at_max > 0.0 {
-        let outcome = Equilibrium::LiftAboveWeight {
-            lift_at_max_gap: at_max + weight,
-            weight,
-        };
-        return (outcome, None);
-    }
-    let outcome = match brent_root(excess, gap_min, gap_max, GAP_TOLERANCE) {
-        Some(gap) => Equilibrium::Found {
-            gap,
-            stiffness: -fine_lift(model, speed, gap).1,
-        },
-        None => Equilibrium::LiftBelowWeight {
-            lift_at_min_gap: at_min + weight,
-            weight,
-        },
-    };
-    (outcome, None)
 }
 
 #[cfg(test)]

@@ -41,55 +41,14 @@ pub fn steady_window(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
 
 /// [`steady_window`] of a single-row model with the influence half-length `x_edge` (m).
 fn steady_window_edge(model: &Maglev, speed: f64, gap: f64, x_edge: f64) -> SteadyState {
-    let p = model.guideway.pitch;
-    let s_per = model.samples_per_period;
-    let period = p / speed;
-    let dt = period / s_per as f64;
-    let reach = (x_edge / p).ceil() as i64 + 1;
-    let j_front = reach;
-    // Behind the vehicle, keep coils until their free current has decayed to the tolerance
-    // (so the resistive power is all accounted for) and beyond the coupling range.
-    let decay = model.guideway.slowest_time_constant() * (1.0 / model.tolerance).ln();
-    let tail = ((decay * speed) / p).ceil() as i64 + model.guideway.neighbour_mutuals.len() as i64;
-    let j_rear = -(reach + tail);
-    let n = (j_front - j_rear + 1) as usize;
-    let r = model.guideway.resistance;
-
-    let eig = model.guideway.window_matrix(n).symmetric_eigen();
+    let window = Window::new(model, speed, gap, x_edge);
+    let eig = model.guideway.window_matrix(window.n).symmetric_eigen();
     let (q, d) = (&eig.eigenvectors, &eig.eigenvalues);
-    let (gx, gw) = gauss_legendre(QUAD_POINTS);
-
-    // Flux gradients of every window coil at time t.
-    let grads = |t: f64| -> Vec<[f64; 3]> {
-        (0..n)
-            .map(|k| {
-                let xi = speed * t - (j_rear + k as i64) as f64 * p;
-                if xi.abs() > x_edge {
-                    return [0.0; 3];
-                }
-                let jet =
-                    model.flux_at_offset(xi, gap, &[Dof::X, Dof::Y, Dof::Z], JetOrder::Gradient);
-                [jet.grad[0], jet.grad[1], jet.grad[2]]
-            })
-            .collect()
-    };
-    // Modal forcing increments over each sample interval: ∫ e^{-R (t_{s+1}-t)/d} (Qᵀu)/d dt.
-    let increments: Vec<DVector<f64>> = (0..s_per)
-        .map(|s| {
-            let mut acc = DVector::zeros(n);
-            for (x, w) in gx.iter().zip(&gw) {
-                let t = (s as f64 + 0.5 * (1.0 + x)) * dt;
-                let u = DVector::from_iterator(n, grads(t).iter().map(|g| -speed * g[0]));
-                let f = q.transpose() * u;
-                for m in 0..n {
-                    let decay = (-r * (s as f64 + 1.0) * dt / d[m] + r * t / d[m]).exp();
-                    acc[m] += 0.5 * dt * w * decay * f[m] / d[m];
-                }
-            }
-            acc
-        })
-        .collect();
-    let step_decay = DVector::from_iterator(n, d.iter().map(|dm| (-r * dt / dm).exp()));
+    let increments = window.modal_increments(q, d);
+    let step_decay = DVector::from_iterator(
+        window.n,
+        d.iter().map(|dm| (-window.r * window.dt / dm).exp()),
+    );
     let propagate = |y0: &DVector<f64>, mut record: Recorder<'_>| {
         let mut y = y0.clone();
         for (s, inc) in increments.iter().enumerate() {
@@ -100,35 +59,134 @@ fn steady_window_edge(model: &Maglev, speed: f64, gap: f64, x_edge: f64) -> Stea
     };
 
     // Particular solution from zero, then the fixed point of the shifted period map.
-    let beta = propagate(&DVector::zeros(n), Box::new(|_, _| {}));
-    let b = q * beta;
-    let period_decay = DVector::from_iterator(n, d.iter().map(|dm| (-r * period / dm).exp()));
-    let phi = q * DMatrix::from_diagonal(&period_decay) * q.transpose();
-    let shift = DMatrix::from_fn(n, n, |a, c| if c == a + 1 { 1.0 } else { 0.0 });
-    let lhs = DMatrix::identity(n, n) - &shift * &phi;
-    let i0 = lhs
-        .lu()
-        .solve(&(&shift * b))
-        .unwrap_or_else(|| DVector::from_element(n, f64::NAN));
-
-    let mut currents = vec![DVector::zeros(n); s_per];
+    let beta = propagate(&DVector::zeros(window.n), Box::new(|_, _| {}));
+    let i0 = window.fixed_point(q, d, q * beta);
+    let mut currents = vec![DVector::zeros(window.n); window.s_per];
     propagate(&(q.transpose() * &i0), Box::new(|s, y| currents[s] = q * y));
+    window.steady_state(&currents)
+}
 
-    let mut lift = vec![0.0; s_per];
-    let mut drag = vec![0.0; s_per];
-    let mut lateral = vec![0.0; s_per];
-    let mut power = 0.0;
-    let mut pulse = Vec::with_capacity(n * s_per);
-    for (s, i) in currents.iter().enumerate() {
-        let t = s as f64 * dt;
-        for (k, g) in grads(t).iter().enumerate() {
-            lift[s] += i[k] * g[2];
-            drag[s] -= i[k] * g[0];
-            lateral[s] += i[k] * g[1];
-            pulse.push((t - (j_rear + k as i64) as f64 * period, i[k]));
+/// The window of coils `j_rear ..= j_rear + n - 1` kept about the vehicle during one period.
+struct Window<'a> {
+    model: &'a Maglev,
+    speed: f64,
+    gap: f64,
+    x_edge: f64,
+    /// Coil pitch (m), samples per period, the period (s) and the sample interval (s).
+    pitch: f64,
+    s_per: usize,
+    period: f64,
+    dt: f64,
+    /// Index of the rear coil and the number of coils.
+    j_rear: i64,
+    n: usize,
+    /// Coil resistance (Ω).
+    r: f64,
+}
+
+impl<'a> Window<'a> {
+    fn new(model: &'a Maglev, speed: f64, gap: f64, x_edge: f64) -> Window<'a> {
+        let p = model.guideway.pitch;
+        let s_per = model.samples_per_period;
+        let period = p / speed;
+        let reach = (x_edge / p).ceil() as i64 + 1;
+        let j_front = reach;
+        // Behind the vehicle, keep coils until their free current has decayed to the tolerance
+        // (so the resistive power is all accounted for) and beyond the coupling range.
+        let decay = model.guideway.slowest_time_constant() * (1.0 / model.tolerance).ln();
+        let tail =
+            ((decay * speed) / p).ceil() as i64 + model.guideway.neighbour_mutuals.len() as i64;
+        let j_rear = -(reach + tail);
+        Window {
+            model,
+            speed,
+            gap,
+            x_edge,
+            pitch: p,
+            s_per,
+            period,
+            dt: period / s_per as f64,
+            j_rear,
+            n: (j_front - j_rear + 1) as usize,
+            r: model.guideway.resistance,
         }
-        power += r * i.norm_squared() / s_per as f64;
     }
-    pulse.sort_by(|a, b| a.0.total_cmp(&b.0));
-    SteadyState::from_samples(speed, gap, period, lift, drag, lateral, pulse, power)
+
+    /// Flux gradients of every window coil at time `t`.
+    fn grads(&self, t: f64) -> Vec<[f64; 3]> {
+        (0..self.n)
+            .map(|k| {
+                let xi = self.speed * t - (self.j_rear + k as i64) as f64 * self.pitch;
+                if xi.abs() > self.x_edge {
+                    return [0.0; 3];
+                }
+                let jet = self.model.flux_at_offset(
+                    xi,
+                    self.gap,
+                    &[Dof::X, Dof::Y, Dof::Z],
+                    JetOrder::Gradient,
+                );
+                [jet.grad[0], jet.grad[1], jet.grad[2]]
+            })
+            .collect()
+    }
+
+    /// Modal forcing increments over each sample interval: `∫ e^{-R (t_{s+1}-t)/d} (Qᵀu)/d dt`.
+    fn modal_increments(&self, q: &DMatrix<f64>, d: &DVector<f64>) -> Vec<DVector<f64>> {
+        let (n, r, dt) = (self.n, self.r, self.dt);
+        let (gx, gw) = gauss_legendre(QUAD_POINTS);
+        (0..self.s_per)
+            .map(|s| {
+                let mut acc = DVector::zeros(n);
+                for (x, w) in gx.iter().zip(&gw) {
+                    let t = (s as f64 + 0.5 * (1.0 + x)) * dt;
+                    let u =
+                        DVector::from_iterator(n, self.grads(t).iter().map(|g| -self.speed * g[0]));
+                    let f = q.transpose() * u;
+                    for m in 0..n {
+                        let decay = (-r * (s as f64 + 1.0) * dt / d[m] + r * t / d[m]).exp();
+                        acc[m] += 0.5 * dt * w * decay * f[m] / d[m];
+                    }
+                }
+                acc
+            })
+            .collect()
+    }
+
+    /// The periodic currents at the start of the period: the fixed point `i0 = S (Φ i0 + b)` of
+    /// the shifted period map, `b` the currents after one period from zero.
+    fn fixed_point(&self, q: &DMatrix<f64>, d: &DVector<f64>, b: DVector<f64>) -> DVector<f64> {
+        let n = self.n;
+        let period_decay =
+            DVector::from_iterator(n, d.iter().map(|dm| (-self.r * self.period / dm).exp()));
+        let phi = q * DMatrix::from_diagonal(&period_decay) * q.transpose();
+        let shift = DMatrix::from_fn(n, n, |a, c| if c == a + 1 { 1.0 } else { 0.0 });
+        let lhs = DMatrix::identity(n, n) - &shift * &phi;
+        lhs.lu()
+            .solve(&(&shift * b))
+            .unwrap_or_else(|| DVector::from_element(n, f64::NAN))
+    }
+
+    /// Forces, resistive power and the current pulse from the window currents at each sample.
+    fn steady_state(&self, currents: &[DVector<f64>]) -> SteadyState {
+        let s_per = self.s_per;
+        let mut lift = vec![0.0; s_per];
+        let mut drag = vec![0.0; s_per];
+        let mut lateral = vec![0.0; s_per];
+        let mut power = 0.0;
+        let mut pulse = Vec::with_capacity(self.n * s_per);
+        for (s, i) in currents.iter().enumerate() {
+            let t = s as f64 * self.dt;
+            for (k, g) in self.grads(t).iter().enumerate() {
+                lift[s] += i[k] * g[2];
+                drag[s] -= i[k] * g[0];
+                lateral[s] += i[k] * g[1];
+                pulse.push((t - (self.j_rear + k as i64) as f64 * self.period, i[k]));
+            }
+            power += self.r * i.norm_squared() / s_per as f64;
+        }
+        pulse.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (speed, gap, period) = (self.speed, self.gap, self.period);
+        SteadyState::from_samples(speed, gap, period, lift, drag, lateral, pulse, power)
+    }
 }
