@@ -63,7 +63,7 @@ pub(super) const REFERENCES: &[Reference] = &[
         speed_m_s: NONE,
         stated: "87.7 ms",
         detail: "(88 ms)",
-        source: "Section 4.2 (coil data; also quoted as 88 ms)",
+        source: "Figure 11 caption (0.0877 s); Section 4.2 text: 88 ms",
         ours: "R and the GMD self inductance of one coil, as the coil command prints them",
     },
     Reference {
@@ -96,7 +96,7 @@ pub(super) const REFERENCES: &[Reference] = &[
         speed_m_s: 80.0,
         stated: "about 30",
         detail: "",
-        source: "Section 4.2, Figure 6",
+        source: "Section 4.2 (maximum lift-to-drag ratio of about 30), Figure 6; the report names no speed: 80 m/s is the top of our Figure 6 range",
         ours: "the largest lift/drag of the Figure 6 force curve, and lift/drag at this speed",
     },
     Reference {
