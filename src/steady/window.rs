@@ -16,10 +16,11 @@ use crate::geometry::Dof;
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
 use crate::quadrature::gauss_legendre;
-use nalgebra::{DMatrix, DVector};
+use faer::linalg::solvers::Solve;
+use faer::{Col, Mat, Side};
 
 /// Callback receiving the modal state at the start of each sample interval.
-type Recorder<'a> = Box<dyn FnMut(usize, &DVector<f64>) + 'a>;
+type Recorder<'a> = Box<dyn FnMut(usize, &Col<f64>) + 'a>;
 
 /// Gauss-Legendre points per sample interval for the forcing integrals.
 const QUAD_POINTS: usize = 8;
@@ -42,27 +43,32 @@ pub fn steady_window(model: &Maglev, speed: f64, gap: f64) -> SteadyState {
 /// [`steady_window`] of a single-row model with the influence half-length `x_edge` (m).
 fn steady_window_edge(model: &Maglev, speed: f64, gap: f64, x_edge: f64) -> SteadyState {
     let window = Window::new(model, speed, gap, x_edge);
-    let eig = model.guideway.window_matrix(window.n).symmetric_eigen();
-    let (q, d) = (&eig.eigenvectors, &eig.eigenvalues);
-    let increments = window.modal_increments(q, d);
-    let step_decay = DVector::from_iterator(
-        window.n,
-        d.iter().map(|dm| (-window.r * window.dt / dm).exp()),
-    );
-    let propagate = |y0: &DVector<f64>, mut record: Recorder<'_>| {
+    let n = window.n;
+    let Some((q, d)) = window.modes() else {
+        return window.steady_state(&vec![Col::full(n, f64::NAN); window.s_per]);
+    };
+    let increments = window.modal_increments(&q, &d);
+    let step_decay: Vec<f64> = d
+        .iter()
+        .map(|dm| (-window.r * window.dt / dm).exp())
+        .collect();
+    let propagate = |y0: &Col<f64>, mut record: Recorder<'_>| {
         let mut y = y0.clone();
         for (s, inc) in increments.iter().enumerate() {
             record(s, &y);
-            y = y.component_mul(&step_decay) + inc;
+            y = Col::from_fn(n, |m| y[m] * step_decay[m] + inc[m]);
         }
         y
     };
 
     // Particular solution from zero, then the fixed point of the shifted period map.
-    let beta = propagate(&DVector::zeros(window.n), Box::new(|_, _| {}));
-    let i0 = window.fixed_point(q, d, q * beta);
-    let mut currents = vec![DVector::zeros(window.n); window.s_per];
-    propagate(&(q.transpose() * &i0), Box::new(|s, y| currents[s] = q * y));
+    let beta = propagate(&Col::zeros(n), Box::new(|_, _| {}));
+    let i0 = window.fixed_point(&q, &d, &q * beta);
+    let mut currents = vec![Col::zeros(n); window.s_per];
+    propagate(
+        &(q.transpose() * &i0),
+        Box::new(|s, y| currents[s] = &q * y),
+    );
     window.steady_state(&currents)
 }
 
@@ -131,17 +137,26 @@ impl<'a> Window<'a> {
             .collect()
     }
 
+    /// `L_w = Q diag(d) Qᵀ` of the window's coils (`None` if the eigensolver fails).
+    fn modes(&self) -> Option<(Mat<f64>, Vec<f64>)> {
+        let g = &self.model.guideway;
+        let l = Mat::from_fn(self.n, self.n, |j, k| g.coupling(j as i64, k as i64));
+        let eig = l.self_adjoint_eigen(Side::Lower).ok()?;
+        let d = eig.S().column_vector().iter().copied().collect();
+        Some((eig.U().to_owned(), d))
+    }
+
     /// Modal forcing increments over each sample interval: `∫ e^{-R (t_{s+1}-t)/d} (Qᵀu)/d dt`.
-    fn modal_increments(&self, q: &DMatrix<f64>, d: &DVector<f64>) -> Vec<DVector<f64>> {
+    fn modal_increments(&self, q: &Mat<f64>, d: &[f64]) -> Vec<Col<f64>> {
         let (n, r, dt) = (self.n, self.r, self.dt);
         let (gx, gw) = gauss_legendre(QUAD_POINTS);
         (0..self.s_per)
             .map(|s| {
-                let mut acc = DVector::zeros(n);
+                let mut acc = Col::zeros(n);
                 for (x, w) in gx.iter().zip(&gw) {
                     let t = (s as f64 + 0.5 * (1.0 + x)) * dt;
-                    let u =
-                        DVector::from_iterator(n, self.grads(t).iter().map(|g| -self.speed * g[0]));
+                    let grads = self.grads(t);
+                    let u = Col::from_fn(n, |k| -self.speed * grads[k][0]);
                     let f = q.transpose() * u;
                     for m in 0..n {
                         let decay = (-r * (s as f64 + 1.0) * dt / d[m] + r * t / d[m]).exp();
@@ -154,21 +169,24 @@ impl<'a> Window<'a> {
     }
 
     /// The periodic currents at the start of the period: the fixed point `i0 = S (Φ i0 + b)` of
-    /// the shifted period map, `b` the currents after one period from zero.
-    fn fixed_point(&self, q: &DMatrix<f64>, d: &DVector<f64>, b: DVector<f64>) -> DVector<f64> {
+    /// the shifted period map, `b` the currents after one period from zero; the shift `S` moves
+    /// every coil one place back (`(S x)_a = x_{a+1}`, a zero current enters in front).
+    fn fixed_point(&self, q: &Mat<f64>, d: &[f64], b: Col<f64>) -> Col<f64> {
         let n = self.n;
-        let period_decay =
-            DVector::from_iterator(n, d.iter().map(|dm| (-self.r * self.period / dm).exp()));
-        let phi = q * DMatrix::from_diagonal(&period_decay) * q.transpose();
-        let shift = DMatrix::from_fn(n, n, |a, c| if c == a + 1 { 1.0 } else { 0.0 });
-        let lhs = DMatrix::identity(n, n) - &shift * &phi;
-        lhs.lu()
-            .solve(&(&shift * b))
-            .unwrap_or_else(|| DVector::from_element(n, f64::NAN))
+        let period_decay: Vec<f64> = d
+            .iter()
+            .map(|dm| (-self.r * self.period / dm).exp())
+            .collect();
+        let scaled = Mat::from_fn(n, n, |i, m| q[(i, m)] * period_decay[m]);
+        let phi = &scaled * q.transpose();
+        let shifted = |a: usize, c: usize| if a + 1 < n { phi[(a + 1, c)] } else { 0.0 };
+        let lhs = Mat::from_fn(n, n, |a, c| f64::from(u8::from(a == c)) - shifted(a, c));
+        let rhs = Col::from_fn(n, |a| if a + 1 < n { b[a + 1] } else { 0.0 });
+        lhs.partial_piv_lu().solve(&rhs)
     }
 
     /// Forces, resistive power and the current pulse from the window currents at each sample.
-    fn steady_state(&self, currents: &[DVector<f64>]) -> SteadyState {
+    fn steady_state(&self, currents: &[Col<f64>]) -> SteadyState {
         let s_per = self.s_per;
         let mut lift = vec![0.0; s_per];
         let mut drag = vec![0.0; s_per];
@@ -183,7 +201,7 @@ impl<'a> Window<'a> {
                 lateral[s] += i[k] * g[1];
                 pulse.push((t - (self.j_rear + k as i64) as f64 * self.period, i[k]));
             }
-            power += self.r * i.norm_squared() / s_per as f64;
+            power += self.r * i.squared_norm_l2() / s_per as f64;
         }
         pulse.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (speed, gap, period) = (self.speed, self.gap, self.period);
