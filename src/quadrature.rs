@@ -26,8 +26,10 @@ pub fn lagrange_interpolate(xs: &[f64], ys: &[f64], t: f64) -> f64 {
         .sum()
 }
 
-/// Gauss-Legendre nodes and weights on [-1, 1] for `n` points (Newton on the Legendre
-/// recurrence, converged to round-off).
+/// Gauss-Legendre nodes and weights on [-1, 1] for `n` points: the roots of the Legendre
+/// polynomial `P_n` by Newton's method on its three-term recurrence from the Tricomi guess
+/// `cos(π (i + 3/4) / (n + 1/2))`, converged to round-off (the middle node of an odd rule set
+/// to its exact 0), weights `2 / ((1 - x²) P_n'(x)²)`.
 pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut x = vec![0.0; n];
     let mut w = vec![0.0; n];
@@ -50,6 +52,9 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
         x[n - 1 - i] = z;
         w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
         w[n - 1 - i] = w[i];
+    }
+    if n % 2 == 1 {
+        x[n / 2] = 0.0;
     }
     (x, w)
 }

@@ -1,10 +1,9 @@
 //! Gauss-Legendre rules on `[-1, 1]`.
 //!
-//! The `n` nodes are the roots of the Legendre polynomial $P_n$, found by Newton's method from
-//! the Tricomi initial guess $x_i \approx \cos(\pi (i - 1/4)/(n + 1/2))$, with weights
-//! $w_i = 2 / ((1 - x_i^2) P_n'(x_i)^2)$. The rule integrates polynomials of degree
-//! $2n - 1$ exactly; for a function analytic inside the Bernstein ellipse with parameter
-//! $\rho$ the error decays like $\rho^{-2n}$.
+//! The nodes and weights are those of [`crate::quadrature::gauss_legendre`] (one definition); this
+//! module keeps them as a rule value and caches the kernel's rule. The rule integrates
+//! polynomials of degree $2n - 1$ exactly; for a function analytic inside the Bernstein ellipse
+//! with parameter $\rho$ the error decays like $\rho^{-2n}$.
 
 use std::sync::OnceLock;
 
@@ -18,35 +17,10 @@ pub(crate) struct GaussLegendre {
 }
 
 impl GaussLegendre {
-    /// The `n`-point rule (`n >= 1`).
+    /// The `n`-point rule (`n >= 1`), from [`crate::quadrature::gauss_legendre`].
     pub fn new(n: usize) -> GaussLegendre {
         assert!(n >= 1, "Gauss-Legendre rule needs at least one node");
-        let mut nodes = vec![0.0; n];
-        let mut weights = vec![0.0; n];
-        let nf = n as f64;
-        for i in 0..n.div_ceil(2) {
-            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (nf + 0.5)).cos();
-            let mut dp = 1.0;
-            for _ in 0..100 {
-                let (p, d) = legendre_and_derivative(n, x);
-                dp = d;
-                let dx = p / d;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            let (_, d) = legendre_and_derivative(n, x);
-            dp = if d.is_finite() { d } else { dp };
-            let w = 2.0 / ((1.0 - x * x) * dp * dp);
-            nodes[i] = -x;
-            nodes[n - 1 - i] = x;
-            weights[i] = w;
-            weights[n - 1 - i] = w;
-        }
-        if n % 2 == 1 {
-            nodes[n / 2] = 0.0;
-        }
+        let (nodes, weights) = crate::quadrature::gauss_legendre(n);
         GaussLegendre { nodes, weights }
     }
 
@@ -62,22 +36,6 @@ impl GaussLegendre {
             .sum();
         half * sum
     }
-}
-
-/// $P_n(x)$ and $P_n'(x)$ by the three-term recurrence.
-fn legendre_and_derivative(n: usize, x: f64) -> (f64, f64) {
-    let (mut p0, mut p1) = (1.0, x);
-    for k in 2..=n {
-        let kf = k as f64;
-        let p2 = ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf;
-        p0 = p1;
-        p1 = p2;
-    }
-    if n == 0 {
-        return (1.0, 0.0);
-    }
-    let d = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-    (p1, d)
 }
 
 /// Order of the rule used on every panel of the general segment kernel.
