@@ -71,13 +71,8 @@ pub fn harmonic_coefficients(samples: &[f64], k: usize) -> Vec<(f64, f64)> {
     let scale = 2.0 / n / mean.abs().max(f64::MIN_POSITIVE);
     (1..=k)
         .map(|h| {
-            let (mut re, mut im) = (0.0, 0.0);
-            for (j, &s) in samples.iter().enumerate() {
-                let phase = -2.0 * std::f64::consts::PI * (h * j) as f64 / n;
-                re += s * phase.cos();
-                im += s * phase.sin();
-            }
-            (re * scale, im * scale)
+            let c = crate::steady::dft_bin(samples, h);
+            (c.re * scale, c.im * scale)
         })
         .collect()
 }

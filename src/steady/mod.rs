@@ -39,6 +39,20 @@ pub struct Ripple {
     pub harmonics: Vec<f64>,
 }
 
+/// Bin `h` of the discrete Fourier transform of `samples` (equal spacing over one period),
+/// `Σ_k s_k e^{-2πi h k / n}`: `n/2` times the complex amplitude of harmonic `h`. The one
+/// partial DFT of the force ripple, for [`Ripple`] and the optimiser's objective.
+pub fn dft_bin(samples: &[f64], h: usize) -> Complex64 {
+    let n = samples.len() as f64;
+    samples
+        .iter()
+        .enumerate()
+        .map(|(k, &s)| {
+            s * Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * (h * k) as f64 / n)
+        })
+        .sum()
+}
+
 impl Ripple {
     /// Analyse `samples` taken at equal spacing over exactly one period; keep `n_harmonics`.
     pub fn of(samples: &[f64], n_harmonics: usize) -> Ripple {
@@ -49,19 +63,7 @@ impl Ripple {
             .fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
         let scale = mean.abs().max(f64::MIN_POSITIVE);
         let harmonics = (1..=n_harmonics.min(n / 2 - 1))
-            .map(|h| {
-                let c: Complex64 = samples
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &s)| {
-                        s * Complex64::from_polar(
-                            1.0,
-                            -2.0 * std::f64::consts::PI * (h * k) as f64 / n as f64,
-                        )
-                    })
-                    .sum();
-                2.0 * c.norm() / n as f64 / scale
-            })
+            .map(|h| 2.0 * dft_bin(samples, h).norm() / n as f64 / scale)
             .collect();
         Ripple {
             mean,
