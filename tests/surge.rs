@@ -203,7 +203,7 @@ fn time_domain_matches_floquet_with_constant_thrust() {
 
 /// A thrust limit below the drag at the operating point is bad input: exit 2 naming
 /// `propulsion.thrust_limit_n`, nothing written; above it the run goes through and the JSON
-/// names the propulsion model.
+/// and every CSV row name the propulsion model.
 #[test]
 fn a_thrust_limit_below_the_drag_is_refused() {
     let dir = tempfile::tempdir().unwrap();
@@ -231,7 +231,8 @@ fn a_thrust_limit_below_the_drag_is_refused() {
     assert_eq!(low.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("propulsion.thrust_limit_n") && stderr.contains("10 m/s"));
     assert!(!out_low.exists());
-    let ok = run(&write(5.0e4), &dir.path().join("high"));
+    let out_high = dir.path().join("high");
+    let ok = run(&write(5.0e4), &out_high);
     assert!(
         ok.status.success(),
         "{}",
@@ -239,6 +240,15 @@ fn a_thrust_limit_below_the_drag_is_refused() {
     );
     let json: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
     assert_eq!(json["propulsion"], "speed_control");
+    // The CSV names it on every row too (its last column).
+    let csv = std::fs::read_to_string(out_high.join("stability.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines.next().unwrap().ends_with(",propulsion"));
+    let rows: Vec<&str> = lines.collect();
+    assert!(
+        !rows.is_empty() && rows.iter().all(|r| r.ends_with(",speed_control")),
+        "{csv}"
+    );
 }
 
 /// A map over a propulsion field (`--vary propulsion.bandwidth_hz`) runs like any other: one

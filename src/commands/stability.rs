@@ -166,7 +166,7 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
     let batch = OutputBatch::begin();
     let flagged: Vec<f64> = differences.iter().flatten().map(|d| d.speed_m_s).collect();
-    table(&points, &flagged).write(&dir.join("stability.csv"))?;
+    table(&points, &flagged, model.vehicle.thrust_law.name()).write(&dir.join("stability.csv"))?;
     let summary = Summary {
         case: &case.name,
         propulsion: model.vehicle.thrust_law.name(),
@@ -293,8 +293,9 @@ fn time_domain_point(model: &Maglev, v: f64, range: (f64, f64)) -> TimeDomainPoi
 }
 
 /// The CSV table: one row per mode (or per point without modes); `flagged` lists the speeds
-/// where the routes differ (`routes_differ` = yes).
-fn table(points: &[StabilityPoint], flagged: &[f64]) -> CsvTable {
+/// where the routes differ (`routes_differ` = yes); `propulsion` names the case's
+/// longitudinal model (`held`, `constant_thrust`, `speed_control`) on every row.
+fn table(points: &[StabilityPoint], flagged: &[f64], propulsion: &str) -> CsvTable {
     let mut t = CsvTable::new([
         "speed_m_s",
         "gap_m",
@@ -309,6 +310,7 @@ fn table(points: &[StabilityPoint], flagged: &[f64]) -> CsvTable {
         "outcome",
         "routes_differ",
         "note",
+        "propulsion",
     ]);
     for p in points {
         let method = CsvValue::from(format!("{:?}", p.method).to_lowercase());
@@ -334,6 +336,7 @@ fn table(points: &[StabilityPoint], flagged: &[f64]) -> CsvTable {
                         m.tag().into(),
                         differ.clone(),
                         m.ambiguity.clone().map_or(CsvValue::Empty, CsvValue::from),
+                        propulsion.into(),
                     ]);
                 }
             }
@@ -363,6 +366,7 @@ fn table(points: &[StabilityPoint], flagged: &[f64]) -> CsvTable {
                     tag.into(),
                     differ.clone(),
                     note.into(),
+                    propulsion.into(),
                 ]);
             }
         }
