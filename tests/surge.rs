@@ -334,3 +334,85 @@ fn the_speed_ripple_of_the_time_domain_is_the_drag_ripple_over_m_omega() {
         );
     }
 }
+
+/// `map --mode z` on a constant-thrust case: without it every point's least-damped mode is the
+/// surge (its static instability, ζ = -1); with it the heave's ζ, that of the stability route
+/// at the same point (to 1e-12: the same computation), and the choice is kept in the grid spec
+/// (`--resume` of the folder with another `--mode` is refused as another grid). A coordinate
+/// the case does not have exits 2 naming it, nothing written.
+#[test]
+fn a_map_of_the_heave_under_constant_thrust() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("thrust.toml");
+    let mut text = maglev_damping::case::DEFAULT_CASE_TOML.to_string();
+    text.push_str("\n[propulsion]\nmodel = \"constant_thrust\"\n");
+    std::fs::write(&case, text).unwrap();
+    let map = |out: &std::path::Path, extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .args([
+                "map",
+                "--speeds",
+                "10,25",
+                "--vary",
+                "magnets.pole_pitch_m=1.8:1.8:1",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(out)
+            .arg(&case)
+            .output()
+            .unwrap()
+    };
+    let rows_of = |out: &std::path::Path| -> Vec<Vec<String>> {
+        let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
+        csv.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let all = dir.path().join("all");
+    let run = map(&all, &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for r in rows_of(&all) {
+        assert_eq!(
+            (r[5].as_str(), r[6].parse::<f64>().unwrap()),
+            ("x", -1.0),
+            "{r:?}"
+        );
+    }
+    let heave = dir.path().join("heave");
+    let run = map(&heave, &["--mode", "z"]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let model = Maglev::from_case(&case_with("constant_thrust", None));
+    for r in rows_of(&heave) {
+        assert_eq!(r[5], "z", "{r:?}");
+        let v: f64 = r[1].parse().unwrap();
+        let zeta: f64 = r[6].parse().unwrap();
+        let p = stability_point(&model, v, GAPS, Method::Floquet);
+        assert!((mode(&p, "z").zeta - zeta).abs() < 1e-12, "{r:?}");
+    }
+    let again = map(&heave, &["--mode", "pitch", "--resume"]);
+    assert_eq!(
+        again.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let bad_out = dir.path().join("bad");
+    let bad = map(&bad_out, &["--mode", "body.z"]);
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--mode body.z") && stderr.contains("x, z"),
+        "{stderr}"
+    );
+    assert!(!bad_out.exists());
+}

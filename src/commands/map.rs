@@ -38,6 +38,12 @@ pub struct MapArgs {
     /// Eigenvalue route; `both`: Floquet, every point checked against Hill (routes_differ).
     #[arg(long, value_enum, default_value_t = MethodArg::Floquet)]
     method: MethodArg,
+    /// Take the least-damped ζ over the modes of this free coordinate only (`z`, `pitch`,
+    /// `body.z`, ...; repeat for several); default: every mode. With a free surge under
+    /// constant thrust the least damped is the surge's static instability: `--mode z` maps
+    /// the heave.
+    #[arg(long = "mode", value_name = "COORDINATE")]
+    modes: Vec<String>,
     /// Value of the first varied field for the ζ-against-speed cut (nearest grid value);
     /// default: the case's own value if in range, else the middle value.
     #[arg(long, allow_negative_numbers = true)]
@@ -132,7 +138,9 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
         .as_deref()
         .map_or(Ok(Shard::WHOLE), Shard::parse)
         .map_err(sweep_error)?;
-    let spec = GridSpec::new(case.clone(), method, speeds, vary).map_err(sweep_error)?;
+    let spec = GridSpec::new(case.clone(), method, speeds, vary)
+        .and_then(|g| g.with_modes(a.modes.clone()))
+        .map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
     check_work(&spec, &cases)?;
     let cut = resolve_cut(&spec, a.cut)?;

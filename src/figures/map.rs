@@ -165,6 +165,15 @@ fn map_rows<'a>(spec: &GridSpec, rows: &'a [PointRow], others: &[usize]) -> Vec<
         .collect()
 }
 
+/// `mode`, or `mode of z`, `mode of z, pitch` when the map's ζ is over some coordinates only.
+fn modes_label(spec: &GridSpec) -> String {
+    if spec.modes.is_empty() {
+        "mode".into()
+    } else {
+        format!("mode of {}", spec.modes.join(", "))
+    }
+}
+
 /// The ζ heat map over speed × first field, other axes at `others`, with the flagged and
 /// parametric-resonance points marked ([`mark_series`]).
 pub fn zeta_map(
@@ -179,7 +188,8 @@ pub fn zeta_map(
     overlays.extend(mark_series(&map_rows(spec, rows, others), |r| r.values[0]));
     Heatmap {
         title: format!(
-            "Damping factor of the least-damped mode, {} ({}){sep}{rest}",
+            "Damping factor of the least-damped {}, {} ({}){sep}{rest}",
+            modes_label(spec),
             spec.case.name,
             spec.method.label()
         ),
@@ -305,7 +315,7 @@ pub fn zeta_cut(
         let zeta = &zeta_grid(spec, rows, &others)[cut];
         let label = others_label(spec, &others);
         let name = if label.is_empty() {
-            "least-damped mode".to_string()
+            format!("least-damped {}", modes_label(spec))
         } else {
             label
         };

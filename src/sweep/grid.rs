@@ -95,6 +95,11 @@ pub struct GridSpec {
     pub speeds_m_s: Vec<f64>,
     /// Varied fields; the first is the heat map's y axis, the last runs fastest in the index.
     pub vary: Vec<Axis>,
+    /// The coordinates (`z`, `pitch`, `body.z`, ...) whose modes the map's least-damped ζ is
+    /// taken over; empty: every mode. With a free surge under constant thrust the least damped
+    /// is the surge's static instability, so a heave map names `z` here (`map --mode z`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub modes: Vec<String>,
     /// The case every point starts from.
     pub case: Case,
 }
@@ -277,8 +282,32 @@ impl GridSpec {
             method,
             speeds_m_s,
             vary,
+            modes: Vec::new(),
             case,
         })
+    }
+
+    /// The grid with its least-damped ζ taken over the modes of `modes` only (see
+    /// [`GridSpec::modes`]); each must be a free coordinate of the case, named once.
+    pub fn with_modes(mut self, modes: Vec<String>) -> Result<GridSpec, SweepError> {
+        let vehicle = crate::vehicle::Vehicle::from_case(&self.case);
+        let body = vehicle.body.as_ref().map_or(&[][..], |b| &b.free[..]);
+        let names: Vec<String> = (0..vehicle.free_dofs.len() + body.len())
+            .map(|a| crate::effects::coordinate_name(&vehicle.free_dofs, body, a))
+            .collect();
+        for (k, m) in modes.iter().enumerate() {
+            if !names.contains(m) {
+                return Err(SweepError::BadGrid(format!(
+                    "--mode {m}: not a free coordinate of the case (its coordinates: {})",
+                    names.join(", ")
+                )));
+            }
+            if modes[..k].contains(m) {
+                return Err(SweepError::BadGrid(format!("--mode {m} is given twice")));
+            }
+        }
+        self.modes = modes;
+        Ok(self)
     }
 
     /// Number of field combinations (product of the axis lengths).

@@ -18,6 +18,7 @@ use crate::report::CsvValue;
 use crate::stability::curve::{
     route_differences, stability_point, Method, Outcome, StabilityPoint,
 };
+use crate::stability::modes::Mode;
 use serde::Serialize;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -173,10 +174,10 @@ pub fn evaluate(spec: &GridSpec, index: usize, model: &Maglev, case: &Case) -> P
     };
     match point(spec.method.primary()) {
         Ok(p) => {
-            let mut row = PointRow::from_point(index, values, &p);
+            let mut row = PointRow::from_point(index, values, &p, &spec.modes);
             if let Some(check) = spec.method.check() {
                 match point(check) {
-                    Ok(h) => row.compare(&p, &h),
+                    Ok(h) => row.compare(&p, &h, &spec.modes),
                     Err(text) => {
                         row.routes_differ = Some(true);
                         row.push_note(&format!("routes differ: the Hill route {text}"));
@@ -186,6 +187,20 @@ pub fn evaluate(spec: &GridSpec, index: usize, model: &Maglev, case: &Case) -> P
             row.finite_or_failed()
         }
         Err(text) => PointRow::empty(index, speed, values, OutcomeTag::Failed, &text),
+    }
+}
+
+/// The least-damped mode of `p` among the coordinates `modes` (all of them when empty).
+fn least_damped<'a>(p: &'a StabilityPoint, modes: &[String]) -> Option<&'a Mode> {
+    if modes.is_empty() {
+        return p.least_damped();
+    }
+    match &p.outcome {
+        Outcome::Modes { modes: all } => all
+            .iter()
+            .filter(|m| modes.contains(&m.dof))
+            .min_by(|a, b| a.zeta.total_cmp(&b.zeta)),
+        _ => None,
     }
 }
 
@@ -228,8 +243,10 @@ impl PointRow {
     /// Adds the check of Floquet point `floquet` (this row's) against Hill point `hill` of the
     /// same speed: Hill's ζ, the difference, the flag and its reason ([`route_differences`],
     /// the rule of `stability --method both`), and the Hill mode's ambiguity.
-    pub fn compare(&mut self, floquet: &StabilityPoint, hill: &StabilityPoint) {
-        let h = hill.least_damped();
+    /// The least-damped mode is taken over `modes` (every mode when empty); the route flag
+    /// covers every mode.
+    pub fn compare(&mut self, floquet: &StabilityPoint, hill: &StabilityPoint, modes: &[String]) {
+        let h = least_damped(hill, modes);
         self.zeta_hill = h.map(|m| m.zeta);
         self.route_difference = self.zeta.zip(self.zeta_hill).map(|(a, b)| (a - b).abs());
         let differences =
@@ -243,8 +260,14 @@ impl PointRow {
         }
     }
 
-    /// The row of a computed stability point.
-    pub fn from_point(index: usize, values: Vec<f64>, p: &StabilityPoint) -> PointRow {
+    /// The row of a computed stability point: its least-damped mode over `modes` (every mode
+    /// when empty, [`crate::sweep::GridSpec::modes`]).
+    pub fn from_point(
+        index: usize,
+        values: Vec<f64>,
+        p: &StabilityPoint,
+        modes: &[String],
+    ) -> PointRow {
         let tag_of = |tag: &str| {
             OutcomeTag::parse(tag)
                 .filter(|t| t.has_modes())
@@ -252,8 +275,7 @@ impl PointRow {
         };
         let (tag, message) = match &p.outcome {
             Outcome::Modes { .. } => (
-                p.least_damped()
-                    .map_or(OutcomeTag::Modes, |m| tag_of(m.tag())),
+                least_damped(p, modes).map_or(OutcomeTag::Modes, |m| tag_of(m.tag())),
                 "",
             ),
             Outcome::NoEquilibrium { reason } => (OutcomeTag::NoEquilibrium, reason.as_str()),
@@ -262,7 +284,7 @@ impl PointRow {
         let mut row = PointRow::empty(index, p.speed_m_s, values, tag, message);
         row.gap_m = p.gap_m;
         row.quasi_static_hz = p.quasi_static_hz;
-        if let Some(m) = p.least_damped() {
+        if let Some(m) = least_damped(p, modes) {
             row.mode = Some(m.dof.clone());
             row.zeta = Some(m.zeta);
             row.frequency_hz = Some(m.frequency_hz);
