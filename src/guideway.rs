@@ -6,7 +6,9 @@
 //! - self inductance `L0` of the thick loop with the conductor replaced by its geometric mean
 //!   distance (square section: 0.44705 × side), see [`crate::inductance::rect_self_inductance`];
 //! - mutual inductances `L_m` between coil 0 and coil m (filament loops, m = 1, 2, ...), kept
-//!   while `|L_m| >= tol · L0`; the window inductance matrix is the symmetric Toeplitz matrix
+//!   while `|L_m| >= tol · L0`; with `guideway.close_conductors` averaged over both square
+//!   conductor sections instead ([`crate::network::close`], bars model: the nearest
+//!   neighbours of the report's coils are 1.06 cm apart for 8.9 cm conductors); the window inductance matrix is the symmetric Toeplitz matrix
 //!   `L_jk = L_{|j-k|}`.
 //!
 //! With coupling, a coil row excited by the travelling pattern `e^{iωt}` with coil `j` lagging by
@@ -15,6 +17,8 @@
 use crate::case::GuidewaySpec;
 use crate::geometry::RectLoop;
 use crate::inductance::{gmd_square, mutual_loops, rect_self_inductance};
+use crate::network::close::{section_averaged_mutual, CloseConductors};
+use crate::network::loops::PlaneLoop;
 use nalgebra::{DMatrix, Point3};
 
 /// Safety cap on the number of neighbour mutual inductances computed.
@@ -62,8 +66,17 @@ impl Guideway {
         let mut neighbour_mutuals = Vec::new();
         if spec.coupling {
             let base = coil.segments();
+            let side = spec.conductor_area_m2.sqrt();
+            let plane = PlaneLoop::from_rect(&coil);
             for m in 1..=MAX_NEIGHBOURS {
-                let lm = mutual_loops(&base, &coil.shifted_x(m as f64 * pitch).segments());
+                let neighbour = coil.shifted_x(m as f64 * pitch);
+                let lm = if spec.close_conductors {
+                    let other = PlaneLoop::from_rect(&neighbour);
+                    let opts = CloseConductors::default();
+                    section_averaged_mutual(&plane, side, &other, side, &opts)
+                } else {
+                    mutual_loops(&base, &neighbour.segments())
+                };
                 if lm.abs() < tol * self_inductance {
                     break;
                 }

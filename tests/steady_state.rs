@@ -174,3 +174,48 @@ fn equilibrium_gap_balances_the_weight() {
     let one = Maglev::from_case(&Case::from_toml_str(ONE_SCM_CASE_TOML, "o").unwrap());
     assert!(equilibrium_gap(&one, 25.0, lo, hi).gap().is_some());
 }
+
+/// `guideway.close_conductors`: the neighbour mutuals averaged over the 8.94 cm square
+/// sections (bars model of `network::close`). The nearest neighbour (1.06 cm of clear gap) is
+/// -61.763 nH against -60.254 nH between the centre lines (the module's value, measured there
+/// against a 1e-13 rule; 1e-6 relative here covers its 1e-10 quadrature target with room); far
+/// apart the average tends to the filament as `1 + 2 (a/D)²` (sixth neighbour, D = 3.6 m:
+/// 1.23e-3; within 10 % of it, the next term being `O((a/D)⁴)` and the loop's finite size).
+/// Its effect on ζ (Floquet = Hill to 1e-6 with it, as without): +2.7e-4 at 10 m/s, +7.8e-5
+/// at 18 m/s, +2.6e-5 at 25 m/s, the critical speed 13.96 -> 14.00 m/s (README); bounded
+/// here by 1e-3, a tenth of the ζ scale, so a change of model that moved it more would fail.
+#[test]
+fn close_conductor_mutuals_average_the_sections() {
+    use maglev_damping::stability::curve::{stability_point, Method};
+    let filament = Case::default_case();
+    let mut close = filament.clone();
+    close.guideway.close_conductors = true;
+    let (mf, mc) = (Maglev::from_case(&filament), Maglev::from_case(&close));
+    let (lf, lc) = (
+        &mf.guideway.neighbour_mutuals,
+        &mc.guideway.neighbour_mutuals,
+    );
+    assert!(rel(lf[0], -60.254e-9) < 1e-4, "{}", lf[0]);
+    assert!(rel(lc[0], -61.763e-9) < 1e-4, "{}", lc[0]);
+    let a = filament.guideway.conductor_area_m2.sqrt();
+    let d = 6.0 * mf.guideway.pitch;
+    let expected = 2.0 * (a / d).powi(2);
+    let ratio = lc[5] / lf[5] - 1.0;
+    assert!(
+        (ratio - expected).abs() < 0.1 * expected,
+        "{ratio:e} vs {expected:e}"
+    );
+    assert_eq!(mc.guideway.self_inductance, mf.guideway.self_inductance);
+    let range = (filament.operating.gap_min_m, filament.operating.gap_max_m);
+    let zeta = |m: &Maglev, v: f64, method: Method| {
+        stability_point(m, v, range, method)
+            .least_damped()
+            .expect("modes")
+            .zeta
+    };
+    for v in [10.0, 18.0, 25.0] {
+        let (zf, zc) = (zeta(&mf, v, Method::Floquet), zeta(&mc, v, Method::Floquet));
+        assert!((zc - zeta(&mc, v, Method::Hill)).abs() < 1e-6, "{v}");
+        assert!((zc - zf).abs() < 1e-3 && zc != zf, "{v}: {zf} -> {zc}");
+    }
+}

@@ -378,6 +378,17 @@ pub const FIELDS: &[Field] = &[
         get: |c| Val::Bool(c.guideway.coupling),
     },
     Field {
+        path: "guideway.close_conductors",
+        kind: Kind::Bool,
+        unit: "-",
+        default: Default::Value("false"),
+        range: None,
+        rule: None,
+        meaning: "Neighbour mutual inductances L_m averaged over the square conductor sections (bars, module network::close) instead of taken between the centre-line filaments: the nearest neighbours of the report's coils are 1.06 cm apart for 8.9 cm conductors (L_1 -60.25 nH at the centre lines, -61.76 nH averaged). The coil-magnet fluxes stay filament ones.",
+        source: "issue 18 (close conductors); default false keeps the report model's filament mutuals",
+        get: |c| Val::Bool(c.guideway.close_conductors),
+    },
+    Field {
         path: "guideway.rows_y_m",
         kind: Kind::Floats {
             min_len: 1,

@@ -87,6 +87,9 @@ pub struct GuidewaySpec {
     /// Include the mutual inductances between guideway coils (default true).
     #[serde(default = "default_true")]
     pub coupling: bool,
+    /// Neighbour mutuals averaged over the conductor sections (default false: filaments).
+    #[serde(default)]
+    pub close_conductors: bool,
     /// Lateral positions `y` of the coil rows (m), default `[0.0]`: one row on the track centre
     /// line. Rows are identical, aligned along x, and not coupled to each other magnetically
     /// (each row's coils couple only to their own row's neighbours).
