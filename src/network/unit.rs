@@ -248,84 +248,20 @@ impl UnitSpec {
 
 impl Unit {
     /// Build the unit's matrices (module docs); errors name the branch, loop or node at fault.
+    /// Stages: the graph, the winding `W` ([`winding_matrix`]), the basis `C`
+    /// ([`cycle_basis`]), the loop blocks `M⁽ᵐ⁾` ([`loop_matrices`]), then the branch and
+    /// mesh matrices ([`branch_matrices`]).
     pub fn new(spec: UnitSpec, opts: &UnitOptions) -> Result<Unit, UnitError> {
-        let n_loops = spec.loops.len();
         let topology = Topology::new(
             spec.nodes,
             spec.branches.iter().map(|b| (b.from, b.to)).collect(),
         )?;
-        let mut winding = DMatrix::zeros(n_loops, spec.branches.len());
-        let mut owner: Vec<Option<usize>> = vec![None; n_loops];
-        for (b, branch) in spec.branches.iter().enumerate() {
-            for &(k, sign) in &branch.loops {
-                if k >= n_loops {
-                    return Err(UnitError::MissingLoop {
-                        branch: b,
-                        loop_index: k,
-                        loops: n_loops,
-                    });
-                }
-                if sign != 1.0 && sign != -1.0 {
-                    return Err(UnitError::BadSign {
-                        branch: b,
-                        loop_index: k,
-                        sign,
-                    });
-                }
-                if let Some(first) = owner[k] {
-                    return Err(UnitError::LoopReused {
-                        loop_index: k,
-                        first,
-                        second: b,
-                    });
-                }
-                owner[k] = Some(b);
-                winding[(k, b)] = sign;
-            }
-        }
-        let basis = match &spec.meshes {
-            Some(c) => {
-                topology.check_basis(c)?;
-                c.clone()
-            }
-            None => topology.fundamental_basis()?,
-        };
+        let winding = winding_matrix(&spec)?;
+        let basis = cycle_basis(&spec, &topology)?;
         let loop_resistance: Vec<f64> = spec.loops.iter().map(UnitLoop::resistance).collect();
-        let selfs: Vec<f64> = spec.loops.iter().map(UnitLoop::self_inductance).collect();
-        let largest = selfs.iter().copied().fold(0.0, f64::max);
-        let mut loop_inductance = vec![loop_block(&spec, 0, &selfs, opts)?];
-        if opts.coupling {
-            for m in 1..=MAX_NEIGHBOURS {
-                let block = loop_block(&spec, m, &selfs, opts)?;
-                if block.amax() < opts.tolerance * largest {
-                    break;
-                }
-                loop_inductance.push(block);
-            }
-        }
-        let branch_resistance = DMatrix::from_diagonal(&DVector::from_iterator(
-            spec.branches.len(),
-            spec.branches.iter().map(|b| {
-                b.loops
-                    .iter()
-                    .map(|&(k, _)| loop_resistance[k])
-                    .sum::<f64>()
-                    + b.cable_resistance
-            }),
-        ));
-        let branch_inductance: Vec<DMatrix<f64>> = loop_inductance
-            .iter()
-            .enumerate()
-            .map(|(m, block)| {
-                let mut lb = winding.transpose() * block * &winding;
-                if m == 0 {
-                    for (b, branch) in spec.branches.iter().enumerate() {
-                        lb[(b, b)] += branch.cable_inductance;
-                    }
-                }
-                lb
-            })
-            .collect();
+        let loop_inductance = loop_matrices(&spec, opts)?;
+        let (branch_resistance, branch_inductance) =
+            branch_matrices(&spec, &winding, &loop_resistance, &loop_inductance);
         let mesh_resistance = basis.transpose() * &branch_resistance * &basis;
         let mesh_inductance = branch_inductance
             .iter()
@@ -441,6 +377,104 @@ impl Unit {
         tau.sort_by(f64::total_cmp);
         tau
     }
+}
+
+/// The winding matrix `W` (loops × branches): `W[k, b] = s_k` for loop `k` in branch `b`;
+/// errors for a missing loop, a sign other than ±1 and a loop named twice.
+fn winding_matrix(spec: &UnitSpec) -> Result<DMatrix<f64>, UnitError> {
+    let n_loops = spec.loops.len();
+    let mut winding = DMatrix::zeros(n_loops, spec.branches.len());
+    let mut owner: Vec<Option<usize>> = vec![None; n_loops];
+    for (b, branch) in spec.branches.iter().enumerate() {
+        for &(k, sign) in &branch.loops {
+            if k >= n_loops {
+                return Err(UnitError::MissingLoop {
+                    branch: b,
+                    loop_index: k,
+                    loops: n_loops,
+                });
+            }
+            if sign != 1.0 && sign != -1.0 {
+                return Err(UnitError::BadSign {
+                    branch: b,
+                    loop_index: k,
+                    sign,
+                });
+            }
+            if let Some(first) = owner[k] {
+                return Err(UnitError::LoopReused {
+                    loop_index: k,
+                    first,
+                    second: b,
+                });
+            }
+            owner[k] = Some(b);
+            winding[(k, b)] = sign;
+        }
+    }
+    Ok(winding)
+}
+
+/// The cycle basis `C`: the given one, checked, or the fundamental basis.
+fn cycle_basis(spec: &UnitSpec, topology: &Topology) -> Result<DMatrix<f64>, UnitError> {
+    Ok(match &spec.meshes {
+        Some(c) => {
+            topology.check_basis(c)?;
+            c.clone()
+        }
+        None => topology.fundamental_basis()?,
+    })
+}
+
+/// The loop blocks `M⁽ᵐ⁾`, `m = 0, 1, ...` while `max |M⁽ᵐ⁾| ≥ tol · max L_k` (only `m = 0`
+/// without coupling).
+fn loop_matrices(spec: &UnitSpec, opts: &UnitOptions) -> Result<Vec<DMatrix<f64>>, UnitError> {
+    let selfs: Vec<f64> = spec.loops.iter().map(UnitLoop::self_inductance).collect();
+    let largest = selfs.iter().copied().fold(0.0, f64::max);
+    let mut blocks = vec![loop_block(spec, 0, &selfs, opts)?];
+    if opts.coupling {
+        for m in 1..=MAX_NEIGHBOURS {
+            let block = loop_block(spec, m, &selfs, opts)?;
+            if block.amax() < opts.tolerance * largest {
+                break;
+            }
+            blocks.push(block);
+        }
+    }
+    Ok(blocks)
+}
+
+/// `R_b = diag(Σ_{k∈b} R_k + R_c)` and `L_b⁽ᵐ⁾ = Wᵀ M⁽ᵐ⁾ W (+ diag L_c for m = 0)`.
+fn branch_matrices(
+    spec: &UnitSpec,
+    winding: &DMatrix<f64>,
+    loop_resistance: &[f64],
+    loop_inductance: &[DMatrix<f64>],
+) -> (DMatrix<f64>, Vec<DMatrix<f64>>) {
+    let resistance = DMatrix::from_diagonal(&DVector::from_iterator(
+        spec.branches.len(),
+        spec.branches.iter().map(|b| {
+            b.loops
+                .iter()
+                .map(|&(k, _)| loop_resistance[k])
+                .sum::<f64>()
+                + b.cable_resistance
+        }),
+    ));
+    let inductance = loop_inductance
+        .iter()
+        .enumerate()
+        .map(|(m, block)| {
+            let mut lb = winding.transpose() * block * winding;
+            if m == 0 {
+                for (b, branch) in spec.branches.iter().enumerate() {
+                    lb[(b, b)] += branch.cable_inductance;
+                }
+            }
+            lb
+        })
+        .collect();
+    (resistance, inductance)
 }
 
 /// `M⁽ᵐ⁾`: loop `k` of unit 0 with loop `k'` of unit `m` (self inductances on the diagonal of
