@@ -673,3 +673,271 @@ fn facing_figure_eights_without_cross_connection() {
         share(&b)
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// Steady state on a network unit (`network::steady`).
+
+use maglev_damping::model::Maglev;
+use maglev_damping::network::magnets::{self as net_magnets, MagnetRow, NetMagnet};
+use maglev_damping::network::steady::{network_steady, NetworkModel, NetworkSteady};
+use maglev_damping::steady::steady_spectral;
+
+/// Agreement of the network route with the flat-coil spectral route: both evaluate the same
+/// exact pulse equation on the same ring and profile grid; they differ only in the flux
+/// kernel (`circuit_jet` against `mutual_jet`'s fast routes and shared tables, ~1e-12 apart,
+/// `circuit_jet_is_mutual_jet_for_horizontal_loops`), so 1e-10 leaves a margin of ~100.
+const FLAT_AGREEMENT: f64 = 1e-10;
+/// Energy balance `(F_d v − P_R) / P_R` of the steady state (the bound; the identity is
+/// exact on the ring, module docs of `network::steady`, so only round-off remains).
+const ENERGY_BALANCE: f64 = 1e-8;
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+fn pose(y: f64, z: f64) -> Pose {
+    Pose {
+        q: [0.0, y, z, 0.0, 0.0, 0.0],
+    }
+}
+
+/// Today's flat cases as one-loop units give today's steady forces (spectral route).
+#[test]
+fn flat_coil_unit_gives_todays_steady_forces() {
+    for name in &CASES[..3] {
+        let case = case(name);
+        let maglev = Maglev::from_case(&case);
+        let net = NetworkModel::flat(&case).unwrap();
+        for (speed, gap) in [(10.0, 0.2), (60.0, 0.15), (120.0, 0.25)] {
+            let t = std::time::Instant::now();
+            let a = steady_spectral(&maglev, speed, gap);
+            let ta = t.elapsed();
+            let b = network_steady(&net, speed, &Pose::at(0.0, gap)).state;
+            let tb = t.elapsed() - ta;
+            let scale = max_abs(&a.lift);
+            for (what, x, y) in [
+                ("lift", &a.lift, &b.lift),
+                ("drag", &a.drag, &b.drag),
+                ("lateral", &a.lateral, &b.lateral),
+            ] {
+                let d = x
+                    .iter()
+                    .zip(y.iter())
+                    .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()));
+                assert!(
+                    d <= FLAT_AGREEMENT * scale,
+                    "{name} {speed} m/s {what}: {:e}",
+                    d / scale
+                );
+            }
+            assert!(rel(b.mean_lift(), a.mean_lift()) <= FLAT_AGREEMENT);
+            assert!(rel(b.mean_drag(), a.mean_drag()) <= FLAT_AGREEMENT);
+            assert!(rel(b.resistive_power, a.resistive_power) <= FLAT_AGREEMENT);
+            assert!(b.energy_residual().abs() <= ENERGY_BALANCE);
+            eprintln!(
+                "{name} {speed} m/s gap {gap}: lift {:.6e} vs {:.6e} (rel {:.1e}), drag rel {:.1e}, energy {:.1e}; {:?} vs {:?}",
+                b.mean_lift(),
+                a.mean_lift(),
+                rel(b.mean_lift(), a.mean_lift()),
+                rel(b.mean_drag(), a.mean_drag()),
+                b.energy_residual(),
+                tb,
+                ta
+            );
+        }
+    }
+}
+
+/// The representative SC magnet row facing `wall` (1.07 m x 0.5 m, 700 kA, pole pitch 1.35 m,
+/// four magnets), its plane at `MAGNET_Y` from the centre, centred on the body origin's
+/// height.
+fn magnet_row(wall: Wall) -> MagnetRow {
+    MagnetRow {
+        plane: maglev_damping::network::loops::Plane::Sidewall(wall),
+        center: Point3::new(0.0, wall.sign() * MAGNET_Y, 0.0),
+        count: 4,
+        length_x: 1.07,
+        width: 0.5,
+        pole_pitch: 1.35,
+        mmf: 7e5,
+        alternating: true,
+    }
+}
+
+fn sidewall_model(spec: UnitSpec, magnets: Vec<NetMagnet>, s_per: usize) -> NetworkModel {
+    NetworkModel {
+        unit: built(spec),
+        magnets,
+        tolerance: 1e-9,
+        samples_per_period: s_per,
+    }
+}
+
+/// Null flux: the magnets centred on the figure-eight's null line induce no current (to
+/// round-off), hence no lift and no drag; for small vertical offsets lift grows linearly and
+/// drag quadratically (log-log slopes within 1 %).
+#[test]
+fn null_flux_figure_eight_steady_forces() {
+    let fig = coil(Wall::Right);
+    let model = sidewall_model(
+        figure_eight::single(&fig, PITCH),
+        magnet_row(Wall::Right).magnets(),
+        32,
+    );
+    let speed = 139.0;
+    let at = |dz: f64| network_steady(&model, speed, &pose(0.0, fig.null_z + dz));
+    let t = std::time::Instant::now();
+    let centred = at(0.0);
+    eprintln!("one steady state: {:?}", t.elapsed());
+    let offsets = [-0.001, -0.002, -0.004, -0.008];
+    let states: Vec<NetworkSteady> = offsets.iter().map(|&d| at(d)).collect();
+    let reference = &states[3];
+    let i_ratio = centred.peak_mesh_current[0] / reference.peak_mesh_current[0];
+    let lift_ratio = centred.lift().abs() / reference.lift().abs();
+    let drag_ratio = centred.drag().abs() / reference.drag().abs();
+    eprintln!(
+        "centred: peak current {:e} A ({i_ratio:e} of 8 mm), lift {:e} N ({lift_ratio:e}), drag {:e} N ({drag_ratio:e})",
+        centred.peak_mesh_current[0],
+        centred.lift(),
+        centred.drag()
+    );
+    // Round-off: the two loops' fluxes cancel to ~1e-16 of a loop flux, against an 8 mm
+    // offset's ~1e-2 share of it (measured ratios in the output).
+    assert!(i_ratio <= 1e-11, "current {i_ratio:e}");
+    assert!(
+        lift_ratio <= 1e-11 && drag_ratio <= 1e-20,
+        "{lift_ratio:e} {drag_ratio:e}"
+    );
+    for s in &states {
+        assert!(s.lift() > 0.0, "a sag below the null line lifts");
+        assert!(s.drag() > 0.0);
+        assert!(s.state.energy_residual().abs() <= ENERGY_BALANCE);
+    }
+    let slope = |f: &dyn Fn(&NetworkSteady) -> f64, a: usize, b: usize| {
+        (f(&states[b]) / f(&states[a])).ln() / (offsets[b] / offsets[a]).ln()
+    };
+    for (a, b) in [(0, 1), (1, 2), (2, 3)] {
+        let (lift, drag) = (slope(&|s| s.lift(), a, b), slope(&|s| s.drag(), a, b));
+        eprintln!(
+            "sag {} -> {} mm: lift exponent {lift:.6}, drag exponent {drag:.6}",
+            -1e3 * offsets[a],
+            -1e3 * offsets[b]
+        );
+        assert!((lift - 1.0).abs() <= 0.01 && (drag - 2.0).abs() <= 0.02);
+    }
+}
+
+/// Today's flat system turned about x into the right sidewall, `(x, y, z) ↦ (x, a − z, y)`:
+/// the steady forces are the flat ones rotated (flat lift `Q_z` = wall `−Q_y`, flat lateral
+/// `Q_y` = wall `Q_z`, drag unchanged), to 1e-10 of the lift.
+#[test]
+fn flat_steady_state_turned_into_a_sidewall() {
+    let case = case("argonne-two-scm.toml");
+    let flat = NetworkModel::flat(&case).unwrap();
+    let a = 1.2;
+    let mut spec = UnitSpec::flat_coil(&case.guideway);
+    let l = spec.loops[0].shape;
+    spec.loops[0].shape =
+        PlaneLoop::sidewall(Wall::Right, Point3::new(0.0, a, 0.0), l.length_x, l.width);
+    let magnets = flat
+        .magnets
+        .iter()
+        .map(|m| NetMagnet {
+            shape: PlaneLoop::sidewall(
+                Wall::Right,
+                Point3::new(m.shape.center.x, 0.0, m.shape.center.y),
+                m.shape.length_x,
+                m.shape.width,
+            ),
+            mmf: m.mmf,
+        })
+        .collect();
+    let wall = NetworkModel {
+        unit: built(spec),
+        magnets,
+        ..flat.clone()
+    };
+    for (speed, y, gap) in [(30.0, 0.0, 0.2), (90.0, 0.03, 0.15)] {
+        let f = network_steady(&flat, speed, &pose(y, gap)).state;
+        let w = network_steady(&wall, speed, &pose(a - gap, y)).state;
+        let scale = max_abs(&f.lift);
+        let worst = [
+            (&f.lift, w.lateral.iter().map(|v| -v).collect::<Vec<_>>()),
+            (&f.lateral, w.lift.clone()),
+            (&f.drag, w.drag.clone()),
+        ]
+        .iter()
+        .map(|(x, y)| {
+            x.iter()
+                .zip(y)
+                .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()))
+        })
+        .fold(0.0, f64::max);
+        eprintln!(
+            "{speed} m/s, y {y}, gap {gap}: lift {:.6e} N, lateral {:.3e} N, worst difference {:.1e} of the lift",
+            f.mean_lift(),
+            f.mean_lateral(),
+            worst / scale
+        );
+        assert!(worst <= FLAT_AGREEMENT * scale);
+        assert!(rel(w.resistive_power, f.resistive_power) <= FLAT_AGREEMENT);
+    }
+}
+
+/// Lateral stiffness `dF_y/dy` by a central difference of the mean lateral force at
+/// `y = ±h` (a test-side difference: its truncation error `O(h²)` is stated from the two
+/// steps `h`, `2h`), with the energy balance of each state.
+fn lateral_stiffness(model: &NetworkModel, speed: f64, z: f64, h: f64) -> f64 {
+    let f = |y: f64| {
+        let s = network_steady(model, speed, &pose(y, z));
+        assert!(s.state.energy_residual().abs() <= ENERGY_BALANCE);
+        s.lateral()
+    };
+    (f(h) - f(-h)) / (2.0 * h)
+}
+
+/// Guidance: with the cross-connected figure-eights on both walls the lateral stiffness is
+/// restoring (negative) at the operating speed; without the cross-connection it is measured
+/// and printed (see the assertion for what it does).
+#[test]
+fn cross_connection_guides() {
+    let speed = 139.0;
+    let z = coil(Wall::Left).null_z - 0.03;
+    let magnets = net_magnets::sidewall_rows(&magnet_row(Wall::Left), Pairing::Mirror);
+    let cross = sidewall_model(
+        figure_eight::cross_connected(&coil(Wall::Left), Pairing::Mirror, PITCH, None),
+        magnets.clone(),
+        32,
+    );
+    let facing = sidewall_model(
+        figure_eight::facing(&coil(Wall::Left), Pairing::Mirror, PITCH),
+        magnets,
+        32,
+    );
+    let centred = network_steady(&cross, speed, &pose(0.0, z));
+    assert!(
+        centred.lateral().abs() <= 1e-9 * centred.lift(),
+        "symmetric"
+    );
+    assert!(centred.state.energy_residual().abs() <= ENERGY_BALANCE);
+    let k_cross = lateral_stiffness(&cross, speed, z, 0.002);
+    let k_cross_2h = lateral_stiffness(&cross, speed, z, 0.004);
+    let k_facing = lateral_stiffness(&facing, speed, z, 0.002);
+    let k_facing_2h = lateral_stiffness(&facing, speed, z, 0.004);
+    let lev = network_steady(&facing, speed, &pose(0.0, z));
+    eprintln!(
+        "139 m/s, sag 3 cm: lift {:.4e} N (cross) {:.4e} N (facing), drag {:.4e} / {:.4e} N; peak mesh currents {:?} A",
+        centred.lift(),
+        lev.lift(),
+        centred.drag(),
+        lev.drag(),
+        centred.peak_mesh_current
+    );
+    eprintln!(
+        "lateral stiffness: cross-connected {k_cross:.5e} N/m (h 2 mm; 4 mm: {k_cross_2h:.5e}), facing {k_facing:.5e} N/m (4 mm: {k_facing_2h:.5e})"
+    );
+    assert!(k_cross < 0.0, "cross-connection restores");
+    // Central difference: the 2h value differs by ~3x the truncation error of h.
+    assert!(rel(k_cross, k_cross_2h) < 1e-2);
+    assert!(k_cross < k_facing, "the cross-connection adds guidance");
+}

@@ -30,5 +30,7 @@
 pub mod close;
 pub mod figure_eight;
 pub mod loops;
+pub mod magnets;
+pub mod steady;
 pub mod topology;
 pub mod unit;

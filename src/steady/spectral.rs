@@ -22,7 +22,7 @@ use std::cell::RefCell;
 use std::sync::Arc;
 
 /// Largest ring, in samples (guards against absurd inputs such as a speed of 1e-9 m/s).
-const MAX_RING_SAMPLES: usize = 1 << 24;
+pub(crate) const MAX_RING_SAMPLES: usize = 1 << 24;
 
 /// One coil's steady current on the ring grid: `g[k]` at `τ_k = (k - k0) dt`.
 #[derive(Clone, Debug)]
@@ -228,7 +228,7 @@ fn slowest_time_constant(g: &Guideway) -> f64 {
 }
 
 /// The smallest `2^a 3^b 5^c >= n` (`n >= 1`).
-fn smooth_ceil(n: usize) -> usize {
+pub(crate) fn smooth_ceil(n: usize) -> usize {
     let mut m = n.max(1);
     loop {
         let mut r = m;
@@ -252,7 +252,7 @@ pub(crate) fn fft_inverse(buf: &mut [Complex64]) {
 }
 
 /// Angular frequency of DFT bin `n` of `ns` samples at spacing `dt` (signed, rad/s).
-fn bin_omega(n: usize, ns: usize, dt: f64) -> f64 {
+pub(crate) fn bin_omega(n: usize, ns: usize, dt: f64) -> f64 {
     let signed = if n <= ns / 2 {
         n as f64
     } else {
@@ -405,7 +405,7 @@ pub fn solve_pulse(emf: &[f64], dt: f64, resistance: f64, symbol: impl Fn(f64) -
 }
 
 /// The pulse `(τ, g)` over the span where `|g| > 1e-6 max |g|`, at most ~2000 points.
-fn pulse_samples(g: &[f64], dt: f64, k0: usize) -> Vec<(f64, f64)> {
+pub(crate) fn pulse_samples(g: &[f64], dt: f64, k0: usize) -> Vec<(f64, f64)> {
     let gmax = g.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let keep = |x: &f64| x.abs() > 1e-6 * gmax;
     let first = g.iter().position(keep).unwrap_or(0);

@@ -1,0 +1,232 @@
+//! Vehicle magnets in any plane of module `loops`, and their flux through the loops of a
+//! guideway unit.
+//!
+//! A [`NetMagnet`] is a filament loop in the **body frame** ([`PlaneLoop`]: horizontal, under
+//! or over the vehicle as today, or in a sidewall plane `y = ±b` facing a sidewall) with its
+//! signed magnetomotive force `I_s` (A-turns, positive along the loop's positive circulation,
+//! module `loops`). At pose `q` (module `geometry`: `p_w = t + Rz Ry Rx p_b`) the flux of loop
+//! `k` of unit `j` is
+//! $$ \Psi_{jk}(q) = \sum_s I_s\, M\big(T_q\,\text{magnet}_s,\ \text{loop}_k + j p\,\hat x\big), $$
+//! and its pose derivatives are exact: [`crate::inductance::circuit_jet`] (dual numbers over the
+//! segments; any orientation). The mesh fluxes are `Ψ_mesh = Cᵀ Wᵀ Ψ_loop` ([`super::unit`]),
+//! and so are their derivatives (the map is linear and constant).
+//!
+//! Rows ([`MagnetRow`]): `count` equal magnets at pole pitch `τ_p`, magnet `s` centred at
+//! `x_s = (s − (count−1)/2) τ_p` (as [`crate::vehicle::Vehicle`]), alternating `(−1)^s I`. On
+//! both sides ([`sidewall_rows`]) the right row is the left one's mirror image in `y ↦ −y`;
+//! [`super::figure_eight::Pairing`] says how the right magnets' moments point: `Mirror` (the
+//! same moment along y as the left magnet: mmf `−I_s` on the right loop, whose positive
+//! normal is `−y`) or `Opposed` (`+I_s`).
+
+use super::figure_eight::Pairing;
+use super::loops::{Plane, PlaneLoop, Wall};
+use super::unit::Unit;
+use crate::geometry::{Dof, Pose, Segment};
+use crate::inductance::{circuit_jet, JetOrder, MutualJet};
+use crate::vehicle::Vehicle;
+use nalgebra::Point3;
+
+/// One vehicle magnet: its filament loop in the body frame and its signed MMF.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NetMagnet {
+    /// The loop, body frame.
+    pub shape: PlaneLoop,
+    /// Signed magnetomotive force (A-turns).
+    pub mmf: f64,
+}
+
+/// A row of equal magnets at a pole pitch (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MagnetRow {
+    /// The plane of the row's loops.
+    pub plane: Plane,
+    /// Centre of the row (body frame, m).
+    pub center: Point3<f64>,
+    /// Number of magnets.
+    pub count: usize,
+    /// Side along x (m).
+    pub length_x: f64,
+    /// Side across: along y (horizontal) or z (sidewall) (m).
+    pub width: f64,
+    /// Pole pitch `τ_p` (m).
+    pub pole_pitch: f64,
+    /// MMF of magnet 0 (A-turns).
+    pub mmf: f64,
+    /// Consecutive magnets of opposite polarity.
+    pub alternating: bool,
+}
+
+impl MagnetRow {
+    /// The magnets, rear to front.
+    pub fn magnets(&self) -> Vec<NetMagnet> {
+        let l = self.count;
+        (0..l)
+            .map(|s| {
+                let x = (s as f64 - 0.5 * (l as f64 - 1.0)) * self.pole_pitch;
+                let sign = if self.alternating && s % 2 == 1 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                let c = Point3::new(self.center.x + x, self.center.y, self.center.z);
+                NetMagnet {
+                    shape: PlaneLoop {
+                        center: c,
+                        length_x: self.length_x,
+                        width: self.width,
+                        plane: self.plane,
+                    },
+                    mmf: sign * self.mmf,
+                }
+            })
+            .collect()
+    }
+}
+
+/// Magnet rows on both sides of the vehicle: `left` (a row on [`Wall::Left`], `y < 0`) and its
+/// mirror image facing the right wall, the right MMFs by `pairing` (module docs).
+pub fn sidewall_rows(left: &MagnetRow, pairing: Pairing) -> Vec<NetMagnet> {
+    let sign = match pairing {
+        Pairing::Mirror => -1.0,
+        Pairing::Opposed => 1.0,
+    };
+    let mut out = left.magnets();
+    let right: Vec<NetMagnet> = out
+        .iter()
+        .map(|m| NetMagnet {
+            shape: m.shape.mirrored_y(),
+            mmf: sign * m.mmf,
+        })
+        .collect();
+    out.extend(right);
+    out
+}
+
+/// Today's magnets of a [`Vehicle`] (horizontal loops in the body plane `z = 0`).
+pub fn from_vehicle(v: &Vehicle) -> Vec<NetMagnet> {
+    v.magnets
+        .iter()
+        .map(|m| NetMagnet {
+            shape: PlaneLoop::from_rect(&m.body_loop),
+            mmf: m.mmf,
+        })
+        .collect()
+}
+
+/// Half the extent along x of the magnets from the body origin (m).
+pub fn half_extent_x(magnets: &[NetMagnet]) -> f64 {
+    magnets
+        .iter()
+        .map(|m| m.shape.center.x.abs() + 0.5 * m.shape.length_x)
+        .fold(0.0, f64::max)
+}
+
+/// The magnets' segments (body frame) and MMFs, ready for [`loop_flux_jets`].
+#[derive(Clone, Debug)]
+pub struct MagnetCircuits {
+    circuits: Vec<([Segment; 4], f64)>,
+}
+
+impl MagnetCircuits {
+    /// From the magnets.
+    pub fn new(magnets: &[NetMagnet]) -> MagnetCircuits {
+        MagnetCircuits {
+            circuits: magnets
+                .iter()
+                .map(|m| (m.shape.segments(), m.mmf))
+                .collect(),
+        }
+    }
+}
+
+/// Accumulate `w · jet` into `total`.
+pub(crate) fn add_scaled(total: &mut MutualJet, w: f64, jet: &MutualJet) {
+    total.value += w * jet.value;
+    for a in 0..6 {
+        total.grad[a] += w * jet.grad[a];
+        for b in 0..6 {
+            total.hess[a][b] += w * jet.hess[a][b];
+        }
+    }
+}
+
+/// The zero jet.
+pub(crate) const ZERO_JET: MutualJet = MutualJet {
+    value: 0.0,
+    grad: [0.0; 6],
+    hess: [[0.0; 6]; 6],
+};
+
+/// Flux jets `Ψ_k` of every loop of unit `j` at `pose` (Wb and its exact derivatives in
+/// `dofs`, module docs).
+pub fn loop_flux_jets(
+    unit: &Unit,
+    magnets: &MagnetCircuits,
+    j: i64,
+    pose: &Pose,
+    dofs: &[Dof],
+    order: JetOrder,
+) -> Vec<MutualJet> {
+    (0..unit.spec.loops.len())
+        .map(|k| {
+            let target = unit.loop_at(j, k).segments();
+            let mut total = ZERO_JET;
+            for (segs, mmf) in &magnets.circuits {
+                let m = circuit_jet(segs, &target, pose, dofs, order);
+                add_scaled(&mut total, *mmf, &m);
+            }
+            total
+        })
+        .collect()
+}
+
+/// Mesh flux jets `Cᵀ Wᵀ Ψ_loop` from the loop jets.
+pub fn mesh_flux_jets(unit: &Unit, loop_jets: &[MutualJet]) -> Vec<MutualJet> {
+    let t = unit.basis.transpose() * unit.winding.transpose();
+    (0..unit.n_meshes())
+        .map(|q| {
+            let mut total = ZERO_JET;
+            for (k, jet) in loop_jets.iter().enumerate() {
+                let w = t[(q, k)];
+                if w != 0.0 {
+                    add_scaled(&mut total, w, jet);
+                }
+            }
+            total
+        })
+        .collect()
+}
+
+/// Where a magnet stands on or beyond a sidewall loop's plane: `Some((magnet, loop))` for the
+/// first magnet (at the reference pose `y = 0`, no rotation) whose outline on the wall's side
+/// reaches the wall plane of a sidewall loop of that side, with `clearance` (m) to spare (the
+/// conductor's half side): a magnet inside or behind a sidewall.
+pub fn magnet_in_wall(
+    magnets: &[NetMagnet],
+    unit: &Unit,
+    clearance: f64,
+) -> Option<(usize, usize)> {
+    for (s, m) in magnets.iter().enumerate() {
+        // The magnet's largest |y| reach on each side.
+        let reach = match m.shape.plane {
+            Plane::Sidewall(_) => (m.shape.center.y, m.shape.center.y),
+            Plane::Horizontal => (
+                m.shape.center.y - 0.5 * m.shape.width,
+                m.shape.center.y + 0.5 * m.shape.width,
+            ),
+        };
+        for (k, l) in unit.spec.loops.iter().enumerate() {
+            if let Plane::Sidewall(wall) = l.shape.plane {
+                let wall_y = l.shape.center.y;
+                let bad = match wall {
+                    Wall::Right => reach.1 >= wall_y - clearance,
+                    Wall::Left => reach.0 <= wall_y + clearance,
+                };
+                if bad {
+                    return Some((s, k));
+                }
+            }
+        }
+    }
+    None
+}
