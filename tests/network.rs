@@ -941,3 +941,76 @@ fn cross_connection_guides() {
     assert!(rel(k_cross, k_cross_2h) < 1e-2);
     assert!(k_cross < k_facing, "the cross-connection adds guidance");
 }
+
+/// The shipped sidewall cases: the unit read from `[network]` (3 meshes cross-connected, 2
+/// without), the scmaglev-like car floating 26.44 mm below the null line at 139 m/s (the
+/// number README.md and the case quote), and the guidance stiffness there with and without
+/// the cross-connection.
+#[test]
+fn shipped_sidewall_cases_float_and_guide() {
+    use maglev_damping::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+    use maglev_damping::network::from_case::network_model;
+    let sc = case("scmaglev-like.toml");
+    let model = network_model(&sc).unwrap().unwrap();
+    assert_eq!(model.unit.n_meshes(), 3);
+    assert_eq!(model.magnets.len(), 8);
+    let facing = network_model(&case("figure-eight-sidewall.toml"))
+        .unwrap()
+        .unwrap();
+    assert_eq!(facing.unit.n_meshes(), 2);
+    let weight = sc.vehicle.mass_kg * sc.vehicle.gravity_m_s2;
+    let speed = 139.0;
+    let range = (sc.operating.gap_min_m, sc.operating.gap_max_m);
+    let HeightEquilibrium::Found {
+        z_m,
+        stiffness_n_m,
+        steady,
+    } = height_equilibrium(&model, speed, 0.0, weight, range)
+    else {
+        panic!("no equilibrium");
+    };
+    let sag = 0.3 - z_m;
+    eprintln!(
+        "scmaglev-like at 139 m/s: sag {:.4} mm, k_z {stiffness_n_m:.5e} N/m, drag {:.2} N, L/D {:.3}",
+        1e3 * sag,
+        steady.drag(),
+        steady.lift() / steady.drag()
+    );
+    assert!(rel(steady.lift(), weight) < 1e-6);
+    assert!((1e3 * sag - 26.44).abs() < 0.01, "{sag}");
+    assert!((steady.lift() / steady.drag() - 275.49).abs() < 0.01);
+    assert!((stiffness_n_m / 8.9794e6 - 1.0).abs() < 1e-4);
+    // The central difference against one of twice the step (module docs of
+    // network::equilibrium: truncation ~ k''' h²/6, so the two agree to ~4x that).
+    let lift = |z: f64| network_steady(&model, speed, &pose(0.0, z)).lift();
+    let wide = -(lift(z_m + 2e-4) - lift(z_m - 2e-4)) / 4e-4;
+    assert!(rel(wide, stiffness_n_m) < 1e-5, "{wide} vs {stiffness_n_m}");
+    let k_cross = lateral_stiffness(&model, speed, z_m, 0.002);
+    let k_facing = lateral_stiffness(&facing, speed, z_m, 0.002);
+    eprintln!("guidance stiffness: cross-connected {k_cross:.5e} N/m, facing {k_facing:.5e} N/m");
+    assert!((k_cross / -5.1938e6 - 1.0).abs() < 1e-3, "{k_cross}");
+    assert!((k_facing / -5.406e5 - 1.0).abs() < 1e-3, "{k_facing}");
+}
+
+/// README.md's comparison: the scmaglev-like car on 4 cm² instead of 40 cm² sags about twice
+/// as far (52.35 mm) at a tenth of the lift/drag.
+#[test]
+fn scmaglev_like_on_a_thin_conductor_sags_twice_as_far() {
+    use maglev_damping::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+    use maglev_damping::network::from_case::network_model;
+    let sc = case("scmaglev-like.toml")
+        .with_field("guideway.conductor_area_m2", 4e-4)
+        .unwrap();
+    let model = network_model(&sc).unwrap().unwrap();
+    let weight = sc.vehicle.mass_kg * sc.vehicle.gravity_m_s2;
+    let range = (sc.operating.gap_min_m, sc.operating.gap_max_m);
+    let HeightEquilibrium::Found { z_m, steady, .. } =
+        height_equilibrium(&model, 139.0, 0.0, weight, range)
+    else {
+        panic!("no equilibrium");
+    };
+    let ld = steady.lift() / steady.drag();
+    eprintln!("4 cm²: sag {:.4} mm, L/D {ld:.3}", 1e3 * (0.3 - z_m));
+    assert!((1e3 * (0.3 - z_m) - 52.35).abs() < 0.01);
+    assert!((ld - 21.49).abs() < 0.01);
+}

@@ -70,6 +70,16 @@ pub enum Kind {
         /// The names allowed.
         of: &'static [&'static str],
     },
+    /// An array of tables (`[[path]]`), each with the keys of `columns` (their paths are
+    /// `path.key`; messages name an entry `path[k].key`).
+    Records {
+        /// Fewest entries.
+        min_len: usize,
+        /// Most entries.
+        max_len: usize,
+        /// The keys of each table.
+        columns: &'static [Field],
+    },
     /// An array of distinct names from a list.
     Names {
         /// The names allowed.
@@ -154,6 +164,8 @@ pub enum Val<'a> {
     Floats(&'a [f64]),
     /// An array of names.
     Names(&'a [String]),
+    /// An array of tables: its length (the entries are checked by their section's rules).
+    Records(usize),
     /// An optional field that is not given.
     Absent,
 }
@@ -182,6 +194,13 @@ pub struct Field {
     pub get: fn(&Case) -> Val<'_>,
 }
 
+impl PartialEq for Field {
+    /// Fields are named by their paths.
+    fn eq(&self, other: &Field) -> bool {
+        self.path == other.path
+    }
+}
+
 impl std::fmt::Debug for Field {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Field").field("path", &self.path).finish()
@@ -200,7 +219,7 @@ pub struct Section {
 }
 
 /// The tables of the case file, in file order.
-pub const SECTIONS: [Section; 8] = [
+pub const SECTIONS: [Section; 9] = [
     Section {
         name: "",
         required: true,
@@ -240,6 +259,11 @@ pub const SECTIONS: [Section; 8] = [
         name: "numerics",
         required: false,
         meaning: "Optional: numerical tolerances and resolutions; the defaults are the tested values.",
+    },
+    Section {
+        name: "network",
+        required: false,
+        meaning: NETWORK_MEANING,
     },
 ];
 
@@ -827,7 +851,19 @@ pub const FIELDS: &[Field] = &[
         source: "",
         get: |c| Val::Int(c.numerics.samples_per_period as u64),
     },
+    // The `[network]` block (guideway coil circuits): its entries live in `super::network`.
+    super::network::FIELD_PITCH,
+    super::network::FIELD_NODES,
+    super::network::FIELD_MAGNETS_PLANE,
+    super::network::FIELD_MAGNETS_Y,
+    super::network::FIELD_MAGNETS_PAIRING,
+    super::network::FIELD_CLOSE,
+    super::network::FIELD_LOOPS,
+    super::network::FIELD_BRANCHES,
 ];
+
+/// Meaning of the `[network]` section.
+const NETWORK_MEANING: &str = super::network::SECTION_MEANING;
 
 /// An optional number as [`Field::get`] reads it.
 fn opt(x: &Option<f64>) -> Val<'_> {
@@ -878,6 +914,12 @@ impl Field {
                 of.join(", ")
             ),
             Kind::Choice { of } => format!("one of {}", of.join(", ")),
+            Kind::Records {
+                min_len, max_len, ..
+            } => format!(
+                "a list of {min_len} to {max_len} tables [[{}]], each with the keys of its table below",
+                self.path
+            ),
         }
     }
 
@@ -913,8 +955,23 @@ impl Field {
     /// Check the value `v` of this field against its own entry (type details, length, range);
     /// the rules involving other fields are checked by the caller.
     pub fn check_value(&self, v: Val<'_>) -> Result<(), CaseError> {
-        let path = self.path;
+        self.check_at(self.path, v)
+    }
+
+    /// As [`Field::check_value`] with the value named `path` in messages (an entry of an array
+    /// of tables: `network.loops[2].length_m`).
+    pub fn check_at(&self, path: &str, v: Val<'_>) -> Result<(), CaseError> {
         match (self.kind, v) {
+            (
+                Kind::Records {
+                    min_len, max_len, ..
+                },
+                Val::Records(n),
+            ) if n < min_len || n > max_len => Err(invalid(
+                path,
+                format!("a list of {n} tables"),
+                self.allowed(),
+            )),
             (_, Val::Absent) => Ok(()),
             (Kind::Integer, Val::Int(i)) => {
                 let r = self.range.expect("integer fields have a range");
@@ -991,6 +1048,7 @@ fn kind_text(kind: Kind) -> &'static str {
         Kind::Text | Kind::FileName | Kind::Choice { .. } => "string",
         Kind::Floats { .. } => "array of numbers",
         Kind::Names { .. } => "array of strings",
+        Kind::Records { .. } => "array of tables",
     }
 }
 
@@ -1060,8 +1118,42 @@ pub fn reference_markdown() -> String {
             ));
         }
         out.push('\n');
+        for f in FIELDS.iter().filter(|f| section_of(f.path) == s.name) {
+            if let Kind::Records { columns, .. } = f.kind {
+                records_markdown(&mut out, f.path, columns);
+            }
+        }
     }
     out
+}
+
+/// The keys of each table of an array of tables `[[path]]`, as a reference table.
+fn records_markdown(out: &mut String, path: &str, columns: &[Field]) {
+    out.push_str(&format!("### `[[{path}]]` entries\n\n"));
+    out.push_str("| key | type | unit | default | allowed | meaning | source |\n");
+    out.push_str("|---|---|---|---|---|---|---|\n");
+    for c in columns {
+        let key = c.path.rsplit('.').next().unwrap_or(c.path);
+        let mut allowed = c.allowed();
+        if let Some(rule) = c.rule {
+            allowed.push_str("; ");
+            allowed.push_str(rule);
+        }
+        out.push_str(&format!(
+            "| `{key}` | {} | {} | {} | {} | {} | {} |\n",
+            kind_text(c.kind),
+            c.unit,
+            cell(&default_text(c.default)),
+            cell(&allowed),
+            cell(c.meaning),
+            if c.source.is_empty() {
+                "–".to_string()
+            } else {
+                cell(c.source)
+            },
+        ));
+    }
+    out.push('\n');
 }
 
 /// The table of a dotted path, empty for the top level.
@@ -1124,6 +1216,35 @@ fn field_schema(f: &Field) -> Value {
             ("minItems".into(), json!(min_len)),
             ("uniqueItems".into(), json!(true)),
         ]),
+        Kind::Records {
+            min_len,
+            max_len,
+            columns,
+        } => {
+            let mut props = Map::new();
+            let mut required = Vec::new();
+            for c in columns {
+                let key = c.path.rsplit('.').next().unwrap_or(c.path);
+                props.insert(key.into(), field_schema(c));
+                if c.default == Default::Required {
+                    required.push(json!(key));
+                }
+            }
+            Map::from_iter([
+                ("type".into(), json!("array")),
+                (
+                    "items".into(),
+                    json!({
+                        "type": "object",
+                        "additionalProperties": false,
+                        "required": required,
+                        "properties": props,
+                    }),
+                ),
+                ("minItems".into(), json!(min_len)),
+                ("maxItems".into(), json!(max_len)),
+            ])
+        }
     };
     let mut text = f.meaning.to_string();
     if f.unit != "-" {

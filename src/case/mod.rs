@@ -17,10 +17,12 @@
 //! [suspension] # optional: a car body on secondary springs and dampers above the vehicle (the bogie)
 //! [operating]  # optional: gap search range for the equilibrium
 //! [numerics]   # optional: tolerances and resolutions
+//! [network]    # optional: the guideway as a coil network, [[network.loops]], [[network.branches]]
 //! ```
 
 pub mod fields;
 mod lines;
+pub mod network;
 mod validate;
 
 use serde::{Deserialize, Serialize};
@@ -68,6 +70,10 @@ pub struct Case {
     /// Numerical tolerances and resolutions.
     #[serde(default)]
     pub numerics: NumericsSpec,
+    /// The guideway as a coil network (module [`network`]); none by default (the rows of
+    /// `[guideway]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<network::NetworkSpec>,
 }
 
 /// An endless row of identical rectangular loop coils in the plane z = 0.

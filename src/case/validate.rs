@@ -112,7 +112,8 @@ impl Case {
         self.validate_vehicle()?;
         self.validate_propulsion()?;
         self.validate_suspension()?;
-        self.validate_operating()
+        self.validate_operating()?;
+        self.validate_network()
     }
 
     fn validate_guideway(&self) -> Result<(), CaseError> {

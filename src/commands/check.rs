@@ -103,6 +103,22 @@ pub fn run(a: CheckArgs) -> Result<(), AppError> {
         return super::print_json(&report);
     }
     print_report(&report);
+    if let Some(n) = &case.network {
+        let meshes = maglev_damping::network::topology::Topology {
+            nodes: n.nodes,
+            branches: n.branches.iter().map(|b| (b.from, b.to)).collect(),
+        }
+        .n_meshes();
+        println!(
+            "coil network            {} loops, {} branches, {} nodes, {meshes} meshes at pitch {} m; magnets {}{} (the guideway rows above give only the conductor; `coil` reports the unit)",
+            n.loops.len(),
+            n.branches.len(),
+            n.nodes,
+            n.pitch_m,
+            n.magnets_plane,
+            n.magnets_y_m.map_or(String::new(), |y| format!(" at y = ±{y} m"))
+        );
+    }
     Ok(())
 }
 

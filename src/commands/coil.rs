@@ -34,6 +34,9 @@ pub(super) fn plan(a: &CoilArgs) -> Result<maglev_damping::case::Case, AppError>
 /// Run `coil`.
 pub fn run(a: CoilArgs) -> Result<(), AppError> {
     let case = plan(&a)?;
+    if let Some(model) = super::network::model(&case) {
+        return super::network::coil(&case, &model?, a.json);
+    }
     let g = Guideway::from_spec(&case.guideway, case.numerics.coupling_tolerance);
     let report = CoilReport {
         case: case.name.clone(),

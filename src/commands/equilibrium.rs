@@ -44,6 +44,9 @@ pub(super) fn plan(a: &EquilibriumArgs) -> Result<(Case, f64), AppError> {
 /// Run `equilibrium`.
 pub fn run(a: EquilibriumArgs) -> Result<(), AppError> {
     let (case, speed) = plan(&a)?;
+    if let Some(net) = super::network::model(&case) {
+        return super::network::equilibrium(&case, &net?, speed, a.json);
+    }
     let model = Maglev::from_case(&case);
     let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
     let result = equilibrium_gap(&model, speed, lo, hi);

@@ -21,6 +21,13 @@ pub struct ForcesArgs {
     /// Gap between magnet and coil planes (m).
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     gap: f64,
+    /// Coil network cases: height z of the magnets' centres (body origin) in the frame of the
+    /// loop centres (m); default: the null line (mean height of the loops' centres) minus 3 cm.
+    #[arg(long, allow_negative_numbers = true)]
+    z: Option<f64>,
+    /// Coil network cases: lateral offset y of the vehicle (m).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    y: f64,
     /// Output folder (default reports/forces/<case>).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -33,6 +40,16 @@ pub struct ForcesArgs {
 pub(super) fn plan(a: &ForcesArgs) -> Result<(Case, Vec<f64>, f64), AppError> {
     let case = load_case(&a.case)?;
     let speeds = parse_speeds(&a.speeds)?;
+    if case.network.is_some() {
+        for (name, v) in [("--z", a.z.unwrap_or(0.0)), ("--y", a.y)] {
+            if !v.is_finite() || v.abs() > 50.0 {
+                return Err(AppError::Input(format!(
+                    "{name} = {v:?} m is not allowed: must be a finite number in [-50, 50] m"
+                )));
+            }
+        }
+        return Ok((case, speeds, a.z.unwrap_or(f64::NAN)));
+    }
     let gap = check_gap("--gap", a.gap, &case)?;
     Ok((case, speeds, gap))
 }
@@ -42,8 +59,19 @@ pub fn run(a: ForcesArgs) -> Result<(), AppError> {
     let (case, speeds, gap) = plan(&a)?;
     // The folder is checked and locked before the work, so a bad or busy --out costs nothing.
     let (dir, _lock) = open_output_dir(&out_dir(&a.out, "forces", &case), "forces")?;
-    let model = Maglev::from_case(&case);
-    let rows = force_curve(&model, &speeds, gap);
+    let rows = match super::network::model(&case) {
+        Some(net) => {
+            let net = net?;
+            let z = if gap.is_nan() {
+                super::network::null_line_z(&net) - 0.03
+            } else {
+                gap
+            };
+            super::network::force_rows(&net, &speeds, a.y, z)
+        }
+        None => force_curve(&Maglev::from_case(&case), &speeds, gap),
+    };
+    let gap = rows.first().map_or(gap, |r| r.gap_m);
     check_finite(&rows)?;
 
     // All files or none: a failure midway leaves the previous files of `dir` as they were.

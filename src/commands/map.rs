@@ -115,6 +115,7 @@ pub(super) struct MapPlan {
 /// Every input check of `map`, before any output.
 pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
     let case = load_case(&a.case)?;
+    super::network::refuse(&case, "map")?;
     let speeds = parse_speeds(&a.speeds)?;
     check_vary_texts(&a.vary).map_err(sweep_error)?;
     let vary = a

@@ -7,6 +7,7 @@ mod equilibrium;
 mod forces;
 mod map;
 mod merge;
+mod network;
 mod optimize;
 mod report;
 mod simulate;

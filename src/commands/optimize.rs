@@ -93,6 +93,7 @@ fn parse_vary(text: &str) -> Result<DesignField, AppError> {
 /// Check every argument and build the problem (no output written yet).
 pub(super) fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError> {
     let case = load_case(&a.case)?;
+    super::network::refuse(&case, "optimize")?;
     let speeds = parse_speeds(&a.speeds)?;
     let fields = a
         .vary

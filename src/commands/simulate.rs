@@ -104,6 +104,7 @@ pub(super) struct Plan {
 /// Check the case and every argument of `simulate` (no model built, nothing written).
 pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, AppError> {
     let case = load_case(&a.case)?;
+    super::network::refuse(&case, "simulate")?;
     let speed = check_speed("--speed", a.speed)?;
     let gap = check_gap("--initial-gap", a.initial_gap, &case)?;
     super::args::check_thrust_limit(&case, &Maglev::from_case(&case), &[speed])?;

@@ -101,6 +101,7 @@ pub(super) struct StabilityPlan {
 /// Every input check of `stability`, before any computation or output.
 pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
     let case = load_case(&a.case)?;
+    super::network::refuse(&case, "stability")?;
     let speeds = ascending(parse_speeds(&a.speeds)?);
     let td_speeds = a
         .check_time_domain

@@ -25,10 +25,16 @@
 //! dual-number route over segments; [`crate::inductance::mutual_jet`] and its fast routes
 //! take horizontal loops only).
 //!
-//! Not wired into the routes yet: they still use [`crate::guideway::Guideway`], which equals
-//! the unit of [`unit::UnitSpec::flat_coil`].
+//! [`magnets`] (vehicle magnets in any plane, exact flux jets), [`steady`] (the periodic steady
+//! state with mesh currents by the spectral route), [`equilibrium`] (the height where lift =
+//! weight) and [`from_case`] (the model of a case's `[network]` block) serve `coil`, `forces`
+//! and `equilibrium`. The stability, time-domain and map routes still use
+//! [`crate::guideway::Guideway`] (which equals the unit of [`unit::UnitSpec::flat_coil`]) and
+//! refuse a network case.
 pub mod close;
+pub mod equilibrium;
 pub mod figure_eight;
+pub mod from_case;
 pub mod loops;
 pub mod magnets;
 pub mod steady;
