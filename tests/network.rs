@@ -1014,3 +1014,108 @@ fn scmaglev_like_on_a_thin_conductor_sags_twice_as_far() {
     assert!((1e3 * (0.3 - z_m) - 52.35).abs() < 0.01);
     assert!((ld - 21.49).abs() < 0.01);
 }
+
+fn cli(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn case_path(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("cases")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// `coil --json` on a network case reports the library's unit (meshes, matrices, time
+/// constants); `forces --json` the library's steady forces at the pose; the commands that do
+/// not compute on a network refuse it with exit 2, naming the section, and write nothing.
+#[test]
+fn network_commands_report_the_library_and_refuse_the_rest() {
+    use maglev_damping::network::from_case::network_model;
+    let path = case_path("scmaglev-like.toml");
+    let model = network_model(&case("scmaglev-like.toml")).unwrap().unwrap();
+    let out = cli(&["coil", &path, "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["meshes"].as_array().unwrap().len(), 3);
+    assert_eq!(v["loops"].as_array().unwrap().len(), 4);
+    let tau: Vec<f64> = v["time_constants_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap())
+        .collect();
+    assert_eq!(tau, model.unit.time_constants());
+    assert_eq!(
+        v["slowest_time_constant_s"].as_f64(),
+        Some(model.slowest_time_constant())
+    );
+    assert_eq!(
+        v["mesh_inductance_h"][2][2].as_f64(),
+        Some(model.unit.mesh_inductance[0][(2, 2)])
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("f");
+    let out = cli(&[
+        "forces",
+        &path,
+        "--speeds",
+        "139",
+        "--z",
+        "0.27",
+        "--y",
+        "0.002",
+        "--json",
+        "--out",
+        target.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let s = network_steady(&model, 139.0, &pose(0.002, 0.27));
+    assert_eq!(rows[0]["lift_n"].as_f64(), Some(s.lift()));
+    assert_eq!(rows[0]["drag_n"].as_f64(), Some(s.drag()));
+    assert_eq!(rows[0]["lateral_n"].as_f64(), Some(s.lateral()));
+    assert!(target.join("forces.csv").exists());
+    for args in [
+        vec!["stability", &path, "--speeds", "100"],
+        vec![
+            "map",
+            &path,
+            "--vary",
+            "magnets.mmf_a=1e5:2e5:1e5",
+            "--speeds",
+            "10",
+        ],
+        vec![
+            "simulate",
+            &path,
+            "--speed",
+            "100",
+            "--initial-gap",
+            "0.2",
+            "--duration",
+            "1",
+        ],
+    ] {
+        let out_dir = dir.path().join(args[0]);
+        let mut args = args.clone();
+        args.extend(["--out", out_dir.to_str().unwrap()]);
+        let out = cli(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("not yet supported for a coil network") && err.contains("[network]"),
+            "{err}"
+        );
+        assert!(!err.contains("panicked") && out.stdout.is_empty());
+        assert!(!out_dir.exists());
+    }
+}

@@ -84,8 +84,10 @@ pub fn run(a: ForcesArgs) -> Result<(), AppError> {
         super::print_json(&rows)?;
     } else {
         let best = rows.iter().map(|r| r.lift_to_drag).fold(f64::MIN, f64::max);
+        // On a coil network the height z of the magnets' centres takes the gap's place.
+        let what = if case.network.is_some() { "z" } else { "gap" };
         eprintln!(
-            "{} speeds, gap {gap} m: max lift/drag {best:.2}; wrote {}",
+            "{} speeds, {what} {gap} m: max lift/drag {best:.2}; wrote {}",
             rows.len(),
             dir.display()
         );
