@@ -1119,3 +1119,38 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
         assert!(!out_dir.exists());
     }
 }
+
+/// The case switch `network.close_conductors` on scmaglev-like (7 cm between the centre lines
+/// of a figure-eight's two loops, 6.3 cm conductor): the levitation mesh inductance moves by
+/// +0.197 % and the equilibrium sag by -3.5e-5 of itself (measured numbers printed).
+#[test]
+fn close_conductors_on_the_figure_eight_case() {
+    use maglev_damping::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+    use maglev_damping::network::from_case::network_model;
+    let filament = case("scmaglev-like.toml");
+    let mut close = filament.clone();
+    close.network.as_mut().unwrap().close_conductors = true;
+    close.validate().unwrap();
+    let sag = |c: &Case| {
+        let model = network_model(c).unwrap().unwrap();
+        let weight = c.vehicle.mass_kg * c.vehicle.gravity_m_s2;
+        let range = (c.operating.gap_min_m, c.operating.gap_max_m);
+        match height_equilibrium(&model, 139.0, 0.0, weight, range) {
+            HeightEquilibrium::Found { z_m, .. } => {
+                (0.3 - z_m, model.unit.mesh_inductance[0][(0, 0)])
+            }
+            other => panic!("{other:?}"),
+        }
+    };
+    let (s_f, l_f) = sag(&filament);
+    let (s_c, l_c) = sag(&close);
+    eprintln!(
+        "levitation mesh L {l_f:.6e} -> {l_c:.6e} H ({:+.3} %); sag {:.4} -> {:.4} mm ({:+.2e} relative)",
+        100.0 * (l_c / l_f - 1.0),
+        1e3 * s_f,
+        1e3 * s_c,
+        s_c / s_f - 1.0
+    );
+    assert!((l_c / l_f - 1.0 - 0.00197).abs() < 1e-4);
+    assert!((s_c / s_f - 1.0).abs() < 1e-3);
+}
