@@ -7,6 +7,7 @@
 //! when every step has succeeded are the files written, all in one [`OutputBatch`].
 
 mod figures;
+mod network;
 mod propulsion;
 mod reference;
 mod studies;
@@ -141,8 +142,8 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     Ok(())
 }
 
-/// Steps of the progress bar: the eight sections and the writing.
-const STEPS: u64 = 9;
+/// Steps of the progress bar: the nine sections and the writing.
+const STEPS: u64 = 10;
 
 /// The report's steps, one per section, each computed in full before the next.
 fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Computed, AppError> {
@@ -171,8 +172,11 @@ fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Comput
     step("free surge: propulsion models (Eq. 14)");
     let surge = propulsion::propulsion_section(cases, plan)?;
     bar.inc(1);
+    step("coil network: scmaglev-like (issue 18)");
+    let network = network::network_section(plan)?;
+    bar.inc(1);
     Ok(Computed {
-        sections: vec![forces, runs, damping, pitch, map, low, opt, surge],
+        sections: vec![forces, runs, damping, pitch, map, low, opt, surge, network],
         map_points,
         map_seconds,
     })
