@@ -1084,6 +1084,22 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
     assert_eq!(rows[0]["drag_n"].as_f64(), Some(s.drag()));
     assert_eq!(rows[0]["lateral_n"].as_f64(), Some(s.lateral()));
     assert!(target.join("forces.csv").exists());
+    // A lateral offset that puts the magnets into a wall is refused (0.15 m from the walls,
+    // less the 6.3 cm conductor side).
+    let bad = dir.path().join("bad");
+    let out = cli(&[
+        "forces",
+        &path,
+        "--speeds",
+        "139",
+        "--y",
+        "0.09",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--y = 0.09"));
+    assert!(!bad.exists());
     for args in [
         vec!["stability", &path, "--speeds", "100"],
         vec![

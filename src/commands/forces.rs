@@ -48,6 +48,7 @@ pub(super) fn plan(a: &ForcesArgs) -> Result<(Case, Vec<f64>, f64), AppError> {
                 )));
             }
         }
+        super::network::check_lateral(&case, a.y)?;
         return Ok((case, speeds, a.z.unwrap_or(f64::NAN)));
     }
     let gap = check_gap("--gap", a.gap, &case)?;

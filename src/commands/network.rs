@@ -24,6 +24,31 @@ pub fn refuse(case: &Case, command: &str) -> Result<(), AppError> {
     Ok(())
 }
 
+/// A lateral offset `--y` that keeps the sidewall magnets between the walls (the clearance of
+/// `network.magnets_y_m`'s rule: the conductor side), exit 2 otherwise.
+pub fn check_lateral(case: &Case, y: f64) -> Result<(), AppError> {
+    let Some(n) = &case.network else {
+        return Ok(());
+    };
+    let Some(my) = n.magnets_y_m.filter(|_| n.magnets_plane == "sidewalls") else {
+        return Ok(());
+    };
+    let side = case.guideway.conductor_area_m2.sqrt();
+    let wall = n
+        .loops
+        .iter()
+        .filter(|l| l.plane != "horizontal")
+        .map(|l| l.center_m[1].abs())
+        .fold(f64::INFINITY, f64::min);
+    let room = wall - side - my;
+    if y.abs() >= room {
+        return Err(AppError::Input(format!(
+            "--y = {y} m is not allowed: must be inside (-{room:.4}, {room:.4}) m (the sidewall magnets at ±{my} m must stay a conductor side {side:.4} m clear of the walls at ±{wall} m)"
+        )));
+    }
+    Ok(())
+}
+
 /// The network model of a case with `[network]` (`None` without one).
 pub fn model(case: &Case) -> Option<Result<NetworkModel, AppError>> {
     network_model(case)
