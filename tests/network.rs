@@ -1170,3 +1170,50 @@ fn close_conductors_on_the_figure_eight_case() {
     assert!((l_c / l_f - 1.0 - 0.00197).abs() < 1e-4);
     assert!((s_c / s_f - 1.0).abs() < 1e-3);
 }
+
+/// Yaw of the two-sided vehicle on the sidewall guideway (a reduced-resolution model: 16
+/// samples per period, influence tolerance 1e-6; the sign is the point): the mean yaw moment
+/// `Q_yaw` at `θz = ±δ` by exact rotational jets, its stiffness `−dQ_yaw/dθz` by a central
+/// difference, with and without the cross-connection (measured, printed).
+#[test]
+fn yaw_stiffness_of_the_two_sided_vehicle() {
+    use maglev_damping::network::steady::network_steady_dofs;
+    let speed = 139.0;
+    let z = coil(Wall::Left).null_z - 0.03;
+    let magnets = net_magnets::sidewall_rows(&magnet_row(Wall::Left), Pairing::Mirror);
+    let reduced = |spec: UnitSpec| NetworkModel {
+        tolerance: 1e-6,
+        ..sidewall_model(spec, magnets.clone(), 16)
+    };
+    let cross = reduced(figure_eight::cross_connected(
+        &coil(Wall::Left),
+        Pairing::Mirror,
+        PITCH,
+        None,
+    ));
+    let facing = reduced(figure_eight::facing(
+        &coil(Wall::Left),
+        Pairing::Mirror,
+        PITCH,
+    ));
+    let d = 1e-3;
+    let yaw = |m: &NetworkModel, t: f64| {
+        let pose = Pose {
+            q: [0.0, 0.0, z, 0.0, 0.0, t],
+        };
+        let t0 = std::time::Instant::now();
+        let s = network_steady_dofs(m, speed, &pose, &[Dof::Yaw]);
+        eprintln!(
+            "  yaw {t}: Q_yaw {:.6e} N m ({:?})",
+            s.moments[2],
+            t0.elapsed()
+        );
+        assert!(s.state.energy_residual().abs() <= ENERGY_BALANCE);
+        s.moments[2]
+    };
+    let k_cross = -(yaw(&cross, d) - yaw(&cross, -d)) / (2.0 * d);
+    let k_facing = -(yaw(&facing, d) - yaw(&facing, -d)) / (2.0 * d);
+    eprintln!("yaw stiffness -dQ_yaw/dθz: cross-connected {k_cross:.5e} N m/rad, facing {k_facing:.5e} N m/rad");
+    assert!(k_cross > 0.0, "cross-connection: yaw restoring");
+    assert!(k_cross > k_facing);
+}

@@ -246,6 +246,9 @@ pub struct NetworkSteady {
     pub pose: [f64; 6],
     /// Largest `|i_q|` of each mesh over the ring (A).
     pub peak_mesh_current: Vec<f64>,
+    /// Mean generalised moments `Q_roll`, `Q_pitch`, `Q_yaw` (N m); 0 unless the profile has
+    /// the rotations' gradients ([`network_steady_dofs`]).
+    pub moments: [f64; 3],
 }
 
 impl NetworkSteady {
@@ -266,14 +269,28 @@ impl NetworkSteady {
 /// The steady state at `speed` (m/s, > 0) with the rest of `pose` held (its x ignored), the
 /// case's samples per period; gradients in x, y, z.
 pub fn network_steady(model: &NetworkModel, speed: f64, pose: &Pose) -> NetworkSteady {
+    network_steady_dofs(model, speed, pose, &[Dof::X, Dof::Y, Dof::Z])
+}
+
+/// As [`network_steady`] with the generalised forces of `dofs` (x is always included: it
+/// drives the currents); with rotations the moments `Q_roll`, `Q_pitch`, `Q_yaw` are in
+/// [`NetworkSteady::moments`] (the jets then go through the quadrature for every pair).
+pub fn network_steady_dofs(
+    model: &NetworkModel,
+    speed: f64,
+    pose: &Pose,
+    dofs: &[Dof],
+) -> NetworkSteady {
     let s_per = model.samples_per_period;
     let x_edge = model.influence_half_length(pose);
+    let mut with_x = vec![Dof::X];
+    with_x.extend(dofs.iter().copied().filter(|d| *d != Dof::X));
     let profile = MeshProfile::new(
         model,
         pose,
         model.pitch() / s_per as f64,
         x_edge,
-        &[Dof::X, Dof::Y, Dof::Z],
+        &with_x,
         JetOrder::Gradient,
     );
     steady_from_mesh_profile(model, speed, &profile, s_per)
@@ -352,6 +369,7 @@ pub fn steady_from_mesh_profile(
     let g = mesh_currents(model, speed, profile, &ring);
     let (ns, k0) = (ring.ns, ring.k0 as i64);
     let mut forces = [vec![0.0; s_per], vec![0.0; s_per], vec![0.0; s_per]];
+    let mut moments = [0.0; 3];
     let e = profile.m_edge as i64;
     for m in -e..=e {
         let k = m + k0;
@@ -364,6 +382,9 @@ pub fn steady_from_mesh_profile(
             let i = g[mesh][k as usize];
             for (a, f) in forces.iter_mut().enumerate() {
                 f[s] += i * jet.grad[a];
+            }
+            for (a, q) in moments.iter_mut().enumerate() {
+                *q += i * jet.grad[3 + a] / s_per as f64;
             }
         }
     }
@@ -390,5 +411,6 @@ pub fn steady_from_mesh_profile(
             .iter()
             .map(|gq| gq.iter().fold(0.0_f64, |m, v| m.max(v.abs())))
             .collect(),
+        moments,
     }
 }
