@@ -1,13 +1,18 @@
 //! Criterion benches of the damping curve (issue 4): 100 speeds from 5 to 60 m/s for the
 //! default two-SCM case, equilibrium gap search included, by the Floquet and the Hill routes
 //! (points in parallel on the rayon pool), one speed point of each, and one time-domain ζ for
-//! comparison, and the same point with the surge free. Run: `cargo bench --bench curve`;
-//! figures recorded in benches/README.md.
+//! comparison, the same point with the surge free, and one point of the two-row vehicle with
+//! five dofs free by each route (issue 20). Run: `cargo bench --bench curve`; figures recorded
+//! in benches/README.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_damping::case::Case;
 use maglev_damping::model::Maglev;
-use maglev_damping::stability::curve::{stability_curve, stability_point, Method};
+use maglev_damping::stability::curve::{
+    stability_curve, stability_point, Method, HILL_HARMONICS,
+};
+use maglev_damping::stability::hill::hill_modes_adaptive;
+use maglev_damping::steady::equilibrium::{equilibrium_gap, Equilibrium};
 use maglev_damping::timedomain::time_domain_zeta;
 use std::hint::black_box;
 
@@ -57,6 +62,33 @@ fn surge(c: &mut Criterion) {
     group.finish();
 }
 
+/// The two-row vehicle, five dofs free (y, z, roll, pitch, yaw), one point at 30 m/s by each
+/// route (issue 20: Floquet <= 60 ms, Hill <= 15 ms), equilibrium included, and the Hill modes
+/// alone at the equilibrium gap (the spectra, roots, branches and partner searches).
+fn two_row(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let text = std::fs::read_to_string("cases/two-row-vehicle.toml").expect("case file");
+    let case = Case::from_toml_str(&text, "two-row-vehicle").expect("case");
+    let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+    let model = Maglev::from_case(&case);
+    let mut group = c.benchmark_group("two-row");
+    group.sample_size(10);
+    for (name, method) in [("Hill", Method::Hill), ("Floquet", Method::Floquet)] {
+        group.bench_function(format!("two-row vehicle, 5 dofs, one {name} point, 30 m/s"), |b| {
+            b.iter(|| stability_point(&model, black_box(30.0), range, method))
+        });
+    }
+    let Equilibrium::Found { gap, stiffness } = equilibrium_gap(&model, 30.0, range.0, range.1)
+    else {
+        panic!("no equilibrium at 30 m/s")
+    };
+    let omega_ref = (stiffness / model.vehicle.mass).sqrt();
+    group.bench_function("two-row vehicle, 5 dofs, Hill modes, 30 m/s", |b| {
+        b.iter(|| hill_modes_adaptive(&model, black_box(30.0), gap, HILL_HARMONICS, omega_ref))
+    });
+    group.finish();
+}
+
 fn time_domain(c: &mut Criterion) {
     let model = Maglev::from_case(&Case::default_case());
     let mut group = c.benchmark_group("time domain");
@@ -68,5 +100,5 @@ fn time_domain(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, curve, surge, time_domain);
+criterion_group!(benches, curve, surge, two_row, time_domain);
 criterion_main!(benches);

@@ -47,6 +47,7 @@
 
 pub mod branch;
 mod lu;
+mod spectra;
 pub mod system;
 
 pub use system::HillSystem;

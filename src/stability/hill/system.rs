@@ -21,28 +21,34 @@
 //! was kept; at 1e-6 the band is 30-35 % narrower from 25 m/s up and ζ does not move (< 1e-13
 //! at 5, 25, 60 m/s against 1e-10). ζ is unchanged from S = 32 to 256 (3e-13).
 //!
-//! Cost: per evaluation of `T(s)`, `2 n_f² (2K + 1)²` complex dot products over the kept bins
-//! (`u_k = conj(PA_a) / D_k` is formed once per `k` and `a`; real and imaginary parts are
-//! stored apart so that the dot products vectorise).
+//! Without a free surge the sums run on a shorter ring that holds only the flux derivatives'
+//! window and the coil response's lags across it, with the same `G` to round-off
+//! ([`super::spectra`]: ~6x fewer bins at 30 m/s).
+//!
+//! Cost: per evaluation of `T(s)`, `n_rows n_f² (2K + 1)²` complex dot products over the kept
+//! bins (`u_k = conj(PA_a) / D_k` once per `k` and `a`, `VX_b + (s + ik'Ω) PB_b` once per `k'`
+//! and `b`; real and imaginary parts stored apart so that the dot products vectorise), plus
+//! the kernel (one FFT of each ring on the short ring). The last matrix is kept: the root, the
+//! branch, the participation and the truncation share ask for `T` at one root several times.
 //!
 //! Index of the unknown `p_{a,k}` in `T`: `(k + K) n_f + a` (harmonic-major).
 
 use super::lu::Lu;
+use super::spectra::{RingGrid, Spectra};
 use crate::effects::magnetic::{surge_rate_emf, Coupling};
 use crate::effects::Mechanics;
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
 use crate::steady::profile::FluxProfile;
-use crate::steady::spectral::{fft_plan, pulse_from_profile, Ring};
+use crate::steady::spectral::{pulse_from_profile, Ring};
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 use std::borrow::Cow;
 use std::f64::consts::PI;
+use std::sync::Mutex;
 
-/// Bins whose flux spectra are all below this fraction of their peak are dropped from the sums
-/// (the products in the sums that are dropped are smaller still; see the module docs).
-pub const SPECTRUM_CUTOFF: f64 = 1e-6;
+pub use super::spectra::SPECTRUM_CUTOFF;
 
 /// Precomputed spectra and stiffness coefficients of the Hill matrix at one speed and gap.
 #[derive(Clone, Debug)]
@@ -67,47 +73,86 @@ pub struct HillSystem {
     pub cutoff: usize,
     /// Free dofs of a car body: mechanical unknowns after the bogie's, with no magnetic terms.
     pub body: Vec<Dof>,
+    /// Mass, mechanical stiffness and damping of the free dofs, and a free surge.
+    mechanics: MechanicalBlocks,
+    /// The flux spectra of every coil row (rows are not coupled: `G` sums over them) and the
+    /// coil response on their ring.
+    spectra: Spectra,
+    /// `K_{ab,k}` summed over the rows.
+    stiffness: Vec<c64>,
+    /// The last matrix formed (the root, branch, participation and truncation checks ask for
+    /// `T` at one root several times).
+    memo: Memo,
+}
+
+/// The mechanical terms of the Hill matrix at the reference motion.
+#[derive(Clone, Debug)]
+struct MechanicalBlocks {
+    /// Free dofs of a car body.
+    body: Vec<Dof>,
     /// Mass matrix `M` of the free dofs (row-major).
     masses: Vec<f64>,
     /// `K^mech`, `D^mech` of the mechanical effects (row-major; [`crate::effects::Mechanics`]).
-    mech_stiffness: Vec<f64>,
-    mech_damping: Vec<f64>,
-    resistance: f64,
-    ring_samples: usize,
-    k0: usize,
-    dt: f64,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
     /// Position of a free surge among the free dofs: its unknowns are the rate amplitudes
     /// `(s + ikΩ) p_{x,k}` (the position is neutral, [`crate::effects::magnetic`]), and the
     /// integral gain `k_i` of a speed loop, whose state `δs_k = -p_{x,k}` is eliminated.
     surge: Option<(usize, f64)>,
-    /// The flux spectra of every coil row (rows are not coupled: `G` sums over them).
-    rows: Vec<RowSpectra>,
-    lambda: Vec<f64>,
-    /// `K_{ab,k}` summed over the rows.
-    stiffness: Vec<c64>,
 }
 
-/// Kept bins `j = -cutoff..=cutoff` of one row's spectra of `Ψ_a` and `v Ψ_xa`, real and
-/// imaginary parts apart (index `j + cutoff`).
-#[derive(Clone, Debug)]
-struct RowSpectra {
-    psi_re: Vec<Vec<f64>>,
-    psi_im: Vec<Vec<f64>>,
-    /// The rate coefficients of the circuits, `Ψ_a` but for a free surge
-    /// ([`crate::effects::magnetic::surge_rate_emf`]).
-    rate_re: Vec<Vec<f64>>,
-    rate_im: Vec<Vec<f64>>,
-    vx_re: Vec<Vec<f64>>,
-    vx_im: Vec<Vec<f64>>,
+impl MechanicalBlocks {
+    /// The mechanical effects at the reference motion, as in the linearisation; the controller
+    /// state eliminated: `δs = G δq` (`δs' = G δq'`), a stiffness `H G` on `x`.
+    fn of(mech: &Mechanics, speed: f64, gap: f64, free: &[Dof]) -> MechanicalBlocks {
+        let (k_mech, d_mech) = mech.reference_jacobian(speed, gap);
+        let nf = mech.nf();
+        let (h, g) = mech.controller_jacobian();
+        let surge = free.iter().position(|d| *d == Dof::X).map(|x| {
+            let hg: f64 = (0..h.ncols()).map(|c| h[(x, c)] * g[(c, x)]).sum();
+            (x, -hg)
+        });
+        let flat = |m: &faer::Mat<f64>| (0..nf * nf).map(|i| m[(i / nf, i % nf)]).collect();
+        MechanicalBlocks {
+            body: mech.body.as_ref().map_or(Vec::new(), |b| b.free.clone()),
+            masses: flat(&mech.mass),
+            stiffness: flat(&k_mech),
+            damping: flat(&d_mech),
+            surge,
+        }
+    }
 }
 
-/// Samples of `Ψ_a`, `v Ψ_xa` and `g Ψ_ab` on the ring (zero outside the influence region).
-struct FluxSamples {
-    psi: Vec<Vec<f64>>,
-    rate: Vec<Vec<f64>>,
-    vx: Vec<Vec<f64>>,
-    /// `K_{ab,k}`, layout `[(a n_f + b)(4K + 1) + k + 2K]`.
-    stiffness: Vec<c64>,
+/// Memo of the last `T(s)` at truncation `K` (one point's system is used by one thread; the
+/// lock is never contended). Clones start empty.
+#[derive(Default)]
+struct Memo(Mutex<Option<(c64, usize, Vec<c64>)>>);
+
+impl Clone for Memo {
+    fn clone(&self) -> Memo {
+        Memo::default()
+    }
+}
+
+impl std::fmt::Debug for Memo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Memo")
+    }
+}
+
+impl Memo {
+    fn get(&self, s: c64, harmonics: usize) -> Option<Vec<c64>> {
+        let memo = self.0.lock().ok()?;
+        memo.as_ref()
+            .filter(|(ms, mk, _)| *ms == s && *mk == harmonics)
+            .map(|(_, _, t)| t.clone())
+    }
+
+    fn put(&self, s: c64, harmonics: usize, t: &[c64]) {
+        if let Ok(mut memo) = self.0.lock() {
+            *memo = Some((s, harmonics, t.to_vec()));
+        }
+    }
 }
 
 impl HillSystem {
@@ -171,90 +216,26 @@ impl HillSystem {
         let gap = profiles[0].gap;
         let period = model.guideway.pitch / speed;
         let free = model.vehicle.free_dofs.clone();
-        let (rows_hat, stiffness, (ns, k0, dt)) =
-            row_spectra(model, speed, profiles, &free, k_max, s_per);
-        let ring_coils = ns / s_per;
-        let limit = ns / 2 - 1 - k_max * ring_coils;
-        let cutoff = rows_hat
-            .iter()
-            .flat_map(|(psi, vx, rate)| psi.iter().chain(vx).chain(rate))
-            .map(|x| spectral_width(x))
-            .max()
-            .unwrap_or(0)
-            .min(limit);
-        let window = |x: &Vec<c64>| -> Vec<c64> {
-            (-(cutoff as i64)..=cutoff as i64)
-                .map(|j| x[j.rem_euclid(ns as i64) as usize])
-                .collect()
-        };
-        let parts = |x: &[Vec<c64>]| -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-            x.iter()
-                .map(|x| {
-                    let w = window(x);
-                    (
-                        w.iter().map(|c| c.re).collect(),
-                        w.iter().map(|c| c.im).collect(),
-                    )
-                })
-                .unzip()
-        };
-        let rows = rows_hat
-            .iter()
-            .map(|(psi, vx, rate)| {
-                let (psi_re, psi_im) = parts(psi);
-                let (vx_re, vx_im) = parts(vx);
-                let (rate_re, rate_im) = parts(rate);
-                RowSpectra {
-                    psi_re,
-                    psi_im,
-                    rate_re,
-                    rate_im,
-                    vx_re,
-                    vx_im,
-                }
-            })
-            .collect();
-        let l_max = (cutoff + k_max * ring_coils) as i64;
-        // Λ(ω_l) depends on l mod N only (ω_l T = 2π l / N): N values, computed once.
-        let ring = Ring { dt, k0, ns, s_per };
-        let symbols = ring.symbols(model);
-        let lambda = (-l_max..=l_max)
-            .map(|l| symbols[l.rem_euclid(ns as i64) as usize])
-            .collect();
-        // The mechanical effects at the reference motion, as in the linearisation.
+        let (samples, stiffness, ring) = row_samples(model, speed, profiles, &free, k_max, s_per);
+        let whole_ring = free.contains(&Dof::X);
+        let spectra = Spectra::of(model, &samples, ring, k_max, whole_ring);
         let mech = Mechanics::new(&model.vehicle, &free, [0.0; 6]);
-        let (k_mech, d_mech) = mech.reference_jacobian(speed, gap);
-        let nf = mech.nf();
-        let body = mech.body.as_ref().map_or(Vec::new(), |b| b.free.clone());
-        // The controller state eliminated: δs = G δq (δs' = G δq'), a stiffness H G on x.
-        let (h, g) = mech.controller_jacobian();
-        let surge = free.iter().position(|d| *d == Dof::X).map(|x| {
-            let hg: f64 = (0..h.ncols()).map(|c| h[(x, c)] * g[(c, x)]).sum();
-            (x, -hg)
-        });
-        let flat = |m: &faer::Mat<f64>| (0..nf * nf).map(|i| m[(i / nf, i % nf)]).collect();
+        let mechanics = MechanicalBlocks::of(&mech, speed, gap, &free);
         HillSystem {
             speed,
             gap,
             period,
             omega: 2.0 * PI / period,
             k_max,
-            ring_coils,
+            ring_coils: spectra.coils,
             samples_per_period: s_per,
-            cutoff,
-            masses: flat(&mech.mass),
-            mech_stiffness: flat(&k_mech),
-            mech_damping: flat(&d_mech),
+            cutoff: spectra.cutoff,
+            body: mechanics.body.clone(),
             free,
-            body,
-            surge,
-            resistance: model.guideway.resistance,
-            ring_samples: ns,
-            k0,
-            dt,
-            rows,
-            lambda,
+            mechanics,
+            spectra,
             stiffness,
+            memo: Memo::default(),
         }
     }
 
@@ -271,12 +252,12 @@ impl HillSystem {
 
     /// Generalised mass of free dof `a` (kg or kg m²): the diagonal of the mass matrix.
     pub fn mass(&self, a: usize) -> f64 {
-        self.masses[a * self.n_free() + a]
+        self.mechanics.masses[a * self.n_free() + a]
     }
 
     /// `K^mech_ab` of the mechanical effects (N/m).
     pub fn mechanical_stiffness(&self, a: usize, b: usize) -> f64 {
-        self.mech_stiffness[a * self.n_free() + b]
+        self.mechanics.stiffness[a * self.n_free() + b]
     }
 
     /// Steady-current stiffness coefficient `K_{ab,k}` (N/m), `|k| <= 2 k_max`.
@@ -286,7 +267,9 @@ impl HillSystem {
     }
 
     /// The Hill matrix `T(s)` truncated at `|k| <= harmonics`, row-major, dimension
-    /// `n_f (2K + 1)`.
+    /// `n_f (2K + 1)`: the stiffness blocks `-K_{ab,k-k'}`, the coils' `-G(s)`
+    /// ([`Spectra::add_coupling`]), the mechanical blocks on the diagonal and a free surge's
+    /// columns per unit rate.
     #[track_caller]
     pub fn matrix(&self, s: c64, harmonics: usize) -> Vec<c64> {
         assert!(
@@ -294,19 +277,26 @@ impl HillSystem {
             "HillSystem::matrix: K = {harmonics} > k_max = {}",
             self.k_max
         );
-        let (nf, kk) = (self.n_free(), harmonics as i64);
-        // The magnetic terms couple the bogie's unknowns only.
-        let nb = self.free.len();
+        if let Some(t) = self.memo.get(s, harmonics) {
+            return t;
+        }
+        let mut t = self.stiffness_blocks(harmonics);
+        let nf = self.n_free();
+        let geometry = (nf, self.free.len(), harmonics);
+        self.spectra.add_coupling(&mut t, s, self.omega, geometry);
+        self.add_mechanics(&mut t, s, harmonics);
+        self.surge_columns(&mut t, s, harmonics);
+        self.memo.put(s, harmonics, &t);
+        t
+    }
+
+    /// `-K_{ab,k-k'}` on the bogie's unknowns, zero elsewhere.
+    fn stiffness_blocks(&self, harmonics: usize) -> Vec<c64> {
+        let (nf, nb, kk) = (self.n_free(), self.free.len(), harmonics as i64);
         let dim = nf * (2 * harmonics + 1);
         let mut t = vec![c64::new(0.0, 0.0); dim * dim];
         let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
-        let (nr, sp) = (self.ring_coils as i64, self.samples_per_period as f64);
-        let norm = 1.0 / (sp * self.ring_samples as f64);
-        let cut = self.cutoff as i64;
-        let width = (2 * cut + 1) as usize;
-        let (mut ur, mut ui) = (vec![0.0; width], vec![0.0; width]);
         for k in -kk..=kk {
-            let inv_d = self.inverse_symbol(s, k);
             for kp in -kk..=kk {
                 for a in 0..nb {
                     for b in 0..nb {
@@ -314,79 +304,57 @@ impl HillSystem {
                     }
                 }
             }
-            for row in &self.rows {
-                for a in 0..nb {
-                    // u = conj(PA_a) / D on the kept bins, split into real and imaginary parts.
-                    let (pr, pi) = (&row.psi_re[a], &row.psi_im[a]);
-                    for j in 0..width {
-                        let u = c64::new(pr[j], -pi[j]) * inv_d[j];
-                        (ur[j], ui[j]) = (u.re, u.im);
-                    }
-                    for kp in -kk..=kk {
-                        let d = k - kp;
-                        let phase =
-                            c64::from_polar(norm, 2.0 * PI * (d * self.k0 as i64) as f64 / sp);
-                        let sk = s + c64::new(0.0, kp as f64 * self.omega);
-                        let shift = d * nr;
-                        // Bins j with j and j + shift both kept.
-                        let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
-                        if lo > hi {
-                            continue;
-                        }
-                        let (ja, jb, len) = (
-                            (lo + cut) as usize,
-                            (lo + shift + cut) as usize,
-                            (hi - lo + 1) as usize,
-                        );
-                        for b in 0..nb {
-                            let (vx, pb) = dot2(
-                                (&ur[ja..ja + len], &ui[ja..ja + len]),
-                                (&row.vx_re[b][jb..jb + len], &row.vx_im[b][jb..jb + len]),
-                                (&row.rate_re[b][jb..jb + len], &row.rate_im[b][jb..jb + len]),
-                            );
-                            // -G = +phase Σ (the sum carries G's minus sign).
-                            t[idx(k, a) * dim + idx(kp, b)] += phase * (vx + sk * pb);
-                        }
-                    }
-                }
-            }
-            // Inertia and the mechanical effects: M s_k² - D s_k - K^mech on the block (k, k).
-            let sk = s + c64::new(0.0, k as f64 * self.omega);
-            for a in 0..nf {
-                for b in 0..nf {
-                    let ab = a * nf + b;
-                    t[idx(k, a) * dim + idx(k, b)] += self.masses[ab] * sk * sk
-                        - self.mech_damping[ab] * sk
-                        - self.mech_stiffness[ab];
-                }
-            }
-        }
-        if let Some((x, ki)) = self.surge {
-            // Unknown w = (s + ik'Ω) p_{x,k'}: every entry of its column carries that factor
-            // (no position terms; the circuits' rate term is s_k' times the surge coefficient);
-            // the speed loop's k_i p_x = k_i w / s_k on the diagonal.
-            for kp in -kk..=kk {
-                let sk = s + c64::new(0.0, kp as f64 * self.omega);
-                let col = idx(kp, x);
-                for row in 0..dim {
-                    t[row * dim + col] /= sk;
-                }
-                t[col * dim + col] += ki / sk;
-            }
         }
         t
     }
 
+    /// Inertia and the mechanical effects: `M s_k² - D s_k - K^mech` on the block `(k, k)`.
+    fn add_mechanics(&self, t: &mut [c64], s: c64, harmonics: usize) {
+        let (nf, kk) = (self.n_free(), harmonics as i64);
+        let dim = nf * (2 * harmonics + 1);
+        let m = &self.mechanics;
+        for k in -kk..=kk {
+            let sk = s + c64::new(0.0, k as f64 * self.omega);
+            let base = (k + kk) as usize * nf;
+            for a in 0..nf {
+                for b in 0..nf {
+                    let ab = a * nf + b;
+                    t[(base + a) * dim + base + b] +=
+                        m.masses[ab] * sk * sk - m.damping[ab] * sk - m.stiffness[ab];
+                }
+            }
+        }
+    }
+
+    /// A free surge's unknown is `w = (s + ik'Ω) p_{x,k'}`: every entry of its column carries
+    /// that factor (no position terms; the circuits' rate term is `s_k'` times the surge
+    /// coefficient); the speed loop's `k_i p_x = k_i w / s_k` on the diagonal.
+    fn surge_columns(&self, t: &mut [c64], s: c64, harmonics: usize) {
+        let Some((x, ki)) = self.mechanics.surge else {
+            return;
+        };
+        let (nf, kk) = (self.n_free(), harmonics as i64);
+        let dim = nf * (2 * harmonics + 1);
+        for kp in -kk..=kk {
+            let sk = s + c64::new(0.0, kp as f64 * self.omega);
+            let col = (kp + kk) as usize * nf + x;
+            for row in 0..dim {
+                t[row * dim + col] /= sk;
+            }
+            t[col * dim + col] += ki / sk;
+        }
+    }
+
     /// Free-dof index of a free surge, if any.
     pub fn surge_index(&self) -> Option<usize> {
-        self.surge.map(|(x, _)| x)
+        self.mechanics.surge.map(|(x, _)| x)
     }
 
     /// The start of the surge root: `T_xx(s) ≈ m s + d + k_i / s` near the axis, `d` from the
     /// averaged model at a small real `s` (module docs of [`super`]); the root of
     /// `m s² + d s + k_i` with `Im s >= 0`, or `-d/m` without a speed loop.
     pub fn surge_start(&self) -> Option<c64> {
-        let (x, ki) = self.surge?;
+        let (x, ki) = self.mechanics.surge?;
         let nf = self.n_free();
         let probe = c64::new(-1e-6, 0.0);
         let t = self.matrix(probe, 0);
@@ -428,100 +396,6 @@ impl HillSystem {
             .max(f64::MIN_POSITIVE);
         (f, scale)
     }
-
-    /// `1 / D(s, ω_l)` for `l = j + kN`, `j` over the kept bins.
-    fn inverse_symbol(&self, s: c64, k: i64) -> Vec<c64> {
-        let (l_max, cut) = ((self.lambda.len() / 2) as i64, self.cutoff as i64);
-        let w = 2.0 * PI / (self.ring_samples as f64 * self.dt);
-        (-cut..=cut)
-            .map(|j| {
-                let l = j + k * self.ring_coils as i64;
-                let lam = self.lambda[(l + l_max) as usize];
-                1.0 / (self.resistance + (s + c64::new(0.0, w * l as f64)) * lam)
-            })
-            .collect()
-    }
-}
-
-/// Full spectra of `Ψ_a` and `v Ψ_xa` of every coil row (row `r` of [`Maglev::rows`] from
-/// `profiles[r]`), their stiffness coefficients `K_{ab,k}` summed over the rows, and the ring
-/// they share `(N S, k0, dt)` (asserted equal across rows: same influence edge).
-#[allow(clippy::type_complexity)]
-fn row_spectra(
-    model: &Maglev,
-    speed: f64,
-    profiles: &[FluxProfile],
-    free: &[Dof],
-    k_max: usize,
-    s_per: usize,
-) -> (Vec<RowHat>, Vec<c64>, (usize, usize, f64)) {
-    let mut rows_hat = Vec::with_capacity(profiles.len());
-    let mut stiffness: Vec<c64> = Vec::new();
-    let mut ring: Option<(usize, usize, f64)> = None;
-    for (profile, row_model) in profiles.iter().zip(&model.rows()) {
-        let Some(stride) = grid_stride(model, profile, s_per) else {
-            panic!(
-                "HillSystem: profile step {} does not divide the grid step",
-                profile.step
-            )
-        };
-        let sub = subsample(profile, stride);
-        let grid = pulse_from_profile(row_model, speed, &sub, s_per);
-        let r = row_model.guideway.resistance;
-        let samples = sample_flux(&sub, (speed, r), free, &grid, s_per, k_max);
-        if stiffness.is_empty() {
-            stiffness = samples.stiffness;
-        } else {
-            stiffness
-                .iter_mut()
-                .zip(&samples.stiffness)
-                .for_each(|(a, b)| *a += b);
-        }
-        let psi: Vec<Vec<c64>> = samples.psi.iter().map(|x| fft(x)).collect();
-        let vx: Vec<Vec<c64>> = samples.vx.iter().map(|x| fft(x)).collect();
-        let rate: Vec<Vec<c64>> = samples.rate.iter().map(|x| fft(x)).collect();
-        if let Some((ns, k0, _)) = ring {
-            assert_eq!(
-                (ns, k0),
-                (grid.g.len(), grid.k0),
-                "HillSystem: the rows' profiles must share one ring (same influence edge)"
-            );
-        } else {
-            ring = Some((grid.g.len(), grid.k0, grid.dt));
-        }
-        rows_hat.push((psi, vx, rate));
-    }
-    (rows_hat, stiffness, ring.expect("at least one coil row"))
-}
-
-/// One row's spectra of `Ψ_a`, `v Ψ_xa` and the circuits' rate coefficients.
-type RowHat = (Vec<Vec<c64>>, Vec<Vec<c64>>, Vec<Vec<c64>>);
-
-/// `(Σ u x, Σ u y)` for complex vectors given as (real, imaginary) slices of equal length;
-/// four independent accumulators per sum so that the loop vectorises.
-fn dot2(u: (&[f64], &[f64]), x: (&[f64], &[f64]), y: (&[f64], &[f64])) -> (c64, c64) {
-    const W: usize = 4;
-    let (mut xr, mut xi, mut yr, mut yi) = ([0.0; W], [0.0; W], [0.0; W], [0.0; W]);
-    let n = u.0.len();
-    let m = n - n % W;
-    for c in (0..m).step_by(W) {
-        for l in 0..W {
-            let (a, b) = (u.0[c + l], u.1[c + l]);
-            xr[l] += a * x.0[c + l] - b * x.1[c + l];
-            xi[l] += a * x.1[c + l] + b * x.0[c + l];
-            yr[l] += a * y.0[c + l] - b * y.1[c + l];
-            yi[l] += a * y.1[c + l] + b * y.0[c + l];
-        }
-    }
-    for c in m..n {
-        let (a, b) = (u.0[c], u.1[c]);
-        xr[0] += a * x.0[c] - b * x.1[c];
-        xi[0] += a * x.1[c] + b * x.0[c];
-        yr[0] += a * y.0[c] - b * y.1[c];
-        yi[0] += a * y.1[c] + b * y.0[c];
-    }
-    let s = |v: [f64; W]| v.iter().sum::<f64>();
-    (c64::new(s(xr), s(xi)), c64::new(s(yr), s(yi)))
 }
 
 /// The stride that subsamples `profile` to the grid `pitch / s_per`, when its step divides
@@ -548,6 +422,73 @@ fn subsample(profile: &FluxProfile, stride: usize) -> Cow<'_, FluxProfile> {
         m_edge,
         jets,
     ))
+}
+
+/// Samples of `Ψ_a`, `v Ψ_xa` and the circuits' rate coefficients of every coil row (row `r`
+/// of [`Maglev::rows`] from `profiles[r]`) on their shared ring, their stiffness coefficients
+/// `K_{ab,k}` summed over the rows, and the ring (asserted equal across rows: same influence
+/// edge).
+fn row_samples(
+    model: &Maglev,
+    speed: f64,
+    profiles: &[FluxProfile],
+    free: &[Dof],
+    k_max: usize,
+    s_per: usize,
+) -> (Vec<FluxSamples>, Vec<c64>, RingGrid) {
+    let mut rows = Vec::with_capacity(profiles.len());
+    let mut stiffness: Vec<c64> = Vec::new();
+    let mut ring: Option<RingGrid> = None;
+    for (profile, row_model) in profiles.iter().zip(&model.rows()) {
+        let Some(stride) = grid_stride(model, profile, s_per) else {
+            panic!(
+                "HillSystem: profile step {} does not divide the grid step",
+                profile.step
+            )
+        };
+        let sub = subsample(profile, stride);
+        let grid = pulse_from_profile(row_model, speed, &sub, s_per);
+        let r = row_model.guideway.resistance;
+        let mut samples = sample_flux(&sub, (speed, r), free, &grid, s_per, k_max);
+        if stiffness.is_empty() {
+            stiffness = std::mem::take(&mut samples.stiffness);
+        } else {
+            stiffness
+                .iter_mut()
+                .zip(&samples.stiffness)
+                .for_each(|(a, b)| *a += b);
+        }
+        let here = RingGrid {
+            ring: Ring {
+                dt: grid.dt,
+                k0: grid.k0,
+                ns: grid.g.len(),
+                s_per,
+            },
+            m_edge: sub.m_edge,
+        };
+        if let Some(first) = ring {
+            assert_eq!(
+                (first.ring.ns, first.ring.k0, first.m_edge),
+                (here.ring.ns, here.ring.k0, here.m_edge),
+                "HillSystem: the rows' profiles must share one ring (same influence edge)"
+            );
+        } else {
+            ring = Some(here);
+        }
+        rows.push(samples);
+    }
+    (rows, stiffness, ring.expect("at least one coil row"))
+}
+
+/// Samples of `Ψ_a`, `v Ψ_xa` and `g Ψ_ab` on the ring (zero outside the influence region
+/// but for a free surge's rate coefficient, which is the steady current's).
+pub(super) struct FluxSamples {
+    pub(super) psi: Vec<Vec<f64>>,
+    pub(super) rate: Vec<Vec<f64>>,
+    pub(super) vx: Vec<Vec<f64>>,
+    /// `K_{ab,k}`, layout `[(a n_f + b)(4K + 1) + k + 2K]`.
+    stiffness: Vec<c64>,
 }
 
 /// Flux derivatives of coil 0 along the passage and the stiffness coefficients `K_{ab,k}`.
@@ -607,22 +548,4 @@ fn sample_flux(
         vx,
         stiffness,
     }
-}
-
-/// Forward DFT of a real sequence.
-fn fft(x: &[f64]) -> Vec<c64> {
-    let mut buf: Vec<c64> = x.iter().map(|&v| c64::new(v, 0.0)).collect();
-    fft_plan(buf.len()).process(&mut buf);
-    buf
-}
-
-/// Largest `|j| < len/2` with `|X_j|` above [`SPECTRUM_CUTOFF`] of the peak (real input, so the
-/// spectrum is Hermitian and the positive half suffices).
-fn spectral_width(x: &[c64]) -> usize {
-    let half = x.len() / 2;
-    let peak = x[..half].iter().fold(0.0_f64, |m, c| m.max(c.norm()));
-    x[..half]
-        .iter()
-        .rposition(|c| c.norm() > SPECTRUM_CUTOFF * peak)
-        .unwrap_or(0)
 }

@@ -1,0 +1,389 @@
+//! The coils' part `G(s)` of the Hill matrix: the flux spectra of every row and the coil
+//! response `1 / D(s, ω)` on a ring, and their sums ([`Spectra::add_coupling`]).
+//!
+//! With `d = k - k'`, the bins `j` of a ring of `L` samples (`C` coils, `L = C S`; bin
+//! frequency `ω_j = j Ω / C`) and `k0` the sample of `τ = 0` on it,
+//!
+//! ```text
+//! -G[(a,k),(b,k')] = (e^{2πi d k0 / S} / (S L)) Σ_j conj(PA_a[j]) Y_{b,k'}[j + dC] W_s[j + kC],
+//!     Y_{b,k'} = VX_b + (s + ik'Ω) PB_b      (formed once per evaluation),
+//! ```
+//!
+//! and `W_s` the coil response on that ring. Two rings:
+//! - **the steady state's ring** (`N` coils, `L = N S`, long enough for the slowest current to
+//!   decay: [`crate::steady::spectral::Ring`]), `W_s[l] = 1 / D(s, ω_l)`;
+//! - **the window ring**, when no surge is free: the flux derivatives `Ψ_a`, `v Ψ_xa` vanish
+//!   beyond the influence edge (`|τ| <= m_e dt`), so the sum equals the time-domain one
+//!   `Σ_n Ψ_a[n] e^{-ikΩτ_n} (w_s ⊛ e^{ik'Ωτ} Y)[n]` (Parseval), which reads the impulse
+//!   response `w_s = IDFT(1 / D(s, ω_l))` of the steady state's ring at lags `|t| <= 2 m_e`
+//!   only. On a ring of `L = C S >= 4 m_e + 1` samples holding those lags (zero elsewhere, no
+//!   wrap-around) the circular sums equal the linear ones exactly, so
+//!   `W_s = DFT_L(w_s on |t| <= 2 m_e)` and the spectra on `L` samples give the same `G` to
+//!   round-off and to the bins dropped by [`SPECTRUM_CUTOFF`] (as on the long ring). `C` is
+//!   `4 x_edge / p + 1` coils instead of `N = 2 x_edge / p + v τ ln(1/tol) / p`: 6x fewer bins
+//!   at 30 m/s, at the cost of one FFT of each ring per evaluation. A free surge's rate
+//!   coefficient is the steady current's over the whole ring (not windowed): the steady
+//!   state's ring then.
+
+use super::system::FluxSamples;
+use crate::model::Maglev;
+use crate::steady::spectral::{fft_inverse, fft_plan, Ring};
+use faer::c64;
+use std::f64::consts::PI;
+
+/// Bins whose flux spectra are all below this fraction of their peak are dropped from the sums
+/// (the products in the sums that are dropped are smaller still; see the module docs of
+/// [`super::system`]).
+pub const SPECTRUM_CUTOFF: f64 = 1e-6;
+
+/// The steady state's ring of the Hill system's samples and the influence half-width `m_e`
+/// (samples) of the flux derivatives on it.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct RingGrid {
+    pub(super) ring: Ring,
+    pub(super) m_edge: usize,
+}
+
+/// Kept bins `j = -cutoff..=cutoff` of one row's spectra of `Ψ_a` (`psi`), the circuits'
+/// rate coefficients (`rate`: `Ψ_a` but for a free surge,
+/// [`crate::effects::magnetic::surge_rate_emf`]) and `v Ψ_xa` (`vx`), real and imaginary
+/// parts apart (index `j + cutoff`).
+#[derive(Clone, Debug)]
+struct RowSpectra {
+    psi: Vec<Parts>,
+    rate: Vec<Parts>,
+    vx: Vec<Parts>,
+}
+
+/// A complex vector as real and imaginary parts (the dot products vectorise).
+#[derive(Clone, Debug, Default)]
+struct Parts {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+/// The coil response `W_s` on the spectra's ring.
+#[derive(Clone, Debug)]
+enum Kernel {
+    /// `1 / D(s, ω_l)` on the steady state's ring: `Λ(ω_l)` for `l = -l_max..=l_max`, and
+    /// `ω_l = l w`.
+    Ring { lambda: Vec<f64>, w: f64 },
+    /// The window ring: its length, the lags `2 m_e`, and the steady state's ring's bins
+    /// (`ω_n` aliased to the signed bin, `Λ(ω_n)`, `n = 0..N S`).
+    Window {
+        len: usize,
+        lags: usize,
+        omega: Vec<f64>,
+        lambda: Vec<f64>,
+    },
+}
+
+/// The flux spectra of every coil row on one ring and the coil response on it.
+#[derive(Clone, Debug)]
+pub(super) struct Spectra {
+    /// Coils on the spectra's ring (`N` or `C`, module docs).
+    pub(super) coils: usize,
+    /// Spectral half-width: bins `|j| <= cutoff` of the flux spectra are kept.
+    pub(super) cutoff: usize,
+    /// Samples on the ring `L` and the sample of `τ = 0`.
+    len: usize,
+    k0: usize,
+    s_per: usize,
+    /// `l_max = cutoff + k_max coils`: the kernel is needed on `l = -l_max..=l_max`.
+    l_max: usize,
+    resistance: f64,
+    rows: Vec<RowSpectra>,
+    kernel: Kernel,
+}
+
+impl Spectra {
+    /// The spectra of `rows`' samples for truncations up to `k_max`, on the window ring unless
+    /// `whole_ring` (a free surge) or the window ring is not shorter.
+    pub(super) fn of(
+        model: &Maglev,
+        rows: &[FluxSamples],
+        grid: RingGrid,
+        k_max: usize,
+        whole_ring: bool,
+    ) -> Spectra {
+        let ring = grid.ring;
+        let (ns, s_per) = (ring.ns, ring.s_per);
+        let lags = 2 * grid.m_edge;
+        let window_coils = smooth_ceil((2 * lags + 1).div_ceil(s_per));
+        let window = !whole_ring && window_coils * s_per < ns && ns.is_multiple_of(s_per);
+        let (len, coils, k0) = if window {
+            (window_coils * s_per, window_coils, 0)
+        } else {
+            (ns, ns / s_per, ring.k0)
+        };
+        let transform = |x: &Vec<f64>| -> Vec<c64> {
+            let mut buf = vec![c64::new(0.0, 0.0); len];
+            if window {
+                let m = grid.m_edge as i64;
+                for tau in -m..=m {
+                    buf[tau.rem_euclid(len as i64) as usize] =
+                        c64::new(x[(tau + ring.k0 as i64) as usize], 0.0);
+                }
+            } else {
+                buf.iter_mut()
+                    .zip(x)
+                    .for_each(|(b, v)| *b = c64::new(*v, 0.0));
+            }
+            fft_plan(len).process(&mut buf);
+            buf
+        };
+        let full: Vec<[Vec<Vec<c64>>; 3]> = rows
+            .iter()
+            .map(|r| {
+                [&r.psi, &r.rate, &r.vx].map(|xs| xs.iter().map(transform).collect::<Vec<_>>())
+            })
+            .collect();
+        let limit = len / 2 - 1 - k_max * coils;
+        let cutoff = full
+            .iter()
+            .flat_map(|r| r.iter().flatten())
+            .map(|x| spectral_width(x))
+            .max()
+            .unwrap_or(0)
+            .min(limit);
+        let parts = |xs: &Vec<Vec<c64>>| -> Vec<Parts> {
+            xs.iter().map(|x| kept_bins(x, cutoff)).collect()
+        };
+        let rows = full
+            .iter()
+            .map(|[psi, rate, vx]| RowSpectra {
+                psi: parts(psi),
+                rate: parts(rate),
+                vx: parts(vx),
+            })
+            .collect();
+        let l_max = cutoff + k_max * coils;
+        // Λ(ω_l) depends on l mod N only (ω_l T = 2π l / N): N values, computed once.
+        let symbols = ring.symbols(model);
+        let kernel = if window {
+            let omega = (0..ns).map(|n| bin_omega(n, ns, ring.dt)).collect();
+            Kernel::Window {
+                len,
+                lags,
+                omega,
+                lambda: symbols,
+            }
+        } else {
+            let l = l_max as i64;
+            Kernel::Ring {
+                lambda: (-l..=l)
+                    .map(|l| symbols[l.rem_euclid(ns as i64) as usize])
+                    .collect(),
+                w: 2.0 * PI / (ns as f64 * ring.dt),
+            }
+        };
+        Spectra {
+            coils,
+            cutoff,
+            len,
+            k0,
+            s_per,
+            l_max,
+            resistance: model.guideway.resistance,
+            rows,
+            kernel,
+        }
+    }
+
+    /// `W_s[l]` for `l = -l_max..=l_max` (index `l + l_max`; module docs).
+    fn kernel(&self, s: c64) -> Vec<c64> {
+        let l_max = self.l_max as i64;
+        let r = self.resistance;
+        match &self.kernel {
+            Kernel::Ring { lambda, w } => (-l_max..=l_max)
+                .map(|l| {
+                    let lam = lambda[(l + l_max) as usize];
+                    1.0 / (r + (s + c64::new(0.0, w * l as f64)) * lam)
+                })
+                .collect(),
+            Kernel::Window {
+                len,
+                lags,
+                omega,
+                lambda,
+            } => {
+                let ns = omega.len();
+                let mut w: Vec<c64> = omega
+                    .iter()
+                    .zip(lambda)
+                    .map(|(om, lam)| 1.0 / (r + (s + c64::new(0.0, *om)) * lam))
+                    .collect();
+                fft_inverse(&mut w);
+                let mut wl = vec![c64::new(0.0, 0.0); *len];
+                let lags = *lags as i64;
+                for t in -lags..=lags {
+                    wl[t.rem_euclid(*len as i64) as usize] =
+                        w[t.rem_euclid(ns as i64) as usize] / ns as f64;
+                }
+                fft_plan(*len).process(&mut wl);
+                (-l_max..=l_max)
+                    .map(|l| wl[l.rem_euclid(*len as i64) as usize])
+                    .collect()
+            }
+        }
+    }
+
+    /// Add `-G(s)` to the row-major Hill matrix `t` of `n_f` unknowns per harmonic (the first
+    /// `n_b`, the bogie's, magnetic), `|k| <= K`: `(n_f, n_b, K) = geometry`.
+    pub(super) fn add_coupling(
+        &self,
+        t: &mut [c64],
+        s: c64,
+        omega: f64,
+        (nf, nb, harmonics): (usize, usize, usize),
+    ) {
+        let kk = harmonics as i64;
+        let dim = nf * (2 * harmonics + 1);
+        let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
+        let kernel = self.kernel(s);
+        let (nr, sp) = (self.coils as i64, self.s_per as f64);
+        let norm = 1.0 / (sp * self.len as f64);
+        let cut = self.cutoff as i64;
+        let width = (2 * cut + 1) as usize;
+        let mut u = Parts {
+            re: vec![0.0; width],
+            im: vec![0.0; width],
+        };
+        for row in &self.rows {
+            let y = rate_columns(row, s, omega, nb, harmonics);
+            for k in -kk..=kk {
+                let start = (k * nr + self.l_max as i64 - cut) as usize;
+                let inv_d = &kernel[start..start + width];
+                for a in 0..nb {
+                    // u = conj(PA_a) W on the kept bins, split into real and imaginary parts.
+                    let pa = &row.psi[a];
+                    let cols = u.re.iter_mut().zip(u.im.iter_mut());
+                    let terms = pa.re.iter().zip(&pa.im).zip(inv_d);
+                    for ((ur, ui), ((pr, pi), w)) in cols.zip(terms) {
+                        let v = c64::new(*pr, -pi) * w;
+                        (*ur, *ui) = (v.re, v.im);
+                    }
+                    for kp in -kk..=kk {
+                        let d = k - kp;
+                        let phase =
+                            c64::from_polar(norm, 2.0 * PI * (d * self.k0 as i64) as f64 / sp);
+                        let shift = d * nr;
+                        // Bins j with j and j + shift both kept.
+                        let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
+                        if lo > hi {
+                            continue;
+                        }
+                        let (ja, jb, len) = (
+                            (lo + cut) as usize,
+                            (lo + shift + cut) as usize,
+                            (hi - lo + 1) as usize,
+                        );
+                        for b in 0..nb {
+                            let yb = &y[(kp + kk) as usize * nb + b];
+                            let sum = dot(
+                                (&u.re[ja..ja + len], &u.im[ja..ja + len]),
+                                (&yb.re[jb..jb + len], &yb.im[jb..jb + len]),
+                            );
+                            // -G = +phase Σ (the sum carries G's minus sign).
+                            t[idx(k, a) * dim + idx(kp, b)] += phase * sum;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `Y_{b,k'} = VX_b + (s + ik'Ω) PB_b` on the kept bins, index `(k' + K) n_b + b`.
+fn rate_columns(row: &RowSpectra, s: c64, omega: f64, nb: usize, harmonics: usize) -> Vec<Parts> {
+    let kk = harmonics as i64;
+    let mut out = Vec::with_capacity((2 * harmonics + 1) * nb);
+    for kp in -kk..=kk {
+        let sk = s + c64::new(0.0, kp as f64 * omega);
+        for b in 0..nb {
+            let (vx, pb) = (&row.vx[b], &row.rate[b]);
+            let re = (0..vx.re.len())
+                .map(|j| vx.re[j] + sk.re * pb.re[j] - sk.im * pb.im[j])
+                .collect();
+            let im = (0..vx.re.len())
+                .map(|j| vx.im[j] + sk.re * pb.im[j] + sk.im * pb.re[j])
+                .collect();
+            out.push(Parts { re, im });
+        }
+    }
+    out
+}
+
+/// `Σ u x` for complex vectors given as (real, imaginary) slices of equal length; four
+/// independent accumulators so that the loop vectorises.
+fn dot(u: (&[f64], &[f64]), x: (&[f64], &[f64])) -> c64 {
+    const W: usize = 4;
+    let (mut xr, mut xi) = ([0.0; W], [0.0; W]);
+    let n = u.0.len();
+    let m = n - n % W;
+    for c in (0..m).step_by(W) {
+        for l in 0..W {
+            let (a, b) = (u.0[c + l], u.1[c + l]);
+            xr[l] += a * x.0[c + l] - b * x.1[c + l];
+            xi[l] += a * x.1[c + l] + b * x.0[c + l];
+        }
+    }
+    for c in m..n {
+        let (a, b) = (u.0[c], u.1[c]);
+        xr[0] += a * x.0[c] - b * x.1[c];
+        xi[0] += a * x.1[c] + b * x.0[c];
+    }
+    let s = |v: [f64; W]| v.iter().sum::<f64>();
+    c64::new(s(xr), s(xi))
+}
+
+/// Bins `j = -cutoff..=cutoff` of the full spectrum `x` (index `j + cutoff`).
+fn kept_bins(x: &[c64], cutoff: usize) -> Parts {
+    let n = x.len() as i64;
+    let (re, im) = (-(cutoff as i64)..=cutoff as i64)
+        .map(|j| {
+            let c = x[j.rem_euclid(n) as usize];
+            (c.re, c.im)
+        })
+        .unzip();
+    Parts { re, im }
+}
+
+/// Largest `|j| < len/2` with `|X_j|` above [`SPECTRUM_CUTOFF`] of the peak (real input, so the
+/// spectrum is Hermitian and the positive half suffices).
+fn spectral_width(x: &[c64]) -> usize {
+    let half = x.len() / 2;
+    let peak = x[..half].iter().fold(0.0_f64, |m, c| m.max(c.norm()));
+    x[..half]
+        .iter()
+        .rposition(|c| c.norm() > SPECTRUM_CUTOFF * peak)
+        .unwrap_or(0)
+}
+
+/// Angular frequency of DFT bin `n` of `ns` samples at spacing `dt` (signed, rad/s), as the
+/// steady state's ring ([`crate::steady::spectral`]).
+fn bin_omega(n: usize, ns: usize, dt: f64) -> f64 {
+    let signed = if n <= ns / 2 {
+        n as f64
+    } else {
+        n as f64 - ns as f64
+    };
+    2.0 * PI * signed / (ns as f64 * dt)
+}
+
+/// Smallest `m >= n` with prime factors 2, 3 and 5 only (fast FFTs).
+fn smooth_ceil(n: usize) -> usize {
+    let mut m = n.max(1);
+    loop {
+        let mut r = m;
+        for f in [2, 3, 5] {
+            while r.is_multiple_of(f) {
+                r /= f;
+            }
+        }
+        if r == 1 {
+            return m;
+        }
+        m += 1;
+    }
+}
