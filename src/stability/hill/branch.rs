@@ -13,7 +13,11 @@
 //! solved from either side of `s₁` for further roots of the dof, within a bounded region
 //! ([`PARTNER_REGION`]: the deflated function decays away from the roots met, and an
 //! unbounded secant ran to Re s ~ -110 1/s, several Ω away; leaving the region ends that start as not
-//! converged, `HillNotConverged`, and the next start is tried). The least-damped root found (largest real part) is reported, marked as a
+//! converged, `HillNotConverged`, and the next start is tried). On the real axis each start's
+//! secant runs first on the averaged model (`K = 0`, deflated by the averaged copies of the
+//! roots met) and then from its root at the truncation ([`partner_root`]): the wandering
+//! iterates of the far starts then cost `K = 0` evaluations, and the roots found are the same
+//! (stability JSON of the bundled cases over 1-60 m/s unchanged to 5e-16 in ζ). The least-damped root found (largest real part) is reported, marked as a
 //! parametric resonance for `j >= 1` when it lies on the line. Two roots both on the line with
 //! `|Re s₂ - Re s₁| > |Im s₂ - Im s₁|` are the members of a split pair; outside a tongue the
 //! second root found is the conjugate copy `jΩ - ω` (the same real part). Any other root
@@ -297,8 +301,8 @@ pub const PARTNER_REGION: f64 = 8.0;
 
 /// Further roots of dof `a` near the line `Im s = line`: the characteristic function deflated
 /// by `s1`, every root met so far and their conjugates, solved from [`PARTNER_STARTS`] on the
-/// line. Only
-/// roots in which the dof holds at least half of its share in `s1` are kept.
+/// line ([`partner_root`]). Only roots in which the dof holds at least half of its share in
+/// `s1` are kept.
 fn roots_near_line(
     sys: &HillSystem,
     s1: c64,
@@ -310,32 +314,30 @@ fn roots_near_line(
 ) -> Vec<c64> {
     // Deflated: s1, every root met so far, and their conjugates (the truncated system is
     // exactly conjugate-symmetric: harmonics k and -k swap).
-    let mut met: Vec<c64> = vec![s1, s1.conj()];
+    let mut met = Met {
+        roots: vec![s1, s1.conj()],
+        averaged: Vec::new(),
+    };
+    if line == 0.0 && harmonics > 0 {
+        // The averaged model's copy of s1, which deflates its stage of the search.
+        let Ok(s1_avg) = secant(|x| sys.characteristic(x, 0), s1) else {
+            return Vec::new();
+        };
+        met.averaged = vec![s1_avg, s1_avg.conj()];
+    }
     let mut found: Vec<c64> = Vec::new();
     let reach = s1.re.abs().max(0.05 * sys.omega);
-    let inside = |x: c64| {
-        (x.re - s1.re).abs() <= PARTNER_REGION * reach && (x.im - line).abs() <= 0.5 * sys.omega
+    let region = Region {
+        centre: s1.re,
+        half_width: PARTNER_REGION * reach,
+        line,
+        half_height: 0.5 * sys.omega,
     };
     for side in PARTNER_STARTS {
-        let deflated = |x: c64| {
-            // Outside the region (or not finite): NaN, which ends the secant with
-            // `HillNotConverged` before the system is evaluated there.
-            if !inside(x) {
-                return (c64::new(f64::NAN, f64::NAN), f64::NAN);
-            }
-            let (mut f, mut scale) = sys.characteristic(x, harmonics);
-            for r in &met {
-                let d = x - r;
-                f /= d;
-                scale /= d.norm().max(f64::MIN_POSITIVE);
-            }
-            (f, scale)
-        };
         let start = c64::new(s1.re + side * reach, line);
-        let Ok(s2) = secant(deflated, start) else {
+        let Some(s2) = partner_root(sys, start, harmonics, &mut met, &region) else {
             continue;
         };
-        met.extend([s2, s2.conj()]);
         if (s2.im - line).abs() < LINE_BAND * sys.omega
             && participation_of(sys, s2, harmonics, omega_ref)[a] >= 0.5 * share1
         {
@@ -346,4 +348,76 @@ fn roots_near_line(
         }
     }
     found
+}
+
+/// The roots met by a partner search (with their conjugates): at the truncation searched, and
+/// their copies in the averaged model (`K = 0`) for a search on the real axis.
+struct Met {
+    roots: Vec<c64>,
+    averaged: Vec<c64>,
+}
+
+/// The region a partner search may explore ([`PARTNER_REGION`]).
+struct Region {
+    centre: f64,
+    half_width: f64,
+    line: f64,
+    half_height: f64,
+}
+
+impl Region {
+    fn contains(&self, x: c64) -> bool {
+        (x.re - self.centre).abs() <= self.half_width
+            && (x.im - self.line).abs() <= self.half_height
+    }
+}
+
+/// The characteristic function at truncation `harmonics` deflated by `met` (`NaN` outside
+/// `region` or where not finite, which ends the secant with `HillNotConverged` before the
+/// system is evaluated there).
+fn deflated(
+    sys: &HillSystem,
+    x: c64,
+    harmonics: usize,
+    met: &[c64],
+    region: &Region,
+) -> (c64, f64) {
+    if !region.contains(x) {
+        return (c64::new(f64::NAN, f64::NAN), f64::NAN);
+    }
+    let (mut f, mut scale) = sys.characteristic(x, harmonics);
+    for r in met {
+        let d = x - r;
+        f /= d;
+        scale /= d.norm().max(f64::MIN_POSITIVE);
+    }
+    (f, scale)
+}
+
+/// One root of the deflated characteristic function from `start`, added to `met`. On the real
+/// axis (a static instability or an overdamped pair: the averaged model has the same roots
+/// there to the truncation's ~1e-5) the secant first runs on the averaged model (`K = 0`,
+/// deflated by the averaged copies of the roots met; `(2K+1)²` times cheaper), then from its
+/// root at `harmonics`: the far starts' wandering iterates cost `K = 0` evaluations (the
+/// two-row vehicle at 30 m/s: ~150 of its ~190 `K = 2` evaluations were such searches). Off
+/// the axis (parametric resonances, which the averaged model lacks) the secant runs at
+/// `harmonics` from `start`.
+fn partner_root(
+    sys: &HillSystem,
+    start: c64,
+    harmonics: usize,
+    met: &mut Met,
+    region: &Region,
+) -> Option<c64> {
+    let averaged = !met.averaged.is_empty();
+    let from = if averaged {
+        let r0 = secant(|x| deflated(sys, x, 0, &met.averaged, region), start).ok()?;
+        met.averaged.extend([r0, r0.conj()]);
+        r0
+    } else {
+        start
+    };
+    let s2 = secant(|x| deflated(sys, x, harmonics, &met.roots, region), from).ok()?;
+    met.roots.extend([s2, s2.conj()]);
+    Some(s2)
 }
