@@ -12,7 +12,10 @@
 //! Cost. The coil block `-R L_w^{-1}` of `A` is constant and symmetric-definite: with
 //! `L_w = V diag(ℓ) Vᵀ` (orthogonal `V`) the coil currents in modal coordinates `Vᵀ δi` decay
 //! independently (`-R / ℓ_m`) and `A` is diagonal but for the `2 n_f` mechanical rows and
-//! columns, so `A Φ` costs `O(n²)` instead of the `O(n³)` of a dense product. The flux jets of
+//! columns, so `A Φ` costs `O(n²)` instead of the `O(n³)` of a dense product; the step's
+//! modal coefficients `Vᵀ C`, `Vᵀ B`, `Vᵀ E` and the coil and `q''` rows over all columns are
+//! matrix products ([`faer::linalg::matmul::matmul`], vectorised: `Modal::rhs` went from 45 %
+//! to ~12 % of a two-row point, ζ within 4e-14 of the loops it replaced). The flux jets of
 //! `A(t)` are interpolated from a table on the steady pulse's grid
 //! ([`LinearModel::coil_terms`]) instead of evaluated at every stage of every step. The
 //! dense route with direct jets ([`monodromy_matrix_dense`]) is kept as the reference: the
@@ -27,7 +30,8 @@ use crate::periodic::{
     branch_from_harmonics, floquet_exponent, monodromy, periodic_part_harmonics, BranchRule,
     Multiplier, PeriodicError, PeriodicSystem,
 };
-use faer::{c64, Mat};
+use faer::linalg::matmul::matmul;
+use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 
 /// Relative and absolute tolerance of the monodromy integration (scaled state). 1e-10 moves ζ
 /// by < 2e-11 from 1e-11 or 1e-12 (measured at 5, 25, 60 m/s) with 20 % fewer steps.
@@ -175,14 +179,18 @@ struct Modal<'a, 'b> {
     hs: Vec<f64>,
     gs: Vec<f64>,
     terms: CoilTerms,
-    /// `M^{-1} K` of the current step, scaled.
-    kq: Vec<f64>,
-    /// `(Vᵀ B)` of one coil mode, per free dof (scratch).
-    vb_row: Vec<f64>,
-    /// Coefficients of the current step: coil `m` from `q_b`, `q'_b`; `q''_a` from coil `m`.
-    from_q: Vec<f64>,
-    from_v: Vec<f64>,
-    to_v: Vec<f64>,
+    /// `Vᵀ C`, `Vᵀ B`, `Vᵀ E` of the current step (`n x n_f`, scratch).
+    vc: Mat<f64>,
+    vb: Mat<f64>,
+    ve: Mat<f64>,
+    /// Coil rows of the current step: coil mode `m` from `q_b` (columns `0..n_f`) and `q'_b`
+    /// (`n_f..2 n_f`), scaled.
+    from: Mat<f64>,
+    /// The `q''` rows of the current step over the whole state (`n_f x dim`): from the coil
+    /// modes `M^{-1} Bᵀ V`, then `M^{-1} K`, `M^{-1} D`, `M^{-1} H`, scaled.
+    accel: Mat<f64>,
+    /// `G` (row c, column b), scaled, as a matrix.
+    gm: Mat<f64>,
 }
 
 impl<'a, 'b> Modal<'a, 'b> {
@@ -219,7 +227,7 @@ impl<'a, 'b> Modal<'a, 'b> {
                 g[(c, b)] * sv[b] / ss[c]
             })
             .collect();
-        Modal {
+        let mut modal = Modal {
             lin,
             hs,
             gs,
@@ -231,11 +239,71 @@ impl<'a, 'b> Modal<'a, 'b> {
             sv,
             dv,
             terms: CoilTerms::zeros(n, nf),
-            kq: vec![0.0; nf * nf],
-            vb_row: vec![0.0; nf],
-            from_q: vec![0.0; n * nf],
-            from_v: vec![0.0; n * nf],
-            to_v: vec![0.0; n * nf],
+            vc: Mat::zeros(n, nf),
+            vb: Mat::zeros(n, nf),
+            ve: Mat::zeros(n, nf),
+            from: Mat::zeros(n, 2 * nf),
+            accel: Mat::zeros(nf, lin.dim()),
+            gm: Mat::zeros(nc, nf),
+        };
+        modal.constant_blocks();
+        modal
+    }
+
+    /// The constant parts: `M^{-1} D`, `M^{-1} H` in the `q''` rows, `G` in the controller rows.
+    fn constant_blocks(&mut self) {
+        let (n, nf, nc) = (
+            self.lin.n_coils(),
+            self.lin.layout.nf(),
+            self.lin.layout.controllers,
+        );
+        for a in 0..nf {
+            for b in 0..nf {
+                self.accel[(a, n + nf + b)] = self.dv[a * nf + b];
+            }
+            for c in 0..nc {
+                self.accel[(a, n + 2 * nf + c)] = self.hs[a * nc + c];
+            }
+        }
+        for c in 0..nc {
+            for b in 0..nf {
+                self.gm[(c, b)] = self.gs[c * nf + b];
+            }
+        }
+    }
+
+    /// The coefficients of the step at `t`: the coil terms in modal coordinates (`Vᵀ C`,
+    /// `Vᵀ B`, `Vᵀ E`), scaled, into `from` and the `q''` rows of `accel`.
+    fn step_coefficients(&mut self, t: f64) {
+        let (n, nf) = (self.lin.n_coils(), self.lin.layout.nf());
+        self.lin.coil_terms(t, &mut self.terms);
+        let (v, _) = self.lin.window_modes();
+        let vt = v.transpose();
+        let product = |dst: &mut Mat<f64>, m: &Mat<f64>| {
+            matmul(dst.as_mut(), Accum::Replace, vt, m.as_ref(), 1.0, Par::Seq)
+        };
+        product(&mut self.vc, &self.terms.c);
+        product(&mut self.vb, &self.terms.b);
+        product(&mut self.ve, &self.terms.e);
+        let minv = &self.lin.mechanics.mass_inv;
+        for m in 0..n {
+            for a in 0..nf {
+                let g = self.inv_ell[m] / self.sc;
+                self.from[(m, a)] = -self.vc[(m, a)] * g * self.sq[a];
+                self.from[(m, nf + a)] = -self.ve[(m, a)] * g * self.sv[a];
+            }
+        }
+        for a in 0..nf {
+            let f = self.sc / self.sv[a];
+            for m in 0..n {
+                let acc: f64 = (0..nf).map(|c| minv[(a, c)] * self.vb[(m, c)]).sum();
+                self.accel[(a, m)] = acc * f;
+            }
+            // M^{-1} K, scaled.
+            for bb in 0..nf {
+                let mk: f64 = (0..nf).map(|c| minv[(a, c)] * self.terms.k[(c, bb)]).sum();
+                self.accel[(a, n + bb)] = mk * self.sq[bb] / self.sv[a];
+            }
         }
     }
 }
@@ -245,73 +313,38 @@ impl OdeSystem for Modal<'_, '_> {
         self.lin.dim() * self.cols
     }
 
+    /// `W' = A_w W` for all columns at once: the coil rows `decay ⊙ W_c + from [W_q; W_q']`,
+    /// `q' = q'`, the `q''` rows `accel W` and the controller rows `G W_q'`.
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let (n, nf, dim) = (self.lin.n_coils(), self.lin.layout.nf(), self.lin.dim());
-        self.lin.coil_terms(t, &mut self.terms);
-        let (v, _) = self.lin.window_modes();
-        // Modal coefficients Vᵀ C, Vᵀ B, scaled; q'' rows through M^{-1}.
-        let minv = &self.lin.mechanics.mass_inv;
-        let vb_row = &mut self.vb_row;
-        for m in 0..n {
-            let vm = v.col_as_slice(m);
-            for (a, vb_slot) in vb_row.iter_mut().enumerate() {
-                let (ca, ba) = (self.terms.c.col_as_slice(a), self.terms.b.col_as_slice(a));
-                let ea = self.terms.e.col_as_slice(a);
-                let (mut vc, mut vb, mut ve) = (0.0, 0.0, 0.0);
-                for i in 0..n {
-                    vc += vm[i] * ca[i];
-                    vb += vm[i] * ba[i];
-                    ve += vm[i] * ea[i];
-                }
-                self.from_q[m * nf + a] = -vc * self.inv_ell[m] * self.sq[a] / self.sc;
-                self.from_v[m * nf + a] = -ve * self.inv_ell[m] * self.sv[a] / self.sc;
-                *vb_slot = vb;
-            }
-            for a in 0..nf {
-                let acc: f64 = (0..nf).map(|c| minv[(a, c)] * vb_row[c]).sum();
-                self.to_v[a * n + m] = acc * self.sc / self.sv[a];
-            }
-        }
-        // M^{-1} K, scaled, into `kq` (row a, column b).
-        for a in 0..nf {
-            for bb in 0..nf {
-                let mk: f64 = (0..nf).map(|c| minv[(a, c)] * self.terms.k[(c, bb)]).sum();
-                self.kq[a * nf + bb] = mk * self.sq[bb] / self.sv[a];
-            }
-        }
-        let nc = self.lin.layout.controllers;
-        for (x, ax) in y.chunks_exact(dim).zip(dydt.chunks_exact_mut(dim)) {
-            let (xc, xm) = x.split_at(n);
-            let (xq, xm) = xm.split_at(nf);
-            let (xv, xs) = xm.split_at(nf);
+        self.step_coefficients(t);
+        let cols = y.len() / dim;
+        let y = MatRef::from_column_major_slice(y, dim, cols);
+        let dy = MatMut::from_column_major_slice_mut(dydt, dim, cols);
+        let (mut dc, rest) = dy.split_at_row_mut(n);
+        let (mut dq, rest) = rest.split_at_row_mut(nf);
+        let (dv, ds) = rest.split_at_row_mut(nf);
+        let mech = y.subrows(n, 2 * nf);
+        matmul(
+            dc.as_mut(),
+            Accum::Replace,
+            self.from.as_ref(),
+            mech,
+            1.0,
+            Par::Seq,
+        );
+        for j in 0..cols {
             for m in 0..n {
-                let mut s = self.decay[m] * xc[m];
-                for a in 0..nf {
-                    s += self.from_q[m * nf + a] * xq[a] + self.from_v[m * nf + a] * xv[a];
-                }
-                ax[m] = s;
+                dc[(m, j)] += self.decay[m] * y[(m, j)];
             }
             for a in 0..nf {
-                ax[n + a] = xv[a] * self.sv[a] / self.sq[a];
-                let mut s: f64 = self.to_v[a * n..(a + 1) * n]
-                    .iter()
-                    .zip(xc)
-                    .map(|(p, q)| p * q)
-                    .sum();
-                for (bb, q) in xq.iter().enumerate() {
-                    s += self.kq[a * nf + bb] * q;
-                }
-                for (bb, w) in xv.iter().enumerate() {
-                    s += self.dv[a * nf + bb] * w;
-                }
-                for (c, z) in xs.iter().enumerate() {
-                    s += self.hs[a * nc + c] * z;
-                }
-                ax[n + nf + a] = s;
+                dq[(a, j)] = y[(n + nf + a, j)] * self.sv[a] / self.sq[a];
             }
-            for c in 0..nc {
-                ax[n + 2 * nf + c] = (0..nf).map(|b| self.gs[c * nf + b] * xv[b]).sum();
-            }
+        }
+        matmul(dv, Accum::Replace, self.accel.as_ref(), y, 1.0, Par::Seq);
+        if self.lin.layout.controllers > 0 {
+            let rates = y.subrows(n + nf, nf);
+            matmul(ds, Accum::Replace, self.gm.as_ref(), rates, 1.0, Par::Seq);
         }
     }
 }
