@@ -8,9 +8,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_damping::case::Case;
 use maglev_damping::model::Maglev;
-use maglev_damping::stability::curve::{
-    stability_curve, stability_point, Method, HILL_HARMONICS,
-};
+use maglev_damping::stability::curve::{stability_curve, stability_point, Method, HILL_HARMONICS};
 use maglev_damping::stability::hill::hill_modes_adaptive;
 use maglev_damping::steady::equilibrium::{equilibrium_gap, Equilibrium};
 use maglev_damping::timedomain::time_domain_zeta;
@@ -74,9 +72,10 @@ fn two_row(c: &mut Criterion) {
     let mut group = c.benchmark_group("two-row");
     group.sample_size(10);
     for (name, method) in [("Hill", Method::Hill), ("Floquet", Method::Floquet)] {
-        group.bench_function(format!("two-row vehicle, 5 dofs, one {name} point, 30 m/s"), |b| {
-            b.iter(|| stability_point(&model, black_box(30.0), range, method))
-        });
+        group.bench_function(
+            format!("two-row vehicle, 5 dofs, one {name} point, 30 m/s"),
+            |b| b.iter(|| stability_point(&model, black_box(30.0), range, method)),
+        );
     }
     let Equilibrium::Found { gap, stiffness } = equilibrium_gap(&model, 30.0, range.0, range.1)
     else {

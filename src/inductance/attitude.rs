@@ -485,7 +485,6 @@ fn cross_axis(r: usize, p: [f64; 3]) -> [f64; 3] {
 /// `None` when the loops are coplanar (`h = 0`: colinear or touching sides) or a near side
 /// pair is beyond [`NEAR_RATIO_MAX`]. With
 /// `second == false` the Hessian is left 0.
-#[allow(clippy::needless_range_loop)] // index arithmetic over matrix blocks
 pub(crate) fn attitude_jet(
     body: &RectLoop,
     fixed: &RectLoop,
@@ -506,7 +505,13 @@ pub(crate) fn attitude_jet(
     let (fx, fy) = (fixed.center.x, fixed.center.y);
     let xf = [fx - hxf, fx + hxf];
     let yf = [fy - hyf, fy + hyf];
-    let cs = Corners::new(xb, yb, xf, yf, h);
+    let pair = LoopPair {
+        cs: Corners::new(xb, yb, xf, yf, h),
+        f_ends: [xf, yf],
+        fixed_z: fixed.center.z,
+        h,
+        second,
+    };
     let world_ends = [xb, yb];
     let mut jet = MutualJet {
         value: 0.0,
@@ -525,118 +530,176 @@ pub(crate) fn attitude_jet(
         let mut d_b = [0.0; 3];
         d_b[bs.axis] = delta;
         let a_w = [a_b[0] + t[0], a_b[1] + t[1], a_b[2] + t[2]];
+        for fs in &SIDES {
+            let sigma_f = if fs.from < fs.to { 1.0 } else { -1.0 };
+            let c = if bs.axis == fs.axis {
+                sigma_f * delta
+            } else {
+                0.0
+            };
+            let mut u = [0.0; 3];
+            u[fs.axis] = sigma_f;
+            let pm = pair.side_moments(bs, fs, a_w, d_b, delta)?;
+            jet.value += c * pm.f;
+            add_pair(&pm, c, u, &mut g, &mut hm, second);
+        }
+        pose_chain(&mut jet, &g, &hm, (a_b, d_b), second);
+    }
+    Some(scaled_symmetric(jet))
+}
+
+/// The corner terms of a loop pair and the fixed loop's sides.
+struct LoopPair {
+    cs: Corners,
+    /// The fixed loop's end coordinates along x and y, and its height.
+    f_ends: [[f64; 2]; 2],
+    fixed_z: f64,
+    h: f64,
+    second: bool,
+}
+
+impl LoopPair {
+    /// The moments of the moving side `bs` (start `a_w`, direction `d_b`, length `delta`)
+    /// against the fixed side `fs`: by the far-pair rule beyond [`FAR_RATIO`] side lengths,
+    /// else in closed form (`None` beyond [`NEAR_RATIO_MAX`]).
+    fn side_moments(
+        &self,
+        bs: &Side,
+        fs: &Side,
+        a_w: [f64; 3],
+        d_b: [f64; 3],
+        delta: f64,
+    ) -> Option<PairMoments> {
+        let parallel = bs.axis == fs.axis;
         let mid = [
             a_w[0] + 0.5 * d_b[0],
             a_w[1] + 0.5 * d_b[1],
             a_w[2] + 0.5 * d_b[2],
         ];
+        // The fixed side: interval [lo, hi] along its axis, at `across` on the other.
+        let (lo, hi) = (self.f_ends[fs.axis][0], self.f_ends[fs.axis][1]);
+        let across = self.f_ends[1 - fs.axis][fs.across];
+        let ax = mid[fs.axis];
+        let excess = (lo - ax).max(ax - hi).max(0.0);
+        let (e1, e2) = (mid[1 - fs.axis] - across, mid[2] - self.fixed_z);
+        let dist2 = excess * excess + e1 * e1 + e2 * e2;
+        if dist2 >= (FAR_RATIO * delta).powi(2) {
+            let mut r0 = [0.0; 3];
+            r0[fs.axis] = lo;
+            r0[1 - fs.axis] = across;
+            r0[2] = self.fixed_z;
+            let mut r1 = r0;
+            r1[fs.axis] = hi;
+            let v = |p: [f64; 3]| V3::new(p[0], p[1], p[2]);
+            return Some(far_moments(a_w, d_b, v(r0), v(r1), self.second && parallel));
+        }
         // Offsets along the moving side of its ends from the fixed loop's ends.
-        let along = if bs.axis == 0 { cs.dx } else { cs.dy };
+        let along = if bs.axis == 0 { self.cs.dx } else { self.cs.dy };
         let along_max = along.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        for fs in &SIDES {
-            let sigma_f = if fs.from < fs.to { 1.0 } else { -1.0 };
-            let parallel = bs.axis == fs.axis;
-            let c = if parallel { sigma_f * delta } else { 0.0 };
-            let mut u = [0.0; 3];
-            u[fs.axis] = sigma_f;
-            // The fixed side: interval [lo, hi] along its axis, at `across` on the other.
-            let f_ends = [xf, yf];
-            let (lo, hi) = (f_ends[fs.axis][0], f_ends[fs.axis][1]);
-            let across = f_ends[1 - fs.axis][fs.across];
-            let ax = mid[fs.axis];
-            let excess = (lo - ax).max(ax - hi).max(0.0);
-            let (e1, e2) = (mid[1 - fs.axis] - across, mid[2] - fixed.center.z);
-            let dist2 = excess * excess + e1 * e1 + e2 * e2;
-            let pm = if dist2 >= (FAR_RATIO * delta).powi(2) {
-                let mut r0 = [0.0; 3];
-                r0[fs.axis] = lo;
-                r0[1 - fs.axis] = across;
-                r0[2] = fixed.center.z;
-                let mut r1 = r0;
-                r1[fs.axis] = hi;
-                let v = |p: [f64; 3]| V3::new(p[0], p[1], p[2]);
-                far_moments(a_w, d_b, v(r0), v(r1), second && parallel)
-            } else {
-                if along_max > NEAR_RATIO_MAX * delta.abs() {
-                    return None;
-                }
-                let ends = [bs.from, bs.to];
-                // ix = 2 i_body_x + i_fixed_x, iy likewise.
-                let mo = if parallel {
-                    if bs.axis == 0 {
-                        let iy = 2 * bs.across + fs.across;
-                        let pt = |end: usize, e: usize| {
-                            let ix = 2 * ends[end] + e;
-                            let c = &cs.c[ix][iy];
-                            (cs.dx[ix], c.r, c.ax)
-                        };
-                        parallel_moments(pt, cs.dy[iy], h, cs.rho_dy[iy], delta, second)
-                    } else {
-                        let ix = 2 * bs.across + fs.across;
-                        let pt = |end: usize, e: usize| {
-                            let iy = 2 * ends[end] + e;
-                            let c = &cs.c[ix][iy];
-                            (cs.dy[iy], c.r, c.ay)
-                        };
-                        parallel_moments(pt, cs.dx[ix], h, cs.rho_dx[ix], delta, second)
-                    }
-                } else if fs.axis == 0 {
-                    // Body side along y at body x end `across`; fixed side along x.
-                    let pt = |end: usize, e: usize| {
-                        let (ix, iy) = (2 * bs.across + e, 2 * ends[end] + fs.across);
-                        let c = &cs.c[ix][iy];
-                        (cs.dx[ix], cs.dy[iy], c.r, c.ax, c.ay, c.t)
-                    };
-                    perpendicular_moments(pt, cs.h, delta)
-                } else {
-                    // Body side along x at body y end `across`; fixed side along y.
-                    let pt = |end: usize, e: usize| {
-                        let (ix, iy) = (2 * ends[end] + fs.across, 2 * bs.across + e);
-                        let c = &cs.c[ix][iy];
-                        (cs.dy[iy], cs.dx[ix], c.r, c.ay, c.ax, c.t)
-                    };
-                    perpendicular_moments(pt, cs.h, delta)
+        if along_max > NEAR_RATIO_MAX * delta.abs() {
+            return None;
+        }
+        let mo = self.near_moments(bs, fs, delta);
+        Some(PairMoments::from_local(
+            &mo,
+            fs.axis,
+            delta,
+            self.second && parallel,
+        ))
+    }
+
+    /// The closed-form moments of a near side pair in the side's local frame.
+    fn near_moments(&self, bs: &Side, fs: &Side, delta: f64) -> Moments {
+        let (cs, h, second) = (&self.cs, self.h, self.second);
+        let ends = [bs.from, bs.to];
+        // ix = 2 i_body_x + i_fixed_x, iy likewise.
+        if bs.axis == fs.axis {
+            if bs.axis == 0 {
+                let iy = 2 * bs.across + fs.across;
+                let pt = |end: usize, e: usize| {
+                    let ix = 2 * ends[end] + e;
+                    let c = &cs.c[ix][iy];
+                    (cs.dx[ix], c.r, c.ax)
                 };
-                PairMoments::from_local(&mo, fs.axis, delta, second && parallel)
+                parallel_moments(pt, cs.dy[iy], h, cs.rho_dy[iy], delta, second)
+            } else {
+                let ix = 2 * bs.across + fs.across;
+                let pt = |end: usize, e: usize| {
+                    let iy = 2 * ends[end] + e;
+                    let c = &cs.c[ix][iy];
+                    (cs.dy[iy], c.r, c.ay)
+                };
+                parallel_moments(pt, cs.dx[ix], h, cs.rho_dx[ix], delta, second)
+            }
+        } else if fs.axis == 0 {
+            // Body side along y at body x end `across`; fixed side along x.
+            let pt = |end: usize, e: usize| {
+                let (ix, iy) = (2 * bs.across + e, 2 * ends[end] + fs.across);
+                let c = &cs.c[ix][iy];
+                (cs.dx[ix], cs.dy[iy], c.r, c.ax, c.ay, c.t)
             };
-            jet.value += c * pm.f;
-            add_pair(&pm, c, u, &mut g, &mut hm, second);
-        }
-        // Pose chain (module docs): J[α] = (∂a/∂q_α, ∂d/∂q_α).
-        let mut jm = [[0.0; 6]; 6];
-        for (k, row) in jm.iter_mut().enumerate().take(3) {
-            row[k] = 1.0;
-        }
-        for r in 0..3 {
-            let (ja, jd) = (cross_axis(r, a_b), cross_axis(r, d_b));
-            jm[3 + r][..3].copy_from_slice(&ja);
-            jm[3 + r][3..].copy_from_slice(&jd);
-        }
-        for (alpha, ja) in jm.iter().enumerate() {
-            jet.grad[alpha] += dot6(&g, ja);
-        }
-        if second {
-            let mut hj = [[0.0; 6]; 6]; // hj[β] = H J_β
-            for (beta, jb) in jm.iter().enumerate() {
-                for i in 0..6 {
-                    hj[beta][i] = dot6(&hm[i], jb);
-                }
-            }
-            for alpha in 0..6 {
-                for beta in alpha..6 {
-                    jet.hess[alpha][beta] += dot6(&jm[alpha], &hj[beta]);
-                }
-            }
-            for r in 0..3 {
-                for s in r..3 {
-                    let sa = cross_axis(s, cross_axis(r, a_b));
-                    let sd = cross_axis(s, cross_axis(r, d_b));
-                    let w = [sa[0], sa[1], sa[2], sd[0], sd[1], sd[2]];
-                    jet.hess[3 + r][3 + s] += dot6(&g, &w);
-                }
-            }
+            perpendicular_moments(pt, cs.h, delta)
+        } else {
+            // Body side along x at body y end `across`; fixed side along y.
+            let pt = |end: usize, e: usize| {
+                let (ix, iy) = (2 * ends[end] + fs.across, 2 * bs.across + e);
+                let c = &cs.c[ix][iy];
+                (cs.dy[iy], cs.dx[ix], c.r, c.ay, c.ax, c.t)
+            };
+            perpendicular_moments(pt, cs.h, delta)
         }
     }
+}
+
+/// Add one moving side's gradient `g` and Hessian `hm` in its end point and direction
+/// `(a, d)` to the pose jet (module docs): `J[α] = (∂a/∂q_α, ∂d/∂q_α)`, `∇ = Jᵀ g`,
+/// `∇² = Jᵀ H J + g · ∂²(a, d)`.
+#[allow(clippy::needless_range_loop)] // index arithmetic over matrix blocks
+fn pose_chain(
+    jet: &mut MutualJet,
+    g: &[f64; 6],
+    hm: &[[f64; 6]; 6],
+    (a_b, d_b): ([f64; 3], [f64; 3]),
+    second: bool,
+) {
+    let mut jm = [[0.0; 6]; 6];
+    for (k, row) in jm.iter_mut().enumerate().take(3) {
+        row[k] = 1.0;
+    }
+    for r in 0..3 {
+        let (ja, jd) = (cross_axis(r, a_b), cross_axis(r, d_b));
+        jm[3 + r][..3].copy_from_slice(&ja);
+        jm[3 + r][3..].copy_from_slice(&jd);
+    }
+    for (alpha, ja) in jm.iter().enumerate() {
+        jet.grad[alpha] += dot6(g, ja);
+    }
+    if !second {
+        return;
+    }
+    let mut hj = [[0.0; 6]; 6]; // hj[β] = H J_β
+    for (beta, jb) in jm.iter().enumerate() {
+        for i in 0..6 {
+            hj[beta][i] = dot6(&hm[i], jb);
+        }
+    }
+    for alpha in 0..6 {
+        for beta in alpha..6 {
+            jet.hess[alpha][beta] += dot6(&jm[alpha], &hj[beta]);
+        }
+    }
+    for r in 0..3 {
+        for s in r..3 {
+            let sa = cross_axis(s, cross_axis(r, a_b));
+            let sd = cross_axis(s, cross_axis(r, d_b));
+            let w = [sa[0], sa[1], sa[2], sd[0], sd[1], sd[2]];
+            jet.hess[3 + r][3 + s] += dot6(g, &w);
+        }
+    }
+}
+
+/// The jet times `μ0 / 4π`, its Hessian completed from the upper triangle.
+fn scaled_symmetric(mut jet: MutualJet) -> MutualJet {
     jet.value *= MU0_OVER_4PI;
     for a in 0..6 {
         jet.grad[a] *= MU0_OVER_4PI;
@@ -645,7 +708,7 @@ pub(crate) fn attitude_jet(
             jet.hess[b][a] = jet.hess[a][b];
         }
     }
-    Some(jet)
+    jet
 }
 
 fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {

@@ -165,15 +165,7 @@ pub fn hill_modes_adaptive_from(
     // ADAPTIVE_MIDDLE_HARMONICS get a system of their own (more samples per period); they are
     // needed at low speed only, where the heave frequency exceeds the coil-passing one.
     let k_mid = ADAPTIVE_MIDDLE_HARMONICS.min(k_max);
-    let s_per = samples_for(k_mid);
-    // The equilibrium's profile is one row's, without rotations.
-    let covers = model.n_rows() == 1 && model.vehicle.free_dofs.iter().all(|d| !d.is_rotation());
-    let usable = profile
-        .filter(|p| p.gap == gap && covers && system::grid_stride(model, p, s_per).is_some());
-    let sys = match usable {
-        Some(p) => HillSystem::from_profile(model, speed, p, k_mid, s_per),
-        None => HillSystem::new(model, speed, gap, k_mid, s_per),
-    };
+    let sys = ladder_system(model, speed, gap, profile, k_mid);
     let k_lo = ADAPTIVE_FIRST_HARMONICS.min(k_max);
     let mut roots = initial_guesses(&sys, None, omega_ref);
     for k in [0, k_lo] {
@@ -181,45 +173,18 @@ pub fn hill_modes_adaptive_from(
             *r = find_root(&sys, *r, k)?;
         }
     }
-    let converged = |sys: &HillSystem, roots: &[c64], k: usize| {
-        let tol = if k < k_mid {
-            ADAPTIVE_SHARE
-        } else {
-            ADAPTIVE_SHARE_HIGH
-        };
-        roots.iter().enumerate().all(|(a, r)| {
-            match branch::physical_root(sys, *r, k, a, omega_ref) {
-                Ok((s, _)) => truncation_share(sys, s, k, omega_ref) <= tol,
-                Err(_) => false,
-            }
-        })
-    };
     let mut k = k_lo;
-    if k_lo < k_mid && !converged(&sys, &roots, k_lo) {
+    if k_lo < k_mid && !ladder_converged(&sys, &roots, k_lo, k_mid, omega_ref) {
         k = k_mid;
         for r in roots.iter_mut() {
             *r = find_root(&sys, *r, k)?;
         }
     }
-    let modes_at = |sys: &HillSystem, roots: &[c64], k: usize| {
-        let mut modes = Vec::with_capacity(roots.len());
-        let mut physical = Vec::with_capacity(roots.len());
-        for (a, root) in roots.iter().enumerate() {
-            let (s, m) = branch::hill_mode(sys, *root, k, a, omega_ref)?;
-            if k >= 1 {
-                check_truncation(sys, s, k, omega_ref)?;
-            }
-            modes.push(m);
-            physical.push(s);
-        }
-        same_root_refused(sys, &modes)?;
-        Ok::<_, StabilityError>((modes, physical))
-    };
-    if k == k_mid && k_mid < k_max && !converged(&sys, &roots, k) {
+    if k == k_mid && k_mid < k_max && !ladder_converged(&sys, &roots, k, k_mid, omega_ref) {
         k = k_max;
     }
     if k < k_max {
-        let (modes, physical) = modes_at(&sys, &roots, k)?;
+        let (modes, physical) = modes_at(&sys, &roots, k, omega_ref)?;
         // A split pair near a tongue's edge is sensitive to the truncation (its members
         // separate like the square root of the distance into the tongue): K = k_max there.
         if !modes.iter().any(|m| m.parametric_resonance) {
@@ -238,8 +203,72 @@ pub fn hill_modes_adaptive_from(
     for r in roots.iter_mut() {
         *r = find_root(sys, *r, k)?;
     }
-    let (modes, _) = modes_at(sys, &roots, k)?;
+    let (modes, _) = modes_at(sys, &roots, k, omega_ref)?;
     Ok((modes, k))
+}
+
+/// The system of the ladder's first steps (`K <= k_mid`), from `profile` when it serves (at
+/// `gap`, one row without rotations, on a grid that subsamples to [`samples_for`]`(k_mid)`).
+fn ladder_system(
+    model: &Maglev,
+    speed: f64,
+    gap: f64,
+    profile: Option<&FluxProfile>,
+    k_mid: usize,
+) -> HillSystem {
+    let s_per = samples_for(k_mid);
+    // The equilibrium's profile is one row's, without rotations.
+    let covers = model.n_rows() == 1 && model.vehicle.free_dofs.iter().all(|d| !d.is_rotation());
+    let usable = profile
+        .filter(|p| p.gap == gap && covers && system::grid_stride(model, p, s_per).is_some());
+    match usable {
+        Some(p) => HillSystem::from_profile(model, speed, p, k_mid, s_per),
+        None => HillSystem::new(model, speed, gap, k_mid, s_per),
+    }
+}
+
+/// Every root's physical copy at truncation `k` has a [`truncation_share`] within the
+/// ladder's tolerance ([`ADAPTIVE_SHARE`] below `k_mid`, [`ADAPTIVE_SHARE_HIGH`] from it).
+fn ladder_converged(
+    sys: &HillSystem,
+    roots: &[c64],
+    k: usize,
+    k_mid: usize,
+    omega_ref: f64,
+) -> bool {
+    let tol = if k < k_mid {
+        ADAPTIVE_SHARE
+    } else {
+        ADAPTIVE_SHARE_HIGH
+    };
+    roots.iter().enumerate().all(
+        |(a, r)| match branch::physical_root(sys, *r, k, a, omega_ref) {
+            Ok((s, _)) => truncation_share(sys, s, k, omega_ref) <= tol,
+            Err(_) => false,
+        },
+    )
+}
+
+/// The modes of `roots` at truncation `k` ([`branch::hill_mode`], checked against
+/// [`HILL_TRUNCATION_TOL`] for `k >= 1`) and their physical roots.
+fn modes_at(
+    sys: &HillSystem,
+    roots: &[c64],
+    k: usize,
+    omega_ref: f64,
+) -> Result<(Vec<Mode>, Vec<c64>), StabilityError> {
+    let mut modes = Vec::with_capacity(roots.len());
+    let mut physical = Vec::with_capacity(roots.len());
+    for (a, root) in roots.iter().enumerate() {
+        let (s, m) = branch::hill_mode(sys, *root, k, a, omega_ref)?;
+        if k >= 1 {
+            check_truncation(sys, s, k, omega_ref)?;
+        }
+        modes.push(m);
+        physical.push(s);
+    }
+    same_root_refused(sys, &modes)?;
+    Ok((modes, physical))
 }
 
 /// The modes for `K = 0, 1, ..., k_max` (index `K`), each root continued from the previous one.

@@ -269,7 +269,6 @@ const X_PARITY: [bool; 6] = [true, false, false, false, true, true];
 /// Hessian), and `∂²τ/∂θy² = ∂²τ/∂θz² = -x_s e_x` (the other second derivatives of
 /// `R e_x` vanish at 0). `None` if a closed-form jet is unavailable.
 #[allow(clippy::too_many_arguments)] // one group: geometry, grid, range and output
-#[allow(clippy::needless_range_loop)] // index arithmetic over matrix blocks
 fn shared_jets(
     model: &Maglev,
     gap: f64,
@@ -280,14 +279,43 @@ fn shared_jets(
     order: JetOrder,
     out: &mut [MutualJet],
 ) -> Option<()> {
-    let centred = &group.centred;
-    let placed = &group.placed;
-    let coil = &model.guideway.coil;
     let derivs = order != JetOrder::Value && !dofs.is_empty();
     let hessian = derivs && order == JetOrder::Hessian;
     let rotations = derivs && dofs.iter().any(|d| d.is_rotation());
     let m_edge = m_edge as i64;
-    // Distinct |c| (equal to 1e-12 step), one table each.
+    let (keys, uses) = table_keys(&group.placed, step);
+    let ranges = table_ranges(&keys, &group.placed, &uses, m_edge);
+    let mut idx: Vec<usize> = dofs.iter().map(|d| d.index()).collect();
+    idx.sort_unstable();
+    idx.dedup();
+    let scatter = Scatter {
+        idx,
+        derivs,
+        hessian,
+    };
+    let plan = TablePlan {
+        model,
+        gap,
+        step,
+        m_edge,
+        group,
+        keys: &keys,
+        uses: &uses,
+        ranges: &ranges,
+        scatter: &scatter,
+    };
+    if rotations {
+        plan.attitude_sums(out)
+    } else {
+        plan.translation_sums(out);
+        Some(())
+    }
+}
+
+/// Distinct `|c|` of the group's magnets (equal to 1e-12 step), one table each, and which
+/// table each magnet reads and whether reflected (`c < 0`: `u step - |c|` is
+/// `-(-u step + |c|)`).
+fn table_keys(placed: &[Placed], step: f64) -> (Vec<f64>, Vec<(usize, bool)>) {
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * step;
     let mut keys: Vec<f64> = Vec::new();
     for p in placed {
@@ -295,21 +323,28 @@ fn shared_jets(
             keys.push(p.c.abs());
         }
     }
-    // Which table each magnet reads and whether reflected (c < 0: `u step - |c|` is
-    // `-(-u step + |c|)`); the table index range `u` it reads for `m = -m_edge ..= m_edge`.
-    let uses: Vec<(usize, bool)> = placed
+    let uses = placed
         .iter()
         .map(|p| {
             let t = keys.iter().position(|&k| same(k, p.c.abs())).unwrap_or(0);
             (t, p.c < 0.0 && keys[t] != 0.0)
         })
         .collect();
-    let ranges: Vec<(i64, i64)> = keys
-        .iter()
+    (keys, uses)
+}
+
+/// The table index range `u` each table is read over for `m = -m_edge ..= m_edge`.
+fn table_ranges(
+    keys: &[f64],
+    placed: &[Placed],
+    uses: &[(usize, bool)],
+    m_edge: i64,
+) -> Vec<(i64, i64)> {
+    keys.iter()
         .enumerate()
         .map(|(t, &key)| {
             let (mut lo, mut hi) = (i64::MAX, i64::MIN);
-            for (p, &(pt, negative)) in placed.iter().zip(&uses) {
+            for (p, &(pt, negative)) in placed.iter().zip(uses) {
                 if pt != t {
                     continue;
                 }
@@ -332,33 +367,61 @@ fn shared_jets(
             }
             (lo, hi)
         })
-        .collect();
-    let far = FarGeometry::new(centred, coil);
-    let mut idx: Vec<usize> = dofs.iter().map(|d| d.index()).collect();
-    idx.sort_unstable();
-    idx.dedup();
-    // The jet of the table entry at `u` for magnet `p`, reflected if `flip`, scattered.
-    let add = |total: &mut MutualJet, j: &MutualJet, p: &Placed, flip: bool| {
+        .collect()
+}
+
+/// How a table jet enters a magnet's sum: the pose coordinates kept (`idx`), and whether
+/// gradients and Hessians are wanted.
+struct Scatter {
+    idx: Vec<usize>,
+    derivs: bool,
+    hessian: bool,
+}
+
+impl Scatter {
+    /// Add the jet `j` of magnet `p`, reflected if `flip`, to `total`.
+    fn add(&self, total: &mut MutualJet, j: &MutualJet, p: &Placed, flip: bool) {
         let mmf = p.mmf;
         let sign = |a: usize| if flip && X_PARITY[a] { -1.0 } else { 1.0 };
         total.value += mmf * j.value;
-        if !derivs {
+        if !self.derivs {
             return;
         }
-        for &a in &idx {
+        for &a in &self.idx {
             let sa = sign(a) * mmf;
             total.grad[a] += sa * j.grad[a];
-            if hessian {
-                for &b in &idx {
+            if self.hessian {
+                for &b in &self.idx {
                     total.hess[a][b] += sign(b) * sa * j.hess[a][b];
                 }
             }
         }
-    };
-    if !rotations {
-        let tables: Vec<OffsetTable<TranslationJet>> = keys
+    }
+}
+
+/// One group's tables: the grid, the keys, which table each magnet reads and the ranges.
+struct TablePlan<'a> {
+    model: &'a Maglev,
+    gap: f64,
+    step: f64,
+    m_edge: i64,
+    group: &'a Group,
+    keys: &'a [f64],
+    uses: &'a [(usize, bool)],
+    ranges: &'a [(i64, i64)],
+    scatter: &'a Scatter,
+}
+
+impl TablePlan<'_> {
+    /// Translations only: the fast-path translation jets of the centred loop.
+    fn translation_sums(&self, out: &mut [MutualJet]) {
+        let (centred, coil) = (&self.group.centred, &self.model.guideway.coil);
+        let far = FarGeometry::new(centred, coil);
+        let (step, gap, derivs) = (self.step, self.gap, self.scatter.derivs);
+        let tables: Vec<OffsetTable<TranslationJet>> = self
+            .keys
             .iter()
-            .zip(&ranges)
+            .zip(self.ranges)
             .map(|(&key, &(lo, hi))| {
                 let exact = |u: i64| {
                     translation_jet(centred, coil, [u as f64 * step + key, 0.0, gap], derivs)
@@ -367,8 +430,8 @@ fn shared_jets(
                 OffsetTable { c: key, lo, jets }
             })
             .collect();
-        for (total, m) in out.iter_mut().zip(-m_edge..=m_edge) {
-            for (p, &(t, negative)) in placed.iter().zip(&uses) {
+        for (total, m) in out.iter_mut().zip(-self.m_edge..=self.m_edge) {
+            for (p, &(t, negative)) in self.group.placed.iter().zip(self.uses) {
                 let (tj, flip) = read(&tables[t], m + p.n, negative);
                 let j = MutualJet {
                     value: tj.value,
@@ -377,51 +440,63 @@ fn shared_jets(
                         std::array::from_fn(|b| if a < 3 && b < 3 { tj.hess[a][b] } else { 0.0 })
                     }),
                 };
-                add(total, &j, p, flip);
+                self.scatter.add(total, &j, p, flip);
             }
         }
-        return Some(());
     }
-    let mut tables: Vec<OffsetTable<FullJet>> = Vec::with_capacity(keys.len());
-    for (&key, &(lo, hi)) in keys.iter().zip(&ranges) {
-        let exact = |u: i64| {
-            attitude_jet(centred, coil, [u as f64 * step + key, 0.0, gap], hessian)
-                .map(FullJet)
-                .unwrap_or_else(|| {
-                    FullJet(MutualJet {
-                        value: f64::NAN,
-                        ..ZERO
+
+    /// Rotations: the closed-form six-dof jets of the centred loop, reflected and moved to
+    /// each magnet's lever arm. `None` if a closed-form jet is unavailable.
+    fn attitude_sums(&self, out: &mut [MutualJet]) -> Option<()> {
+        let (centred, coil) = (&self.group.centred, &self.model.guideway.coil);
+        let far = FarGeometry::new(centred, coil);
+        let (step, gap, hessian) = (self.step, self.gap, self.scatter.hessian);
+        let mut tables: Vec<OffsetTable<FullJet>> = Vec::with_capacity(self.keys.len());
+        for (&key, &(lo, hi)) in self.keys.iter().zip(self.ranges) {
+            let exact = |u: i64| {
+                attitude_jet(centred, coil, [u as f64 * step + key, 0.0, gap], hessian)
+                    .map(FullJet)
+                    .unwrap_or_else(|| {
+                        FullJet(MutualJet {
+                            value: f64::NAN,
+                            ..ZERO
+                        })
                     })
-                })
-        };
-        let jets = table_jets(exact, &far, step, key, lo, hi);
-        if jets.iter().any(|j| j.0.value.is_nan()) {
-            return None;
-        }
-        tables.push(OffsetTable { c: key, lo, jets });
-    }
-    for (total, m) in out.iter_mut().zip(-m_edge..=m_edge) {
-        for (p, &(t, negative)) in placed.iter().zip(&uses) {
-            let (fj, flip) = read(&tables[t], m + p.n, negative);
-            let mut j = fj.0;
-            if flip {
-                // Reflect first (the table holds the centred loop at the mirrored offset).
-                for a in 0..6 {
-                    if X_PARITY[a] {
-                        j.grad[a] = -j.grad[a];
-                    }
-                    for b in 0..6 {
-                        if X_PARITY[a] != X_PARITY[b] {
-                            j.hess[a][b] = -j.hess[a][b];
-                        }
-                    }
-                }
+            };
+            let jets = table_jets(exact, &far, step, key, lo, hi);
+            if jets.iter().any(|j| j.0.value.is_nan()) {
+                return None;
             }
-            lever(&mut j, p.x);
-            add(total, &j, p, false);
+            tables.push(OffsetTable { c: key, lo, jets });
+        }
+        for (total, m) in out.iter_mut().zip(-self.m_edge..=self.m_edge) {
+            for (p, &(t, negative)) in self.group.placed.iter().zip(self.uses) {
+                let (fj, flip) = read(&tables[t], m + p.n, negative);
+                let mut j = fj.0;
+                if flip {
+                    reflect(&mut j);
+                }
+                lever(&mut j, p.x);
+                self.scatter.add(total, &j, p, false);
+            }
+        }
+        Some(())
+    }
+}
+
+/// The jet of the centred loop at the mirrored offset, reflected (`x -> -x`, [`X_PARITY`]).
+#[allow(clippy::needless_range_loop)] // index arithmetic over matrix blocks
+fn reflect(j: &mut MutualJet) {
+    for a in 0..6 {
+        if X_PARITY[a] {
+            j.grad[a] = -j.grad[a];
+        }
+        for b in 0..6 {
+            if X_PARITY[a] != X_PARITY[b] {
+                j.hess[a][b] = -j.hess[a][b];
+            }
         }
     }
-    Some(())
 }
 
 /// The table entry for the jet at `u step + c` of a magnet, and whether it is reflected: from

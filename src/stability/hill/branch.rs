@@ -127,6 +127,69 @@ pub fn hill_mode(
             mode_from_branch(name, b, Multiplier::Complex, omega, share, 0.0),
         )
     };
+    let lines = search_lines(sys, s1, harmonics, omega_ref);
+    // A free surge's root far below every line (the slow drag-slope mode, a speed loop of a
+    // few Hz at speed): no split pair to search for.
+    let slow_surge = Some(a) == sys.surge_index() && s1.norm() < SLOW_SURGE * omega;
+    if lines.is_empty() || slow_surge {
+        return Ok(plain(s1, &branch, part[a]));
+    }
+    let search = Search {
+        sys,
+        harmonics,
+        a,
+        omega_ref,
+        share1: part[a],
+    };
+    let roots = search.roots_near_lines(s1, &lines);
+    // The least-damped root of the dof near the lines (issue 15: not the one the start led
+    // to); copies of s1 (the same real part) and ties keep s1.
+    let best = roots
+        .iter()
+        .copied()
+        .filter(|&s| !copy_of(s, s1))
+        .fold(s1, |b, s| if s.re > b.re { s } else { b });
+    let j = (2.0 * best.im / omega).round();
+    let line = j * omega / 2.0;
+    let on_line = |s: c64| (s.im - line).abs() < ON_LINE * omega;
+    // Roots beside it that are neither its split partner (both on the line, module docs) nor
+    // copies of it, with a decay rate within RIVAL_RATE of its own, belong to another motion
+    // of the coupled system: the Hill route weighs only mechanical energy, so it cannot tell
+    // which is the dof's mode, and the mode is flagged. (At 2.5-2.6 m/s on the one-SCM case a
+    // real multiplier holding only 2-26 % of the heave energy of its Floquet eigenvector sits
+    // on the line Im s = Ω beside the complex heave root; the Floquet route reports the
+    // complex one.)
+    let rival = std::iter::once(s1).chain(roots.iter().copied()).find(|&s| {
+        let partner = on_line(s) && on_line(best) && is_split_partner(best, s);
+        !partner && !copy_of(s, best) && (s.re - best.re).abs() < RIVAL_RATE * best.re.abs()
+    });
+    let flag = |mode: Mode| flag_rival(mode, rival, name, j);
+    if !on_line(best) {
+        // A complex root: s1, or a less damped one of another motion (then flagged: s1 is
+        // its rival unless more than RIVAL_RATE apart), on its own physical branch.
+        let (s, b, share) = if best == s1 {
+            (s1, branch, part[a])
+        } else {
+            let (s, b) = physical_root(sys, best, harmonics, a, omega_ref)?;
+            (s, b, participation_of(sys, s, harmonics, omega_ref)[a])
+        };
+        let (s, mode) = plain(s, &b, share);
+        return Ok((s, flag(mode)));
+    }
+    let mode = search.real_multiplier_mode(name, best, j);
+    Ok((best, flag(mode)))
+}
+
+/// `s` is a copy of `r` ([`COPY_TOL`]: the same real part).
+fn copy_of(s: c64, r: c64) -> bool {
+    (s.re - r.re).abs() <= COPY_TOL * r.norm()
+}
+
+/// The lines `Im s = jΩ/2` near which dof's partner roots of `s1` are searched: the line
+/// nearest `s1` (within [`LINE_BAND`]` Ω`, or [`AXIS_BAND`]` Ω` of the real axis for a nearly
+/// real root), and the line nearest the quasi-static frequency at low speed.
+fn search_lines(sys: &HillSystem, s1: c64, harmonics: usize, omega_ref: f64) -> Vec<f64> {
+    let omega = sys.omega;
     let j1 = (2.0 * s1.im / omega).round();
     // The real axis only for a nearly real root (ζ > 1/√2): an ordinary oscillation at high
     // speed also lies within AXIS_BAND Ω of it and must not pay for the search.
@@ -155,115 +218,101 @@ pub fn hill_mode(
     {
         lines.push(j_ref);
     }
-    // A free surge's root far below every line (the slow drag-slope mode, a speed loop of a
-    // few Hz at speed): no split pair to search for.
-    let slow_surge = Some(a) == sys.surge_index() && s1.norm() < SLOW_SURGE * omega;
-    if lines.is_empty() || slow_surge {
-        return Ok(plain(s1, &branch, part[a]));
+    lines
+}
+
+/// `mode` flagged ambiguous when a `rival` root lies beside it near the line `Im s = jΩ/2`.
+fn flag_rival(mut mode: Mode, rival: Option<c64>, name: &str, j: f64) -> Mode {
+    if let Some(r) = rival {
+        mode.ambiguous = true;
+        let reason = format!(
+            "root: another root of the characteristic equation, s = {:.4}{:+.4}i (ζ {:.4}), not a split partner, lies beside the least-damped one near Im s = {}Ω/2; the Hill route weighs no coil energy and cannot tell which is the {name} mode's (the Floquet route's energy shares can)",
+            r.re,
+            r.im,
+            crate::periodic::damping_factor(r),
+            j
+        );
+        mode.ambiguity = Some(match mode.ambiguity.take() {
+            Some(first) => format!("{first}; {reason}"),
+            None => reason,
+        });
     }
-    let mut roots: Vec<c64> = Vec::new();
-    for &j in &lines {
-        let line = j * omega / 2.0;
-        let found = roots_near_line(sys, s1, line, harmonics, a, omega_ref, part[a]);
-        // A root on the line found from an s1 off it is one member of a split pair; its
-        // partner lies within a few of its own decay rates, so the search is repeated from it
-        // (at 4 m/s on 0.7 m coils the search from the ζ 0.80 root finds the member at
-        // Re s = -5.157 only, the least-damped one at -2.406 from there).
-        let members: Vec<c64> = found
-            .iter()
-            .copied()
-            .filter(|&r| {
-                (s1.im - line).abs() >= ON_LINE * omega && (r.im - line).abs() < ON_LINE * omega
+    mode
+}
+
+/// The partner search of dof `a` at one truncation: the dof's share in `s1` (`share1`).
+struct Search<'a> {
+    sys: &'a HillSystem,
+    harmonics: usize,
+    a: usize,
+    omega_ref: f64,
+    share1: f64,
+}
+
+impl Search<'_> {
+    /// The dof's further roots near each of `lines` (indices `j` of `Im s = jΩ/2`).
+    fn roots_near_lines(&self, s1: c64, lines: &[f64]) -> Vec<c64> {
+        let omega = self.sys.omega;
+        let mut roots: Vec<c64> = Vec::new();
+        for &j in lines {
+            let line = j * omega / 2.0;
+            let found = self.near_line(s1, line);
+            // A root on the line found from an s1 off it is one member of a split pair; its
+            // partner lies within a few of its own decay rates, so the search is repeated
+            // from it (at 4 m/s on 0.7 m coils the search from the ζ 0.80 root finds the
+            // member at Re s = -5.157 only, the least-damped one at -2.406 from there).
+            let members: Vec<c64> = found
+                .iter()
+                .copied()
+                .filter(|&r| {
+                    (s1.im - line).abs() >= ON_LINE * omega && (r.im - line).abs() < ON_LINE * omega
+                })
+                .collect();
+            roots.extend(found);
+            for r in members {
+                roots.extend(self.near_line(r, line));
+            }
+        }
+        roots
+    }
+
+    fn near_line(&self, s1: c64, line: f64) -> Vec<c64> {
+        let (sys, k, a) = (self.sys, self.harmonics, self.a);
+        roots_near_line(sys, s1, line, k, a, self.omega_ref, self.share1)
+    }
+
+    /// The mode of a real multiplier `best` on the line `Im s = jΩ/2`: its branch from the
+    /// null vector's harmonics relative to the line's principal exponent `λ₀` (`Im 0` or
+    /// `Ω/2`).
+    fn real_multiplier_mode(&self, name: &str, best: c64, j: f64) -> Mode {
+        let (sys, harmonics, omega) = (self.sys, self.harmonics, self.sys.omega);
+        let odd = (j as i64).rem_euclid(2) == 1;
+        let kind = if odd {
+            Multiplier::RealNegative
+        } else {
+            Multiplier::RealPositive
+        };
+        let im0 = if odd { omega / 2.0 } else { 0.0 };
+        let lambda0 = c64::new(best.re, im0);
+        // Harmonics relative to λ₀: best = λ₀ + i m Ω (up to the truncation's small offset).
+        let m = ((best.im - im0) / omega).round() as i64;
+        let p = null_vector(sys, best, harmonics);
+        let c = dof_harmonics(sys, &p, self.a);
+        let kk = harmonics as i64;
+        let shifted: Vec<c64> = (-kk - m.abs()..=kk + m.abs())
+            .map(|k| {
+                let src = k - m;
+                if src.abs() <= kk {
+                    c[(src + kk) as usize]
+                } else {
+                    c64::new(0.0, 0.0)
+                }
             })
             .collect();
-        roots.extend(found);
-        for r in members {
-            roots.extend(roots_near_line(
-                sys, r, line, harmonics, a, omega_ref, part[a],
-            ));
-        }
+        let b = branch_from_harmonics(lambda0, omega, &shifted, self.omega_ref, kind);
+        let part = participation_of(sys, best, harmonics, self.omega_ref);
+        mode_from_branch(name, &b, kind, omega, part[self.a], 0.0)
     }
-    // The least-damped root of the dof near the lines (issue 15: not the one the start led
-    // to); copies of s1 (the same real part) and ties keep s1.
-    let copy_of = |s: c64, r: c64| (s.re - r.re).abs() <= COPY_TOL * r.norm();
-    let best = roots
-        .iter()
-        .copied()
-        .filter(|&s| !copy_of(s, s1))
-        .fold(s1, |b, s| if s.re > b.re { s } else { b });
-    let j = (2.0 * best.im / omega).round();
-    let line = j * omega / 2.0;
-    let on_line = |s: c64| (s.im - line).abs() < ON_LINE * omega;
-    // Roots beside it that are neither its split partner (both on the line, module docs) nor
-    // copies of it, with a decay rate within RIVAL_RATE of its own, belong to another motion
-    // of the coupled system: the Hill route weighs only mechanical energy, so it cannot tell
-    // which is the dof's mode, and the mode is flagged. (At 2.5-2.6 m/s on the one-SCM case a
-    // real multiplier holding only 2-26 % of the heave energy of its Floquet eigenvector sits
-    // on the line Im s = Ω beside the complex heave root; the Floquet route reports the
-    // complex one.)
-    let rival = std::iter::once(s1).chain(roots.iter().copied()).find(|&s| {
-        let partner = on_line(s) && on_line(best) && is_split_partner(best, s);
-        !partner && !copy_of(s, best) && (s.re - best.re).abs() < RIVAL_RATE * best.re.abs()
-    });
-    let flag = |mut mode: Mode| {
-        if let Some(r) = rival {
-            mode.ambiguous = true;
-            let reason = format!(
-                "root: another root of the characteristic equation, s = {:.4}{:+.4}i (ζ {:.4}), not a split partner, lies beside the least-damped one near Im s = {}Ω/2; the Hill route weighs no coil energy and cannot tell which is the {name} mode's (the Floquet route's energy shares can)",
-                r.re,
-                r.im,
-                crate::periodic::damping_factor(r),
-                j
-            );
-            mode.ambiguity = Some(match mode.ambiguity.take() {
-                Some(first) => format!("{first}; {reason}"),
-                None => reason,
-            });
-        }
-        mode
-    };
-    if !on_line(best) {
-        // A complex root: s1, or a less damped one of another motion (then flagged: s1 is
-        // its rival unless more than RIVAL_RATE apart), on its own physical branch.
-        let (s, b, share) = if best == s1 {
-            (s1, branch, part[a])
-        } else {
-            let (s, b) = physical_root(sys, best, harmonics, a, omega_ref)?;
-            (s, b, participation_of(sys, s, harmonics, omega_ref)[a])
-        };
-        let (s, mode) = plain(s, &b, share);
-        return Ok((s, flag(mode)));
-    }
-    // A real multiplier: on the line's principal exponent λ₀ (Im 0 or Ω/2).
-    let odd = (j as i64).rem_euclid(2) == 1;
-    let kind = if odd {
-        Multiplier::RealNegative
-    } else {
-        Multiplier::RealPositive
-    };
-    let im0 = if odd { omega / 2.0 } else { 0.0 };
-    let lambda0 = c64::new(best.re, im0);
-    // Harmonics relative to λ₀: best = λ₀ + i m Ω (up to the truncation's small offset).
-    let m = ((best.im - im0) / omega).round() as i64;
-    let p = null_vector(sys, best, harmonics);
-    let c = dof_harmonics(sys, &p, a);
-    let kk = harmonics as i64;
-    let shifted: Vec<c64> = (-kk - m.abs()..=kk + m.abs())
-        .map(|k| {
-            let src = k - m;
-            if src.abs() <= kk {
-                c[(src + kk) as usize]
-            } else {
-                c64::new(0.0, 0.0)
-            }
-        })
-        .collect();
-    let b = branch_from_harmonics(lambda0, omega, &shifted, omega_ref, kind);
-    let part = participation_of(sys, best, harmonics, omega_ref);
-    Ok((
-        best,
-        flag(mode_from_branch(name, &b, kind, omega, part[a], 0.0)),
-    ))
 }
 
 /// `|s| / Ω` below which the root of a free surge is taken as it is, without the search for

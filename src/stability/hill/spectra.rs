@@ -78,6 +78,83 @@ enum Kernel {
     },
 }
 
+/// The ring the spectra are taken on (module docs): the steady state's, or the window ring.
+struct SpectralRing {
+    grid: RingGrid,
+    window: bool,
+    /// Samples `L`, coils `C` (or `N`), sample of `τ = 0`.
+    len: usize,
+    coils: usize,
+    k0: usize,
+}
+
+impl SpectralRing {
+    /// The window ring unless `whole_ring` (a free surge) or it is not shorter than the steady
+    /// state's.
+    fn choose(grid: RingGrid, whole_ring: bool) -> SpectralRing {
+        let (ns, s_per) = (grid.ring.ns, grid.ring.s_per);
+        let window_coils = smooth_ceil((4 * grid.m_edge + 1).div_ceil(s_per));
+        let window = !whole_ring && window_coils * s_per < ns && ns.is_multiple_of(s_per);
+        let (len, coils, k0) = if window {
+            (window_coils * s_per, window_coils, 0)
+        } else {
+            (ns, ns / s_per, grid.ring.k0)
+        };
+        SpectralRing {
+            grid,
+            window,
+            len,
+            coils,
+            k0,
+        }
+    }
+
+    /// DFT on this ring of samples `x` on the steady state's ring (on the window ring: the
+    /// samples `|τ| <= m_e dt` at `τ mod L`).
+    fn dft(&self, x: &[f64]) -> Vec<c64> {
+        let mut buf = vec![c64::new(0.0, 0.0); self.len];
+        if self.window {
+            let (m, k0) = (self.grid.m_edge as i64, self.grid.ring.k0 as i64);
+            for tau in -m..=m {
+                buf[tau.rem_euclid(self.len as i64) as usize] =
+                    c64::new(x[(tau + k0) as usize], 0.0);
+            }
+        } else {
+            buf.iter_mut()
+                .zip(x)
+                .for_each(|(b, v)| *b = c64::new(*v, 0.0));
+        }
+        fft_plan(self.len).process(&mut buf);
+        buf
+    }
+}
+
+impl Kernel {
+    /// The kernel's data on `on` for `l = -l_max..=l_max`. `Λ(ω_l)` depends on `l mod N` only
+    /// (`ω_l T = 2π l / N`): `N` values, computed once ([`Ring::symbols`]).
+    fn of(model: &Maglev, on: &SpectralRing, l_max: usize) -> Kernel {
+        let ring = on.grid.ring;
+        let ns = ring.ns;
+        let symbols = ring.symbols(model);
+        if on.window {
+            Kernel::Window {
+                len: on.len,
+                lags: 2 * on.grid.m_edge,
+                omega: (0..ns).map(|n| bin_omega(n, ns, ring.dt)).collect(),
+                lambda: symbols,
+            }
+        } else {
+            let l = l_max as i64;
+            Kernel::Ring {
+                lambda: (-l..=l)
+                    .map(|l| symbols[l.rem_euclid(ns as i64) as usize])
+                    .collect(),
+                w: 2.0 * PI / (ns as f64 * ring.dt),
+            }
+        }
+    }
+}
+
 /// The flux spectra of every coil row on one ring and the coil response on it.
 #[derive(Clone, Debug)]
 pub(super) struct Spectra {
@@ -107,38 +184,12 @@ impl Spectra {
         whole_ring: bool,
     ) -> Spectra {
         let ring = grid.ring;
-        let (ns, s_per) = (ring.ns, ring.s_per);
-        let lags = 2 * grid.m_edge;
-        let window_coils = smooth_ceil((2 * lags + 1).div_ceil(s_per));
-        let window = !whole_ring && window_coils * s_per < ns && ns.is_multiple_of(s_per);
-        let (len, coils, k0) = if window {
-            (window_coils * s_per, window_coils, 0)
-        } else {
-            (ns, ns / s_per, ring.k0)
-        };
-        let transform = |x: &Vec<f64>| -> Vec<c64> {
-            let mut buf = vec![c64::new(0.0, 0.0); len];
-            if window {
-                let m = grid.m_edge as i64;
-                for tau in -m..=m {
-                    buf[tau.rem_euclid(len as i64) as usize] =
-                        c64::new(x[(tau + ring.k0 as i64) as usize], 0.0);
-                }
-            } else {
-                buf.iter_mut()
-                    .zip(x)
-                    .for_each(|(b, v)| *b = c64::new(*v, 0.0));
-            }
-            fft_plan(len).process(&mut buf);
-            buf
-        };
+        let on = SpectralRing::choose(grid, whole_ring);
         let full: Vec<[Vec<Vec<c64>>; 3]> = rows
             .iter()
-            .map(|r| {
-                [&r.psi, &r.rate, &r.vx].map(|xs| xs.iter().map(transform).collect::<Vec<_>>())
-            })
+            .map(|r| [&r.psi, &r.rate, &r.vx].map(|xs| xs.iter().map(|x| on.dft(x)).collect()))
             .collect();
-        let limit = len / 2 - 1 - k_max * coils;
+        let limit = on.len / 2 - 1 - k_max * on.coils;
         let cutoff = full
             .iter()
             .flat_map(|r| r.iter().flatten())
@@ -157,36 +208,17 @@ impl Spectra {
                 vx: parts(vx),
             })
             .collect();
-        let l_max = cutoff + k_max * coils;
-        // Λ(ω_l) depends on l mod N only (ω_l T = 2π l / N): N values, computed once.
-        let symbols = ring.symbols(model);
-        let kernel = if window {
-            let omega = (0..ns).map(|n| bin_omega(n, ns, ring.dt)).collect();
-            Kernel::Window {
-                len,
-                lags,
-                omega,
-                lambda: symbols,
-            }
-        } else {
-            let l = l_max as i64;
-            Kernel::Ring {
-                lambda: (-l..=l)
-                    .map(|l| symbols[l.rem_euclid(ns as i64) as usize])
-                    .collect(),
-                w: 2.0 * PI / (ns as f64 * ring.dt),
-            }
-        };
+        let l_max = cutoff + k_max * on.coils;
         Spectra {
-            coils,
+            coils: on.coils,
             cutoff,
-            len,
-            k0,
-            s_per,
+            len: on.len,
+            k0: on.k0,
+            s_per: ring.s_per,
             l_max,
             resistance: model.guideway.resistance,
             rows,
-            kernel,
+            kernel: Kernel::of(model, &on, l_max),
         }
     }
 
