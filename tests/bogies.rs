@@ -13,6 +13,10 @@ use maglev_damping::geometry::Dof;
 use maglev_damping::model::Maglev;
 use maglev_damping::stability::curve::{stability_point, Method, Outcome, StabilityPoint};
 use maglev_damping::stability::modes::Mode;
+use maglev_damping::steady::equilibrium_gap;
+use maglev_damping::timedomain::{
+    mode_estimates, reference_operating_point, simulate, Coordinate, Run, SimSpec,
+};
 use maglev_damping::vehicle::Vehicle;
 
 const GAPS: (f64, f64) = (0.05, 0.5);
@@ -261,6 +265,114 @@ fn hill_never_reports_one_root_for_two_bodies() {
                 (a.exponent_re - b.exponent_re).abs() > 1e-6 * a.exponent_re.abs(),
                 "{v} m/s: one root twice: {a:?} {b:?}"
             );
+        }
+    }
+}
+
+/// The bogie case with every element's vertical damper `c_z` (N s/m).
+fn damped_case(c_z: f64) -> Case {
+    let mut case = bogie_case();
+    case.suspension.as_mut().unwrap().damper_n_s_m[2] = c_z;
+    case.validate().unwrap();
+    case
+}
+
+/// A run of the bogie case from `offset` above the equilibrium gap (the car body at its
+/// static pose over it), `duration` s, with the stability routes' trim and thrust.
+fn body_run(case: &Case, v: f64, offset: f64, duration: f64) -> (Maglev, Run) {
+    let model = Maglev::from_case(case);
+    let gap = equilibrium_gap(&model, v, GAPS.0, GAPS.1).gap().unwrap();
+    let mut spec = SimSpec::new(&model, v, gap + offset, duration);
+    (spec.trim, spec.thrust) = reference_operating_point(&model, v, gap);
+    let run = simulate(&model, &spec, &mut |_, _| {}).unwrap();
+    (model, run)
+}
+
+/// Time domain with the car body: the energy balance closes with the secondary dampers'
+/// dissipation `∫ Σ c Δ̇² dt` and the body's kinetic, spring and weight energy, to
+/// `ENERGY_TOL` = 1e-8 of the dissipated energy (the tolerance of the rigid vehicle's
+/// balance with every dof free, tests/sixdof.rs; measured ~1e-11 at the default rtol). The
+/// dampers' loss is far above the residual (without it the balance would not close), and the
+/// body moved: its static deflection `m_b g / Σ k_z` below the bogie at the start.
+#[test]
+fn energy_balance_closes_with_the_car_body_and_its_dampers() {
+    const ENERGY_TOL: f64 = 1e-8;
+    for (name, case) in [
+        ("speed held", bogie_case()),
+        ("speed loop", {
+            let mut c = bogie_case();
+            c.propulsion.model = "speed_control".into();
+            c.propulsion.bandwidth_hz = Some(0.5);
+            c.validate().unwrap();
+            c
+        }),
+    ] {
+        let (model, run) = body_run(&case, 18.0, 5e-3, 1.0);
+        let e = run.energy;
+        let r = e.relative_residual();
+        eprintln!(
+            "{name}: residual {r:.2e}, suspension loss {:.3} J of {:.3e} J dissipated",
+            e.suspension_loss,
+            e.dissipated()
+        );
+        assert!(r.abs() < ENERGY_TOL, "{name}: residual {r:e} {e:?}");
+        assert!(e.suspension_loss > 1e3 * e.residual().abs(), "{e:?}");
+        let body = model.vehicle.body.as_ref().unwrap();
+        let k: f64 = body.elements.iter().map(|e| e.spring[2]).sum();
+        let s0 = &run.samples[0];
+        let deflection = s0.q[2] - s0.body_q[2];
+        assert!(
+            (deflection - body.weight() / k).abs() < 1e-12,
+            "{deflection}"
+        );
+        let moved = run
+            .samples
+            .iter()
+            .map(|s| (s.body_q[2] - s0.body_q[2]).abs())
+            .fold(0.0, f64::max);
+        assert!(moved > 1e-3, "the body moved {moved} m");
+    }
+}
+
+/// ζ of a nonlinear oscillation moves in proportion to its amplitude: with a 2.5 mm release
+/// it stays within 1e-4 of the linear value (the rigid vehicle's bound, tests/surge.rs).
+const AMPLITUDE_EFFECT: f64 = 1e-4;
+
+/// Time domain = Floquet for the car body's bounce and the bogie's heave: the nonlinear
+/// equations with the body, released 2.5 mm above the equilibrium with the body at its
+/// static pose (both modes excited), 8 s; each coordinate's period means fitted by two damped
+/// sinusoids (`timedomain::mode_estimates`). The body mode is read from `body.z`, the bogie
+/// mode from `bogie.z` (where each dominates); each must match Floquet within the fit's own
+/// spread between the two halves of the record plus `AMPLITUDE_EFFECT`. Dampers of 1000 N s/m
+/// per element, so that both modes ring through the record (ζ 0.02-0.03).
+#[test]
+fn time_domain_matches_floquet_for_body_and_bogie_modes() {
+    let case = damped_case(1000.0);
+    for v in [20.0, 30.0] {
+        let (model, run) = body_run(&case, v, 2.5e-3, 8.0);
+        let floquet = stability_point(&model, v, GAPS, Method::Floquet);
+        for (name, c, k) in [
+            ("body.z", Coordinate::Body(Dof::Z), 0),
+            ("bogie.z", Coordinate::Bogie(Dof::Z), 1),
+        ] {
+            let want = modes(&floquet).iter().find(|m| m.dof == name).unwrap();
+            let got = mode_estimates(&model, &run, c, 2).expect("two modes to fit")[k];
+            eprintln!(
+                "{v} m/s {name}: time domain zeta {:.6} ({:.4} Hz, spread {:.1e}) Floquet {:.6} ({:.4} Hz): {:.1e}",
+                got.zeta,
+                got.frequency_hz,
+                got.half_spread,
+                want.zeta,
+                want.frequency_hz,
+                (got.zeta - want.zeta).abs()
+            );
+            assert!(got.half_spread < 5e-3, "{name}: spread {}", got.half_spread);
+            assert!(
+                (got.zeta - want.zeta).abs() <= got.half_spread + AMPLITUDE_EFFECT,
+                "{v} m/s {name}: time domain {got:?} against Floquet {}",
+                want.zeta
+            );
+            assert!((got.frequency_hz / want.frequency_hz - 1.0).abs() < 1e-3);
         }
     }
 }

@@ -220,6 +220,51 @@ impl Mechanics {
         self.kinetic_energy(qd) + self.potential(q)
     }
 
+    /// Generalised forces of the suspension elements and of the car body's weight at the
+    /// bogie pose `q` and the car body pose `p` (with their rates): `[on the bogie, on the
+    /// body]` ([`CarBody::forces`]); zero without a car body.
+    pub fn suspension_forces(&self, q: &Pose6, qd: &Pose6, p: &Pose6, pd: &Pose6) -> [Pose6; 2] {
+        self.body
+            .as_ref()
+            .map_or([[0.0; 6]; 2], |b| b.forces(q, qd, p, pd))
+    }
+
+    /// Mechanical energy of the car body (J): its kinetic energy `½ Σ m_d ṗ_d²` over its
+    /// free dofs and the potential of the springs and of its weight ([`CarBody::potential`]);
+    /// zero without a car body.
+    pub fn body_energy(&self, q: &Pose6, p: &Pose6, pd: &Pose6) -> f64 {
+        self.body.as_ref().map_or(0.0, |b| {
+            let kinetic: f64 = b
+                .free
+                .iter()
+                .map(|d| 0.5 * b.generalised_mass(*d) * pd[d.index()].powi(2))
+                .sum();
+            kinetic + b.potential(q, p)
+        })
+    }
+
+    /// Power of the suspension dampers (W, negative: dissipated; [`CarBody::damper_power`]).
+    pub fn suspension_power(&self, qd: &Pose6, pd: &Pose6) -> f64 {
+        self.body.as_ref().map_or(0.0, |b| b.damper_power(qd, pd))
+    }
+
+    /// Accelerations of every coordinate (`n_f`: the bogie's free dofs, then the car body's)
+    /// `M⁻¹ f` from the generalised forces `f` on the bogie and `fb` on the car body (all six
+    /// each).
+    pub fn accelerations(&self, f: &Pose6, fb: &Pose6) -> Vec<f64> {
+        let body_free = self.body.as_ref().map_or(&[][..], |b| &b.free[..]);
+        let rhs: Vec<f64> = self
+            .free
+            .iter()
+            .map(|d| f[d.index()])
+            .chain(body_free.iter().map(|d| fb[d.index()]))
+            .collect();
+        let n = rhs.len();
+        (0..n)
+            .map(|a| (0..n).map(|b| self.mass_inv[(a, b)] * rhs[b]).sum())
+            .collect()
+    }
+
     /// Accelerations of the free dofs `M_ff⁻¹ f_f` from the generalised forces `f` (all six).
     pub fn acceleration(&self, f: &Pose6) -> Vec<f64> {
         let n = self.free.len();

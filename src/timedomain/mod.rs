@@ -19,6 +19,13 @@
 //! state of [`crate::effects::propulsion`], the drag of [`crate::effects::aero`]).
 //! Signs as in [`crate::model`]: lift `Q_z`, drag `-Q_x`.
 //!
+//! With a car body (`[suspension]`, [`crate::effects::suspension::CarBody`]) the vehicle is
+//! the bogie and the body's free coordinates `p` join the state after the bogie's:
+//! `M_b p̈ = Q_s,body(q, q̇, p, ṗ) - m_b g e_z` and the bogie gains `Q_s,bogie`, the elements'
+//! forces of [`crate::effects::Mechanics::suspension_forces`] (one definition with the
+//! linearisation's `-Jᵀ k J`, `-Jᵀ c J`). The body starts at its static pose over the initial
+//! pose of the bogie (`CarBody::static_pose`: the springs deflected by `m_b g / Σ k_z`).
+//!
 //! # Moving window
 //! Coil `j` sits at `x = j p`; the vehicle passes one coil per period `T = p / v`. In period `m`
 //! the window holds coils `j_rear + m ..= j_rear + m + n - 1`, so in the local time `τ = t - m T`
@@ -31,6 +38,7 @@
 //!
 //! ```text
 //! F_p v = d/dt(½ iᵀ L_w i) + Σ R i² + d/dt(½ Σ_a M_a q̇_a² + m g z) + c ż²
+//!         [+ d/dt(½ Σ m_b ṗ² + ½ Σ k_s Δ² + m_b g p_z) + Σ c_s Δ̇²   with a car body]
 //! ```
 //! within each period; the energy `ΔE_out = ½ L_0 i_r² + i_r Σ_m L_m i_{r+m}` removed with the
 //! leaving coil `r` at each shift is added to the dissipated budget (it is dissipated behind the
@@ -50,6 +58,8 @@
 //! | `run.rs` | [`simulate`]: period-by-period integration, samples, period means |
 //! | `energy.rs` | [`EnergyBudget`]: the balance over a run |
 //! | `fit.rs` | [`fit_damped_sinusoid`]: Levenberg-Marquardt fit of a damped sinusoid |
+//! | `fit_sum.rs` | [`fit_damped_sinusoids`]: the same for a sum of them (several modes in one record) |
+//! | `multimode.rs` | [`mode_estimates`]: ζ of every mode of a coordinate (a car body's bounce and the bogie's heave) |
 //! | `damping.rs` | [`damping_estimate`], [`time_domain_zeta`]: ζ and its confidence |
 //!
 //! [`Maglev::flux_jet`]: crate::model::Maglev::flux_jet
@@ -58,6 +68,8 @@ mod damping;
 pub mod dealias;
 pub mod energy;
 pub mod fit;
+pub mod fit_sum;
+mod multimode;
 mod rhs;
 mod run;
 pub mod window;
@@ -68,7 +80,9 @@ pub use damping::{
 };
 pub use energy::EnergyBudget;
 pub use fit::{fit_damped_sinusoid, SinusoidFit};
-pub use run::{simulate, PeriodMean, Run, RunStats, Sample};
+pub use fit_sum::{fit_damped_sinusoids, peeled_starts, FittedMode, SumFit};
+pub use multimode::{mode_estimates, ModeEstimate};
+pub use run::{simulate, Coordinate, PeriodMean, Run, RunStats, Sample};
 pub use window::Window;
 
 use crate::ode::OdeError;

@@ -6,14 +6,20 @@
 //! | slice | holds | scale |
 //! |---|---|---|
 //! | `0..n` | window coil currents `i_k`, row after row (`n = rows · window.n`) | `I_ref` = peak steady current |
-//! | `n..n+f` | free pose coordinates `q_a` | `ℓ` = 1 cm (1e-2 rad) |
+//! | `n..n+f` | free pose coordinates `q_a` (the bogie's, then a car body's) | `ℓ` = 1 cm (1e-2 rad) |
 //! | `n+f..n+2f` | their rates `q̇_a` | `ℓ ω_ref`, `ω_ref = 10 s⁻¹` |
 //! | `n+2f..n+2f+c` | controller states (the speed loop's integral of the speed error) | `ℓ` |
 //! | `..+f` | `∫ q_a dτ` over the period | `ℓ T` |
-//! | `..+4` | `∫ (F_p v, Σ R i², Q_z ż, c ż² + k_ad ẋ³) dτ` over the period | `R I_ref² T` |
+//! | `..+5` | `∫ (F_p v, Σ R i², Q_z ż, c ż² + k_ad ẋ³, Σ c_s Δ̇²) dτ` over the period | `R I_ref² T` |
 //!
 //! A free surge `x` is held as its departure `x - v τ` from the steady motion (and `ẋ - v`),
 //! so that the window of coils moves with the steady motion as with the speed held.
+//!
+//! With a car body ([`crate::effects::suspension::CarBody`]) its free coordinates follow the
+//! bogie's; its locked ones stay at its static pose over the initial gap, its `x` moves with
+//! the steady motion `v τ` (held by the propulsion, whose power includes `-Q_body,x v`). The
+//! elements' forces and the body's weight are [`Mechanics::suspension_forces`], the dampers'
+//! power [`Mechanics::suspension_power`] (the fifth power integral).
 //!
 //! The integrals restart from zero in every period, so their relative accuracy does not
 //! degrade over a long run.
@@ -33,8 +39,8 @@ use crate::ode::OdeSystem;
 const POSE_SCALE: f64 = 1e-2;
 /// Rate scale of the pose velocities (1/s).
 const RATE_SCALE: f64 = 10.0;
-/// Number of power integrals: propulsion, resistive, vertical, damper.
-pub(crate) const N_POWERS: usize = 4;
+/// Number of power integrals: propulsion, resistive, vertical, damper, suspension dampers.
+pub(crate) const N_POWERS: usize = 5;
 
 /// Offsets and scales of the state vector: the shared [`StateLayout`] (currents, free
 /// coordinates, rates), then the period integrals of the coordinates and of the powers.
@@ -85,9 +91,14 @@ impl Layout {
             .map(|s| s * POSE_SCALE)
             .collect()
     }
-    /// Coordinate `d` and its rate as the state holds them: their values, or for a free
-    /// surge its departure `x - v τ`, `ẋ - v` from the steady motion.
-    pub fn departure(&self, now: &Instant, d: Dof, speed: f64, tau: f64) -> (f64, f64) {
+    /// Coordinate `a` (the bogie's free dofs, then the car body's) and its rate as the state
+    /// holds them: their values, or for a free surge its departure `x - v τ`, `ẋ - v` from
+    /// the steady motion.
+    pub fn departure(&self, now: &Instant, a: usize, speed: f64, tau: f64) -> (f64, f64) {
+        let Some(d) = self.state.bogie_dof(a) else {
+            let d = self.state.body[a - self.free().len()].index();
+            return (now.p[d], now.pd[d]);
+        };
         let (q, qd) = (now.q[d.index()], now.qd[d.index()]);
         if d == Dof::X {
             (q - speed * tau, qd - speed)
@@ -108,6 +119,14 @@ pub(crate) struct Instant {
     pub gen: [f64; 6],
     /// `Σ R i²` (W).
     pub resistive: f64,
+    /// Car body pose (its centre of mass; `x` relative to the window origin at `τ = 0`) and
+    /// rates; zero without a car body.
+    pub p: [f64; 6],
+    /// Car body pose rates.
+    pub pd: [f64; 6],
+    /// Forces of the suspension elements and the car body's weight `[on the bogie, on the
+    /// body]` ([`Mechanics::suspension_forces`]).
+    pub suspension: [[f64; 6]; 2],
 }
 
 /// The coupled system of one period.
@@ -119,6 +138,9 @@ pub(crate) struct Coupled<'a> {
     /// Values of the locked pose coordinates (x is replaced by `v τ`, plus the departure of
     /// a free surge).
     pub base: Pose,
+    /// Values of the car body's locked coordinates (its static pose over the initial pose;
+    /// `x` is replaced by `v τ`).
+    pub body_base: [f64; 6],
     /// True while the pose is held at its initial value.
     pub held: bool,
     /// Inertia and mechanical effects of the free dofs: gravity, added damping and the
@@ -139,17 +161,22 @@ impl<'a> Coupled<'a> {
         base: Pose,
         trim: [f64; 6],
     ) -> Coupled<'a> {
+        let mechanics = Mechanics::new(&model.vehicle, layout.free(), trim);
+        let body_base = mechanics
+            .body
+            .as_ref()
+            .map_or([0.0; 6], |b| b.static_pose(&base.q));
         // Lift, drag and lateral force are outputs even when locked; rotations only when free.
         let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
         dofs.extend(layout.free().iter().copied().filter(|d| d.is_rotation()));
         let n = layout.n();
-        let mechanics = Mechanics::new(&model.vehicle, layout.free(), trim);
         Coupled {
             model,
             window,
             layout,
             speed,
             base,
+            body_base,
             held: false,
             mechanics,
             row_coils: model.rows().iter().map(|r| r.guideway.coil).collect(),
@@ -182,6 +209,9 @@ impl<'a> Coupled<'a> {
                 out.qd[d.index()] = qd;
             }
         }
+        if self.mechanics.body.is_some() {
+            self.body_motion(tau, y, &mut out);
+        }
         let mut pose = Pose { q: out.q };
         let wn = self.window.n;
         out.resistive =
@@ -206,15 +236,42 @@ impl<'a> Coupled<'a> {
         }
         out
     }
+
+    /// The car body's pose and rates in `out` (its free coordinates from the state, the
+    /// locked ones from `body_base`, `x` with the steady motion) and the suspension forces.
+    fn body_motion(&self, tau: f64, y: &[f64], out: &mut Instant) {
+        let lay = &self.layout;
+        out.p = self.body_base;
+        out.p[0] = self.speed * tau;
+        out.pd = [self.speed, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let nb = lay.free().len();
+        for (a, d) in lay.state.body.iter().enumerate() {
+            out.p[d.index()] = y[lay.pos(nb + a)] * lay.pose_scale();
+            out.pd[d.index()] = y[lay.vel(nb + a)] * lay.rate_scale();
+        }
+        out.suspension = self
+            .mechanics
+            .suspension_forces(&out.q, &out.qd, &out.p, &out.pd);
+    }
+
+    /// Mechanical energy of the bogie and the car body (J).
+    pub fn mechanical_energy(&self, now: &Instant) -> f64 {
+        self.mechanics.energy(&now.q, &now.qd) + self.mechanics.body_energy(&now.q, &now.p, &now.pd)
+    }
 }
 
 impl Coupled<'_> {
-    /// The propulsion power: `F_p ẋ` of a free surge, else the drag times the held speed.
+    /// The propulsion power: `F_p ẋ` of a free surge, else the force that holds the speed
+    /// times the held speed (`-(Q_x + Q_s,x) v`, magnetic and suspension forces); plus the
+    /// power that holds a car body's `x` at the steady motion, `-Q_body,x v` (with the bogie
+    /// held too, the elements' two `x` forces cancel: the drag power `-Q_x v`).
     pub fn propulsion_power(&self, now: &Instant, ctrl: &[f64]) -> f64 {
+        let x = Dof::X.index();
+        let body = -now.suspension[1][x] * self.speed;
         if self.layout.free().contains(&Dof::X) {
-            self.mechanics.propulsion_power(&now.qd, ctrl)
+            self.mechanics.propulsion_power(&now.qd, ctrl) + body
         } else {
-            -now.gen[Dof::X.index()] * self.speed
+            -(now.gen[x] + now.suspension[0][x]) * self.speed + body
         }
     }
 }
@@ -243,12 +300,15 @@ impl OdeSystem for Coupled<'_> {
         let mech = &self.mechanics;
         let ctrl = lay.controllers(y);
         let mut force = mech.force(&now.q, &now.qd, &ctrl);
-        force.iter_mut().zip(&now.gen).for_each(|(f, g)| *f += g);
+        let [on_bogie, on_body] = now.suspension;
+        for (f, (g, s)) in force.iter_mut().zip(now.gen.iter().zip(on_bogie)) {
+            *f += g + s;
+        }
         let losses = -mech.nonconservative_power(&now.q, &now.qd);
-        let acc = mech.acceleration(&force);
-        for (a, d) in lay.free().iter().enumerate() {
-            let acc = if self.held { 0.0 } else { acc[a] };
-            let (q, qd) = lay.departure(&now, *d, self.speed, tau);
+        let acc = mech.accelerations(&force, &on_body);
+        for (a, acc) in acc.iter().enumerate() {
+            let acc = if self.held { 0.0 } else { *acc };
+            let (q, qd) = lay.departure(&now, a, self.speed, tau);
             dydt[lay.pos(a)] = qd / lay.pose_scale();
             dydt[lay.vel(a)] = acc / lay.rate_scale();
             dydt[lay.qint(a)] = q / (lay.pose_scale() * lay.period);
@@ -262,6 +322,7 @@ impl OdeSystem for Coupled<'_> {
             now.resistive,
             vertical,
             losses,
+            -mech.suspension_power(&now.qd, &now.pd),
         ];
         for (p, value) in powers.iter().enumerate() {
             dydt[lay.power(p)] = value / lay.e_scale;

@@ -52,8 +52,14 @@ pub struct Sample {
     pub resistive_power: f64,
     /// Stored magnetic energy `½ iᵀ L_w i` (J).
     pub stored_energy: f64,
-    /// Mechanical energy `½ Σ M q̇² + m g z` (J).
+    /// Mechanical energy `½ Σ M q̇² + m g z` (J), with a car body's kinetic energy, springs
+    /// and weight.
     pub mechanical_energy: f64,
+    /// Car body pose (its centre of mass, [`crate::effects::suspension::CarBody`]); zero
+    /// without a car body.
+    pub body_q: [f64; 6],
+    /// Car body pose rates.
+    pub body_qd: [f64; 6],
 }
 
 /// Averages over one coil period `[m T, (m+1) T]` (exact integrals, no ripple).
@@ -65,6 +71,30 @@ pub struct PeriodMean {
     pub q: [f64; 6],
     /// Mean pose rates, `(q(t+T) - q(t)) / T`.
     pub qd: [f64; 6],
+    /// Mean car body pose (locked coordinates: their static values; zero without a car
+    /// body, `x` then too).
+    pub body_q: [f64; 6],
+    /// Mean car body pose rates.
+    pub body_qd: [f64; 6],
+}
+
+/// A coordinate of a run: a dof of the bogie (the vehicle of `[vehicle]`) or of its car body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coordinate {
+    /// A dof of the magnet-carrying vehicle.
+    Bogie(Dof),
+    /// A dof of the car body ([`crate::effects::suspension::CarBody`]).
+    Body(Dof),
+}
+
+impl PeriodMean {
+    /// The period mean of coordinate `c` and its mean rate.
+    pub fn coordinate(&self, c: Coordinate) -> (f64, f64) {
+        match c {
+            Coordinate::Bogie(d) => (self.q[d.index()], self.qd[d.index()]),
+            Coordinate::Body(d) => (self.body_q[d.index()], self.body_qd[d.index()]),
+        }
+    }
 }
 
 /// Work counts of a run.
@@ -123,11 +153,6 @@ pub fn simulate(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Run, SimError> {
     check(spec)?;
-    if model.vehicle.body.is_some() {
-        return Err(SimError::Input(
-            "the time domain does not model a car body ([suspension]) yet".into(),
-        ));
-    }
     let period = spec.period(model);
     let window = Window::new(model, spec.initial_gap);
     let (layout, pulses) = layout_and_pulses(model, spec, &window);
@@ -143,6 +168,10 @@ pub fn simulate(
         sys.mechanics.set_operating_point(spec.speed, base_thrust);
     }
     let mut y = initial_state(spec, &layout, &window, &pulses, &base);
+    let nb = layout.free().len();
+    for (a, d) in layout.state.body.iter().enumerate() {
+        y[layout.pos(nb + a)] = sys.body_base[d.index()] / layout.pose_scale();
+    }
 
     let s_per = spec.samples_per_period.max(1);
     let times: Vec<f64> = (0..s_per)
@@ -152,7 +181,7 @@ pub fn simulate(
     let first = sys.evaluate(0.0, &y, &mut vec![0.0; n_all]);
     let energy = EnergyBudget {
         stored_start: window.stored_energy_rows(&currents(&y, &layout)),
-        mechanical_start: sys.mechanics.energy(&first.q, &first.qd),
+        mechanical_start: sys.mechanical_energy(&first),
         ..EnergyBudget::default()
     };
     let mut opts = Options {
@@ -180,7 +209,7 @@ pub fn simulate(
     } = acc;
     let last = sys.evaluate(0.0, &y, &mut vec![0.0; n_all]);
     energy.stored_end = window.stored_energy_rows(&currents(&y, &layout));
-    energy.mechanical_end = sys.mechanics.energy(&last.q, &last.qd);
+    energy.mechanical_end = sys.mechanical_energy(&last);
     let final_currents = currents(&y, &layout);
     Ok(Run {
         spec: spec.clone(),
@@ -216,7 +245,8 @@ fn layout_and_pulses(
     let n_all = window.n * pulses.len();
     let controllers = model.vehicle.thrust_law.controller_states();
     let layout = Layout {
-        state: StateLayout::new(n_all, &model.vehicle.free_dofs, controllers),
+        state: StateLayout::new(n_all, &model.vehicle.free_dofs, controllers)
+            .with_body(model.vehicle.body.as_ref().map_or(&[][..], |b| &b.free[..])),
         i_scale: i_ref,
         e_scale: model.guideway.resistance * i_ref * i_ref * period,
         period,
@@ -261,7 +291,8 @@ fn run_period(
     if m + 1 == spec.periods {
         acc.out.push(sys, t0, period, y);
     }
-    acc.means.push(period_mean(&layout, &y_start, y, t0, spec));
+    acc.means
+        .push(period_mean(&layout, &y_start, y, t0, spec, &sys.body_base));
     let mut powers = [0.0; N_POWERS];
     for (p, w) in powers.iter_mut().enumerate() {
         *w = y[layout.power(p)] * layout.e_scale;
@@ -354,7 +385,14 @@ fn currents(y: &[f64], layout: &Layout) -> Vec<f64> {
     y[..layout.n()].iter().map(|c| c * layout.i_scale).collect()
 }
 
-fn period_mean(layout: &Layout, start: &[f64], end: &[f64], t0: f64, spec: &SimSpec) -> PeriodMean {
+fn period_mean(
+    layout: &Layout,
+    start: &[f64],
+    end: &[f64],
+    t0: f64,
+    spec: &SimSpec,
+    body_base: &[f64; 6],
+) -> PeriodMean {
     let t_mid = t0 + 0.5 * layout.period;
     // Free coordinates but the surge are replaced by their means; x and ẋ are the steady
     // motion's plus the mean departure.
@@ -371,7 +409,26 @@ fn period_mean(layout: &Layout, start: &[f64], end: &[f64], t0: f64, spec: &SimS
         qd[d.index()] +=
             (end[layout.pos(a)] - start[layout.pos(a)]) * layout.pose_scale() / layout.period;
     }
-    PeriodMean { t_mid, q, qd }
+    // The car body: its locked coordinates at their static values, `x` with the motion.
+    let (mut body_q, mut body_qd) = ([0.0; 6], [0.0; 6]);
+    if !layout.state.body.is_empty() {
+        body_q = *body_base;
+        (body_q[0], body_qd[0]) = (spec.speed * t_mid, spec.speed);
+    }
+    let nb = layout.free().len();
+    for (a, d) in layout.state.body.iter().enumerate() {
+        let c = nb + a;
+        body_q[d.index()] = end[layout.qint(c)] * layout.pose_scale();
+        body_qd[d.index()] =
+            (end[layout.pos(c)] - start[layout.pos(c)]) * layout.pose_scale() / layout.period;
+    }
+    PeriodMean {
+        t_mid,
+        q,
+        qd,
+        body_q,
+        body_qd,
+    }
 }
 
 /// Turns raw states into [`Sample`]s.
@@ -393,6 +450,10 @@ impl Collector {
         let now: Instant = sys.evaluate(tau, y, &mut self.dpsi);
         let mut q = now.q;
         q[0] += sys.speed * t0;
+        let mut body_pose = now.p;
+        if sys.mechanics.body.is_some() {
+            body_pose[0] += sys.speed * t0;
+        }
         let ctrl = sys.layout.controllers(y);
         self.samples.push(Sample {
             t: t0 + tau,
@@ -410,7 +471,9 @@ impl Collector {
             vertical_power: now.gen[Dof::Z.index()] * now.qd[Dof::Z.index()],
             resistive_power: now.resistive,
             stored_energy: sys.window.stored_energy_rows(&currents(y, &sys.layout)),
-            mechanical_energy: sys.mechanics.energy(&now.q, &now.qd),
+            mechanical_energy: sys.mechanical_energy(&now),
+            body_q: body_pose,
+            body_qd: now.pd,
         });
     }
 }
