@@ -376,3 +376,70 @@ fn time_domain_matches_floquet_for_body_and_bogie_modes() {
         }
     }
 }
+
+/// `simulate` on the shipped bogie case: the CSV adds the car body's `z` and vertical speed
+/// (starting at its static deflection below the bogie), the summary lists the body's bounce
+/// and the bogie's heave with the least-damped as `zeta`, each near Floquet's (the shipped
+/// dampers, 25 % of critical: ζ ≈ 0.17 for both; within the fit's spread plus
+/// `AMPLITUDE_EFFECT`), and the energy balance closes (1e-8).
+#[test]
+fn simulate_command_on_the_bogie_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    let case =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/argonne-two-scm-bogie.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .args([
+            "simulate",
+            "--speed",
+            "30",
+            "--initial-gap",
+            "0.193",
+            "--duration",
+            "4",
+            "--json",
+            "--out",
+        ])
+        .arg(&out)
+        .arg(&case)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        header[header.len() - 2..],
+        ["body_z_m", "body_vertical_speed_m_s"]
+    );
+    let first: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let body = Vehicle::from_case(&bogie_case()).body.unwrap();
+    let k: f64 = body.elements.iter().map(|e| e.spring[2]).sum();
+    assert!((first[2] - first[header.len() - 2] - body.weight() / k).abs() < 1e-12);
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(s["energy_residual"].as_f64().unwrap().abs() < 1e-8);
+    let model = Maglev::from_case(&bogie_case());
+    let floquet = stability_point(&model, 30.0, GAPS, Method::Floquet);
+    let mut least = f64::INFINITY;
+    for m in s["modes"].as_array().unwrap() {
+        let name = m["mode"].as_str().unwrap();
+        let want = modes(&floquet).iter().find(|f| f.dof == name).unwrap().zeta;
+        let (z, spread) = (
+            m["zeta"].as_f64().unwrap(),
+            m["half_spread"].as_f64().unwrap(),
+        );
+        eprintln!("{name}: time domain {z:.5} (spread {spread:.1e}), Floquet {want:.5}");
+        assert!(
+            (z - want).abs() <= spread + AMPLITUDE_EFFECT,
+            "{name}: {z} against {want}"
+        );
+        least = least.min(z);
+    }
+    assert_eq!(s["zeta"].as_f64().unwrap(), least);
+    assert!(s["fit"].is_null());
+}

@@ -4,6 +4,12 @@
 //!
 //! Writes `timeseries.csv`, `motion`, `forces`, `power`, `waveforms` (SVG + PNG) and
 //! `summary.json` into the output folder.
+//!
+//! With a car body (`[suspension]`) the CSV adds the body's `z` and vertical speed, the
+//! motion figure a panel of the body's `z`, and the summary the two modes of the vertical
+//! motion (`modes`: the body's bounce fitted on `body.z`, the bogie's heave on `bogie.z`,
+//! each a two-mode fit, [`maglev_damping::timedomain::mode_estimates`]); `zeta` and
+//! `frequency_hz` are then the least-damped of them and `fit` (one damped sinusoid) is absent.
 
 use super::args::{check_gap, check_speed, load_case, out_dir};
 use super::AppError;
@@ -12,12 +18,14 @@ use maglev_damping::case::Case;
 use maglev_damping::figures::timedomain::{
     forces_figure, motion_figure, power_figure, waveforms_figure, RunLabel,
 };
+use maglev_damping::geometry::Dof;
 use maglev_damping::model::Maglev;
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::steady::{equilibrium_gap, Equilibrium};
 use maglev_damping::timedomain::{
-    damping_estimate, simulate, DampingEstimate, EnergyBudget, Run, SimError, SimSpec, Start,
+    damping_estimate, mode_estimates, simulate, Coordinate, DampingEstimate, EnergyBudget,
+    ModeEstimate, Run, SimError, SimSpec, Start,
 };
 use std::path::PathBuf;
 
@@ -88,11 +96,42 @@ struct Summary {
     energy_residual: f64,
     energy: EnergyBudget,
     fit: Option<DampingEstimate>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    modes: Option<Vec<RunMode>>,
     steps: usize,
     wall_time_s: f64,
 }
 
 /// Every input of `simulate`, checked before the model is built.
+/// One mode of the vertical motion of a run with a car body.
+#[derive(serde::Serialize)]
+struct RunMode {
+    /// The coordinate it was fitted on and that names it (`body.z`, `bogie.z`).
+    mode: &'static str,
+    #[serde(flatten)]
+    estimate: ModeEstimate,
+}
+
+/// With a car body whose `z` is free: its bounce (the lower of the two modes of `body.z`)
+/// and the bogie's heave (the higher of `bogie.z`); `None` otherwise or when a fit fails.
+fn body_modes(model: &Maglev, run: &Run) -> Option<Vec<RunMode>> {
+    if !run.body_free.contains(&Dof::Z) || !model.vehicle.free_dofs.contains(&Dof::Z) {
+        return None;
+    }
+    let body = mode_estimates(model, run, Coordinate::Body(Dof::Z), 2)?[0];
+    let bogie = mode_estimates(model, run, Coordinate::Bogie(Dof::Z), 2)?[1];
+    Some(vec![
+        RunMode {
+            mode: "body.z",
+            estimate: body,
+        },
+        RunMode {
+            mode: "bogie.z",
+            estimate: bogie,
+        },
+    ])
+}
+
 pub(super) struct Plan {
     case: Case,
     speed: f64,
@@ -174,14 +213,28 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
         simulate(&model, &spec, &mut |done, _| bar.set_position(done as u64)).map_err(sim_error)?;
     let wall = clock.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let fit = damping_estimate(&model, &run);
+    let modes = body_modes(&model, &run);
+    let fit = if run.body_free.is_empty() {
+        damping_estimate(&model, &run)
+    } else {
+        None
+    };
     let eq = equilibrium_gap(
         &model,
         speed,
         case.operating.gap_min_m,
         case.operating.gap_max_m,
     );
-    let summary = summarise(&case.name, &run, fit, &eq, model.vehicle.mass, wall);
+    let mass = model.vehicle.mass + model.vehicle.body.as_ref().map_or(0.0, |b| b.mass);
+    let mut summary = summarise(&case.name, &run, fit, &eq, mass, wall);
+    if let Some(least) = modes.as_ref().and_then(|m| {
+        m.iter()
+            .min_by(|a, b| a.estimate.zeta.total_cmp(&b.estimate.zeta))
+    }) {
+        summary.zeta = Some(least.estimate.zeta);
+        summary.frequency_hz = Some(least.estimate.frequency_hz);
+    }
+    summary.modes = modes;
 
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
     let batch = OutputBatch::begin();
@@ -270,13 +323,15 @@ fn summarise(
         energy_residual: run.energy.relative_residual(),
         energy: run.energy,
         fit,
+        modes: None,
         steps: run.stats.steps,
         wall_time_s: wall,
     }
 }
 
 fn table(run: &Run) -> CsvTable {
-    let mut t = CsvTable::new([
+    let body = run.body_free.contains(&Dof::Z);
+    let mut columns = vec![
         "time_s",
         "x_m",
         "gap_m",
@@ -289,9 +344,13 @@ fn table(run: &Run) -> CsvTable {
         "resistive_power_w",
         "stored_energy_j",
         "mechanical_energy_j",
-    ]);
+    ];
+    if body {
+        columns.extend(["body_z_m", "body_vertical_speed_m_s"]);
+    }
+    let mut t = CsvTable::new(columns);
     for s in &run.samples {
-        let row = [
+        let mut row = vec![
             s.t,
             s.q[0],
             s.q[2],
@@ -305,6 +364,9 @@ fn table(run: &Run) -> CsvTable {
             s.stored_energy,
             s.mechanical_energy,
         ];
+        if body {
+            row.extend([s.body_q[2], s.body_qd[2]]);
+        }
         t.push(row.into_iter().map(CsvValue::from).collect());
     }
     t

@@ -91,12 +91,32 @@ fn lift_panel(run: &Run) -> LineChart {
     lift
 }
 
+/// The car body's vertical coordinate (its centre of mass from the design position over
+/// the bogie, [`crate::effects::suspension::CarBody`]) and its period means.
+fn body_panel(run: &Run) -> LineChart {
+    let mut z = LineChart::new("", T_LABEL, "car body z (m)");
+    z.series
+        .push(Series::line("car body z", points(&run.samples, |s| s.body_q[2])).with_color(4));
+    z.series.push(
+        Series::line(
+            "period mean",
+            run.means.iter().map(|m| (m.t_mid, m.body_q[2])).collect(),
+        )
+        .with_color(1),
+    );
+    z
+}
+
 /// Report Figures 7 and 14: gap (with period means and the fitted damped sinusoid) and vertical
-/// speed against time.
+/// speed against time; with a car body whose `z` is free, its `z` in a third panel.
 pub fn motion_figure(run: &Run, fit: Option<&DampingEstimate>, label: &RunLabel) -> Stacked {
+    let mut panels = vec![gap_panel(run, fit), speed_panel(run)];
+    if run.body_free.contains(&crate::geometry::Dof::Z) {
+        panels.push(body_panel(run));
+    }
     Stacked {
         title: label.title("Gap, vertical speed"),
-        panels: vec![gap_panel(run, fit), speed_panel(run)],
+        panels,
     }
 }
 

@@ -10,7 +10,7 @@
 //! | `n+f..n+2f` | their rates `q̇_a` | `ℓ ω_ref`, `ω_ref = 10 s⁻¹` |
 //! | `n+2f..n+2f+c` | controller states (the speed loop's integral of the speed error) | `ℓ` |
 //! | `..+f` | `∫ q_a dτ` over the period | `ℓ T` |
-//! | `..+5` | `∫ (F_p v, Σ R i², Q_z ż, c ż² + k_ad ẋ³, Σ c_s Δ̇²) dτ` over the period | `R I_ref² T` |
+//! | `..+5` | `∫ (F_p v, Σ R i², Q_z ż, c ż² + k_ad ẋ³, Σ c_s Δ̇²) dτ` over the period (the last only with a car body) | `R I_ref² T` |
 //!
 //! A free surge `x` is held as its departure `x - v τ` from the steady motion (and `ẋ - v`),
 //! so that the window of coils moves with the steady motion as with the speed held.
@@ -39,7 +39,8 @@ use crate::ode::OdeSystem;
 const POSE_SCALE: f64 = 1e-2;
 /// Rate scale of the pose velocities (1/s).
 const RATE_SCALE: f64 = 10.0;
-/// Number of power integrals: propulsion, resistive, vertical, damper, suspension dampers.
+/// Number of power integrals: propulsion, resistive, vertical, damper, and with a car body
+/// its suspension dampers' ([`Layout::powers`]).
 pub(crate) const N_POWERS: usize = 5;
 
 /// Offsets and scales of the state vector: the shared [`StateLayout`] (currents, free
@@ -64,7 +65,12 @@ impl Layout {
         self.state.nf()
     }
     pub fn dim(&self) -> usize {
-        self.state.dim() + self.nf() + N_POWERS
+        self.state.dim() + self.nf() + self.powers()
+    }
+    /// Power integrals in the state: [`N_POWERS`] with a car body, one fewer without (so
+    /// that a rigid vehicle's runs are those of the state without the suspension's).
+    pub fn powers(&self) -> usize {
+        N_POWERS - usize::from(self.state.body.is_empty())
     }
     pub fn pos(&self, a: usize) -> usize {
         self.state.pos(a)
@@ -324,7 +330,7 @@ impl OdeSystem for Coupled<'_> {
             losses,
             -mech.suspension_power(&now.qd, &now.pd),
         ];
-        for (p, value) in powers.iter().enumerate() {
+        for (p, value) in powers.iter().enumerate().take(lay.powers()) {
             dydt[lay.power(p)] = value / lay.e_scale;
         }
     }

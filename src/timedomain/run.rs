@@ -127,8 +127,12 @@ pub struct Run {
     pub stats: RunStats,
     /// Window currents at the end (A); coil `k` is world coil `window.j_rear + periods + k`.
     pub final_currents: Vec<f64>,
-    /// Vehicle weight `m g` (N).
+    /// Weight the lift carries (N): the vehicle's `m g`, with a car body's
+    /// ([`crate::vehicle::Vehicle::total_weight`]).
     pub weight: f64,
+    /// The car body's free dofs (its coordinates in [`Sample::body_q`],
+    /// [`PeriodMean::body_q`]); empty without a car body.
+    pub body_free: Vec<Dof>,
 }
 
 impl Run {
@@ -220,7 +224,8 @@ pub fn simulate(
         energy,
         stats,
         final_currents,
-        weight: model.vehicle.weight(),
+        weight: model.vehicle.total_weight(),
+        body_free: layout.state.body.clone(),
     })
 }
 
@@ -294,7 +299,7 @@ fn run_period(
     acc.means
         .push(period_mean(&layout, &y_start, y, t0, spec, &sys.body_base));
     let mut powers = [0.0; N_POWERS];
-    for (p, w) in powers.iter_mut().enumerate() {
+    for (p, w) in powers.iter_mut().enumerate().take(layout.powers()) {
         *w = y[layout.power(p)] * layout.e_scale;
         y[layout.power(p)] = 0.0;
     }
