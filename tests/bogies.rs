@@ -443,3 +443,108 @@ fn simulate_command_on_the_bogie_case() {
     assert_eq!(s["zeta"].as_f64().unwrap(), least);
     assert!(s["fit"].is_null());
 }
+
+/// The secondary damper design on the shipped bogie case (target ζ 0.05 over 5-60 m/s every
+/// 5 m/s, vertical rate, `rel_tol` 1e-3): found, and verified by stability curves (Floquet)
+/// at the rate (least ζ ≥ the target) and at 95 % of it (least ζ < the target, so the rate
+/// is the smallest to within the 5 %). Without a damper the bogie's heave is unstable from
+/// ~20 m/s (ζ -0.0093 at 30 m/s); the binding point is reported. Far above the rate the
+/// dampers lock the body to the bogie and the least ζ falls again, towards the rigid
+/// vehicle's negative value (the landscape is not monotone: 30 times the rate gives 0.107,
+/// 100 times 0.024, below the target).
+#[test]
+fn secondary_damper_design_is_the_smallest_rate_for_the_target() {
+    use maglev_damping::optimize::suspension::{
+        check_rate, least_zeta_against_rate, margin, smallest_secondary_damper,
+    };
+    use maglev_damping::optimize::DampingStatus;
+    let model = Maglev::from_case(&bogie_case());
+    let speeds: Vec<f64> = (1..=12).map(|k| 5.0 * k as f64).collect();
+    let target = 0.05;
+    let d = smallest_secondary_damper(&model, &speeds, GAPS, Dof::Z, target, 1e-3).unwrap();
+    eprintln!(
+        "rate {:.1} N s/m per element, binding {:?} at {:?} m/s, {} checks",
+        d.damper_n_s_m, d.binding_mode, d.binding_speed_m_s, d.checks
+    );
+    assert_eq!(d.status, DampingStatus::Found);
+    assert_eq!(d.elements, 2);
+    let without = d.points.iter().filter_map(|p| p.without.as_ref());
+    assert!(without.map(|l| l.zeta).fold(f64::INFINITY, f64::min) < 0.0);
+    let at = margin(
+        &check_rate(&model, &speeds, GAPS, Dof::Z, d.damper_n_s_m),
+        target,
+    );
+    let below = margin(
+        &check_rate(&model, &speeds, GAPS, Dof::Z, 0.95 * d.damper_n_s_m),
+        target,
+    );
+    eprintln!("least zeta - target: {at:.2e} at the rate, {below:.2e} at 95 %");
+    assert!(at >= 0.0 && below < 0.0, "{at} {below}");
+    let with_min = d
+        .points
+        .iter()
+        .filter_map(|p| p.with.as_ref())
+        .map(|l| l.zeta);
+    assert_eq!(with_min.fold(f64::INFINITY, f64::min), at + target);
+    assert!(d.binding_speed_m_s.is_some() && d.binding_mode.is_some());
+    // (from 10 m/s: at 5 m/s the stiff 2e5 N s/m dampers fail the Floquet route's Liouville
+    // check, a failed point)
+    let far = least_zeta_against_rate(
+        &model,
+        &speeds[1..],
+        GAPS,
+        Dof::Z,
+        &[100.0 * d.damper_n_s_m],
+    );
+    let far = far.unwrap()[0].least_zeta.unwrap();
+    eprintln!("least zeta at 100 x the rate: {far:.4}");
+    assert!(far < target);
+}
+
+/// `design-damper`: the found rate on stdout as JSON, and bad input exits 2 naming the flag
+/// or the missing section, writing nothing: no `[suspension]`, an axis that is not one, an
+/// axis whose dampers act on no free coordinate (`y` with only the `z`s free), a target
+/// outside (-1, 1).
+#[test]
+fn design_damper_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let case =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/argonne-two-scm-bogie.toml");
+    let run = |args: &[&str], out: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .arg("design-damper")
+            .args(args)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let out = dir.path().join("ok");
+    let c = case.to_str().unwrap();
+    let o = run(
+        &[c, "--target-zeta", "0.05", "--speeds", "10,30", "--json"],
+        &out,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["status"], "found");
+    assert!(j["damper_n_s_m"].as_f64().unwrap() > 0.0);
+    assert!(out.join("design.csv").is_file() && out.join("design.json").is_file());
+    for (args, name) in [
+        (vec!["--target-zeta", "0.05"], "[suspension]"),
+        (vec![c, "--target-zeta", "0.05", "--axis", "q"], "--axis"),
+        (vec![c, "--target-zeta", "0.05", "--axis", "y"], "--axis"),
+        (vec![c, "--target-zeta", "1.5"], "--target-zeta"),
+        (
+            vec![c, "--target-zeta", "0.05", "--rel-tol", "0"],
+            "--rel-tol",
+        ),
+    ] {
+        let out = dir.path().join("bad");
+        let o = run(&args, &out);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(name), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote output");
+    }
+}

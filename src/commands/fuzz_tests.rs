@@ -30,7 +30,8 @@ const CHECK_TIME_LIMIT: Duration = Duration::from_secs(2);
 /// syntax error adds its source line and a caret).
 const MAX_MESSAGE: usize = 2000;
 
-const SUBCOMMANDS: [&str; 9] = [
+const SUBCOMMANDS: [&str; 10] = [
+    "design-damper",
     "coil",
     "forces",
     "equilibrium",
@@ -43,7 +44,9 @@ const SUBCOMMANDS: [&str; 9] = [
 ];
 
 /// Every long option of every subcommand (plus a few that exist nowhere).
-const FLAGS: [&str; 30] = [
+const FLAGS: [&str; 32] = [
+    "--axis",
+    "--rel-tol",
     "--speeds",
     "--gap",
     "--speed",
@@ -200,6 +203,7 @@ fn check(command: Command) -> Result<(), AppError> {
         Command::Map(a) => super::map::plan(&a).map(drop),
         Command::Stability(a) => super::stability::plan(&a).map(drop),
         Command::Report(_) => Ok(()),
+        Command::DesignDamper(a) => super::design_damper::plan(&a).map(drop),
     }
 }
 

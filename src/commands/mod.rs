@@ -3,6 +3,7 @@
 mod args;
 mod check;
 mod coil;
+mod design_damper;
 mod equilibrium;
 mod forces;
 mod map;
@@ -79,6 +80,8 @@ enum Command {
     Map(map::MapArgs),
     /// Join the shards of a map (`map --shard I/N`) into the tables and figures of one run.
     Merge(merge::MergeArgs),
+    /// Smallest secondary damper rate (bogie to car body) giving every mode ζ >= a target over a speed range, with the binding speed and mode.
+    DesignDamper(design_damper::DesignDamperArgs),
     /// Geometry that minimises lift and drag ripple (sequential convex programming, Clarabel, several starts).
     Optimize(optimize::OptimizeArgs),
 }
@@ -98,6 +101,7 @@ pub fn run() -> ExitCode {
         Command::Map(a) => map::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Optimize(a) => optimize::run(a),
+        Command::DesignDamper(a) => design_damper::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

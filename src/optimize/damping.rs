@@ -177,13 +177,26 @@ fn search(
         .filter_map(|(z, e)| Some((target - (*z)?) * 2.0 * mass * (*e)?.1))
         .fold(0.0_f64, f64::max)
         .max(1.0);
-    let mut check = |c: f64| {
+    smallest_root(margin(z0, target), 1.25 * estimate, rel_tol, |c| {
         *checks += 1;
         let z = zetas(model, speeds, eq, c);
         (margin(&z, target), z)
-    };
-    let (mut lo, mut g_lo) = (0.0, margin(z0, target));
-    let mut hi = 1.25 * estimate;
+    })
+}
+
+/// The smallest `c > 0` with `g(c) ≥ 0` for `g(0) = g0 < 0` and `g` increasing up to its
+/// first root: `check(c) = (g(c), what c gives)`. Brackets from `first`, doubling
+/// ([`MAX_DOUBLINGS`] at most, else [`DampingStatus::NotReached`] at the last), then refines
+/// by the Illinois variant of regula falsi to a relative width `rel_tol`
+/// ([`MAX_REFINEMENTS`] at most); returns the bracket's upper end (it meets the target).
+pub(crate) fn smallest_root<T>(
+    g0: f64,
+    first: f64,
+    rel_tol: f64,
+    mut check: impl FnMut(f64) -> (f64, T),
+) -> (f64, T, DampingStatus) {
+    let (mut lo, mut g_lo) = (0.0, g0);
+    let mut hi = first;
     let (mut g_hi, mut z_hi) = check(hi);
     let mut doublings = 0;
     while g_hi < 0.0 {

@@ -45,6 +45,7 @@
 //! | `scp.rs` | the trust-region loop from one start, the multi-start driver |
 //! | `grid.rs` | dense grid search and the ripple landscape over two fields |
 //! | `damping.rs` | smallest added vertical damping for a damping-factor target |
+//! | `suspension.rs` | smallest secondary damper rate (bogie and car body) for a damping-factor target, least ζ against the rate |
 
 pub mod damping;
 pub mod design;
@@ -52,12 +53,16 @@ pub mod evaluate;
 pub mod grid;
 pub mod scp;
 pub mod subproblem;
+pub mod suspension;
 
 pub use damping::{smallest_added_damping, AddedDamping, DampingPoint, DampingStatus};
 pub use design::{DesignField, Problem};
 pub use evaluate::{Evaluation, Evaluator, SpeedMetrics};
 pub use grid::{grid_search, GridResult};
 pub use scp::{optimize, optimize_from, Iterate, OptimizeResult, Run, Settings, StopReason};
+pub use suspension::{
+    least_zeta_against_rate, smallest_secondary_damper, SecondaryDamper, SuspensionDesignError,
+};
 
 use crate::case::CaseError;
 use thiserror::Error;
