@@ -34,6 +34,9 @@ pub const DEFAULT_CASE_TOML: &str = include_str!("../../cases/argonne-two-scm.to
 pub const ONE_SCM_CASE_TOML: &str = include_str!("../../cases/argonne-one-scm.toml");
 /// The 0.4 m coil case of the report (Figures 13-15), embedded for the report command.
 pub const COIL_04_CASE_TOML: &str = include_str!("../../cases/argonne-two-scm-coil-0.4m.toml");
+/// The report's two SCMs on a bogie under a car body (`[suspension]`, issue 19), embedded for
+/// the report command.
+pub const BOGIE_CASE_TOML: &str = include_str!("../../cases/argonne-two-scm-bogie.toml");
 
 /// The only case-file format version this program reads.
 pub const CASE_VERSION: u32 = 1;

@@ -10,6 +10,7 @@ mod figures;
 mod propulsion;
 mod reference;
 mod studies;
+mod suspension;
 
 use super::AppError;
 use indicatif::ProgressBar;
@@ -141,8 +142,8 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     Ok(())
 }
 
-/// Steps of the progress bar: the eight sections and the writing.
-const STEPS: u64 = 9;
+/// Steps of the progress bar: the nine sections and the writing.
+const STEPS: u64 = 10;
 
 /// The report's steps, one per section, each computed in full before the next.
 fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Computed, AppError> {
@@ -171,8 +172,12 @@ fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Comput
     step("free surge: propulsion models (Eq. 14)");
     let surge = propulsion::propulsion_section(cases, plan)?;
     bar.inc(1);
+    step("bogie under a car body: secondary damper design");
+    let (speeds, landscape_speeds, points) = &plan.suspension;
+    let body = suspension::suspension_section(speeds, landscape_speeds, *points)?;
+    bar.inc(1);
     Ok(Computed {
-        sections: vec![forces, runs, damping, pitch, map, low, opt, surge],
+        sections: vec![forces, runs, damping, pitch, map, low, opt, surge, body],
         map_points,
         map_seconds,
     })

@@ -173,6 +173,8 @@ pub(super) struct Plan {
     /// The optimisation: starts and landscape points per axis.
     pub(super) opt_starts: usize,
     pub(super) opt_landscape: usize,
+    /// The bogie's secondary damper: design speeds, the landscape's speeds and points.
+    pub(super) suspension: (Vec<f64>, Vec<f64>, usize),
 }
 
 /// Pole pitch of the report geometry (m): the case's own value, on every pole-pitch grid.
@@ -234,6 +236,7 @@ impl Plan {
                 low_method: MapMethod::Both,
                 opt_starts: 2,
                 opt_landscape: 9,
+                suspension: (range(10, 60, 10, 1.0), range(10, 60, 10, 1.0), 5),
             }
         } else {
             Plan {
@@ -255,6 +258,7 @@ impl Plan {
                 low_method: MapMethod::Both,
                 opt_starts: 6,
                 opt_landscape: 41,
+                suspension: (range(10, 120, 5, 2.0), range(5, 60, 5, 1.0), 11),
             }
         }
     }
