@@ -468,6 +468,14 @@ fn secondary_damper_design_is_the_smallest_rate_for_the_target() {
     );
     assert_eq!(d.status, DampingStatus::Found);
     assert_eq!(d.elements, 2);
+    // The numbers README.md prints: 2018 N s/m (to the search's rel_tol), bogie.z at 30 m/s.
+    assert!(
+        (d.damper_n_s_m / 2018.4 - 1.0).abs() < 2e-3,
+        "{}",
+        d.damper_n_s_m
+    );
+    assert_eq!(d.binding_mode.as_deref(), Some("bogie.z"));
+    assert_eq!(d.binding_speed_m_s, Some(30.0));
     let without = d.points.iter().filter_map(|p| p.without.as_ref());
     assert!(without.map(|l| l.zeta).fold(f64::INFINITY, f64::min) < 0.0);
     let at = margin(
@@ -547,4 +555,16 @@ fn design_damper_command() {
         assert!(err.contains(name), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} wrote output");
     }
+}
+
+/// The one-mode time-domain estimate (the stability command's overlay) refuses a car body
+/// instead of fitting one damped sinusoid to a gap that carries two modes.
+#[test]
+fn one_mode_overlay_refuses_a_car_body() {
+    let model = Maglev::from_case(&bogie_case());
+    let e = maglev_damping::timedomain::time_domain_zeta(&model, 30.0, 0.005, 1.0);
+    assert!(
+        matches!(e, Err(maglev_damping::timedomain::SimError::Input(ref m)) if m.contains("car body")),
+        "{e:?}"
+    );
 }

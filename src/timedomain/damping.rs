@@ -152,6 +152,8 @@ pub fn time_domain_zeta(
 /// `Ok(None)` only with `z` locked; [`SimError::FrequencyUnresolved`]: the heave frequency
 /// cannot be told from its aliases ([`super::dealias`]), or no oscillation is left to fit
 /// ([`Unresolved::NoOscillation`], a strongly damped mode at low speed: ζ 0.20 at 2.8 m/s).
+/// With a car body the gap carries two modes, which one damped sinusoid does not describe:
+/// [`SimError::Input`] (use [`super::mode_estimates`] on a run, as `simulate` does).
 pub fn time_domain_zeta_in(
     model: &Maglev,
     speed: f64,
@@ -159,6 +161,11 @@ pub fn time_domain_zeta_in(
     gap_offset: f64,
     duration: f64,
 ) -> Result<Option<DampingEstimate>, SimError> {
+    if model.vehicle.body.is_some() {
+        return Err(SimError::Input(
+            "the one-mode time-domain estimate does not apply with a car body (two modes in the gap): use `simulate`, which fits both".into(),
+        ));
+    }
     let (lo, hi) = gap_range;
     let z_eq = equilibrium_gap(model, speed, lo, hi)
         .gap()
