@@ -538,6 +538,20 @@ fn design_damper_command() {
     assert_eq!(j["status"], "found");
     assert!(j["damper_n_s_m"].as_f64().unwrap() > 0.0);
     assert!(out.join("design.csv").is_file() && out.join("design.json").is_file());
+    // Out of reach (the least ζ peaks near 0.55 at ~20 kN s/m and falls): an outcome, exit 0,
+    // found within a few doublings past the peak.
+    let far = run(
+        &[c, "--target-zeta", "0.9", "--speeds", "10,30", "--json"],
+        &dir.path().join("far"),
+    );
+    assert!(
+        far.status.success(),
+        "{}",
+        String::from_utf8_lossy(&far.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&far.stdout).unwrap();
+    assert_eq!(j["status"], "not_reached");
+    assert!(j["checks"].as_u64().unwrap() < 12, "{}", j["checks"]);
     for (args, name) in [
         (vec!["--target-zeta", "0.05"], "[suspension]"),
         (vec![c, "--target-zeta", "0.05", "--axis", "q"], "--axis"),

@@ -186,7 +186,9 @@ fn search(
 
 /// The smallest `c > 0` with `g(c) ≥ 0` for `g(0) = g0 < 0` and `g` increasing up to its
 /// first root: `check(c) = (g(c), what c gives)`. Brackets from `first`, doubling
-/// ([`MAX_DOUBLINGS`] at most, else [`DampingStatus::NotReached`] at the last), then refines
+/// ([`MAX_DOUBLINGS`] at most, else [`DampingStatus::NotReached`] at the last; also
+/// `NotReached` as soon as a doubling lowers a negative `g`: past its maximum, the target is
+/// out of reach when `g` rises to one maximum and falls, as for a secondary damper), then refines
 /// by the Illinois variant of regula falsi to a relative width `rel_tol`
 /// ([`MAX_REFINEMENTS`] at most); returns the bracket's upper end (it meets the target).
 pub(crate) fn smallest_root<T>(
@@ -207,6 +209,9 @@ pub(crate) fn smallest_root<T>(
         hi *= 2.0;
         (g_hi, z_hi) = check(hi);
         doublings += 1;
+        if g_hi < 0.0 && g_hi < g_lo {
+            return (hi, z_hi, DampingStatus::NotReached);
+        }
     }
     // Illinois: halve the weight of an end point that stays twice in a row.
     let (mut w_lo, mut w_hi, mut last) = (1.0, 1.0, 0);

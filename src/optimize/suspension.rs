@@ -11,7 +11,8 @@
 //! ([`super::damping::smallest_root`], shared with the added damping to the ground) brackets
 //! from the damper that gives the body bounce `ζ_target` with the bogie held,
 //! `c_0 = 2 max(ζ_target, 0.01) sqrt(Σ k m_b) / n` (`n` elements, `Σ k` the springs along the
-//! axis), doubling until `g ≥ 0`, then refines by Illinois regula falsi to the relative width
+//! axis), doubling until `g ≥ 0` (or, past the maximum, until a doubling lowers `g`: the target
+//! is out of reach, `NotReached`), then refines by Illinois regula falsi to the relative width
 //! `rel_tol`; it assumes `g` increasing below its first root, which the verification at the
 //! found rate and at 95 % of it checks (`tests/bogies.rs`). The reported `c` is the bracket's
 //! upper end: it meets the target.
