@@ -13,6 +13,10 @@ use maglev_damping::geometry::Dof;
 use maglev_damping::model::Maglev;
 use maglev_damping::stability::curve::{stability_point, Method, Outcome, StabilityPoint};
 use maglev_damping::stability::modes::Mode;
+use maglev_damping::steady::equilibrium_gap;
+use maglev_damping::timedomain::{
+    mode_estimates, reference_operating_point, simulate, Coordinate, Run, SimSpec,
+};
 use maglev_damping::vehicle::Vehicle;
 
 const GAPS: (f64, f64) = (0.05, 0.5);
@@ -263,4 +267,318 @@ fn hill_never_reports_one_root_for_two_bodies() {
             );
         }
     }
+}
+
+/// The bogie case with every element's vertical damper `c_z` (N s/m).
+fn damped_case(c_z: f64) -> Case {
+    let mut case = bogie_case();
+    case.suspension.as_mut().unwrap().damper_n_s_m[2] = c_z;
+    case.validate().unwrap();
+    case
+}
+
+/// A run of the bogie case from `offset` above the equilibrium gap (the car body at its
+/// static pose over it), `duration` s, with the stability routes' trim and thrust.
+fn body_run(case: &Case, v: f64, offset: f64, duration: f64) -> (Maglev, Run) {
+    let model = Maglev::from_case(case);
+    let gap = equilibrium_gap(&model, v, GAPS.0, GAPS.1).gap().unwrap();
+    let mut spec = SimSpec::new(&model, v, gap + offset, duration);
+    (spec.trim, spec.thrust) = reference_operating_point(&model, v, gap);
+    let run = simulate(&model, &spec, &mut |_, _| {}).unwrap();
+    (model, run)
+}
+
+/// Time domain with the car body: the energy balance closes with the secondary dampers'
+/// dissipation `∫ Σ c Δ̇² dt` and the body's kinetic, spring and weight energy, to
+/// `ENERGY_TOL` = 1e-8 of the dissipated energy (the tolerance of the rigid vehicle's
+/// balance with every dof free, tests/sixdof.rs; measured ~1e-11 at the default rtol). The
+/// dampers' loss is far above the residual (without it the balance would not close), and the
+/// body moved: its static deflection `m_b g / Σ k_z` below the bogie at the start.
+#[test]
+fn energy_balance_closes_with_the_car_body_and_its_dampers() {
+    const ENERGY_TOL: f64 = 1e-8;
+    for (name, case) in [
+        ("speed held", bogie_case()),
+        ("speed loop", {
+            let mut c = bogie_case();
+            c.propulsion.model = "speed_control".into();
+            c.propulsion.bandwidth_hz = Some(0.5);
+            c.validate().unwrap();
+            c
+        }),
+    ] {
+        let (model, run) = body_run(&case, 18.0, 5e-3, 1.0);
+        let e = run.energy;
+        let r = e.relative_residual();
+        eprintln!(
+            "{name}: residual {r:.2e}, suspension loss {:.3} J of {:.3e} J dissipated",
+            e.suspension_loss,
+            e.dissipated()
+        );
+        assert!(r.abs() < ENERGY_TOL, "{name}: residual {r:e} {e:?}");
+        assert!(e.suspension_loss > 1e3 * e.residual().abs(), "{e:?}");
+        let body = model.vehicle.body.as_ref().unwrap();
+        let k: f64 = body.elements.iter().map(|e| e.spring[2]).sum();
+        let s0 = &run.samples[0];
+        let deflection = s0.q[2] - s0.body_q[2];
+        assert!(
+            (deflection - body.weight() / k).abs() < 1e-12,
+            "{deflection}"
+        );
+        let moved = run
+            .samples
+            .iter()
+            .map(|s| (s.body_q[2] - s0.body_q[2]).abs())
+            .fold(0.0, f64::max);
+        assert!(moved > 1e-3, "the body moved {moved} m");
+    }
+}
+
+/// ζ of a nonlinear oscillation moves in proportion to its amplitude: with a 2.5 mm release
+/// it stays within 1e-4 of the linear value (the rigid vehicle's bound, tests/surge.rs).
+const AMPLITUDE_EFFECT: f64 = 1e-4;
+
+/// Time domain = Floquet for the car body's bounce and the bogie's heave: the nonlinear
+/// equations with the body, released 2.5 mm above the equilibrium with the body at its
+/// static pose (both modes excited), 8 s; each coordinate's period means fitted by two damped
+/// sinusoids (`timedomain::mode_estimates`). The body mode is read from `body.z`, the bogie
+/// mode from `bogie.z` (where each dominates); each must match Floquet within the fit's own
+/// spread between the two halves of the record plus `AMPLITUDE_EFFECT`. Dampers of 1000 N s/m
+/// per element, so that both modes ring through the record (ζ 0.02-0.03).
+#[test]
+fn time_domain_matches_floquet_for_body_and_bogie_modes() {
+    let case = damped_case(1000.0);
+    for v in [20.0, 30.0] {
+        let (model, run) = body_run(&case, v, 2.5e-3, 8.0);
+        let floquet = stability_point(&model, v, GAPS, Method::Floquet);
+        for (name, c, k) in [
+            ("body.z", Coordinate::Body(Dof::Z), 0),
+            ("bogie.z", Coordinate::Bogie(Dof::Z), 1),
+        ] {
+            let want = modes(&floquet).iter().find(|m| m.dof == name).unwrap();
+            let got = mode_estimates(&model, &run, c, 2).expect("two modes to fit")[k];
+            eprintln!(
+                "{v} m/s {name}: time domain zeta {:.6} ({:.4} Hz, spread {:.1e}) Floquet {:.6} ({:.4} Hz): {:.1e}",
+                got.zeta,
+                got.frequency_hz,
+                got.half_spread,
+                want.zeta,
+                want.frequency_hz,
+                (got.zeta - want.zeta).abs()
+            );
+            assert!(got.half_spread < 5e-3, "{name}: spread {}", got.half_spread);
+            assert!(
+                (got.zeta - want.zeta).abs() <= got.half_spread + AMPLITUDE_EFFECT,
+                "{v} m/s {name}: time domain {got:?} against Floquet {}",
+                want.zeta
+            );
+            assert!((got.frequency_hz / want.frequency_hz - 1.0).abs() < 1e-3);
+        }
+    }
+}
+
+/// `simulate` on the shipped bogie case: the CSV adds the car body's `z` and vertical speed
+/// (starting at its static deflection below the bogie), the summary lists the body's bounce
+/// and the bogie's heave with the least-damped as `zeta`, each near Floquet's (the shipped
+/// dampers, 25 % of critical: ζ ≈ 0.17 for both; within the fit's spread plus
+/// `AMPLITUDE_EFFECT`), and the energy balance closes (1e-8).
+#[test]
+fn simulate_command_on_the_bogie_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    let case =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/argonne-two-scm-bogie.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .args([
+            "simulate",
+            "--speed",
+            "30",
+            "--initial-gap",
+            "0.193",
+            "--duration",
+            "4",
+            "--json",
+            "--out",
+        ])
+        .arg(&out)
+        .arg(&case)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        header[header.len() - 2..],
+        ["body_z_m", "body_vertical_speed_m_s"]
+    );
+    let first: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let body = Vehicle::from_case(&bogie_case()).body.unwrap();
+    let k: f64 = body.elements.iter().map(|e| e.spring[2]).sum();
+    assert!((first[2] - first[header.len() - 2] - body.weight() / k).abs() < 1e-12);
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(s["energy_residual"].as_f64().unwrap().abs() < 1e-8);
+    let model = Maglev::from_case(&bogie_case());
+    let floquet = stability_point(&model, 30.0, GAPS, Method::Floquet);
+    let mut least = f64::INFINITY;
+    for m in s["modes"].as_array().unwrap() {
+        let name = m["mode"].as_str().unwrap();
+        let want = modes(&floquet).iter().find(|f| f.dof == name).unwrap().zeta;
+        let (z, spread) = (
+            m["zeta"].as_f64().unwrap(),
+            m["half_spread"].as_f64().unwrap(),
+        );
+        eprintln!("{name}: time domain {z:.5} (spread {spread:.1e}), Floquet {want:.5}");
+        assert!(
+            (z - want).abs() <= spread + AMPLITUDE_EFFECT,
+            "{name}: {z} against {want}"
+        );
+        least = least.min(z);
+    }
+    assert_eq!(s["zeta"].as_f64().unwrap(), least);
+    assert!(s["fit"].is_null());
+}
+
+/// The secondary damper design on the shipped bogie case (target ζ 0.05 over 5-60 m/s every
+/// 5 m/s, vertical rate, `rel_tol` 1e-3): found, and verified by stability curves (Floquet)
+/// at the rate (least ζ ≥ the target) and at 95 % of it (least ζ < the target, so the rate
+/// is the smallest to within the 5 %). Without a damper the bogie's heave is unstable from
+/// ~20 m/s (ζ -0.0093 at 30 m/s); the binding point is reported. Far above the rate the
+/// dampers lock the body to the bogie and the least ζ falls again, towards the rigid
+/// vehicle's negative value (the landscape is not monotone: 30 times the rate gives 0.107,
+/// 100 times 0.024, below the target).
+#[test]
+fn secondary_damper_design_is_the_smallest_rate_for_the_target() {
+    use maglev_damping::optimize::suspension::{
+        check_rate, least_zeta_against_rate, margin, smallest_secondary_damper,
+    };
+    use maglev_damping::optimize::DampingStatus;
+    let model = Maglev::from_case(&bogie_case());
+    let speeds: Vec<f64> = (1..=12).map(|k| 5.0 * k as f64).collect();
+    let target = 0.05;
+    let d = smallest_secondary_damper(&model, &speeds, GAPS, Dof::Z, target, 1e-3).unwrap();
+    eprintln!(
+        "rate {:.1} N s/m per element, binding {:?} at {:?} m/s, {} checks",
+        d.damper_n_s_m, d.binding_mode, d.binding_speed_m_s, d.checks
+    );
+    assert_eq!(d.status, DampingStatus::Found);
+    assert_eq!(d.elements, 2);
+    // The numbers README.md prints: 2018 N s/m (to the search's rel_tol), bogie.z at 30 m/s.
+    assert!(
+        (d.damper_n_s_m / 2018.4 - 1.0).abs() < 2e-3,
+        "{}",
+        d.damper_n_s_m
+    );
+    assert_eq!(d.binding_mode.as_deref(), Some("bogie.z"));
+    assert_eq!(d.binding_speed_m_s, Some(30.0));
+    let without = d.points.iter().filter_map(|p| p.without.as_ref());
+    assert!(without.map(|l| l.zeta).fold(f64::INFINITY, f64::min) < 0.0);
+    let at = margin(
+        &check_rate(&model, &speeds, GAPS, Dof::Z, d.damper_n_s_m),
+        target,
+    );
+    let below = margin(
+        &check_rate(&model, &speeds, GAPS, Dof::Z, 0.95 * d.damper_n_s_m),
+        target,
+    );
+    eprintln!("least zeta - target: {at:.2e} at the rate, {below:.2e} at 95 %");
+    assert!(at >= 0.0 && below < 0.0, "{at} {below}");
+    let with_min = d
+        .points
+        .iter()
+        .filter_map(|p| p.with.as_ref())
+        .map(|l| l.zeta);
+    assert_eq!(with_min.fold(f64::INFINITY, f64::min), at + target);
+    assert!(d.binding_speed_m_s.is_some() && d.binding_mode.is_some());
+    // (from 10 m/s: at 5 m/s the stiff 2e5 N s/m dampers fail the Floquet route's Liouville
+    // check, a failed point)
+    let far = least_zeta_against_rate(
+        &model,
+        &speeds[1..],
+        GAPS,
+        Dof::Z,
+        &[100.0 * d.damper_n_s_m],
+    );
+    let far = far.unwrap()[0].least_zeta.unwrap();
+    eprintln!("least zeta at 100 x the rate: {far:.4}");
+    assert!(far < target);
+}
+
+/// `design-damper`: the found rate on stdout as JSON, and bad input exits 2 naming the flag
+/// or the missing section, writing nothing: no `[suspension]`, an axis that is not one, an
+/// axis whose dampers act on no free coordinate (`y` with only the `z`s free), a target
+/// outside (-1, 1).
+#[test]
+fn design_damper_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let case =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/argonne-two-scm-bogie.toml");
+    let run = |args: &[&str], out: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .arg("design-damper")
+            .args(args)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let out = dir.path().join("ok");
+    let c = case.to_str().unwrap();
+    let o = run(
+        &[c, "--target-zeta", "0.05", "--speeds", "10,30", "--json"],
+        &out,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["status"], "found");
+    assert!(j["damper_n_s_m"].as_f64().unwrap() > 0.0);
+    assert!(out.join("design.csv").is_file() && out.join("design.json").is_file());
+    // Out of reach (the least ζ peaks near 0.55 at ~20 kN s/m and falls): an outcome, exit 0,
+    // found within a few doublings past the peak.
+    let far = run(
+        &[c, "--target-zeta", "0.9", "--speeds", "10,30", "--json"],
+        &dir.path().join("far"),
+    );
+    assert!(
+        far.status.success(),
+        "{}",
+        String::from_utf8_lossy(&far.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&far.stdout).unwrap();
+    assert_eq!(j["status"], "not_reached");
+    assert!(j["checks"].as_u64().unwrap() < 12, "{}", j["checks"]);
+    for (args, name) in [
+        (vec!["--target-zeta", "0.05"], "[suspension]"),
+        (vec![c, "--target-zeta", "0.05", "--axis", "q"], "--axis"),
+        (vec![c, "--target-zeta", "0.05", "--axis", "y"], "--axis"),
+        (vec![c, "--target-zeta", "1.5"], "--target-zeta"),
+        (
+            vec![c, "--target-zeta", "0.05", "--rel-tol", "0"],
+            "--rel-tol",
+        ),
+    ] {
+        let out = dir.path().join("bad");
+        let o = run(&args, &out);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(name), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote output");
+    }
+}
+
+/// The one-mode time-domain estimate (the stability command's overlay) refuses a car body
+/// instead of fitting one damped sinusoid to a gap that carries two modes.
+#[test]
+fn one_mode_overlay_refuses_a_car_body() {
+    let model = Maglev::from_case(&bogie_case());
+    let e = maglev_damping::timedomain::time_domain_zeta(&model, 30.0, 0.005, 1.0);
+    assert!(
+        matches!(e, Err(maglev_damping::timedomain::SimError::Input(ref m)) if m.contains("car body")),
+        "{e:?}"
+    );
 }

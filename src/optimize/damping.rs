@@ -177,13 +177,28 @@ fn search(
         .filter_map(|(z, e)| Some((target - (*z)?) * 2.0 * mass * (*e)?.1))
         .fold(0.0_f64, f64::max)
         .max(1.0);
-    let mut check = |c: f64| {
+    smallest_root(margin(z0, target), 1.25 * estimate, rel_tol, |c| {
         *checks += 1;
         let z = zetas(model, speeds, eq, c);
         (margin(&z, target), z)
-    };
-    let (mut lo, mut g_lo) = (0.0, margin(z0, target));
-    let mut hi = 1.25 * estimate;
+    })
+}
+
+/// The smallest `c > 0` with `g(c) ≥ 0` for `g(0) = g0 < 0` and `g` increasing up to its
+/// first root: `check(c) = (g(c), what c gives)`. Brackets from `first`, doubling
+/// ([`MAX_DOUBLINGS`] at most, else [`DampingStatus::NotReached`] at the last; also
+/// `NotReached` as soon as a doubling lowers a negative `g`: past its maximum, the target is
+/// out of reach when `g` rises to one maximum and falls, as for a secondary damper), then refines
+/// by the Illinois variant of regula falsi to a relative width `rel_tol`
+/// ([`MAX_REFINEMENTS`] at most); returns the bracket's upper end (it meets the target).
+pub(crate) fn smallest_root<T>(
+    g0: f64,
+    first: f64,
+    rel_tol: f64,
+    mut check: impl FnMut(f64) -> (f64, T),
+) -> (f64, T, DampingStatus) {
+    let (mut lo, mut g_lo) = (0.0, g0);
+    let mut hi = first;
     let (mut g_hi, mut z_hi) = check(hi);
     let mut doublings = 0;
     while g_hi < 0.0 {
@@ -194,6 +209,9 @@ fn search(
         hi *= 2.0;
         (g_hi, z_hi) = check(hi);
         doublings += 1;
+        if g_hi < 0.0 && g_hi < g_lo {
+            return (hi, z_hi, DampingStatus::NotReached);
+        }
     }
     // Illinois: halve the weight of an end point that stays twice in a row.
     let (mut w_lo, mut w_hi, mut last) = (1.0, 1.0, 0);

@@ -11,6 +11,7 @@ mod network;
 mod propulsion;
 mod reference;
 mod studies;
+mod suspension;
 
 use super::AppError;
 use indicatif::ProgressBar;
@@ -142,8 +143,8 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
     Ok(())
 }
 
-/// Steps of the progress bar: the nine sections and the writing.
-const STEPS: u64 = 10;
+/// Steps of the progress bar: the ten sections and the writing.
+const STEPS: u64 = 11;
 
 /// The report's steps, one per section, each computed in full before the next.
 fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Computed, AppError> {
@@ -172,11 +173,17 @@ fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Comput
     step("free surge: propulsion models (Eq. 14)");
     let surge = propulsion::propulsion_section(cases, plan)?;
     bar.inc(1);
+    step("bogie under a car body: secondary damper design");
+    let (speeds, landscape_speeds, points) = &plan.suspension;
+    let body = suspension::suspension_section(speeds, landscape_speeds, *points)?;
+    bar.inc(1);
     step("coil network: scmaglev-like (issue 18)");
     let network = network::network_section(plan)?;
     bar.inc(1);
     Ok(Computed {
-        sections: vec![forces, runs, damping, pitch, map, low, opt, surge, network],
+        sections: vec![
+            forces, runs, damping, pitch, map, low, opt, surge, body, network,
+        ],
         map_points,
         map_seconds,
     })
