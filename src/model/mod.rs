@@ -121,20 +121,33 @@ impl Maglev {
         };
         let step = 0.25 * self.guideway.pitch;
         let start = self.vehicle.half_extent_x() + 0.5 * self.guideway.coil.length_x;
-        let peak = (0..=((start / step).ceil() as usize))
-            .map(|k| psi2(k as f64 * step).max(psi2(-(k as f64) * step)))
-            .fold(0.0, f64::max);
-        let mut xi = start;
-        // Walk outwards until both sides are below the threshold for two consecutive steps.
-        let mut quiet = 0;
-        while quiet < 2 && xi < 1e4 {
-            xi += step;
-            if psi2(xi).max(psi2(-xi)) < self.tolerance * peak {
-                quiet += 1;
-            } else {
-                quiet = 0;
-            }
-        }
-        xi
+        influence_walk(psi2, start, step, self.tolerance)
     }
+}
+
+/// The influence walk shared by the flat rows and coil networks: from `start` (m), the flux
+/// measure `psi2(ξ)` (the square of a coil's flux at offset ξ) peaks within `[-start, start]`
+/// (sampled at `step`); walk outwards in steps of `step` until both `psi2(ξ)` and `psi2(-ξ)`
+/// are below `tolerance` times that peak for two consecutive steps (at most to 10 km). Returns
+/// the half-length reached (m).
+pub(crate) fn influence_walk(
+    psi2: impl Fn(f64) -> f64,
+    start: f64,
+    step: f64,
+    tolerance: f64,
+) -> f64 {
+    let peak = (0..=((start / step).ceil() as usize))
+        .map(|k| psi2(k as f64 * step).max(psi2(-(k as f64) * step)))
+        .fold(0.0, f64::max);
+    let mut xi = start;
+    let mut quiet = 0;
+    while quiet < 2 && xi < 1e4 {
+        xi += step;
+        if psi2(xi).max(psi2(-xi)) < tolerance * peak {
+            quiet += 1;
+        } else {
+            quiet = 0;
+        }
+    }
+    xi
 }

@@ -99,20 +99,7 @@ impl NetworkModel {
             .map(|l| l.shape.center.x.abs() + 0.5 * l.shape.length_x)
             .fold(0.0, f64::max);
         let start = half_extent_x(&self.magnets) + reach;
-        let peak = (0..=((start / step).ceil() as usize))
-            .map(|k| psi2(k as f64 * step).max(psi2(-(k as f64) * step)))
-            .fold(0.0, f64::max);
-        let mut xi = start;
-        let mut quiet = 0;
-        while quiet < 2 && xi < 1e4 {
-            xi += step;
-            if psi2(xi).max(psi2(-xi)) < self.tolerance * peak {
-                quiet += 1;
-            } else {
-                quiet = 0;
-            }
-        }
-        xi
+        crate::model::influence_walk(psi2, start, step, self.tolerance)
     }
 
     /// The slowest free decay of the endless row of units: the largest eigenvalue of

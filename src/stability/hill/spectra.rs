@@ -27,7 +27,7 @@
 
 use super::system::FluxSamples;
 use crate::model::Maglev;
-use crate::steady::spectral::{fft_inverse, fft_plan, Ring};
+use crate::steady::spectral::{fft_inverse, fft_plan, smooth_ceil, Ring};
 use faer::c64;
 use std::f64::consts::PI;
 
@@ -401,21 +401,4 @@ fn bin_omega(n: usize, ns: usize, dt: f64) -> f64 {
         n as f64 - ns as f64
     };
     2.0 * PI * signed / (ns as f64 * dt)
-}
-
-/// Smallest `m >= n` with prime factors 2, 3 and 5 only (fast FFTs).
-fn smooth_ceil(n: usize) -> usize {
-    let mut m = n.max(1);
-    loop {
-        let mut r = m;
-        for f in [2, 3, 5] {
-            while r.is_multiple_of(f) {
-                r /= f;
-            }
-        }
-        if r == 1 {
-            return m;
-        }
-        m += 1;
-    }
 }
