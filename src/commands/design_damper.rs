@@ -101,9 +101,9 @@ pub fn run(a: DesignDamperArgs) -> Result<(), AppError> {
         super::print_json(&design)?;
     } else {
         eprintln!(
-            "{}: {:?}, damper {:.1} N s/m per element along {} ({} elements; the case has {:.1}) for zeta >= {} over {} speeds; binding {} at {} m/s; {} Floquet curves; wrote {}",
+            "{}: {}, damper {:.1} N s/m per element along {} ({} elements; the case has {:.1}) for zeta >= {} over {} speeds; binding {} at {} m/s; {} Floquet curves; wrote {}",
             case.name,
-            design.status,
+            design.status.name(),
             design.damper_n_s_m,
             design.axis,
             design.elements,

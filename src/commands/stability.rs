@@ -186,8 +186,8 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
             let at = d
                 .binding_speed_m_s
                 .map_or("-".into(), |v| format!("{v} m/s"));
-            let (z, c, st) = (d.target_zeta, d.damping_n_s_m, d.status);
-            eprintln!("added damping for ζ >= {z}: {c:.1} N s/m ({st:?}, binding speed {at})");
+            let (z, c, st) = (d.target_zeta, d.damping_n_s_m, d.status.name());
+            eprintln!("added damping for ζ >= {z}: {c:.1} N s/m ({st}, binding speed {at})");
         }
     }
     figures(&dir, &case.name, &model, &methods, &curves, &summary)?;

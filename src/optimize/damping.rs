@@ -35,6 +35,19 @@ pub enum DampingStatus {
     NoSpeedChecked,
 }
 
+impl DampingStatus {
+    /// The name in outputs (as serialised): `found`, `met_without_damping`, `not_reached`,
+    /// `no_speed_checked`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DampingStatus::Found => "found",
+            DampingStatus::MetWithoutDamping => "met_without_damping",
+            DampingStatus::NotReached => "not_reached",
+            DampingStatus::NoSpeedChecked => "no_speed_checked",
+        }
+    }
+}
+
 /// One speed of the result.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct DampingPoint {
@@ -242,4 +255,23 @@ pub(crate) fn smallest_root<T>(
         }
     }
     (hi, z_hi, DampingStatus::Found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DampingStatus;
+
+    /// The printed name of each status is its serialised one (JSON and CSV readers see one
+    /// spelling).
+    #[test]
+    fn status_names_are_the_serialised_ones() {
+        for s in [
+            DampingStatus::Found,
+            DampingStatus::MetWithoutDamping,
+            DampingStatus::NotReached,
+            DampingStatus::NoSpeedChecked,
+        ] {
+            assert_eq!(serde_json::to_value(s).unwrap(), s.name());
+        }
+    }
 }
