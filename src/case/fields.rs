@@ -890,7 +890,8 @@ pub fn field(path: &str) -> Option<&'static Field> {
     FIELDS.iter().find(|f| f.path == base)
 }
 
-fn invalid(field: &str, value: impl ToString, allowed: impl Into<String>) -> CaseError {
+/// A field's value outside what it allows (the origin, file and line, added by the caller).
+pub(super) fn invalid(field: &str, value: impl ToString, allowed: impl Into<String>) -> CaseError {
     CaseError::Invalid {
         origin: String::new(),
         field: field.to_string(),

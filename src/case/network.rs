@@ -30,7 +30,7 @@
 //! not used by a network. The pose `z` of a network case is the height of the body origin
 //! (the magnets' centres) in the frame of the loops' centres.
 
-use super::fields::{Default, Field, Kind, Range, Val};
+use super::fields::{invalid, Default, Field, Kind, Range, Val};
 use super::{Case, CaseError};
 use crate::network::close::centre_line_distance;
 use crate::network::loops::{PlaneLoop, Wall};
@@ -376,15 +376,6 @@ pub const FIELD_BRANCHES: Field = Field {
     source: "",
     get: |c| net(c).map_or(Val::Absent, |n| Val::Records(n.branches.len())),
 };
-
-fn invalid(field: &str, value: impl ToString, allowed: impl Into<String>) -> CaseError {
-    CaseError::Invalid {
-        origin: String::new(),
-        field: field.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
-}
 
 impl Case {
     /// The `[network]` rules: every entry of the tables against its column, the branches'

@@ -4,9 +4,9 @@
 //! gap range above the conductor). The "must be ..." of every message is the table's text.
 
 use super::fields::{
-    FIELDS, RULE_BETWEEN, RULE_BODY_DOFS, RULE_BODY_SPRING, RULE_COIL_ROWS, RULE_COIL_SPACING,
-    RULE_CONDUCTOR_AREA, RULE_CONTROLLER, RULE_FREE_DOFS, RULE_GAP_MAX, RULE_GAP_MIN,
-    RULE_MAGNET_ROWS, RULE_POLE_PITCH, RULE_THRUST_LIMIT,
+    invalid, FIELDS, RULE_BETWEEN, RULE_BODY_DOFS, RULE_BODY_SPRING, RULE_COIL_ROWS,
+    RULE_COIL_SPACING, RULE_CONDUCTOR_AREA, RULE_CONTROLLER, RULE_FREE_DOFS, RULE_GAP_MAX,
+    RULE_GAP_MIN, RULE_MAGNET_ROWS, RULE_POLE_PITCH, RULE_THRUST_LIMIT,
 };
 use super::Case;
 use crate::geometry::Dof;
@@ -68,15 +68,6 @@ impl CaseError {
             },
             other => other,
         }
-    }
-}
-
-fn invalid(field: &str, value: impl ToString, allowed: impl Into<String>) -> CaseError {
-    CaseError::Invalid {
-        origin: String::new(),
-        field: field.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
     }
 }
 
