@@ -170,3 +170,46 @@ fn equilibrium_reports_no_equilibrium_as_an_outcome() {
     let gap = v["gap"].as_f64().unwrap();
     assert!(gap > 0.1 && gap < 0.2, "{gap}");
 }
+
+#[test]
+fn check_of_a_network_case_reports_the_unit_and_the_sidewall_magnets() {
+    let out = bin()
+        .args(["check", "--json"])
+        .arg(repo("cases/scmaglev-like.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The cross-connected unit: four loops, four branches between two nodes, three meshes.
+    assert_eq!(v["network"]["meshes"], 3);
+    assert_eq!(v["network"]["loops"], 4);
+    assert!(v["network"]["slowest_time_constant_s"].as_f64().unwrap() > 0.0);
+    // The flat coil row of [guideway] does not describe this guideway: not reported.
+    assert!(v.get("coil_pitch_m").is_none(), "{v}");
+    // Two sidewall rows at ∓ network.magnets_y_m, eight magnets.
+    assert_eq!(v["magnet_rows_y_m"], serde_json::json!([-1.35, 1.35]));
+    assert_eq!(v["magnets"].as_array().unwrap().len(), 8);
+    // A flat case keeps its coil row and has no network block.
+    let out = bin()
+        .args(["check", "--json", "argonne-two-scm"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["coil_pitch_m"].as_f64().unwrap() > 0.0);
+    assert!(v.get("network").is_none());
+}
+
+#[test]
+fn a_closed_stdout_ends_the_command_without_a_panic() {
+    use std::process::Stdio;
+    let mut child = bin()
+        .args(["check", "argonne-two-scm"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the first line is printed
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

@@ -1,11 +1,14 @@
 //! `maglev-damping check CASE [--json]`: validate a case and print the quantities derived from
 //! it that a user checks first: coil pitch, R, L0, time constant, magnet layout, total MMF,
-//! mass, weight and the gap range. Writes no file. (No propulsion model exists yet, so none is
-//! shown.) The fields themselves are described in `cases/REFERENCE.md`.
+//! mass, weight and the gap range; for a `[network]` case the unit (loops, branches, meshes,
+//! time constants) and the magnets where the network puts them (sidewall rows at `±y`) in
+//! place of the flat coil row. Writes no file. The fields themselves are described in
+//! `cases/REFERENCE.md`.
 
 use super::args::load_case;
 use super::AppError;
 use maglev_damping::guideway::Guideway;
+use maglev_damping::network::loops::{Plane, Wall};
 use maglev_damping::vehicle::Vehicle;
 use std::path::PathBuf;
 
@@ -27,10 +30,9 @@ struct MagnetRow {
     mmf_a: f64,
 }
 
+/// The flat coil row of `[guideway]` (absent for a `[network]` case, whose unit replaces it).
 #[derive(serde::Serialize)]
-struct CheckReport {
-    case: String,
-    description: String,
+struct FlatGuideway {
     coil_pitch_m: f64,
     coil_length_m: f64,
     coil_width_m: f64,
@@ -41,6 +43,35 @@ struct CheckReport {
     time_constant_s: f64,
     slowest_time_constant_s: f64,
     coupled_neighbours: usize,
+}
+
+/// The guideway unit of a `[network]` case.
+#[derive(serde::Serialize)]
+struct NetworkCheck {
+    unit_pitch_m: f64,
+    loops: usize,
+    /// The loops' planes (`horizontal`, `left`, `right`), in order.
+    loop_planes: Vec<&'static str>,
+    branches: usize,
+    nodes: usize,
+    meshes: usize,
+    /// Free-decay time constants of one unit, ascending (s).
+    time_constants_s: Vec<f64>,
+    /// The slowest decay of the endless row of units (s).
+    slowest_time_constant_s: f64,
+    coupled_neighbours: usize,
+    /// Where the magnets are: `vehicle` (under it) or `sidewalls`.
+    magnets_plane: String,
+}
+
+#[derive(serde::Serialize)]
+struct CheckReport {
+    case: String,
+    description: String,
+    #[serde(flatten)]
+    flat: Option<FlatGuideway>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    network: Option<NetworkCheck>,
     magnets_per_row: usize,
     magnet_rows_y_m: Vec<f64>,
     pole_pitch_m: f64,
@@ -98,47 +129,64 @@ pub(super) fn plan(a: &CheckArgs) -> Result<maglev_damping::case::Case, AppError
 /// Run `check`.
 pub fn run(a: CheckArgs) -> Result<(), AppError> {
     let case = plan(&a)?;
-    let report = check_report(&case);
+    let report = check_report(&case)?;
     if a.json {
         return super::print_json(&report);
     }
     print_report(&report);
-    if let Some(n) = &case.network {
-        let meshes = maglev_damping::network::topology::Topology {
-            nodes: n.nodes,
-            branches: n.branches.iter().map(|b| (b.from, b.to)).collect(),
-        }
-        .n_meshes();
-        println!(
-            "coil network            {} loops, {} branches, {} nodes, {meshes} meshes at pitch {} m; magnets {}{} (the guideway rows above give only the conductor; `coil` reports the unit)",
-            n.loops.len(),
-            n.branches.len(),
-            n.nodes,
-            n.pitch_m,
-            n.magnets_plane,
-            n.magnets_y_m.map_or(String::new(), |y| format!(" at y = ±{y} m"))
-        );
-    }
     Ok(())
 }
 
-/// What follows from the case.
-fn check_report(case: &maglev_damping::case::Case) -> CheckReport {
-    let g = Guideway::from_spec(&case.guideway, case.numerics.coupling_tolerance);
-    let v = Vehicle::from_case(case);
-    let m = &case.magnets;
-    let magnets: Vec<MagnetRow> = v
+/// The unit of a `[network]` case and its magnets (`None` without one).
+fn network_check(
+    case: &maglev_damping::case::Case,
+) -> Result<Option<(NetworkCheck, Vec<MagnetRow>)>, AppError> {
+    let (Some(spec), Some(model)) = (&case.network, super::network::model(case)) else {
+        return Ok(None);
+    };
+    let model = model?;
+    let u = &model.unit;
+    let check = NetworkCheck {
+        unit_pitch_m: u.spec.pitch,
+        loops: u.spec.loops.len(),
+        loop_planes: u
+            .spec
+            .loops
+            .iter()
+            .map(|l| plane_name(l.shape.plane))
+            .collect(),
+        branches: u.spec.branches.len(),
+        nodes: u.spec.nodes,
+        meshes: u.n_meshes(),
+        time_constants_s: u.time_constants(),
+        slowest_time_constant_s: model.slowest_time_constant(),
+        coupled_neighbours: u.mesh_inductance.len() - 1,
+        magnets_plane: spec.magnets_plane.clone(),
+    };
+    let magnets = model
         .magnets
         .iter()
-        .map(|mg| MagnetRow {
-            x_m: mg.body_loop.center.x,
-            y_m: mg.body_loop.center.y,
-            mmf_a: mg.mmf,
+        .map(|m| MagnetRow {
+            x_m: m.shape.center.x,
+            y_m: m.shape.center.y,
+            mmf_a: m.mmf,
         })
         .collect();
-    CheckReport {
-        case: case.name.clone(),
-        description: case.description.clone(),
+    Ok(Some((check, magnets)))
+}
+
+fn plane_name(p: Plane) -> &'static str {
+    match p {
+        Plane::Horizontal => "horizontal",
+        Plane::Sidewall(Wall::Left) => "left",
+        Plane::Sidewall(Wall::Right) => "right",
+    }
+}
+
+/// The flat coil row of `[guideway]`.
+fn flat_guideway(case: &maglev_damping::case::Case) -> FlatGuideway {
+    let g = Guideway::from_spec(&case.guideway, case.numerics.coupling_tolerance);
+    FlatGuideway {
         coil_pitch_m: g.pitch,
         coil_length_m: case.guideway.coil_length_m,
         coil_width_m: case.guideway.coil_width_m,
@@ -149,10 +197,48 @@ fn check_report(case: &maglev_damping::case::Case) -> CheckReport {
         time_constant_s: g.time_constant(),
         slowest_time_constant_s: g.slowest_time_constant(),
         coupled_neighbours: g.neighbour_mutuals.len(),
+    }
+}
+
+/// What follows from the case.
+fn check_report(case: &maglev_damping::case::Case) -> Result<CheckReport, AppError> {
+    let v = Vehicle::from_case(case);
+    let m = &case.magnets;
+    let network = network_check(case)?;
+    let flat = network.is_none().then(|| flat_guideway(case));
+    let pitch = flat.as_ref().map_or_else(
+        || network.as_ref().map_or(0.0, |n| n.0.unit_pitch_m),
+        |f| f.coil_pitch_m,
+    );
+    let (network, magnets) = match network {
+        Some((n, magnets)) => (Some(n), magnets),
+        None => (
+            None,
+            v.magnets
+                .iter()
+                .map(|mg| MagnetRow {
+                    x_m: mg.body_loop.center.x,
+                    y_m: mg.body_loop.center.y,
+                    mmf_a: mg.mmf,
+                })
+                .collect(),
+        ),
+    };
+    let mut rows_y: Vec<f64> = Vec::new();
+    for mg in &magnets {
+        if !rows_y.contains(&mg.y_m) {
+            rows_y.push(mg.y_m);
+        }
+    }
+    Ok(CheckReport {
+        case: case.name.clone(),
+        description: case.description.clone(),
+        flat,
+        network,
         magnets_per_row: m.count,
-        magnet_rows_y_m: m.rows_y_m.clone(),
+        magnet_rows_y_m: rows_y,
         pole_pitch_m: m.pole_pitch_m,
-        pole_pitch_in_coil_pitches: m.pole_pitch_m / g.pitch,
+        pole_pitch_in_coil_pitches: m.pole_pitch_m / pitch,
         magnet_train_length_m: (m.count - 1) as f64 * m.pole_pitch_m + m.length_m,
         total_mmf_a: magnets.iter().map(|mg| mg.mmf_a.abs()).sum(),
         magnets,
@@ -163,7 +249,7 @@ fn check_report(case: &maglev_damping::case::Case) -> CheckReport {
         gap_min_m: case.operating.gap_min_m,
         gap_max_m: case.operating.gap_max_m,
         suspension: suspension_report(&v),
-    }
+    })
 }
 
 /// The report as text on stdout.
@@ -175,20 +261,12 @@ fn print_report(r: &CheckReport) {
             .join(", ")
     };
     println!("case {}: valid", r.case);
-    println!("guideway");
-    println!(
-        "  coil                  {} m x {} m, conductor side {:.4} m",
-        r.coil_length_m, r.coil_width_m, r.conductor_side_m
-    );
-    println!("  coil pitch p          {:.4} m", r.coil_pitch_m);
-    println!("  coil rows at y        {} m", list(&r.coil_rows_y_m));
-    println!("  resistance R          {:.6e} ohm", r.resistance_ohm);
-    println!("  self inductance L0    {:.6e} H", r.self_inductance_h);
-    println!("  time constant L0/R    {:.5} s", r.time_constant_s);
-    println!(
-        "  slowest row decay     {:.5} s  ({} coupled neighbours)",
-        r.slowest_time_constant_s, r.coupled_neighbours
-    );
+    if let Some(g) = &r.flat {
+        print_flat(g, &list);
+    }
+    if let Some(n) = &r.network {
+        print_network(n);
+    }
     println!("magnets");
     println!(
         "  layout                {} per row x {} row(s) at y = {} m",
@@ -228,6 +306,49 @@ fn print_report(r: &CheckReport) {
         "operating gap range     {} to {} m",
         r.gap_min_m, r.gap_max_m
     );
+}
+
+/// The flat coil row of the text report.
+fn print_flat(g: &FlatGuideway, list: &dyn Fn(&[f64]) -> String) {
+    println!("guideway");
+    println!(
+        "  coil                  {} m x {} m, conductor side {:.4} m",
+        g.coil_length_m, g.coil_width_m, g.conductor_side_m
+    );
+    println!("  coil pitch p          {:.4} m", g.coil_pitch_m);
+    println!("  coil rows at y        {} m", list(&g.coil_rows_y_m));
+    println!("  resistance R          {:.6e} ohm", g.resistance_ohm);
+    println!("  self inductance L0    {:.6e} H", g.self_inductance_h);
+    println!("  time constant L0/R    {:.5} s", g.time_constant_s);
+    println!(
+        "  slowest row decay     {:.5} s  ({} coupled neighbours)",
+        g.slowest_time_constant_s, g.coupled_neighbours
+    );
+}
+
+/// The coil network's unit in the text report (`coil` lists its loops, R and L).
+fn print_network(n: &NetworkCheck) {
+    println!("guideway (coil network; `coil` lists the loops, R and L)");
+    println!("  unit pitch p          {:.4} m", n.unit_pitch_m);
+    println!(
+        "  unit                  {} loops ({}), {} branches, {} nodes, {} meshes",
+        n.loops,
+        n.loop_planes.join(", "),
+        n.branches,
+        n.nodes,
+        n.meshes
+    );
+    let tau: Vec<String> = n
+        .time_constants_s
+        .iter()
+        .map(|t| format!("{t:.5}"))
+        .collect();
+    println!("  unit time constants   {} s", tau.join(", "));
+    println!(
+        "  slowest row decay     {:.5} s  ({} coupled neighbours)",
+        n.slowest_time_constant_s, n.coupled_neighbours
+    );
+    println!("  magnets placed        {}", n.magnets_plane);
 }
 
 /// The `[suspension]` block of the text report.
