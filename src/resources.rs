@@ -52,6 +52,9 @@ pub struct WorkSize {
 impl WorkSize {
     /// The estimate for `case` (a validated case).
     pub fn of(case: &Case) -> WorkSize {
+        if let Some(net) = &case.network {
+            return WorkSize::of_network(case, net);
+        }
         let (g, m, n) = (&case.guideway, &case.magnets, &case.numerics);
         let pitch = g.coil_length_m + g.coil_spacing_m;
         let half_extent =
@@ -82,6 +85,56 @@ impl WorkSize {
             samples_per_period: n.samples_per_period as f64,
             magnets: (m.count * m.rows_y_m.len().max(1)) as f64,
             coil_rows: g.rows_y_m.len().max(1) as f64,
+        }
+    }
+
+    /// The estimate for a `[network]` case: the unit pitch, the loops' reach along x, and the
+    /// distance `d` from the nearest magnet row's centre line to a loop's centre (sidewall
+    /// magnets at `y = ±network.magnets_y_m`, height `operating.gap_max_m`; magnets under the
+    /// vehicle at `y = magnets.rows_y_m`), plus half the loop and half the magnet's width
+    /// (a sidewall magnet's height lies in the plane of that offset); every loop counts as a
+    /// "coil row" of the jet evaluations (the mesh tables hold one jet per loop). Calibrated
+    /// on [`crate::network::steady::NetworkModel::influence_half_length`] at the ends of the
+    /// operating range: `scmaglev-like` 13.54 m (height 0.3 m, the longer) and 11.85 m
+    /// (0.15 m: the nearer loop's larger peak ends the relative tail sooner) measured, 13.47 m
+    /// estimated.
+    fn of_network(case: &Case, net: &crate::case::network::NetworkSpec) -> WorkSize {
+        let (m, n) = (&case.magnets, &case.numerics);
+        let half_extent =
+            0.5 * (m.count.saturating_sub(1)) as f64 * m.pole_pitch_m + 0.5 * m.length_m;
+        let sidewalls = net.magnets_plane == "sidewalls";
+        let rows: Vec<f64> = match net.magnets_y_m.filter(|_| sidewalls) {
+            Some(y) => vec![-y, y],
+            None => m.rows_y_m.clone(),
+        };
+        let loop_distance = |l: &crate::case::network::LoopSpec| {
+            let [_, y, z] = l.center_m;
+            let dz = if sidewalls {
+                (z - case.operating.gap_max_m).abs()
+            } else {
+                case.operating.gap_max_m
+            };
+            rows.iter()
+                .map(|ym| (y - ym).abs().hypot(dz))
+                .fold(f64::INFINITY, f64::min)
+                + 0.5 * l.length_m.max(l.width_m)
+                + 0.5 * m.width_m
+        };
+        let distance = net.loops.iter().map(loop_distance).fold(0.0, f64::max);
+        let reach_x = net
+            .loops
+            .iter()
+            .map(|l| l.center_m[0].abs() + 0.5 * l.length_m)
+            .fold(0.0, f64::max);
+        let reach = 0.5 * n.window_tolerance.powf(-1.0 / 6.0) * distance;
+        let half_length = half_extent + reach_x + reach;
+        WorkSize {
+            half_length_m: half_length,
+            pitch_m: net.pitch_m,
+            window_coils: 2.0 * half_length / net.pitch_m + 1.0,
+            samples_per_period: n.samples_per_period as f64,
+            magnets: (m.count * rows.len().max(1)) as f64,
+            coil_rows: net.loops.len().max(1) as f64,
         }
     }
 
@@ -161,6 +214,32 @@ mod tests {
             // Within the limits unless the window itself is over them (the row 50 m aside).
             let over = 2.0 * real / est.pitch_m + 1.0 > MAX_WINDOW_COILS;
             assert_eq!(est.check().is_err(), over, "{:?}", est.check());
+        }
+    }
+
+    /// The estimate for the shipped network cases follows the network model's window (the
+    /// longer of the two ends of the operating range) within 25 % (the flat rule's bound),
+    /// inside the limits.
+    #[test]
+    fn the_network_estimate_follows_the_network_window() {
+        for name in [
+            "scmaglev-like",
+            "figure-eight-sidewall",
+            "figure-eight-cross-connected",
+        ] {
+            let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/").to_string() + name + ".toml";
+            let case = Case::from_path(std::path::Path::new(&path)).unwrap();
+            let est = WorkSize::of(&case);
+            let model = crate::network::from_case::network_model(&case)
+                .unwrap()
+                .unwrap();
+            let op = &case.operating;
+            let real = [op.gap_min_m, op.gap_max_m]
+                .map(|z| model.influence_half_length(&crate::geometry::Pose::at(0.0, z)));
+            let real = real[0].max(real[1]);
+            let ratio = est.half_length_m / real;
+            assert!((0.75..1.25).contains(&ratio), "{name}: {real} m vs {est:?}");
+            assert!(est.check().is_ok());
         }
     }
 
