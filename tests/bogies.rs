@@ -538,6 +538,27 @@ fn design_damper_command() {
     assert_eq!(j["status"], "found");
     assert!(j["damper_n_s_m"].as_f64().unwrap() > 0.0);
     assert!(out.join("design.csv").is_file() && out.join("design.json").is_file());
+    // One rate per element: two groups, every mode at every speed in groups.csv.
+    let per = dir.path().join("per");
+    let o = run(
+        &[
+            c,
+            "--target-zeta",
+            "0.05",
+            "--speeds",
+            "10,30",
+            "--per-element",
+            "--json",
+        ],
+        &per,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["groups"].as_array().unwrap().len(), 2);
+    assert!(j["margin"].as_f64().unwrap() >= 0.0);
+    let rows = std::fs::read_to_string(per.join("groups.csv")).unwrap();
+    // A header, then 2 speeds x 2 modes.
+    assert_eq!(rows.lines().count(), 1 + 2 * 2, "{rows}");
     // Out of reach (the least ζ peaks near 0.55 at ~20 kN s/m and falls): an outcome, exit 0,
     // found within a few doublings past the peak.
     let far = run(
@@ -580,5 +601,67 @@ fn one_mode_overlay_refuses_a_car_body() {
     assert!(
         matches!(e, Err(maglev_damping::timedomain::SimError::Input(ref m)) if m.contains("car body")),
         "{e:?}"
+    );
+}
+
+/// `cases/argonne-two-scm-bogie-pitch.toml`: the bogie case with the pitch of the bogie and of
+/// the car body free, so the dampers at ±1.8 m act on the pitch modes too and front and rear
+/// rates are two design variables.
+fn pitching_bogie_case() -> Case {
+    Case::from_path(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases/argonne-two-scm-bogie-pitch.toml"),
+    )
+    .unwrap()
+}
+
+/// One rate per element (sequential LP from the one-rate design): the rates meet the target
+/// (checked again by a fresh Floquet curve at the reported rates), their total is not above the
+/// one-rate design's, and 95 % of them miss the target (the design is tight). With only the
+/// vertical motion free the dampers act through their sum alone, so the total stays the
+/// one-rate total to the search's `rel_tol`.
+#[test]
+fn per_element_damper_design_meets_the_target_with_no_more_total_rate() {
+    use maglev_damping::optimize::damper_groups::{
+        per_element_groups, smallest_group_dampers, with_group_rates,
+    };
+    use maglev_damping::optimize::suspension::{check_model, margin};
+    use maglev_damping::optimize::DampingStatus;
+    let speeds: Vec<f64> = (1..=12).map(|k| 5.0 * k as f64).collect();
+    let (target, rel_tol) = (0.05, 1e-3);
+    let model = Maglev::from_case(&pitching_bogie_case());
+    let groups = per_element_groups(&model, Dof::Z).unwrap();
+    assert_eq!(groups.len(), 2);
+    let d = smallest_group_dampers(&model, &speeds, GAPS, &groups, target, rel_tol).unwrap();
+    let rates: Vec<f64> = d.groups.iter().map(|g| g.damper_n_s_m).collect();
+    eprintln!(
+        "rates {rates:?}, total {:.1} against {:.1}, margin {:.2e}, binding {:?} at {:?}, {} steps, {} curves",
+        d.total_n_s_m, d.uniform_total_n_s_m, d.margin, d.binding_mode, d.binding_speed_m_s,
+        d.iterations, d.checks
+    );
+    assert_eq!(d.status, DampingStatus::Found);
+    assert!(d.total_n_s_m <= d.uniform_total_n_s_m, "{d:?}");
+    let check = |scale: f64| {
+        let r: Vec<f64> = rates.iter().map(|c| scale * c).collect();
+        margin(
+            &check_model(&with_group_rates(&model, &groups, &r), &speeds, GAPS),
+            target,
+        )
+    };
+    let (at, below) = (check(1.0), check(0.95));
+    eprintln!("least zeta - target: {at:.2e} at the rates, {below:.2e} at 95 %");
+    assert!(at >= 0.0 && below < 0.0, "{at} {below}");
+    assert_eq!(at, d.margin);
+
+    let flat = Maglev::from_case(&bogie_case());
+    let groups = per_element_groups(&flat, Dof::Z).unwrap();
+    let d = smallest_group_dampers(&flat, &speeds, GAPS, &groups, target, rel_tol).unwrap();
+    eprintln!(
+        "vertical only: total {:.1} against {:.1}",
+        d.total_n_s_m, d.uniform_total_n_s_m
+    );
+    assert!(
+        d.total_n_s_m >= (1.0 - rel_tol) * d.uniform_total_n_s_m,
+        "{d:?}"
     );
 }

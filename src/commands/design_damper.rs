@@ -5,7 +5,9 @@
 //! ([`maglev_damping::optimize::suspension`]).
 //!
 //! Writes `design.json` (the result) and `design.csv` (per speed: gap, least-damped mode and
-//! ζ without a damper along the axis and with the found rate). A target out of reach (the
+//! ζ without a damper along the axis and with the found rate). `--per-element` designs one
+//! rate per element ([`maglev_damping::optimize::damper_groups`], starting from the one-rate
+//! design): `design.json` holds both, `groups.csv` every mode's ζ at the designed rates. A target out of reach (the
 //! rates that lock the body to the bogie give the rigid vehicle back) is an outcome:
 //! `status = "not_reached"`, exit 0.
 
@@ -13,8 +15,9 @@ use super::args::{ascending, load_case, out_dir, parse_speeds};
 use super::AppError;
 use maglev_damping::geometry::Dof;
 use maglev_damping::model::Maglev;
+use maglev_damping::optimize::damper_groups::{per_element_groups, smallest_group_dampers};
 use maglev_damping::optimize::suspension::{
-    check_axis, smallest_secondary_damper, SecondaryDamper,
+    check_axis, smallest_secondary_damper, SecondaryDamper, SuspensionDesignError,
 };
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
@@ -34,6 +37,10 @@ pub struct DesignDamperArgs {
     /// The dampers' axis: x, y or z (every element's rate along it is the design variable).
     #[arg(long, default_value = "z")]
     axis: String,
+    /// One rate per element along the axis (a sequential linear programme from the one-rate
+    /// design, minimising the total rate; writes `groups.csv` too).
+    #[arg(long)]
+    per_element: bool,
     /// Relative width of the final bracket of the rate, in [1e-6, 0.1].
     #[arg(long, default_value_t = 1e-3)]
     rel_tol: f64,
@@ -91,6 +98,9 @@ pub fn run(a: DesignDamperArgs) -> Result<(), AppError> {
     let model = Maglev::from_case(&case);
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
     let (dir, _lock) = open_output_dir(&out_dir(&a.out, "design-damper", &case), "design-damper")?;
+    if a.per_element {
+        return run_per_element(&a, &case, &model, &speeds, axis, &dir);
+    }
     let design = smallest_secondary_damper(&model, &speeds, range, axis, a.target_zeta, a.rel_tol)
         .map_err(|e| AppError::Input(e.to_string()))?;
     let batch = OutputBatch::begin();
@@ -116,6 +126,61 @@ pub fn run(a: DesignDamperArgs) -> Result<(), AppError> {
             dir.display()
         );
     }
+    Ok(())
+}
+
+/// `design-damper --per-element`: one rate per element ([`smallest_group_dampers`]).
+fn run_per_element(
+    a: &DesignDamperArgs,
+    case: &maglev_damping::case::Case,
+    model: &Maglev,
+    speeds: &[f64],
+    axis: Dof,
+    dir: &std::path::Path,
+) -> Result<(), AppError> {
+    let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+    let input = |e: SuspensionDesignError| AppError::Input(e.to_string());
+    let groups = per_element_groups(model, axis).map_err(input)?;
+    let design = smallest_group_dampers(model, speeds, range, &groups, a.target_zeta, a.rel_tol)
+        .map_err(input)?;
+    let mut modes = CsvTable::new(["speed_m_s", "mode", "zeta"]);
+    for m in &design.modes {
+        modes.push(vec![
+            m.speed_m_s.into(),
+            m.mode.clone().into(),
+            m.zeta.into(),
+        ]);
+    }
+    let batch = OutputBatch::begin();
+    table(&design.uniform).write(&dir.join("design.csv"))?;
+    modes.write(&dir.join("groups.csv"))?;
+    write_json(&dir.join("design.json"), &design)?;
+    batch.commit()?;
+    if a.json {
+        return super::print_json(&design);
+    }
+    let rates: Vec<String> = design
+        .groups
+        .iter()
+        .map(|g| format!("{:.1}", g.damper_n_s_m))
+        .collect();
+    eprintln!(
+        "{}: {}, dampers [{}] N s/m along {} (elements in case order), total {:.1} against {:.1} with one rate ({:.1} each); margin {:.2e}; binding {} at {} m/s; {} LP steps ({} accepted), {} Floquet curves; wrote {}",
+        case.name,
+        design.status.name(),
+        rates.join(", "),
+        axis.name(),
+        design.total_n_s_m,
+        design.uniform_total_n_s_m,
+        design.uniform_damper_n_s_m,
+        design.margin,
+        design.binding_mode.as_deref().unwrap_or("n/a"),
+        design.binding_speed_m_s.map_or("n/a".into(), |v| v.to_string()),
+        design.iterations,
+        design.accepted,
+        design.checks,
+        dir.display()
+    );
     Ok(())
 }
 

@@ -47,6 +47,7 @@
 //! | `damping.rs` | smallest added vertical damping for a damping-factor target |
 //! | `suspension.rs` | smallest secondary damper rate (bogie and car body) for a damping-factor target, least ζ against the rate |
 
+pub mod damper_groups;
 pub mod damping;
 pub mod design;
 pub mod evaluate;

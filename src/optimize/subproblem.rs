@@ -226,3 +226,53 @@ pub fn project_start(u0: &[f64], linear: &[(Vec<f64>, f64)]) -> Result<Vec<f64>,
         other => Err(format!("{other:?}")),
     }
 }
+
+/// The linear-programme step of the damper-group design ([`super::damper_groups`]):
+/// `min_{d,s} wᵀd + μ Σ s_i` subject to `c_i + ∇c_i·d + s_i ≥ 0`, `s_i ≥ 0`,
+/// `max(-Δ, -u_j) ≤ d_j ≤ Δ` (the rates stay non-negative). `constraints` holds `(c_i, ∇c_i)`.
+pub fn solve_linear_step(
+    weights: &[f64],
+    constraints: &[(f64, Vec<f64>)],
+    u: &[f64],
+    radius: f64,
+    penalty: f64,
+) -> Step {
+    let n = u.len();
+    let m = constraints.len();
+    let mut q = weights.to_vec();
+    q.extend(std::iter::repeat_n(penalty, m));
+    let mut rows = Rows::default();
+    for (j, &uj) in u.iter().enumerate() {
+        rows.push([(j, 1.0)], radius);
+        rows.push([(j, -1.0)], radius.min(uj).max(0.0));
+    }
+    for (i, (c, g)) in constraints.iter().enumerate() {
+        let entries = g
+            .iter()
+            .enumerate()
+            .map(|(j, &g)| (j, -g))
+            .chain([(n + i, -1.0)]);
+        rows.push(entries, *c);
+        rows.push([(n + i, -1.0)], 0.0);
+    }
+    let cones = [SupportedConeT::NonnegativeConeT(rows.b.len())];
+    let nv = n + m;
+    let (x, status, iterations) = solve(
+        CscMatrix::zeros((nv, nv)),
+        &q,
+        rows,
+        &cones,
+        CLARABEL_MAX_ITERATIONS,
+    );
+    let solved = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
+    Step {
+        d: if solved {
+            x[..n].to_vec()
+        } else {
+            vec![0.0; n]
+        },
+        status: format!("{status:?}"),
+        solved,
+        solver_iterations: iterations,
+    }
+}

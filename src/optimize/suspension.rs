@@ -125,8 +125,12 @@ pub fn check_rate(
     axis: Dof,
     c: f64,
 ) -> Vec<SpeedCheck> {
-    let m = with_secondary_damper(model, axis, c);
-    stability_curve(&m, speeds, gap_range, Method::Floquet)
+    check_model(&with_secondary_damper(model, axis, c), speeds, gap_range)
+}
+
+/// The least-damped mode at each speed with the model's own rates (Floquet route).
+pub fn check_model(model: &Maglev, speeds: &[f64], gap_range: (f64, f64)) -> Vec<SpeedCheck> {
+    stability_curve(model, speeds, gap_range, Method::Floquet)
         .iter()
         .map(|p| SpeedCheck {
             speed_m_s: p.speed_m_s,
@@ -169,7 +173,10 @@ pub fn check_axis(model: &Maglev, axis: Dof) -> Result<(), SuspensionDesignError
 
 /// The model's elements along `axis`: `(n, Σ k, the case's rate)`, after checking that their
 /// dampers act on a free coordinate.
-fn elements_along(model: &Maglev, axis: Dof) -> Result<(usize, f64, f64), SuspensionDesignError> {
+pub(crate) fn elements_along(
+    model: &Maglev,
+    axis: Dof,
+) -> Result<(usize, f64, f64), SuspensionDesignError> {
     let body = model
         .vehicle
         .body
