@@ -64,6 +64,54 @@ fn floquet_and_hill_agree_with_the_surge_free() {
     }
 }
 
+/// Regression (session 8): with constant thrust below ~7 m/s the averaged surge diagonal's
+/// `d` is positive and the surge start was the quadratic's root `s = 0`, where the surge's
+/// rate columns are `0/0`: "Hill root not converged (relative residual NaN)" at 5.1-6.8 m/s.
+/// The start is now `-d/m` there, and the routes agree to the route tolerance `1e-6` (as
+/// [`floquet_and_hill_agree_with_the_surge_free`]) at the speeds that failed.
+#[test]
+fn hill_with_constant_thrust_converges_below_the_drag_peak() {
+    let model = Maglev::from_case(&case_with("constant_thrust", None));
+    for v in [5.1, 5.5, 6.0, 6.4, 6.8] {
+        let f = stability_point(&model, v, GAPS, Method::Floquet);
+        let h = stability_point(&model, v, GAPS, Method::Hill);
+        for dof in ["x", "z"] {
+            let (a, b) = (mode(&f, dof), mode(&h, dof));
+            assert!(
+                b.zeta.is_finite()
+                    && (a.zeta - b.zeta).abs() < 1e-6
+                    && (a.exponent_re - b.exponent_re).abs() < 1e-6
+                    && (a.exponent_im - b.exponent_im).abs() < 1e-6,
+                "constant thrust {v} m/s {dof}: Floquet {a:?} Hill {b:?}"
+            );
+        }
+        // The surge is statically unstable here (the heave's coupling): a real positive root.
+        assert!(
+            mode(&h, "x").exponent_re > 0.0,
+            "{v} m/s: {:?}",
+            mode(&h, "x")
+        );
+    }
+    // Lower down the heave's secant reaches the surge's root: a reported failure naming both
+    // unknowns, never a NaN and never one root reported as two modes.
+    let h = stability_point(&model, 3.0, GAPS, Method::Hill);
+    match &h.outcome {
+        Outcome::Failed { message } => assert!(
+            message.contains("one root") && !message.contains("NaN"),
+            "{message}"
+        ),
+        Outcome::Modes { .. } => {
+            let f = stability_point(&model, 3.0, GAPS, Method::Floquet);
+            let (a, b) = (mode(&f, "z"), mode(&h, "z"));
+            assert!(
+                (a.zeta - b.zeta).abs() < 1e-6,
+                "3 m/s: Floquet {a:?} Hill {b:?}"
+            );
+        }
+        other => panic!("3 m/s: {other:?}"),
+    }
+}
+
 /// With constant thrust the surge is a real exponent `-(dF_d/dv)/m` (quasi-static: the coil
 /// currents follow within `τ = L/R = 88 ms`, the exponent is ~0.2 s⁻¹, so the lag moves it by
 /// `~λτ ≈ 2 %`, the tolerance): with the gap held, `dF_d/dv` at the fixed gap (central

@@ -319,9 +319,11 @@ const SAME_ROOT: f64 = 1e-6;
 /// With a car body, the secant from a bogie's start (or the search for the least-damped root
 /// near a line `Im s = jΩ/2`) can reach the body's root (the Hill route weighs no energy to
 /// tell them apart); two unknowns with one mode exponent (or conjugates) fail the point
-/// ([`StabilityError::HillSameRoot`]) rather than report one mode twice.
+/// ([`StabilityError::HillSameRoot`]) rather than report one mode twice. The same with a free
+/// surge: at 3-3.5 m/s on the report's two-SCM case with constant thrust the heave's secant
+/// reaches the statically unstable surge root (`z` then held 0.02 % of its energy).
 fn same_root_refused(sys: &HillSystem, modes: &[Mode]) -> Result<(), StabilityError> {
-    if sys.body.is_empty() {
+    if sys.body.is_empty() && sys.surge_index().is_none() {
         return Ok(());
     }
     let roots: Vec<c64> = modes

@@ -353,6 +353,14 @@ impl HillSystem {
     /// The start of the surge root: `T_xx(s) ≈ m s + d + k_i / s` near the axis, `d` from the
     /// averaged model at a small real `s` (module docs of [`super`]); the root of
     /// `m s² + d s + k_i` with `Im s >= 0`, or `-d/m` without a speed loop.
+    ///
+    /// Without a speed loop the quadratic's other root is `s = 0`, the neutral position that
+    /// the rate unknowns remove: there every surge column is `0/0` (`surge_columns`)
+    /// and `T` is NaN. The root `(-d + √(d²)) / 2m` is that one whenever `Re d > 0` (the
+    /// drag rising with speed, the gap's coupling making the surge unstable below ~7 m/s on
+    /// the report's two-SCM case): the secant started at `s = 0` and failed with a NaN
+    /// residual (5.1-6.8 m/s), or met a round-off imaginary part ~1e-33 and converged by
+    /// luck. The nonzero root `-d/m` is taken then.
     pub fn surge_start(&self) -> Option<c64> {
         let (x, ki) = self.mechanics.surge?;
         let nf = self.n_free();
@@ -361,7 +369,12 @@ impl HillSystem {
         let m = self.mass(x);
         let d = t[x * nf + x] - m * probe - ki / probe;
         let disc = (d * d - 4.0 * m * ki).sqrt();
-        let r = (-d + disc) / (2.0 * m);
+        let (r, other) = ((-d + disc) / (2.0 * m), (-d - disc) / (2.0 * m));
+        let r = if ki == 0.0 && r.norm() < other.norm() {
+            other
+        } else {
+            r
+        };
         Some(if r.im < 0.0 { r.conj() } else { r })
     }
 
