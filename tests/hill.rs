@@ -9,7 +9,7 @@ use maglev_damping::case::{Case, ONE_SCM_CASE_TOML};
 use maglev_damping::model::Maglev;
 use maglev_damping::stability::floquet::{floquet_modes, MONODROMY_TOL};
 use maglev_damping::stability::hill::{
-    hill_convergence, hill_modes, hill_modes_adaptive, HillSystem, HILL_SAMPLES,
+    hill_convergence, hill_modes, hill_modes_adaptive, samples_for, HillSystem, HILL_SAMPLES,
     HILL_TRUNCATION_TOL,
 };
 use maglev_damping::stability::linear::LinearModel;
@@ -274,4 +274,52 @@ fn hill_from_the_equilibrium_profile_matches_its_own_profile() {
         }
     }
     assert!(used >= 4, "the profile served {used} of 8 points");
+}
+
+/// Mirror symmetry of the two-row vehicle (left-right symmetric rows and magnets): the Hill
+/// matrix couples the symmetric dofs (`z`, `pitch`) with the antisymmetric ones (`y`, `roll`,
+/// `yaw`) only at round-off, at every harmonic pair and at real and complex `s`, so `det T`
+/// factors into the two groups' determinants (the basis of a block split of the two-row
+/// point, not yet used). Measured: cross-group entries ≤ 1.3e-10 against entries up to 9.7e9
+/// (ratio 1.4e-20 at K = 2, 30 m/s); the tolerance 1e-14 is round-off of the sums over the
+/// rows and bins (~1e-16 per term, ~2600 bins) with margin.
+#[test]
+fn mirror_symmetric_dofs_do_not_couple_in_the_hill_matrix() {
+    const CROSS_COUPLING_TOL: f64 = 1e-14;
+    let text = std::fs::read_to_string("cases/two-row-vehicle.toml").expect("case file");
+    let case = Case::from_toml_str(&text, "two-row").expect("case");
+    let model = Maglev::from_case(&case);
+    let (gap, _) = equilibrium(&model, 30.0);
+    let k = 2;
+    let sys = HillSystem::new(&model, 30.0, gap, k, samples_for(k));
+    let nf = sys.n_free();
+    let symmetric = |a: usize| matches!(sys.name(a).as_str(), "z" | "pitch");
+    assert_eq!(
+        (0..nf).filter(|&a| symmetric(a)).count(),
+        2,
+        "z and pitch free"
+    );
+    for s in [
+        c64::new(-1.0, 10.0),
+        c64::new(7.0, 0.0),
+        c64::new(-3.0, 40.0),
+    ] {
+        let t = sys.matrix(s, k);
+        let dim = nf * (2 * k + 1);
+        let (mut cross, mut within) = (0.0_f64, 0.0_f64);
+        for i in 0..dim {
+            for j in 0..dim {
+                let x = t[i * dim + j].norm();
+                if symmetric(i % nf) == symmetric(j % nf) {
+                    within = within.max(x);
+                } else {
+                    cross = cross.max(x);
+                }
+            }
+        }
+        assert!(
+            cross <= CROSS_COUPLING_TOL * within,
+            "s = {s}: cross-group {cross:e} against {within:e}"
+        );
+    }
 }
