@@ -4,15 +4,16 @@
 //! linear in `(c, a, b)` and nonlinear in `(σ, ω)`. Start: `ω` from the mean spacing of the
 //! crossings of the data mean (`π / spacing`), `σ` from a log-linear regression of the
 //! half-cycle extrema (log decrement), then `(c, a, b)` by linear least squares. Then
-//! Levenberg-Marquardt on all five parameters with the analytic Jacobian and Marquardt's
-//! diagonal scaling, until the cost stops decreasing (relative change below [`COST_TOL`]).
+//! Levenberg-Marquardt ([`super::levenberg`]: Marquardt's diagonal scaling, stopping when the
+//! cost stalls) on all five parameters with the analytic Jacobian.
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use super::levenberg::{minimize, Limits};
+use nalgebra::{DVector, Matrix3, Vector3};
 
-/// Relative cost decrease below which the iteration stops.
-pub const COST_TOL: f64 = 1e-13;
 /// Iteration limit of Levenberg-Marquardt.
-const MAX_ITER: usize = 200;
+const LIMITS: Limits = Limits {
+    max_iterations: 200,
+};
 
 /// A fitted damped sinusoid.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -53,8 +54,6 @@ impl SinusoidFit {
     }
 }
 
-type P5 = SVector<f64, 5>;
-
 /// Fit `(t, y)` (at least 8 points spanning at least one oscillation); `None` when the data
 /// show no oscillation to fit (fewer than three crossings of their mean) or the fit fails.
 pub fn fit_damped_sinusoid(t: &[f64], y: &[f64]) -> Option<SinusoidFit> {
@@ -70,37 +69,11 @@ pub fn fit_damped_sinusoid(t: &[f64], y: &[f64]) -> Option<SinusoidFit> {
 pub fn fit_from(t: &[f64], y: &[f64], sigma: f64, omega: f64) -> Option<SinusoidFit> {
     let t0 = t[0];
     let (c, a, b) = linear_part(t0, t, y, sigma, omega)?;
-    let mut p = P5::from([c, a, b, sigma, omega]);
-    let mut cost = cost_of(t0, t, y, &p);
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    while iterations < MAX_ITER {
-        iterations += 1;
-        let (jtj, jtr) = normal_equations(t0, t, y, &p);
-        let mut damped = jtj;
-        for k in 0..5 {
-            damped[(k, k)] += lambda * jtj[(k, k)].max(f64::MIN_POSITIVE);
-        }
-        let Some(step) = damped.cholesky().map(|c| c.solve(&(-jtr))) else {
-            break;
-        };
-        let trial = p + step;
-        let trial_cost = cost_of(t0, t, y, &trial);
-        if trial_cost.is_finite() && trial_cost <= cost {
-            let decrease = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
-            p = trial;
-            cost = trial_cost;
-            lambda = (lambda / 3.0).max(1e-12);
-            if decrease < COST_TOL {
-                break;
-            }
-        } else {
-            lambda *= 4.0;
-            if lambda > 1e12 {
-                break;
-            }
-        }
-    }
+    let start = DVector::from_vec(vec![c, a, b, sigma, omega]);
+    let min = minimize(start, t.len(), LIMITS, |p, k, grad| {
+        model_and_jacobian(t[k] - t0, p, grad) - y[k]
+    });
+    let (p, cost, iterations) = (min.params, min.cost, min.iterations);
     let fit = SinusoidFit {
         t_ref: t0,
         offset: p[0],
@@ -177,36 +150,18 @@ fn linear_part(t0: f64, t: &[f64], y: &[f64], sigma: f64, omega: f64) -> Option<
     Some((x[0], x[1], x[2]))
 }
 
-fn model_and_jacobian(s: f64, p: &P5) -> (f64, P5) {
+/// The model at `s = t - t_0` and its gradient (into `grad`) in `p = [c, a, b, σ, ω]`.
+fn model_and_jacobian(s: f64, p: &DVector<f64>, grad: &mut [f64]) -> f64 {
     let (e, c, sn) = ((p[3] * s).exp(), (p[4] * s).cos(), (p[4] * s).sin());
     let osc = p[1] * c + p[2] * sn;
-    let f = p[0] + e * osc;
-    let j = P5::from([
+    grad.copy_from_slice(&[
         1.0,
         e * c,
         e * sn,
         s * e * osc,
         s * e * (-p[1] * sn + p[2] * c),
     ]);
-    (f, j)
-}
-
-fn cost_of(t0: f64, t: &[f64], y: &[f64], p: &P5) -> f64 {
-    t.iter()
-        .zip(y)
-        .map(|(&tk, &yk)| (model_and_jacobian(tk - t0, p).0 - yk).powi(2))
-        .sum()
-}
-
-fn normal_equations(t0: f64, t: &[f64], y: &[f64], p: &P5) -> (SMatrix<f64, 5, 5>, P5) {
-    let mut jtj = SMatrix::<f64, 5, 5>::zeros();
-    let mut jtr = P5::zeros();
-    for (&tk, &yk) in t.iter().zip(y) {
-        let (f, j) = model_and_jacobian(tk - t0, p);
-        jtj += j * j.transpose();
-        jtr += j * (f - yk);
-    }
-    (jtj, jtr)
+    p[0] + e * osc
 }
 
 #[cfg(test)]

@@ -7,18 +7,19 @@
 //! ∂y/∂σ_m = s e^{σ_m s} (a_m cos ω_m s + b_m sin ω_m s)
 //! ∂y/∂ω_m = s e^{σ_m s} (b_m cos ω_m s - a_m sin ω_m s)
 //! ```
-//! Levenberg-Marquardt with this analytic Jacobian and Marquardt's diagonal scaling from
-//! given starting rates `(σ_m, ω_m)` (the linear part `c, a_m, b_m` first by linear least
-//! squares), until the cost stops decreasing (relative change below
-//! [`super::fit::COST_TOL`]). [`peeled_starts`] finds starting rates from the record alone:
+//! Levenberg-Marquardt ([`super::levenberg`]) with this analytic Jacobian from given
+//! starting rates `(σ_m, ω_m)` (the linear part `c, a_m, b_m` first by linear least squares). [`peeled_starts`] finds starting rates from the record alone:
 //! the mode that lasts longest is fitted ([`super::fit_damped_sinusoid`]) to the record's
 //! last `1/M` part, subtracted, the next to the last `2/M` of the remainder, and so on.
 
-use super::fit::{fit_damped_sinusoid, COST_TOL};
+use super::fit::fit_damped_sinusoid;
+use super::levenberg::{minimize, Limits};
 use nalgebra::{DMatrix, DVector};
 
 /// Iteration limit of Levenberg-Marquardt.
-const MAX_ITER: usize = 400;
+const LIMITS: Limits = Limits {
+    max_iterations: 400,
+};
 
 /// One mode of a [`SumFit`].
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -58,11 +59,11 @@ pub struct SumFit {
     pub iterations: usize,
 }
 
-/// Parameters `[c, (a, b, σ, ω) per mode]`.
-fn model(p: &DVector<f64>, s: f64) -> (f64, Vec<f64>) {
+/// The model at `s = t - t_0` and its gradient (into `grad`) in the parameters
+/// `p = [c, (a, b, σ, ω) per mode]`.
+fn model(p: &DVector<f64>, s: f64, grad: &mut [f64]) -> f64 {
     let m = (p.len() - 1) / 4;
     let mut y = p[0];
-    let mut grad = vec![0.0; p.len()];
     grad[0] = 1.0;
     for k in 0..m {
         let (a, b, sigma, omega) = (p[1 + 4 * k], p[2 + 4 * k], p[3 + 4 * k], p[4 + 4 * k]);
@@ -75,14 +76,7 @@ fn model(p: &DVector<f64>, s: f64) -> (f64, Vec<f64>) {
         grad[3 + 4 * k] = s * v;
         grad[4 + 4 * k] = s * e * (b * cs - a * sn);
     }
-    (y, grad)
-}
-
-fn cost(t: &[f64], y: &[f64], p: &DVector<f64>) -> f64 {
-    t.iter()
-        .zip(y)
-        .map(|(ti, yi)| (model(p, ti - t[0]).0 - yi).powi(2))
-        .sum()
+    y
 }
 
 /// The linear part `[c, a_m, b_m]` at the rates `starts` by least squares (SVD).
@@ -124,35 +118,11 @@ pub fn fit_damped_sinusoids(t: &[f64], y: &[f64], starts: &[(f64, f64)]) -> Opti
     if starts.is_empty() || t.len() < 8 * starts.len() {
         return None;
     }
-    let mut p = linear_start(t, y, starts)?;
-    let mut c = cost(t, y, &p);
-    let (mut lambda, mut iterations) = (1e-3, 0);
-    while iterations < MAX_ITER {
-        iterations += 1;
-        let (jtj, jtr) = normal_equations(t, y, &p);
-        let mut damped = jtj.clone();
-        for k in 0..p.len() {
-            damped[(k, k)] += lambda * jtj[(k, k)].max(f64::MIN_POSITIVE);
-        }
-        let Some(step) = damped.cholesky().map(|ch| ch.solve(&(-&jtr))) else {
-            break;
-        };
-        let trial = &p + step;
-        let trial_cost = cost(t, y, &trial);
-        if trial_cost.is_finite() && trial_cost <= c {
-            let decrease = (c - trial_cost) / c.max(f64::MIN_POSITIVE);
-            (p, c) = (trial, trial_cost);
-            lambda = (lambda / 3.0).max(1e-12);
-            if decrease < COST_TOL {
-                break;
-            }
-        } else {
-            lambda *= 4.0;
-            if lambda > 1e12 {
-                break;
-            }
-        }
-    }
+    let start = linear_start(t, y, starts)?;
+    let min = minimize(start, t.len(), LIMITS, |p, k, grad| {
+        model(p, t[k] - t[0], grad) - y[k]
+    });
+    let (p, c, iterations) = (min.params, min.cost, min.iterations);
     let modes: Vec<FittedMode> = (0..starts.len())
         .map(|k| FittedMode {
             sigma: p[3 + 4 * k],
@@ -169,19 +139,6 @@ pub fn fit_damped_sinusoids(t: &[f64], y: &[f64], starts: &[(f64, f64)]) -> Opti
     };
     let ok = fit.rms_residual.is_finite() && fit.modes.iter().all(|m| m.omega > 0.0);
     ok.then_some(fit)
-}
-
-/// `JᵀJ` and `Jᵀr` of the residuals `r = model - y`.
-fn normal_equations(t: &[f64], y: &[f64], p: &DVector<f64>) -> (DMatrix<f64>, DVector<f64>) {
-    let n = p.len();
-    let (mut jtj, mut jtr) = (DMatrix::zeros(n, n), DVector::zeros(n));
-    for (ti, yi) in t.iter().zip(y) {
-        let (v, g) = model(p, ti - t[0]);
-        let g = DVector::from_vec(g);
-        jtj += &g * g.transpose();
-        jtr += &g * (v - yi);
-    }
-    (jtj, jtr)
 }
 
 /// Starting rates of `count` modes from the record alone (module docs): mode `k` fitted as

@@ -57,6 +57,7 @@
 //! | `rhs.rs` | state layout and scaling, the right-hand side, forces at a state |
 //! | `run.rs` | [`simulate`]: period-by-period integration, samples, period means |
 //! | `energy.rs` | [`EnergyBudget`]: the balance over a run |
+//! | `levenberg.rs` | [`levenberg::minimize`]: the one Levenberg-Marquardt driver of the fits (damping update, stopping rules) |
 //! | `fit.rs` | [`fit_damped_sinusoid`]: Levenberg-Marquardt fit of a damped sinusoid |
 //! | `fit_sum.rs` | [`fit_damped_sinusoids`]: the same for a sum of them (several modes in one record) |
 //! | `multimode.rs` | [`mode_estimates`]: ζ of every mode of a coordinate (a car body's bounce and the bogie's heave) |
@@ -69,6 +70,7 @@ pub mod dealias;
 pub mod energy;
 pub mod fit;
 pub mod fit_sum;
+pub mod levenberg;
 mod multimode;
 mod rhs;
 mod run;
