@@ -22,7 +22,7 @@
 //! [`crate::periodic::BRANCH_AMBIGUITY`] of the winner's energy.
 
 use crate::periodic::BRANCH_AMBIGUITY;
-use nalgebra::{DMatrix, DVector};
+use faer::Mat;
 
 /// Ripple harmonics `R` fitted alongside (the coil-passing ripple of the gap is the double
 /// integral of the force ripple, so its harmonics fall off like `F_k / k²`; six leave the
@@ -34,6 +34,10 @@ pub const RIPPLE_HARMONICS: usize = 6;
 pub const ALIAS_COPIES: i64 = 3;
 /// Beat cycles over the fit window needed to separate two candidate frequencies.
 pub const MIN_BEATS: f64 = 2.0;
+/// Singular values of the basis at or below this are taken as zero in the least-squares
+/// solve (a column the others reproduce gets no coefficient instead of a huge one); the
+/// columns are of order one, so their singular values are of order `√(samples)`.
+const SINGULAR_TOL: f64 = 1e-12;
 
 /// Why a frequency could not be resolved.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -139,12 +143,7 @@ pub fn resolve_frequency(
             window_s: window,
         });
     }
-    let a = design_matrix(t, sigma, big, &freqs);
-    let b = DVector::from_column_slice(y);
-    let x = a
-        .svd(true, true)
-        .solve(&b, 1e-12)
-        .map_err(|_| Unresolved::Solve)?;
+    let x = least_squares(&design_matrix(t, sigma, big, &freqs), y).ok_or(Unresolved::Solve)?;
     let mut energy: Vec<(usize, f64)> = (0..freqs.len())
         .map(|j| {
             let (ca, cb) = (
@@ -175,10 +174,10 @@ pub fn resolve_frequency(
 
 /// The least-squares basis of the module docs at the times `t`: the constant, `R` ripple
 /// harmonics of `Ω = big`, and the damped copies at `freqs` (cos and sin each).
-fn design_matrix(t: &[f64], sigma: f64, big: f64, freqs: &[(i64, f64)]) -> DMatrix<f64> {
+fn design_matrix(t: &[f64], sigma: f64, big: f64, freqs: &[(i64, f64)]) -> Mat<f64> {
     let t0 = t[0];
     let cols = 1 + 2 * RIPPLE_HARMONICS + 2 * freqs.len();
-    DMatrix::from_fn(t.len(), cols, |i, c| {
+    Mat::from_fn(t.len(), cols, |i, c| {
         let s = t[i] - t0;
         if c == 0 {
             1.0
@@ -201,6 +200,23 @@ fn design_matrix(t: &[f64], sigma: f64, big: f64, freqs: &[(i64, f64)]) -> DMatr
             }
         }
     })
+}
+
+/// The least-squares `x` of `a x ≈ y` by the thin SVD `a = U S Vᵀ`:
+/// `x = Σ_{s_k > SINGULAR_TOL} v_k (u_kᵀ y) / s_k`; `None` if the SVD does not converge.
+#[track_caller]
+fn least_squares(a: &Mat<f64>, y: &[f64]) -> Option<Vec<f64>> {
+    assert_eq!(a.nrows(), y.len(), "least squares: rows and data differ");
+    let svd = a.thin_svd().ok()?;
+    let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
+    let mut x = vec![0.0; a.ncols()];
+    for k in (0..s.nrows()).filter(|&k| s[k] > SINGULAR_TOL) {
+        let c = (0..y.len()).map(|i| u[(i, k)] * y[i]).sum::<f64>() / s[k];
+        for (j, xj) in x.iter_mut().enumerate() {
+            *xj += v[(j, k)] * c;
+        }
+    }
+    Some(x)
 }
 
 #[cfg(test)]
@@ -232,5 +248,24 @@ mod tests {
         let err = near.unwrap_err();
         assert!(matches!(err, Unresolved::Inseparable { .. }), "{err}");
         assert!(err.to_string().contains("cannot be told apart"));
+    }
+
+    /// The solve of an overdetermined full-rank system reproduces an exact solution, and a
+    /// repeated column (rank deficient) gets the minimum-norm split, not a huge coefficient.
+    #[test]
+    fn least_squares_is_exact_and_minimum_norm() {
+        let a = Mat::from_fn(5, 2, |i, j| if j == 0 { 1.0 } else { i as f64 });
+        let y: Vec<f64> = (0..5).map(|i| 0.5 - 2.0 * i as f64).collect();
+        let x = least_squares(&a, &y).unwrap();
+        assert!(
+            (x[0] - 0.5).abs() < 1e-14 && (x[1] + 2.0).abs() < 1e-14,
+            "{x:?}"
+        );
+        let twice = Mat::from_fn(4, 2, |_, _| 1.0);
+        let x = least_squares(&twice, &[2.0; 4]).unwrap();
+        assert!(
+            (x[0] - 1.0).abs() < 1e-14 && (x[1] - 1.0).abs() < 1e-14,
+            "{x:?}"
+        );
     }
 }
