@@ -23,9 +23,9 @@
 //!
 //! | module | owns |
 //! |---|---|
-//! | `grid.rs` | [`GridSpec`], value ranges, the case of every grid point |
+//! | `grid/` | [`GridSpec`], value ranges, the method, `grid.toml`, the case of every grid point |
 //! | `point.rs` | [`PointRow`]: one point's result, its CSV row, [`evaluate`] |
-//! | `journal.rs` | the partial file: append, read back, resume checks |
+//! | `journal/` | the partial file: its lines and checksums, reading them back, append and sync, resume checks |
 //! | `shard.rs` | [`Shard`] slices, the shard manifest, [`merge_dirs`] |
 //! | `critical.rs` | critical speeds (ζ = 0) per field combination |
 //! | `run.rs` | evaluating a list of points in parallel |

@@ -1,10 +1,24 @@
 //! The grid of a map: base case, method, speeds and varied fields, and the case of each point.
+//!
+//! | file | owns |
+//! |---|---|
+//! | `mod.rs` | [`GridSpec`], [`Axis`]: the checks of a grid, point indices, the case of each point |
+//! | `method.rs` | [`MapMethod`] and its name in `grid.toml` |
+//! | `ranges.rs` | [`parse_range`] and the size checks of the command line's value lists |
+//! | `file.rs` | [`read_spec`] and writing `grid.toml` |
+
+mod file;
+mod method;
+mod ranges;
+
+pub use file::read_spec;
+pub(in crate::sweep) use file::{write_spec, SPEC_FILE};
+pub use method::MapMethod;
+pub use ranges::{check_vary_texts, parse_range, range_len};
 
 use super::SweepError;
 use crate::case::Case;
-use crate::stability::curve::Method;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// Largest number of points in one map (a guard against a mistyped step).
 pub const MAX_POINTS: usize = 10_000_000;
@@ -12,9 +26,7 @@ pub const MAX_POINTS: usize = 10_000_000;
 /// ([`GridSpec::cases`], ~0.1 ms each), so this bounds that set-up to seconds.
 pub const MAX_COMBINATIONS: usize = 100_000;
 /// Format version of `grid.toml`.
-const GRID_VERSION: u32 = 1;
-/// File name of the grid spec in a run directory.
-pub(super) const SPEC_FILE: &str = "grid.toml";
+pub(super) const GRID_VERSION: u32 = 1;
 
 /// One varied case field and its values.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -26,62 +38,6 @@ pub struct Axis {
     pub values: Vec<f64>,
 }
 
-/// The route or routes of a map: one eigenvalue route, or the Floquet route checked point by
-/// point against the Hill route (`both`: the table's ζ is Floquet's, with Hill's ζ beside it and
-/// the points where they differ by more than
-/// [`ROUTE_AGREEMENT`](crate::stability::curve::ROUTE_AGREEMENT) marked).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MapMethod {
-    /// The Floquet route.
-    Floquet,
-    /// The Hill route.
-    Hill,
-    /// The Floquet route, checked against the Hill route.
-    Both,
-}
-
-impl MapMethod {
-    /// The route whose ζ fills the table, the figures and the critical speeds.
-    pub fn primary(self) -> Method {
-        match self {
-            MapMethod::Floquet | MapMethod::Both => Method::Floquet,
-            MapMethod::Hill => Method::Hill,
-        }
-    }
-
-    /// The route every point is checked against, if any.
-    pub fn check(self) -> Option<Method> {
-        (self == MapMethod::Both).then_some(Method::Hill)
-    }
-
-    /// The name in `grid.toml`, `map.json` and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            MapMethod::Floquet => "floquet",
-            MapMethod::Hill => "hill",
-            MapMethod::Both => "both",
-        }
-    }
-
-    /// The name in figure titles.
-    pub fn label(self) -> &'static str {
-        match self {
-            MapMethod::Floquet => "Floquet",
-            MapMethod::Hill => "Hill",
-            MapMethod::Both => "Floquet, checked by Hill",
-        }
-    }
-}
-
-impl From<Method> for MapMethod {
-    fn from(m: Method) -> MapMethod {
-        match m {
-            Method::Floquet => MapMethod::Floquet,
-            Method::Hill => MapMethod::Hill,
-        }
-    }
-}
-
 /// Everything that determines a map's numbers.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -89,7 +45,7 @@ pub struct GridSpec {
     /// Format version of the spec file.
     pub version: u32,
     /// Eigenvalue route(s).
-    #[serde(with = "method_name")]
+    #[serde(with = "method::method_name")]
     pub method: MapMethod,
     /// Speeds (m/s), strictly increasing.
     pub speeds_m_s: Vec<f64>,
@@ -102,104 +58,6 @@ pub struct GridSpec {
     pub modes: Vec<String>,
     /// The case every point starts from.
     pub case: Case,
-}
-
-mod method_name {
-    use super::MapMethod;
-    use serde::{Deserialize, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(m: &MapMethod, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(m.name())
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<MapMethod, D::Error> {
-        let text = String::deserialize(d)?;
-        [MapMethod::Floquet, MapMethod::Hill, MapMethod::Both]
-            .into_iter()
-            .find(|m| m.name() == text)
-            .ok_or_else(|| {
-                serde::de::Error::custom(format!("unknown method `{text}` (floquet, hill or both)"))
-            })
-    }
-}
-
-/// Parses `A:B:STEP` (B included within half a step; values `A + k STEP`) or a comma list of
-/// strictly increasing finite numbers. `what` names the argument in messages.
-pub fn parse_range(what: &str, text: &str) -> Result<Vec<f64>, SweepError> {
-    let bad = |why: &str| SweepError::BadRange {
-        what: what.into(),
-        text: text.into(),
-        why: why.into(),
-    };
-    let numbers = |s: &str| -> Result<Vec<f64>, SweepError> {
-        s.split([':', ','])
-            .map(|p| p.trim().parse::<f64>().map_err(|_| bad("not a number")))
-            .collect()
-    };
-    let values = if text.contains(':') {
-        let [a, b, step] = numbers(text)?[..] else {
-            return Err(bad("needs three fields"));
-        };
-        if !(a.is_finite() && b.is_finite() && step.is_finite() && step > 0.0 && a <= b) {
-            return Err(bad("bad range"));
-        }
-        let n = ((b - a) / step + 0.5).floor() + 1.0;
-        if n > MAX_POINTS as f64 {
-            return Err(bad("too many values"));
-        }
-        (0..n as usize).map(|k| a + k as f64 * step).collect()
-    } else {
-        numbers(text)?
-    };
-    if values.iter().any(|v| !v.is_finite()) || values.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(bad("values must be finite and strictly increasing"));
-    }
-    Ok(values)
-}
-
-/// How many values [`parse_range`] would give for `text`, counted without making them (a
-/// comma list counts its items; `A:B:STEP` its steps, in f64 so that no count overflows).
-/// `None` when the text is not a range; [`parse_range`] then says why.
-pub fn range_len(text: &str) -> Option<f64> {
-    if text.contains(':') {
-        let parts: Vec<f64> = text
-            .split(':')
-            .map(|p| p.trim().parse::<f64>().ok())
-            .collect::<Option<_>>()?;
-        let [a, b, step] = parts[..] else { return None };
-        (a.is_finite() && b.is_finite() && step.is_finite() && step > 0.0 && a <= b)
-            .then(|| ((b - a) / step + 0.5).floor() + 1.0)
-    } else {
-        Some(text.split(',').count() as f64)
-    }
-}
-
-/// Checks the size of a grid from the `--vary` texts `FIELD=RANGE` alone, before any value
-/// list is made (issue 21: 60 flags of 1e7 values each were all made, 4.8 GB, before the
-/// duplicate check): each field once, at most [`MAX_COMBINATIONS`] combinations.
-pub fn check_vary_texts(texts: &[String]) -> Result<(), SweepError> {
-    let mut combos = 1.0_f64;
-    let mut fields: Vec<&str> = Vec::new();
-    for t in texts {
-        let Some((field, range)) = t.split_once('=') else {
-            continue;
-        };
-        let field = field.trim();
-        if fields.contains(&field) {
-            return Err(SweepError::BadGrid(format!(
-                "--vary {field} is given twice"
-            )));
-        }
-        fields.push(field);
-        combos *= range_len(range).unwrap_or(1.0);
-    }
-    if combos > MAX_COMBINATIONS as f64 {
-        return Err(SweepError::BadGrid(format!(
-            "--vary: {combos:.3e} field combinations of {}; at most {MAX_COMBINATIONS} (each is a case checked before the run): fewer values (a larger STEP) or fewer --vary fields",
-            fields.join(", ")
-        )));
-    }
-    Ok(())
 }
 
 /// The current value of the numeric field at dotted `path` of `case`, if there is one.
@@ -416,40 +274,10 @@ impl GridSpec {
     }
 }
 
-/// Reads the grid spec of run directory `dir`.
-pub fn read_spec(dir: &Path) -> Result<GridSpec, SweepError> {
-    let path = dir.join(SPEC_FILE);
-    let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Read {
-        path: path.clone(),
-        source,
-    })?;
-    let spec: GridSpec = toml::from_str(&text).map_err(|e| SweepError::Malformed {
-        path: path.clone(),
-        line: 0,
-        message: e.to_string(),
-    })?;
-    if spec.version != GRID_VERSION {
-        let message = format!("grid spec version {} is not {GRID_VERSION}", spec.version);
-        return Err(SweepError::Malformed {
-            path,
-            line: 0,
-            message,
-        });
-    }
-    Ok(spec)
-}
-
-/// Writes the grid spec into run directory `dir`, atomically.
-pub(super) fn write_spec(dir: &Path, spec: &GridSpec) -> Result<(), SweepError> {
-    Ok(crate::report::write_atomic(
-        &dir.join(SPEC_FILE),
-        spec.to_toml().as_bytes(),
-    )?)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stability::curve::Method;
 
     /// A map whose field combinations exceed [`MAX_COMBINATIONS`] is refused at once, naming
     /// the count and the limit, before any case is built (it would stall in `cases()`).
@@ -488,18 +316,6 @@ mod tests {
             vary,
         )
         .unwrap()
-    }
-
-    #[test]
-    fn ranges_parse_inclusively_and_reject_nonsense() {
-        assert_eq!(
-            parse_range("x", "1.6:2.0:0.2").unwrap(),
-            vec![1.6, 1.8, 2.0]
-        );
-        assert_eq!(parse_range("x", "1,2.5").unwrap(), vec![1.0, 2.5]);
-        for bad in ["", "2:1:1", "1:2:0", "1:2", "a", "2,1", "1,1", "nan"] {
-            assert!(parse_range("x", bad).is_err(), "{bad}");
-        }
     }
 
     #[test]
