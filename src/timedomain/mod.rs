@@ -55,7 +55,8 @@
 //! |---|---|
 //! | `window.rs` | window size, Cholesky factor, stored and leaving energy, the shift |
 //! | `rhs.rs` | state layout and scaling, the right-hand side, forces at a state |
-//! | `run.rs` | [`simulate`]: period-by-period integration, samples, period means |
+//! | `run.rs` | [`simulate`]: period-by-period integration, the window shift, the initial state |
+//! | `record.rs` | what a run records: [`Sample`], [`PeriodMean`], [`Run`] |
 //! | `energy.rs` | [`EnergyBudget`]: the balance over a run |
 //! | `levenberg.rs` | [`levenberg::minimize`]: the one Levenberg-Marquardt driver of the fits (damping update, stopping rules) |
 //! | `fit.rs` | [`fit_damped_sinusoid`]: Levenberg-Marquardt fit of a damped sinusoid |
@@ -72,6 +73,7 @@ pub mod fit;
 pub mod fit_sum;
 pub mod levenberg;
 mod multimode;
+mod record;
 mod rhs;
 mod run;
 pub mod window;
@@ -84,7 +86,8 @@ pub use energy::EnergyBudget;
 pub use fit::{fit_damped_sinusoid, SinusoidFit};
 pub use fit_sum::{fit_damped_sinusoids, peeled_starts, FittedMode, SumFit};
 pub use multimode::{mode_estimates, ModeEstimate};
-pub use run::{simulate, Coordinate, PeriodMean, Run, RunStats, Sample};
+pub use record::{Coordinate, PeriodMean, Run, RunStats, Sample};
+pub use run::simulate;
 pub use window::Window;
 
 use crate::ode::OdeError;
