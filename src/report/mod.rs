@@ -13,7 +13,7 @@
 //!
 //! | file | holds |
 //! |---|---|
-//! | `output.rs` | atomic writes, output directory check, JSON, [`output::OutputError`] |
+//! | `output/` | atomic writes and output batches (`atomic.rs`), output directory check, JSON, [`output::OutputError`] |
 //! | `lock.rs` | one writer per output folder ([`lock::DirLock`]), removal of stale temporary files |
 //! | `csv.rs` | [`output::CsvTable`], [`output::CsvValue`] |
 //! | `plot.rs` | [`plot::PlotError`], the [`plot::Figure`] trait, [`plot::Chart`] (any figure type), [`plot::Series`] |
