@@ -124,6 +124,17 @@ impl OptStudy {
         Ok(())
     }
 
+    /// The optimum's design and objective and the grid's best objective (NaN where there is
+    /// none).
+    fn bests(&self) -> (Vec<f64>, f64, f64) {
+        let best = self.result.best.as_ref();
+        (
+            best.map_or(vec![f64::NAN; 2], |b| b.x.clone()),
+            best.map_or(f64::NAN, |b| b.objective),
+            self.grid.best.as_ref().map_or(f64::NAN, |b| b.objective),
+        )
+    }
+
     /// The objective of the case's own design (NaN if it could not be evaluated).
     fn start_objective(&self) -> Option<f64> {
         self.result
@@ -182,13 +193,7 @@ impl OptStudy {
 pub(crate) fn optimisation_section(c: &ReportCases, plan: &Plan) -> Result<Section, AppError> {
     let opt = optimisation(&c.two, plan)?;
     let mut s = Section::default();
-    let bx = opt
-        .result
-        .best
-        .as_ref()
-        .map_or(vec![f64::NAN; 2], |b| b.x.clone());
-    let bf = opt.result.best.as_ref().map_or(f64::NAN, |b| b.objective);
-    let gf = opt.grid.best.as_ref().map_or(f64::NAN, |b| b.objective);
+    let (bx, bf, gf) = opt.bests();
     let ([p, l], g) = (DESIGN_FIELDS, &c.two.guideway);
     let vary = format!(
         "--vary {}={}:{} --vary {}={}:{}",
@@ -236,13 +241,7 @@ pub(crate) fn optimisation_section(c: &ReportCases, plan: &Plan) -> Result<Secti
 
 /// The optimisation's rows: the least-ripple design, the objective and the ripple.
 fn optimisation_rows(s: &mut Section, c: &ReportCases, opt: &OptStudy) {
-    let bx = opt
-        .result
-        .best
-        .as_ref()
-        .map_or(vec![f64::NAN; 2], |b| b.x.clone());
-    let bf = opt.result.best.as_ref().map_or(f64::NAN, |b| b.objective);
-    let gf = opt.grid.best.as_ref().map_or(f64::NAN, |b| b.objective);
+    let (bx, bf, gf) = opt.bests();
     let g = &c.two.guideway;
     s.row(
         &format!("least-ripple design at {OPT_SPEED} m/s (pole pitch, coil length)"),
