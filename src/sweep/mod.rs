@@ -126,3 +126,18 @@ impl SweepError {
         !matches!(self, SweepError::Write { .. } | SweepError::Output(_))
     }
 }
+
+/// The TOML file `path` of a run directory read as a `T` (`grid.toml`, `shard.toml`): a file
+/// that cannot be read is [`SweepError::Read`], text that is not a `T`
+/// [`SweepError::Malformed`] (line 0: the whole file).
+fn read_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, SweepError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SweepError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| SweepError::Malformed {
+        path: path.to_path_buf(),
+        line: 0,
+        message: e.to_string(),
+    })
+}

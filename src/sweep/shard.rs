@@ -100,15 +100,7 @@ impl ShardManifest {
 /// Reads the shard manifest of run directory `dir`.
 pub fn read_manifest(dir: &Path) -> Result<ShardManifest, SweepError> {
     let path = dir.join(MANIFEST_FILE);
-    let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Read {
-        path: path.clone(),
-        source,
-    })?;
-    let m: ShardManifest = toml::from_str(&text).map_err(|e| SweepError::Malformed {
-        path: path.clone(),
-        line: 0,
-        message: e.to_string(),
-    })?;
+    let m: ShardManifest = crate::sweep::read_toml(&path)?;
     if m.shard == 0 || m.shard > m.shards {
         return Err(SweepError::Malformed {
             path,

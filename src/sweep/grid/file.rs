@@ -10,15 +10,7 @@ pub(in crate::sweep) const SPEC_FILE: &str = "grid.toml";
 /// Reads the grid spec of run directory `dir`.
 pub fn read_spec(dir: &Path) -> Result<GridSpec, SweepError> {
     let path = dir.join(SPEC_FILE);
-    let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Read {
-        path: path.clone(),
-        source,
-    })?;
-    let spec: GridSpec = toml::from_str(&text).map_err(|e| SweepError::Malformed {
-        path: path.clone(),
-        line: 0,
-        message: e.to_string(),
-    })?;
+    let spec: GridSpec = crate::sweep::read_toml(&path)?;
     if spec.version != GRID_VERSION {
         let message = format!("grid spec version {} is not {GRID_VERSION}", spec.version);
         return Err(SweepError::Malformed {
