@@ -23,9 +23,9 @@
 //!
 //! | module | owns |
 //! |---|---|
-//! | `grid.rs` | [`GridSpec`], value ranges, the case of every grid point |
+//! | `grid/` | [`GridSpec`], value ranges, the method, `grid.toml`, the case of every grid point |
 //! | `point.rs` | [`PointRow`]: one point's result, its CSV row, [`evaluate`] |
-//! | `journal.rs` | the partial file: append, read back, resume checks |
+//! | `journal/` | the partial file: its lines and checksums, reading them back, append and sync, resume checks |
 //! | `shard.rs` | [`Shard`] slices, the shard manifest, [`merge_dirs`] |
 //! | `critical.rs` | critical speeds (ζ = 0) per field combination |
 //! | `run.rs` | evaluating a list of points in parallel |
@@ -125,4 +125,19 @@ impl SweepError {
     pub fn is_input(&self) -> bool {
         !matches!(self, SweepError::Write { .. } | SweepError::Output(_))
     }
+}
+
+/// The TOML file `path` of a run directory read as a `T` (`grid.toml`, `shard.toml`): a file
+/// that cannot be read is [`SweepError::Read`], text that is not a `T`
+/// [`SweepError::Malformed`] (line 0: the whole file).
+fn read_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, SweepError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SweepError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| SweepError::Malformed {
+        path: path.to_path_buf(),
+        line: 0,
+        message: e.to_string(),
+    })
 }
