@@ -1101,7 +1101,7 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--y = 0.09"));
     assert!(!bad.exists());
     for args in [
-        vec!["stability", &path, "--speeds", "100"],
+        vec!["stability", &path, "--speeds", "100", "--method", "hill"],
         vec![
             "map",
             &path,

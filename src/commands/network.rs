@@ -1,7 +1,8 @@
 //! The commands on a case with a `[network]` block (module `maglev_damping::network`): `coil`
 //! (loops, branches, meshes, R, L, time constants), `forces` (lift, drag and lateral force
 //! against speed at a pose), `equilibrium` (the height where lift = weight), and the refusal
-//! of the commands that do not compute on a network yet.
+//! of the commands that do not compute on a network yet (`stability` computes on a network by
+//! the Floquet route, `commands::stability`).
 
 use super::AppError;
 use maglev_damping::case::Case;
@@ -17,7 +18,7 @@ use rayon::prelude::*;
 pub fn refuse(case: &Case, command: &str) -> Result<(), AppError> {
     if case.network.is_some() {
         return Err(AppError::Input(format!(
-            "{command} is not yet supported for a coil network (case {} has a [network] section); coil, forces and equilibrium compute on it",
+            "{command} is not yet supported for a coil network (case {} has a [network] section); coil, forces, equilibrium and stability (Floquet) compute on it",
             case.name
         )));
     }

@@ -7,11 +7,12 @@ use maglev_damping::case::Case;
 use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::figures::stability::damping_figure;
 use maglev_damping::model::Maglev;
+use maglev_damping::network::steady::NetworkModel;
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{
-    critical_speeds, route_differences, stability_curve, Method, Outcome, RouteDifference,
-    StabilityPoint, ROUTE_AGREEMENT,
+    critical_speeds, network_critical_speeds, network_stability_curve, route_differences,
+    stability_curve, Method, Outcome, RouteDifference, StabilityPoint, ROUTE_AGREEMENT,
 };
 use maglev_damping::timedomain::time_domain_zeta_in;
 use rayon::prelude::*;
@@ -93,6 +94,8 @@ struct Summary<'a> {
 pub(super) struct StabilityPlan {
     case: Case,
     model: Maglev,
+    /// The coil network of a `[network]` case (Floquet route only).
+    net: Option<NetworkModel>,
     speeds: Vec<f64>,
     td_speeds: Vec<f64>,
     methods: Vec<Method>,
@@ -101,7 +104,10 @@ pub(super) struct StabilityPlan {
 /// Every input check of `stability`, before any computation or output.
 pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
     let case = load_case(&a.case)?;
-    super::network::refuse(&case, "stability")?;
+    let net = super::network::model(&case).transpose()?;
+    if net.is_some() {
+        network_limits(&case, a)?;
+    }
     let speeds = ascending(parse_speeds(&a.speeds)?);
     let td_speeds = a
         .check_time_domain
@@ -123,33 +129,79 @@ pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
     Ok(StabilityPlan {
         case,
         model,
+        net,
         speeds,
         td_speeds,
         methods,
     })
 }
 
+/// What `stability` does not compute on a coil network yet, refused (exit 2) by name: the
+/// Hill route, the time-domain check, the added-damping search, a free surge.
+fn network_limits(case: &Case, a: &StabilityArgs) -> Result<(), AppError> {
+    let refuse = |what: &str| {
+        Err(AppError::Input(format!(
+            "case {} has a [network] section: {what} is not yet supported for a coil network (stability on a network: --method floquet)",
+            case.name
+        )))
+    };
+    if a.method != MethodArg::Floquet {
+        return refuse("--method hill/both (the Hill route)");
+    }
+    if a.check_time_domain.is_some() {
+        return refuse("--check-time-domain (the time domain)");
+    }
+    if a.target_zeta.is_some() {
+        return refuse("--target-zeta (the added-damping search on the Hill route)");
+    }
+    if case.propulsion.model != "held" {
+        return refuse(&format!(
+            "propulsion.model = \"{}\" (a free surge; only \"held\")",
+            case.propulsion.model
+        ));
+    }
+    Ok(())
+}
+
+/// The curves of `methods` and the critical speeds of the first (on a network: Floquet only).
+fn curves_and_critical(
+    plan: &StabilityPlan,
+    range: (f64, f64),
+) -> (Vec<Vec<StabilityPoint>>, Vec<f64>) {
+    let (model, speeds) = (&plan.model, &plan.speeds);
+    if let Some(net) = &plan.net {
+        let curve = network_stability_curve(model, net, speeds, range);
+        let critical = network_critical_speeds(model, net, &curve, range);
+        return (vec![curve], critical);
+    }
+    let curves: Vec<Vec<StabilityPoint>> = plan
+        .methods
+        .iter()
+        .map(|&m| stability_curve(model, speeds, range, m))
+        .collect();
+    let critical = critical_speeds(model, &curves[0], range, plan.methods[0]);
+    (curves, critical)
+}
+
 /// Run `stability`.
 pub fn run(a: StabilityArgs) -> Result<(), AppError> {
+    let plan = plan(&a)?;
+    // The folder is checked and locked before the work (a bad --out used to be found only
+    // after the whole computation, issue 21).
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "stability", &plan.case), "stability")?;
+    let range = (plan.case.operating.gap_min_m, plan.case.operating.gap_max_m);
+    let (curves, critical) = curves_and_critical(&plan, range);
     let StabilityPlan {
         case,
         model,
         speeds,
         td_speeds,
         methods,
-    } = plan(&a)?;
-    // The folder is checked and locked before the work (a bad --out used to be found only
-    // after the whole computation, issue 21).
-    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "stability", &case), "stability")?;
-    let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+        ..
+    } = plan;
     let added_damping = a
         .target_zeta
         .map(|z| maglev_damping::optimize::smallest_added_damping(&model, &speeds, range, z, 1e-3));
-    let curves: Vec<Vec<StabilityPoint>> = methods
-        .iter()
-        .map(|&m| stability_curve(&model, &speeds, range, m))
-        .collect();
-    let critical = critical_speeds(&model, &curves[0], range, methods[0]);
     let max_route_difference = (curves.len() == 2).then(|| {
         curves[0]
             .iter()

@@ -32,3 +32,12 @@ pub fn current_jacobian(resistance: f64, l_inv: &faer::Mat<f64>) -> faer::Mat<f6
         -resistance * l_inv[(i, j)]
     })
 }
+
+/// `∂(di/dt)/∂i = -R_w L_w⁻¹` of window circuits with a resistance matrix `R_w` (the meshes of
+/// a coil network, [`crate::network::unit`]), from `L_w⁻¹`.
+pub fn mesh_current_jacobian(
+    resistance: &faer::Mat<f64>,
+    l_inv: &faer::Mat<f64>,
+) -> faer::Mat<f64> {
+    -(resistance * l_inv)
+}

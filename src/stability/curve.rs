@@ -13,6 +13,8 @@ use super::hill::hill_modes_adaptive_from;
 use super::linear::LinearModel;
 use super::modes::Mode;
 use crate::model::Maglev;
+use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use crate::network::steady::NetworkModel;
 use crate::quadrature::brent_root;
 use crate::steady::equilibrium::equilibrium_with_profile;
 use crate::steady::Equilibrium;
@@ -150,6 +152,18 @@ pub fn stability_point(
         )
         .map(|(m, _)| (m, None)),
     };
+    point_of(speed, gap, omega_ref, method, result)
+}
+
+/// The point at `speed` with the equilibrium `gap` (m), the reference frequency `omega_ref`
+/// (rad/s) and the route's modes and Liouville residual (checked against [`LIOUVILLE_TOL`]).
+fn point_of(
+    speed: f64,
+    gap: f64,
+    omega_ref: f64,
+    method: Method,
+    result: Result<(Vec<Mode>, Option<f64>), super::StabilityError>,
+) -> StabilityPoint {
     let (outcome, liouville_residual) = match result {
         Ok((_, Some(res))) if res.is_nan() || res.abs() > LIOUVILLE_TOL => (
             Outcome::Failed {
@@ -177,6 +191,56 @@ pub fn stability_point(
     }
 }
 
+/// Stability at one speed on the coil network `net` by the Floquet route: the height `z` in
+/// `z_range` where the lift carries the weight ([`height_equilibrium`], `y = 0`), the
+/// linearisation there ([`LinearModel::network`]), the modes; `gap_m` is that height.
+/// `omega_ref = √(k/m)` from the equilibrium's vertical stiffness.
+pub fn network_stability_point(
+    model: &Maglev,
+    net: &NetworkModel,
+    speed: f64,
+    z_range: (f64, f64),
+) -> StabilityPoint {
+    let weight = model.vehicle.total_weight();
+    let no_equilibrium = |reason: String| StabilityPoint {
+        speed_m_s: speed,
+        gap_m: None,
+        quasi_static_hz: None,
+        method: Method::Floquet,
+        liouville_residual: None,
+        outcome: Outcome::NoEquilibrium { reason },
+    };
+    let (z, stiffness) = match height_equilibrium(net, speed, 0.0, weight, z_range) {
+        HeightEquilibrium::Found {
+            z_m, stiffness_n_m, ..
+        } => (z_m, stiffness_n_m),
+        HeightEquilibrium::LiftBelowWeight { lift_at_lowest_n } => {
+            return no_equilibrium(format!("lift {lift_at_lowest_n:.1} N at the lowest height is below the weight {weight:.1} N"))
+        }
+        HeightEquilibrium::LiftAboveWeight { lift_at_highest_n } => {
+            return no_equilibrium(format!("lift {lift_at_highest_n:.1} N at the highest height exceeds the weight {weight:.1} N"))
+        }
+    };
+    let omega_ref = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
+    let lin = LinearModel::network(model, net, speed, z);
+    let result = floquet_modes(&lin, omega_ref, MONODROMY_TOL)
+        .map(|r| (r.modes, Some(r.liouville_residual)));
+    point_of(speed, z, omega_ref, Method::Floquet, result)
+}
+
+/// [`network_stability_point`] at every speed (parallel, order preserved).
+pub fn network_stability_curve(
+    model: &Maglev,
+    net: &NetworkModel,
+    speeds: &[f64],
+    z_range: (f64, f64),
+) -> Vec<StabilityPoint> {
+    speeds
+        .par_iter()
+        .map(|&v| network_stability_point(model, net, v, z_range))
+        .collect()
+}
+
 /// Stability at every speed (parallel, order preserved).
 pub fn stability_curve(
     model: &Maglev,
@@ -198,6 +262,25 @@ pub fn critical_speeds(
     gap_range: (f64, f64),
     method: Method,
 ) -> Vec<f64> {
+    critical_speeds_by(points, |v| stability_point(model, v, gap_range, method))
+}
+
+/// [`critical_speeds`] on the coil network `net` ([`network_stability_point`]).
+pub fn network_critical_speeds(
+    model: &Maglev,
+    net: &NetworkModel,
+    points: &[StabilityPoint],
+    z_range: (f64, f64),
+) -> Vec<f64> {
+    critical_speeds_by(points, |v| network_stability_point(model, net, v, z_range))
+}
+
+/// The roots of `ζ_min(v)` of the points `point(v)` between the grid points of `points` where it
+/// changes sign.
+fn critical_speeds_by(
+    points: &[StabilityPoint],
+    point: impl Fn(f64) -> StabilityPoint + Sync,
+) -> Vec<f64> {
     let zeta = |p: &StabilityPoint| p.least_damped().map(|m| m.zeta);
     let brackets: Vec<(f64, f64)> = points
         .windows(2)
@@ -209,11 +292,7 @@ pub fn critical_speeds(
     brackets
         .par_iter()
         .filter_map(|&(a, b)| {
-            let f = |v: f64| {
-                stability_point(model, v, gap_range, method)
-                    .least_damped()
-                    .map_or(f64::NAN, |m| m.zeta)
-            };
+            let f = |v: f64| point(v).least_damped().map_or(f64::NAN, |m| m.zeta);
             brent_root(f, a, b, CRITICAL_SPEED_TOL)
         })
         .collect()

@@ -65,11 +65,7 @@ impl PeriodicSystem for Scaled<'_, '_> {
 /// Scale of each state component (A, m, m/s), see the module docs.
 pub fn state_scale(lin: &LinearModel, omega_ref: f64) -> Vec<f64> {
     let dq = 1e-3;
-    let peak = lin
-        .steady
-        .pulse
-        .iter()
-        .fold(0.0_f64, |m, p| m.max(p.1.abs()));
+    let peak = lin.peak_current();
     let di = (peak * dq / lin.gap).max(f64::MIN_POSITIVE);
     let nf = lin.layout.nf();
     let mut s = vec![di; lin.n_coils()];
@@ -127,7 +123,21 @@ pub fn monodromy_matrix(
             0.0
         }
     });
-    let phi = &p * &phi_w * p.transpose();
+    let phi = match lin.window_modes_inverse() {
+        None => &p * &phi_w * p.transpose(),
+        Some(v_inv) => {
+            let p_inv = Mat::from_fn(n, n, |i, j| {
+                if i < nc && j < nc {
+                    v_inv[(i, j)]
+                } else if i == j {
+                    1.0
+                } else {
+                    0.0
+                }
+            });
+            &p * &phi_w * p_inv
+        }
+    };
     let m = lin.shift_map() * &phi;
     Ok((m, phi))
 }
@@ -197,7 +207,6 @@ impl<'a, 'b> Modal<'a, 'b> {
     fn new(lin: &'b LinearModel<'a>, scale: &[f64]) -> Modal<'a, 'b> {
         let (n, nf) = (lin.n_coils(), lin.layout.nf());
         let (_, ell) = lin.window_modes();
-        let r = lin.model().guideway.resistance;
         let (sq, sv) = (
             scale[n..n + nf].to_vec(),
             scale[n + nf..n + 2 * nf].to_vec(),
@@ -232,7 +241,7 @@ impl<'a, 'b> Modal<'a, 'b> {
             hs,
             gs,
             cols: lin.dim(),
-            decay: crate::effects::circuit::modal_decay(r, ell),
+            decay: lin.window_decay().to_vec(),
             inv_ell: ell.iter().map(|l| 1.0 / l).collect(),
             sc: scale[0],
             sq,
@@ -479,6 +488,7 @@ pub fn eigen_trajectories(
     let mut sys = Modal::new(lin, &scale);
     sys.cols = 2 * vectors.len();
     let (v, _) = lin.window_modes();
+    let v_inv = lin.window_modes_inverse();
     // w0 = D^{-1} Pᵀ x0: the coil part in modal coordinates Vᵀ x0_c, then scaled.
     let mut w = vec![0.0; n * sys.cols];
     for (c, x0) in vectors.iter().enumerate() {
@@ -486,7 +496,11 @@ pub fn eigen_trajectories(
             let col = &mut w[(2 * c + part) * n..(2 * c + part + 1) * n];
             let pick = |z: c64| if part == 0 { z.re } else { z.im };
             for (m, slot) in col.iter_mut().enumerate().take(nc) {
-                *slot = (0..nc).map(|i| v[(i, m)] * pick(x0[i])).sum::<f64>() / scale[m];
+                let z: f64 = match v_inv {
+                    None => (0..nc).map(|i| v[(i, m)] * pick(x0[i])).sum(),
+                    Some(w) => (0..nc).map(|i| w[(m, i)] * pick(x0[i])).sum(),
+                };
+                *slot = z / scale[m];
             }
             for i in nc..n {
                 col[i] = pick(x0[i]) / scale[i];

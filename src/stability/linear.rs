@@ -27,13 +27,30 @@
 //! the vehicle is taken as held at that attitude by a constant trim force `-mean Q_a`
 //! ([`LinearModel::mean_forces`]); a constant force does not enter the Jacobian. The
 //! time-domain simulator applies the same trim.
+//!
+//! Coil networks ([`LinearModel::network`], [`super::mesh_window`]): the window circuits are the
+//! `n_mesh` mesh currents of each of a window of guideway units (state order unit after unit,
+//! mesh after mesh), `L_w` the full block-Toeplitz mesh inductance of the window and `R_w`
+//! block diagonal (`R_mesh`), `B`, `C`, `K` from the mesh flux jets (value, pose gradient,
+//! Hessian in `x` and the free dofs incl. `y`, roll, yaw) tabulated over one coil pitch on the
+//! case's grid, `i0` the spectral ring's mesh currents ([`crate::network::steady`]). The
+//! reference pose is `y = 0`, no rotation, at the height where lift = weight
+//! ([`crate::network::equilibrium`]), trimmed as above; the shift moves the window by one unit
+//! (`n_mesh` circuits). The Floquet modal system and the mode identification run on it
+//! unchanged. The flat coil as a one-loop unit gives the rows' ζ to ~2e-12
+//! (`tests/network_stability.rs`).
 
+use super::mesh_window::{congruent_modes, MeshWindow, ModalCircuits};
 use crate::effects::circuit::current_jacobian;
+use crate::effects::circuit::mesh_current_jacobian;
 use crate::effects::magnetic::{surge_rate_emf, Coupling};
 use crate::effects::{Mechanics, StateLayout};
 use crate::geometry::Dof;
+use crate::geometry::Pose;
 use crate::inductance::JetOrder;
+use crate::inductance::MutualJet;
 use crate::model::Maglev;
+use crate::network::steady::NetworkModel;
 use crate::quadrature::lagrange_weights;
 use crate::steady::profile::FluxProfile;
 use crate::steady::spectral::steady_from_profile;
@@ -74,6 +91,39 @@ impl CoilTerms {
     }
 }
 
+/// The window circuits of a [`LinearModel`] before the mechanics join them.
+struct WindowParts {
+    j_rear: i64,
+    n_per_row: usize,
+    n_circuits: usize,
+    per_unit: usize,
+    x_edge: f64,
+    l_inv: Mat<f64>,
+    current_jac: Mat<f64>,
+    circuits: Circuits,
+    modal: ModalCircuits,
+    steady: SteadyState,
+}
+
+impl WindowParts {
+    /// Pitch of the units (m).
+    fn circuits_pitch(&self, model: &Maglev) -> f64 {
+        match &self.circuits {
+            Circuits::Rows(_) => model.guideway.pitch,
+            Circuits::Mesh(w) => w.net.pitch(),
+        }
+    }
+}
+
+/// Where the window circuits come from.
+#[derive(Clone, Debug)]
+enum Circuits {
+    /// Coil rows of [`Maglev`] (the fast flux-profile path).
+    Rows(Vec<RowTerms>),
+    /// The meshes of a coil network's units ([`MeshWindow`]).
+    Mesh(Box<MeshWindow>),
+}
+
 /// One coil row's part of the linearisation: its jet table and steady pulse.
 #[derive(Clone, Debug)]
 struct RowTerms {
@@ -100,17 +150,20 @@ pub struct LinearModel<'a> {
     pub layout: StateLayout,
     /// World index of the rear window coil at t = 0 (the front one is `j_rear + n_per_row - 1`).
     pub j_rear: i64,
-    /// Window coils per row.
+    /// Window circuits per row (coils; units times meshes on a network).
     pub n_per_row: usize,
+    /// Circuits per guideway unit: the window shifts by this many each period (1 for coils).
+    pub per_unit: usize,
     x_edge: f64,
     /// Inverse of one row's window inductance matrix (every row's block of `L_w^{-1}`).
     l_inv: Mat<f64>,
     /// `-R L^{-1}` of one row's window ([`crate::effects::circuit::current_jacobian`]).
     current_jac: Mat<f64>,
-    rows: Vec<RowTerms>,
-    /// Eigen-decomposition of the window inductance matrix `L_w = V diag(ℓ) Vᵀ`: `V`
-    /// (`n x n`, block diagonal by row) and `ℓ`.
-    modal: (Mat<f64>, Vec<f64>),
+    circuits: Circuits,
+    /// Modal circuit coordinates: for coil rows the eigen-decomposition `L_w = V diag(ℓ) Vᵀ`
+    /// (`V` block diagonal by row, orthogonal); on a network the congruence of
+    /// [`super::mesh_window`].
+    modal: ModalCircuits,
     /// Mean magnetic generalised forces `mean Q_a` of the steady motion over all rows, in
     /// [`Dof`] order (N, N m), for the translations and the free rotations (zero otherwise).
     pub mean_forces: [f64; 6],
@@ -181,8 +234,9 @@ impl RowTerms {
     }
 }
 
-/// `L_w = V diag(ℓ) Vᵀ` of one row's window matrix, repeated block-diagonally for `n_rows`.
-fn window_eigen(window: nalgebra::DMatrix<f64>, n_rows: usize) -> (Mat<f64>, Vec<f64>) {
+/// `L_w = V diag(ℓ) Vᵀ` of one row's window matrix, repeated block-diagonally for `n_rows`,
+/// and the decay rates `-R / ℓ_m` ([`crate::effects::circuit::modal_decay`]).
+fn window_eigen(window: nalgebra::DMatrix<f64>, n_rows: usize, resistance: f64) -> ModalCircuits {
     let n_per_row = window.nrows();
     let eig = nalgebra::SymmetricEigen::new(window);
     let n_coils = n_rows * n_per_row;
@@ -197,7 +251,12 @@ fn window_eigen(window: nalgebra::DMatrix<f64>, n_rows: usize) -> (Mat<f64>, Vec
         }
         ell.extend(eig.eigenvalues.iter().copied());
     }
-    (v, ell)
+    ModalCircuits {
+        v,
+        v_inv: None,
+        decay: crate::effects::circuit::modal_decay(resistance, &ell),
+        ell,
+    }
 }
 
 /// The mechanics of the free dofs at the reference motion (`x = v t` at `gap`, no rotation),
@@ -262,16 +321,89 @@ impl<'a> LinearModel<'a> {
             .into_iter()
             .map(|row| RowTerms::new(row, speed, gap, (step, x_edge), &dofs, &mut mean_forces))
             .unzip();
-        let modal = window_eigen(window, n_rows);
+        let parts = WindowParts {
+            j_rear,
+            n_per_row,
+            n_circuits: n_rows * n_per_row,
+            per_unit: 1,
+            x_edge,
+            current_jac: current_jacobian(model.guideway.resistance, &l_inv),
+            l_inv,
+            circuits: Circuits::Rows(rows),
+            modal: window_eigen(window, n_rows, model.guideway.resistance),
+            steady: SteadyState::sum_rows(states),
+        };
+        LinearModel::from_parts(model, speed, gap, &dofs, mean_forces, parts)
+    }
+
+    /// Linearise on the coil network `net` at `speed` (m/s) about the reference pose of
+    /// height `z` (m), `y = 0`, no rotation ([`super::mesh_window`]): the window of units up to
+    /// the network's influence edge ahead and the edge plus the coupled neighbours behind, the
+    /// mesh jet table with Hessians in `x` and the free dofs, `L_w` and `R_w` of the window,
+    /// their congruent modes, and the trimmed mechanics of `model`'s vehicle ([`reference_mechanics`]).
+    /// A free surge is not linearised on a network (its `e_x = -R_w i0 / v` couples meshes):
+    /// callers refuse it.
+    #[track_caller]
+    pub fn network(model: &'a Maglev, net: &NetworkModel, speed: f64, z: f64) -> LinearModel<'a> {
+        assert!(
+            !model.vehicle.free_dofs.contains(&Dof::X),
+            "a free surge is not linearised on a coil network"
+        );
+        let p = net.pitch();
+        let pose = Pose {
+            q: [0.0, 0.0, z, 0.0, 0.0, 0.0],
+        };
+        let x_edge = net.influence_half_length(&pose);
+        let reach = (x_edge / p).ceil() as i64 + 1;
+        let j_rear = -(reach + net.unit.neighbours() as i64);
+        let n_units = (reach - j_rear + 1) as usize;
+        let mut dofs = vec![Dof::X];
+        dofs.extend(model.vehicle.free_dofs.iter().copied());
+        let mut mean_forces = [0.0; 6];
+        let window = MeshWindow::new(net, speed, &pose, x_edge, &dofs, &mut mean_forces);
+        let (l_w, r_w) = window.matrices(n_units);
+        let n = l_w.nrows();
+        let to_faer = |m: &nalgebra::DMatrix<f64>| Mat::from_fn(n, n, |i, j| m[(i, j)]);
+        let l_inv = crate::effects::inverse(&to_faer(&l_w));
+        let modal = congruent_modes(&l_w, &r_w).unwrap_or_else(|| ModalCircuits {
+            v: Mat::from_fn(n, n, |_, _| f64::NAN),
+            v_inv: Some(Mat::from_fn(n, n, |_, _| f64::NAN)),
+            ell: vec![f64::NAN; n],
+            decay: vec![f64::NAN; n],
+        });
+        let parts = WindowParts {
+            j_rear,
+            n_per_row: n,
+            n_circuits: n,
+            per_unit: window.n_mesh,
+            x_edge,
+            current_jac: mesh_current_jacobian(&to_faer(&r_w), &l_inv),
+            l_inv,
+            steady: window.steady.state.clone(),
+            circuits: Circuits::Mesh(Box::new(window)),
+            modal,
+        };
+        LinearModel::from_parts(model, speed, z, &dofs, mean_forces, parts)
+    }
+
+    /// The model from its window circuits and the trimmed mechanics ([`reference_mechanics`]).
+    fn from_parts(
+        model: &'a Maglev,
+        speed: f64,
+        gap: f64,
+        dofs: &[Dof],
+        mut mean_forces: [f64; 6],
+        parts: WindowParts,
+    ) -> LinearModel<'a> {
         let (mechanics, mechanical_stiffness, mechanical_damping) =
-            reference_mechanics(model, speed, gap, &dofs, &mut mean_forces);
+            reference_mechanics(model, speed, gap, dofs, &mut mean_forces);
         LinearModel {
             model,
             speed,
             gap,
-            period: p / speed,
+            period: parts.circuits_pitch(model) / speed,
             layout: StateLayout::new(
-                n_rows * n_per_row,
+                parts.n_circuits,
                 &model.vehicle.free_dofs,
                 mechanics.controller_states(),
             )
@@ -280,15 +412,16 @@ impl<'a> LinearModel<'a> {
             mechanics,
             mechanical_stiffness,
             mechanical_damping,
-            j_rear,
-            n_per_row,
-            x_edge,
-            current_jac: current_jacobian(model.guideway.resistance, &l_inv),
-            l_inv,
-            rows,
-            modal,
+            j_rear: parts.j_rear,
+            n_per_row: parts.n_per_row,
+            per_unit: parts.per_unit,
+            x_edge: parts.x_edge,
+            current_jac: parts.current_jac,
+            l_inv: parts.l_inv,
+            circuits: parts.circuits,
+            modal: parts.modal,
             mean_forces,
-            steady: SteadyState::sum_rows(states),
+            steady: parts.steady,
         }
     }
 
@@ -302,57 +435,116 @@ impl<'a> LinearModel<'a> {
         self.layout.coils
     }
 
-    /// Number of coil rows.
+    /// Number of coil rows (1 on a network).
     pub fn n_rows(&self) -> usize {
-        self.rows.len()
+        match &self.circuits {
+            Circuits::Rows(rows) => rows.len(),
+            Circuits::Mesh(_) => 1,
+        }
     }
 
-    /// Row and world coil index `(r, j)` of window coil `k` (state order).
+    /// Row (or mesh) and world coil (or unit) index `(r, j)` of window circuit `k`.
     fn coil_of(&self, k: usize) -> (usize, i64) {
-        (
-            k / self.n_per_row,
-            self.j_rear + (k % self.n_per_row) as i64,
-        )
+        match &self.circuits {
+            Circuits::Rows(_) => (
+                k / self.n_per_row,
+                self.j_rear + (k % self.n_per_row) as i64,
+            ),
+            Circuits::Mesh(w) => (k % w.n_mesh, self.j_rear + (k / w.n_mesh) as i64),
+        }
     }
 
     /// Eigenvectors `V` (column `i` the `i`-th mode) and eigenvalues `ℓ` (H) of the window
-    /// inductance matrix, `L_w = V diag(ℓ) Vᵀ`.
+    /// inductance matrix, `L_w = V diag(ℓ) Vᵀ` (on a network: `Vᵀ L_w V = diag(ℓ)`,
+    /// [`super::mesh_window`]).
     pub fn window_modes(&self) -> (&Mat<f64>, &[f64]) {
-        (&self.modal.0, &self.modal.1)
+        (&self.modal.v, &self.modal.ell)
+    }
+
+    /// `V⁻¹` of [`LinearModel::window_modes`]; `None` when `V` is orthogonal (coil rows).
+    pub fn window_modes_inverse(&self) -> Option<&Mat<f64>> {
+        self.modal.v_inv.as_ref()
+    }
+
+    /// Decay rates of the modal circuit currents (1/s): `-R / ℓ_m` for coil rows
+    /// ([`crate::effects::circuit::modal_decay`]), `-ρ_m` on a network.
+    pub fn window_decay(&self) -> &[f64] {
+        &self.modal.decay
+    }
+
+    /// The inductance weighing the circuits' energy `½ L |δi|²` in the mode shares: the coil
+    /// self inductance `L0`, on a network the mean diagonal of the unit's `L_mesh⁽⁰⁾` (H).
+    pub fn circuit_inductance(&self) -> f64 {
+        match &self.circuits {
+            Circuits::Rows(_) => self.model.guideway.self_inductance,
+            Circuits::Mesh(w) => w.net.unit.mesh_inductance[0].diagonal().mean(),
+        }
+    }
+
+    /// The largest steady circuit current (A): the scale of the perturbation currents.
+    pub fn peak_current(&self) -> f64 {
+        match &self.circuits {
+            Circuits::Rows(_) => self
+                .steady
+                .pulse
+                .iter()
+                .fold(0.0_f64, |m, p| m.max(p.1.abs())),
+            Circuits::Mesh(w) => w.peak_current(),
+        }
+    }
+
+    /// Pitch of the guideway units (m).
+    fn pitch(&self) -> f64 {
+        match &self.circuits {
+            Circuits::Rows(_) => self.model.guideway.pitch,
+            Circuits::Mesh(w) => w.net.pitch(),
+        }
     }
 
     /// The coefficients of [`LinearModel::fill_matrix`] at time `t` from the jet table by local
     /// Lagrange interpolation (10 points on the 256-per-period grid, the rule of the steady
-    /// pulse; agrees with the direct jets to ~1e-13 of the peak). Coils beyond the influence
-    /// edge get zeros, as in the direct evaluation.
+    /// pulse; agrees with the direct jets to ~1e-13 of the peak; on a network the case's
+    /// samples per period). Circuits beyond the influence edge get zeros, as in the direct
+    /// evaluation.
     pub fn coil_terms(&self, t: f64, out: &mut CoilTerms) {
-        let n = self.n_coils();
-        let free = self.free();
-        let s_per = PULSE_SAMPLES as i64;
+        let (s_per, dt) = match &self.circuits {
+            Circuits::Rows(rows) => (PULSE_SAMPLES as i64, rows[0].pulse.dt),
+            Circuits::Mesh(w) => (w.s_per as i64, w.pulses[0].dt),
+        };
         // Grid position u = t / dt; the same fraction for every coil, row and pulse.
-        let u = t / self.rows[0].pulse.dt;
+        let u = t / dt;
         let half = JET_INTERP_POINTS as i64 / 2 - 1;
         let base = u.floor() as i64 - half;
         let w = lagrange_weights::<JET_INTERP_POINTS>(u, base as f64);
-        let p = self.model.guideway.pitch;
+        let p = self.pitch();
+        let free = self.free();
         self.start_terms(out);
-        for k in 0..n {
+        for k in 0..self.n_coils() {
             let (r, j) = self.coil_of(k);
-            let RowTerms { pulse, table, .. } = &self.rows[r];
-            let ns = pulse.g.len() as i64;
             let xi = self.speed * t - j as f64 * p;
             if xi.abs() > self.x_edge {
                 self.add_outside(k, t, out);
                 continue;
             }
             let m0 = base - j * s_per;
-            let mut coupling = Coupling::default();
-            let mut i0 = 0.0;
-            for (a, wa) in w.iter().enumerate() {
-                let m = m0 + a as i64;
-                i0 += wa * pulse.g[(m + pulse.k0 as i64).rem_euclid(ns) as usize];
-                coupling.add_jet(*wa, table.at(m), self.speed, free);
-            }
+            let (i0, coupling) = match &self.circuits {
+                Circuits::Rows(rows) => interpolated(
+                    &rows[r].pulse,
+                    |m| rows[r].table.at(m),
+                    m0,
+                    &w,
+                    self.speed,
+                    free,
+                ),
+                Circuits::Mesh(mw) => interpolated(
+                    &mw.pulses[r],
+                    |m| &mw.jets_at(m)[r],
+                    m0,
+                    &w,
+                    self.speed,
+                    free,
+                ),
+            };
             self.add_coil(k, i0, &coupling, out);
         }
     }
@@ -412,10 +604,14 @@ impl<'a> LinearModel<'a> {
         self.model
     }
 
-    /// Steady current of window coil `k` at time `t` (A).
+    /// Steady current of window circuit `k` at time `t` (A).
     pub fn steady_current(&self, k: usize, t: f64) -> f64 {
         let (r, j) = self.coil_of(k);
-        self.rows[r].pulse.at(t - j as f64 * self.period)
+        let pulse = match &self.circuits {
+            Circuits::Rows(rows) => &rows[r].pulse,
+            Circuits::Mesh(w) => &w.pulses[r],
+        };
+        pulse.at(t - j as f64 * self.period)
     }
 
     /// Write `A(t)` (row-major, `dim x dim`) into `a`, the flux jets evaluated directly.
@@ -427,14 +623,19 @@ impl<'a> LinearModel<'a> {
         self.start_terms(&mut terms);
         for k in 0..n {
             let (r, j) = self.coil_of(k);
-            let xi = self.speed * t - j as f64 * self.model.guideway.pitch;
+            let xi = self.speed * t - j as f64 * self.pitch();
             if xi.abs() > self.x_edge {
                 self.add_outside(k, t, &mut terms);
                 continue;
             }
-            let jet = self.rows[r]
-                .model
-                .flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian);
+            let jet = match &self.circuits {
+                Circuits::Rows(rows) => {
+                    rows[r]
+                        .model
+                        .flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian)
+                }
+                Circuits::Mesh(w) => w.direct_jets(xi, &dofs)[r],
+            };
             let coupling = Coupling::of(&jet, self.speed, self.free());
             self.add_coil(k, self.steady_current(k, t), &coupling, &mut terms);
         }
@@ -495,14 +696,14 @@ impl<'a> LinearModel<'a> {
         }
     }
 
-    /// The map applied after each period: in every coil row the window shifts by one (the rear
-    /// coil leaves, a coil with zero perturbation current enters in front); mechanical states
-    /// unchanged.
+    /// The map applied after each period: in every coil row the window shifts by one unit (the
+    /// rear coil, or the rear unit's meshes, leave; circuits with zero perturbation current
+    /// enter in front); mechanical states unchanged.
     pub fn shift_map(&self) -> Mat<f64> {
-        let (n, dim, np) = (self.n_coils(), self.dim(), self.n_per_row);
+        let (n, dim, np, s) = (self.n_coils(), self.dim(), self.n_per_row, self.per_unit);
         Mat::from_fn(dim, dim, |row, col| {
             if row < n {
-                if col == row + 1 && row % np + 1 < np {
+                if col == row + s && row % np + s < np {
                     1.0
                 } else {
                     0.0
@@ -514,6 +715,28 @@ impl<'a> LinearModel<'a> {
             }
         })
     }
+}
+
+/// The steady current `Σ_a w_a g(m0 + a)` and the coupling `Σ_a w_a Coupling(jet(m0 + a))` of
+/// one window circuit by the interpolation weights `w` on the table offsets from `m0`.
+#[inline]
+fn interpolated<'j>(
+    pulse: &PulseGrid,
+    jet: impl Fn(i64) -> &'j MutualJet,
+    m0: i64,
+    w: &[f64; JET_INTERP_POINTS],
+    speed: f64,
+    free: &[Dof],
+) -> (f64, Coupling) {
+    let ns = pulse.g.len() as i64;
+    let mut coupling = Coupling::default();
+    let mut i0 = 0.0;
+    for (a, wa) in w.iter().enumerate() {
+        let m = m0 + a as i64;
+        i0 += wa * pulse.g[(m + pulse.k0 as i64).rem_euclid(ns) as usize];
+        coupling.add_jet(*wa, jet(m), speed, free);
+    }
+    (i0, coupling)
 }
 
 /// The trim forces that hold the reference attitude: `-mean Q_a` for the free dofs other

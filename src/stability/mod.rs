@@ -8,6 +8,7 @@ pub mod curve;
 pub mod floquet;
 pub mod hill;
 pub mod linear;
+pub mod mesh_window;
 pub mod modes;
 
 use crate::periodic::PeriodicError;

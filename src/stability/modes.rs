@@ -196,7 +196,7 @@ fn candidate_shares(
     omega_ref: f64,
 ) -> Vec<(usize, Vec<f64>)> {
     let (n, nf) = (lin.n_coils(), lin.layout.nf());
-    let l0 = lin.model().guideway.self_inductance;
+    let l0 = lin.circuit_inductance();
     // Diagonal of the mass matrix (the generalised masses without a centre-of-mass offset).
     let masses: Vec<f64> = (0..nf).map(|a| lin.mechanics.mass[(a, a)]).collect();
     let neutral = neutral_translation(lin, u);
