@@ -311,3 +311,53 @@ fn cross_connection_makes_sway_and_yaw_statically_stable() {
     eprintln!("not cross-connected, 139 m/s: {z:?}");
     assert!(z.iter().any(|(dof, _, unstable)| dof == "y" && *unstable));
 }
+
+/// Relative agreement of `m |λ|²` of the sway-only mode with the steady guidance stiffness
+/// `−dF_y/dy`: the mode sees the stiffness at its frequency (ωτ ≈ 0.2-0.7 for τ ≈ 50 ms), the
+/// steady difference the static one, and the mode's damping term; measured 4e-4 (cross) and
+/// 1e-4 (facing) at 139 m/s.
+const SWAY_STIFFNESS_AGREEMENT: f64 = 1e-2;
+/// Half step of the guidance stiffness difference (m), as the report's.
+const GUIDANCE_STEP: f64 = 0.002;
+
+/// The linearised sway (y the only free dof) against central differences of the steady mesh
+/// forces `network::steady` at `y = ±h`: `m |λ|² ≈ −dF_y/dy`, cross-connected and not.
+#[test]
+fn sway_mode_has_the_steady_guidance_stiffness() {
+    use maglev_damping::network::steady::network_steady;
+    for name in ["scmaglev-like.toml", "figure-eight-sidewall.toml"] {
+        let mut c = case(name);
+        c.vehicle.free_dofs = vec!["y".into()];
+        let model = Maglev::from_case(&c);
+        let net = net_of(&c);
+        let (v, z) = (139.0, 0.2736);
+        let lateral = |y: f64| {
+            network_steady(
+                &net,
+                v,
+                &Pose {
+                    q: [0.0, y, z, 0.0, 0.0, 0.0],
+                },
+            )
+            .lateral()
+        };
+        let k = -(lateral(GUIDANCE_STEP) - lateral(-GUIDANCE_STEP)) / (2.0 * GUIDANCE_STEP);
+        let omega = (k.abs() / model.vehicle.mass).sqrt();
+        let modes = floquet_modes(
+            &LinearModel::network(&model, &net, v, z),
+            omega,
+            MONODROMY_TOL,
+        )
+        .unwrap();
+        let m = &modes.modes[0];
+        let lambda2 = m.exponent_re.powi(2) + m.exponent_im.powi(2);
+        let k_mode = model.vehicle.mass * lambda2;
+        eprintln!(
+            "{name}: -dF_y/dy {k:.5e} N/m, m|λ|² {k_mode:.5e} N/m ({:.4} Hz), rel {:.1e}",
+            m.frequency_hz,
+            (k_mode - k).abs() / k
+        );
+        assert!(k > 0.0 && !m.static_instability);
+        assert!((k_mode - k).abs() < SWAY_STIFFNESS_AGREEMENT * k, "{name}");
+    }
+}

@@ -2,16 +2,21 @@
 //! sag of the magnets below the null line).
 //!
 //! `f(z) = F_lift(v, y, z) − W` is bracketed on `[z_lo, z_hi]` (`f(z_lo) > 0 > f(z_hi)`: the
-//! lift falls as the magnets rise) and solved by regula falsi with the Illinois step (each
-//! evaluation a steady state of module `steady`) until the bracket is shorter than
-//! [`HEIGHT_TOLERANCE`]. The vertical stiffness `k = −dF_lift/dz` there is a central difference
-//! over `±`[`STIFFNESS_STEP`] (truncation `k''' h²/6`: with lift close to linear in the sag,
-//! below 1e-6 relative, `tests/network.rs`).
+//! lift falls as the magnets rise) and solved in two stages (each evaluation a steady state of
+//! module `steady`): regula falsi with the Illinois step on a coarse grid (a quarter of the
+//! case's samples per period, at least [`COARSE_MIN_SAMPLES`], as the flat search of
+//! `steady::equilibrium`) until the bracket is shorter than [`COARSE_TOLERANCE`], then secant
+//! steps on the case's grid from there until a step is below [`HEIGHT_TOLERANCE`] (the
+//! evaluated height is returned; if the secant leaves the bracket or does not settle in
+//! [`MAX_SECANT_STEPS`] steps, regula falsi on the case's grid over the whole bracket). The
+//! vertical stiffness `k = −dF_lift/dz` there is a central difference over
+//! `±`[`STIFFNESS_STEP`] (truncation `k''' h²/6`: with lift close to linear in the sag, below
+//! 1e-6 relative, `tests/network.rs`).
 
 use super::steady::{network_steady, NetworkModel, NetworkSteady};
 use crate::geometry::Pose;
 
-/// Bracket length at which the search stops (m).
+/// Secant step (and, in the fallback, bracket length) at which the search stops (m).
 pub const HEIGHT_TOLERANCE: f64 = 1e-7;
 /// Step of the stiffness difference (m).
 pub const STIFFNESS_STEP: f64 = 1e-4;
@@ -44,6 +49,13 @@ pub enum HeightEquilibrium {
     },
 }
 
+/// Bracket length at which the coarse search hands over to the secant on the case's grid (m).
+pub const COARSE_TOLERANCE: f64 = 1e-5;
+/// Fewest samples per period of the coarse grid.
+pub const COARSE_MIN_SAMPLES: usize = 16;
+/// Most secant steps on the case's grid.
+const MAX_SECANT_STEPS: usize = 8;
+
 /// Search `z ∈ [z_lo, z_hi]` at `speed` and lateral offset `y` for lift = `weight` (module docs).
 pub fn height_equilibrium(
     model: &NetworkModel,
@@ -52,37 +64,99 @@ pub fn height_equilibrium(
     weight: f64,
     (z_lo, z_hi): (f64, f64),
 ) -> HeightEquilibrium {
-    let at = |z: f64| {
+    let at_on = |m: &NetworkModel, z: f64| {
         network_steady(
-            model,
+            m,
             speed,
             &Pose {
                 q: [0.0, y, z, 0.0, 0.0, 0.0],
             },
         )
     };
-    let (mut a, mut b) = (z_lo, z_hi);
-    let (mut fa, mut fb) = (at(a).lift() - weight, at(b).lift() - weight);
+    let at = |z: f64| at_on(model, z);
+    let mut coarse = model.clone();
+    coarse.samples_per_period = (model.samples_per_period / 4).max(COARSE_MIN_SAMPLES);
+    let f_coarse = |z: f64| at_on(&coarse, z).lift() - weight;
+    let (fa, fb) = (f_coarse(z_lo), f_coarse(z_hi));
     if fa < 0.0 {
         return HeightEquilibrium::LiftBelowWeight {
-            lift_at_lowest_n: fa + weight,
+            lift_at_lowest_n: at(z_lo).lift(),
         };
     }
     if fb > 0.0 {
         return HeightEquilibrium::LiftAboveWeight {
-            lift_at_highest_n: fb + weight,
+            lift_at_highest_n: at(z_hi).lift(),
         };
     }
+    let (a, b, fa, fb) = illinois(f_coarse, (z_lo, fa), (z_hi, fb), COARSE_TOLERANCE);
+    let slope = if b > a { (fb - fa) / (b - a) } else { f64::NAN };
+    let (z, steady) = match secant(&at, weight, 0.5 * (a + b), slope, (z_lo, z_hi)) {
+        Some(found) => found,
+        None => {
+            let f = |z: f64| at(z).lift() - weight;
+            let (a, b, fa, fb) = illinois(f, (z_lo, f(z_lo)), (z_hi, f(z_hi)), HEIGHT_TOLERANCE);
+            let z = if fa.abs() < fb.abs() { a } else { b };
+            (z, at(z))
+        }
+    };
+    let h = STIFFNESS_STEP;
+    let stiffness = -(at(z + h).lift() - at(z - h).lift()) / (2.0 * h);
+    HeightEquilibrium::Found {
+        z_m: z,
+        stiffness_n_m: stiffness,
+        steady: Box::new(steady),
+    }
+}
+
+/// Secant steps on `at` from `z` with the first slope `slope` (of `lift − weight`) until a step
+/// is below [`HEIGHT_TOLERANCE`]: the last evaluated height and its steady state; `None` when a
+/// step leaves `range`, a slope is not negative and finite, or [`MAX_SECANT_STEPS`] pass.
+fn secant(
+    at: &impl Fn(f64) -> NetworkSteady,
+    weight: f64,
+    mut z: f64,
+    mut slope: f64,
+    range: (f64, f64),
+) -> Option<(f64, NetworkSteady)> {
+    let mut s = at(z);
+    let mut f = s.lift() - weight;
+    for _ in 0..MAX_SECANT_STEPS {
+        if !(slope.is_finite() && slope < 0.0) {
+            return None;
+        }
+        let step = -f / slope;
+        if step.abs() <= HEIGHT_TOLERANCE || f == 0.0 {
+            return Some((z, s));
+        }
+        let z_new = z + step;
+        if !(range.0..=range.1).contains(&z_new) {
+            return None;
+        }
+        let s_new = at(z_new);
+        let f_new = s_new.lift() - weight;
+        slope = (f_new - f) / (z_new - z);
+        (z, f, s) = (z_new, f_new, s_new);
+    }
+    None
+}
+
+/// Regula falsi with the Illinois step on `f` from the bracket `(a, f(a))`, `(b, f(b))`
+/// (`f(a) > 0 > f(b)`) until it is shorter than `tol`: the final bracket and its values.
+fn illinois(
+    f: impl Fn(f64) -> f64,
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    tol: f64,
+) -> (f64, f64, f64, f64) {
     let mut side = 0;
     for _ in 0..MAX_STEPS {
-        if b - a <= HEIGHT_TOLERANCE {
+        if b - a <= tol {
             break;
         }
         let c = ((a * fb - b * fa) / (fb - fa)).clamp(a, b);
-        let fc = at(c).lift() - weight;
+        let fc = f(c);
         if fc == 0.0 {
-            (a, b) = (c, c);
-            break;
+            return (c, c, fc, fc);
         }
         if fc > 0.0 {
             (a, fa) = (c, fc);
@@ -98,12 +172,5 @@ pub fn height_equilibrium(
             side = -1;
         }
     }
-    let z = if fa.abs() < fb.abs() { a } else { b };
-    let h = STIFFNESS_STEP;
-    let stiffness = -(at(z + h).lift() - at(z - h).lift()) / (2.0 * h);
-    HeightEquilibrium::Found {
-        z_m: z,
-        stiffness_n_m: stiffness,
-        steady: Box::new(at(z)),
-    }
+    (a, b, fa, fb)
 }
