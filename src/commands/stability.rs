@@ -348,7 +348,7 @@ fn time_domain_point(model: &Maglev, v: f64, range: (f64, f64)) -> TimeDomainPoi
 /// The CSV table: one row per mode (or per point without modes); `flagged` lists the speeds
 /// where the routes differ (`routes_differ` = yes); `propulsion` names the case's
 /// longitudinal model (`held`, `constant_thrust`, `speed_control`) on every row.
-fn table(points: &[StabilityPoint], flagged: &[f64], propulsion: &str) -> CsvTable {
+pub(super) fn table(points: &[StabilityPoint], flagged: &[f64], propulsion: &str) -> CsvTable {
     let mut t = CsvTable::new([
         "speed_m_s",
         "gap_m",

@@ -114,7 +114,18 @@ pub fn monodromy_matrix(
     // Back to physical variables: unscale, then Φ = P Φ_w Pᵀ; then apply the shift.
     let phi_w = Mat::from_fn(n, n, |i, j| w[j * n + i] * scale[i] / scale[j]);
     let (v, _) = lin.window_modes();
-    let p = Mat::from_fn(n, n, |i, j| {
+    let p = coil_block(v, n, nc);
+    let phi = match lin.window_modes_inverse() {
+        None => &p * &phi_w * p.transpose(),
+        Some(v_inv) => &p * &phi_w * coil_block(v_inv, n, nc),
+    };
+    let m = lin.shift_map() * &phi;
+    Ok((m, phi))
+}
+
+/// `diag(V, I)` (`n x n`) with the coil block `V` (`nc x nc`) of the modal circuit coordinates.
+fn coil_block(v: &Mat<f64>, n: usize, nc: usize) -> Mat<f64> {
+    Mat::from_fn(n, n, |i, j| {
         if i < nc && j < nc {
             v[(i, j)]
         } else if i == j {
@@ -122,24 +133,7 @@ pub fn monodromy_matrix(
         } else {
             0.0
         }
-    });
-    let phi = match lin.window_modes_inverse() {
-        None => &p * &phi_w * p.transpose(),
-        Some(v_inv) => {
-            let p_inv = Mat::from_fn(n, n, |i, j| {
-                if i < nc && j < nc {
-                    v_inv[(i, j)]
-                } else if i == j {
-                    1.0
-                } else {
-                    0.0
-                }
-            });
-            &p * &phi_w * p_inv
-        }
-    };
-    let m = lin.shift_map() * &phi;
-    Ok((m, phi))
+    })
 }
 
 /// As [`monodromy_matrix`] by the dense route: `A(t)` assembled from directly evaluated flux

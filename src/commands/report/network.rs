@@ -8,16 +8,24 @@
 //! difference over `±`[`STIFFNESS_STEP`]) and the guidance stiffness `−dF_y/dy` with and
 //! without the cross-connection (central difference over `±`[`GUIDANCE_STEP`]: against twice the
 //! step it moves by 1.3e-4 relative, `tests/network.rs`, `cross_connection_guides`).
+//! ζ of every rigid mode against speed: the Floquet route on the mesh currents
+//! (`stability::curve::network_stability_curve`, each speed at its own equilibrium height;
+//! checked in `tests/network_stability.rs`), `network_modes.csv` (the columns of `stability`'s
+//! CSV).
 
 use super::studies::Plan;
 use super::{range_text, Section};
 use crate::commands::AppError;
 use maglev_damping::case::Case;
+use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::geometry::Pose;
+use maglev_damping::model::Maglev;
 use maglev_damping::network::equilibrium::{height_equilibrium, HeightEquilibrium, STIFFNESS_STEP};
 use maglev_damping::network::from_case::network_model;
 use maglev_damping::network::steady::{network_steady, NetworkModel};
 use maglev_damping::report::{CsvTable, CsvValue, LineChart, Series};
+use maglev_damping::stability::curve::{network_stability_curve, Outcome, StabilityPoint};
+use maglev_damping::stability::modes::Mode;
 
 /// The case of the section.
 const CASE_TOML: &str = include_str!("../../../cases/scmaglev-like.toml");
@@ -111,7 +119,81 @@ pub(super) fn network_section(plan: &Plan) -> Result<Section, AppError> {
             p.speed
         )));
     }
-    Ok(section(&points, z, weight, &speeds))
+    let mut s = section(&points, z, weight, &speeds);
+    modes_part(&mut s, &case, &cross, plan)?;
+    Ok(s)
+}
+
+/// Speeds of the ζ curve of every mode (each point an equilibrium, a linearisation with six-dof
+/// mesh jets and a monodromy: ~5 s of one core), fewer with `--quick`.
+fn mode_speeds(quick: bool) -> Vec<f64> {
+    if quick {
+        vec![OPERATING_SPEED]
+    } else {
+        vec![50.0, 80.0, 110.0, OPERATING_SPEED]
+    }
+}
+
+/// ζ of every rigid mode against speed on the cross-connected guideway (Floquet on mesh
+/// currents, each speed at its own equilibrium height: `stability cases/scmaglev-like.toml`),
+/// its figure and `network_modes.csv`.
+fn modes_part(
+    s: &mut Section,
+    case: &Case,
+    cross: &NetworkModel,
+    plan: &Plan,
+) -> Result<(), AppError> {
+    let model = Maglev::from_case(case);
+    let speeds = mode_speeds(plan.quick);
+    let list: Vec<String> = speeds.iter().map(|v| v.to_string()).collect();
+    let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+    let points = network_stability_curve(&model, cross, &speeds, range);
+    if let Some(p) = points
+        .iter()
+        .find(|p| !matches!(p.outcome, Outcome::Modes { .. }))
+    {
+        return Err(AppError::Failed(format!(
+            "scmaglev-like stability at {} m/s: {:?}",
+            p.speed_m_s, p.outcome
+        )));
+    }
+    let dofs: Vec<String> = model
+        .vehicle
+        .free_dofs
+        .iter()
+        .map(|d| d.name().to_string())
+        .collect();
+    let chart = modes_figure(
+        "SCMaglev-like: damping factor of every rigid mode",
+        &points,
+        &dofs,
+    );
+    let static_free = points
+        .iter()
+        .flat_map(modes_of)
+        .all(|m| !m.static_instability);
+    let caption = format!(
+        "Damping factor ζ of every rigid mode of the SCMaglev-like car on cross-connected figure-eight coils (Floquet route on the mesh currents, each speed at its own equilibrium height, {} m/s){}. Without the cross-connection sway is statically unstable (tests/network_stability.rs).",
+        list.join(", "),
+        if static_free { "; no mode is statically unstable" } else { "" }
+    );
+    let command = format!(
+        "maglev-damping stability cases/scmaglev-like.toml --speeds {}",
+        list.join(",")
+    );
+    s.figure("network_modes", chart, &caption, &command);
+    // The `stability` command's table (propulsion held: a network refuses a free surge).
+    let table = crate::commands::stability::table(&points, &[], "held");
+    s.tables.push(("network_modes.csv", table));
+    Ok(())
+}
+
+/// The modes of a point (none without modes).
+fn modes_of(p: &StabilityPoint) -> impl Iterator<Item = &Mode> {
+    match &p.outcome {
+        Outcome::Modes { modes } => modes.iter(),
+        _ => [].iter(),
+    }
 }
 
 fn curve(points: &[Point], f: impl Fn(&Point) -> f64) -> Vec<(f64, f64)> {
