@@ -1109,6 +1109,8 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
             "magnets.mmf_a=1e5:2e5:1e5",
             "--speeds",
             "10",
+            "--method",
+            "hill",
         ],
         vec![
             "simulate",

@@ -361,3 +361,63 @@ fn sway_mode_has_the_steady_guidance_stiffness() {
         assert!((k_mode - k).abs() < SWAY_STIFFNESS_AGREEMENT * k, "{name}");
     }
 }
+
+/// `map` on a coil network (the SCMaglev-like car, heave only, at 139 m/s, two MMFs): every
+/// row is the library's `network_stability_point` at that case bit for bit (the same
+/// computation), the lower MMF sags further below the null line; the Hill route is refused
+/// (exit 2, nothing written).
+#[test]
+fn map_on_a_network_gives_the_stability_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/scmaglev-like.toml"),
+    )
+    .unwrap()
+    .replace(
+        "free_dofs = [\"y\", \"z\", \"roll\", \"pitch\", \"yaw\"]",
+        "free_dofs = [\"z\"]",
+    );
+    assert!(text.contains("free_dofs = [\"z\"]"));
+    let path = dir.path().join("heave.toml");
+    std::fs::write(&path, &text).unwrap();
+    let base = Case::from_path(&path).unwrap();
+    let map = |extra: &[&str], out: &Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .arg("map")
+            .arg(&path)
+            .args(["--speeds", "139", "--vary", "magnets.mmf_a=650e3,700e3"])
+            .args(extra)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let out = dir.path().join("map");
+    let o = map(&[], &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("map.json")).unwrap()).unwrap();
+    let rows = json["points"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    let mut gaps = Vec::new();
+    for (row, mmf) in rows.iter().zip([650e3, 700e3]) {
+        let c = base.with_field("magnets.mmf_a", mmf).unwrap();
+        let range = (c.operating.gap_min_m, c.operating.gap_max_m);
+        let p = network_stability_point(&Maglev::from_case(&c), &net_of(&c), 139.0, range);
+        let least = p.least_damped().expect("modes at 139 m/s");
+        eprintln!("mmf {mmf}: z {:?}, zeta {}", p.gap_m, least.zeta);
+        assert_eq!(row["zeta"].as_f64(), Some(least.zeta), "{row}");
+        assert_eq!(row["gap_m"].as_f64(), p.gap_m, "{row}");
+        gaps.push(p.gap_m.unwrap());
+    }
+    assert!(gaps[0] < gaps[1], "less MMF, lower equilibrium: {gaps:?}");
+    let hill = dir.path().join("hill");
+    let o = map(&["--method", "hill"], &hill);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--method") && err.contains("[network]"),
+        "{err}"
+    );
+    assert!(!hill.exists());
+}

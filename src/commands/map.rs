@@ -121,7 +121,6 @@ pub(super) struct MapPlan {
 /// Every input check of `map`, before any output.
 pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
     let case = load_case(&a.case)?;
-    super::network::refuse(&case, "map")?;
     let speeds = parse_speeds(&a.speeds)?;
     check_vary_texts(&a.vary).map_err(sweep_error)?;
     let vary = a
@@ -144,6 +143,9 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
         .map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
     check_work(&spec, &cases)?;
+    if case.network.is_some() {
+        check_network_map(&spec, &cases)?;
+    }
     let cut = resolve_cut(&spec, a.cut)?;
     Ok(MapPlan {
         case,
@@ -152,6 +154,39 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
         shard,
         cut,
     })
+}
+
+/// What a map on a coil network needs (exit 2 otherwise): the Floquet route, the propulsion
+/// held, and a unit that builds at every field combination (a varied field can make loops
+/// meet or a unit lose its meshes).
+fn check_network_map(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
+    let name = &spec.case.name;
+    if spec.method != MapMethod::Floquet {
+        return Err(AppError::Input(format!(
+            "case {name} has a [network] section: --method hill/both is not yet supported for a coil network (a map on a network: --method floquet)"
+        )));
+    }
+    if spec.case.propulsion.model != "held" {
+        return Err(AppError::Input(format!(
+            "case {name} has a [network] section: propulsion.model = \"{}\" (a free surge) is not yet supported for a coil network; only \"held\"",
+            spec.case.propulsion.model
+        )));
+    }
+    for (combo, case) in cases.iter().enumerate() {
+        if let Some(Err(e)) = maglev_damping::network::from_case::network_model(case) {
+            let at: Vec<String> = spec
+                .vary
+                .iter()
+                .zip(spec.combo_values(combo))
+                .map(|(a, v)| format!("{} = {v}", a.field))
+                .collect();
+            return Err(AppError::Input(format!(
+                "--vary {}: case {name}: [network]: {e}",
+                at.join(", ")
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The work size of every combination's case ([`maglev_damping::resources`]); the first over a

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 pub fn refuse(case: &Case, command: &str) -> Result<(), AppError> {
     if case.network.is_some() {
         return Err(AppError::Input(format!(
-            "{command} is not yet supported for a coil network (case {} has a [network] section); coil, forces, equilibrium and stability (Floquet) compute on it",
+            "{command} is not yet supported for a coil network (case {} has a [network] section); coil, forces, equilibrium, stability and map (both by the Floquet route) compute on it",
             case.name
         )));
     }

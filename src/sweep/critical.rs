@@ -4,9 +4,9 @@
 
 use super::grid::GridSpec;
 use super::point::PointRow;
+use super::run::PointModel;
 use crate::case::Case;
-use crate::model::Maglev;
-use crate::stability::curve::{critical_speeds, Outcome, StabilityPoint};
+use crate::stability::curve::{Outcome, StabilityPoint};
 use crate::stability::modes::Mode;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -76,10 +76,10 @@ pub fn critical_speeds_of_map(
                 .map(|r| as_stability_point(r, spec))
                 .collect();
             let case = &cases[combo];
-            let model = Maglev::from_case(case);
+            let model = PointModel::from_case(case);
             let range = (case.operating.gap_min_m, case.operating.gap_max_m);
             let values = spec.combo_values(combo);
-            let mut speeds = critical_speeds(&model, &points, range, spec.method.primary());
+            let mut speeds = model.critical_speeds(&points, range, spec.method.primary());
             speeds.sort_by(f64::total_cmp);
             let at = |(branch, speed_m_s)| CriticalSpeed {
                 combo,

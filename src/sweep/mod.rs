@@ -28,7 +28,7 @@
 //! | `journal/` | the partial file: its lines and checksums, reading them back, append and sync, resume checks |
 //! | `shard.rs` | [`Shard`] slices, the shard manifest, [`merge_dirs`] |
 //! | `critical.rs` | critical speeds (ζ = 0) per field combination |
-//! | `run.rs` | evaluating a list of points in parallel |
+//! | `run.rs` | the model of a point ([`PointModel`]: the vehicle, and the coil network of a `[network]` case), evaluating a list of points in parallel |
 
 mod critical;
 mod grid;
@@ -49,7 +49,7 @@ pub use journal::{
     JOURNAL_VERSION, SYNC_INTERVAL,
 };
 pub use point::{evaluate, OutcomeTag, PointRow};
-pub use run::{build_models, run_points};
+pub use run::{build_models, run_points, PointModel};
 pub use shard::{merge_dirs, read_manifest, write_manifest, Shard, ShardManifest, MANIFEST_FILE};
 
 use std::path::PathBuf;

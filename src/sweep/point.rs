@@ -11,13 +11,11 @@
 //! empty mode fields and a message.
 
 use super::grid::GridSpec;
+use super::run::PointModel;
 use crate::case::Case;
-use crate::model::Maglev;
 use crate::report::csv::format_f64;
 use crate::report::CsvValue;
-use crate::stability::curve::{
-    route_differences, stability_point, Method, Outcome, StabilityPoint,
-};
+use crate::stability::curve::{route_differences, Method, Outcome, StabilityPoint};
 use crate::stability::modes::Mode;
 use serde::Serialize;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -160,15 +158,15 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_default()
 }
 
-/// Computes point `index` of `spec` with `model` built from `case` (the point's case): by the
-/// map's route, and for a map by both routes by the Hill route too ([`PointRow::compare`]). A
+/// Computes point `index` of `spec` with `model` built from `case` (the point's case; on a
+/// coil network, [`PointModel::stability_point`]): by the map's route, and for a map by both routes by the Hill route too ([`PointRow::compare`]). A
 /// panic inside the numerics becomes a `failed` outcome rather than ending the run.
-pub fn evaluate(spec: &GridSpec, index: usize, model: &Maglev, case: &Case) -> PointRow {
+pub fn evaluate(spec: &GridSpec, index: usize, model: &PointModel, case: &Case) -> PointRow {
     let (speed, values) = spec.inputs(index);
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
     let point = |method: Method| {
         catch_unwind(AssertUnwindSafe(|| {
-            stability_point(model, speed, range, method)
+            model.stability_point(speed, range, method)
         }))
         .map_err(|payload| format!("panicked: {}", panic_text(payload.as_ref())))
     };

@@ -8,11 +8,82 @@ use super::grid::GridSpec;
 use super::point::{evaluate, PointRow};
 use crate::case::Case;
 use crate::model::Maglev;
+use crate::network::from_case::network_model;
+use crate::network::steady::NetworkModel;
+use crate::stability::curve::{
+    critical_speeds, network_critical_speeds, network_stability_point, stability_point, Method,
+    Outcome, StabilityPoint,
+};
 use rayon::prelude::*;
+
+/// What the points of one field combination are computed on: the vehicle model and, for a
+/// `[network]` case, its coil network (or why the network could not be built: its points
+/// then fail with that message).
+#[derive(Clone, Debug)]
+pub struct PointModel {
+    /// The vehicle and, for a flat-coil case, the guideway.
+    pub maglev: Maglev,
+    /// The coil network of a `[network]` case.
+    pub network: Option<Result<NetworkModel, String>>,
+}
+
+impl PointModel {
+    /// The model of `case`.
+    pub fn from_case(case: &Case) -> PointModel {
+        PointModel {
+            maglev: Maglev::from_case(case),
+            network: network_model(case).map(|r| r.map_err(|e| format!("[network]: {e}"))),
+        }
+    }
+
+    /// Stability at `speed` by `method`: on a coil network the Floquet route on the mesh
+    /// currents ([`network_stability_point`]; the Hill route is refused as a failed point).
+    pub fn stability_point(&self, speed: f64, range: (f64, f64), method: Method) -> StabilityPoint {
+        match &self.network {
+            None => stability_point(&self.maglev, speed, range, method),
+            Some(Ok(net)) if method == Method::Floquet => {
+                network_stability_point(&self.maglev, net, speed, range)
+            }
+            Some(Ok(_)) => failed_point(
+                speed,
+                method,
+                "the Hill route does not compute on a coil network (Floquet only)".into(),
+            ),
+            Some(Err(text)) => failed_point(speed, method, text.clone()),
+        }
+    }
+
+    /// The critical speeds between the grid points of `points` ([`critical_speeds`]; none
+    /// when the network could not be built).
+    pub fn critical_speeds(
+        &self,
+        points: &[StabilityPoint],
+        range: (f64, f64),
+        method: Method,
+    ) -> Vec<f64> {
+        match &self.network {
+            None => critical_speeds(&self.maglev, points, range, method),
+            Some(Ok(net)) => network_critical_speeds(&self.maglev, net, points, range),
+            Some(Err(_)) => Vec::new(),
+        }
+    }
+}
+
+/// A point by `method` without modes that failed with `message`.
+fn failed_point(speed: f64, method: Method, message: String) -> StabilityPoint {
+    StabilityPoint {
+        speed_m_s: speed,
+        gap_m: None,
+        quasi_static_hz: None,
+        method,
+        liouville_residual: None,
+        outcome: Outcome::Failed { message },
+    }
+}
 
 /// The model of every combination that one of the points `todo` needs (`None` elsewhere),
 /// built in parallel from `cases` ([`GridSpec::cases`]).
-pub fn build_models(spec: &GridSpec, cases: &[Case], todo: &[usize]) -> Vec<Option<Maglev>> {
+pub fn build_models(spec: &GridSpec, cases: &[Case], todo: &[usize]) -> Vec<Option<PointModel>> {
     let mut needed = vec![false; cases.len()];
     for &i in todo {
         needed[spec.split(i).1] = true;
@@ -20,7 +91,7 @@ pub fn build_models(spec: &GridSpec, cases: &[Case], todo: &[usize]) -> Vec<Opti
     cases
         .par_iter()
         .zip(needed)
-        .map(|(case, need)| need.then(|| Maglev::from_case(case)))
+        .map(|(case, need)| need.then(|| PointModel::from_case(case)))
         .collect()
 }
 
@@ -33,7 +104,7 @@ pub fn build_models(spec: &GridSpec, cases: &[Case], todo: &[usize]) -> Vec<Opti
 pub fn run_points<E: Send>(
     spec: &GridSpec,
     cases: &[Case],
-    models: &[Option<Maglev>],
+    models: &[Option<PointModel>],
     todo: &[usize],
     on_done: impl Fn(&PointRow) -> Result<(), E> + Sync,
 ) -> Result<Vec<PointRow>, E> {
