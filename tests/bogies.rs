@@ -665,3 +665,72 @@ fn per_element_damper_design_meets_the_target_with_no_more_total_rate() {
         "{d:?}"
     );
 }
+
+/// `SimSpec::body_offset`: the bogie released at its equilibrium gap with the car body 5 mm
+/// above its static pose. The body starts at the offset (to 1e-12 m), the energy balance
+/// closes (1e-8, as above), and the body's bounce, now the larger of the two modes on
+/// `body.z`, matches Floquet within the fit's spread plus `AMPLITUDE_EFFECT` (30 m/s, the
+/// dampers of `time_domain_matches_floquet_for_body_and_bogie_modes`).
+#[test]
+fn a_body_offset_starts_the_body_bounce() {
+    const OFFSET: f64 = 5e-3;
+    let case = damped_case(1000.0);
+    let model = Maglev::from_case(&case);
+    let v = 30.0;
+    let gap = equilibrium_gap(&model, v, GAPS.0, GAPS.1).gap().unwrap();
+    let mut spec = SimSpec::new(&model, v, gap, 8.0);
+    (spec.trim, spec.thrust) = reference_operating_point(&model, v, gap);
+    spec.body_offset[Dof::Z.index()] = OFFSET;
+    let run = simulate(&model, &spec, &mut |_, _| {}).unwrap();
+    let body = model.vehicle.body.as_ref().unwrap();
+    let k: f64 = body.elements.iter().map(|e| e.spring[2]).sum();
+    let s0 = &run.samples[0];
+    let from_static = s0.body_q[2] - (s0.q[2] - body.weight() / k);
+    assert!((from_static - OFFSET).abs() < 1e-12, "{from_static}");
+    let r = run.energy.relative_residual();
+    assert!(r.abs() < 1e-8, "residual {r:e}");
+    let floquet = stability_point(&model, v, GAPS, Method::Floquet);
+    let want = modes(&floquet).iter().find(|m| m.dof == "body.z").unwrap();
+    let got = mode_estimates(&model, &run, Coordinate::Body(Dof::Z), 2).expect("two modes")[0];
+    eprintln!(
+        "body offset: residual {r:.1e}, body.z zeta {:.6} (spread {:.1e}) against Floquet {:.6}",
+        got.zeta, got.half_spread, want.zeta
+    );
+    assert!(
+        (got.zeta - want.zeta).abs() <= got.half_spread + AMPLITUDE_EFFECT,
+        "{got:?} against {}",
+        want.zeta
+    );
+}
+
+/// `simulate --body-offset`: a case without a car body, a coordinate the body does not have
+/// free, and a value that is not a number are refused (exit 2, the argument named, nothing
+/// written).
+#[test]
+fn simulate_refuses_a_bad_body_offset() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let bogie = root.join("cases/argonne-two-scm-bogie.toml");
+    let rigid = root.join("cases/argonne-two-scm.toml");
+    for (case, offset, says) in [
+        (&rigid, "z=0.01", "no car body"),
+        (&bogie, "pitch=0.01", "not a free coordinate"),
+        (&bogie, "z=abc", "must be a number"),
+        (&bogie, "z", "DOF=VALUE"),
+        (&bogie, "z=2", "must be a number"),
+    ] {
+        let out = dir.path().join("sim");
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .arg("simulate")
+            .arg(case)
+            .args(["--speed", "30", "--initial-gap", "0.2", "--duration", "0.1"])
+            .args(["--body-offset", offset, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{offset}: {err}");
+        assert!(err.contains("--body-offset") && err.contains(says), "{err}");
+        assert!(!out.exists());
+    }
+}

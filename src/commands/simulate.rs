@@ -68,6 +68,10 @@ pub struct SimulateArgs {
     /// Integrator relative tolerance.
     #[arg(long, default_value_t = maglev_damping::timedomain::DEFAULT_RTOL)]
     rtol: f64,
+    /// Initial displacement of the car body from its static pose, as DOF=VALUE pairs of its
+    /// free coordinates (m, rad), e.g. `z=0.02,pitch=0.001` (a case with `[suspension]` only).
+    #[arg(long, allow_hyphen_values = true)]
+    body_offset: Option<String>,
     /// Output folder (default reports/simulate/<case>).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -138,6 +142,8 @@ pub(super) struct Plan {
     gap: f64,
     duration: f64,
     hold: f64,
+    /// The car body's initial displacement (`--body-offset`).
+    body_offset: [f64; 6],
 }
 
 /// Check the case and every argument of `simulate` (no model built, nothing written).
@@ -179,13 +185,60 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, AppError> {
             a.rtol
         )));
     }
+    let body_offset = match &a.body_offset {
+        Some(text) => parse_body_offset(&case, text)?,
+        None => [0.0; 6],
+    };
     Ok(Plan {
         case,
         speed,
         gap,
         duration,
         hold: a.hold,
+        body_offset,
     })
+}
+
+/// Largest initial body displacement allowed: 0.5 m or 0.5 rad (the linear suspension and
+/// the small-rotation attitude are not meant for more).
+const MAX_BODY_OFFSET: f64 = 0.5;
+
+/// `--body-offset DOF=VALUE,...`: the car body's initial displacement in `Dof` order; each
+/// name a free coordinate of the body, each value finite with |value| ≤ [`MAX_BODY_OFFSET`].
+fn parse_body_offset(case: &Case, text: &str) -> Result<[f64; 6], AppError> {
+    let bad = |why: String| {
+        Err(AppError::Input(format!(
+            "--body-offset = {text:?} is not allowed: {why}"
+        )))
+    };
+    let Some(s) = &case.suspension else {
+        return bad(format!("case {} has no car body ([suspension])", case.name));
+    };
+    let mut out = [0.0; 6];
+    for pair in text.split(',') {
+        let Some((name, value)) = pair.split_once('=') else {
+            return bad(format!("`{pair}` is not DOF=VALUE"));
+        };
+        let name = name.trim();
+        let dof = match Dof::from_name(name) {
+            Some(d) if s.body_free_dofs.iter().any(|f| f == name) => d,
+            _ => {
+                return bad(format!(
+                    "`{name}` is not a free coordinate of the car body (suspension.body_free_dofs = {:?})",
+                    s.body_free_dofs
+                ))
+            }
+        };
+        match value.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && v.abs() <= MAX_BODY_OFFSET => out[dof.index()] = v,
+            _ => {
+                return bad(format!(
+                    "`{name}` = `{value}` must be a number with |value| <= {MAX_BODY_OFFSET} (m or rad)"
+                ))
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// Run `simulate`.
@@ -196,6 +249,7 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
         gap,
         duration,
         hold,
+        body_offset,
     } = plan(&a)?;
     let model = Maglev::from_case(&case);
     let period = model.guideway.pitch / speed;
@@ -206,6 +260,7 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
     };
     spec.hold_periods = (hold / period).round() as usize;
     spec.rtol = a.rtol;
+    spec.body_offset = body_offset;
     let (dir, _lock) = open_output_dir(&out_dir(&a.out, "simulate", &case), "simulate")?;
 
     let bar = progress(spec.periods as u64);

@@ -24,7 +24,8 @@
 //! `M_b p̈ = Q_s,body(q, q̇, p, ṗ) - m_b g e_z` and the bogie gains `Q_s,bogie`, the elements'
 //! forces of [`crate::effects::Mechanics::suspension_forces`] (one definition with the
 //! linearisation's `-Jᵀ k J`, `-Jᵀ c J`). The body starts at its static pose over the initial
-//! pose of the bogie (`CarBody::static_pose`: the springs deflected by `m_b g / Σ k_z`).
+//! pose of the bogie (`CarBody::static_pose`: the springs deflected by `m_b g / Σ k_z`), its
+//! free coordinates displaced by [`SimSpec::body_offset`].
 //!
 //! # Moving window
 //! Coil `j` sits at `x = j p`; the vehicle passes one coil per period `T = p / v`. In period `m`
@@ -133,6 +134,11 @@ pub struct SimSpec {
     /// m and rad) in [`crate::geometry::Dof`] order; `x` and `z` entries are ignored (the gap
     /// starts at `initial_gap`). A locked coordinate is held at its offset. Zero by default.
     pub initial_offset: [f64; 6],
+    /// Initial displacement of the car body's free coordinates from their static pose over
+    /// the initial bogie pose (m, rad) in [`crate::geometry::Dof`] order, to excite the body
+    /// modes directly (a body bounce from `z`); entries of the body's locked coordinates, and
+    /// every entry without a car body, are ignored. Zero by default.
+    pub body_offset: [f64; 6],
 }
 
 /// Default integrator tolerance: the energy balance then closes to ~1e-9 of the dissipated
@@ -163,6 +169,7 @@ impl SimSpec {
             trim: [0.0; 6],
             thrust: None,
             initial_offset: [0.0; 6],
+            body_offset: [0.0; 6],
         }
     }
 

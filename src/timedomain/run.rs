@@ -51,7 +51,8 @@ pub fn simulate(
     let mut y = initial_state(spec, &layout, &window, &pulses, &base);
     let nb = layout.free().len();
     for (a, d) in layout.state.body.iter().enumerate() {
-        y[layout.pos(nb + a)] = sys.body_base[d.index()] / layout.pose_scale();
+        let start = sys.body_base[d.index()] + spec.body_offset[d.index()];
+        y[layout.pos(nb + a)] = start / layout.pose_scale();
     }
 
     let s_per = spec.samples_per_period.max(1);
@@ -259,6 +260,14 @@ fn check(spec: &SimSpec) -> Result<(), SimError> {
     }
     if !(spec.rtol.is_finite() && spec.rtol > 1e-14 && spec.rtol < 1.0) {
         return bad("rtol must be in (1e-14, 1)");
+    }
+    if spec
+        .initial_offset
+        .iter()
+        .chain(&spec.body_offset)
+        .any(|v| !v.is_finite())
+    {
+        return bad("initial offsets must be finite");
     }
     Ok(())
 }
