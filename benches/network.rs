@@ -1,0 +1,43 @@
+//! Criterion benches of a stability point on a coil network (issue 18: a heave point on the
+//! figure-eight guideway no more than 4x a flat-coil heave point): `scmaglev-like` at its
+//! operating speed with heave alone and with its five dofs, equilibrium height included, and
+//! the flat two-SCM heave point at 25 m/s for the ratio. Run: `cargo bench --bench network`;
+//! figures recorded in benches/README.md.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use maglev_damping::case::Case;
+use maglev_damping::model::Maglev;
+use maglev_damping::network::from_case::network_model;
+use maglev_damping::stability::curve::{network_stability_point, stability_point, Method};
+use std::hint::black_box;
+
+/// The operating speed of `scmaglev-like` (m/s).
+const SPEED: f64 = 139.0;
+
+fn network(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let text = std::fs::read_to_string("cases/scmaglev-like.toml").expect("case file");
+    let mut group = c.benchmark_group("network");
+    group.sample_size(10);
+    for (name, dofs) in [
+        ("heave", vec!["z"]),
+        ("five dofs", vec!["y", "z", "roll", "pitch", "yaw"]),
+    ] {
+        let mut case = Case::from_toml_str(&text, "scmaglev-like").expect("case");
+        case.vehicle.free_dofs = dofs.into_iter().map(String::from).collect();
+        let model = Maglev::from_case(&case);
+        let net = network_model(&case).expect("a network").expect("unit");
+        let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+        group.bench_function(format!("scmaglev-like, {name}, one point, 139 m/s"), |b| {
+            b.iter(|| network_stability_point(&model, &net, black_box(SPEED), range))
+        });
+    }
+    let flat = Maglev::from_case(&Case::default_case());
+    group.bench_function("flat two-SCM heave point, Floquet, 25 m/s", |b| {
+        b.iter(|| stability_point(&flat, black_box(25.0), (0.05, 0.5), Method::Floquet))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, network);
+criterion_main!(benches);
