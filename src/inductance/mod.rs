@@ -38,6 +38,7 @@ mod jet;
 mod line_potential;
 mod parallel;
 mod self_inductance;
+mod sidewall;
 mod vec3;
 
 #[cfg(test)]
@@ -48,6 +49,7 @@ pub use circuit_jet::circuit_jet;
 pub(crate) use fast::{translation_jet, TranslationJet};
 pub use filament::{mutual_loops, mutual_segments};
 pub use jet::{mutual_jet, JetOrder, MutualJet};
+pub use sidewall::exchanged_jet;
 
 /// The dual-number kernel's six-dof Hessian jet (every side pair by quadrature), for tests of
 /// the closed-form routes elsewhere in the crate.

@@ -7,9 +7,22 @@
 //! module `loops`). At pose `q` (module `geometry`: `p_w = t + Rz Ry Rx p_b`) the flux of loop
 //! `k` of unit `j` is
 //! $$ \Psi_{jk}(q) = \sum_s I_s\, M\big(T_q\,\text{magnet}_s,\ \text{loop}_k + j p\,\hat x\big), $$
-//! and its pose derivatives are exact: [`crate::inductance::circuit_jet`] (dual numbers over the
-//! segments; any orientation). The mesh fluxes are `Ψ_mesh = Cᵀ Wᵀ Ψ_loop` ([`super::unit`]),
-//! and so are their derivatives (the map is linear and constant).
+//! and its pose derivatives are exact. Routes per magnet-loop pair ([`pair_jet`]):
+//! - both horizontal: [`crate::inductance::mutual_jet`] on the loops as [`RectLoop`]s;
+//! - both in sidewall planes `y = const` (either wall each), unrotated pose:
+//!   [`crate::inductance::exchanged_jet`] on their images under the exchange
+//!   `S: (x, y, z) ↦ (x, z, y)` (its module docs: translations and rotations mapped, the
+//!   pitch-yaw commutator term). `S` maps a right-wall loop's corners
+//!   `(c_x + p_x, c_y, c_z + p_y)` onto the [`RectLoop`] centred at `(c_x, c_z, c_y)` in its
+//!   own circulation (sign `+1`), a left-wall loop's `(c_x + p_x, c_y, c_z − p_y)` onto the
+//!   same rectangle circulated the other way (sign `−1`); the pair's jet is the product of
+//!   the two signs times the exchanged jet;
+//! - otherwise (mixed planes, or sidewall loops at a rotated pose):
+//!   [`crate::inductance::circuit_jet`] (dual numbers over the segments; any orientation).
+//!
+//! The routes agree to ~1e-12 relative (`tests/sidewall_jets.rs`). The mesh fluxes are
+//! `Ψ_mesh = Cᵀ Wᵀ Ψ_loop` ([`super::unit`]), and so are their derivatives (the map is linear
+//! and constant).
 //!
 //! Rows ([`MagnetRow`]): `count` equal magnets at pole pitch `τ_p`, magnet `s` centred at
 //! `x_s = (s − (count−1)/2) τ_p` (as [`crate::vehicle::Vehicle`]), alternating `(−1)^s I`. On
@@ -21,8 +34,8 @@
 use super::figure_eight::Pairing;
 use super::loops::{Plane, PlaneLoop, Wall};
 use super::unit::Unit;
-use crate::geometry::{Dof, Pose, Segment};
-use crate::inductance::{circuit_jet, JetOrder, MutualJet};
+use crate::geometry::{Dof, Pose, RectLoop, Segment};
+use crate::inductance::{circuit_jet, exchanged_jet, mutual_jet, JetOrder, MutualJet};
 use crate::vehicle::Vehicle;
 use nalgebra::Point3;
 
@@ -121,10 +134,10 @@ pub fn half_extent_x(magnets: &[NetMagnet]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The magnets' segments (body frame) and MMFs, ready for [`loop_flux_jets`].
+/// The magnets (body frame), their segments and MMFs, ready for [`loop_flux_jets`].
 #[derive(Clone, Debug)]
 pub struct MagnetCircuits {
-    circuits: Vec<([Segment; 4], f64)>,
+    circuits: Vec<(PlaneLoop, [Segment; 4], f64)>,
 }
 
 impl MagnetCircuits {
@@ -133,10 +146,67 @@ impl MagnetCircuits {
         MagnetCircuits {
             circuits: magnets
                 .iter()
-                .map(|m| (m.shape.segments(), m.mmf))
+                .map(|m| (m.shape, m.shape.segments(), m.mmf))
                 .collect(),
         }
     }
+}
+
+/// The horizontal [`RectLoop`] of a loop and the sign of its circulation on it: the loop
+/// itself (horizontal), or its image under the y-z exchange (sidewall, module docs).
+fn as_rect(l: &PlaneLoop) -> (RectLoop, f64) {
+    let c = l.center;
+    match l.plane {
+        Plane::Horizontal => (RectLoop::new(c, l.length_x, l.width), 1.0),
+        Plane::Sidewall(wall) => {
+            let sign = match wall {
+                Wall::Right => 1.0,
+                Wall::Left => -1.0,
+            };
+            let image = Point3::new(c.x, c.z, c.y);
+            (RectLoop::new(image, l.length_x, l.width), sign)
+        }
+    }
+}
+
+/// The jet of `magnet` (body frame, moved by `pose`) with `target` by a closed-form route
+/// when one applies (module docs), else `None`.
+pub fn fast_pair_jet(
+    magnet: &PlaneLoop,
+    target: &PlaneLoop,
+    pose: &Pose,
+    dofs: &[Dof],
+    order: JetOrder,
+) -> Option<MutualJet> {
+    let (body, sb) = as_rect(magnet);
+    let (fixed, sf) = as_rect(target);
+    let mut jet = match (magnet.plane, target.plane) {
+        (Plane::Horizontal, Plane::Horizontal) => mutual_jet(&body, &fixed, pose, dofs, order),
+        (Plane::Sidewall(_), Plane::Sidewall(_)) => {
+            exchanged_jet(&body, &fixed, pose, dofs, order)?
+        }
+        _ => return None,
+    };
+    let sign = sb * sf;
+    if sign != 1.0 {
+        let mut scaled = ZERO_JET;
+        add_scaled(&mut scaled, sign, &jet);
+        jet = scaled;
+    }
+    Some(jet)
+}
+
+/// The jet of `magnet` (body frame, moved by `pose`) with `target`: [`fast_pair_jet`], or
+/// [`circuit_jet`] of the segments (module docs).
+pub fn pair_jet(
+    magnet: &PlaneLoop,
+    target: &PlaneLoop,
+    pose: &Pose,
+    dofs: &[Dof],
+    order: JetOrder,
+) -> MutualJet {
+    fast_pair_jet(magnet, target, pose, dofs, order)
+        .unwrap_or_else(|| circuit_jet(&magnet.segments(), &target.segments(), pose, dofs, order))
 }
 
 /// Accumulate `w · jet` into `total`.
@@ -158,7 +228,7 @@ pub(crate) const ZERO_JET: MutualJet = MutualJet {
 };
 
 /// Flux jets `Ψ_k` of every loop of unit `j` at `pose` (Wb and its exact derivatives in
-/// `dofs`, module docs).
+/// `dofs`, by [`pair_jet`]'s routes, module docs).
 pub fn loop_flux_jets(
     unit: &Unit,
     magnets: &MagnetCircuits,
@@ -169,10 +239,12 @@ pub fn loop_flux_jets(
 ) -> Vec<MutualJet> {
     (0..unit.spec.loops.len())
         .map(|k| {
-            let target = unit.loop_at(j, k).segments();
+            let target = unit.loop_at(j, k);
+            let segments = target.segments();
             let mut total = ZERO_JET;
-            for (segs, mmf) in &magnets.circuits {
-                let m = circuit_jet(segs, &target, pose, dofs, order);
+            for (shape, segs, mmf) in &magnets.circuits {
+                let m = fast_pair_jet(shape, &target, pose, dofs, order)
+                    .unwrap_or_else(|| circuit_jet(segs, &segments, pose, dofs, order));
                 add_scaled(&mut total, *mmf, &m);
             }
             total
