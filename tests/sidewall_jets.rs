@@ -222,34 +222,50 @@ fn horizontal_pairs_match_the_dual_number_kernel() {
     }
 }
 
-/// `loop_flux_jets` sums the MMF-weighted pair jets: against the same sum of `circuit_jet`.
+/// `loop_flux_jets` sums the MMF-weighted pair jets: against the same sum of `circuit_jet`,
+/// at a mirror-symmetric pose (the right loops by the mirror map), a pitched one (mirror map
+/// over the `circuit_jet` fallback) and off-centre ones (no mirror), for both shipped cases.
 #[test]
 fn loop_flux_jets_equal_the_dual_number_sum() {
-    let model = network_model(&case("scmaglev-like.toml")).unwrap().unwrap();
-    let circuits = MagnetCircuits::new(&model.magnets);
-    let pose = unrotated(0.13, 0.0, 0.273564);
+    let z = 0.273564;
+    let poses = [
+        unrotated(0.13, 0.0, z),
+        Pose {
+            q: [0.13, 0.0, z, 0.0, 0.003, 0.0],
+        },
+        unrotated(0.13, 0.017, z),
+        Pose {
+            q: [-0.2, 0.0, z, 0.002, 0.0, 0.0],
+        },
+    ];
     let dofs = [Dof::X, Dof::Y, Dof::Z, Dof::Roll, Dof::Pitch, Dof::Yaw];
-    let jets = loop_flux_jets(&model.unit, &circuits, 1, &pose, &dofs, JetOrder::Hessian);
-    for (k, jet) in jets.iter().enumerate() {
-        let target = model.unit.loop_at(1, k);
-        let mut sum = MutualJet {
-            value: 0.0,
-            grad: [0.0; 6],
-            hess: [[0.0; 6]; 6],
-        };
-        for m in &model.magnets {
-            let r = reference(&m.shape, &target, &pose, &dofs, JetOrder::Hessian);
-            sum.value += m.mmf * r.value;
-            for a in 0..6 {
-                sum.grad[a] += m.mmf * r.grad[a];
-                for b in 0..6 {
-                    sum.hess[a][b] += m.mmf * r.hess[a][b];
+    for name in ["scmaglev-like.toml", "figure-eight-sidewall.toml"] {
+        let model = network_model(&case(name)).unwrap().unwrap();
+        let circuits = MagnetCircuits::new(&model.magnets);
+        for pose in &poses {
+            let jets = loop_flux_jets(&model.unit, &circuits, 1, pose, &dofs, JetOrder::Hessian);
+            for (k, jet) in jets.iter().enumerate() {
+                let target = model.unit.loop_at(1, k);
+                let mut sum = MutualJet {
+                    value: 0.0,
+                    grad: [0.0; 6],
+                    hess: [[0.0; 6]; 6],
+                };
+                for m in &model.magnets {
+                    let r = reference(&m.shape, &target, pose, &dofs, JetOrder::Hessian);
+                    sum.value += m.mmf * r.value;
+                    for a in 0..6 {
+                        sum.grad[a] += m.mmf * r.grad[a];
+                        for b in 0..6 {
+                            sum.hess[a][b] += m.mmf * r.hess[a][b];
+                        }
+                    }
                 }
+                let e = errors(jet, &sum);
+                eprintln!("{name} {:?} loop {k}: {}", pose.q, show(&e));
+                assert!(e.iter().all(|v| *v < 1e-11), "loop {k}: {}", show(&e));
             }
         }
-        let e = errors(jet, &sum);
-        eprintln!("loop {k}: {}", show(&e));
-        assert!(e.iter().all(|v| *v < 1e-11), "loop {k}: {}", show(&e));
     }
 }
 

@@ -20,7 +20,21 @@
 //! - otherwise (mixed planes, or sidewall loops at a rotated pose):
 //!   [`crate::inductance::circuit_jet`] (dual numbers over the segments; any orientation).
 //!
-//! The routes agree to ~1e-12 relative (`tests/sidewall_jets.rs`). The mesh fluxes are
+//! The routes agree to ~1e-12 relative (`tests/sidewall_jets.rs`).
+//!
+//! **Mirror symmetry.** Let `P: y ↦ −y` and `A^P` the mirror image of a loop `A` taken with
+//! positive circulation ([`PlaneLoop::mirrored_y`]: `P A = −A^P` as oriented curves). When
+//! every loop `k` has a partner `k' = k^P` in the unit and every magnet `s` one `s' = s^P`
+//! with `I_{s'} = σ I_s` (`σ = −1` for [`Pairing::Mirror`], `+1` for `Opposed`), then from
+//! `M(A, B) = M(P A, P B)` and `P T_q = T_{Pq} P`, with `P R(θx, θy, θz) P = R(−θx, θy, −θz)`
+//! (same factor order),
+//! $$ \Psi_{k'}(q) = \sigma\,\Psi_k(Pq),\qquad Pq = (x, -y, z, -\theta_x, \theta_y, -\theta_z) . $$
+//! At a pose with `y = θx = θz = 0` (`Pq = q`: every steady state of the height search and the
+//! linearisation's table) the partner's jet is `σ` times `Ψ_k`'s with the signs
+//! `(+, −, +, −, +, −)` on each gradient index and their products on the Hessian's; exact,
+//! so [`loop_flux_jets`] evaluates only one loop of each pair there.
+//!
+//! The mesh fluxes are
 //! `Ψ_mesh = Cᵀ Wᵀ Ψ_loop` ([`super::unit`]), and so are their derivatives (the map is linear
 //! and constant).
 //!
@@ -134,10 +148,12 @@ pub fn half_extent_x(magnets: &[NetMagnet]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The magnets (body frame), their segments and MMFs, ready for [`loop_flux_jets`].
+/// The magnets (body frame), their segments and MMFs, ready for [`loop_flux_jets`], and the
+/// sign `σ` of their mirror symmetry (module docs), if they have it.
 #[derive(Clone, Debug)]
 pub struct MagnetCircuits {
     circuits: Vec<(PlaneLoop, [Segment; 4], f64)>,
+    mirror_sign: Option<f64>,
 }
 
 impl MagnetCircuits {
@@ -148,8 +164,61 @@ impl MagnetCircuits {
                 .iter()
                 .map(|m| (m.shape, m.shape.segments(), m.mmf))
                 .collect(),
+            mirror_sign: mirror_sign(magnets),
         }
     }
+}
+
+/// `σ` when every magnet `s` has exactly one mirror image `s'` among the magnets
+/// (`shape_{s'}` = `shape_s` mirrored in `y ↦ −y`) with `I_{s'} = σ I_s`, one `σ = ±1` for all.
+fn mirror_sign(magnets: &[NetMagnet]) -> Option<f64> {
+    let mut sign = None;
+    for m in magnets {
+        let image = m.shape.mirrored_y();
+        let mut images = magnets.iter().filter(|p| p.shape == image);
+        let (Some(partner), None) = (images.next(), images.next()) else {
+            return None;
+        };
+        let s = partner.mmf / m.mmf;
+        if s.abs() != 1.0 || sign.is_some_and(|v| v != s) {
+            return None;
+        }
+        sign = Some(s);
+    }
+    sign
+}
+
+/// Each loop's mirror partner in the unit (`loop_{k'}` = `loop_k` mirrored in `y ↦ −y`, `k`
+/// itself for a loop on `y = 0`), if every loop has exactly one.
+fn loop_partners(unit: &Unit) -> Option<Vec<usize>> {
+    let loops = &unit.spec.loops;
+    loops
+        .iter()
+        .map(|l| {
+            let image = l.shape.mirrored_y();
+            let mut found = (0..loops.len()).filter(|&k| loops[k].shape == image);
+            match (found.next(), found.next()) {
+                (Some(k), None) => Some(k),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// Signs of the pose coordinates under the mirror `y ↦ −y`: `P q = (x, −y, z, −θx, θy, −θz)`.
+const MIRROR_SIGNS: [f64; 6] = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
+
+/// The jet `σ Ψ_k(P q)` of the mirror partner at a pose with `P q = q` (module docs).
+fn mirrored_jet(sigma: f64, jet: &MutualJet) -> MutualJet {
+    let mut out = ZERO_JET;
+    out.value = sigma * jet.value;
+    for (a, sa) in MIRROR_SIGNS.iter().enumerate() {
+        out.grad[a] = sigma * sa * jet.grad[a];
+        for (b, sb) in MIRROR_SIGNS.iter().enumerate() {
+            out.hess[a][b] = sigma * sa * sb * jet.hess[a][b];
+        }
+    }
+    out
 }
 
 /// The horizontal [`RectLoop`] of a loop and the sign of its circulation on it: the loop
@@ -228,7 +297,8 @@ pub(crate) const ZERO_JET: MutualJet = MutualJet {
 };
 
 /// Flux jets `Ψ_k` of every loop of unit `j` at `pose` (Wb and its exact derivatives in
-/// `dofs`, by [`pair_jet`]'s routes, module docs).
+/// `dofs`, by [`pair_jet`]'s routes, module docs); at a mirror-symmetric pose of a
+/// mirror-symmetric system, the partner loops' jets by the mirror map (module docs).
 pub fn loop_flux_jets(
     unit: &Unit,
     magnets: &MagnetCircuits,
@@ -237,19 +307,47 @@ pub fn loop_flux_jets(
     dofs: &[Dof],
     order: JetOrder,
 ) -> Vec<MutualJet> {
-    (0..unit.spec.loops.len())
-        .map(|k| {
-            let target = unit.loop_at(j, k);
-            let segments = target.segments();
-            let mut total = ZERO_JET;
-            for (shape, segs, mmf) in &magnets.circuits {
-                let m = fast_pair_jet(shape, &target, pose, dofs, order)
-                    .unwrap_or_else(|| circuit_jet(segs, &segments, pose, dofs, order));
-                add_scaled(&mut total, *mmf, &m);
+    let symmetric_pose = pose.q[1] == 0.0 && pose.q[3] == 0.0 && pose.q[5] == 0.0;
+    let mirror = magnets
+        .mirror_sign
+        .filter(|_| symmetric_pose)
+        .and_then(|sigma| loop_partners(unit).map(|p| (p, sigma)));
+    let n = unit.spec.loops.len();
+    let mut jets = vec![ZERO_JET; n];
+    for (k, jet) in jets.iter_mut().enumerate() {
+        if !matches!(&mirror, Some((partner, _)) if partner[k] < k) {
+            *jet = direct_flux_jet(unit, magnets, j, k, pose, dofs, order);
+        }
+    }
+    if let Some((partner, sigma)) = mirror {
+        for k in 0..n {
+            if partner[k] < k {
+                jets[k] = mirrored_jet(sigma, &jets[partner[k]]);
             }
-            total
-        })
-        .collect()
+        }
+    }
+    jets
+}
+
+/// `Ψ_k` of loop `k` of unit `j` summed over the magnets.
+fn direct_flux_jet(
+    unit: &Unit,
+    magnets: &MagnetCircuits,
+    j: i64,
+    k: usize,
+    pose: &Pose,
+    dofs: &[Dof],
+    order: JetOrder,
+) -> MutualJet {
+    let target = unit.loop_at(j, k);
+    let segments = target.segments();
+    let mut total = ZERO_JET;
+    for (shape, segs, mmf) in &magnets.circuits {
+        let m = fast_pair_jet(shape, &target, pose, dofs, order)
+            .unwrap_or_else(|| circuit_jet(segs, &segments, pose, dofs, order));
+        add_scaled(&mut total, *mmf, &m);
+    }
+    total
 }
 
 /// Mesh flux jets `Cᵀ Wᵀ Ψ_loop` from the loop jets.
