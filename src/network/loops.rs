@@ -15,7 +15,8 @@
 //! segments: its dispatch (module `inductance::filament`) sends perpendicular side pairs to 0,
 //! parallel ones to Grover's closed form and every other pair to the semi-analytic quadrature,
 //! so it holds for any orientation (the pose-derivative routes `inductance::fast` and
-//! `inductance::attitude` assume horizontal loops and are not used here).
+//! `inductance::attitude` assume horizontal loops and are not used here; the flux jets of
+//! `network::magnets` use them for horizontal and, with y and z exchanged, sidewall pairs).
 //!
 //! Mirror image `y ↦ -y` ([`PlaneLoop::mirrored_y`]): reflection reverses circulation, so the
 //! image of a loop with positive circulation is the loop at the mirrored place with negative

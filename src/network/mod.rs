@@ -21,16 +21,21 @@
 //! coils, facing and cross-connected pairs), [`close`] (mutuals averaged over the conductor
 //! sections).
 //!
-//! Pose derivatives of the flux of loops in any plane: [`crate::inductance::circuit_jet`] (the
-//! dual-number route over segments; [`crate::inductance::mutual_jet`] and its fast routes
-//! take horizontal loops only).
+//! Pose derivatives of the flux of loops in any plane ([`magnets::loop_flux_jets`], route per
+//! magnet-loop pair in `magnets::pair_jet`): two horizontal rectangles go through
+//! [`crate::inductance::mutual_jet`] and its closed forms, two sidewall rectangles through the
+//! same after exchanging y and z (module `inductance::sidewall`, at the reference attitude),
+//! a left-right symmetric unit copies the right wall's jets from the left's (mirror map), and
+//! every other pair (mixed planes, a rotated pose) goes through
+//! [`crate::inductance::circuit_jet`] (the dual-number route over segments).
 //!
 //! [`magnets`] (vehicle magnets in any plane, exact flux jets), [`steady`] (the periodic steady
 //! state with mesh currents by the spectral route), [`equilibrium`] (the height where lift =
-//! weight) and [`from_case`] (the model of a case's `[network]` block) serve `coil`, `forces`
-//! and `equilibrium`. The stability, time-domain and map routes still use
-//! [`crate::guideway::Guideway`] (which equals the unit of [`unit::UnitSpec::flat_coil`]) and
-//! refuse a network case.
+//! weight) and [`from_case`] (the model of a case's `[network]` block) serve `coil`, `forces`,
+//! `equilibrium`, `stability` and `map` (the Floquet route on the mesh currents,
+//! [`crate::stability::linear::LinearModel::network`]); the Hill, time-domain and optimisation
+//! routes still use [`crate::guideway::Guideway`] (which equals the unit of
+//! [`unit::UnitSpec::flat_coil`]) and refuse a network case.
 pub mod close;
 pub mod equilibrium;
 pub mod figure_eight;
