@@ -279,8 +279,8 @@ fn hill_from_the_equilibrium_profile_matches_its_own_profile() {
 /// Mirror symmetry of the two-row vehicle (left-right symmetric rows and magnets): the Hill
 /// matrix couples the symmetric dofs (`z`, `pitch`) with the antisymmetric ones (`y`, `roll`,
 /// `yaw`) only at round-off, at every harmonic pair and at real and complex `s`, so `det T`
-/// factors into the two groups' determinants (the basis of a block split of the two-row
-/// point, not yet used). Measured: cross-group entries ≤ 1.3e-10 against entries up to 9.7e9
+/// factors into the two groups' determinants (the basis of the mirror split,
+/// `stability::hill::mirror`). Measured: cross-group entries ≤ 1.3e-10 against entries up to 9.7e9
 /// (ratio 1.4e-20 at K = 2, 30 m/s); the tolerance 1e-14 is round-off of the sums over the
 /// rows and bins (~1e-16 per term, ~2600 bins) with margin.
 #[test]
@@ -321,5 +321,106 @@ fn mirror_symmetric_dofs_do_not_couple_in_the_hill_matrix() {
             cross <= CROSS_COUPLING_TOL * within,
             "s = {s}: cross-group {cross:e} against {within:e}"
         );
+    }
+}
+
+/// The two-row vehicle's case, `edit`ed.
+fn two_row(edit: impl FnOnce(&mut Case)) -> Maglev {
+    let text = std::fs::read_to_string("cases/two-row-vehicle.toml").expect("case file");
+    let mut case = Case::from_toml_str(&text, "two-row").expect("case");
+    edit(&mut case);
+    Maglev::from_case(&case)
+}
+
+/// Both routes' outcomes at `v`: the mirror groups' and the full matrix's (modes, or the
+/// error's message), and whether the groups were split.
+fn both_routes(model: &Maglev, v: f64) -> [Result<(Vec<Mode>, usize), String>; 2] {
+    use maglev_damping::stability::hill::{hill_modes_adaptive_with, GroupSplit};
+    let (gap, w) = equilibrium(model, v);
+    [GroupSplit::MirrorGroups, GroupSplit::FullMatrix].map(|split| {
+        hill_modes_adaptive_with(model, v, gap, None, (4, split), w).map_err(|e| e.to_string())
+    })
+}
+
+/// Whether the Hill system of `model` at `v` (K = 4) splits into mirror groups.
+fn splits(model: &Maglev, v: f64) -> bool {
+    use maglev_damping::stability::hill::mirror_groups;
+    let (gap, _) = equilibrium(model, v);
+    mirror_groups(&HillSystem::new(model, v, gap, 4, samples_for(4))).is_some()
+}
+
+/// The mirror split (each dof's root on its own group's matrix) gives the full matrix's modes:
+/// every mode of the two-row vehicle, 5-60 m/s, ζ and the exponent to [`MIRROR_AGREEMENT`],
+/// the same truncation. Measured (CLI, 5, 10, 20, 30, 60 m/s): ζ differences ≤ 2.8e-14 and
+/// exponents ≤ 4.1e-13 1/s (the secants' round-off: the group's characteristic function is a
+/// factor of the full one, so the iterates differ).
+///
+/// One exception, by construction: at 5 m/s the full route's secant from the roll start
+/// reaches the even group's root `-3.02 + 13.99i` (Floquet's heave), in which roll holds no
+/// energy (participation 0, flagged ambiguous); on the odd group it cannot, and reaches a real
+/// root `-5.23` (roll share 0.5 %). Neither is Floquet's roll (`-3.79 + 20.55i`). A full-route
+/// mode whose dof holds less than [`OTHER_GROUP_SHARE`] is skipped (one of the 25).
+#[test]
+fn mirror_groups_give_the_full_matrix_modes() {
+    /// The requirement (the roots themselves converge to ~1e-16 relative).
+    const MIRROR_AGREEMENT: f64 = 1e-9;
+    /// The full route's root is the other group's: the dof's share is round-off (~1e-20).
+    const OTHER_GROUP_SHARE: f64 = 1e-9;
+    let model = two_row(|_| ());
+    let (mut compared, mut other_group) = (0, 0);
+    for v in [5.0, 10.0, 20.0, 30.0, 60.0] {
+        assert!(splits(&model, v), "v = {v}: the symmetric vehicle is split");
+        let [split, full] = both_routes(&model, v);
+        let (Ok((split, k1)), Ok((full, k2))) = (&split, &full) else {
+            assert_eq!(split.err(), full.err(), "v = {v}: the same failure");
+            continue;
+        };
+        assert_eq!(k1, k2, "v = {v}: truncation");
+        assert_eq!(split.len(), 5);
+        for (a, b) in split.iter().zip(full) {
+            assert_eq!(a.dof, b.dof);
+            if b.participation < OTHER_GROUP_SHARE {
+                other_group += 1;
+                continue;
+            }
+            let ds = c64::new(a.exponent_re - b.exponent_re, a.exponent_im - b.exponent_im);
+            let s = c64::new(b.exponent_re, b.exponent_im);
+            assert!(
+                (a.zeta - b.zeta).abs() < MIRROR_AGREEMENT
+                    && ds.norm() < MIRROR_AGREEMENT * s.norm().max(1.0),
+                "v = {v}, {}: ζ {} vs {}, s differs by {ds}",
+                a.dof,
+                a.zeta,
+                b.zeta
+            );
+            assert_eq!(
+                (a.static_instability, a.parametric_resonance),
+                (b.static_instability, b.parametric_resonance)
+            );
+            compared += 1;
+        }
+    }
+    assert!(
+        compared >= 24 && other_group <= 1,
+        "{compared} modes compared, {other_group} other-group roots skipped"
+    );
+}
+
+/// An asymmetric two-row vehicle is not split (the fall-back: the full matrix), and its modes
+/// are the full route's: a centre of mass 0.1 m off `y = 0` (the mass matrix couples `z` and
+/// `roll`), and the right rows of magnets and coils at `y = 1.2 m` (the rows' flux
+/// derivatives no longer cancel).
+#[test]
+fn an_asymmetric_vehicle_falls_back_to_the_full_matrix() {
+    let off_centre = two_row(|c| c.vehicle.center_of_mass_m = [0.0, 0.1, 0.0]);
+    let one_side_wider = two_row(|c| {
+        c.magnets.rows_y_m = vec![-1.0, 1.2];
+        c.guideway.rows_y_m = vec![-1.0, 1.2];
+    });
+    for (name, model) in [("off-centre", off_centre), ("wider", one_side_wider)] {
+        let v = 30.0;
+        assert!(!splits(&model, v), "{name}: not split");
+        let [split, full] = both_routes(&model, v);
+        assert_eq!(split, full, "{name}: the full route's result");
     }
 }

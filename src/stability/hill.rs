@@ -44,12 +44,19 @@
 //! `-Jᵀ c J` couple them to the bogie), no `G` or `K_{ab,k}`. The bogie's heave starts from
 //! `i sqrt(ω_ref² - K^mech_zz / m)` (its secondary springs added); a root reached from two
 //! starts fails the point ([`StabilityError::HillSameRoot`]).
+//!
+//! Mirror groups ([`mirror`]): for a vehicle symmetric about `y = 0` (checked on the assembled
+//! matrix, with the full matrix as the fall-back) each dof's root, branch, partner and
+//! truncation searches run on its own group's matrix, the dofs even under `y → -y` (`x`, `z`,
+//! `pitch`) or the odd ones (`y`, `roll`, `yaw`): the same roots, the truncation ladder shared.
 
 pub mod branch;
 mod lu;
+pub mod mirror;
 mod spectra;
 pub mod system;
 
+pub use mirror::{mirror_groups, GroupSplit, MIRROR_TOL};
 pub use system::HillSystem;
 
 use super::modes::Mode;
@@ -59,6 +66,7 @@ use crate::model::Maglev;
 use crate::steady::profile::FluxProfile;
 use faer::c64;
 use lu::Lu;
+use mirror::Groups;
 
 /// Samples per coil period of the ring grid (at least; raised for `K >= 8`, [`samples_for`]).
 /// ζ agrees with 64 and 256 samples to ~1e-12 (tests; measured 3e-13 at 5, 25, 60 m/s).
@@ -108,7 +116,8 @@ pub fn hill_modes_of(
     } else {
         vec![0, sys.k_max]
     };
-    let mut all = continuation(sys, &ks, start, omega_ref)?;
+    let groups = Groups::of(sys, GroupSplit::MirrorGroups);
+    let mut all = continuation(&groups, &ks, start, omega_ref)?;
     Ok(all.pop().unwrap_or_default())
 }
 
@@ -160,25 +169,36 @@ pub fn hill_modes_adaptive_from(
     k_max: usize,
     omega_ref: f64,
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
+    let split = GroupSplit::MirrorGroups;
+    hill_modes_adaptive_with(model, speed, gap, profile, (k_max, split), omega_ref)
+}
+
+/// As [`hill_modes_adaptive_from`], the roots searched on the matrices `split` asks for
+/// ([`mirror`]: each dof's mirror group, or the full matrix), up to `k_max`.
+pub fn hill_modes_adaptive_with(
+    model: &Maglev,
+    speed: f64,
+    gap: f64,
+    profile: Option<&FluxProfile>,
+    (k_max, split): (usize, GroupSplit),
+    omega_ref: f64,
+) -> Result<(Vec<Mode>, usize), StabilityError> {
     // The ladder K = 2, 4, k_max (each at most k_max): the next truncation while any mode's
     // outermost harmonics hold more than ADAPTIVE_SHARE of its energy. Truncations above
     // ADAPTIVE_MIDDLE_HARMONICS get a system of their own (more samples per period); they are
     // needed at low speed only, where the heave frequency exceeds the coil-passing one.
     let k_mid = ADAPTIVE_MIDDLE_HARMONICS.min(k_max);
-    let sys = ladder_system(model, speed, gap, profile, k_mid);
+    let full = ladder_system(model, speed, gap, profile, k_mid);
+    let sys = Groups::of(&full, split);
     let k_lo = ADAPTIVE_FIRST_HARMONICS.min(k_max);
-    let mut roots = initial_guesses(&sys, None, omega_ref);
+    let mut roots = sys.initial_guesses(None, omega_ref);
     for k in [0, k_lo] {
-        for r in roots.iter_mut() {
-            *r = find_root(&sys, *r, k)?;
-        }
+        find_roots(&sys, &mut roots, k)?;
     }
     let mut k = k_lo;
     if k_lo < k_mid && !ladder_converged(&sys, &roots, k_lo, k_mid, omega_ref) {
         k = k_mid;
-        for r in roots.iter_mut() {
-            *r = find_root(&sys, *r, k)?;
-        }
+        find_roots(&sys, &mut roots, k)?;
     }
     if k == k_mid && k_mid < k_max && !ladder_converged(&sys, &roots, k, k_mid, omega_ref) {
         k = k_max;
@@ -194,17 +214,25 @@ pub fn hill_modes_adaptive_from(
         k = k_max;
     }
     let high;
+    let high_groups;
     let sys = if k <= k_mid {
         &sys
     } else {
         high = HillSystem::new(model, speed, gap, k, samples_for(k));
-        &high
+        high_groups = Groups::of(&high, split);
+        &high_groups
     };
-    for r in roots.iter_mut() {
-        *r = find_root(sys, *r, k)?;
-    }
+    find_roots(sys, &mut roots, k)?;
     let (modes, _) = modes_at(sys, &roots, k, omega_ref)?;
     Ok((modes, k))
+}
+
+/// Each root at truncation `k`, from its current value, on its own group's system.
+fn find_roots(sys: &Groups, roots: &mut [c64], k: usize) -> Result<(), StabilityError> {
+    for (a, r) in roots.iter_mut().enumerate() {
+        *r = find_root(sys.of_unknown(a).0, *r, k)?;
+    }
+    Ok(())
 }
 
 /// The system of the ladder's first steps (`K <= k_mid`), from `profile` when it serves (at
@@ -229,30 +257,25 @@ fn ladder_system(
 
 /// Every root's physical copy at truncation `k` has a [`truncation_share`] within the
 /// ladder's tolerance ([`ADAPTIVE_SHARE`] below `k_mid`, [`ADAPTIVE_SHARE_HIGH`] from it).
-fn ladder_converged(
-    sys: &HillSystem,
-    roots: &[c64],
-    k: usize,
-    k_mid: usize,
-    omega_ref: f64,
-) -> bool {
+fn ladder_converged(sys: &Groups, roots: &[c64], k: usize, k_mid: usize, omega_ref: f64) -> bool {
     let tol = if k < k_mid {
         ADAPTIVE_SHARE
     } else {
         ADAPTIVE_SHARE_HIGH
     };
-    roots.iter().enumerate().all(
-        |(a, r)| match branch::physical_root(sys, *r, k, a, omega_ref) {
+    roots.iter().enumerate().all(|(a, r)| {
+        let (sys, a) = sys.of_unknown(a);
+        match branch::physical_root(sys, *r, k, a, omega_ref) {
             Ok((s, _)) => truncation_share(sys, s, k, omega_ref) <= tol,
             Err(_) => false,
-        },
-    )
+        }
+    })
 }
 
 /// The modes of `roots` at truncation `k` ([`branch::hill_mode`], checked against
 /// [`HILL_TRUNCATION_TOL`] for `k >= 1`) and their physical roots.
 fn modes_at(
-    sys: &HillSystem,
+    groups: &Groups,
     roots: &[c64],
     k: usize,
     omega_ref: f64,
@@ -260,6 +283,7 @@ fn modes_at(
     let mut modes = Vec::with_capacity(roots.len());
     let mut physical = Vec::with_capacity(roots.len());
     for (a, root) in roots.iter().enumerate() {
+        let (sys, a) = groups.of_unknown(a);
         let (s, m) = branch::hill_mode(sys, *root, k, a, omega_ref)?;
         if k >= 1 {
             check_truncation(sys, s, k, omega_ref)?;
@@ -267,7 +291,7 @@ fn modes_at(
         modes.push(m);
         physical.push(s);
     }
-    same_root_refused(sys, &modes)?;
+    same_root_refused(groups.full, &modes)?;
     Ok((modes, physical))
 }
 
@@ -282,21 +306,27 @@ pub fn hill_convergence(
 ) -> Result<Vec<Vec<Mode>>, StabilityError> {
     let sys = HillSystem::new(model, speed, gap, k_max, samples_for(k_max));
     let ks: Vec<usize> = (0..=k_max).collect();
-    continuation(&sys, &ks, start, omega_ref)
+    continuation(
+        &Groups::of(&sys, GroupSplit::MirrorGroups),
+        &ks,
+        start,
+        omega_ref,
+    )
 }
 
 /// Solve at the truncations `ks` in turn, each from the previous roots.
 fn continuation(
-    sys: &HillSystem,
+    groups: &Groups,
     ks: &[usize],
     start: Option<c64>,
     omega_ref: f64,
 ) -> Result<Vec<Vec<Mode>>, StabilityError> {
-    let mut starts = initial_guesses(sys, start, omega_ref);
+    let mut starts = groups.initial_guesses(start, omega_ref);
     let mut out = Vec::new();
     for &k in ks {
-        let mut modes = Vec::with_capacity(sys.n_free());
+        let mut modes = Vec::with_capacity(groups.n_free());
         for (a, s0) in starts.iter_mut().enumerate() {
+            let (sys, a) = groups.of_unknown(a);
             let root = find_root(sys, *s0, k)?;
             let (root, m) = branch::hill_mode(sys, root, k, a, omega_ref)?;
             *s0 = root;
@@ -305,7 +335,7 @@ fn continuation(
             }
             modes.push(m);
         }
-        same_root_refused(sys, &modes)?;
+        same_root_refused(groups.full, &modes)?;
         out.push(modes);
     }
     Ok(out)

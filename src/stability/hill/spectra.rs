@@ -222,6 +222,26 @@ impl Spectra {
         }
     }
 
+    /// The spectra of the bogie dofs `keep` only (indices into the free dofs), with the same
+    /// cutoff and kernel: [`Spectra::add_coupling`] then forms the kept entries of `-G` by the
+    /// same operations as with every dof.
+    pub(super) fn restricted(&self, keep: &[usize]) -> Spectra {
+        let pick = |xs: &Vec<Parts>| keep.iter().map(|&a| xs[a].clone()).collect();
+        Spectra {
+            rows: self
+                .rows
+                .iter()
+                .map(|r| RowSpectra {
+                    psi: pick(&r.psi),
+                    rate: pick(&r.rate),
+                    vx: pick(&r.vx),
+                })
+                .collect(),
+            kernel: self.kernel.clone(),
+            ..*self
+        }
+    }
+
     /// `W_s[l]` for `l = -l_max..=l_max` (index `l + l_max`; module docs).
     fn kernel(&self, s: c64) -> Vec<c64> {
         let l_max = self.l_max as i64;

@@ -73,6 +73,8 @@ pub struct HillSystem {
     pub cutoff: usize,
     /// Free dofs of a car body: mechanical unknowns after the bogie's, with no magnetic terms.
     pub body: Vec<Dof>,
+    /// Name of each unknown ([`HillSystem::name`]; kept by [`HillSystem::restricted`]).
+    labels: Vec<String>,
     /// Mass, mechanical stiffness and damping of the free dofs, and a free surge.
     mechanics: MechanicalBlocks,
     /// The flux spectra of every coil row (rows are not coupled: `G` sums over them) and the
@@ -119,6 +121,31 @@ impl MechanicalBlocks {
             stiffness: flat(&k_mech),
             damping: flat(&d_mech),
             surge,
+        }
+    }
+}
+
+impl MechanicalBlocks {
+    /// The blocks of the unknowns `keep` (of `[free | body]`, `n_b` bogie dofs).
+    fn restricted(&self, keep: &[usize], nb: usize) -> MechanicalBlocks {
+        let nf = nb + self.body.len();
+        let sub = |m: &Vec<f64>| -> Vec<f64> {
+            keep.iter()
+                .flat_map(|&a| keep.iter().map(move |&b| m[a * nf + b]))
+                .collect()
+        };
+        MechanicalBlocks {
+            body: keep
+                .iter()
+                .filter(|&&a| a >= nb)
+                .map(|&a| self.body[a - nb])
+                .collect(),
+            masses: sub(&self.masses),
+            stiffness: sub(&self.stiffness),
+            damping: sub(&self.damping),
+            surge: self
+                .surge
+                .and_then(|(x, ki)| keep.iter().position(|&a| a == x).map(|i| (i, ki))),
         }
     }
 }
@@ -231,6 +258,9 @@ impl HillSystem {
             samples_per_period: s_per,
             cutoff: spectra.cutoff,
             body: mechanics.body.clone(),
+            labels: (0..free.len() + mechanics.body.len())
+                .map(|a| crate::effects::coordinate_name(&free, &mechanics.body, a))
+                .collect(),
             free,
             mechanics,
             spectra,
@@ -247,7 +277,41 @@ impl HillSystem {
 
     /// Name of unknown `a`, as [`crate::effects::StateLayout::name`].
     pub fn name(&self, a: usize) -> String {
-        crate::effects::coordinate_name(&self.free, &self.body, a)
+        self.labels[a].clone()
+    }
+
+    /// The system of the unknowns `keep` only (increasing indices into `[free | body]`, names
+    /// kept): its `T(s)` is the principal submatrix of this one's, every entry formed by the
+    /// same operations on the same data (the kept dofs' spectra with the same cutoff and
+    /// kernel, [`Spectra::restricted`]), so bit for bit equal. For a group of unknowns that
+    /// does not couple to the others ([`super::mirror`]).
+    pub(super) fn restricted(&self, keep: &[usize]) -> HillSystem {
+        let nb = self.free.len();
+        let bogie: Vec<usize> = keep.iter().copied().filter(|&a| a < nb).collect();
+        let w = 4 * self.k_max + 1;
+        let stiffness = bogie
+            .iter()
+            .flat_map(|&a| bogie.iter().map(move |&b| (a * nb + b) * w))
+            .flat_map(|start| self.stiffness[start..start + w].iter().copied())
+            .collect();
+        let mechanics = self.mechanics.restricted(keep, nb);
+        HillSystem {
+            speed: self.speed,
+            gap: self.gap,
+            period: self.period,
+            omega: self.omega,
+            free: bogie.iter().map(|&a| self.free[a]).collect(),
+            k_max: self.k_max,
+            ring_coils: self.ring_coils,
+            samples_per_period: self.samples_per_period,
+            cutoff: self.cutoff,
+            body: mechanics.body.clone(),
+            labels: keep.iter().map(|&a| self.labels[a].clone()).collect(),
+            mechanics,
+            spectra: self.spectra.restricted(&bogie),
+            stiffness,
+            memo: Memo::default(),
+        }
     }
 
     /// Generalised mass of free dof `a` (kg or kg m²): the diagonal of the mass matrix.
