@@ -424,3 +424,40 @@ fn an_asymmetric_vehicle_falls_back_to_the_full_matrix() {
         assert_eq!(split, full, "{name}: the full route's result");
     }
 }
+
+/// The mirror groups' systems of the two-row vehicle: each sums one coil row counted twice (the
+/// mirror rows merged), and its matrix is the full matrix's principal submatrix on the group
+/// to [`GROUP_MATRIX_TOL`] of its largest entry, at real and complex `s`.
+#[test]
+fn mirror_groups_sum_one_row_and_keep_the_full_entries() {
+    use maglev_damping::stability::hill::mirror_groups;
+    /// `ROW_MIRROR_TOL` (1e-12) of the merged terms, against the largest entry, with margin.
+    const GROUP_MATRIX_TOL: f64 = 1e-11;
+    let model = two_row(|_| ());
+    let (gap, _) = equilibrium(&model, 30.0);
+    let k = 2;
+    let sys = HillSystem::new(&model, 30.0, gap, k, samples_for(k));
+    let (nf, dim) = (sys.n_free(), sys.n_free() * (2 * k + 1));
+    assert_eq!(sys.coil_rows(), 2);
+    let groups = mirror_groups(&sys).expect("the symmetric vehicle splits");
+    for group in &groups {
+        let part = sys.restricted(group);
+        assert_eq!(part.coil_rows(), 1, "the mirror rows are merged");
+        let ng = group.len();
+        for s in [c64::new(-1.0, 10.0), c64::new(7.0, 0.0)] {
+            let (t, tg) = (sys.matrix(s, k), part.matrix(s, k));
+            let full_index = |i: usize| (i / ng) * nf + group[i % ng];
+            let largest = tg.iter().fold(0.0_f64, |m, x| m.max(x.norm()));
+            let dg = ng * (2 * k + 1);
+            for i in 0..dg {
+                for j in 0..dg {
+                    let d = (tg[i * dg + j] - t[full_index(i) * dim + full_index(j)]).norm();
+                    assert!(
+                        d <= GROUP_MATRIX_TOL * largest,
+                        "{group:?} s = {s}: entry ({i}, {j}) differs by {d:e} of {largest:e}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -22,8 +22,11 @@
 //! stiffness coefficients `K_{ab,k}` (every `k`) must be below [`MIRROR_TOL`] of the largest
 //! entry; otherwise (a centre of mass off `y = 0`, a row on one side only, ...) the full matrix
 //! is used. The group's system is [`HillSystem::restricted`]: its matrix is the principal
-//! submatrix of the full one bit for bit, so only the entry pairs within the group are formed
-//! (4 + 9 of the 25 pairs per harmonic pair for five dofs) and each LU is of the group's size.
+//! submatrix of the full one, so only the entry pairs within the group are formed (4 + 9 of
+//! the 25 pairs per harmonic pair for five dofs) and each LU is of the group's size. Within a
+//! group the mirror rows' terms are equal (their spectra are `±` each other's, the sign the
+//! same for every dof of the group, and it squares away), so the group sums one row counted
+//! twice ([`super::spectra::ROW_MIRROR_TOL`]): half the dot products again.
 
 use super::HillSystem;
 use crate::geometry::Dof;

@@ -36,6 +36,13 @@ use std::f64::consts::PI;
 /// [`super::system`]).
 pub const SPECTRUM_CUTOFF: f64 = 1e-6;
 
+/// Two rows are one row counted twice ([`Spectra::restricted`]) when every kept spectrum of
+/// the one is `±` the other's (one sign for all) to this fraction of the larger one's peak.
+/// Mirror rows of the two-row vehicle agree to round-off (their profiles are computed apart);
+/// the merged row's `G` then differs from the two rows' sum by at most this relative to its
+/// terms, a first-order change of the roots of that size (`tests/hill.rs`: ζ to 1e-9).
+pub const ROW_MIRROR_TOL: f64 = 1e-12;
+
 /// The steady state's ring of the Hill system's samples and the influence half-width `m_e`
 /// (samples) of the flux derivatives on it.
 #[derive(Clone, Copy, Debug)]
@@ -170,6 +177,8 @@ pub(super) struct Spectra {
     l_max: usize,
     resistance: f64,
     rows: Vec<RowSpectra>,
+    /// How many times each row counts in the sums over rows (two mirror rows merged: 2).
+    weights: Vec<f64>,
     kernel: Kernel,
 }
 
@@ -200,7 +209,7 @@ impl Spectra {
         let parts = |xs: &Vec<Vec<c64>>| -> Vec<Parts> {
             xs.iter().map(|x| kept_bins(x, cutoff)).collect()
         };
-        let rows = full
+        let rows: Vec<RowSpectra> = full
             .iter()
             .map(|[psi, rate, vx]| RowSpectra {
                 psi: parts(psi),
@@ -210,6 +219,7 @@ impl Spectra {
             .collect();
         let l_max = cutoff + k_max * on.coils;
         Spectra {
+            weights: vec![1.0; rows.len()],
             coils: on.coils,
             cutoff,
             len: on.len,
@@ -224,22 +234,39 @@ impl Spectra {
 
     /// The spectra of the bogie dofs `keep` only (indices into the free dofs), with the same
     /// cutoff and kernel: [`Spectra::add_coupling`] then forms the kept entries of `-G` by the
-    /// same operations as with every dof.
+    /// same operations as with every dof. Two rows whose kept spectra are `±` each other's
+    /// ([`ROW_MIRROR_TOL`]; mirror rows on a group of dofs of one parity under `y → -y`) give
+    /// equal terms `conj(PA_a) Y_b / D` (the sign squares away) and are merged into one row
+    /// counted twice: the entries are then those of the full sum to that tolerance.
     pub(super) fn restricted(&self, keep: &[usize]) -> Spectra {
         let pick = |xs: &Vec<Parts>| keep.iter().map(|&a| xs[a].clone()).collect();
+        let mut rows: Vec<RowSpectra> = Vec::new();
+        let mut weights: Vec<f64> = Vec::new();
+        for (r, w) in self.rows.iter().zip(&self.weights) {
+            let row = RowSpectra {
+                psi: pick(&r.psi),
+                rate: pick(&r.rate),
+                vx: pick(&r.vx),
+            };
+            match rows.iter().position(|q| is_signed_copy(q, &row)) {
+                Some(i) => weights[i] += w,
+                None => {
+                    rows.push(row);
+                    weights.push(*w);
+                }
+            }
+        }
         Spectra {
-            rows: self
-                .rows
-                .iter()
-                .map(|r| RowSpectra {
-                    psi: pick(&r.psi),
-                    rate: pick(&r.rate),
-                    vx: pick(&r.vx),
-                })
-                .collect(),
+            rows,
+            weights,
             kernel: self.kernel.clone(),
             ..*self
         }
+    }
+
+    /// Rows in the sums over rows ([`Spectra::add_coupling`]'s cost is proportional).
+    pub(super) fn n_rows(&self) -> usize {
+        self.rows.len()
     }
 
     /// `W_s[l]` for `l = -l_max..=l_max` (index `l + l_max`; module docs).
@@ -301,7 +328,7 @@ impl Spectra {
             re: vec![0.0; width],
             im: vec![0.0; width],
         };
-        for row in &self.rows {
+        for (row, weight) in self.rows.iter().zip(&self.weights) {
             let y = rate_columns(row, s, omega, nb, harmonics);
             for k in -kk..=kk {
                 let start = (k * nr + self.l_max as i64 - cut) as usize;
@@ -317,8 +344,8 @@ impl Spectra {
                     }
                     for kp in -kk..=kk {
                         let d = k - kp;
-                        let phase =
-                            c64::from_polar(norm, 2.0 * PI * (d * self.k0 as i64) as f64 / sp);
+                        let angle = 2.0 * PI * (d * self.k0 as i64) as f64 / sp;
+                        let phase = c64::from_polar(norm * weight, angle);
                         let shift = d * nr;
                         // Bins j with j and j + shift both kept.
                         let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
@@ -344,6 +371,33 @@ impl Spectra {
             }
         }
     }
+}
+
+/// Every spectrum of `row` is `σ` times `of`'s, one sign `σ = ±1` for all, to
+/// [`ROW_MIRROR_TOL`] of the larger peak of each pair.
+fn is_signed_copy(of: &RowSpectra, row: &RowSpectra) -> bool {
+    let pairs = || {
+        [
+            (&of.psi, &row.psi),
+            (&of.rate, &row.rate),
+            (&of.vx, &row.vx),
+        ]
+        .into_iter()
+        .flat_map(|(a, b)| a.iter().zip(b))
+    };
+    [1.0, -1.0].into_iter().any(|sign| {
+        pairs().all(|(a, b)| {
+            let peak = |x: &Parts| {
+                x.re.iter()
+                    .chain(&x.im)
+                    .fold(0.0_f64, |m, v| m.max(v.abs()))
+            };
+            let tol = ROW_MIRROR_TOL * peak(a).max(peak(b));
+            let diff =
+                |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(p, q)| (q - sign * p).abs() <= tol);
+            diff(&a.re, &b.re) && diff(&a.im, &b.im)
+        })
+    })
 }
 
 /// `Y_{b,k'} = VX_b + (s + ik'Ω) PB_b` on the kept bins, index `(k' + K) n_b + b`.

@@ -48,7 +48,7 @@ use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::sync::Mutex;
 
-pub use super::spectra::SPECTRUM_CUTOFF;
+pub use super::spectra::{ROW_MIRROR_TOL, SPECTRUM_CUTOFF};
 
 /// Precomputed spectra and stiffness coefficients of the Hill matrix at one speed and gap.
 #[derive(Clone, Debug)]
@@ -269,6 +269,11 @@ impl HillSystem {
         }
     }
 
+    /// Coil rows summed in each `G(s)` (mirror rows merged by [`HillSystem::restricted`]).
+    pub fn coil_rows(&self) -> usize {
+        self.spectra.n_rows()
+    }
+
     /// Number of mechanical unknowns per harmonic `n_f`: the bogie's free dofs, then a car
     /// body's.
     pub fn n_free(&self) -> usize {
@@ -283,9 +288,11 @@ impl HillSystem {
     /// The system of the unknowns `keep` only (increasing indices into `[free | body]`, names
     /// kept): its `T(s)` is the principal submatrix of this one's, every entry formed by the
     /// same operations on the same data (the kept dofs' spectra with the same cutoff and
-    /// kernel, [`Spectra::restricted`]), so bit for bit equal. For a group of unknowns that
-    /// does not couple to the others ([`super::mirror`]).
-    pub(super) fn restricted(&self, keep: &[usize]) -> HillSystem {
+    /// kernel, [`Spectra::restricted`]), bit for bit, but that two rows whose kept spectra
+    /// are `±` each other's are summed as one row counted twice (equal to
+    /// [`super::spectra::ROW_MIRROR_TOL`]). For a group of unknowns that does not couple to
+    /// the others ([`super::mirror`]).
+    pub fn restricted(&self, keep: &[usize]) -> HillSystem {
         let nb = self.free.len();
         let bogie: Vec<usize> = keep.iter().copied().filter(|&a| a < nb).collect();
         let w = 4 * self.k_max + 1;
