@@ -389,7 +389,7 @@ pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> 
         .map(|a| {
             if Some(a) == sys.surge_index() {
                 sys.surge_start().unwrap_or(c64::new(-1e-3, 0.0))
-            } else if sys.free.get(a) == Some(&Dof::Z) && sys.body.is_empty() {
+            } else if sys.free.get(a) == Some(&Dof::Z) && !sys.under_body {
                 start.unwrap_or(c64::new(0.0, omega_ref))
             } else if sys.free.get(a) == Some(&Dof::Z) {
                 // Under a car body the bogie also bounces on the secondary springs:

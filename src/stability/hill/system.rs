@@ -73,6 +73,9 @@ pub struct HillSystem {
     pub cutoff: usize,
     /// Free dofs of a car body: mechanical unknowns after the bogie's, with no magnetic terms.
     pub body: Vec<Dof>,
+    /// The vehicle has a car body (kept by [`HillSystem::restricted`] also when no body dof is
+    /// kept: the bogie's heave still bounces on the secondary springs, [`super::initial_guesses`]).
+    pub under_body: bool,
     /// Name of each unknown ([`HillSystem::name`]; kept by [`HillSystem::restricted`]).
     labels: Vec<String>,
     /// Mass, mechanical stiffness and damping of the free dofs, and a free surge.
@@ -258,6 +261,7 @@ impl HillSystem {
             samples_per_period: s_per,
             cutoff: spectra.cutoff,
             body: mechanics.body.clone(),
+            under_body: !mechanics.body.is_empty(),
             labels: (0..free.len() + mechanics.body.len())
                 .map(|a| crate::effects::coordinate_name(&free, &mechanics.body, a))
                 .collect(),
@@ -313,6 +317,7 @@ impl HillSystem {
             samples_per_period: self.samples_per_period,
             cutoff: self.cutoff,
             body: mechanics.body.clone(),
+            under_body: self.under_body,
             labels: keep.iter().map(|&a| self.labels[a].clone()).collect(),
             mechanics,
             spectra: self.spectra.restricted(&bogie),
