@@ -156,6 +156,17 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
     })
 }
 
+/// The field values of combination `combo`: `field = value, ...`.
+fn combo_label(spec: &GridSpec, combo: usize) -> String {
+    let at: Vec<String> = spec
+        .vary
+        .iter()
+        .zip(spec.combo_values(combo))
+        .map(|(a, v)| format!("{} = {v}", a.field))
+        .collect();
+    at.join(", ")
+}
+
 /// What a map on a coil network needs (exit 2 otherwise): the Floquet route, the propulsion
 /// held, and a unit that builds at every field combination (a varied field can make loops
 /// meet or a unit lose its meshes).
@@ -174,15 +185,9 @@ fn check_network_map(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
     }
     for (combo, case) in cases.iter().enumerate() {
         if let Some(Err(e)) = maglev_damping::network::from_case::network_model(case) {
-            let at: Vec<String> = spec
-                .vary
-                .iter()
-                .zip(spec.combo_values(combo))
-                .map(|(a, v)| format!("{} = {v}", a.field))
-                .collect();
             return Err(AppError::Input(format!(
                 "--vary {}: case {name}: [network]: {e}",
-                at.join(", ")
+                combo_label(spec, combo)
             )));
         }
     }
@@ -194,13 +199,10 @@ fn check_network_map(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
 pub(super) fn check_work(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
     for (combo, case) in cases.iter().enumerate() {
         if let Err(m) = maglev_damping::resources::WorkSize::of(case).check() {
-            let at: Vec<String> = spec
-                .vary
-                .iter()
-                .zip(spec.combo_values(combo))
-                .map(|(a, v)| format!("{} = {v}", a.field))
-                .collect();
-            return Err(AppError::Input(format!("--vary {}: {m}", at.join(", "))));
+            return Err(AppError::Input(format!(
+                "--vary {}: {m}",
+                combo_label(spec, combo)
+            )));
         }
     }
     Ok(())
