@@ -143,7 +143,8 @@ pub fn resolve_frequency(
             window_s: window,
         });
     }
-    let x = least_squares(&design_matrix(t, sigma, big, &freqs), y).ok_or(Unresolved::Solve)?;
+    let x = least_squares(&design_matrix(t, sigma, big, &freqs), y, SINGULAR_TOL)
+        .ok_or(Unresolved::Solve)?;
     let mut energy: Vec<(usize, f64)> = (0..freqs.len())
         .map(|j| {
             let (ca, cb) = (
@@ -203,14 +204,14 @@ fn design_matrix(t: &[f64], sigma: f64, big: f64, freqs: &[(i64, f64)]) -> Mat<f
 }
 
 /// The least-squares `x` of `a x ≈ y` by the thin SVD `a = U S Vᵀ`:
-/// `x = Σ_{s_k > SINGULAR_TOL} v_k (u_kᵀ y) / s_k`; `None` if the SVD does not converge.
+/// `x = Σ_{s_k > tol} v_k (u_kᵀ y) / s_k`; `None` if the SVD does not converge.
 #[track_caller]
-fn least_squares(a: &Mat<f64>, y: &[f64]) -> Option<Vec<f64>> {
+pub(super) fn least_squares(a: &Mat<f64>, y: &[f64], tol: f64) -> Option<Vec<f64>> {
     assert_eq!(a.nrows(), y.len(), "least squares: rows and data differ");
     let svd = a.thin_svd().ok()?;
     let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
     let mut x = vec![0.0; a.ncols()];
-    for k in (0..s.nrows()).filter(|&k| s[k] > SINGULAR_TOL) {
+    for k in (0..s.nrows()).filter(|&k| s[k] > tol) {
         let c = (0..y.len()).map(|i| u[(i, k)] * y[i]).sum::<f64>() / s[k];
         for (j, xj) in x.iter_mut().enumerate() {
             *xj += v[(j, k)] * c;
@@ -256,13 +257,13 @@ mod tests {
     fn least_squares_is_exact_and_minimum_norm() {
         let a = Mat::from_fn(5, 2, |i, j| if j == 0 { 1.0 } else { i as f64 });
         let y: Vec<f64> = (0..5).map(|i| 0.5 - 2.0 * i as f64).collect();
-        let x = least_squares(&a, &y).unwrap();
+        let x = least_squares(&a, &y, SINGULAR_TOL).unwrap();
         assert!(
             (x[0] - 0.5).abs() < 1e-14 && (x[1] + 2.0).abs() < 1e-14,
             "{x:?}"
         );
         let twice = Mat::from_fn(4, 2, |_, _| 1.0);
-        let x = least_squares(&twice, &[2.0; 4]).unwrap();
+        let x = least_squares(&twice, &[2.0; 4], SINGULAR_TOL).unwrap();
         assert!(
             (x[0] - 1.0).abs() < 1e-14 && (x[1] - 1.0).abs() < 1e-14,
             "{x:?}"

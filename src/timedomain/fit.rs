@@ -8,7 +8,7 @@
 //! cost stalls) on all five parameters with the analytic Jacobian.
 
 use super::levenberg::{minimize, Limits};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 /// Iteration limit of Levenberg-Marquardt.
 const LIMITS: Limits = Limits {
@@ -69,7 +69,7 @@ pub fn fit_damped_sinusoid(t: &[f64], y: &[f64]) -> Option<SinusoidFit> {
 pub fn fit_from(t: &[f64], y: &[f64], sigma: f64, omega: f64) -> Option<SinusoidFit> {
     let t0 = t[0];
     let (c, a, b) = linear_part(t0, t, y, sigma, omega)?;
-    let start = DVector::from_vec(vec![c, a, b, sigma, omega]);
+    let start = vec![c, a, b, sigma, omega];
     let min = minimize(start, t.len(), LIMITS, |p, k, grad| {
         model_and_jacobian(t[k] - t0, p, grad) - y[k]
     });
@@ -151,7 +151,7 @@ fn linear_part(t0: f64, t: &[f64], y: &[f64], sigma: f64, omega: f64) -> Option<
 }
 
 /// The model at `s = t - t_0` and its gradient (into `grad`) in `p = [c, a, b, σ, ω]`.
-fn model_and_jacobian(s: f64, p: &DVector<f64>, grad: &mut [f64]) -> f64 {
+fn model_and_jacobian(s: f64, p: &[f64], grad: &mut [f64]) -> f64 {
     let (e, c, sn) = ((p[3] * s).exp(), (p[4] * s).cos(), (p[4] * s).sin());
     let osc = p[1] * c + p[2] * sn;
     grad.copy_from_slice(&[

@@ -12,9 +12,10 @@
 //! the mode that lasts longest is fitted ([`super::fit_damped_sinusoid`]) to the record's
 //! last `1/M` part, subtracted, the next to the last `2/M` of the remainder, and so on.
 
+use super::dealias::least_squares;
 use super::fit::fit_damped_sinusoid;
 use super::levenberg::{minimize, Limits};
-use nalgebra::{DMatrix, DVector};
+use faer::Mat;
 
 /// Iteration limit of Levenberg-Marquardt.
 const LIMITS: Limits = Limits {
@@ -61,7 +62,7 @@ pub struct SumFit {
 
 /// The model at `s = t - t_0` and its gradient (into `grad`) in the parameters
 /// `p = [c, (a, b, σ, ω) per mode]`.
-fn model(p: &DVector<f64>, s: f64, grad: &mut [f64]) -> f64 {
+fn model(p: &[f64], s: f64, grad: &mut [f64]) -> f64 {
     let m = (p.len() - 1) / 4;
     let mut y = p[0];
     grad[0] = 1.0;
@@ -79,10 +80,14 @@ fn model(p: &DVector<f64>, s: f64, grad: &mut [f64]) -> f64 {
     y
 }
 
-/// The linear part `[c, a_m, b_m]` at the rates `starts` by least squares (SVD).
-fn linear_start(t: &[f64], y: &[f64], starts: &[(f64, f64)]) -> Option<DVector<f64>> {
+/// Singular values of the linear part's design matrix (columns of order one) below this are
+/// dropped from its least-squares solution.
+const LINEAR_SINGULAR_TOL: f64 = 1e-14;
+
+/// The linear part `[c, a_m, b_m]` at the rates `starts` by least squares (thin SVD).
+fn linear_start(t: &[f64], y: &[f64], starts: &[(f64, f64)]) -> Option<Vec<f64>> {
     let n = 1 + 2 * starts.len();
-    let a = DMatrix::from_fn(t.len(), n, |i, j| {
+    let a = Mat::from_fn(t.len(), n, |i, j| {
         let s = t[i] - t[0];
         match j {
             0 => 1.0,
@@ -97,11 +102,8 @@ fn linear_start(t: &[f64], y: &[f64], starts: &[(f64, f64)]) -> Option<DVector<f
             }
         }
     });
-    let x = a
-        .svd(true, true)
-        .solve(&DVector::from_column_slice(y), 1e-14)
-        .ok()?;
-    let mut p = DVector::zeros(1 + 4 * starts.len());
+    let x = least_squares(&a, y, LINEAR_SINGULAR_TOL)?;
+    let mut p = vec![0.0; 1 + 4 * starts.len()];
     p[0] = x[0];
     for (k, (sigma, omega)) in starts.iter().enumerate() {
         (p[1 + 4 * k], p[2 + 4 * k]) = (x[1 + 2 * k], x[2 + 2 * k]);

@@ -19,7 +19,8 @@
 //! - the damped matrix is not positive definite (Cholesky fails);
 //! - [`Limits::max_iterations`] iterations (a rejected trial counts as one).
 
-use nalgebra::{DMatrix, DVector};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side};
 
 /// Relative cost decrease of an accepted step below which the iteration stops.
 pub const COST_TOL: f64 = 1e-13;
@@ -41,7 +42,7 @@ pub struct Limits {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Minimum {
     /// The parameters of the last accepted step (the start if none was).
-    pub params: DVector<f64>,
+    pub params: Vec<f64>,
     /// Their cost `Σ r_k²`.
     pub cost: f64,
     /// Iterations made.
@@ -51,10 +52,10 @@ pub struct Minimum {
 /// Minimise `Σ_k r_k(p)²` over `points` residuals from `start` (module docs).
 /// `residual(p, k, grad)` returns `r_k(p)` and writes `∂r_k/∂p` into `grad` (`p.len()` long).
 pub fn minimize(
-    start: DVector<f64>,
+    start: Vec<f64>,
     points: usize,
     limits: Limits,
-    residual: impl Fn(&DVector<f64>, usize, &mut [f64]) -> f64,
+    residual: impl Fn(&[f64], usize, &mut [f64]) -> f64,
 ) -> Minimum {
     let mut p = start;
     let mut cost = cost_of(&p, points, &residual);
@@ -66,10 +67,15 @@ pub fn minimize(
         for k in 0..p.len() {
             damped[(k, k)] += lambda * jtj[(k, k)].max(f64::MIN_POSITIVE);
         }
-        let Some(step) = damped.cholesky().map(|ch| ch.solve(&(-&jtr))) else {
+        let Ok(llt) = damped.llt(Side::Lower) else {
             break;
         };
-        let trial = &p + step;
+        let step = llt.solve(-&jtr);
+        let trial: Vec<f64> = p
+            .iter()
+            .enumerate()
+            .map(|(k, pk)| pk + step[(k, 0)])
+            .collect();
         let trial_cost = cost_of(&trial, points, &residual);
         if trial_cost.is_finite() && trial_cost <= cost {
             let decrease = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
@@ -93,23 +99,19 @@ pub fn minimize(
 }
 
 /// `Σ_k r_k(p)²`.
-fn cost_of(
-    p: &DVector<f64>,
-    points: usize,
-    residual: &impl Fn(&DVector<f64>, usize, &mut [f64]) -> f64,
-) -> f64 {
+fn cost_of(p: &[f64], points: usize, residual: &impl Fn(&[f64], usize, &mut [f64]) -> f64) -> f64 {
     let mut grad = vec![0.0; p.len()];
     (0..points).map(|k| residual(p, k, &mut grad).powi(2)).sum()
 }
 
 /// `JᵀJ` and `Jᵀr` at `p`, summed point by point.
 fn normal_equations(
-    p: &DVector<f64>,
+    p: &[f64],
     points: usize,
-    residual: &impl Fn(&DVector<f64>, usize, &mut [f64]) -> f64,
-) -> (DMatrix<f64>, DVector<f64>) {
+    residual: &impl Fn(&[f64], usize, &mut [f64]) -> f64,
+) -> (Mat<f64>, Mat<f64>) {
     let n = p.len();
-    let (mut jtj, mut jtr) = (DMatrix::zeros(n, n), DVector::zeros(n));
+    let (mut jtj, mut jtr) = (Mat::zeros(n, n), Mat::zeros(n, 1));
     let mut grad = vec![0.0; n];
     for k in 0..points {
         let r = residual(p, k, &mut grad);
@@ -117,7 +119,7 @@ fn normal_equations(
             for b in 0..n {
                 jtj[(a, b)] += grad[a] * grad[b];
             }
-            jtr[a] += grad[a] * r;
+            jtr[(a, 0)] += grad[a] * r;
         }
     }
     (jtj, jtr)
@@ -133,12 +135,12 @@ mod tests {
     fn fits_an_exponential_and_honours_the_limit() {
         let t: Vec<f64> = (0..40).map(|k| 0.1 * k as f64).collect();
         let y: Vec<f64> = t.iter().map(|s| 2.0 * (-0.7 * s).exp()).collect();
-        let residual = |p: &DVector<f64>, k: usize, g: &mut [f64]| {
+        let residual = |p: &[f64], k: usize, g: &mut [f64]| {
             let e = (p[1] * t[k]).exp();
             (g[0], g[1]) = (e, p[0] * t[k] * e);
             p[0] * e - y[k]
         };
-        let start = DVector::from_vec(vec![1.0, -0.35]);
+        let start = vec![1.0, -0.35];
         let min = minimize(
             start.clone(),
             t.len(),
