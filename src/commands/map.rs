@@ -172,17 +172,7 @@ fn combo_label(spec: &GridSpec, combo: usize) -> String {
 /// meet or a unit lose its meshes).
 fn check_network_map(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
     let name = &spec.case.name;
-    if spec.method != MapMethod::Floquet {
-        return Err(AppError::Input(format!(
-            "case {name} has a [network] section: --method hill/both is not yet supported for a coil network (a map on a network: --method floquet)"
-        )));
-    }
-    if spec.case.propulsion.model != "held" {
-        return Err(AppError::Input(format!(
-            "case {name} has a [network] section: propulsion.model = \"{}\" (a free surge) is not yet supported for a coil network; only \"held\"",
-            spec.case.propulsion.model
-        )));
-    }
+    super::network::check_routes(&spec.case, "map", spec.method != MapMethod::Floquet)?;
     for (combo, case) in cases.iter().enumerate() {
         if let Some(Err(e)) = maglev_damping::network::from_case::network_model(case) {
             return Err(AppError::Input(format!(

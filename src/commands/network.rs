@@ -18,9 +18,42 @@ use rayon::prelude::*;
 pub fn refuse(case: &Case, command: &str) -> Result<(), AppError> {
     if case.network.is_some() {
         return Err(AppError::Input(format!(
-            "{command} is not yet supported for a coil network (case {} has a [network] section); coil, forces, equilibrium, stability and map (both by the Floquet route) compute on it",
+            "{command} is not yet supported for a coil network (case {} has a [network] section); coil, forces, equilibrium, stability, map and optimize compute on it (stability and map by the Floquet route)",
             case.name
         )));
+    }
+    Ok(())
+}
+
+/// Exit 2 naming `what` (an option or a case field) that `command` does not compute on a
+/// coil network yet, with what it does compute there.
+pub fn refuse_option(case: &Case, command: &str, what: &str) -> AppError {
+    AppError::Input(format!(
+        "case {} has a [network] section: {what} is not yet supported for a coil network ({command} on a network: --method floquet, propulsion.model = \"held\")",
+        case.name
+    ))
+}
+
+/// The limits every route on a coil network shares today, refused by name (exit 2): the Hill
+/// route (`hill`: the command asks for it) and a free surge. Nothing to refuse without
+/// `[network]`.
+pub fn check_routes(case: &Case, command: &str, hill: bool) -> Result<(), AppError> {
+    if case.network.is_none() {
+        return Ok(());
+    }
+    if hill {
+        return Err(refuse_option(
+            case,
+            command,
+            "--method hill/both (the Hill route)",
+        ));
+    }
+    if case.propulsion.model != "held" {
+        let what = format!(
+            "propulsion.model = \"{}\" (a free surge)",
+            case.propulsion.model
+        );
+        return Err(refuse_option(case, command, &what));
     }
     Ok(())
 }

@@ -137,28 +137,16 @@ pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
 }
 
 /// What `stability` does not compute on a coil network yet, refused (exit 2) by name: the
-/// Hill route, the time-domain check, the added-damping search, a free surge.
+/// Hill route and a free surge ([`super::network::check_routes`]), the time-domain check, the
+/// added-damping search.
 fn network_limits(case: &Case, a: &StabilityArgs) -> Result<(), AppError> {
-    let refuse = |what: &str| {
-        Err(AppError::Input(format!(
-            "case {} has a [network] section: {what} is not yet supported for a coil network (stability on a network: --method floquet)",
-            case.name
-        )))
-    };
-    if a.method != MethodArg::Floquet {
-        return refuse("--method hill/both (the Hill route)");
-    }
+    super::network::check_routes(case, "stability", a.method != MethodArg::Floquet)?;
+    let refuse = |what: &str| Err(super::network::refuse_option(case, "stability", what));
     if a.check_time_domain.is_some() {
         return refuse("--check-time-domain (the time domain)");
     }
     if a.target_zeta.is_some() {
         return refuse("--target-zeta (the added-damping search on the Hill route)");
-    }
-    if case.propulsion.model != "held" {
-        return refuse(&format!(
-            "propulsion.model = \"{}\" (a free surge; only \"held\")",
-            case.propulsion.model
-        ));
     }
     Ok(())
 }
