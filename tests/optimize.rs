@@ -335,3 +335,89 @@ fn stability_command_reports_the_added_damping() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// The scmaglev-like coil network (cross-connected figure-eights) as a design problem: the pole
+/// pitch over 1.2-1.6 m at 139 m/s and a height of 0.27 m (the equilibrium is 0.2736 m). The
+/// evaluation is the network's own steady state (bit for bit), and SCP reaches the optimum of
+/// a dense grid (within [`OBJECTIVE_AGREEMENT`], as on the flat guideway). At the shipped pole
+/// pitch of 1.35 m = 3 unit pitches the eight magnets' unit-passing ripples add in phase, so
+/// the optimum is away from it and its ripple is less than a tenth of it (measured: 1.4656 m,
+/// RSS ripple 0.054 against 1.225 at 1.35 m; the 41-point grid's best 0.071 at 1.47 m).
+#[test]
+fn scp_optimises_the_pole_pitch_on_a_coil_network() {
+    use maglev_damping::geometry::Pose;
+    use maglev_damping::network::from_case::network_model;
+    use maglev_damping::network::steady::network_steady;
+    use maglev_damping::optimize::evaluate::{residual, Evaluator};
+    sequential();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/scmaglev-like.toml");
+    let case = Case::from_toml_str(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let (speed, z) = (139.0, 0.27);
+    let fields = vec![field("magnets.pole_pitch_m", 1.2, 1.6)];
+    let p = Problem::new(&case, fields, vec![speed], z).unwrap();
+
+    let start = Evaluator::new(&p)
+        .evaluate(&p.to_unit(&p.base_design()))
+        .unwrap();
+    let net = network_model(&case).unwrap().unwrap();
+    let pose = Pose {
+        q: [0.0, 0.0, z, 0.0, 0.0, 0.0],
+    };
+    let s = network_steady(&net, speed, &pose).state;
+    assert_eq!(start.residuals[0], residual(&s, p.harmonics));
+    assert_eq!(start.metrics[0].mean_lift_n, s.mean_lift());
+
+    let settings = Settings {
+        starts: 3,
+        ..Settings::default()
+    };
+    let r = optimize(&p, &settings).unwrap();
+    let best = r.best.clone().expect("a result");
+    let grid = grid_search(&p, 0, None, 41, &p.base_design());
+    let g = grid.best.clone().expect("a feasible grid point");
+    eprintln!(
+        "network SCP: {:?} f = {:.6} ({} steady states); grid: {:?} f = {:.6}; start f = {:.6}",
+        best.x, best.objective, r.steady_states, g.x, g.objective, start.objective
+    );
+    assert!(r.feasible && r.all_subproblems_solved);
+    assert!(
+        best.objective <= g.objective * (1.0 + OBJECTIVE_AGREEMENT),
+        "SCP {} vs grid {}",
+        best.objective,
+        g.objective
+    );
+    assert!(best.objective < 0.1 * start.objective);
+    assert!((best.x[0] - 1.35).abs() > 0.02, "{:?}", best.x);
+
+    // The command on the network case: its equilibrium height as the default design height,
+    // the same files as on a flat guideway.
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["optimize", path, "--vary", "magnets.pole_pitch_m=1.2:1.6"])
+        .args([
+            "--speeds",
+            "139",
+            "--starts",
+            "1",
+            "--landscape",
+            "0",
+            "--json",
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let gap = json["result"]["problem"]["gap"].as_f64().unwrap();
+    assert!((gap - 0.2736).abs() < 1e-3, "design height {gap}");
+    for f in [
+        "optimize.json",
+        "history.csv",
+        "waveforms.svg",
+        "waveforms.png",
+    ] {
+        assert!(dir.path().join(f).exists(), "{f}");
+    }
+}

@@ -5,15 +5,13 @@
 use super::args::{check_gap, load_case, out_dir, parse_speeds};
 use super::AppError;
 use maglev_damping::figures::optimize::{landscape_figure, waveform_figure};
-use maglev_damping::model::Maglev;
-use maglev_damping::optimize::evaluate::start_and_best_states;
+use maglev_damping::optimize::evaluate::{start_and_best_states, DesignModel};
 use maglev_damping::optimize::{
     grid_search, optimize, DesignField, GridResult, OptimizeError, OptimizeResult, Problem,
     Settings, StopReason,
 };
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
-use maglev_damping::steady::equilibrium_gap;
 use std::path::{Path, PathBuf};
 
 /// Most design speeds: each design is evaluated at every one of them.
@@ -33,8 +31,9 @@ pub struct OptimizeArgs {
     /// Design speeds, `A:B:STEP` (m/s) or a comma list: the objective is the worst over them.
     #[arg(long, default_value = "10")]
     speeds: String,
-    /// Design gap (m) for the ripple and the lift >= weight constraint; default: the case's
-    /// equilibrium gap at the lowest design speed.
+    /// Design gap (m) for the ripple and the lift >= weight constraint (a `[network]` case:
+    /// the height z of the magnets' centres); default: the case's equilibrium at the lowest
+    /// design speed.
     #[arg(long)]
     gap: Option<f64>,
     /// Harmonics of the coil-passing frequency in the objective (1-8).
@@ -54,7 +53,8 @@ pub struct OptimizeArgs {
     #[arg(long)]
     lift_drag_min: Option<f64>,
     /// Floor on the least-damped ζ at every design speed (Hill route at the equilibrium gap,
-    /// ~0.1 s per speed and design: slow).
+    /// ~0.1 s per speed and design: slow; a `[network]` case: Floquet on the mesh currents,
+    /// ~1-2 s per speed and design).
     #[arg(long)]
     zeta_min: Option<f64>,
     /// Grid points per axis of the landscape figure (0: no landscape).
@@ -93,7 +93,8 @@ fn parse_vary(text: &str) -> Result<DesignField, AppError> {
 /// Check every argument and build the problem (no output written yet).
 pub(super) fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError> {
     let case = load_case(&a.case)?;
-    super::network::refuse(&case, "optimize")?;
+    let base =
+        DesignModel::of(&case).map_err(|e| AppError::Input(format!("case {}: {e}", case.name)))?;
     let speeds = parse_speeds(&a.speeds)?;
     let fields = a
         .vary
@@ -135,15 +136,10 @@ pub(super) fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError>
         Some(g) => check_gap("--gap", g, &case)?,
         None => {
             let v = speeds.iter().copied().fold(f64::INFINITY, f64::min);
-            let eq = equilibrium_gap(
-                &Maglev::from_case(&case),
-                v,
-                case.operating.gap_min_m,
-                case.operating.gap_max_m,
-            );
-            eq.gap().ok_or_else(|| {
+            let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+            base.equilibrium(v, range).map_err(|why| {
                 AppError::Input(format!(
-                    "the case has no equilibrium gap at {v} m/s ({eq:?}); give --gap"
+                    "the case has no equilibrium gap at {v} m/s ({why}); give --gap"
                 ))
             })?
         }
@@ -228,8 +224,12 @@ fn speeds_text(speeds: &[f64]) -> String {
 fn write_waveforms(p: &Problem, dir: &Path, best: Option<&[f64]>) -> Result<(), AppError> {
     let states = start_and_best_states(p, best, ["start (case)", "optimised"])?;
     let labelled: Vec<(String, _)> = states.iter().map(|(l, s)| (l.clone(), s)).collect();
+    let (period, gap) = match p.base.network {
+        Some(_) => ("unit", "height z"),
+        None => ("coil", "gap"),
+    };
     let title = format!(
-        "Lift and drag over one coil period, {} m/s, gap {:.0} mm",
+        "Lift and drag over one {period} period, {} m/s, {gap} {:.0} mm",
         p.speeds[0],
         p.gap * 1e3
     );

@@ -50,7 +50,8 @@ pub struct Problem {
     pub harmonics: usize,
     /// Optional floor on the mean lift / mean drag at every speed.
     pub lift_drag_min: Option<f64>,
-    /// Optional floor on the least-damped ζ (Hill route, equilibrium gap) at every speed.
+    /// Optional floor on the least-damped ζ (equilibrium gap; Hill route, or Floquet on a coil
+    /// network) at every speed.
     pub zeta_min: Option<f64>,
     /// Geometric constraints (magnets and coils do not overlap).
     pub linear: Vec<LinearConstraint>,
@@ -189,7 +190,8 @@ impl Problem {
         Ok(self)
     }
 
-    /// Require the least-damped ζ ≥ `floor` at every speed (Hill route; ~0.1 s per speed).
+    /// Require the least-damped ζ ≥ `floor` at every speed (Hill route, ~0.1 s per speed; on a
+    /// coil network Floquet, ~1-2 s).
     pub fn with_zeta_min(mut self, floor: Option<f64>) -> Result<Problem, OptimizeError> {
         if let Some(x) = floor.filter(|x| !(x.is_finite() && x.abs() < 1.0)) {
             return Err(setting("damping floor", x, "finite, in (-1, 1)"));

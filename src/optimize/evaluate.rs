@@ -1,16 +1,107 @@
 //! Evaluating one design: the steady state at every design speed, the harmonic residuals of the
 //! objective and the normalised constraints; counters of the model evaluations.
+//!
+//! A design is a flat guideway's ([`steady_spectral`] at the design gap; ζ by the Hill route)
+//! or, for a case with `[network]`, a coil network's ([`network_steady`] at the design height
+//! `z` of the magnets' centres, the vehicle otherwise at rest; ζ by the Floquet route on the
+//! mesh currents, [`network_stability_point`]): [`DesignModel`]. Both give one
+//! [`SteadyState`] of forces over one coil (unit) period, so the objective and constraints are
+//! the same expressions.
 
 use super::design::Problem;
+use crate::case::Case;
+use crate::geometry::Pose;
 use crate::model::Maglev;
-use crate::stability::curve::{stability_point, Method};
-use crate::steady::{steady_spectral, SteadyState};
+use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use crate::network::from_case::network_model;
+use crate::network::steady::{network_steady, NetworkModel};
+use crate::stability::curve::{network_stability_point, stability_point, Method};
+use crate::steady::{equilibrium_gap, steady_spectral, SteadyState};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Scale of the damping constraint `(ζ − ζ_min) / max(ζ_min, ZETA_SCALE)`: ζ of the report's
 /// cases is of order 0.01-0.1.
 const ZETA_SCALE: f64 = 0.01;
+
+/// The model of one design: the flat guideway's, or a coil network's (module docs).
+#[derive(Clone, Debug)]
+pub enum DesignModel {
+    /// Coil rows under the magnets.
+    Flat(Maglev),
+    /// A `[network]` guideway unit.
+    Network {
+        /// The vehicle and numerics.
+        model: Maglev,
+        /// The unit, its magnets and numerics.
+        net: Box<NetworkModel>,
+    },
+}
+
+impl DesignModel {
+    /// The model of `case`; `Err` with the network's message when its unit does not build.
+    pub fn of(case: &Case) -> Result<DesignModel, String> {
+        let model = Maglev::from_case(case);
+        match network_model(case) {
+            None => Ok(DesignModel::Flat(model)),
+            Some(Ok(net)) => Ok(DesignModel::Network {
+                model,
+                net: Box::new(net),
+            }),
+            Some(Err(e)) => Err(format!("[network]: {e}")),
+        }
+    }
+
+    /// The vehicle model.
+    pub fn maglev(&self) -> &Maglev {
+        match self {
+            DesignModel::Flat(m) | DesignModel::Network { model: m, .. } => m,
+        }
+    }
+
+    /// The steady state at `speed` and the design gap (a network: the height `z`).
+    pub fn steady(&self, speed: f64, gap: f64) -> SteadyState {
+        match self {
+            DesignModel::Flat(m) => steady_spectral(m, speed, gap),
+            DesignModel::Network { net, .. } => {
+                let pose = Pose {
+                    q: [0.0, 0.0, gap, 0.0, 0.0, 0.0],
+                };
+                network_steady(net, speed, &pose).state
+            }
+        }
+    }
+
+    /// The least-damped ζ at `speed` at the equilibrium in `range` (NaN when there is none or
+    /// the route fails): Hill on a flat guideway, Floquet on a network.
+    pub fn least_damped_zeta(&self, speed: f64, range: (f64, f64)) -> f64 {
+        let point = match self {
+            DesignModel::Flat(m) => stability_point(m, speed, range, Method::Hill),
+            DesignModel::Network { model, net } => {
+                network_stability_point(model, net, speed, range)
+            }
+        };
+        point.least_damped().map_or(f64::NAN, |m| m.zeta)
+    }
+
+    /// The gap (a network: height) in `range` where the mean lift carries the weight at
+    /// `speed`; `Err` says why there is none.
+    pub fn equilibrium(&self, speed: f64, range: (f64, f64)) -> Result<f64, String> {
+        match self {
+            DesignModel::Flat(m) => {
+                let eq = equilibrium_gap(m, speed, range.0, range.1);
+                eq.gap().ok_or_else(|| format!("{eq:?}"))
+            }
+            DesignModel::Network { model, net } => {
+                let weight = model.vehicle.total_weight();
+                match height_equilibrium(net, speed, 0.0, weight, range) {
+                    HeightEquilibrium::Found { z_m, .. } => Ok(z_m),
+                    other => Err(format!("{other:?}")),
+                }
+            }
+        }
+    }
+}
 
 /// What one design gives at one speed.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -125,8 +216,8 @@ impl<'a> Evaluator<'a> {
     pub fn evaluate(&self, u: &[f64]) -> Option<Evaluation> {
         let p = self.problem;
         let x = p.to_physical(u);
-        let model = Maglev::from_case(&p.case_at(&x).ok()?);
-        let weight = model.vehicle.total_weight();
+        let model = DesignModel::of(&p.case_at(&x).ok()?).ok()?;
+        let weight = model.maglev().vehicle.total_weight();
         let per_speed: Vec<(Vec<f64>, Vec<f64>, SpeedMetrics)> = p
             .speeds
             .par_iter()
@@ -151,9 +242,14 @@ impl<'a> Evaluator<'a> {
     }
 
     /// Residual, constraints and metrics at one speed.
-    fn at_speed(&self, model: &Maglev, v: f64, weight: f64) -> (Vec<f64>, Vec<f64>, SpeedMetrics) {
+    fn at_speed(
+        &self,
+        model: &DesignModel,
+        v: f64,
+        weight: f64,
+    ) -> (Vec<f64>, Vec<f64>, SpeedMetrics) {
         let p = self.problem;
-        let s = steady_spectral(model, v, p.gap);
+        let s = model.steady(v, p.gap);
         self.steady.fetch_add(1, Ordering::Relaxed);
         let r = residual(&s, p.harmonics);
         let mut c = vec![s.mean_lift() / weight - 1.0];
@@ -162,9 +258,8 @@ impl<'a> Evaluator<'a> {
         }
         let zeta = p.zeta_min.map(|floor| {
             let range = (p.base.operating.gap_min_m, p.base.operating.gap_max_m);
-            let point = stability_point(model, v, range, Method::Hill);
+            let zeta = model.least_damped_zeta(v, range);
             self.stability.fetch_add(1, Ordering::Relaxed);
-            let zeta = point.least_damped().map_or(f64::NAN, |m| m.zeta);
             c.push((zeta - floor) / floor.max(ZETA_SCALE));
             zeta
         });
@@ -217,10 +312,14 @@ pub fn design_states(
     problem: &Problem,
     x: &[f64],
 ) -> Result<Vec<SteadyState>, crate::case::CaseError> {
-    let model = Maglev::from_case(&problem.case_at(x)?);
+    let case = problem.case_at(x)?;
+    let model = DesignModel::of(&case).map_err(|message| crate::case::CaseError::Parse {
+        origin: "design".into(),
+        message,
+    })?;
     Ok(problem
         .speeds
         .par_iter()
-        .map(|&v| steady_spectral(&model, v, problem.gap))
+        .map(|&v| model.steady(v, problem.gap))
         .collect())
 }

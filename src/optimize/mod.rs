@@ -4,8 +4,9 @@
 //! `guideway.coil_length_m`, `guideway.coil_spacing_m`, `magnets.length_m`) within bounds
 //! `lo ≤ x ≤ hi`; the optimiser works in the normalised box `u = (x − lo) / (hi − lo) ∈ [0, 1]ⁿ`.
 //!
-//! **Objective.** At each design speed `v` and the design gap `z`, the steady lift and drag are
-//! sampled over one coil period; their complex Fourier coefficients of harmonic `h` of the
+//! **Objective.** At each design speed `v` and the design gap `z` (on a `[network]` case: the
+//! height `z` of the magnets' centres over the unit's loops, and one unit pitch for the coil
+//! period), the steady lift and drag are sampled over one coil period; their complex Fourier coefficients of harmonic `h` of the
 //! coil-passing frequency, relative to the mean, are
 //! `c_h = (2/S) Σ_k F(t_k) e^{−2πi h k / S} / |F̄|` (so `|c_h|` is [`crate::steady::Ripple`]'s
 //! amplitude). The residual `r_v ∈ ℝ^{4K}` stacks `Re c_h, Im c_h` of lift and drag, `h = 1..K`,
@@ -19,7 +20,8 @@
 //! **Constraints**, written `c_i(x) ≥ 0` and normalised to order one:
 //! `F̄_lift(v, z) / (m g) − 1` (the design flies at least at gap `z`), optionally
 //! `(F̄_lift / F̄_drag) / (L/D)_min − 1`, optionally `(ζ(v) − ζ_min) / max(ζ_min, 0.01)` with `ζ`
-//! the least-damped mode by the Hill route at the equilibrium gap; and the linear geometric
+//! the least-damped mode by the Hill route at the equilibrium gap (on a `[network]` case:
+//! the Floquet route on the mesh currents, [`evaluate::DesignModel`]); and the linear geometric
 //! conditions `τ_p ≥ l_magnet` (magnets do not overlap), `spacing ≥ √A_conductor` (coils do not
 //! overlap), plus the bounds.
 //!
