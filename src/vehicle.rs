@@ -52,6 +52,14 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
+    /// The names of the free dofs, in order (`x`, `z`, `roll`, ...: [`Dof::name`]).
+    pub fn free_dof_names(&self) -> Vec<String> {
+        self.free_dofs
+            .iter()
+            .map(|d| d.name().to_string())
+            .collect()
+    }
+
     /// Build from a validated case.
     pub fn from_case(case: &Case) -> Vehicle {
         let m = &case.magnets;

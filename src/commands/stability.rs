@@ -269,12 +269,7 @@ fn figures(
     damping_figure(&title, &labelled, &markers).write(&dir.join("damping"))?;
     if model.vehicle.free_dofs.len() > 1 {
         // Every mode of the first route in one figure.
-        let dofs: Vec<String> = model
-            .vehicle
-            .free_dofs
-            .iter()
-            .map(|d| d.name().to_string())
-            .collect();
+        let dofs = model.vehicle.free_dof_names();
         let title = format!("Damping factor of every mode, {}", case_name);
         modes_figure(&title, &curves[0], &dofs).write(&dir.join("modes"))?;
     }

@@ -157,12 +157,7 @@ fn modes_part(
             p.speed_m_s, p.outcome
         )));
     }
-    let dofs: Vec<String> = model
-        .vehicle
-        .free_dofs
-        .iter()
-        .map(|d| d.name().to_string())
-        .collect();
+    let dofs = model.vehicle.free_dof_names();
     let chart = modes_figure(
         "SCMaglev-like: damping factor of every rigid mode",
         &points,
