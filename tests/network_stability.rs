@@ -421,3 +421,51 @@ fn map_on_a_network_gives_the_stability_points() {
     );
     assert!(!hill.exists());
 }
+
+/// `--target-zeta` on a coil network (`smallest_added_damping_network`): scmaglev-like with
+/// heave alone at 100 and 139 m/s (ζ −0.0034 at 139 m/s without a damper). The rate found
+/// meets ζ ≥ 0.02 at both speeds on fresh Floquet points at the equilibrium heights, and 95 %
+/// of it misses at the binding speed. With all five dofs free the sway and roll modes
+/// (decoupled from a vertical damper by the vehicle's symmetry) bind: `not_reached` after the
+/// first doubling stalls, not thirty doublings.
+#[test]
+fn added_damping_on_a_network_meets_the_target() {
+    use maglev_damping::optimize::damping::smallest_added_damping_network;
+    use maglev_damping::optimize::DampingStatus;
+    let mut c = case("scmaglev-like.toml");
+    let range = (c.operating.gap_min_m, c.operating.gap_max_m);
+    let (speeds, target) = ([100.0, 139.0], 0.02);
+    let five = smallest_added_damping_network(
+        &Maglev::from_case(&c),
+        &net_of(&c),
+        &speeds[1..],
+        range,
+        target,
+        1e-3,
+    );
+    assert_eq!(five.status, DampingStatus::NotReached, "{five:?}");
+    assert!(five.checks <= 3, "{five:?}");
+
+    c.vehicle.free_dofs = vec!["z".into()];
+    let net = net_of(&c);
+    let d =
+        smallest_added_damping_network(&Maglev::from_case(&c), &net, &speeds, range, target, 1e-3);
+    assert_eq!(d.status, DampingStatus::Found, "{d:?}");
+    let binding = d.binding_speed_m_s.unwrap();
+    let at = |rate: f64, v: f64| {
+        let mut m = Maglev::from_case(&c);
+        m.vehicle.added_damping = rate;
+        let p = network_stability_point(&m, &net, v, range);
+        p.least_damped().unwrap().zeta
+    };
+    for v in speeds {
+        let z = at(d.damping_n_s_m, v);
+        assert!(z >= target, "{v} m/s: ζ {z} at {} N s/m", d.damping_n_s_m);
+    }
+    let under = at(0.95 * d.damping_n_s_m, binding);
+    assert!(under < target, "95 %: ζ {under}");
+    eprintln!(
+        "network added damping: {:.1} N s/m, binding {binding} m/s, {} checks; 95 %: ζ {under:.5}",
+        d.damping_n_s_m, d.checks
+    );
+}

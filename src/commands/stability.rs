@@ -8,6 +8,7 @@ use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::figures::stability::damping_figure;
 use maglev_damping::model::Maglev;
 use maglev_damping::network::steady::NetworkModel;
+use maglev_damping::optimize::damping::{smallest_added_damping, smallest_added_damping_network};
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{
@@ -40,7 +41,7 @@ pub struct StabilityArgs {
     #[arg(long)]
     json: bool,
     /// Also find the smallest added vertical damping (N s/m) giving least-damped ζ >= this at
-    /// every speed (Hill route; writes added_damping.json).
+    /// every speed (Hill route; on a coil network Floquet; writes added_damping.json).
     #[arg(long)]
     target_zeta: Option<f64>,
 }
@@ -137,16 +138,12 @@ pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
 }
 
 /// What `stability` does not compute on a coil network yet, refused (exit 2) by name: the
-/// Hill route and a free surge ([`super::network::check_routes`]), the time-domain check, the
-/// added-damping search.
+/// Hill route and a free surge ([`super::network::check_routes`]), the time-domain check.
 fn network_limits(case: &Case, a: &StabilityArgs) -> Result<(), AppError> {
     super::network::check_routes(case, "stability", a.method != MethodArg::Floquet)?;
     let refuse = |what: &str| Err(super::network::refuse_option(case, "stability", what));
     if a.check_time_domain.is_some() {
         return refuse("--check-time-domain (the time domain)");
-    }
-    if a.target_zeta.is_some() {
-        return refuse("--target-zeta (the added-damping search on the Hill route)");
     }
     Ok(())
 }
@@ -185,11 +182,13 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
         speeds,
         td_speeds,
         methods,
+        net,
         ..
     } = plan;
-    let added_damping = a
-        .target_zeta
-        .map(|z| maglev_damping::optimize::smallest_added_damping(&model, &speeds, range, z, 1e-3));
+    let added_damping = a.target_zeta.map(|z| match &net {
+        Some(net) => smallest_added_damping_network(&model, net, &speeds, range, z, 1e-3),
+        None => smallest_added_damping(&model, &speeds, range, z, 1e-3),
+    });
     let max_route_difference = (curves.len() == 2).then(|| {
         curves[0]
             .iter()

@@ -9,10 +9,16 @@
 //! root of `g`, bracketed from the light-damping estimate `ζ_v(c) ≈ ζ_v(0) + c / (2 m ω_v)` and
 //! refined by the Illinois variant of regula falsi (a safeguarded bisection) to a relative width
 //! of `rel_tol`. The reported `c` is the bracket's upper end, so it always meets the target.
+//! On a coil network ([`smallest_added_damping_network`]) the same search runs the Floquet
+//! route on the mesh currents at each speed's equilibrium height.
 
 use crate::model::Maglev;
+use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use crate::network::steady::NetworkModel;
 use crate::stability::curve::HILL_HARMONICS;
+use crate::stability::floquet::{floquet_modes, MONODROMY_TOL};
 use crate::stability::hill::hill_modes_adaptive;
+use crate::stability::linear::LinearModel;
 use crate::steady::{equilibrium_gap, Equilibrium};
 use rayon::prelude::*;
 
@@ -20,6 +26,11 @@ use rayon::prelude::*;
 const MAX_DOUBLINGS: usize = 30;
 /// Most refinement checks.
 const MAX_REFINEMENTS: usize = 60;
+/// A doubling of the damping that raises a negative `g` by less than this has stalled: a mode
+/// the damper does not reach binds (a sway or yaw mode of a vehicle symmetric about `y = 0`
+/// is decoupled from a vertical damper, so its ζ moves by round-off only; 1e-9 is the
+/// agreement asked of the routes' ζ).
+const STALL_TOL: f64 = 1e-9;
 
 /// How the search ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -107,11 +118,7 @@ fn zetas(model: &Maglev, speeds: &[f64], eq: &[Option<(f64, f64)>], c: f64) -> V
             let modes = hill_modes_adaptive(&m, v, gap, HILL_HARMONICS, omega)
                 .ok()
                 .map(|(modes, _)| modes);
-            Some(
-                modes
-                    .and_then(|ms| ms.iter().map(|m| m.zeta).min_by(f64::total_cmp))
-                    .unwrap_or(f64::NAN),
-            )
+            Some(least_zeta(modes))
         })
         .collect()
 }
@@ -135,7 +142,70 @@ pub fn smallest_added_damping(
     rel_tol: f64,
 ) -> AddedDamping {
     let eq = equilibria(model, speeds, gap_range);
-    let z0 = zetas(model, speeds, &eq, 0.0);
+    let mass = model.vehicle.mass;
+    added_damping(speeds, &eq, mass, target, rel_tol, |c| {
+        zetas(model, speeds, &eq, c)
+    })
+}
+
+/// As [`smallest_added_damping`] on a coil network: the Floquet route on the mesh currents
+/// ([`LinearModel::network`]) at each speed's equilibrium height within `z_range` (the
+/// height, like the gap, does not depend on the damper), linearised again at every check.
+pub fn smallest_added_damping_network(
+    model: &Maglev,
+    net: &NetworkModel,
+    speeds: &[f64],
+    z_range: (f64, f64),
+    target: f64,
+    rel_tol: f64,
+) -> AddedDamping {
+    let weight = model.vehicle.total_weight();
+    let eq: Vec<Option<(f64, f64)>> = speeds
+        .par_iter()
+        .map(
+            |&v| match height_equilibrium(net, v, 0.0, weight, z_range) {
+                HeightEquilibrium::Found {
+                    z_m, stiffness_n_m, ..
+                } => Some((z_m, (stiffness_n_m.max(0.0) / model.vehicle.mass).sqrt())),
+                _ => None,
+            },
+        )
+        .collect();
+    let mass = model.vehicle.mass;
+    added_damping(speeds, &eq, mass, target, rel_tol, |c| {
+        let mut m = model.clone();
+        m.vehicle.added_damping = c;
+        speeds
+            .par_iter()
+            .zip(&eq)
+            .map(|(&v, e)| {
+                let (z, omega) = (*e)?;
+                let lin = LinearModel::network(&m, net, v, z);
+                let modes = floquet_modes(&lin, omega, MONODROMY_TOL).ok();
+                Some(least_zeta(modes.map(|r| r.modes)))
+            })
+            .collect()
+    })
+}
+
+/// The least ζ of `modes` (NaN when the route failed).
+fn least_zeta(modes: Option<Vec<crate::stability::modes::Mode>>) -> f64 {
+    modes
+        .and_then(|ms| ms.iter().map(|m| m.zeta).min_by(f64::total_cmp))
+        .unwrap_or(f64::NAN)
+}
+
+/// The search of [`smallest_added_damping`] given each speed's equilibrium `eq` (gap or
+/// height, `ω_v`) and `zetas(c)`, the least-damped ζ at each speed with the damping `c`.
+fn added_damping(
+    speeds: &[f64],
+    eq: &[Option<(f64, f64)>],
+    mass: f64,
+    target: f64,
+    rel_tol: f64,
+    zetas: impl Fn(f64) -> Vec<Option<f64>>,
+) -> AddedDamping {
+    let z0 = zetas(0.0);
     let mut out = AddedDamping {
         target_zeta: target,
         damping_n_s_m: 0.0,
@@ -150,7 +220,7 @@ pub fn smallest_added_damping(
     } else if margin(&z0, target) >= 0.0 {
         (0.0, z0.clone(), DampingStatus::MetWithoutDamping)
     } else {
-        search(model, speeds, &eq, &z0, target, rel_tol, &mut out.checks)
+        search(eq, mass, &z0, target, rel_tol, &mut out.checks, &zetas)
     };
     out.damping_n_s_m = c;
     out.status = status;
@@ -175,15 +245,14 @@ pub fn smallest_added_damping(
 
 /// Bracket and refine the root of `g(c)`; returns `(c, ζ at c, status)`.
 fn search(
-    model: &Maglev,
-    speeds: &[f64],
     eq: &[Option<(f64, f64)>],
+    mass: f64,
     z0: &[Option<f64>],
     target: f64,
     rel_tol: f64,
     checks: &mut usize,
+    zetas: &impl Fn(f64) -> Vec<Option<f64>>,
 ) -> (f64, Vec<Option<f64>>, DampingStatus) {
-    let mass = model.vehicle.mass;
     let estimate = z0
         .iter()
         .zip(eq)
@@ -192,7 +261,7 @@ fn search(
         .max(1.0);
     smallest_root(margin(z0, target), 1.25 * estimate, rel_tol, |c| {
         *checks += 1;
-        let z = zetas(model, speeds, eq, c);
+        let z = zetas(c);
         (margin(&z, target), z)
     })
 }
@@ -200,8 +269,9 @@ fn search(
 /// The smallest `c > 0` with `g(c) ≥ 0` for `g(0) = g0 < 0` and `g` increasing up to its
 /// first root: `check(c) = (g(c), what c gives)`. Brackets from `first`, doubling
 /// ([`MAX_DOUBLINGS`] at most, else [`DampingStatus::NotReached`] at the last; also
-/// `NotReached` as soon as a doubling lowers a negative `g`: past its maximum, the target is
-/// out of reach when `g` rises to one maximum and falls, as for a secondary damper), then refines
+/// `NotReached` as soon as a doubling lowers a negative `g` or raises it by less than
+/// [`STALL_TOL`]: past its maximum, the target is out of reach when `g` rises to one maximum
+/// and falls, as for a secondary damper, or when another mode binds), then refines
 /// by the Illinois variant of regula falsi to a relative width `rel_tol`
 /// ([`MAX_REFINEMENTS`] at most); returns the bracket's upper end (it meets the target).
 pub(crate) fn smallest_root<T>(
@@ -222,7 +292,7 @@ pub(crate) fn smallest_root<T>(
         hi *= 2.0;
         (g_hi, z_hi) = check(hi);
         doublings += 1;
-        if g_hi < 0.0 && g_hi < g_lo {
+        if g_hi < 0.0 && g_hi < g_lo + STALL_TOL {
             return (hi, z_hi, DampingStatus::NotReached);
         }
     }
