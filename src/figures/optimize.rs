@@ -136,26 +136,19 @@ fn landscape_line(problem: &Problem, grid: &GridResult, runs: &[Run], title: &st
     chart
         .series
         .push(Series::line("grid", row(&grid.objective)));
-    let on_curve = |x: &[f64]| {
-        (
-            x[kx],
-            100.0 * interpolate(&grid.x, &grid.objective[0], x[kx]),
-        )
-    };
     for (i, run) in runs.iter().enumerate() {
-        let path = run.path().iter().map(|x| on_curve(x)).collect();
+        // Each iterate at its own objective (not on the grid's interpolant, which a coarse
+        // grid puts above a narrow minimum).
+        let path = run
+            .path_objectives()
+            .iter()
+            .map(|(x, f)| (x[kx], 100.0 * f))
+            .collect();
         chart
             .series
             .push(Series::new(format!("run {i}"), path, SeriesKind::LineMarkers).with_color(1 + i));
     }
     chart
-}
-
-/// Linear interpolation of `(xs, ys)` at `x` (clamped to the ends).
-fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let k = xs.partition_point(|&a| a < x).clamp(1, xs.len() - 1);
-    let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
-    ys[k - 1] + t.clamp(0.0, 1.0) * (ys[k] - ys[k - 1])
 }
 
 /// `(t / T, F / 1000)` over one period, closed at `t / T = 1`.

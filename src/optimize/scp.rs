@@ -139,6 +139,22 @@ impl Run {
         );
         p
     }
+
+    /// The accepted path with the objective at each point (`(x, f)`, start first): the
+    /// designs each subproblem was built at (a rejected step keeps it, so repeats are
+    /// dropped), then the last accepted iterate.
+    pub fn path_objectives(&self) -> Vec<(Vec<f64>, f64)> {
+        let mut p: Vec<(Vec<f64>, f64)> = Vec::new();
+        let points = self.history.iter().map(|i| (&i.x, i.objective));
+        let start = self.start.iter().map(|e| (&e.x, e.objective));
+        let end = self.end.iter().map(|e| (&e.x, e.objective));
+        for (x, f) in start.chain(points).chain(end) {
+            if p.last().is_none_or(|(last, _)| last != x) {
+                p.push((x.clone(), f));
+            }
+        }
+        p
+    }
 }
 
 /// All runs and the best design.

@@ -8,6 +8,7 @@
 
 mod figures;
 mod network;
+mod network_design;
 mod propulsion;
 mod reference;
 mod studies;

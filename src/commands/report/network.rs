@@ -11,7 +11,7 @@
 //! ζ of every rigid mode against speed: the Floquet route on the mesh currents
 //! (`stability::curve::network_stability_curve`, each speed at its own equilibrium height;
 //! checked in `tests/network_stability.rs`), `network_modes.csv` (the columns of `stability`'s
-//! CSV).
+//! CSV). The pole pitch of least ripple: [`super::network_design`].
 
 use super::studies::Plan;
 use super::{range_text, Section};
@@ -121,6 +121,7 @@ pub(super) fn network_section(plan: &Plan) -> Result<Section, AppError> {
     }
     let mut s = section(&points, z, weight, &speeds);
     modes_part(&mut s, &case, &cross, plan)?;
+    super::network_design::design_part(&mut s, &case, z, plan)?;
     Ok(s)
 }
 
