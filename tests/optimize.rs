@@ -391,6 +391,15 @@ fn scp_optimises_the_pole_pitch_on_a_coil_network() {
         best.x, best.objective, r.steady_states, g.x, g.objective, start.objective
     );
     assert!(r.feasible && r.all_subproblems_solved);
+    // The path of the landscape figure: from the start's objective to the end's, each design
+    // once (a rejected step repeats the design its subproblem was built at).
+    let run = &r.runs[0];
+    let steps = run.path_objectives();
+    let first = run.start.as_ref().unwrap();
+    assert_eq!(steps[0], (first.x.clone(), first.objective));
+    let end = run.end.as_ref().unwrap();
+    assert_eq!(steps.last(), Some(&(end.x.clone(), end.objective)));
+    assert!(steps.windows(2).all(|w| w[0].0 != w[1].0), "{steps:?}");
     assert!(
         best.objective <= g.objective * (1.0 + OBJECTIVE_AGREEMENT),
         "SCP {} vs grid {}",
