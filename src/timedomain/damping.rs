@@ -71,7 +71,7 @@ pub fn damping_estimate_of(model: &Maglev, run: &super::Run, dof: Dof) -> Option
     if !model.vehicle.free_dofs.contains(&dof) {
         return None;
     }
-    let start = run.release_time() + SKIP_TIME_CONSTANTS * model.guideway.slowest_time_constant();
+    let start = run.release_time() + SKIP_TIME_CONSTANTS * run.slowest_time_constant;
     let kept: Vec<_> = run.means.iter().filter(|m| m.t_mid >= start).collect();
     let t: Vec<f64> = kept.iter().map(|m| m.t_mid).collect();
     let z: Vec<f64> = kept.iter().map(|m| m.q[dof.index()]).collect();
@@ -180,7 +180,7 @@ pub fn time_domain_zeta_in(
         }) => Err(SimError::FrequencyUnresolved { speed, reason }),
         None if model.vehicle.free_dofs.contains(&Dof::Z) => Err(SimError::FrequencyUnresolved {
             speed,
-            reason: no_oscillation(model, &run),
+            reason: no_oscillation(&run),
         }),
         other => Ok(other),
     }
@@ -188,8 +188,8 @@ pub fn time_domain_zeta_in(
 
 /// Why a run with `z` free has no heave oscillation to fit: its period means after the fit
 /// start and their crossings of their mean (as [`super::fit`] counts them).
-fn no_oscillation(model: &Maglev, run: &super::Run) -> Unresolved {
-    let skip = SKIP_TIME_CONSTANTS * model.guideway.slowest_time_constant();
+fn no_oscillation(run: &super::Run) -> Unresolved {
+    let skip = SKIP_TIME_CONSTANTS * run.slowest_time_constant;
     let start = run.release_time() + skip;
     let z: Vec<f64> = run
         .means

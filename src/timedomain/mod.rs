@@ -45,6 +45,29 @@
 //! leaving coil `r` at each shift is added to the dissipated budget (it is dissipated behind the
 //! vehicle later). The integrals of the power terms are part of the ODE state ([`energy`]).
 //!
+//! # Coil networks (DESIGN §9, [`simulate_network`])
+//! On a `[network]` case the window circuits are the `n_mesh` mesh currents of each of `n_u`
+//! consecutive guideway units ([`Window::mesh`]), the state `[i (n_u n_mesh) | q | q̇ | ∫q |
+//! powers]` of [`crate::effects::StateLayout`] with that current block, and
+//!
+//! ```text
+//! L_w di/dt = -R_w i - dφ/dt,          dφ_k/dt = v ∂φ_k/∂x + Σ_a ∂φ_k/∂q_a q̇_a
+//! M q̈ = Q + (mechanics),               Q_a = Σ_k i_k ∂φ_k/∂q_a
+//! ```
+//! with `L_w` the block-Toeplitz window mesh inductance
+//! ([`crate::network::unit::Unit::mesh_window_matrix`], as [`crate::stability::mesh_window`]),
+//! `R_w = diag(R_mesh, ...)`, `φ_k` the exact mesh flux jets `Cᵀ Wᵀ Ψ_loop` of unit `j` at the
+//! current pose ([`crate::network::magnets::loop_flux_jets`], `mesh_flux_jets`: value and
+//! gradient), the forces and flux rates through [`crate::effects::magnetic`] and the mechanics
+//! through [`crate::effects::Mechanics`] as on the coil rows. After each period the window moves
+//! by one unit (`n_mesh` currents leave at the rear, zeros enter in front), the leaving energy
+//! `i_0ᵀ (½ L⁽⁰⁾ i_0 + Σ_m L⁽ᵐ⁾ i_m)` booked as carried out. The steady start is the network's
+//! spectral mesh currents at the initial height ([`mesh_pulses`], `i_j(0) = g(−jT)`); the energy
+//! balance above holds with `Σ R i²` replaced by `Σ_j i_jᵀ R_mesh i_j`. The pose coordinate `z`
+//! is the height of the magnets' centres (the network's). A free surge and a car body are not
+//! handled ([`SimError::Input`]). The flat coil as a one-loop unit gives today's trajectory
+//! (`tests/network_timedomain.rs`).
+//!
 //! # Damping factor
 //! The coil-passing ripple is removed by averaging the gap over each coil period (exactly: the
 //! period integral of `z` is part of the state). A boxcar average maps `e^{λt}` to
@@ -54,9 +77,9 @@
 //!
 //! | file | holds |
 //! |---|---|
-//! | `window.rs` | window size, Cholesky factor, stored and leaving energy, the shift |
+//! | `window.rs` | window size (coils, or the meshes of network units), Cholesky factor, voltages and dissipation, stored and leaving energy, the shift |
 //! | `rhs.rs` | state layout and scaling, the right-hand side, forces at a state |
-//! | `run.rs` | [`simulate`]: period-by-period integration, the window shift, the initial state |
+//! | `run.rs` | [`simulate`], [`simulate_network`]: period-by-period integration, the window shift, the initial state |
 //! | `record.rs` | what a run records: [`Sample`], [`PeriodMean`], [`Run`] |
 //! | `energy.rs` | [`EnergyBudget`]: the balance over a run |
 //! | `levenberg.rs` | [`levenberg::minimize`]: the one Levenberg-Marquardt driver of the fits (damping update, stopping rules) |
@@ -88,7 +111,7 @@ pub use fit::{fit_damped_sinusoid, SinusoidFit};
 pub use fit_sum::{fit_damped_sinusoids, peeled_starts, FittedMode, SumFit};
 pub use multimode::{mode_estimates, ModeEstimate};
 pub use record::{Coordinate, PeriodMean, Run, RunStats, Sample};
-pub use run::simulate;
+pub use run::{mesh_pulses, simulate, simulate_network};
 pub use window::Window;
 
 use crate::ode::OdeError;
@@ -173,7 +196,22 @@ impl SimSpec {
         }
     }
 
-    /// Coil period `p / v` (s).
+    /// As [`SimSpec::new`] on the coil network `net`: the duration rounded to whole periods
+    /// of its unit pitch.
+    pub fn on_network(
+        model: &crate::model::Maglev,
+        net: &crate::network::steady::NetworkModel,
+        speed: f64,
+        initial_height: f64,
+        duration: f64,
+    ) -> SimSpec {
+        let mut spec = SimSpec::new(model, speed, initial_height, duration);
+        let period = net.pitch() / speed;
+        spec.periods = ((duration / period).round() as usize).max(1);
+        spec
+    }
+
+    /// Coil period `p / v` (s) of the coil rows (on a network: the run's [`Run::period`]).
     pub fn period(&self, model: &crate::model::Maglev) -> f64 {
         model.guideway.pitch / self.speed
     }

@@ -36,12 +36,12 @@ pub struct ModeEstimate {
 /// The `count` modes of coordinate `c` of `run`, in ascending frequency; `None` when the
 /// record is too short, a fit fails or a mode lies above `Ω/4` (module docs).
 pub fn mode_estimates(
-    model: &Maglev,
+    _model: &Maglev,
     run: &Run,
     c: Coordinate,
     count: usize,
 ) -> Option<Vec<ModeEstimate>> {
-    let start = run.release_time() + SKIP_TIME_CONSTANTS * model.guideway.slowest_time_constant();
+    let start = run.release_time() + SKIP_TIME_CONSTANTS * run.slowest_time_constant;
     let (t, y): (Vec<f64>, Vec<f64>) = run
         .means
         .iter()

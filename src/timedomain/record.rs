@@ -115,6 +115,11 @@ pub struct Run {
     /// The car body's free dofs (its coordinates in [`Sample::body_q`],
     /// [`PeriodMean::body_q`]); empty without a car body.
     pub body_free: Vec<Dof>,
+    /// Slowest free decay of the circuits (s): the row of coils'
+    /// ([`crate::guideway::Guideway::slowest_time_constant`]) or the network's
+    /// ([`crate::network::steady::NetworkModel::slowest_time_constant`]); the fits start
+    /// [`super::damping::SKIP_TIME_CONSTANTS`] of them after release.
+    pub slowest_time_constant: f64,
 }
 
 impl Run {

@@ -27,12 +27,21 @@
 //! Flux jets use [`JetOrder::Gradient`] over `[X, Y, Z]` plus the free rotations: for an
 //! unrotated pose without free rotations this is the fast analytic route. Coils outside `|ξ| ≤ x_edge` get no voltage and no
 //! force (as in the steady-state routes).
+//!
+//! On a coil network ([`Coupled::on_network`]) the circuits are the mesh currents of the window
+//! units (module [`super::window`]) and the fluxes the exact mesh flux jets `φ = Cᵀ Wᵀ Ψ_loop`
+//! of each unit at the current pose ([`loop_flux_jets`], [`mesh_flux_jets`]: value and
+//! gradient), the unit with its vehicle offset `ξ = x − j p`; the same
+//! [`magnetic::flux_rate`] and [`magnetic::generalised_force`] per mesh, a unit outside
+//! `|ξ| ≤ x_edge` getting neither.
 
 use super::window::Window;
-use crate::effects::{circuit, magnetic, Mechanics, StateLayout};
+use crate::effects::{magnetic, Mechanics, StateLayout};
 use crate::geometry::{Dof, Pose, RectLoop};
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
+use crate::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
+use crate::network::steady::NetworkModel;
 use crate::ode::OdeSystem;
 
 /// Length scale of translations (m) and angles (rad) in the scaled state.
@@ -152,10 +161,22 @@ pub(crate) struct Coupled<'a> {
     /// Inertia and mechanical effects of the free dofs: gravity, added damping and the
     /// constant trim forces ([`super::SimSpec::trim`]).
     pub mechanics: Mechanics,
-    /// Coil 0 of each row.
-    row_coils: Vec<RectLoop>,
+    /// Where the circuits' flux jets come from.
+    fluxes: Fluxes<'a>,
     dofs: Vec<Dof>,
     dpsi: Vec<f64>,
+    /// The window currents (A), a buffer of the right-hand side.
+    amps: Vec<f64>,
+}
+
+/// The flux jets of the window circuits: of coil 0 of each row (moved by the coil's offset),
+/// or of the meshes of unit 0 of a coil network.
+enum Fluxes<'a> {
+    Rows(Vec<RectLoop>),
+    Mesh {
+        net: &'a NetworkModel,
+        magnets: MagnetCircuits,
+    },
 }
 
 impl<'a> Coupled<'a> {
@@ -185,16 +206,26 @@ impl<'a> Coupled<'a> {
             body_base,
             held: false,
             mechanics,
-            row_coils: model.rows().iter().map(|r| r.guideway.coil).collect(),
+            fluxes: Fluxes::Rows(model.rows().iter().map(|r| r.guideway.coil).collect()),
             dofs,
             dpsi: vec![0.0; n],
+            amps: vec![0.0; n],
         }
+    }
+
+    /// The system with the mesh currents of the network `net` as its circuits (`window` from
+    /// [`Window::mesh`]) instead of the coil rows of `model` (which gives the vehicle).
+    pub fn on_network(mut self, net: &'a NetworkModel) -> Coupled<'a> {
+        self.fluxes = Fluxes::Mesh {
+            net,
+            magnets: MagnetCircuits::new(&net.magnets),
+        };
+        self
     }
 
     /// Forces and powers at local time `tau`; writes `dΨ_k/dt` into `dpsi`.
     pub fn evaluate(&self, tau: f64, y: &[f64], dpsi: &mut [f64]) -> Instant {
         let lay = &self.layout;
-        let g = &self.model.guideway;
         let mut out = Instant {
             q: self.base.q,
             ..Instant::default()
@@ -218,29 +249,71 @@ impl<'a> Coupled<'a> {
         if self.mechanics.body.is_some() {
             self.body_motion(tau, y, &mut out);
         }
-        let mut pose = Pose { q: out.q };
+        let currents: Vec<f64> = y[..lay.n()].iter().map(|y| y * lay.i_scale).collect();
+        out.resistive = self.window.resistive_power(&currents);
+        let pose = Pose { q: out.q };
+        match &self.fluxes {
+            Fluxes::Rows(coils) => self.row_fluxes(coils, pose, &currents, dpsi, &mut out),
+            Fluxes::Mesh { net, magnets } => {
+                self.mesh_fluxes(net, magnets, pose, &currents, dpsi, &mut out)
+            }
+        }
+        out
+    }
+
+    /// `dΨ_k/dt` of every window coil into `dpsi` and their forces added to `out.gen`.
+    fn row_fluxes(
+        &self,
+        coils: &[RectLoop],
+        mut pose: Pose,
+        currents: &[f64],
+        dpsi: &mut [f64],
+        out: &mut Instant,
+    ) {
         let wn = self.window.n;
-        out.resistive =
-            circuit::resistive_power(g.resistance, y[..lay.n()].iter().map(|y| y * lay.i_scale));
-        for k in 0..lay.n() {
-            let i = y[k] * lay.i_scale;
-            let xi = out.q[0] - (self.window.j_rear + (k % wn) as i64) as f64 * g.pitch;
+        for (k, &i) in currents.iter().enumerate() {
+            let xi = out.q[0] - (self.window.j_rear + (k % wn) as i64) as f64 * self.window.pitch;
             if xi.abs() > self.window.x_edge {
                 dpsi[k] = 0.0;
                 continue;
             }
             pose.q[0] = xi;
-            let jet = self.model.flux_jet(
-                &self.row_coils[k / wn],
-                &pose,
-                &self.dofs,
-                JetOrder::Gradient,
-            );
+            let jet = self
+                .model
+                .flux_jet(&coils[k / wn], &pose, &self.dofs, JetOrder::Gradient);
             dpsi[k] = magnetic::flux_rate(&jet, &out.qd);
             let q = magnetic::generalised_force(i, &jet);
             out.gen.iter_mut().zip(q).for_each(|(g, q)| *g += q);
         }
-        out
+    }
+
+    /// `dφ_k/dt` of every window mesh into `dpsi` and their forces added to `out.gen`: the
+    /// mesh jets of each unit at its offset `ξ = x − j p` (module docs).
+    fn mesh_fluxes(
+        &self,
+        net: &NetworkModel,
+        magnets: &MagnetCircuits,
+        mut pose: Pose,
+        currents: &[f64],
+        dpsi: &mut [f64],
+        out: &mut Instant,
+    ) {
+        let q = self.window.per_unit;
+        for (u, block) in dpsi.chunks_exact_mut(q).enumerate() {
+            let xi = out.q[0] - (self.window.j_rear + u as i64) as f64 * self.window.pitch;
+            if xi.abs() > self.window.x_edge {
+                block.iter_mut().for_each(|d| *d = 0.0);
+                continue;
+            }
+            pose.q[0] = xi;
+            let loops =
+                loop_flux_jets(&net.unit, magnets, 0, &pose, &self.dofs, JetOrder::Gradient);
+            for (m, jet) in mesh_flux_jets(&net.unit, &loops).iter().enumerate() {
+                block[m] = magnetic::flux_rate(jet, &out.qd);
+                let f = magnetic::generalised_force(currents[u * q + m], jet);
+                out.gen.iter_mut().zip(f).for_each(|(g, f)| *g += f);
+            }
+        }
     }
 
     /// The car body's pose and rates in `out` (its free coordinates from the state, the
@@ -291,10 +364,13 @@ impl OdeSystem for Coupled<'_> {
         let mut dpsi = std::mem::take(&mut self.dpsi);
         let now = self.evaluate(tau, y, &mut dpsi);
         let lay = &self.layout;
-        let r = self.model.guideway.resistance;
-        for k in 0..lay.n() {
-            dydt[k] = circuit::driving_voltage(r, y[k] * lay.i_scale, dpsi[k]);
-        }
+        let mut amps = std::mem::take(&mut self.amps);
+        amps.iter_mut()
+            .zip(&y[..lay.n()])
+            .for_each(|(a, y)| *a = y * lay.i_scale);
+        self.window
+            .driving_voltages(&amps, &dpsi, &mut dydt[..lay.n()]);
+        self.amps = amps;
         for block in dydt[..lay.n()].chunks_exact_mut(self.window.n) {
             self.window.solve_in_place(block);
         }

@@ -14,7 +14,9 @@ use super::window::Window;
 use super::{SimError, SimSpec, Start};
 use crate::effects::StateLayout;
 use crate::geometry::{Dof, Pose};
+use crate::inductance::JetOrder;
 use crate::model::Maglev;
+use crate::network::steady::{mesh_currents, MeshProfile, MeshRing, NetworkModel};
 use crate::ode::{integrate, Options};
 use crate::stability::linear::PULSE_SAMPLES;
 use crate::steady::steady_spectral_grid;
@@ -34,21 +36,98 @@ pub fn simulate(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Run, SimError> {
     check(spec)?;
-    let period = spec.period(model);
     let window = Window::new(model, spec.initial_gap);
-    let (layout, pulses) = layout_and_pulses(model, spec, &window);
-    let n_all = layout.n();
-    let free = &model.vehicle.free_dofs;
+    let pulses: Vec<_> = model
+        .rows()
+        .iter()
+        .map(|row| steady_spectral_grid(row, spec.speed, spec.initial_gap, PULSE_SAMPLES).1)
+        .collect();
+    let layout = layout_of(model, spec, &window, &pulses);
+    let base = initial_pose(spec);
+    let mut sys = Coupled::new(model, &window, layout, spec.speed, base, spec.trim);
+    if model.vehicle.free_dofs.contains(&Dof::X) {
+        let base_thrust = steady_thrust(model, spec, &sys);
+        sys.mechanics.set_operating_point(spec.speed, base_thrust);
+    }
+    let tau_slow = model.guideway.slowest_time_constant();
+    integrate_run(sys, spec, &pulses, tau_slow, progress)
+}
+
+/// Integrate `spec` on the mesh currents of the coil network `net` ([`Window::mesh`], module
+/// `rhs`), `model` giving the vehicle (mass, free dofs, mechanics); the steady start is the
+/// network's spectral mesh currents at the initial height ([`mesh_pulses`]). A free surge and
+/// a car body are not handled on a network ([`SimError::Input`]).
+pub fn simulate_network(
+    model: &Maglev,
+    net: &NetworkModel,
+    spec: &SimSpec,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Run, SimError> {
+    check(spec)?;
+    if model.vehicle.free_dofs.contains(&Dof::X) {
+        return Err(SimError::Input(
+            "a free surge is not simulated on a coil network".into(),
+        ));
+    }
+    if model.vehicle.body.is_some() {
+        return Err(SimError::Input(
+            "a car body is not simulated on a coil network".into(),
+        ));
+    }
+    let window = Window::mesh(net, &Pose::at(0.0, spec.initial_gap));
+    let pulses = mesh_pulses(net, spec.speed, spec.initial_gap, window.x_edge);
+    let layout = layout_of(model, spec, &window, &pulses);
+    let base = initial_pose(spec);
+    let sys = Coupled::new(model, &window, layout, spec.speed, base, spec.trim).on_network(net);
+    integrate_run(sys, spec, &pulses, net.slowest_time_constant(), progress)
+}
+
+/// The steady mesh currents of `net` at `speed` and height `z` (`y = 0`, no rotation), one
+/// pulse per mesh on [`PULSE_SAMPLES`] samples per period: the spectral ring of
+/// [`crate::network::steady::mesh_currents`] driven by the mesh jets to `x_edge`.
+pub fn mesh_pulses(
+    net: &NetworkModel,
+    speed: f64,
+    z: f64,
+    x_edge: f64,
+) -> Vec<crate::steady::PulseGrid> {
+    let s_per = PULSE_SAMPLES;
+    let pose = Pose::at(0.0, z);
+    let step = net.pitch() / s_per as f64;
+    let profile = MeshProfile::new(net, &pose, step, x_edge, &[Dof::X], JetOrder::Gradient);
+    let ring = MeshRing::new(net, speed, x_edge, s_per);
+    mesh_currents(net, speed, &profile, &ring)
+        .into_iter()
+        .map(|g| crate::steady::PulseGrid {
+            dt: ring.dt,
+            k0: ring.k0,
+            g,
+        })
+        .collect()
+}
+
+/// The pose at `t = 0`: the initial gap (height) and the offsets of `y` and the rotations.
+fn initial_pose(spec: &SimSpec) -> Pose {
     let mut base = Pose::at(0.0, spec.initial_gap);
     for a in [Dof::Y, Dof::Roll, Dof::Pitch, Dof::Yaw] {
         base.q[a.index()] = spec.initial_offset[a.index()];
     }
-    let mut sys = Coupled::new(model, &window, layout.clone(), spec.speed, base, spec.trim);
-    if free.contains(&Dof::X) {
-        let base_thrust = steady_thrust(model, spec, &sys);
-        sys.mechanics.set_operating_point(spec.speed, base_thrust);
-    }
-    let mut y = initial_state(spec, &layout, &window, &pulses, &base);
+    base
+}
+
+/// The run of `sys` from the steady currents `pulses` (one per row, or per mesh): initial
+/// state, the periods, the energy budget; `tau_slow` the circuits' slowest time constant.
+fn integrate_run(
+    mut sys: Coupled<'_>,
+    spec: &SimSpec,
+    pulses: &[crate::steady::PulseGrid],
+    tau_slow: f64,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Run, SimError> {
+    let (window, layout) = (sys.window, sys.layout.clone());
+    let period = layout.period;
+    let n_all = layout.n();
+    let mut y = initial_state(spec, &layout, window, pulses, &sys.base);
     let nb = layout.free().len();
     for (a, d) in layout.state.body.iter().enumerate() {
         let start = sys.body_base[d.index()] + spec.body_offset[d.index()];
@@ -96,45 +175,41 @@ pub fn simulate(
     Ok(Run {
         spec: spec.clone(),
         period,
-        window,
+        window: window.clone(),
         samples: out.samples,
         means,
         energy,
         stats,
         final_currents,
-        weight: model.vehicle.total_weight(),
+        weight: sys.model.vehicle.total_weight(),
         body_free: layout.state.body.clone(),
+        slowest_time_constant: tau_slow,
     })
 }
 
-/// The state layout of a run (its scales from the peak steady current) and the steady pulse
-/// of each coil row at the initial gap (rows are independent circuits).
-fn layout_and_pulses(
+/// The state layout of a run: its scales from the peak steady current of `pulses`, the
+/// period from the window's pitch.
+fn layout_of(
     model: &Maglev,
     spec: &SimSpec,
     window: &Window,
-) -> (Layout, Vec<crate::steady::PulseGrid>) {
-    let period = spec.period(model);
-    let pulses: Vec<_> = model
-        .rows()
-        .iter()
-        .map(|row| steady_spectral_grid(row, spec.speed, spec.initial_gap, PULSE_SAMPLES).1)
-        .collect();
+    pulses: &[crate::steady::PulseGrid],
+) -> Layout {
+    let period = window.pitch / spec.speed;
     let i_ref = pulses
         .iter()
         .flat_map(|p| p.g.iter())
         .fold(0.0_f64, |m, g| m.max(g.abs()))
         .max(f64::MIN_POSITIVE);
-    let n_all = window.n * pulses.len();
+    let n_all = window.n * pulses.len() / window.per_unit;
     let controllers = model.vehicle.thrust_law.controller_states();
-    let layout = Layout {
+    Layout {
         state: StateLayout::new(n_all, &model.vehicle.free_dofs, controllers)
             .with_body(model.vehicle.body.as_ref().map_or(&[][..], |b| &b.free[..])),
         i_scale: i_ref,
-        e_scale: model.guideway.resistance * i_ref * i_ref * period,
+        e_scale: window.resistance_scale() * i_ref * i_ref * period,
         period,
-    };
-    (layout, pulses)
+    }
 }
 
 /// What the periods of a run accumulate: samples, period means, the energy budget, work counts.
@@ -183,7 +258,7 @@ fn run_period(
     }
     acc.energy.add_period(powers);
     (0..layout.nf()).for_each(|a| y[layout.qint(a)] = 0.0);
-    check_drift(sys.model, &layout, y, m)?;
+    check_drift(sys.window.pitch, &layout, y, m)?;
     let i = currents(y, &layout);
     acc.energy.carried_out += sys.window.exit_energy_rows(&i);
     sys.window.shift_rows(&mut y[..n_all]);
@@ -216,9 +291,12 @@ fn initial_state(
     let n_all = layout.n();
     let mut y = vec![0.0; layout.dim()];
     if spec.start == Start::Steady {
+        // Circuit `k`: row `k / n`, unit `(k % n) / per_unit`, mesh `k % per_unit`.
+        let q = window.per_unit;
         for (k, yk) in y[..n_all].iter_mut().enumerate() {
-            let j = window.j_rear + (k % window.n) as i64;
-            *yk = pulses[k / window.n].at(-(j as f64) * layout.period) / layout.i_scale;
+            let j = window.j_rear + ((k % window.n) / q) as i64;
+            let pulse = &pulses[(k / window.n) * q + k % q];
+            *yk = pulse.at(-(j as f64) * layout.period) / layout.i_scale;
         }
     }
     for (a, d) in layout.free().iter().enumerate() {
@@ -231,12 +309,12 @@ fn initial_state(
 
 /// A free surge must stay within [`SURGE_DRIFT_PITCHES`] of the steady motion (the window
 /// moves with it), checked at the end of period `m`.
-fn check_drift(model: &Maglev, layout: &Layout, y: &[f64], m: usize) -> Result<(), SimError> {
+fn check_drift(pitch: f64, layout: &Layout, y: &[f64], m: usize) -> Result<(), SimError> {
     let Some(a) = layout.state.position_of(Dof::X) else {
         return Ok(());
     };
     let drift = y[layout.pos(a)] * layout.pose_scale();
-    let limit = SURGE_DRIFT_PITCHES * model.guideway.pitch;
+    let limit = SURGE_DRIFT_PITCHES * pitch;
     if drift.abs() > limit {
         return Err(SimError::SurgeDrift {
             period: m,
