@@ -20,12 +20,14 @@ use maglev_damping::figures::timedomain::{
 };
 use maglev_damping::geometry::Dof;
 use maglev_damping::model::Maglev;
+use maglev_damping::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use maglev_damping::network::steady::NetworkModel;
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::steady::{equilibrium_gap, Equilibrium};
 use maglev_damping::timedomain::{
-    damping_estimate, mode_estimates, simulate, Coordinate, DampingEstimate, EnergyBudget,
-    ModeEstimate, Run, SimError, SimSpec, Start,
+    damping_estimate, mode_estimates, simulate, simulate_network, Coordinate, DampingEstimate,
+    EnergyBudget, ModeEstimate, Run, SimError, SimSpec, Start,
 };
 use std::path::PathBuf;
 
@@ -138,6 +140,8 @@ fn body_modes(model: &Maglev, run: &Run) -> Option<Vec<RunMode>> {
 
 pub(super) struct Plan {
     case: Case,
+    /// The coil network of a `[network]` case.
+    net: Option<NetworkModel>,
     speed: f64,
     gap: f64,
     duration: f64,
@@ -149,11 +153,20 @@ pub(super) struct Plan {
 /// Check the case and every argument of `simulate` (no model built, nothing written).
 pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, AppError> {
     let case = load_case(&a.case)?;
-    super::network::refuse(&case, "simulate")?;
+    let net = super::network::model(&case).transpose()?;
+    if net.is_some() {
+        network_limits(&case)?;
+    }
     let speed = check_speed("--speed", a.speed)?;
     let gap = check_gap("--initial-gap", a.initial_gap, &case)?;
+    if net.is_some() {
+        check_height(gap, &case)?;
+    }
     super::args::check_thrust_limit(&case, &Maglev::from_case(&case), &[speed])?;
-    let period = case.coil_pitch_m() / speed;
+    let pitch = net
+        .as_ref()
+        .map_or(case.coil_pitch_m(), NetworkModel::pitch);
+    let period = pitch / speed;
     let duration = match (a.distance, a.duration) {
         (Some(d), _) => positive("--distance", d, "m")? / speed,
         (_, Some(t)) => positive("--duration", t, "s")?,
@@ -191,12 +204,47 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, AppError> {
     };
     Ok(Plan {
         case,
+        net,
         speed,
         gap,
         duration,
         hold: a.hold,
         body_offset,
     })
+}
+
+/// What the time domain does not simulate on a coil network, refused (exit 2) by the field:
+/// a free surge and a car body.
+fn network_limits(case: &Case) -> Result<(), AppError> {
+    let refuse = |what: String| {
+        Err(AppError::Input(format!(
+            "case {} has a [network] section: {what} is not simulated on a coil network",
+            case.name
+        )))
+    };
+    if case.propulsion.model != "held" {
+        return refuse(format!(
+            "propulsion.model = \"{}\" (a free surge; allowed: \"held\")",
+            case.propulsion.model
+        ));
+    }
+    if case.suspension.is_some() {
+        return refuse("[suspension] (a car body; allowed: none)".into());
+    }
+    Ok(())
+}
+
+/// On a network `--initial-gap` is the height of the magnets' centres, in the case's
+/// `[operating]` range (where its equilibrium is searched).
+fn check_height(z: f64, case: &Case) -> Result<(), AppError> {
+    let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
+    if (lo..=hi).contains(&z) {
+        return Ok(());
+    }
+    Err(AppError::Input(format!(
+        "--initial-gap = {z:?} m is not allowed on the coil network of case {}: the height of the magnets' centres must be in [operating.gap_min_m, operating.gap_max_m] = [{lo}, {hi}] m",
+        case.name
+    )))
 }
 
 /// Largest initial body displacement allowed: 0.5 m or 0.5 rad (the linear suspension and
@@ -243,30 +291,20 @@ fn parse_body_offset(case: &Case, text: &str) -> Result<[f64; 6], AppError> {
 
 /// Run `simulate`.
 pub fn run(a: SimulateArgs) -> Result<(), AppError> {
-    let Plan {
-        case,
-        speed,
-        gap,
-        duration,
-        hold,
-        body_offset,
-    } = plan(&a)?;
-    let model = Maglev::from_case(&case);
-    let period = model.guideway.pitch / speed;
-    let mut spec = SimSpec::new(&model, speed, gap, duration);
-    spec.start = match a.start {
-        StartArg::Steady => Start::Steady,
-        StartArg::ZeroCurrents => Start::ZeroCurrents,
-    };
-    spec.hold_periods = (hold / period).round() as usize;
-    spec.rtol = a.rtol;
-    spec.body_offset = body_offset;
-    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "simulate", &case), "simulate")?;
+    let plan = plan(&a)?;
+    let (case, speed, gap) = (&plan.case, plan.speed, plan.gap);
+    let model = Maglev::from_case(case);
+    let spec = spec_of(&plan, &model, &a);
+    let (dir, _lock) = open_output_dir(&out_dir(&a.out, "simulate", case), "simulate")?;
 
     let bar = progress(spec.periods as u64);
     let clock = std::time::Instant::now();
-    let run =
-        simulate(&model, &spec, &mut |done, _| bar.set_position(done as u64)).map_err(sim_error)?;
+    let mut tick = |done: usize, _: usize| bar.set_position(done as u64);
+    let run = match &plan.net {
+        Some(net) => simulate_network(&model, net, &spec, &mut tick),
+        None => simulate(&model, &spec, &mut tick),
+    }
+    .map_err(sim_error)?;
     let wall = clock.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let modes = body_modes(&model, &run);
@@ -275,12 +313,7 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
     } else {
         None
     };
-    let eq = equilibrium_gap(
-        &model,
-        speed,
-        case.operating.gap_min_m,
-        case.operating.gap_max_m,
-    );
+    let eq = equilibrium_of(&plan, &model);
     let mass = model.vehicle.mass + model.vehicle.body.as_ref().map_or(0.0, |b| b.mass);
     let mut summary = summarise(&case.name, &run, fit, &eq, mass, wall);
     if let Some(least) = modes.as_ref().and_then(|m| {
@@ -320,6 +353,55 @@ pub fn run(a: SimulateArgs) -> Result<(), AppError> {
         );
     }
     Ok(())
+}
+
+/// The run's specification from the checked plan and the arguments (the network's unit
+/// pitch sets the period of a network case).
+fn spec_of(plan: &Plan, model: &Maglev, a: &SimulateArgs) -> SimSpec {
+    let (speed, gap, duration) = (plan.speed, plan.gap, plan.duration);
+    let mut spec = match &plan.net {
+        Some(net) => SimSpec::on_network(model, net, speed, gap, duration),
+        None => SimSpec::new(model, speed, gap, duration),
+    };
+    let pitch = plan
+        .net
+        .as_ref()
+        .map_or(model.guideway.pitch, NetworkModel::pitch);
+    let period = pitch / speed;
+    spec.start = match a.start {
+        StartArg::Steady => Start::Steady,
+        StartArg::ZeroCurrents => Start::ZeroCurrents,
+    };
+    spec.hold_periods = (plan.hold / period).round() as usize;
+    spec.rtol = a.rtol;
+    spec.body_offset = plan.body_offset;
+    spec
+}
+
+/// The equilibrium of the summary: the gap of the coil rows, or on a network the height
+/// where lift = weight (`y = 0`) in the case's `[operating]` range.
+fn equilibrium_of(plan: &Plan, model: &Maglev) -> Equilibrium {
+    let (lo, hi) = (plan.case.operating.gap_min_m, plan.case.operating.gap_max_m);
+    let Some(net) = &plan.net else {
+        return equilibrium_gap(model, plan.speed, lo, hi);
+    };
+    let weight = model.vehicle.total_weight();
+    match height_equilibrium(net, plan.speed, 0.0, weight, (lo, hi)) {
+        HeightEquilibrium::Found {
+            z_m, stiffness_n_m, ..
+        } => Equilibrium::Found {
+            gap: z_m,
+            stiffness: stiffness_n_m,
+        },
+        HeightEquilibrium::LiftBelowWeight { lift_at_lowest_n } => Equilibrium::LiftBelowWeight {
+            lift_at_min_gap: lift_at_lowest_n,
+            weight,
+        },
+        HeightEquilibrium::LiftAboveWeight { lift_at_highest_n } => Equilibrium::LiftAboveWeight {
+            lift_at_max_gap: lift_at_highest_n,
+            weight,
+        },
+    }
 }
 
 fn positive(name: &str, v: f64, unit: &str) -> Result<f64, AppError> {
