@@ -10,6 +10,15 @@
 //! motion (`modes`: the body's bounce fitted on `body.z`, the bogie's heave on `bogie.z`,
 //! each a two-mode fit, [`maglev_damping::timedomain::mode_estimates`]); `zeta` and
 //! `frequency_hz` are then the least-damped of them and `fit` (one damped sinusoid) is absent.
+//!
+//! On a case with `[network]` the run is on the mesh currents of a window of network units
+//! ([`maglev_damping::timedomain::simulate_network`]): `--initial-gap` is the height `z` of the
+//! magnets' centres (the network's coordinate, in the case's `[operating]` range), the steady
+//! start the network's spectral mesh currents there, and the summary's equilibrium the height
+//! where lift = weight ([`maglev_damping::network::equilibrium::height_equilibrium`],
+//! `y = 0`); `window_coils` counts the window's mesh currents. Same files. Refused (exit 2,
+//! naming the field): a free surge (`propulsion.model` other than `held`) and a car body
+//! (`[suspension]`).
 
 use super::args::{check_gap, check_speed, load_case, out_dir};
 use super::AppError;

@@ -132,7 +132,8 @@ pub enum Start {
 pub struct SimSpec {
     /// Held speed (m/s).
     pub speed: f64,
-    /// Gap at `t = 0`, vehicle at rest vertically (m).
+    /// Gap at `t = 0`, vehicle at rest vertically (m); on a coil network the height of the
+    /// magnets' centres ([`simulate_network`]).
     pub initial_gap: f64,
     /// Number of coil periods `T = p / v` to integrate.
     pub periods: usize,

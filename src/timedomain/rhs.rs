@@ -5,7 +5,7 @@
 //!
 //! | slice | holds | scale |
 //! |---|---|---|
-//! | `0..n` | window coil currents `i_k`, row after row (`n = rows · window.n`) | `I_ref` = peak steady current |
+//! | `0..n` | window coil currents `i_k`, row after row (`n = rows · window.n`); on a network the mesh currents, unit after unit | `I_ref` = peak steady current |
 //! | `n..n+f` | free pose coordinates `q_a` (the bogie's, then a car body's) | `ℓ` = 1 cm (1e-2 rad) |
 //! | `n+f..n+2f` | their rates `q̇_a` | `ℓ ω_ref`, `ω_ref = 10 s⁻¹` |
 //! | `n+2f..n+2f+c` | controller states (the speed loop's integral of the speed error) | `ℓ` |
