@@ -1100,28 +1100,39 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--y = 0.09"));
     assert!(!bad.exists());
-    for args in [
-        vec!["stability", &path, "--speeds", "100", "--method", "hill"],
-        vec![
-            "map",
-            &path,
-            "--vary",
-            "magnets.mmf_a=1e5:2e5:1e5",
-            "--speeds",
-            "10",
-            "--method",
-            "hill",
-        ],
-        vec![
-            "simulate",
-            &path,
-            "--speed",
-            "100",
-            "--initial-gap",
-            "0.2",
-            "--duration",
-            "1",
-        ],
+    // The Hill route is refused on a network; the time domain with a rotation free (five dofs
+    // of scmaglev-like) too, naming the field.
+    for (args, expected) in [
+        (
+            vec!["stability", &path, "--speeds", "100", "--method", "hill"],
+            "not yet supported for a coil network",
+        ),
+        (
+            vec![
+                "map",
+                &path,
+                "--vary",
+                "magnets.mmf_a=1e5:2e5:1e5",
+                "--speeds",
+                "10",
+                "--method",
+                "hill",
+            ],
+            "not yet supported for a coil network",
+        ),
+        (
+            vec![
+                "simulate",
+                &path,
+                "--speed",
+                "100",
+                "--initial-gap",
+                "0.2",
+                "--duration",
+                "1",
+            ],
+            "vehicle.free_dofs with roll, pitch, yaw",
+        ),
     ] {
         let out_dir = dir.path().join(args[0]);
         let mut args = args.clone();
@@ -1129,10 +1140,7 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
         let out = cli(&args);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains("not yet supported for a coil network") && err.contains("[network]"),
-            "{err}"
-        );
+        assert!(err.contains(expected) && err.contains("[network]"), "{err}");
         assert!(!err.contains("panicked") && out.stdout.is_empty());
         assert!(!out_dir.exists());
     }

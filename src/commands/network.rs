@@ -1,8 +1,9 @@
 //! The commands on a case with a `[network]` block (module `maglev_damping::network`): `coil`
 //! (loops, branches, meshes, R, L, time constants), `forces` (lift, drag and lateral force
 //! against speed at a pose), `equilibrium` (the height where lift = weight), and the refusal
-//! of the commands that do not compute on a network yet (`stability` computes on a network by
-//! the Floquet route, `commands::stability`).
+//! of the options no route computes on a network yet (the Hill route, a free surge:
+//! [`check_routes`]; `stability`, `map`, `optimize` and `simulate` compute on a network in
+//! their own modules).
 
 use super::AppError;
 use maglev_damping::case::Case;
@@ -13,17 +14,6 @@ use maglev_damping::network::loops::Plane;
 use maglev_damping::network::steady::{network_steady, NetworkModel};
 use maglev_damping::steady::ForceRow;
 use rayon::prelude::*;
-
-/// Exit 2 for a command that does not compute on a coil network yet.
-pub fn refuse(case: &Case, command: &str) -> Result<(), AppError> {
-    if case.network.is_some() {
-        return Err(AppError::Input(format!(
-            "{command} is not yet supported for a coil network (case {} has a [network] section); coil, forces, equilibrium, stability, map and optimize compute on it (stability and map by the Floquet route)",
-            case.name
-        )));
-    }
-    Ok(())
-}
 
 /// Exit 2 naming `what` (an option or a case field) that `command` does not compute on a
 /// coil network yet, with what it does compute there.
