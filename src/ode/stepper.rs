@@ -25,6 +25,9 @@ pub(crate) struct Workspace {
     pub(crate) y_new: Vec<f64>,
     /// Dense-output coefficients `r_0 .. r_7`, each of length `n`.
     pub(crate) cont: Vec<f64>,
+    /// Scratch of the error estimate over one block of components: `Σ e_s k_s`, `Σ b_s k_s`,
+    /// `Σ b̂_s k_s`.
+    err: Vec<f64>,
 }
 
 impl Workspace {
@@ -36,6 +39,7 @@ impl Workspace {
             y_stage: vec![0.0; n],
             y_new: vec![0.0; n],
             cont: vec![0.0; 8 * n],
+            err: vec![0.0; 3 * BLOCK],
         }
     }
 
@@ -66,8 +70,10 @@ impl Workspace {
     /// Attempts a step of size `h` from `(t, y)` (stage 0 must hold `f(t, y)`): computes
     /// stages 1..=11, the candidate `y_new` and returns the scaled error `err` (accept if
     /// `err <= 1`; `NaN` or infinite values mean the step must be rejected).
-    // Component i gathers stage values at stride n: an index loop reads best.
-    #[allow(clippy::needless_range_loop)]
+    ///
+    /// The stage sums of the error estimate are formed stage by stage over all components
+    /// (contiguous, vectorised) in the order of the coefficient lists, so every component's
+    /// sum is the same sequence of additions as a per-component loop: the same bits.
     pub(crate) fn attempt<S: OdeSystem>(
         &mut self,
         sys: &mut S,
@@ -81,15 +87,23 @@ impl Workspace {
             self.stage(sys, t, h, y, s);
         }
         let n = self.n;
-        combine(&mut self.y_new, y, h, &self.k, n, &B);
         let (mut err5, mut err3) = (0.0, 0.0);
-        for i in 0..n {
-            let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
-            let e5: f64 = ER.iter().map(|&(j, e)| e * self.k[j * n + i]).sum();
-            let b_sum: f64 = B.iter().map(|&(j, b)| b * self.k[j * n + i]).sum();
-            let bhh_sum: f64 = BHH.iter().map(|&(j, b)| b * self.k[j * n + i]).sum();
-            err5 += (e5 / sc).powi(2);
-            err3 += ((b_sum - bhh_sum) / sc).powi(2);
+        for start in (0..n).step_by(BLOCK) {
+            let end = (start + BLOCK).min(n);
+            let len = end - start;
+            let y_new = &mut self.y_new[start..end];
+            combine_range(y_new, &y[start..end], h, &self.k, n, &B, start);
+            let (e5, rest) = self.err.split_at_mut(BLOCK);
+            let (b_sum, bhh_sum) = rest.split_at_mut(BLOCK);
+            stage_sum(&mut e5[..len], &self.k, n, &ER, start);
+            stage_sum(&mut b_sum[..len], &self.k, n, &B, start);
+            stage_sum(&mut bhh_sum[..len], &self.k, n, &BHH, start);
+            let sums = e5.iter().zip(b_sum.iter()).zip(bhh_sum.iter());
+            for ((yi, yn), ((e, b), bh)) in y[start..end].iter().zip(&*y_new).zip(sums) {
+                let sc = atol + rtol * yi.abs().max(yn.abs());
+                err5 += (e / sc).powi(2);
+                err3 += ((b - bh) / sc).powi(2);
+            }
         }
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {
@@ -128,12 +142,64 @@ impl Workspace {
     }
 }
 
-/// `out = base + h * sum_j c_j k_j` over the listed stages.
-fn combine(out: &mut [f64], base: &[f64], h: f64, k: &[f64], n: usize, coeffs: &[(usize, f64)]) {
-    out.copy_from_slice(base);
+/// Components per block of the stage sums: a block's sums (4 KB each) stay in the L1 cache
+/// while the stages are added. Every component sees the same additions in the same order as
+/// without blocks (the error norm's sum over components too), so the results are the same bits.
+const BLOCK: usize = 512;
+
+/// `out = sum_j c_j k_j` over the listed stages for the components `start..start + out.len()`,
+/// added in the order listed (from `-0.0`, the start of `Iterator::sum` for `f64`).
+fn stage_sum(out: &mut [f64], k: &[f64], n: usize, coeffs: &[(usize, f64)], start: usize) {
+    out.fill(-0.0);
+    let len = out.len();
     for &(j, c) in coeffs {
+        let kj = &k[j * n + start..j * n + start + len];
+        for (o, kj) in out.iter_mut().zip(kj) {
+            *o += c * kj;
+        }
+    }
+}
+
+/// `out = base + h * sum_j c_j k_j` over the listed stages, block by block ([`combine_range`]).
+fn combine(out: &mut [f64], base: &[f64], h: f64, k: &[f64], n: usize, coeffs: &[(usize, f64)]) {
+    for start in (0..n).step_by(BLOCK) {
+        let end = (start + BLOCK).min(n);
+        combine_range(
+            &mut out[start..end],
+            &base[start..end],
+            h,
+            k,
+            n,
+            coeffs,
+            start,
+        );
+    }
+}
+
+/// [`combine`] for the components `start..start + out.len()` (`out`, `base`: those
+/// components), added in the order listed (the first stage's pass also copies `base`).
+fn combine_range(
+    out: &mut [f64],
+    base: &[f64],
+    h: f64,
+    k: &[f64],
+    n: usize,
+    coeffs: &[(usize, f64)],
+    start: usize,
+) {
+    let len = out.len();
+    let stage = |j: usize| &k[j * n + start..j * n + start + len];
+    let Some((&(j0, c0), rest)) = coeffs.split_first() else {
+        out.copy_from_slice(base);
+        return;
+    };
+    let hc0 = h * c0;
+    for ((o, b), kj) in out.iter_mut().zip(base).zip(stage(j0)) {
+        *o = b + hc0 * kj;
+    }
+    for &(j, c) in rest {
         let hc = h * c;
-        for (o, kj) in out.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+        for (o, kj) in out.iter_mut().zip(stage(j)) {
             *o += hc * kj;
         }
     }

@@ -183,10 +183,11 @@ struct Modal<'a, 'b> {
     hs: Vec<f64>,
     gs: Vec<f64>,
     terms: CoilTerms,
-    /// `Vᵀ C`, `Vᵀ B`, `Vᵀ E` of the current step (`n x n_f`, scratch).
-    vc: Mat<f64>,
-    vb: Mat<f64>,
-    ve: Mat<f64>,
+    /// `[C | B | E]` of the current step (`n x 3 n_f`, scratch).
+    cbe: Mat<f64>,
+    /// `Vᵀ [C | B | E]` of the current step (`n x 3 n_f`, scratch), formed block by block of
+    /// `V` (block diagonal by coil row).
+    vcbe: Mat<f64>,
     /// Coil rows of the current step: coil mode `m` from `q_b` (columns `0..n_f`) and `q'_b`
     /// (`n_f..2 n_f`), scaled.
     from: Mat<f64>,
@@ -242,9 +243,8 @@ impl<'a, 'b> Modal<'a, 'b> {
             sv,
             dv,
             terms: CoilTerms::zeros(n, nf),
-            vc: Mat::zeros(n, nf),
-            vb: Mat::zeros(n, nf),
-            ve: Mat::zeros(n, nf),
+            cbe: Mat::zeros(n, 3 * nf),
+            vcbe: Mat::zeros(n, 3 * nf),
             from: Mat::zeros(n, 2 * nf),
             accel: Mat::zeros(nf, lin.dim()),
             gm: Mat::zeros(nc, nf),
@@ -281,25 +281,42 @@ impl<'a, 'b> Modal<'a, 'b> {
         let (n, nf) = (self.lin.n_coils(), self.lin.layout.nf());
         self.lin.coil_terms(t, &mut self.terms);
         let (v, _) = self.lin.window_modes();
-        let vt = v.transpose();
-        let product = |dst: &mut Mat<f64>, m: &Mat<f64>| {
-            matmul(dst.as_mut(), Accum::Replace, vt, m.as_ref(), 1.0, Par::Seq)
-        };
-        product(&mut self.vc, &self.terms.c);
-        product(&mut self.vb, &self.terms.b);
-        product(&mut self.ve, &self.terms.e);
+        for (o, src) in [&self.terms.c, &self.terms.b, &self.terms.e]
+            .into_iter()
+            .enumerate()
+        {
+            self.cbe.subcols_mut(o * nf, nf).copy_from(src);
+        }
+        // `V` is block diagonal by coil row (one block on a network).
+        let np = self.lin.n_per_row;
+        for r in 0..n / np {
+            let block = v.submatrix(r * np, r * np, np, np);
+            matmul(
+                self.vcbe.subrows_mut(r * np, np),
+                Accum::Replace,
+                block.transpose(),
+                self.cbe.subrows(r * np, np),
+                1.0,
+                Par::Seq,
+            );
+        }
+        let (vc, vb, ve) = (
+            self.vcbe.subcols(0, nf),
+            self.vcbe.subcols(nf, nf),
+            self.vcbe.subcols(2 * nf, nf),
+        );
         let minv = &self.lin.mechanics.mass_inv;
         for m in 0..n {
             for a in 0..nf {
                 let g = self.inv_ell[m] / self.sc;
-                self.from[(m, a)] = -self.vc[(m, a)] * g * self.sq[a];
-                self.from[(m, nf + a)] = -self.ve[(m, a)] * g * self.sv[a];
+                self.from[(m, a)] = -vc[(m, a)] * g * self.sq[a];
+                self.from[(m, nf + a)] = -ve[(m, a)] * g * self.sv[a];
             }
         }
         for a in 0..nf {
             let f = self.sc / self.sv[a];
             for m in 0..n {
-                let acc: f64 = (0..nf).map(|c| minv[(a, c)] * self.vb[(m, c)]).sum();
+                let acc: f64 = (0..nf).map(|c| minv[(a, c)] * vb[(m, c)]).sum();
                 self.accel[(a, m)] = acc * f;
             }
             // M^{-1} K, scaled.

@@ -43,7 +43,7 @@
 use super::mesh_window::{congruent_modes, MeshWindow, ModalCircuits};
 use crate::effects::circuit::current_jacobian;
 use crate::effects::circuit::mesh_current_jacobian;
-use crate::effects::magnetic::{surge_rate_emf, Coupling};
+use crate::effects::magnetic::{surge_rate_emf, Coupling, MAX_FREE};
 use crate::effects::{Mechanics, StateLayout};
 use crate::geometry::Dof;
 use crate::geometry::Pose;
@@ -63,6 +63,17 @@ const JET_INTERP_POINTS: usize = 10;
 
 /// Samples per coil period of the steady pulse used for `i0(t)` (interpolation error < 1e-12).
 pub const PULSE_SAMPLES: usize = 256;
+
+/// Samples per coil period of the linearisation's jet table and steady pulse on coil rows
+/// (the grid of [`LinearModel::coil_terms`]' 10-point interpolation). Against 256 (the
+/// [`PULSE_SAMPLES`] of the time domain) ζ moves by at most 2.2e-10 (2.5 m/s, default case;
+/// < 8e-12 at 5-60 m/s, the bogie, surge and two-row cases; 96 samples: 2e-9), at 0.53x the
+/// table's jets and ring; `tests::table_samples_keep_zeta` holds it to [`TABLE_ZETA_TOL`].
+pub const TABLE_SAMPLES: usize = 128;
+
+/// Largest ζ change allowed from the coarser [`TABLE_SAMPLES`] grid (issue 20: ζ unchanged
+/// to 1e-9).
+pub const TABLE_ZETA_TOL: f64 = 1e-9;
 
 /// The time-varying coefficients of `A(t)` at one instant
 /// ([`crate::effects::magnetic::Coupling`] of every window coil, summed stiffness).
@@ -124,17 +135,86 @@ enum Circuits {
     Mesh(Box<MeshWindow>),
 }
 
-/// One coil row's part of the linearisation: its jet table and steady pulse.
+/// One coil row's part of the linearisation: its coupling table and steady pulse.
 #[derive(Clone, Debug)]
 struct RowTerms {
     /// The single-row model of this row ([`Maglev::row`]).
     model: Maglev,
     /// Steady current pulse of the row's coils.
     pulse: PulseGrid,
-    /// Flux jets on the pulse grid (`pitch / PULSE_SAMPLES`), a few points beyond the influence
-    /// edge so that the interpolation stencil never reaches the cut.
-    table: FluxProfile,
+    /// Samples per coil period of the pulse and the table.
+    s_per: usize,
+    /// The coupling coefficients of the flux jets on the pulse grid (`pitch / s_per`), a few
+    /// points beyond the influence edge so that the interpolation stencil never reaches the cut.
+    couplings: CouplingTable,
 }
+
+/// [`Coupling::of`] of every jet of a row's table, packed per offset as
+/// `[b_a (n_f) | c_a (n_f) | h_ab (n_f x n_f, row a = Coupling::h[a])]` over the free dofs, so that the
+/// interpolation in [`LinearModel::coil_terms`] is a weighted sum of contiguous entries
+/// (the coupling is linear in the jet). Offsets beyond the table are zero.
+#[derive(Clone, Debug)]
+struct CouplingTable {
+    nf: usize,
+    /// Entries per offset, `2 n_f + n_f²`.
+    stride: usize,
+    /// Largest `|m|` held.
+    m_edge: i64,
+    /// Offsets `-m_edge ..= m_edge`, then one zero offset (index `2 m_edge + 1`).
+    data: Vec<f64>,
+}
+
+impl CouplingTable {
+    fn new(table: &FluxProfile, speed: f64, free: &[Dof]) -> CouplingTable {
+        let nf = free.len();
+        let stride = 2 * nf + nf * nf;
+        let m_edge = table.m_edge as i64;
+        let mut data = Vec::with_capacity((2 * table.m_edge + 2) * stride);
+        for m in -m_edge..=m_edge {
+            let c = Coupling::of(table.at(m), speed, free);
+            data.extend_from_slice(&c.b[..nf]);
+            data.extend_from_slice(&c.c[..nf]);
+            for row in &c.h[..nf] {
+                data.extend_from_slice(&row[..nf]);
+            }
+        }
+        data.extend(std::iter::repeat_n(0.0, stride));
+        CouplingTable {
+            nf,
+            stride,
+            m_edge,
+            data,
+        }
+    }
+
+    /// The packed coefficients at offset `m`.
+    #[inline]
+    fn at(&self, m: i64) -> &[f64] {
+        let i = if m.abs() <= self.m_edge {
+            m + self.m_edge
+        } else {
+            2 * self.m_edge + 1
+        } as usize;
+        &self.data[i * self.stride..(i + 1) * self.stride]
+    }
+
+    /// `Σ_a w_a` of the packed coefficients at `m0 + a` (the same additions, in the same
+    /// order, as [`Coupling::add_jet`] of the jets: `b` and `h` to the bit, `c` to round-off
+    /// as the speed multiplies the jet before the weight).
+    #[inline]
+    fn interpolate(&self, m0: i64, w: &[f64; JET_INTERP_POINTS]) -> [f64; PACKED_MAX] {
+        let mut acc = [0.0; PACKED_MAX];
+        for (a, wa) in w.iter().enumerate() {
+            for (o, x) in acc.iter_mut().zip(self.at(m0 + a as i64)) {
+                *o += wa * x;
+            }
+        }
+        acc
+    }
+}
+
+/// Largest packed coupling (`2 n_f + n_f²` for [`MAX_FREE`] dofs).
+const PACKED_MAX: usize = 2 * MAX_FREE + MAX_FREE * MAX_FREE;
 
 /// The linear periodic system of the perturbations at one speed and gap.
 #[derive(Clone, Debug)]
@@ -192,6 +272,7 @@ impl RowTerms {
         (step, x_edge): (f64, f64),
         dofs: &[Dof],
         mean_forces: &mut [f64; 6],
+        s_per: usize,
     ) -> (RowTerms, SteadyState) {
         let margin = (JET_INTERP_POINTS + 2) as f64 * step;
         let m_cut = (x_edge / step).floor() as usize;
@@ -213,7 +294,7 @@ impl RowTerms {
             .map(|m| *table.at(m))
             .collect();
         let cut = FluxProfile::from_jets(gap, step, x_edge, m_cut, cut_jets);
-        let (steady, pulse) = steady_from_profile(&row_model, speed, &cut, PULSE_SAMPLES);
+        let (steady, pulse) = steady_from_profile(&row_model, speed, &cut, s_per);
         let ns = pulse.g.len() as i64;
         for m in -(m_cut as i64)..=m_cut as i64 {
             let k = m + pulse.k0 as i64;
@@ -221,14 +302,16 @@ impl RowTerms {
                 let jet = cut.at(m);
                 for d in dofs {
                     mean_forces[d.index()] +=
-                        pulse.g[k as usize] * jet.grad[d.index()] / PULSE_SAMPLES as f64;
+                        pulse.g[k as usize] * jet.grad[d.index()] / s_per as f64;
                 }
             }
         }
+        let couplings = CouplingTable::new(&table, speed, &row_model.vehicle.free_dofs);
         let terms = RowTerms {
             model: row_model,
             pulse,
-            table,
+            s_per,
+            couplings,
         };
         (terms, steady)
     }
@@ -296,6 +379,12 @@ impl<'a> LinearModel<'a> {
     /// pulse per coil row ([`RowTerms::new`]), the window's eigen-decomposition, and the
     /// trimmed mechanics ([`reference_mechanics`]).
     pub fn new(model: &'a Maglev, speed: f64, gap: f64) -> LinearModel<'a> {
+        Self::with_samples(model, speed, gap, TABLE_SAMPLES)
+    }
+
+    /// As [`LinearModel::new`] with `s_per` samples per coil period in the jet table and the
+    /// steady pulse (the reference: [`PULSE_SAMPLES`]).
+    pub fn with_samples(model: &'a Maglev, speed: f64, gap: f64, s_per: usize) -> LinearModel<'a> {
         let p = model.guideway.pitch;
         let x_edge = model.influence_half_length(gap);
         let reach = (x_edge / p).ceil() as i64 + 1;
@@ -305,7 +394,7 @@ impl<'a> LinearModel<'a> {
         let window = model.guideway.window_matrix(n_per_row);
         let l_inv =
             crate::effects::inverse(&Mat::from_fn(n_per_row, n_per_row, |i, j| window[(i, j)]));
-        let step = p / PULSE_SAMPLES as f64;
+        let step = p / s_per as f64;
         let mut dofs = vec![Dof::X, Dof::Y, Dof::Z];
         dofs.extend(
             model
@@ -319,7 +408,10 @@ impl<'a> LinearModel<'a> {
         let (rows, states): (Vec<_>, Vec<_>) = model
             .rows()
             .into_iter()
-            .map(|row| RowTerms::new(row, speed, gap, (step, x_edge), &dofs, &mut mean_forces))
+            .map(|row| {
+                let grid = (step, x_edge);
+                RowTerms::new(row, speed, gap, grid, &dofs, &mut mean_forces, s_per)
+            })
             .unzip();
         let parts = WindowParts {
             j_rear,
@@ -502,13 +594,14 @@ impl<'a> LinearModel<'a> {
     }
 
     /// The coefficients of [`LinearModel::fill_matrix`] at time `t` from the jet table by local
-    /// Lagrange interpolation (10 points on the 256-per-period grid, the rule of the steady
-    /// pulse; agrees with the direct jets to ~1e-13 of the peak; on a network the case's
-    /// samples per period). Circuits beyond the influence edge get zeros, as in the direct
-    /// evaluation.
+    /// Lagrange interpolation (10 points on the [`TABLE_SAMPLES`]-per-period grid, the rule of
+    /// the steady pulse; at 256 samples it agrees with the direct jets to ~1e-13 of the peak,
+    /// at 128 ~1e-10, ζ to 2.2e-10; on a network the case's samples per period), of the packed
+    /// [`Coupling`]s of the table ([`CouplingTable`]). Circuits beyond the influence edge get
+    /// zeros, as in the direct evaluation.
     pub fn coil_terms(&self, t: f64, out: &mut CoilTerms) {
         let (s_per, dt) = match &self.circuits {
-            Circuits::Rows(rows) => (PULSE_SAMPLES as i64, rows[0].pulse.dt),
+            Circuits::Rows(rows) => (rows[0].s_per as i64, rows[0].pulse.dt),
             Circuits::Mesh(w) => (w.s_per as i64, w.pulses[0].dt),
         };
         // Grid position u = t / dt; the same fraction for every coil, row and pulse.
@@ -527,15 +620,16 @@ impl<'a> LinearModel<'a> {
                 continue;
             }
             let m0 = base - j * s_per;
-            let (i0, coupling) = match &self.circuits {
-                Circuits::Rows(rows) => interpolated(
-                    &rows[r].pulse,
-                    |m| rows[r].table.at(m),
-                    m0,
-                    &w,
-                    self.speed,
-                    free,
-                ),
+            let coupling = match &self.circuits {
+                Circuits::Rows(rows) => {
+                    let i0 = pulse_at(&rows[r].pulse, m0, &w);
+                    let acc = rows[r].couplings.interpolate(m0, &w);
+                    let nf = rows[r].couplings.nf;
+                    let (b, rest) = acc.split_at(nf);
+                    let (c, h) = rest.split_at(nf);
+                    self.add_coil_with(k, i0, (b, c, |a, bb| h[a * nf + bb]), out);
+                    continue;
+                }
                 Circuits::Mesh(mw) => interpolated(
                     &mw.pulses[r],
                     |m| &mw.jets_at(m)[r],
@@ -545,7 +639,7 @@ impl<'a> LinearModel<'a> {
                     free,
                 ),
             };
-            self.add_coil(k, i0, &coupling, out);
+            self.add_coil(k, coupling.0, &coupling.1, out);
         }
     }
 
@@ -570,18 +664,31 @@ impl<'a> LinearModel<'a> {
     /// The car body's coordinates (after the bogie's) have no magnetic coupling: their
     /// columns stay zero.
     fn add_coil(&self, k: usize, i0: f64, coupling: &Coupling, out: &mut CoilTerms) {
+        let h = |a: usize, b: usize| coupling.h[a][b];
+        self.add_coil_with(k, i0, (&coupling.b, &coupling.c, h), out);
+    }
+
+    /// [`LinearModel::add_coil`] of the coupling `(b, c, h)` (`h(a, b)` = `Coupling::h[a][b]`).
+    #[inline]
+    fn add_coil_with(
+        &self,
+        k: usize,
+        i0: f64,
+        (cb, cc, ch): (&[f64], &[f64], impl Fn(usize, usize) -> f64),
+        out: &mut CoilTerms,
+    ) {
         let nf = self.layout.free.len();
         let r = self.model.guideway.resistance;
         for a in 0..nf {
-            out.b[(k, a)] = coupling.b[a];
+            out.b[(k, a)] = cb[a];
             out.e[(k, a)] = if self.layout.free[a] == Dof::X {
                 surge_rate_emf(r, i0, self.speed)
             } else {
-                coupling.b[a]
+                cb[a]
             };
-            out.c[(k, a)] = coupling.c[a];
+            out.c[(k, a)] = cc[a];
             for b in 0..nf {
-                out.k[(a, b)] += i0 * coupling.h[a][b];
+                out.k[(a, b)] += i0 * ch(a, b);
             }
         }
     }
@@ -717,6 +824,18 @@ impl<'a> LinearModel<'a> {
     }
 }
 
+/// The steady current `Σ_a w_a g(m0 + a)` by the interpolation weights `w` on the pulse
+/// samples from `m0`.
+#[inline]
+fn pulse_at(pulse: &PulseGrid, m0: i64, w: &[f64; JET_INTERP_POINTS]) -> f64 {
+    let ns = pulse.g.len() as i64;
+    let mut i0 = 0.0;
+    for (a, wa) in w.iter().enumerate() {
+        i0 += wa * pulse.g[(m0 + a as i64 + pulse.k0 as i64).rem_euclid(ns) as usize];
+    }
+    i0
+}
+
 /// The steady current `Σ_a w_a g(m0 + a)` and the coupling `Σ_a w_a Coupling(jet(m0 + a))` of
 /// one window circuit by the interpolation weights `w` on the table offsets from `m0`.
 #[inline]
@@ -749,4 +868,42 @@ pub fn reference_trim(free: &[Dof], mean_forces: &[f64; 6]) -> [f64; 6] {
         }
     }
     trim
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::stability::floquet::{floquet_modes, MONODROMY_TOL};
+    use crate::steady::{equilibrium_gap, Equilibrium};
+
+    /// ζ of every mode with [`TABLE_SAMPLES`] against the 256-sample reference, default case at
+    /// 2.5 m/s (the largest change measured, 2.2e-10), 10 and 40 m/s.
+    #[test]
+    fn table_samples_keep_zeta() {
+        let model = Maglev::from_case(&Case::default_case());
+        for speed in [2.5, 10.0, 40.0] {
+            let Equilibrium::Found { gap, stiffness } = equilibrium_gap(&model, speed, 0.05, 0.5)
+            else {
+                panic!("no equilibrium at {speed} m/s");
+            };
+            let omega_ref = (stiffness / model.vehicle.mass).sqrt();
+            let zeta = |s_per| {
+                let lin = LinearModel::with_samples(&model, speed, gap, s_per);
+                floquet_modes(&lin, omega_ref, MONODROMY_TOL).unwrap().modes
+            };
+            let (coarse, fine) = (zeta(TABLE_SAMPLES), zeta(PULSE_SAMPLES));
+            assert_eq!(coarse.len(), fine.len());
+            for (c, f) in coarse.iter().zip(&fine) {
+                let d = (c.zeta - f.zeta).abs();
+                assert!(
+                    d < TABLE_ZETA_TOL,
+                    "{} at {speed} m/s: ζ {} ({TABLE_SAMPLES}) vs {} ({PULSE_SAMPLES}), {d:e}",
+                    c.dof,
+                    c.zeta,
+                    f.zeta
+                );
+            }
+        }
+    }
 }

@@ -185,6 +185,9 @@ thread_local! {
     /// inner plans it made for other lengths, and its results then depend in the last bit on
     /// what the thread planned before, i.e. on the thread count.
     static PLANS: RefCell<PlanCache> = const { RefCell::new(Vec::new()) };
+    /// Scratch of the in-place transforms ([`fft_forward`]): `Fft::process` allocates and
+    /// zeroes one per call (~6 % of a Hill heave point); its contents never reach a result.
+    static SCRATCH: RefCell<Vec<Complex64>> = const { RefCell::new(Vec::new()) };
     /// Memo of [`Guideway::slowest_time_constant`] (7700 cosines) for the last guideway seen.
     static SLOWEST: RefCell<Option<(Vec<u64>, f64)>> = const { RefCell::new(None) };
 }
@@ -203,6 +206,21 @@ pub(crate) fn fft_plan(len: usize) -> Arc<dyn Fft<f64>> {
         let plan = FftPlanner::new().plan_fft_forward(len);
         plans.push((len, plan.clone()));
         plan
+    })
+}
+
+/// The forward FFTs of length `len` of `buf` (a multiple of `len`) in place by the cached plan
+/// ([`fft_plan`]), with the thread's scratch buffer: the same transforms as
+/// `fft_plan(len).process(buf)`.
+pub(crate) fn fft_forward(len: usize, buf: &mut [Complex64]) {
+    let plan = fft_plan(len);
+    SCRATCH.with(|cell| {
+        let mut scratch = cell.borrow_mut();
+        let need = plan.get_inplace_scratch_len();
+        if scratch.len() < need {
+            scratch.resize(need, Complex64::new(0.0, 0.0));
+        }
+        plan.process_with_scratch(buf, &mut scratch[..need]);
     })
 }
 
@@ -247,7 +265,7 @@ pub(crate) fn smooth_ceil(n: usize) -> usize {
 /// Inverse DFT in place (unnormalised) with the cached forward plan: `conj(F(conj x))`.
 pub(crate) fn fft_inverse(buf: &mut [Complex64]) {
     buf.iter_mut().for_each(|c| *c = c.conj());
-    fft_plan(buf.len()).process(buf);
+    fft_forward(buf.len(), buf);
     buf.iter_mut().for_each(|c| *c = c.conj());
 }
 
@@ -265,7 +283,7 @@ pub(crate) fn bin_omega(n: usize, ns: usize, dt: f64) -> f64 {
 /// Real and imaginary parts are two independent real problems (the operator is real).
 fn solve_packed(emf: &mut [Complex64], ring: &Ring, resistance: f64, symbols: &[f64]) {
     let ns = ring.ns;
-    fft_plan(ns).process(emf);
+    fft_forward(ns, emf);
     for (n, c) in emf.iter_mut().enumerate() {
         *c /= Complex64::new(resistance, bin_omega(n, ns, ring.dt) * symbols[n]);
     }

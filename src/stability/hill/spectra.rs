@@ -27,7 +27,7 @@
 
 use super::system::FluxSamples;
 use crate::model::Maglev;
-use crate::steady::spectral::{fft_inverse, fft_plan, smooth_ceil, Ring};
+use crate::steady::spectral::{fft_forward, fft_inverse, smooth_ceil, Ring};
 use faer::c64;
 use std::f64::consts::PI;
 
@@ -131,7 +131,7 @@ impl SpectralRing {
                 .zip(x)
                 .for_each(|(b, v)| *b = c64::new(*v, 0.0));
         }
-        fft_plan(self.len).process(&mut buf);
+        fft_forward(self.len, &mut buf);
         buf
     }
 }
@@ -299,7 +299,7 @@ impl Spectra {
                     wl[t.rem_euclid(*len as i64) as usize] =
                         w[t.rem_euclid(ns as i64) as usize] / ns as f64;
                 }
-                fft_plan(*len).process(&mut wl);
+                fft_forward(*len, &mut wl);
                 (-l_max..=l_max)
                     .map(|l| wl[l.rem_euclid(*len as i64) as usize])
                     .collect()
