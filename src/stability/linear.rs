@@ -61,7 +61,8 @@ use faer::Mat;
 /// (the same rule and grid as the steady pulse, [`PulseGrid::at`]).
 const JET_INTERP_POINTS: usize = 10;
 
-/// Samples per coil period of the steady pulse used for `i0(t)` (interpolation error < 1e-12).
+/// Samples per coil period of the time domain's steady pulse (interpolation error < 1e-12)
+/// and of the linearisation's reference table ([`LinearModel::with_samples`]).
 pub const PULSE_SAMPLES: usize = 256;
 
 /// Samples per coil period of the linearisation's jet table and steady pulse on coil rows
@@ -201,15 +202,42 @@ impl CouplingTable {
     /// `Σ_a w_a` of the packed coefficients at `m0 + a` (the same additions, in the same
     /// order, as [`Coupling::add_jet`] of the jets: `b` and `h` to the bit, `c` to round-off
     /// as the speed multiplies the jet before the weight).
+    /// The stride is made a constant for one free dof (heave) and five (the two-row vehicle),
+    /// so that the sums unroll and vectorise; the same additions either way.
     #[inline]
     fn interpolate(&self, m0: i64, w: &[f64; JET_INTERP_POINTS]) -> [f64; PACKED_MAX] {
-        let mut acc = [0.0; PACKED_MAX];
+        match self.stride {
+            3 => self.interpolate_with::<3>(m0, w),
+            35 => self.interpolate_with::<35>(m0, w),
+            _ => {
+                let mut acc = [0.0; PACKED_MAX];
+                for (a, wa) in w.iter().enumerate() {
+                    for (o, x) in acc.iter_mut().zip(self.at(m0 + a as i64)) {
+                        *o += wa * x;
+                    }
+                }
+                acc
+            }
+        }
+    }
+
+    /// [`CouplingTable::interpolate`] for a stride of `S` entries.
+    #[inline]
+    fn interpolate_with<const S: usize>(
+        &self,
+        m0: i64,
+        w: &[f64; JET_INTERP_POINTS],
+    ) -> [f64; PACKED_MAX] {
+        let mut acc = [0.0; S];
         for (a, wa) in w.iter().enumerate() {
-            for (o, x) in acc.iter_mut().zip(self.at(m0 + a as i64)) {
+            let x = &self.at(m0 + a as i64)[..S];
+            for (o, x) in acc.iter_mut().zip(x) {
                 *o += wa * x;
             }
         }
-        acc
+        let mut out = [0.0; PACKED_MAX];
+        out[..S].copy_from_slice(&acc);
+        out
     }
 }
 
