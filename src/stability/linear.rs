@@ -70,7 +70,24 @@ pub const PULSE_SAMPLES: usize = 256;
 /// [`PULSE_SAMPLES`] of the time domain) ζ moves by at most 2.2e-10 (2.5 m/s, default case;
 /// < 8e-12 at 5-60 m/s, the bogie, surge and two-row cases; 96 samples: 2e-9), at 0.53x the
 /// table's jets and ring; `tests::table_samples_keep_zeta` holds it to [`TABLE_ZETA_TOL`].
+/// Used up to a coil pitch of [`TABLE_COARSE_PITCH_M`] ([`table_samples`]).
 pub const TABLE_SAMPLES: usize = 128;
+
+/// Longest coil pitch (m) on which the linearisation uses [`TABLE_SAMPLES`]: the report's
+/// 0.6 m, where 128 samples are tested. On longer pitches the sample spacing grows with the
+/// pitch and so does the interpolation error: the low-speed map's 1.4 m coils (1.5 m pitch) at
+/// 3.5 m/s moved ζ by 7.7e-8 with 128 samples, so they keep [`PULSE_SAMPLES`].
+pub const TABLE_COARSE_PITCH_M: f64 = 0.6 + 1e-9;
+
+/// Samples per coil period of the linearisation's table at coil pitch `pitch` (m):
+/// [`TABLE_SAMPLES`] up to [`TABLE_COARSE_PITCH_M`], [`PULSE_SAMPLES`] beyond.
+pub fn table_samples(pitch: f64) -> usize {
+    if pitch <= TABLE_COARSE_PITCH_M {
+        TABLE_SAMPLES
+    } else {
+        PULSE_SAMPLES
+    }
+}
 
 /// Largest ζ change allowed from the coarser [`TABLE_SAMPLES`] grid (issue 20: ζ unchanged
 /// to 1e-9).
@@ -407,7 +424,7 @@ impl<'a> LinearModel<'a> {
     /// pulse per coil row ([`RowTerms::new`]), the window's eigen-decomposition, and the
     /// trimmed mechanics ([`reference_mechanics`]).
     pub fn new(model: &'a Maglev, speed: f64, gap: f64) -> LinearModel<'a> {
-        Self::with_samples(model, speed, gap, TABLE_SAMPLES)
+        Self::with_samples(model, speed, gap, table_samples(model.guideway.pitch))
     }
 
     /// As [`LinearModel::new`] with `s_per` samples per coil period in the jet table and the
@@ -906,11 +923,28 @@ mod tests {
     use crate::steady::{equilibrium_gap, Equilibrium};
 
     /// ζ of every mode with [`TABLE_SAMPLES`] against the 256-sample reference, default case at
-    /// 2.5 m/s (the largest change measured, 2.2e-10), 10 and 40 m/s.
+    /// 2.5 m/s (the largest change measured, 2.2e-10), 3.5, 10 and 40 m/s, and the low-speed
+    /// map's shortest coil (0.3 m, 0.4 m pitch) at 2.5 and 3.5 m/s; longer pitches than
+    /// [`TABLE_COARSE_PITCH_M`] keep the reference.
     #[test]
     fn table_samples_keep_zeta() {
-        let model = Maglev::from_case(&Case::default_case());
-        for speed in [2.5, 10.0, 40.0] {
+        assert_eq!(table_samples(0.6), TABLE_SAMPLES);
+        assert_eq!(table_samples(1.5), PULSE_SAMPLES);
+        let short = Case::default_case()
+            .with_field("guideway.coil_length_m", 0.3)
+            .unwrap();
+        let cases = [
+            (Case::default_case(), vec![2.5, 3.5, 10.0, 40.0]),
+            (short, vec![2.5, 3.5]),
+        ];
+        for (case, speeds) in cases {
+            table_samples_keep_zeta_on(&Maglev::from_case(&case), &speeds);
+        }
+    }
+
+    fn table_samples_keep_zeta_on(model: &Maglev, speeds: &[f64]) {
+        let model = model.clone();
+        for &speed in speeds {
             let Equilibrium::Found { gap, stiffness } = equilibrium_gap(&model, speed, 0.05, 0.5)
             else {
                 panic!("no equilibrium at {speed} m/s");
