@@ -440,4 +440,29 @@ fn scp_optimises_the_pole_pitch_on_a_coil_network() {
     ] {
         assert!(dir.path().join(f).exists(), "{f}");
     }
+    // A damping floor on a network with a free surge (no Floquet route there yet): exit 2
+    // naming the field, nothing written.
+    let surge = dir.path().join("surge.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    std::fs::write(
+        &surge,
+        text + "\n[propulsion]\nmodel = \"constant_thrust\"\n",
+    )
+    .unwrap();
+    let bad = dir.path().join("bad");
+    let out = bin()
+        .arg("optimize")
+        .arg(&surge)
+        .args(["--vary", "magnets.pole_pitch_m=1.3:1.4", "--speeds", "139"])
+        .args(["--zeta-min", "0.01", "--out"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("propulsion.model") && err.contains("[network]"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked") && !bad.exists());
 }

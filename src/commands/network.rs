@@ -19,7 +19,7 @@ use rayon::prelude::*;
 /// coil network yet, with what it does compute there.
 pub fn refuse_option(case: &Case, command: &str, what: &str) -> AppError {
     AppError::Input(format!(
-        "case {} has a [network] section: {what} is not yet supported for a coil network ({command} on a network: --method floquet, propulsion.model = \"held\")",
+        "case {} has a [network] section: {what} is not yet supported for a coil network ({command} on a network: the Floquet route, propulsion.model = \"held\")",
         case.name
     ))
 }
