@@ -49,6 +49,12 @@ pub struct Vehicle {
     pub center_of_mass: [f64; 3],
     /// A car body on a secondary suspension above this vehicle (the bogie), if any.
     pub body: Option<CarBody>,
+    /// Lateral position of each bogie's origin in the vehicle frame (m): `[0]` for one bogie
+    /// carrying every row; the rows' `y_r` with `suspension.bogies = "per_row"`. Every bogie
+    /// has the mass, inertia and free dofs above.
+    pub bogie_y: Vec<f64>,
+    /// The bogie carrying each magnet (index into `bogie_y`), in the order of `magnets`.
+    pub magnet_bogie: Vec<usize>,
 }
 
 impl Vehicle {
@@ -69,6 +75,14 @@ impl Vehicle {
         } else {
             &m.rows_y_m
         };
+        let per_row = case
+            .suspension
+            .as_ref()
+            .is_some_and(|s| s.bogies == "per_row");
+        let bogie_y = if per_row { rows.to_vec() } else { vec![0.0] };
+        let magnet_bogie = (0..rows.len() * l)
+            .map(|s| if per_row { s / l } else { 0 })
+            .collect();
         let magnets = rows
             .iter()
             .flat_map(|&y| {
@@ -106,7 +120,9 @@ impl Vehicle {
             body: case
                 .suspension
                 .as_ref()
-                .map(|s| CarBody::from_spec(s, v.gravity_m_s2)),
+                .map(|s| CarBody::from_spec(s, v.gravity_m_s2, &bogie_y)),
+            bogie_y,
+            magnet_bogie,
         }
     }
 
@@ -149,13 +165,43 @@ impl Vehicle {
         self.mass * self.gravity
     }
 
-    /// Weight the magnetic lift carries: this vehicle's and its car body's (N); exactly
+    /// Weight the magnetic lift carries: every bogie's and the car body's (N); exactly
     /// [`Vehicle::weight`] without a car body.
     pub fn total_weight(&self) -> f64 {
         match &self.body {
-            Some(b) => self.weight() + b.weight(),
+            Some(b) => self.n_bogies() as f64 * self.weight() + b.weight(),
             None => self.weight(),
         }
+    }
+
+    /// Number of magnet-carrying bodies (1 unless `suspension.bogies = "per_row"`).
+    pub fn n_bogies(&self) -> usize {
+        self.bogie_y.len()
+    }
+
+    /// Bogie `g` alone in its own frame: its magnets moved by `-y_g` (origin at the bogie's),
+    /// one bogie carrying them; the same vehicle when it is the only bogie.
+    pub fn bogie(&self, g: usize) -> Vehicle {
+        if self.n_bogies() == 1 {
+            return self.clone();
+        }
+        let y = self.bogie_y[g];
+        let mut v = self.clone();
+        v.magnets = self
+            .magnets
+            .iter()
+            .zip(&self.magnet_bogie)
+            .filter(|(_, b)| **b == g)
+            .map(|(m, _)| {
+                let mut m = *m;
+                m.body_loop.center.y -= y;
+                m
+            })
+            .collect();
+        v.magnet_bogie = vec![0; v.magnets.len()];
+        v.bogie_y = vec![0.0];
+        v.body = None;
+        v
     }
 
     /// Generalised mass for a pose coordinate: m for translations, J for rotations.

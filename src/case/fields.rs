@@ -289,12 +289,14 @@ pub const RULE_CONTROLLER: &str = "given only with model = \"speed_control\", wh
 pub const RULE_THRUST_LIMIT: &str =
     "only with model = \"speed_control\", and above the drag at the operating point";
 /// Rule of `suspension.body_free_dofs`.
-pub const RULE_BODY_DOFS: &str = "pitch only with suspension.body_inertia_kg_m2";
+pub const RULE_BODY_DOFS: &str = "roll and pitch only with suspension.body_inertia_kg_m2";
 /// Rule of `suspension.between`.
 pub const RULE_BETWEEN: &str = "two different bodies: an element cannot join a body to itself";
 /// Rule of `suspension.spring_n_m`.
 pub const RULE_BODY_SPRING: &str =
     "spring_n_m[2] > 0 when the body's z is free (the springs carry its weight)";
+/// Rule of `suspension.bogies`.
+pub const RULE_BOGIES: &str = "\"one\", or \"per_row\" with two or more magnet rows placed symmetrically about y = 0 (y_r = -y_(n-1-r)) over coil rows at the same y, the speed held (propulsion.model = \"held\"), the centre of mass at the bogie origin and the flat coil guideway (no [network])";
 /// Rule of `operating.gap_min_m`.
 pub const RULE_GAP_MIN: &str = "> half the conductor side, 0.5 sqrt(guideway.conductor_area_m2) (else the magnets would overlap the coils)";
 /// Rule of `operating.gap_max_m`.
@@ -804,6 +806,22 @@ pub const FIELDS: &[Field] = &[
         source: "",
         get: |c| match &c.suspension {
             Some(s) => Val::Floats(&s.damper_n_s_m),
+            None => Val::Absent,
+        },
+    },
+    Field {
+        path: "suspension.bogies",
+        kind: Kind::Choice {
+            of: &crate::case::BOGIE_LAYOUTS,
+        },
+        unit: "-",
+        default: Default::Value("\"one\""),
+        range: None,
+        rule: Some(RULE_BOGIES),
+        meaning: "one: one bogie (the vehicle of [vehicle]) carries every magnet row; per_row: each magnet row rides on its own bogie (mass, inertia and free dofs of [vehicle] each, origin at the row centre), every element repeated on each bogie at the row's y on the car body.",
+        source: "",
+        get: |c| match &c.suspension {
+            Some(s) => Val::Text(&s.bogies),
             None => Val::Absent,
         },
     },

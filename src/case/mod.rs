@@ -263,12 +263,25 @@ pub struct SuspensionSpec {
     /// Damper rates of each element along x, y, z (N s/m).
     #[serde(default)]
     pub damper_n_s_m: [f64; 3],
+    /// How the magnets are carried, one of [`BOGIE_LAYOUTS`]: `one` (default: one bogie, the
+    /// vehicle of `[vehicle]`, carries every magnet row) or `per_row` (each magnet row on its
+    /// own bogie with the mass, inertia and free dofs of `[vehicle]`, its origin at the row's
+    /// centre; every element is repeated on each bogie at `y = y_r` of the car body).
+    #[serde(default = "default_bogies")]
+    pub bogies: String,
+}
+
+/// The bogie layouts of `suspension.bogies`.
+pub const BOGIE_LAYOUTS: [&str; 2] = ["one", "per_row"];
+
+fn default_bogies() -> String {
+    "one".to_string()
 }
 
 /// The bodies a suspension element may join: the magnet-carrying vehicle and the car body.
 pub const BODY_NAMES: [&str; 2] = ["bogie", "body"];
 /// The dofs the car body may have free.
-pub const BODY_DOF_NAMES: [&str; 2] = ["z", "pitch"];
+pub const BODY_DOF_NAMES: [&str; 3] = ["z", "roll", "pitch"];
 
 fn default_between() -> Vec<String> {
     vec!["bogie".to_string(), "body".to_string()]

@@ -4,7 +4,7 @@
 //! gap range above the conductor). The "must be ..." of every message is the table's text.
 
 use super::fields::{
-    invalid, FIELDS, RULE_BETWEEN, RULE_BODY_DOFS, RULE_BODY_SPRING, RULE_COIL_ROWS,
+    invalid, FIELDS, RULE_BETWEEN, RULE_BODY_DOFS, RULE_BODY_SPRING, RULE_BOGIES, RULE_COIL_ROWS,
     RULE_COIL_SPACING, RULE_CONDUCTOR_AREA, RULE_CONTROLLER, RULE_FREE_DOFS, RULE_GAP_MAX,
     RULE_GAP_MIN, RULE_MAGNET_ROWS, RULE_POLE_PITCH, RULE_THRUST_LIMIT,
 };
@@ -226,13 +226,16 @@ impl Case {
             ));
         }
         for (k, name) in s.body_free_dofs.iter().enumerate() {
-            if name == "pitch" && s.body_inertia_kg_m2.is_none() {
+            if name != "z" && s.body_inertia_kg_m2.is_none() {
                 return Err(invalid(
                     &format!("suspension.body_free_dofs[{k}]"),
                     format!("{name:?}"),
                     RULE_BODY_DOFS,
                 ));
             }
+        }
+        if s.bogies == "per_row" {
+            self.validate_bogie_rows()?;
         }
         if s.body_free_dofs.iter().any(|d| d == "z") && s.spring_n_m[2] <= 0.0 {
             return Err(invalid(
@@ -242,6 +245,38 @@ impl Case {
             ));
         }
         Ok(())
+    }
+
+    /// `suspension.bogies = "per_row"`: symmetric magnet rows over coil rows at the same y,
+    /// the speed held, no centre-of-mass offset, no coil network ([`RULE_BOGIES`]).
+    fn validate_bogie_rows(&self) -> Result<(), CaseError> {
+        let rows = &self.magnets.rows_y_m;
+        let n = rows.len();
+        let symmetric = (0..n).all(|r| (rows[r] + rows[n - 1 - r]).abs() <= 1e-12);
+        let why = if n < 2 || !symmetric {
+            Some(format!("magnet rows {rows:?}"))
+        } else if self.guideway.rows_y_m != *rows {
+            Some(format!("coil rows {:?}", self.guideway.rows_y_m))
+        } else if self.propulsion.model != "held" {
+            Some(format!("propulsion.model = {:?}", self.propulsion.model))
+        } else if self.vehicle.center_of_mass_m != [0.0; 3] {
+            Some(format!(
+                "centre of mass {:?}",
+                self.vehicle.center_of_mass_m
+            ))
+        } else if self.network.is_some() {
+            Some("a [network] guideway".to_string())
+        } else {
+            None
+        };
+        match why {
+            Some(why) => Err(invalid(
+                "suspension.bogies",
+                format!("\"per_row\" with {why}"),
+                RULE_BOGIES,
+            )),
+            None => Ok(()),
+        }
     }
 
     fn validate_operating(&self) -> Result<(), CaseError> {

@@ -103,6 +103,9 @@ struct SuspensionReport {
     /// Body bounce on the springs with the bogie held (Hz) and its damping ratio.
     body_bounce_hz: Option<f64>,
     body_bounce_zeta: Option<f64>,
+    /// Number of bogies when each magnet row has its own (`suspension.bogies = "per_row"`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bogies_per_row: Option<usize>,
 }
 
 fn suspension_report(v: &Vehicle) -> Option<SuspensionReport> {
@@ -118,6 +121,7 @@ fn suspension_report(v: &Vehicle) -> Option<SuspensionReport> {
         static_deflection_m: -b.static_pose(&q)[2],
         body_bounce_hz: bounce.map(|x| x.0),
         body_bounce_zeta: bounce.map(|x| x.1),
+        bogies_per_row: (v.n_bogies() > 1).then_some(v.n_bogies()),
     })
 }
 
@@ -354,6 +358,9 @@ fn print_network(n: &NetworkCheck) {
 /// The `[suspension]` block of the text report.
 fn print_suspension(s: &SuspensionReport) {
     println!("car body (suspension)");
+    if let Some(n) = s.bogies_per_row {
+        println!("  bogies                {n}, one per magnet row (each: the vehicle above)");
+    }
     println!("  mass                  {} kg", s.body_mass_kg);
     println!(
         "  weight                {:.6e} N; total {:.6e} N (the lift carries it)",
@@ -363,6 +370,11 @@ fn print_suspension(s: &SuspensionReport) {
     println!("  elements              {}", s.elements);
     println!("  static deflection     {:.6} m", s.static_deflection_m);
     if let (Some(f), Some(z)) = (s.body_bounce_hz, s.body_bounce_zeta) {
-        println!("  body bounce           {f:.4} Hz, zeta {z:.4} (bogie held)");
+        let held = if s.bogies_per_row.is_some() {
+            "bogies"
+        } else {
+            "bogie"
+        };
+        println!("  body bounce           {f:.4} Hz, zeta {z:.4} ({held} held)");
     }
 }

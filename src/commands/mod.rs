@@ -1,6 +1,7 @@
 //! Subcommands. Each validates all of its input before it writes anything.
 
 mod args;
+mod bogies;
 mod check;
 mod coil;
 mod design_damper;

@@ -109,6 +109,8 @@ pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
     if net.is_some() {
         network_limits(&case, a)?;
     }
+    let hill = a.method != MethodArg::Floquet;
+    super::bogies::check_routes(&case, "stability", hill, a.check_time_domain.is_some())?;
     let speeds = ascending(parse_speeds(&a.speeds)?);
     let td_speeds = a
         .check_time_domain

@@ -48,8 +48,11 @@ pub struct Mechanics {
     /// Thrust of a free surge and its controller; its operating point (`base`, `speed`) is set
     /// by the route ([`Mechanics::set_operating_point`]).
     pub propulsion: Propulsion,
-    /// The car body on its secondary suspension, if any (its coordinates follow `free`).
+    /// The car body on its secondary suspension, if any (its coordinates follow the bogies').
     pub body: Option<CarBody>,
+    /// Number of bogies, each with the free dofs `free` and the effects above (1 unless
+    /// `suspension.bogies = "per_row"`).
+    pub bogies: usize,
 }
 
 impl Mechanics {
@@ -57,14 +60,17 @@ impl Mechanics {
     pub fn new(vehicle: &Vehicle, free: &[Dof], trim: Pose6) -> Mechanics {
         let full = vehicle.mass_matrix();
         let nb = free.len();
+        let bogies = vehicle.n_bogies();
         let body = vehicle.body.clone();
         let body_free = body.as_ref().map_or(&[][..], |b| &b.free[..]);
-        let n = nb + body_free.len();
-        let mass = Mat::from_fn(n, n, |a, b| match (a < nb, b < nb) {
-            (true, true) => full[free[a].index()][free[b].index()],
+        let nm = bogies * nb;
+        let n = nm + body_free.len();
+        // One block per bogie, then the car body's diagonal.
+        let mass = Mat::from_fn(n, n, |a, b| match (a < nm, b < nm) {
+            (true, true) if a / nb == b / nb => full[free[a % nb].index()][free[b % nb].index()],
             (false, false) if a == b => body
                 .as_ref()
-                .map_or(0.0, |c| c.generalised_mass(body_free[a - nb])),
+                .map_or(0.0, |c| c.generalised_mass(body_free[a - nm])),
             _ => 0.0,
         });
         let mass_inv = inverse(&mass);
@@ -94,12 +100,13 @@ impl Mechanics {
                 speed: 0.0,
             },
             body,
+            bogies,
         }
     }
 
-    /// Number of coordinates `n_f`: the bogie's free dofs and the car body's.
+    /// Number of coordinates `n_f`: every bogie's free dofs and the car body's.
     pub fn nf(&self) -> usize {
-        self.free.len() + self.body.as_ref().map_or(0, |b| b.free.len())
+        self.bogies * self.free.len() + self.body.as_ref().map_or(0, |b| b.free.len())
     }
 
     /// Set the propulsion's steady thrust `F_0` (N) and operating speed `v_0` (m/s).
@@ -165,13 +172,16 @@ impl Mechanics {
         };
         let (k, d) = (pick(&k), pick(&d));
         match &self.body {
-            // The elements are linear in both poses: their K, D are constant.
+            // The elements are linear in both poses: their K, D are constant. Every bogie
+            // takes the effects' K, D at (q, q̇) (the routes linearise each at the same pose).
             Some(body) => {
                 let (ks, ds) = body.jacobian(&self.free);
                 let nf = ks.nrows();
+                let nm = self.bogies * n;
                 let grow = |m: &Mat<f64>, s: &Mat<f64>| {
                     Mat::from_fn(nf, nf, |a, b| {
-                        s[(a, b)] + if a < n && b < n { m[(a, b)] } else { 0.0 }
+                        let same = a < nm && b < nm && a / n == b / n;
+                        s[(a, b)] + if same { m[(a % n, b % n)] } else { 0.0 }
                     })
                 };
                 (grow(&k, &ks), grow(&d, &ds))

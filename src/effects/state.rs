@@ -4,7 +4,9 @@
 //! [ coil currents (n, row after row) | free pose coordinates q (n_f) | their rates q̇ (n_f)
 //!   | controller states s (n_c: the integral of the speed error of a PI speed loop) ]
 //! ```
-//! With a car body the coordinates are the bogie's free dofs, then the car body's.
+//! With a car body the coordinates are the bogie's free dofs, then the car body's; with one
+//! bogie per magnet row (`suspension.bogies = "per_row"`) every bogie's free dofs in turn (the
+//! same dofs each), then the car body's.
 //!
 //! The linearisation, the Floquet monodromy and its modal system index perturbations with
 //! it; the time domain appends its integral blocks after it ([`crate::timedomain`]).
@@ -24,6 +26,8 @@ pub struct StateLayout {
     /// Free dofs of a car body ([`crate::effects::suspension::CarBody`]), after `free` in the
     /// coordinates and rates; empty without one.
     pub body: Vec<Dof>,
+    /// Number of bogies, each with the coordinates `free` (1 unless one bogie per row).
+    pub bogies: usize,
 }
 
 impl StateLayout {
@@ -35,7 +39,14 @@ impl StateLayout {
             free: free.to_vec(),
             controllers,
             body: Vec::new(),
+            bogies: 1,
         }
+    }
+
+    /// The layout with `bogies` bogies, each with the coordinates `free`.
+    pub fn with_bogies(mut self, bogies: usize) -> StateLayout {
+        self.bogies = bogies;
+        self
     }
 
     /// The layout with a car body's free dofs `body` after the bogie's.
@@ -44,20 +55,25 @@ impl StateLayout {
         self
     }
 
-    /// Number of coordinates `n_f` (the bogie's free dofs and the car body's).
+    /// Number of coordinates `n_f` (every bogie's free dofs and the car body's).
     pub fn nf(&self) -> usize {
-        self.free.len() + self.body.len()
+        self.bogies * self.free.len() + self.body.len()
+    }
+
+    /// Number of magnet-carrying coordinates (every bogie's free dofs).
+    pub fn n_bogie_coordinates(&self) -> usize {
+        self.bogies * self.free.len()
     }
 
     /// Name of coordinate `a`: the dof's name (`z`) without a car body, else `bogie.z`,
     /// `body.pitch`.
     pub fn name(&self, a: usize) -> String {
-        coordinate_name(&self.free, &self.body, a)
+        coordinate_name(&self.free, self.bogies, &self.body, a)
     }
 
     /// The bogie's dof of coordinate `a` (`None` for a car-body coordinate).
     pub fn bogie_dof(&self, a: usize) -> Option<Dof> {
-        self.free.get(a).copied()
+        (a < self.n_bogie_coordinates()).then(|| self.free[a % self.free.len()])
     }
 
     /// State dimension `n + 2 n_f + n_c`.
@@ -106,13 +122,19 @@ impl StateLayout {
     }
 }
 
-/// Name of coordinate `a` of `[free | body]`: the dof's name (`z`) without a car body, else
-/// `bogie.z`, `body.pitch` (shared by the state layout and the Hill unknowns).
-pub fn coordinate_name(free: &[Dof], body: &[Dof], a: usize) -> String {
-    let nb = free.len();
+/// Name of coordinate `a` of `[free of each of the bogies | body]`: the dof's name (`z`)
+/// without a car body, else `bogie.z`, `body.pitch`; with several bogies `bogie1.z`,
+/// `bogie2.z`, ... in row order (shared by the state layout and the Hill unknowns).
+pub fn coordinate_name(free: &[Dof], bogies: usize, body: &[Dof], a: usize) -> String {
+    let nb = bogies * free.len();
     match (body.is_empty(), a < nb) {
         (true, _) => free[a].name().to_string(),
-        (false, true) => format!("bogie.{}", free[a].name()),
+        (false, true) if bogies == 1 => format!("bogie.{}", free[a].name()),
+        (false, true) => format!(
+            "bogie{}.{}",
+            a / free.len() + 1,
+            free[a % free.len()].name()
+        ),
         (false, false) => format!("body.{}", body[a - nb].name()),
     }
 }

@@ -124,7 +124,8 @@ impl Element {
 }
 
 /// A car body on secondary suspension elements above the magnet-carrying vehicle (the
-/// bogie, body 0 of the elements; the car body is body 1). Its coordinates are those of its
+/// bogie, body 0 of the elements; the car body is body 1; with one bogie per magnet row the
+/// bogies are bodies `0..bogies` and the car body is body `bogies`). Its coordinates are those of its
 /// centre of mass relative to the position where every element is relaxed with the bogie at
 /// the same coordinates ([`crate::case::SuspensionSpec`]); gravity `-m_b g` acts on its `z`
 /// (no moment: the body origin is its centre of mass).
@@ -136,21 +137,30 @@ pub struct CarBody {
     pub inertia: [f64; 3],
     /// Free dofs, in state order (after the bogie's).
     pub free: Vec<Dof>,
-    /// The elements (body 0: the bogie, body 1: the car body).
+    /// The elements (bodies `0..bogies`: the bogies, body `bogies`: the car body).
     pub elements: Vec<Element>,
     /// Gravitational acceleration (m/s²).
     pub gravity: f64,
+    /// Number of bogies under the body (1 unless `suspension.bogies = "per_row"`).
+    pub bogies: usize,
 }
 
 impl CarBody {
-    /// The car body of a validated `[suspension]` section under gravity `g`.
-    pub fn from_spec(s: &SuspensionSpec, g: f64) -> CarBody {
-        let element = |x: f64| Element {
-            a: (0, [x, 0.0, s.bogie_point_z_m]),
-            b: (1, [x, 0.0, s.body_point_z_m]),
+    /// The car body of a validated `[suspension]` section under gravity `g` over bogies
+    /// whose origins sit at `bogie_y` (vehicle frame): each bogie carries every element, at
+    /// `y = 0` in its own frame and `y = y_g` in the body's.
+    pub fn from_spec(s: &SuspensionSpec, g: f64, bogie_y: &[f64]) -> CarBody {
+        let n = bogie_y.len();
+        let element = |(b, y, x): (usize, f64, f64)| Element {
+            a: (b, [x, 0.0, s.bogie_point_z_m]),
+            b: (n, [x, y, s.body_point_z_m]),
             spring: s.spring_n_m,
             damper: s.damper_n_s_m,
         };
+        let at = bogie_y
+            .iter()
+            .enumerate()
+            .flat_map(|(b, &y)| s.elements_x_m.iter().map(move |&x| (b, y, x)));
         CarBody {
             mass: s.body_mass_kg,
             inertia: s.body_inertia_kg_m2.unwrap_or([0.0; 3]),
@@ -159,8 +169,9 @@ impl CarBody {
                 .iter()
                 .filter_map(|n| Dof::from_name(n))
                 .collect(),
-            elements: s.elements_x_m.iter().map(|&x| element(x)).collect(),
+            elements: at.map(element).collect(),
             gravity: g,
+            bogies: n,
         }
     }
 
@@ -178,16 +189,17 @@ impl CarBody {
         }
     }
 
-    /// `(K, D)` of the elements over the coordinates `[bogie_free | self.free]`.
+    /// `(K, D)` of the elements over the coordinates `[bogie_free of every bogie | self.free]`.
     pub fn jacobian(&self, bogie_free: &[Dof]) -> (Mat<f64>, Mat<f64>) {
-        let (mut k, mut d) = (Mat::zeros(12, 12), Mat::zeros(12, 12));
+        let nb = self.bogies;
+        let size = 6 * (nb + 1);
+        let (mut k, mut d) = (Mat::zeros(size, size), Mat::zeros(size, size));
         for e in &self.elements {
             e.add_jacobian(&mut k, &mut d);
         }
-        let index: Vec<usize> = bogie_free
-            .iter()
-            .map(|f| f.index())
-            .chain(self.free.iter().map(|f| 6 + f.index()))
+        let index: Vec<usize> = (0..nb)
+            .flat_map(|g| bogie_free.iter().map(move |f| 6 * g + f.index()))
+            .chain(self.free.iter().map(|f| 6 * nb + f.index()))
             .collect();
         let n = index.len();
         let pick = |m: &Mat<f64>| Mat::from_fn(n, n, |a, b| m[(index[a], index[b])]);
@@ -197,11 +209,19 @@ impl CarBody {
     /// Generalised forces of the elements and of the body's gravity on the bogie pose `q`
     /// and the body pose `p` (with their rates): `(on the bogie, on the body)`.
     pub fn forces(&self, q: &Pose6, qd: &Pose6, p: &Pose6, pd: &Pose6) -> [Pose6; 2] {
-        let mut out = [[0.0; 6]; 2];
+        debug_assert_eq!(self.bogies, 1, "one bogie: CarBody::forces_all for several");
+        let all = self.forces_all(&[*q, *p], &[*qd, *pd]);
+        [all[0], all[1]]
+    }
+
+    /// [`CarBody::forces`] for the poses `q` (and rates `qd`) of every bogie, then the car
+    /// body: one generalised force per body, in that order.
+    pub fn forces_all(&self, q: &[Pose6], qd: &[Pose6]) -> Vec<Pose6> {
+        let mut out = vec![[0.0; 6]; self.bogies + 1];
         for e in &self.elements {
-            e.add_force(&[*q, *p], &[*qd, *pd], &mut out);
+            e.add_force(q, qd, &mut out);
         }
-        out[1][Dof::Z.index()] -= self.weight();
+        out[self.bogies][Dof::Z.index()] -= self.weight();
         out
     }
 
@@ -219,12 +239,12 @@ impl CarBody {
             .sum()
     }
 
-    /// The body's static pose over the bogie pose `q` at rest: the free coordinates solve
+    /// The body's static pose over the bogie pose `q` (every bogie's) at rest: the free coordinates solve
     /// `K_bb δp = -(Q_body at p = q)` (the elements are linear, so one solve is exact); the
     /// vertical deflection with the body's z free and no pitch coupling is `-m_b g / Σ k_z`.
     pub fn static_pose(&self, q: &Pose6) -> Pose6 {
-        let still = [0.0; 6];
-        let f = self.forces(q, &still, q, &still)[1];
+        let still = vec![[0.0; 6]; self.bogies + 1];
+        let f = self.forces_all(&vec![*q; self.bogies + 1], &still)[self.bogies];
         let (k, _) = self.jacobian(&[]);
         let n = self.free.len();
         let rhs = Mat::from_fn(n, 1, |a, _| -f[self.free[a].index()]);

@@ -57,6 +57,21 @@ impl Maglev {
         m
     }
 
+    /// The model of coil row `r` and the magnets of bogie `g` alone, in the bogie's frame
+    /// (its origin at the vehicle frame's `y_g`, so the coil row sits at `y_r - y_g`): the
+    /// flux of row `r` is the sum over the bogies of these, each at its own bogie's pose.
+    /// With one bogie it is [`Maglev::row`].
+    pub fn part(&self, r: usize, g: usize) -> Maglev {
+        let mut m = self.row(r);
+        if self.vehicle.n_bogies() > 1 {
+            let y = self.guideway.rows_y[r] - self.vehicle.bogie_y[g];
+            m.guideway.coil.center.y = y;
+            m.guideway.rows_y = vec![y];
+            m.vehicle = self.vehicle.bogie(g);
+        }
+        m
+    }
+
     /// The single-row models of [`Maglev::row`], one per row.
     pub fn rows(&self) -> Vec<Maglev> {
         (0..self.n_rows()).map(|r| self.row(r)).collect()
@@ -150,4 +165,50 @@ pub(crate) fn influence_walk(
         }
     }
     xi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With one bogie per row, the bogies' parts of a coil row sum to the row seen by the whole
+    /// vehicle: flux and translation gradient (a common translation moves every bogie alike)
+    /// to 1e-12 relative (round-off of a sum of a few terms; the part shifts y by exact
+    /// values). A bogie's own row dominates the other's, which is 2 m away.
+    #[test]
+    fn bogie_parts_sum_to_the_row() {
+        let text = include_str!("../../cases/two-row-vehicle-bogies.toml");
+        let model =
+            Maglev::from_case(&Case::from_toml_str(text, "two-row-vehicle-bogies").unwrap());
+        assert_eq!(model.vehicle.n_bogies(), 2);
+        let dofs = [Dof::X, Dof::Y, Dof::Z];
+        for r in 0..2 {
+            for xi in [-1.3, 0.0, 0.47] {
+                let whole = model
+                    .row(r)
+                    .flux_at_offset(xi, 0.15, &dofs, JetOrder::Gradient);
+                let parts: Vec<MutualJet> = (0..2)
+                    .map(|g| {
+                        model
+                            .part(r, g)
+                            .flux_at_offset(xi, 0.15, &dofs, JetOrder::Gradient)
+                    })
+                    .collect();
+                let scale = whole.value.abs() + whole.grad.iter().map(|g| g.abs()).sum::<f64>();
+                let sum = parts[0].value + parts[1].value;
+                assert!(
+                    (sum - whole.value).abs() <= 1e-12 * scale,
+                    "row {r} at {xi}: flux"
+                );
+                for a in 0..3 {
+                    let sum = parts[0].grad[a] + parts[1].grad[a];
+                    assert!(
+                        (sum - whole.grad[a]).abs() <= 1e-12 * scale,
+                        "row {r} at {xi}: {a}"
+                    );
+                }
+                assert!(parts[r].value.abs() > 100.0 * parts[1 - r].value.abs());
+            }
+        }
+    }
 }

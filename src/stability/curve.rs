@@ -12,6 +12,7 @@ use super::floquet::{floquet_modes, MONODROMY_TOL};
 use super::hill::hill_modes_adaptive_from;
 use super::linear::LinearModel;
 use super::modes::Mode;
+use super::StabilityError;
 use crate::model::Maglev;
 use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
 use crate::network::steady::NetworkModel;
@@ -134,8 +135,13 @@ pub fn stability_point(
             outcome: Outcome::NoEquilibrium { reason },
         };
     };
-    let omega_ref = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
+    // Each bogie carries its share of the lift stiffness.
+    let bogies = model.vehicle.n_bogies();
+    let omega_ref = (stiffness.max(0.0) / (bogies as f64 * model.vehicle.mass)).sqrt();
     let result = match method {
+        Method::Hill if bogies > 1 => Err(StabilityError::HillUnsupported(format!(
+            "a vehicle of {bogies} bogies (suspension.bogies = \"per_row\")"
+        ))),
         Method::Floquet => floquet_modes(
             &LinearModel::new(model, speed, gap),
             omega_ref,

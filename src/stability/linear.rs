@@ -153,18 +153,21 @@ enum Circuits {
     Mesh(Box<MeshWindow>),
 }
 
-/// One coil row's part of the linearisation: its coupling table and steady pulse.
+/// One coil row's part of the linearisation: its coupling tables and steady pulse.
 #[derive(Clone, Debug)]
 struct RowTerms {
-    /// The single-row model of this row ([`Maglev::row`]).
-    model: Maglev,
+    /// The model of this row and each bogie's magnets ([`Maglev::part`]; with one bogie the
+    /// single-row model [`Maglev::row`]).
+    parts: Vec<Maglev>,
     /// Steady current pulse of the row's coils.
     pulse: PulseGrid,
     /// Samples per coil period of the pulse and the table.
     s_per: usize,
     /// The coupling coefficients of the flux jets on the pulse grid (`pitch / s_per`), a few
-    /// points beyond the influence edge so that the interpolation stencil never reaches the cut.
-    couplings: CouplingTable,
+    /// points beyond the influence edge so that the interpolation stencil never reaches the
+    /// cut: one table per bogie, over its own coordinates (the flux is the sum of the bogies'
+    /// parts, each a function of its bogie's pose alone).
+    couplings: Vec<CouplingTable>,
 }
 
 /// [`Coupling::of`] of every jet of a row's table, packed per offset as
@@ -309,9 +312,11 @@ pub struct LinearModel<'a> {
 impl RowTerms {
     /// Row `row_model`'s jet table (Hessians in `dofs`, on the pulse grid `step`, to a margin
     /// beyond the influence edge `x_edge`) and its steady state; adds the row's mean magnetic
-    /// generalised forces `mean Q_a = (1/S) Σ_m g(τ_m) ∂Ψ/∂q_a(ξ_m)` to `mean_forces`.
+    /// generalised forces `mean Q_a = (1/S) Σ_m g(τ_m) ∂Ψ/∂q_a(ξ_m)` to `mean_forces` (summed
+    /// over the bogies). With several bogies `parts` are the row's bogie parts, each with its
+    /// own coupling table; empty with one bogie (the row's table serves).
     fn new(
-        row_model: Maglev,
+        (row_model, parts): (Maglev, Vec<Maglev>),
         speed: f64,
         gap: f64,
         (step, x_edge): (f64, f64),
@@ -351,9 +356,29 @@ impl RowTerms {
                 }
             }
         }
-        let couplings = CouplingTable::new(&table, speed, &row_model.vehicle.free_dofs);
+        let free = &row_model.vehicle.free_dofs;
+        let (parts, couplings) = if parts.is_empty() {
+            (
+                vec![row_model.clone()],
+                vec![CouplingTable::new(&table, speed, free)],
+            )
+        } else {
+            let table_of = |part: &Maglev| {
+                let t = FluxProfile::with_edge(
+                    part,
+                    gap,
+                    step,
+                    x_edge + margin,
+                    dofs,
+                    JetOrder::Hessian,
+                );
+                CouplingTable::new(&t, speed, free)
+            };
+            let couplings = parts.iter().map(table_of).collect();
+            (parts, couplings)
+        };
         let terms = RowTerms {
-            model: row_model,
+            parts,
             pulse,
             s_per,
             couplings,
@@ -450,12 +475,24 @@ impl<'a> LinearModel<'a> {
                 .filter(|d| d.is_rotation()),
         );
         let mut mean_forces = [0.0; 6];
-        let (rows, states): (Vec<_>, Vec<_>) = model
-            .rows()
-            .into_iter()
-            .map(|row| {
+        let bogies = model.vehicle.n_bogies();
+        let (rows, states): (Vec<_>, Vec<_>) = (0..n_rows)
+            .map(|r| {
                 let grid = (step, x_edge);
-                RowTerms::new(row, speed, gap, grid, &dofs, &mut mean_forces, s_per)
+                let parts = match bogies {
+                    1 => Vec::new(),
+                    _ => (0..bogies).map(|g| model.part(r, g)).collect(),
+                };
+                let row = model.row(r);
+                RowTerms::new(
+                    (row, parts),
+                    speed,
+                    gap,
+                    grid,
+                    &dofs,
+                    &mut mean_forces,
+                    s_per,
+                )
             })
             .unzip();
         let parts = WindowParts {
@@ -544,7 +581,8 @@ impl<'a> LinearModel<'a> {
                 &model.vehicle.free_dofs,
                 mechanics.controller_states(),
             )
-            .with_body(mechanics.body.as_ref().map_or(&[][..], |b| &b.free[..])),
+            .with_body(mechanics.body.as_ref().map_or(&[][..], |b| &b.free[..]))
+            .with_bogies(mechanics.bogies),
             controller: mechanics.controller_jacobian(),
             mechanics,
             mechanical_stiffness,
@@ -668,11 +706,13 @@ impl<'a> LinearModel<'a> {
             let coupling = match &self.circuits {
                 Circuits::Rows(rows) => {
                     let i0 = pulse_at(&rows[r].pulse, m0, &w);
-                    let acc = rows[r].couplings.interpolate(m0, &w);
-                    let nf = rows[r].couplings.nf;
-                    let (b, rest) = acc.split_at(nf);
-                    let (c, h) = rest.split_at(nf);
-                    self.add_coil_with(k, i0, (b, c, |a, bb| h[a * nf + bb]), out);
+                    for (g, table) in rows[r].couplings.iter().enumerate() {
+                        let acc = table.interpolate(m0, &w);
+                        let nf = table.nf;
+                        let (b, rest) = acc.split_at(nf);
+                        let (c, h) = rest.split_at(nf);
+                        self.add_coil_with(k, i0, g * nf, (b, c, |a, bb| h[a * nf + bb]), out);
+                    }
                     continue;
                 }
                 Circuits::Mesh(mw) => interpolated(
@@ -684,7 +724,7 @@ impl<'a> LinearModel<'a> {
                     free,
                 ),
             };
-            self.add_coil(k, coupling.0, &coupling.1, out);
+            self.add_coil(k, coupling.0, 0, &coupling.1, out);
         }
     }
 
@@ -705,12 +745,12 @@ impl<'a> LinearModel<'a> {
         }
     }
 
-    /// Enter window coil `k`'s coupling and its steady current `i0` into `out`.
-    /// The car body's coordinates (after the bogie's) have no magnetic coupling: their
-    /// columns stay zero.
-    fn add_coil(&self, k: usize, i0: f64, coupling: &Coupling, out: &mut CoilTerms) {
+    /// Enter window coil `k`'s coupling with the bogie whose coordinates start at column `o`
+    /// and its steady current `i0` into `out`. The car body's coordinates (after the bogies')
+    /// have no magnetic coupling: their columns stay zero.
+    fn add_coil(&self, k: usize, i0: f64, o: usize, coupling: &Coupling, out: &mut CoilTerms) {
         let h = |a: usize, b: usize| coupling.h[a][b];
-        self.add_coil_with(k, i0, (&coupling.b, &coupling.c, h), out);
+        self.add_coil_with(k, i0, o, (&coupling.b, &coupling.c, h), out);
     }
 
     /// [`LinearModel::add_coil`] of the coupling `(b, c, h)` (`h(a, b)` = `Coupling::h[a][b]`).
@@ -719,21 +759,22 @@ impl<'a> LinearModel<'a> {
         &self,
         k: usize,
         i0: f64,
+        o: usize,
         (cb, cc, ch): (&[f64], &[f64], impl Fn(usize, usize) -> f64),
         out: &mut CoilTerms,
     ) {
         let nf = self.layout.free.len();
         let r = self.model.guideway.resistance;
         for a in 0..nf {
-            out.b[(k, a)] = cb[a];
-            out.e[(k, a)] = if self.layout.free[a] == Dof::X {
+            out.b[(k, o + a)] = cb[a];
+            out.e[(k, o + a)] = if self.layout.free[a] == Dof::X {
                 surge_rate_emf(r, i0, self.speed)
             } else {
                 cb[a]
             };
-            out.c[(k, a)] = cc[a];
+            out.c[(k, o + a)] = cc[a];
             for b in 0..nf {
-                out.k[(a, b)] += i0 * ch(a, b);
+                out.k[(o + a, o + b)] += i0 * ch(a, b);
             }
         }
     }
@@ -780,16 +821,19 @@ impl<'a> LinearModel<'a> {
                 self.add_outside(k, t, &mut terms);
                 continue;
             }
-            let jet = match &self.circuits {
-                Circuits::Rows(rows) => {
-                    rows[r]
-                        .model
-                        .flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian)
-                }
-                Circuits::Mesh(w) => w.direct_jets(xi, &dofs)[r],
+            let i0 = self.steady_current(k, t);
+            let jets = match &self.circuits {
+                Circuits::Rows(rows) => rows[r]
+                    .parts
+                    .iter()
+                    .map(|part| part.flux_at_offset(xi, self.gap, &dofs, JetOrder::Hessian))
+                    .collect(),
+                Circuits::Mesh(w) => vec![w.direct_jets(xi, &dofs)[r]],
             };
-            let coupling = Coupling::of(&jet, self.speed, self.free());
-            self.add_coil(k, self.steady_current(k, t), &coupling, &mut terms);
+            for (g, jet) in jets.iter().enumerate() {
+                let coupling = Coupling::of(jet, self.speed, self.free());
+                self.add_coil(k, i0, g * self.free().len(), &coupling, &mut terms);
+            }
         }
         self.assemble(&terms, a);
     }

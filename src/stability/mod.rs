@@ -55,6 +55,9 @@ pub enum StabilityError {
         /// The unknown that had it first.
         other: String,
     },
+    /// The Hill route does not cover this vehicle.
+    #[error("Hill route: {0} is not supported; use the Floquet route")]
+    HillUnsupported(String),
     /// No eigenvalue could be attributed to a degree of freedom.
     #[error("no mode found for degree of freedom {dof}")]
     NoMode {

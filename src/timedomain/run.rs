@@ -36,6 +36,12 @@ pub fn simulate(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Run, SimError> {
     check(spec)?;
+    if model.vehicle.n_bogies() > 1 {
+        return Err(SimError::Input(format!(
+            "the time domain on a vehicle of {} bogies is not yet supported",
+            model.vehicle.n_bogies()
+        )));
+    }
     let window = Window::new(model, spec.initial_gap);
     let pulses: Vec<_> = model
         .rows()

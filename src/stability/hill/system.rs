@@ -263,7 +263,7 @@ impl HillSystem {
             body: mechanics.body.clone(),
             under_body: !mechanics.body.is_empty(),
             labels: (0..free.len() + mechanics.body.len())
-                .map(|a| crate::effects::coordinate_name(&free, &mechanics.body, a))
+                .map(|a| crate::effects::coordinate_name(&free, 1, &mechanics.body, a))
                 .collect(),
             free,
             mechanics,

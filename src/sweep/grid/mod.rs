@@ -90,6 +90,16 @@ impl GridSpec {
                 "--speeds: a map needs strictly increasing speeds".into(),
             ));
         }
+        let per_row = case
+            .suspension
+            .as_ref()
+            .is_some_and(|s| s.bogies == "per_row");
+        if per_row && method != MapMethod::Floquet {
+            return Err(SweepError::BadGrid(format!(
+                "case {} has suspension.bogies = \"per_row\": the Hill route is not yet supported on a vehicle of several bogies (use --method floquet)",
+                case.name
+            )));
+        }
         if vary.is_empty() {
             return Err(SweepError::BadGrid(
                 "a map needs at least one --vary FIELD=A:B:STEP".into(),
@@ -150,8 +160,9 @@ impl GridSpec {
     pub fn with_modes(mut self, modes: Vec<String>) -> Result<GridSpec, SweepError> {
         let vehicle = crate::vehicle::Vehicle::from_case(&self.case);
         let body = vehicle.body.as_ref().map_or(&[][..], |b| &b.free[..]);
-        let names: Vec<String> = (0..vehicle.free_dofs.len() + body.len())
-            .map(|a| crate::effects::coordinate_name(&vehicle.free_dofs, body, a))
+        let bogies = vehicle.n_bogies();
+        let names: Vec<String> = (0..bogies * vehicle.free_dofs.len() + body.len())
+            .map(|a| crate::effects::coordinate_name(&vehicle.free_dofs, bogies, body, a))
             .collect();
         for (k, m) in modes.iter().enumerate() {
             if !names.contains(m) {

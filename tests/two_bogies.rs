@@ -1,0 +1,360 @@
+//! One bogie per magnet row under one car body (`suspension.bogies = "per_row"`, issue 19):
+//! - the mechanics of the three bodies with the magnetic forces replaced by a ground spring
+//!   and damper on each bogie against the closed-form in-phase and anti-phase systems;
+//! - very stiff secondary springs against the rigid two-row vehicle by the Floquet route;
+//! - the mirror-image bogies share every mode equally; the interpolated linearisation equals
+//!   the directly evaluated one;
+//! - the routes not yet on several bogies (Hill, time domain) refused with exit 2.
+
+use faer::{c64, Mat};
+use maglev_damping::case::Case;
+use maglev_damping::effects::Mechanics;
+use maglev_damping::geometry::Dof;
+use maglev_damping::model::Maglev;
+use maglev_damping::stability::curve::{stability_point, Method, Outcome, StabilityPoint};
+use maglev_damping::stability::linear::LinearModel;
+use maglev_damping::stability::modes::Mode;
+use maglev_damping::vehicle::Vehicle;
+
+const GAPS: (f64, f64) = (0.05, 0.5);
+/// Eigenvalues of an 8x8 real matrix (faer's QR) against the closed forms: round-off of
+/// `ε κ` with entries up to ~1e3 s⁻²; 1e-9 relative leaves a margin of ~1e4 (as tests/bogies.rs).
+const EIGEN_TOL: f64 = 1e-9;
+
+fn repo(rel: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn two_bogie_case() -> Case {
+    let text = std::fs::read_to_string(repo("cases/two-row-vehicle-bogies.toml")).unwrap();
+    Case::from_toml_str(&text, "two-row-vehicle-bogies").unwrap()
+}
+
+fn modes(p: &StabilityPoint) -> &[Mode] {
+    match &p.outcome {
+        Outcome::Modes { modes } => modes,
+        other => panic!("no modes at {} m/s: {other:?}", p.speed_m_s),
+    }
+}
+
+/// Eigenvalues of `[[0, I], [M⁻¹K, M⁻¹D]]` (the linearised `M q'' = K q + D q'`).
+fn eigenvalues(mech: &Mechanics, k: &Mat<f64>, d: &Mat<f64>) -> Vec<c64> {
+    let n = k.nrows();
+    let mk = &mech.mass_inv * k;
+    let md = &mech.mass_inv * d;
+    let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => mk[(i - n, j)],
+        (false, false) => md[(i - n, j - n)],
+    });
+    let evd = a.eigen().unwrap();
+    (0..2 * n).map(|i| evd.S().column_vector()[i]).collect()
+}
+
+/// `det(M s² + C s + K)` of a 2x2 system and the scale its round-off is measured against.
+fn det2(m: [f64; 2], c: [[f64; 2]; 2], k: [[f64; 2]; 2], s: c64) -> (c64, f64) {
+    let p = |i: usize, j: usize| {
+        let mass = if i == j { m[i] } else { 0.0 };
+        s * s * mass + s * c[i][j] + k[i][j]
+    };
+    let det = p(0, 0) * p(1, 1) - p(0, 1) * p(1, 0);
+    let scale = (m[0] * m[1] * s.norm().powi(4)).max(k[0][0] * k[1][1]);
+    (det, scale)
+}
+
+/// Two bogies (heave free, at y = ∓1 m, two elements each) under a car body (heave, roll),
+/// each bogie on a ground spring `k_g` and damper `c_g` in place of its magnets. By the mirror
+/// symmetry the modes split into
+/// - in phase (both bogies `u`, body `w`): `2 m_1 ü = -2 k_g u - 2 c_g u̇ + 4 k (w - u) + 4 c (ẇ - u̇)`,
+///   `m_2 ẅ = -4 k (w - u) - 4 c (ẇ - u̇)`: the two-mass system of tests/bogies.rs with twice the
+///   bogie and four elements;
+/// - anti-phase (bogie `g` at `y_g u`, body roll `θ`; a body point at `(x, y, z_b)` rises by
+///   `θ y` and moves sideways by `-θ z_b`): `M = diag(2 m_1, J_x)`,
+///   `K = [[2 k_g + 4 k, -4 k], [-4 k, 4 k + 4 k_y z_b²]]`, `C` the same with the dampers.
+///
+/// Every eigenvalue of the three-body mechanics is a root of one of the two determinants.
+#[test]
+fn two_bogie_mechanics_are_the_closed_form_in_phase_and_anti_phase_systems() {
+    let mut case = two_bogie_case();
+    case.vehicle.free_dofs = vec!["z".into()];
+    case.suspension.as_mut().unwrap().body_free_dofs = vec!["z".into(), "roll".into()];
+    case.validate().unwrap();
+    let vehicle = Vehicle::from_case(&case);
+    let body = vehicle.body.clone().unwrap();
+    assert_eq!((vehicle.n_bogies(), body.elements.len()), (2, 4));
+    let (m1, m2, jx) = (vehicle.mass, body.mass, body.inertia[0]);
+    let s = case.suspension.as_ref().unwrap();
+    let (k, c, ky, cy, zb) = (
+        s.spring_n_m[2],
+        s.damper_n_s_m[2],
+        s.spring_n_m[1],
+        s.damper_n_s_m[1],
+        s.body_point_z_m,
+    );
+    let k_g = 6000.0 * (std::f64::consts::TAU * 1.65).powi(2);
+    let c_g = 3.0e3;
+    let mut mech = Mechanics::new(&vehicle, &[Dof::Z], [0.0; 6]);
+    mech.damper.rate = 0.0;
+    let (mut kk, mut dd) = mech.reference_jacobian(30.0, 0.2);
+    assert_eq!(kk.nrows(), 4, "bogie1.z, bogie2.z, body.z, body.roll");
+    for b in 0..2 {
+        kk[(b, b)] -= k_g;
+        dd[(b, b)] -= c_g;
+    }
+    let in_phase = |s: c64| {
+        let m = [2.0 * m1, m2];
+        let cc = [[2.0 * c_g + 4.0 * c, -4.0 * c], [-4.0 * c, 4.0 * c]];
+        let kq = [[2.0 * k_g + 4.0 * k, -4.0 * k], [-4.0 * k, 4.0 * k]];
+        det2(m, cc, kq, s)
+    };
+    let anti_phase = |s: c64| {
+        let m = [2.0 * m1, jx];
+        let roll_c = 4.0 * c + 4.0 * cy * zb * zb;
+        let roll_k = 4.0 * k + 4.0 * ky * zb * zb;
+        let cc = [[2.0 * c_g + 4.0 * c, -4.0 * c], [-4.0 * c, roll_c]];
+        let kq = [[2.0 * k_g + 4.0 * k, -4.0 * k], [-4.0 * k, roll_k]];
+        det2(m, cc, kq, s)
+    };
+    let (mut n_in, mut n_anti) = (0, 0);
+    for lambda in eigenvalues(&mech, &kk, &dd) {
+        let ((d_in, s_in), (d_anti, s_anti)) = (in_phase(lambda), anti_phase(lambda));
+        let (r_in, r_anti) = (d_in.norm() / s_in, d_anti.norm() / s_anti);
+        assert!(
+            r_in.min(r_anti) < EIGEN_TOL,
+            "s = {lambda}: residuals {r_in:e} (in phase), {r_anti:e} (anti-phase)"
+        );
+        if r_in < r_anti {
+            n_in += 1;
+        } else {
+            n_anti += 1;
+        }
+        assert!(lambda.re < 0.0, "s = {lambda} must decay");
+    }
+    assert_eq!((n_in, n_anti), (4, 4), "two pairs of each family");
+}
+
+/// The two-bogie case with every dof but heave locked and secondary springs `k` (N/m per
+/// element, vertical), no dampers.
+fn stiff_heave_case(k: f64) -> Case {
+    let mut case = two_bogie_case();
+    case.vehicle.free_dofs = vec!["z".into()];
+    let s = case.suspension.as_mut().unwrap();
+    s.body_free_dofs = vec!["z".into()];
+    s.spring_n_m[2] = k;
+    s.damper_n_s_m = [0.0; 3];
+    case.validate().unwrap();
+    case
+}
+
+/// Very stiff secondary springs: the two bogies and the body heave as the rigid two-row
+/// vehicle of 12 000 kg (cases/two-row-vehicle.toml with heave alone). The mode nearest the
+/// rigid heave tends to it as the internal mode `ω_s² = Σ k (1/(2 m_1) + 1/m_2)` moves away,
+/// with `r = (ω_h / ω_s)²` (the bound of tests/bogies.rs for one bogie: frequency `2 r`
+/// relative, ζ `0.1 r`, and a factor 5 less at ten times the stiffness). This checks that
+/// each bogie gets its own row's magnetic coupling and the other row's cross-coupling.
+#[test]
+fn very_stiff_secondary_springs_give_the_rigid_two_row_heave() {
+    let v = 30.0;
+    let mut rigid_case = Case::from_toml_str(
+        &std::fs::read_to_string(repo("cases/two-row-vehicle.toml")).unwrap(),
+        "two-row-vehicle",
+    )
+    .unwrap();
+    rigid_case.vehicle.free_dofs = vec!["z".into()];
+    let rigid = stability_point(&Maglev::from_case(&rigid_case), v, GAPS, Method::Floquet);
+    let z = &modes(&rigid)[0];
+    let mut diffs = Vec::new();
+    for k in [1.0e8, 1.0e9] {
+        let case = stiff_heave_case(k);
+        let p = stability_point(&Maglev::from_case(&case), v, GAPS, Method::Floquet);
+        let (g, gr) = (p.gap_m.unwrap(), rigid.gap_m.unwrap());
+        assert!(
+            (g - gr).abs() < 1e-12,
+            "the lift carries 12 000 kg: {g} vs {gr}"
+        );
+        let heave = modes(&p)
+            .iter()
+            .min_by(|a, b| {
+                let d = |m: &Mode| (m.exponent_im - z.exponent_im).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let m1 = 2.0 * case.vehicle.mass_kg;
+        let m2 = case.suspension.as_ref().unwrap().body_mass_kg;
+        let omega_s2 = 4.0 * k * (1.0 / m1 + 1.0 / m2);
+        let r = (std::f64::consts::TAU * z.frequency_hz).powi(2) / omega_s2;
+        let diff = (heave.zeta - z.zeta).abs();
+        let df = (heave.frequency_hz / z.frequency_hz - 1.0).abs();
+        eprintln!(
+            "k = {k:e} N/m per element, r = {r:.2e}: heave ({}) zeta {} against rigid {}: \
+             {diff:.2e}; frequency {df:.2e} relative",
+            heave.dof, heave.zeta, z.zeta
+        );
+        assert!(df < 2.0 * r, "frequency {df:e} against r = {r:e}");
+        assert!(diff < 0.1 * r, "zeta {diff:e} against r = {r:e}");
+        diffs.push(diff);
+    }
+    assert!(diffs[1] < 0.2 * diffs[0], "converges as 1/k: {diffs:?}");
+}
+
+/// The bogies are mirror images about y = 0: in every mode of the shipped case each dof of
+/// bogie 1 holds the same energy share as bogie 2's (to 1e-9: the Floquet eigenvectors' round-off
+/// at MONODROMY_TOL 1e-11 amplified by near-degenerate pairs); the modes are the seven
+/// coordinates' (bogie1/2 z and pitch, body z, roll, pitch).
+#[test]
+fn mirror_image_bogies_share_every_mode_equally() {
+    let model = Maglev::from_case(&two_bogie_case());
+    let p = stability_point(&model, 30.0, GAPS, Method::Floquet);
+    let mut names: Vec<&str> = modes(&p).iter().map(|m| m.dof.as_str()).collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "body.pitch",
+            "body.roll",
+            "body.z",
+            "bogie1.pitch",
+            "bogie1.z",
+            "bogie2.pitch",
+            "bogie2.z"
+        ]
+    );
+    for m in modes(&p) {
+        let share = |name: &str| {
+            m.shares
+                .iter()
+                .find(|s| s.dof == name)
+                .map_or(0.0, |s| s.share)
+        };
+        for d in ["z", "pitch"] {
+            let (a, b) = (share(&format!("bogie1.{d}")), share(&format!("bogie2.{d}")));
+            assert!(
+                (a - b).abs() < 1e-9,
+                "{}: bogie1.{d} {a} bogie2.{d} {b}",
+                m.dof
+            );
+        }
+        assert!(m.zeta.is_finite() && m.frequency_hz > 0.0, "{m:?}");
+    }
+}
+
+/// The linearisation from the per-bogie coupling tables (interpolated) equals the one from
+/// flux jets evaluated directly per bogie, entry by entry, to 1e-9 of the largest entry of its
+/// row (the 256-sample table's interpolation error, ~1e-13 of the peak, with margin for the
+/// ratio of a row's largest entry to its coupling entries).
+#[test]
+fn interpolated_and_direct_linearisations_agree_on_two_bogies() {
+    let model = Maglev::from_case(&two_bogie_case());
+    let gap = 0.15;
+    let lin = LinearModel::new(&model, 30.0, gap);
+    let n = lin.dim();
+    assert_eq!(lin.layout.nf(), 7);
+    let (mut a, mut b) = (vec![0.0; n * n], vec![0.0; n * n]);
+    for t in [0.0, 0.37 * lin.period, 0.81 * lin.period] {
+        lin.fill_matrix(t, &mut a);
+        lin.fill_matrix_interpolated(t, &mut b);
+        for row in 0..n {
+            let r = &a[row * n..(row + 1) * n];
+            let scale = r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            for col in 0..n {
+                let d = (r[col] - b[row * n + col]).abs();
+                assert!(
+                    d <= 1e-9 * scale,
+                    "t = {t}: A[{row}][{col}] {} vs {}",
+                    r[col],
+                    b[row * n + col]
+                );
+            }
+        }
+        // Bogie 1's magnetic columns are not bogie 2's (each row couples to its own bogie).
+        let coupling = |col: usize| {
+            (0..lin.n_coils())
+                .map(|k| a[k * n + col].abs())
+                .sum::<f64>()
+        };
+        let (p1, p2) = (lin.layout.pos(0), lin.layout.pos(2));
+        assert!(coupling(p1) > 0.0 && coupling(p2) > 0.0);
+    }
+}
+
+fn cli(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// The Hill route and the time domain are refused on several bogies, exit 2 naming the field
+/// and writing nothing; the Floquet route runs.
+#[test]
+fn routes_not_on_several_bogies_are_refused() {
+    let case = repo("cases/two-row-vehicle-bogies.toml");
+    let case = case.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    for args in [
+        vec![
+            "stability",
+            case,
+            "--speeds",
+            "30",
+            "--method",
+            "hill",
+            "--out",
+            out,
+        ],
+        vec![
+            "stability",
+            case,
+            "--speeds",
+            "30",
+            "--check-time-domain",
+            "30",
+            "--out",
+            out,
+        ],
+        vec![
+            "simulate",
+            case,
+            "--speed",
+            "30",
+            "--initial-gap",
+            "0.15",
+            "--duration",
+            "0.5",
+            "--out",
+            out,
+        ],
+        vec![
+            "map",
+            case,
+            "--speeds",
+            "30",
+            "--vary",
+            "magnets.pole_pitch_m=1.8:1.9:0.1",
+            "--method",
+            "both",
+            "--out",
+            out,
+        ],
+    ] {
+        let o = cli(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("suspension.bogies"), "{args:?}: {err}");
+        assert!(!std::path::Path::new(out).exists(), "{args:?} wrote output");
+    }
+    let o = cli(&[
+        "stability",
+        case,
+        "--speeds",
+        "30",
+        "--method",
+        "floquet",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
