@@ -4,7 +4,10 @@
 //! - very stiff secondary springs against the rigid two-row vehicle by the Floquet route;
 //! - the mirror-image bogies share every mode equally; the interpolated linearisation equals
 //!   the directly evaluated one;
-//! - the routes not yet on several bogies (Hill, time domain) refused with exit 2.
+//! - the time domain on several bogies: the energy balance with the dampers, and its in-phase
+//!   and anti-phase modes against Floquet within the fit's spread;
+//! - the routes not yet on several bogies (Hill, the one-mode overlay, simulate with sideways
+//!   bogie dofs) refused with exit 2.
 
 use faer::{c64, Mat};
 use maglev_damping::case::Case;
@@ -14,6 +17,10 @@ use maglev_damping::model::Maglev;
 use maglev_damping::stability::curve::{stability_point, Method, Outcome, StabilityPoint};
 use maglev_damping::stability::linear::LinearModel;
 use maglev_damping::stability::modes::Mode;
+use maglev_damping::steady::equilibrium_gap;
+use maglev_damping::timedomain::{
+    mode_estimates, reference_operating_point, simulate, Coordinate, Run, SimSpec,
+};
 use maglev_damping::vehicle::Vehicle;
 
 const GAPS: (f64, f64) = (0.05, 0.5);
@@ -285,7 +292,7 @@ fn cli(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-/// The Hill route and the time domain are refused on several bogies, exit 2 naming the field
+/// The Hill route and the one-mode time-domain overlay are refused on several bogies, exit 2 naming the field
 /// and writing nothing; the Floquet route runs.
 #[test]
 fn routes_not_on_several_bogies_are_refused() {
@@ -312,18 +319,6 @@ fn routes_not_on_several_bogies_are_refused() {
             "30",
             "--check-time-domain",
             "30",
-            "--out",
-            out,
-        ],
-        vec![
-            "simulate",
-            case,
-            "--speed",
-            "30",
-            "--initial-gap",
-            "0.15",
-            "--duration",
-            "0.5",
             "--out",
             out,
         ],
@@ -357,4 +352,150 @@ fn routes_not_on_several_bogies_are_refused() {
         out,
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The two-bogie case with the bogies' free dofs `bogie`, the body's `body` and every element's
+/// vertical and lateral dampers `c_z` (N s/m; the lateral ones act on the body's roll through
+/// the attachment height).
+fn td_case(bogie: &[&str], body: &[&str], c_z: f64) -> Case {
+    let mut case = two_bogie_case();
+    case.vehicle.free_dofs = bogie.iter().map(|d| d.to_string()).collect();
+    let s = case.suspension.as_mut().unwrap();
+    s.body_free_dofs = body.iter().map(|d| d.to_string()).collect();
+    s.damper_n_s_m[1] = c_z;
+    s.damper_n_s_m[2] = c_z;
+    case.validate().unwrap();
+    case
+}
+
+/// A run at `v` from `offset` above the equilibrium gap, the body displaced by `body_offset`
+/// from its static pose, `duration` s, with the stability routes' trim.
+fn td_run(case: &Case, v: f64, offset: f64, body_offset: [f64; 6], duration: f64) -> (Maglev, Run) {
+    let model = Maglev::from_case(case);
+    let gap = equilibrium_gap(&model, v, GAPS.0, GAPS.1).gap().unwrap();
+    let mut spec = SimSpec::new(&model, v, gap + offset, duration);
+    (spec.trim, spec.thrust) = reference_operating_point(&model, v, gap);
+    spec.body_offset = body_offset;
+    let run = simulate(&model, &spec, &mut |_, _| {}).unwrap();
+    (model, run)
+}
+
+/// The time domain on two bogies: the energy balance closes with the dampers' dissipation
+/// over the four elements and both bogies' and the body's energy, to 1e-8 of the dissipated
+/// energy (the tolerance of tests/bogies.rs), with the bogies in heave (the fast flux route)
+/// and in heave and pitch (rotated poses); the body rolls, so the bogies move apart.
+#[test]
+fn energy_balance_closes_on_two_bogies() {
+    const ENERGY_TOL: f64 = 1e-8;
+    let roll = [0.0, 0.0, 2e-3, 3e-3, 1e-3, 0.0];
+    for (bogie, duration) in [(&["z"][..], 0.5), (&["z", "pitch"][..], 0.05)] {
+        let case = td_case(bogie, &["z", "roll", "pitch"], 6283.0);
+        let (_, run) = td_run(&case, 18.0, 2e-3, roll, duration);
+        let e = run.energy;
+        let r = e.relative_residual();
+        eprintln!(
+            "bogies {bogie:?}: residual {r:.2e}, suspension loss {:.3} J of {:.3e} J dissipated",
+            e.suspension_loss,
+            e.dissipated()
+        );
+        assert!(r.abs() < ENERGY_TOL, "{bogie:?}: residual {r:e} {e:?}");
+        assert!(e.suspension_loss > 1e3 * e.residual().abs(), "{e:?}");
+        let rolled = run
+            .samples
+            .iter()
+            .map(|s| s.body_q[3].abs())
+            .fold(0.0, f64::max);
+        assert!(rolled > 1e-3, "the body rolled {rolled} rad");
+    }
+}
+
+/// ζ of a nonlinear oscillation moves in proportion to its amplitude: with a 2.5 mm release it
+/// stays within 1e-4 of the linear value (the bound of tests/bogies.rs).
+const AMPLITUDE_EFFECT: f64 = 1e-4;
+
+/// Time domain = Floquet on two bogies (dampers 1000 N s/m per element, 30 m/s, 8 s):
+/// - in phase: the body (z free) at its static pose, the bogies released 2.5 mm above the
+///   equilibrium; the first bogie's gap carries the body bounce and the bogies' in-phase heave;
+/// - anti-phase: the body (roll free) released at 2.5 mrad roll; its roll record carries the
+///   body roll and the bogies' anti-phase heave.
+///
+/// Each record's period means are fitted by two damped sinusoids; each fitted mode must match
+/// the Floquet mode nearest in frequency within the fit's spread between the record's halves
+/// plus `AMPLITUDE_EFFECT`, its frequency to 1e-3.
+#[test]
+fn time_domain_matches_floquet_on_two_bogies() {
+    let v = 30.0;
+    let in_phase = (td_case(&["z"], &["z"], 1000.0), 2.5e-3, [0.0; 6]);
+    let anti = (
+        td_case(&["z"], &["roll"], 1000.0),
+        0.0,
+        [0.0, 0.0, 0.0, 2.5e-3, 0.0, 0.0],
+    );
+    for (name, (case, offset, body), c) in [
+        ("in phase", in_phase, Coordinate::Bogie(Dof::Z)),
+        ("anti-phase", anti, Coordinate::Body(Dof::Roll)),
+    ] {
+        let (model, run) = td_run(&case, v, offset, body, 8.0);
+        let floquet = stability_point(&model, v, GAPS, Method::Floquet);
+        for got in mode_estimates(&model, &run, c, 2).expect("two modes to fit") {
+            let want = modes(&floquet)
+                .iter()
+                .min_by(|a, b| {
+                    let d = |m: &Mode| (m.frequency_hz - got.frequency_hz).abs();
+                    d(a).total_cmp(&d(b))
+                })
+                .unwrap();
+            eprintln!(
+                "{name}: time domain zeta {:.6} ({:.4} Hz, spread {:.1e}) Floquet {} {:.6} ({:.4} Hz): {:.1e}",
+                got.zeta,
+                got.frequency_hz,
+                got.half_spread,
+                want.dof,
+                want.zeta,
+                want.frequency_hz,
+                (got.zeta - want.zeta).abs()
+            );
+            assert!(got.half_spread < 5e-3, "{name}: spread {}", got.half_spread);
+            assert!(
+                (got.zeta - want.zeta).abs() <= got.half_spread + AMPLITUDE_EFFECT,
+                "{name}: time domain {got:?} against Floquet {want:?}"
+            );
+            assert!((got.frequency_hz / want.frequency_hz - 1.0).abs() < 1e-3);
+        }
+    }
+}
+
+/// `simulate` refuses the bogies' sideways dofs on several bogies (exit 2, no output): their
+/// mean lateral forces and roll moments are mirror images, so one trim does not hold both.
+#[test]
+fn simulate_refuses_sideways_bogie_dofs() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("cases/two-row-vehicle-bogies.toml"))
+        .unwrap()
+        .replace(
+            "free_dofs = [\"z\", \"pitch\"]",
+            "free_dofs = [\"z\", \"roll\"]",
+        );
+    let file = dir.path().join("sideways.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("out");
+    let o = cli(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--speed",
+        "30",
+        "--initial-gap",
+        "0.15",
+        "--duration",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("suspension.bogies") && err.contains("\"roll\""),
+        "{err}"
+    );
+    assert!(!out.exists());
 }

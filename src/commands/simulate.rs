@@ -166,7 +166,7 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, AppError> {
     if net.is_some() {
         network_limits(&case)?;
     }
-    super::bogies::check_routes(&case, "simulate", false, true)?;
+    super::bogies::check_simulate(&case)?;
     let speed = check_speed("--speed", a.speed)?;
     let gap = check_gap("--initial-gap", a.initial_gap, &case)?;
     if net.is_some() {

@@ -243,13 +243,18 @@ impl Mechanics {
     /// free dofs and the potential of the springs and of its weight ([`CarBody::potential`]);
     /// zero without a car body.
     pub fn body_energy(&self, q: &Pose6, p: &Pose6, pd: &Pose6) -> f64 {
+        self.body_energy_all(&[*q, *p], pd)
+    }
+
+    /// [`Mechanics::body_energy`] with the poses `q` of every bogie, then the car body.
+    pub fn body_energy_all(&self, q: &[Pose6], pd: &Pose6) -> f64 {
         self.body.as_ref().map_or(0.0, |b| {
             let kinetic: f64 = b
                 .free
                 .iter()
                 .map(|d| 0.5 * b.generalised_mass(*d) * pd[d.index()].powi(2))
                 .sum();
-            kinetic + b.potential(q, p)
+            kinetic + b.potential_all(q)
         })
     }
 
@@ -262,11 +267,15 @@ impl Mechanics {
     /// `M⁻¹ f` from the generalised forces `f` on the bogie and `fb` on the car body (all six
     /// each).
     pub fn accelerations(&self, f: &Pose6, fb: &Pose6) -> Vec<f64> {
+        self.accelerations_all(std::slice::from_ref(f), fb)
+    }
+
+    /// [`Mechanics::accelerations`] with the generalised forces `f` on every bogie.
+    pub fn accelerations_all(&self, f: &[Pose6], fb: &Pose6) -> Vec<f64> {
         let body_free = self.body.as_ref().map_or(&[][..], |b| &b.free[..]);
-        let rhs: Vec<f64> = self
-            .free
+        let rhs: Vec<f64> = f
             .iter()
-            .map(|d| f[d.index()])
+            .flat_map(|f| self.free.iter().map(|d| f[d.index()]))
             .chain(body_free.iter().map(|d| fb[d.index()]))
             .collect();
         let n = rhs.len();

@@ -227,31 +227,49 @@ impl CarBody {
 
     /// Potential of the springs and of the body's weight (J).
     pub fn potential(&self, q: &Pose6, p: &Pose6) -> f64 {
-        let springs: f64 = self.elements.iter().map(|e| e.potential(&[*q, *p])).sum();
-        springs + self.weight() * p[Dof::Z.index()]
+        self.potential_all(&[*q, *p])
+    }
+
+    /// [`CarBody::potential`] at the poses `q` of every bogie, then the car body.
+    pub fn potential_all(&self, q: &[Pose6]) -> f64 {
+        let springs: f64 = self.elements.iter().map(|e| e.potential(q)).sum();
+        springs + self.weight() * q[self.bogies][Dof::Z.index()]
     }
 
     /// Power of the dampers (W, negative).
     pub fn damper_power(&self, qd: &Pose6, pd: &Pose6) -> f64 {
-        self.elements
-            .iter()
-            .map(|e| e.damper_power(&[*qd, *pd]))
-            .sum()
+        self.damper_power_all(&[*qd, *pd])
     }
 
-    /// The body's static pose over the bogie pose `q` (every bogie's) at rest: the free coordinates solve
-    /// `K_bb δp = -(Q_body at p = q)` (the elements are linear, so one solve is exact); the
-    /// vertical deflection with the body's z free and no pitch coupling is `-m_b g / Σ k_z`.
+    /// [`CarBody::damper_power`] at the rates `qd` of every bogie, then the car body.
+    pub fn damper_power_all(&self, qd: &[Pose6]) -> f64 {
+        self.elements.iter().map(|e| e.damper_power(qd)).sum()
+    }
+
+    /// The body's static pose over the bogie pose `q` (every bogie's) at rest: the free
+    /// coordinates solve `K_bb δp = -(Q_body at p = q)` (the elements are linear, so one solve
+    /// is exact); the vertical deflection with the body's z free and no pitch coupling is
+    /// `-m_b g / Σ k_z`. A locked `z` is held at its static value too (it joins the solve when
+    /// the springs have a vertical rate), so that the springs carry the body's weight to the
+    /// bogies, as the equilibrium (lift = total weight) assumes.
     pub fn static_pose(&self, q: &Pose6) -> Pose6 {
         let still = vec![[0.0; 6]; self.bogies + 1];
         let f = self.forces_all(&vec![*q; self.bogies + 1], &still)[self.bogies];
-        let (k, _) = self.jacobian(&[]);
-        let n = self.free.len();
-        let rhs = Mat::from_fn(n, 1, |a, _| -f[self.free[a].index()]);
+        let mut dofs = self.free.clone();
+        if !dofs.contains(&Dof::Z) && self.elements.iter().any(|e| e.spring[2] > 0.0) {
+            dofs.push(Dof::Z);
+        }
+        let solved = CarBody {
+            free: dofs,
+            ..self.clone()
+        };
+        let (k, _) = solved.jacobian(&[]);
+        let n = solved.free.len();
+        let rhs = Mat::from_fn(n, 1, |a, _| -f[solved.free[a].index()]);
         // K = ∂Q/∂p (negative definite), δp = K⁻¹ (-f).
         let dp = super::inverse(&k) * rhs;
         let mut p = *q;
-        for (a, d) in self.free.iter().enumerate() {
+        for (a, d) in solved.free.iter().enumerate() {
             p[d.index()] += dp[(a, 0)];
         }
         p

@@ -174,7 +174,7 @@ pub(super) fn period_mean(
         body_q = *body_base;
         (body_q[0], body_qd[0]) = (spec.speed * t_mid, spec.speed);
     }
-    let nb = layout.free().len();
+    let nb = layout.state.n_bogie_coordinates();
     for (a, d) in layout.state.body.iter().enumerate() {
         let c = nb + a;
         body_q[d.index()] = end[layout.qint(c)] * layout.pose_scale();

@@ -21,6 +21,11 @@
 //! elements' forces and the body's weight are [`Mechanics::suspension_forces`], the dampers'
 //! power [`Mechanics::suspension_power`] (the fifth power integral).
 //!
+//! With one bogie per magnet row (`suspension.bogies = "per_row"`) the coordinates are every
+//! bogie's free dofs in turn, then the body's; the first bogie's motion is `Instant::q`, the
+//! others' `Instant::others`, and each coil's flux is the sum of its bogie parts
+//! ([`Maglev::part`]) at their bogies' poses; forces and powers are summed over the bogies.
+//!
 //! The integrals restart from zero in every period, so their relative accuracy does not
 //! degrade over a long run.
 //!
@@ -111,10 +116,16 @@ impl Layout {
     /// the steady motion.
     pub fn departure(&self, now: &Instant, a: usize, speed: f64, tau: f64) -> (f64, f64) {
         let Some(d) = self.state.bogie_dof(a) else {
-            let d = self.state.body[a - self.free().len()].index();
+            let d = self.state.body[a - self.state.n_bogie_coordinates()].index();
             return (now.p[d], now.pd[d]);
         };
-        let (q, qd) = (now.q[d.index()], now.qd[d.index()]);
+        let (q, qd) = match a / self.free().len() {
+            0 => (now.q[d.index()], now.qd[d.index()]),
+            g => (
+                now.others[g - 1].q[d.index()],
+                now.others[g - 1].qd[d.index()],
+            ),
+        };
         if d == Dof::X {
             (q - speed * tau, qd - speed)
         } else {
@@ -123,8 +134,19 @@ impl Layout {
     }
 }
 
-/// Everything the state gives at one instant (SI).
+/// A bogie after the first (one bogie per magnet row): its pose, rates, magnetic and
+/// suspension forces at one instant (SI).
 #[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct BogieMotion {
+    pub q: [f64; 6],
+    pub qd: [f64; 6],
+    pub gen: [f64; 6],
+    pub suspension: [f64; 6],
+}
+
+/// Everything the state gives at one instant (SI); with several bogies `q`, `qd`, `gen` and
+/// `suspension[0]` are the first bogie's and `others` hold the rest.
+#[derive(Clone, Debug, Default)]
 pub(crate) struct Instant {
     /// Pose, vehicle `x` relative to the window origin at `τ = 0`.
     pub q: [f64; 6],
@@ -142,6 +164,8 @@ pub(crate) struct Instant {
     /// Forces of the suspension elements and the car body's weight `[on the bogie, on the
     /// body]` ([`Mechanics::suspension_forces`]).
     pub suspension: [[f64; 6]; 2],
+    /// The bogies after the first; empty with one bogie.
+    pub others: Vec<BogieMotion>,
 }
 
 /// The coupled system of one period.
@@ -173,6 +197,8 @@ pub(crate) struct Coupled<'a> {
 /// or of the meshes of unit 0 of a coil network.
 enum Fluxes<'a> {
     Rows(Vec<RectLoop>),
+    /// Several bogies: per row, per bogie its part model and coil ([`Maglev::part`]).
+    Parts(Vec<Vec<(Maglev, RectLoop)>>),
     Mesh {
         net: &'a NetworkModel,
         magnets: MagnetCircuits,
@@ -188,6 +214,10 @@ impl<'a> Coupled<'a> {
         base: Pose,
         trim: [f64; 6],
     ) -> Coupled<'a> {
+        // Several bogies: `trim` is their total, each takes an equal share (the rows are
+        // mirror images and the bogies' free dofs z and pitch, see `simulate`).
+        let bogies = model.vehicle.n_bogies();
+        let trim = trim.map(|t| t / bogies as f64);
         let mechanics = Mechanics::new(&model.vehicle, layout.free(), trim);
         let body_base = mechanics
             .body
@@ -206,7 +236,23 @@ impl<'a> Coupled<'a> {
             body_base,
             held: false,
             mechanics,
-            fluxes: Fluxes::Rows(model.rows().iter().map(|r| r.guideway.coil).collect()),
+            fluxes: if bogies == 1 {
+                Fluxes::Rows(model.rows().iter().map(|r| r.guideway.coil).collect())
+            } else {
+                Fluxes::Parts(
+                    (0..model.n_rows())
+                        .map(|r| {
+                            (0..bogies)
+                                .map(|g| {
+                                    let part = model.part(r, g);
+                                    let coil = part.guideway.coil;
+                                    (part, coil)
+                                })
+                                .collect()
+                        })
+                        .collect(),
+                )
+            },
             dofs,
             dpsi: vec![0.0; n],
             amps: vec![0.0; n],
@@ -226,25 +272,19 @@ impl<'a> Coupled<'a> {
     /// Forces and powers at local time `tau`; writes `dΨ_k/dt` into `dpsi`.
     pub fn evaluate(&self, tau: f64, y: &[f64], dpsi: &mut [f64]) -> Instant {
         let lay = &self.layout;
+        let (q, qd) = self.bogie_motion(tau, y, 0);
         let mut out = Instant {
-            q: self.base.q,
+            q,
+            qd,
             ..Instant::default()
         };
-        out.q[0] = self.speed * tau;
-        out.qd[0] = self.speed;
-        for (a, d) in lay.free().iter().enumerate() {
-            // A free surge is held as its departure from the steady motion `x = v τ`.
-            let (q, qd) = (
-                y[lay.pos(a)] * lay.pose_scale(),
-                y[lay.vel(a)] * lay.rate_scale(),
-            );
-            if *d == Dof::X {
-                out.q[0] += q;
-                out.qd[0] += qd;
-            } else {
-                out.q[d.index()] = q;
-                out.qd[d.index()] = qd;
-            }
+        for g in 1..self.mechanics.bogies {
+            let (q, qd) = self.bogie_motion(tau, y, g);
+            out.others.push(BogieMotion {
+                q,
+                qd,
+                ..BogieMotion::default()
+            });
         }
         if self.mechanics.body.is_some() {
             self.body_motion(tau, y, &mut out);
@@ -254,6 +294,7 @@ impl<'a> Coupled<'a> {
         let pose = Pose { q: out.q };
         match &self.fluxes {
             Fluxes::Rows(coils) => self.row_fluxes(coils, pose, &currents, dpsi, &mut out),
+            Fluxes::Parts(parts) => self.part_fluxes(parts, &currents, dpsi, &mut out),
             Fluxes::Mesh { net, magnets } => {
                 self.mesh_fluxes(net, magnets, pose, &currents, dpsi, &mut out)
             }
@@ -284,6 +325,69 @@ impl<'a> Coupled<'a> {
             dpsi[k] = magnetic::flux_rate(&jet, &out.qd);
             let q = magnetic::generalised_force(i, &jet);
             out.gen.iter_mut().zip(q).for_each(|(g, q)| *g += q);
+        }
+    }
+
+    /// Pose and rates of bogie `g` at local time `tau` from the state `y`: its free
+    /// coordinates (a free surge held as its departure from the steady motion `x = v τ`), the
+    /// locked ones from `base`.
+    fn bogie_motion(&self, tau: f64, y: &[f64], g: usize) -> ([f64; 6], [f64; 6]) {
+        let lay = &self.layout;
+        let (mut q, mut qd) = (self.base.q, [0.0; 6]);
+        q[0] = self.speed * tau;
+        qd[0] = self.speed;
+        let o = g * lay.free().len();
+        for (a, d) in lay.free().iter().enumerate() {
+            let (p, pd) = (
+                y[lay.pos(o + a)] * lay.pose_scale(),
+                y[lay.vel(o + a)] * lay.rate_scale(),
+            );
+            if *d == Dof::X {
+                q[0] += p;
+                qd[0] += pd;
+            } else {
+                q[d.index()] = p;
+                qd[d.index()] = pd;
+            }
+        }
+        (q, qd)
+    }
+
+    /// [`Coupled::row_fluxes`] with one bogie per row: each coil's flux is the sum over the
+    /// bogies of their parts, each at its own bogie's pose, and each bogie takes its part's
+    /// force.
+    fn part_fluxes(
+        &self,
+        parts: &[Vec<(Maglev, RectLoop)>],
+        currents: &[f64],
+        dpsi: &mut [f64],
+        out: &mut Instant,
+    ) {
+        let wn = self.window.n;
+        for (k, &i) in currents.iter().enumerate() {
+            let xi = out.q[0] - (self.window.j_rear + (k % wn) as i64) as f64 * self.window.pitch;
+            if xi.abs() > self.window.x_edge {
+                dpsi[k] = 0.0;
+                continue;
+            }
+            let mut rate = 0.0;
+            for (g, (part, coil)) in parts[k / wn].iter().enumerate() {
+                let (q, qd) = match g {
+                    0 => (out.q, out.qd),
+                    _ => (out.others[g - 1].q, out.others[g - 1].qd),
+                };
+                let mut pose = Pose { q };
+                pose.q[0] = xi;
+                let jet = part.flux_jet(coil, &pose, &self.dofs, JetOrder::Gradient);
+                rate += magnetic::flux_rate(&jet, &qd);
+                let f = magnetic::generalised_force(i, &jet);
+                let gen = match g {
+                    0 => &mut out.gen,
+                    _ => &mut out.others[g - 1].gen,
+                };
+                gen.iter_mut().zip(f).for_each(|(g, f)| *g += f);
+            }
+            dpsi[k] = rate;
         }
     }
 
@@ -323,20 +427,63 @@ impl<'a> Coupled<'a> {
         out.p = self.body_base;
         out.p[0] = self.speed * tau;
         out.pd = [self.speed, 0.0, 0.0, 0.0, 0.0, 0.0];
-        let nb = lay.free().len();
+        let nb = lay.state.n_bogie_coordinates();
         for (a, d) in lay.state.body.iter().enumerate() {
             out.p[d.index()] = y[lay.pos(nb + a)] * lay.pose_scale();
             out.pd[d.index()] = y[lay.vel(nb + a)] * lay.rate_scale();
         }
-        out.suspension = self
+        if out.others.is_empty() {
+            out.suspension = self
+                .mechanics
+                .suspension_forces(&out.q, &out.qd, &out.p, &out.pd);
+            return;
+        }
+        let body = self
             .mechanics
-            .suspension_forces(&out.q, &out.qd, &out.p, &out.pd);
+            .body
+            .as_ref()
+            .expect("several bogies have a car body");
+        let (q, qd) = (poses(out, |m| m.q, out.p), poses(out, |m| m.qd, out.pd));
+        let all = body.forces_all(&q, &qd);
+        out.suspension = [all[0], all[all.len() - 1]];
+        for (o, f) in out.others.iter_mut().zip(&all[1..]) {
+            o.suspension = *f;
+        }
     }
 
-    /// Mechanical energy of the bogie and the car body (J).
+    /// Mechanical energy of the bogies and the car body (J).
     pub fn mechanical_energy(&self, now: &Instant) -> f64 {
-        self.mechanics.energy(&now.q, &now.qd) + self.mechanics.body_energy(&now.q, &now.p, &now.pd)
+        let bogies: f64 = std::iter::once((now.q, now.qd))
+            .chain(now.others.iter().map(|o| (o.q, o.qd)))
+            .map(|(q, qd)| self.mechanics.energy(&q, &qd))
+            .sum();
+        bogies
+            + self
+                .mechanics
+                .body_energy_all(&poses(now, |m| m.q, now.p), &now.pd)
     }
+
+    /// Power of the suspension dampers over every bogie and the car body (W, negative).
+    fn suspension_power(&self, now: &Instant) -> f64 {
+        match &self.mechanics.body {
+            Some(b) if !now.others.is_empty() => b.damper_power_all(&poses(now, |m| m.qd, now.pd)),
+            _ => self.mechanics.suspension_power(&now.qd, &now.pd),
+        }
+    }
+}
+
+/// The poses (or rates, by `pick`) of every bogie of `now`, the first's from
+/// `(q, qd)` as `pick` reads a [`BogieMotion`], then `last` (the car body's).
+fn poses(now: &Instant, pick: impl Fn(&BogieMotion) -> [f64; 6], last: [f64; 6]) -> Vec<[f64; 6]> {
+    let first = BogieMotion {
+        q: now.q,
+        qd: now.qd,
+        ..BogieMotion::default()
+    };
+    std::iter::once(pick(&first))
+        .chain(now.others.iter().map(&pick))
+        .chain(std::iter::once(last))
+        .collect()
 }
 
 impl Coupled<'_> {
@@ -347,10 +494,16 @@ impl Coupled<'_> {
     pub fn propulsion_power(&self, now: &Instant, ctrl: &[f64]) -> f64 {
         let x = Dof::X.index();
         let body = -now.suspension[1][x] * self.speed;
+        // The other bogies' x is held too (the surge is not free with several bogies).
+        let others: f64 = now
+            .others
+            .iter()
+            .map(|o| -(o.gen[x] + o.suspension[x]) * self.speed)
+            .sum();
         if self.layout.free().contains(&Dof::X) {
             self.mechanics.propulsion_power(&now.qd, ctrl) + body
         } else {
-            -(now.gen[x] + now.suspension[0][x]) * self.speed + body
+            -(now.gen[x] + now.suspension[0][x]) * self.speed + body + others
         }
     }
 }
@@ -381,13 +534,26 @@ impl OdeSystem for Coupled<'_> {
         // accelerations M^{-1} F of the free dofs (M constant).
         let mech = &self.mechanics;
         let ctrl = lay.controllers(y);
-        let mut force = mech.force(&now.q, &now.qd, &ctrl);
+        let total = |q: &[f64; 6], qd: &[f64; 6], gen: &[f64; 6], on: &[f64; 6]| {
+            let mut force = mech.force(q, qd, &ctrl);
+            for (f, (g, s)) in force.iter_mut().zip(gen.iter().zip(on)) {
+                *f += g + s;
+            }
+            force
+        };
         let [on_bogie, on_body] = now.suspension;
-        for (f, (g, s)) in force.iter_mut().zip(now.gen.iter().zip(on_bogie)) {
-            *f += g + s;
-        }
-        let losses = -mech.nonconservative_power(&now.q, &now.qd);
-        let acc = mech.accelerations(&force, &on_body);
+        let force = total(&now.q, &now.qd, &now.gen, &on_bogie);
+        let mut losses = -mech.nonconservative_power(&now.q, &now.qd);
+        let acc = if now.others.is_empty() {
+            mech.accelerations(&force, &on_body)
+        } else {
+            let mut forces = vec![force];
+            for o in &now.others {
+                forces.push(total(&o.q, &o.qd, &o.gen, &o.suspension));
+                losses -= mech.nonconservative_power(&o.q, &o.qd);
+            }
+            mech.accelerations_all(&forces, &on_body)
+        };
         for (a, acc) in acc.iter().enumerate() {
             let acc = if self.held { 0.0 } else { *acc };
             let (q, qd) = lay.departure(&now, a, self.speed, tau);
@@ -398,13 +564,15 @@ impl OdeSystem for Coupled<'_> {
         for (c, rate) in mech.controller_rate(&now.qd, &ctrl).iter().enumerate() {
             dydt[lay.state.ctrl(c)] = rate / lay.pose_scale();
         }
-        let vertical = now.gen[Dof::Z.index()] * now.qd[Dof::Z.index()];
+        let z = Dof::Z.index();
+        let vertical =
+            now.gen[z] * now.qd[z] + now.others.iter().map(|o| o.gen[z] * o.qd[z]).sum::<f64>();
         let powers = [
             self.propulsion_power(&now, &ctrl),
             now.resistive,
             vertical,
             losses,
-            -mech.suspension_power(&now.qd, &now.pd),
+            -self.suspension_power(&now),
         ];
         for (p, value) in powers.iter().enumerate().take(lay.powers()) {
             dydt[lay.power(p)] = value / lay.e_scale;

@@ -36,10 +36,12 @@ pub fn simulate(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Run, SimError> {
     check(spec)?;
-    if model.vehicle.n_bogies() > 1 {
+    let sideways = |d: &Dof| !matches!(d, Dof::Z | Dof::Pitch);
+    if model.vehicle.n_bogies() > 1 && model.vehicle.free_dofs.iter().any(sideways) {
         return Err(SimError::Input(format!(
-            "the time domain on a vehicle of {} bogies is not yet supported",
-            model.vehicle.n_bogies()
+            "the time domain on {} bogies takes the bogies' free dofs among z and pitch (their mean forces then agree, so they share the trim); vehicle.free_dofs = {:?}",
+            model.vehicle.n_bogies(),
+            model.vehicle.free_dof_names()
         )));
     }
     let window = Window::new(model, spec.initial_gap);
@@ -134,7 +136,7 @@ fn integrate_run(
     let period = layout.period;
     let n_all = layout.n();
     let mut y = initial_state(spec, &layout, window, pulses, &sys.base);
-    let nb = layout.free().len();
+    let nb = layout.state.n_bogie_coordinates();
     for (a, d) in layout.state.body.iter().enumerate() {
         let start = sys.body_base[d.index()] + spec.body_offset[d.index()];
         y[layout.pos(nb + a)] = start / layout.pose_scale();
@@ -211,7 +213,8 @@ fn layout_of(
     let controllers = model.vehicle.thrust_law.controller_states();
     Layout {
         state: StateLayout::new(n_all, &model.vehicle.free_dofs, controllers)
-            .with_body(model.vehicle.body.as_ref().map_or(&[][..], |b| &b.free[..])),
+            .with_body(model.vehicle.body.as_ref().map_or(&[][..], |b| &b.free[..]))
+            .with_bogies(model.vehicle.n_bogies()),
         i_scale: i_ref,
         e_scale: window.resistance_scale() * i_ref * i_ref * period,
         period,
@@ -305,8 +308,11 @@ fn initial_state(
             *yk = pulse.at(-(j as f64) * layout.period) / layout.i_scale;
         }
     }
-    for (a, d) in layout.free().iter().enumerate() {
-        if *d != Dof::X {
+    // Every bogie starts at the pose `base`.
+    let nb = layout.free().len();
+    for a in 0..layout.state.n_bogie_coordinates() {
+        let d = layout.free()[a % nb];
+        if d != Dof::X {
             y[layout.pos(a)] = base.q[d.index()] / layout.pose_scale();
         }
     }
