@@ -66,6 +66,17 @@ impl Vehicle {
             .collect()
     }
 
+    /// The names of the modes the stability routes report, one per coordinate: the free
+    /// dofs' (`z`), with a car body `bogie.z`, `body.z`, with several bogies their mirror
+    /// pairs' `bogie1+2.z`, `bogie1-2.z` ([`crate::effects::StateLayout::mode_name`]).
+    pub fn mode_names(&self) -> Vec<String> {
+        let body = self.body.as_ref().map_or(&[][..], |b| &b.free[..]);
+        let layout = crate::effects::StateLayout::new(0, &self.free_dofs, 0)
+            .with_body(body)
+            .with_bogies(self.n_bogies());
+        (0..layout.nf()).map(|a| layout.mode_name(a)).collect()
+    }
+
     /// Build from a validated case.
     pub fn from_case(case: &Case) -> Vehicle {
         let m = &case.magnets;

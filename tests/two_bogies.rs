@@ -205,12 +205,14 @@ fn very_stiff_secondary_springs_give_the_rigid_two_row_heave() {
     assert!(diffs[1] < 0.2 * diffs[0], "converges as 1/k: {diffs:?}");
 }
 
-/// The bogies are mirror images about y = 0: in every mode of the shipped case each dof of
-/// bogie 1 holds the same energy share as bogie 2's (to 1e-9: the Floquet eigenvectors' round-off
-/// at MONODROMY_TOL 1e-11 amplified by near-degenerate pairs); the modes are the seven
-/// coordinates' (bogie1/2 z and pitch, body z, roll, pitch).
+/// The bogies are mirror images about y = 0, so every mode moves them alike or against each
+/// other: the routes identify modes in the mirror pairs' combinations (`bogie1+2.z`: alike,
+/// `bogie1-2.z`: against each other) and every mode of the shipped case holds one of the two
+/// for each dof, the other's share below 1e-9 (the Floquet eigenvectors' round-off at
+/// MONODROMY_TOL 1e-11, amplified by near pairs). The in-phase modes are those the body's heave
+/// and pitch join, the anti-phase ones its roll's; no identification is ambiguous.
 #[test]
-fn mirror_image_bogies_share_every_mode_equally() {
+fn mirror_image_bogies_move_alike_or_against_each_other() {
     let model = Maglev::from_case(&two_bogie_case());
     let p = stability_point(&model, 30.0, GAPS, Method::Floquet);
     let mut names: Vec<&str> = modes(&p).iter().map(|m| m.dof.as_str()).collect();
@@ -221,10 +223,10 @@ fn mirror_image_bogies_share_every_mode_equally() {
             "body.pitch",
             "body.roll",
             "body.z",
-            "bogie1.pitch",
-            "bogie1.z",
-            "bogie2.pitch",
-            "bogie2.z"
+            "bogie1+2.pitch",
+            "bogie1+2.z",
+            "bogie1-2.pitch",
+            "bogie1-2.z"
         ]
     );
     for m in modes(&p) {
@@ -234,14 +236,15 @@ fn mirror_image_bogies_share_every_mode_equally() {
                 .find(|s| s.dof == name)
                 .map_or(0.0, |s| s.share)
         };
-        for d in ["z", "pitch"] {
-            let (a, b) = (share(&format!("bogie1.{d}")), share(&format!("bogie2.{d}")));
-            assert!(
-                (a - b).abs() < 1e-9,
-                "{}: bogie1.{d} {a} bogie2.{d} {b}",
-                m.dof
-            );
-        }
+        let alike =
+            share("bogie1+2.z") + share("bogie1+2.pitch") + share("body.z") + share("body.pitch");
+        let against = share("bogie1-2.z") + share("bogie1-2.pitch") + share("body.roll");
+        assert!(
+            alike.min(against) < 1e-9,
+            "{}: alike {alike}, against {against}",
+            m.dof
+        );
+        assert!(!m.ambiguous, "{m:?}");
         assert!(m.zeta.is_finite() && m.frequency_hz > 0.0, "{m:?}");
     }
 }

@@ -268,9 +268,9 @@ fn figures(
         vec![("time domain".to_string(), td)]
     };
     damping_figure(&title, &labelled, &markers).write(&dir.join("damping"))?;
-    if model.vehicle.free_dofs.len() > 1 {
+    let dofs = model.vehicle.mode_names();
+    if dofs.len() > 1 {
         // Every mode of the first route in one figure.
-        let dofs = model.vehicle.free_dof_names();
         let title = format!("Damping factor of every mode, {}", case_name);
         modes_figure(&title, &curves[0], &dofs).write(&dir.join("modes"))?;
     }

@@ -71,6 +71,49 @@ impl StateLayout {
         coordinate_name(&self.free, self.bogies, &self.body, a)
     }
 
+    /// Name of mode coordinate `a`, the basis in which the routes identify modes: the
+    /// coordinate's name ([`StateLayout::name`]) but with several bogies, whose coordinates
+    /// become their mirror pairs' combinations ([`StateLayout::to_mode_coordinates`]):
+    /// `bogie1+2.z` (bogies 1 and 2 move alike) at bogie 1's index, `bogie1-2.z` (against each
+    /// other) at bogie 2's; bogie `g` pairs with `n + 1 - g` (the rows are mirror images), a
+    /// middle bogie of an odd count keeps its name.
+    pub fn mode_name(&self, a: usize) -> String {
+        let nb = self.free.len();
+        if self.bogies == 1 || a >= self.n_bogie_coordinates() {
+            return self.name(a);
+        }
+        let (g, d) = (a / nb, self.free[a % nb].name());
+        let mate = self.bogies - 1 - g;
+        match g.cmp(&mate) {
+            std::cmp::Ordering::Less => format!("bogie{}+{}.{d}", g + 1, mate + 1),
+            std::cmp::Ordering::Greater => format!("bogie{}-{}.{d}", mate + 1, g + 1),
+            std::cmp::Ordering::Equal => self.name(a),
+        }
+    }
+
+    /// The mode coordinates of [`StateLayout::mode_name`] from the coordinates `x` (`n_f`
+    /// values, in place): for each mirror pair `(g, g')`, `g < g'`, and each dof,
+    /// `(x_g + x_g') / √2` at `g`'s index and `(x_g - x_g') / √2` at `g'`'s. Orthogonal, so
+    /// with equal bogie masses the energies `½ m |x|²` keep their sum. Unchanged with one bogie.
+    pub fn to_mode_coordinates<T>(&self, x: &mut [T])
+    where
+        T: Copy
+            + std::ops::Add<Output = T>
+            + std::ops::Sub<Output = T>
+            + std::ops::Mul<f64, Output = T>,
+    {
+        let nb = self.free.len();
+        for g in 0..self.bogies / 2 {
+            let mate = self.bogies - 1 - g;
+            for a in 0..nb {
+                let (i, j) = (g * nb + a, mate * nb + a);
+                let (u, v) = (x[i], x[j]);
+                x[i] = (u + v) * std::f64::consts::FRAC_1_SQRT_2;
+                x[j] = (u - v) * std::f64::consts::FRAC_1_SQRT_2;
+            }
+        }
+    }
+
     /// The bogie's dof of coordinate `a` (`None` for a car-body coordinate).
     pub fn bogie_dof(&self, a: usize) -> Option<Dof> {
         (a < self.n_bogie_coordinates()).then(|| self.free[a % self.free.len()])

@@ -468,7 +468,7 @@ pub fn floquet_modes_with(
                 }
                 None => principal_branch(lambda0),
             };
-            let name = lin.layout.name(a);
+            let name = lin.layout.mode_name(a);
             let name = name.as_str();
             let (part, runner_up) = (m.participation, m.runner_up);
             let mut mode = mode_from_branch(name, &branch, kind, omega, part, runner_up);

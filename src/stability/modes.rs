@@ -154,7 +154,7 @@ pub fn match_dofs(
     for a in 0..nf {
         let Some(w) = chosen[a] else {
             return Err(StabilityError::NoMode {
-                dof: lin.layout.name(a),
+                dof: lin.layout.mode_name(a),
             });
         };
         let (w, partner) = if mu[weights[w].0].im == 0.0 {
@@ -171,7 +171,7 @@ pub fn match_dofs(
         let mut shares: Vec<DofShare> = (0..nf)
             .zip(&weights[w].1)
             .map(|(d, s)| DofShare {
-                dof: lin.layout.name(d),
+                dof: lin.layout.mode_name(d),
                 share: *s,
             })
             .collect();
@@ -188,7 +188,8 @@ pub fn match_dofs(
 
 /// The candidates of [`match_dofs`] with the energy shares of every free dof: each multiplier
 /// of the upper half plane (one of each complex pair) but the neutral translation, with
-/// `E_a = ½ m_a (|δq̇_a|² + ω_ref² |δq_a|²)` over the total including the coils' `½ L0 |δi|²`.
+/// `E_a = ½ m_a (|δq̇_a|² + ω_ref² |δq_a|²)` over the total including the coils' `½ L0 |δi|²`,
+/// in the mode coordinates ([`crate::effects::StateLayout::to_mode_coordinates`]).
 fn candidate_shares(
     lin: &LinearModel,
     mu: &[c64],
@@ -205,11 +206,15 @@ fn candidate_shares(
         .map(|k| {
             let col = u.col(k);
             let e_coils: f64 = 0.5 * l0 * (0..n).map(|i| col[i].norm_sqr()).sum::<f64>();
+            // In the mode coordinates (mirror pairs of bogies; the coordinates themselves
+            // with one bogie).
+            let mut q: Vec<c64> = (0..nf).map(|a| col[n + a]).collect();
+            let mut qd: Vec<c64> = (0..nf).map(|a| col[n + nf + a]).collect();
+            lin.layout.to_mode_coordinates(&mut q);
+            lin.layout.to_mode_coordinates(&mut qd);
             let e_dofs: Vec<f64> = (0..nf)
                 .map(|a| {
-                    0.5 * masses[a]
-                        * (col[n + nf + a].norm_sqr()
-                            + omega_ref * omega_ref * col[n + a].norm_sqr())
+                    0.5 * masses[a] * (qd[a].norm_sqr() + omega_ref * omega_ref * q[a].norm_sqr())
                 })
                 .collect();
             let total = e_coils + e_dofs.iter().sum::<f64>();

@@ -158,12 +158,7 @@ impl GridSpec {
     /// The grid with its least-damped ζ taken over the modes of `modes` only (see
     /// [`GridSpec::modes`]); each must be a free coordinate of the case, named once.
     pub fn with_modes(mut self, modes: Vec<String>) -> Result<GridSpec, SweepError> {
-        let vehicle = crate::vehicle::Vehicle::from_case(&self.case);
-        let body = vehicle.body.as_ref().map_or(&[][..], |b| &b.free[..]);
-        let bogies = vehicle.n_bogies();
-        let names: Vec<String> = (0..bogies * vehicle.free_dofs.len() + body.len())
-            .map(|a| crate::effects::coordinate_name(&vehicle.free_dofs, bogies, body, a))
-            .collect();
+        let names = crate::vehicle::Vehicle::from_case(&self.case).mode_names();
         for (k, m) in modes.iter().enumerate() {
             if !names.contains(m) {
                 return Err(SweepError::BadGrid(format!(
