@@ -19,7 +19,8 @@ use crate::geometry::RectLoop;
 use crate::inductance::{gmd_square, mutual_loops, rect_self_inductance};
 use crate::network::close::{section_averaged_mutual, CloseConductors};
 use crate::network::loops::PlaneLoop;
-use nalgebra::{DMatrix, Point3};
+use faer::Mat;
+use nalgebra::Point3;
 
 /// Safety cap on the number of neighbour mutual inductances computed.
 const MAX_NEIGHBOURS: usize = 400;
@@ -132,7 +133,7 @@ impl Guideway {
     }
 
     /// Toeplitz inductance matrix of `n` consecutive coils (H).
-    pub fn window_matrix(&self, n: usize) -> DMatrix<f64> {
-        DMatrix::from_fn(n, n, |j, k| self.coupling(j as i64, k as i64))
+    pub fn window_matrix(&self, n: usize) -> Mat<f64> {
+        Mat::from_fn(n, n, |j, k| self.coupling(j as i64, k as i64))
     }
 }

@@ -2,6 +2,8 @@
 //! cycle bases, the null-flux figure-eight, the cross-connected pair, close conductors, the
 //! sidewall geometry.
 
+use faer::linalg::solvers::Solve;
+use faer::{c64, Col, Mat, Side};
 use maglev_damping::case::Case;
 use maglev_damping::geometry::{Dof, Pose, RectLoop, Segment};
 use maglev_damping::guideway::Guideway;
@@ -9,12 +11,11 @@ use maglev_damping::inductance::{circuit_jet, mutual_jet, JetOrder};
 use maglev_damping::network::close::{CloseConductors, SectionModel};
 use maglev_damping::network::figure_eight::{self, FigureEight, Pairing};
 use maglev_damping::network::loops::{PlaneLoop, Wall};
-use maglev_damping::network::topology::TopologyError;
+use maglev_damping::network::topology::{rank, TopologyError};
 use maglev_damping::network::unit::{
     Branch, Conductor, Unit, UnitError, UnitLoop, UnitOptions, UnitSpec,
 };
-use nalgebra::{DMatrix, DVector, Point3};
-use num_complex::Complex64;
+use nalgebra::Point3;
 use std::path::Path;
 
 const CASES: [&str; 4] = [
@@ -70,13 +71,10 @@ fn built(spec: UnitSpec) -> Unit {
     Unit::new(spec, &UnitOptions::default()).unwrap()
 }
 
-fn assert_spd(l: &DMatrix<f64>, what: &str) {
-    let asym = (l - l.transpose()).amax() / l.amax();
+fn assert_spd(l: &Mat<f64>, what: &str) {
+    let asym = (l - l.transpose()).norm_max() / l.norm_max();
     assert!(asym <= 1e-15, "{what}: asymmetry {asym:e}");
-    assert!(
-        l.clone().cholesky().is_some(),
-        "{what}: not positive definite"
-    );
+    assert!(l.llt(Side::Lower).is_ok(), "{what}: not positive definite");
 }
 
 #[test]
@@ -103,7 +101,7 @@ fn flat_coil_unit_is_todays_guideway() {
             );
         }
         let n = 20;
-        let diff = (unit.mesh_window_matrix(n) - g.window_matrix(n)).amax();
+        let diff = (unit.mesh_window_matrix(n) - g.window_matrix(n)).norm_max();
         assert!(diff <= 1e-12 * g.self_inductance, "{name}: window {diff:e}");
         for theta in [0.0, 0.7, 2.0, std::f64::consts::PI] {
             let s = unit.mesh_symbol(theta)[(0, 0)];
@@ -185,21 +183,21 @@ fn mesh_counts_bases_and_kirchhoff() {
         let c = &unit.basis;
         assert_eq!(c.ncols(), want);
         assert_eq!(c.ncols() + t.nodes, t.n_branches() + t.components());
+        assert_eq!(rank(c), c.ncols(), "full column rank");
         assert_eq!(
-            c.clone().svd(false, false).rank(1e-9),
-            c.ncols(),
-            "full column rank"
+            (&t.incidence() * c).norm_max(),
+            0.0,
+            "current law in every mesh"
         );
-        assert_eq!((t.incidence() * c).amax(), 0.0, "current law in every mesh");
         assert_spd(&unit.mesh_inductance[0], "L_mesh");
         assert_spd(&unit.mesh_window_matrix(12), "window L_mesh");
         assert_spd(&unit.mesh_resistance, "R_mesh");
         for theta in [0.0, 1.0, 3.0] {
             let s = unit.mesh_symbol(theta);
-            let herm = (&s - s.adjoint()).camax();
-            assert!(herm <= 1e-15 * s.camax(), "symbol Hermitian");
-            let eig = s.symmetric_eigenvalues();
-            assert!(eig.iter().all(|e| *e > 0.0), "symbol positive: {eig}");
+            let herm = (&s - s.adjoint()).norm_max();
+            assert!(herm <= 1e-15 * s.norm_max(), "symbol Hermitian");
+            let eig = s.self_adjoint_eigenvalues(Side::Lower).unwrap();
+            assert!(eig.iter().all(|e| *e > 0.0), "symbol positive: {eig:?}");
         }
         let tau = unit.time_constants();
         eprintln!(
@@ -230,26 +228,31 @@ fn branch_response_is_independent_of_the_cycle_basis() {
             meshes: None,
             ..given.spec.clone()
         });
-        let t = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0]);
+        let rows = [[1.0, 0.0, 1.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]];
+        let t = Mat::from_fn(3, 3, |i, j| rows[i][j]);
         let recombined = built(UnitSpec {
             meshes: Some(&given.basis * t),
             ..given.spec.clone()
         });
         assert_eq!(fundamental.basis == given.basis, cable.is_some());
         let nb = given.topology.n_branches();
-        let e = DVector::from_fn(nb, |b, _| Complex64::new(1.0 + b as f64, 0.5 - b as f64));
+        let e = Col::from_fn(nb, |b| c64::new(1.0 + b as f64, 0.5 - b as f64));
         let omega = 300.0;
         let response = |u: &Unit| {
-            let c = u.basis.map(|v| Complex64::new(v, 0.0));
-            let z = u.branch_resistance.map(|v| Complex64::new(v, 0.0))
-                + u.branch_inductance[0].map(|v| Complex64::new(0.0, omega * v));
+            let c = Mat::from_fn(nb, u.n_meshes(), |b, m| c64::new(u.basis[(b, m)], 0.0));
+            let z = Mat::from_fn(nb, nb, |a, b| {
+                c64::new(
+                    u.branch_resistance[(a, b)],
+                    omega * u.branch_inductance[0][(a, b)],
+                )
+            });
             let zm = c.transpose() * z * &c;
-            &c * zm.lu().solve(&(c.transpose() * &e)).unwrap()
+            &c * zm.partial_piv_lu().solve(c.transpose() * &e)
         };
         let a = response(&given);
         for other in [&fundamental, &recombined] {
             let b = response(other);
-            assert!((&a - &b).camax() <= 1e-12 * a.camax(), "{cable:?}");
+            assert!((&a - &b).norm_max() <= 1e-12 * a.norm_max(), "{cable:?}");
         }
     }
 }
@@ -262,7 +265,7 @@ fn figure_eight_is_null_on_its_null_line_and_linear_off_it() {
     let mut worst: f64 = 0.0;
     let peak = {
         let m = magnet(Wall::Right, 0.0, MAGNET_Y, z0);
-        unit.loop_fluxes(0, &[(&m, 1.0)]).amax()
+        unit.loop_fluxes(0, &[(&m, 1.0)]).norm_max()
     };
     for k in -40..=40 {
         let x = 0.0375 * k as f64;
@@ -302,7 +305,7 @@ fn figure_eight_is_null_on_its_null_line_and_linear_off_it() {
 
 /// Mesh fluxes `[lev L, lev R, guidance]` of the cross-connected pair for magnets at `x`,
 /// vertical offset `dz` from the null lines and lateral offset `dy` (both magnets).
-fn cross_fluxes(unit: &Unit, pairing: Pairing, x: f64, dy: f64, dz: f64) -> DVector<f64> {
+fn cross_fluxes(unit: &Unit, pairing: Pairing, x: f64, dy: f64, dz: f64) -> Col<f64> {
     let z = coil(Wall::Left).null_z + dz;
     let left = magnet(Wall::Left, x, -MAGNET_Y + dy, z);
     let right = magnet(Wall::Right, x, MAGNET_Y + dy, z);
@@ -330,37 +333,38 @@ fn cross_connected_levitation_and_guidance_meshes() {
             // The peak flux of a single loop: the scale of round-off.
             let scale = |x: f64| {
                 let m = magnet(Wall::Left, x, -MAGNET_Y, coil(Wall::Left).null_z);
-                unit.loop_fluxes(0, &[(&m, 1.0)]).amax()
+                unit.loop_fluxes(0, &[(&m, 1.0)]).norm_max()
             };
             for k in -12..=12 {
                 let x = 0.1 * k as f64;
                 let s = scale(0.0);
                 // Centred: every mesh flux vanishes.
                 let c = cross_fluxes(&unit, pairing, x, 0.0, 0.0);
-                assert!(c.amax() <= 1e-13 * s, "centred {c}");
+                assert!(c.norm_max() <= 1e-13 * s, "centred {c:?}");
                 // Vertical offset alone: equal levitation fluxes and EMFs, no guidance.
                 let dz = 0.02;
                 let f = cross_fluxes(&unit, pairing, x, 0.0, dz);
                 assert!(
                     (f[0] - f[1]).abs() <= 1e-12 * s && f[2].abs() <= 1e-13 * s,
-                    "{f}"
+                    "{f:?}"
                 );
-                let emf = -v
-                    * (cross_fluxes(&unit, pairing, x + h, 0.0, dz)
-                        - cross_fluxes(&unit, pairing, x - h, 0.0, dz))
-                    / (2.0 * h);
+                let (ahead, behind) = (
+                    cross_fluxes(&unit, pairing, x + h, 0.0, dz),
+                    cross_fluxes(&unit, pairing, x - h, 0.0, dz),
+                );
+                let emf = Col::from_fn(3, |q| -v * (ahead[q] - behind[q]) / (2.0 * h));
                 // Round-off of a central difference: ~1e-16 s v / h.
                 let tol = 1e-12 * s * v / h;
                 assert!(
                     (emf[0] - emf[1]).abs() <= tol && emf[2].abs() <= tol,
-                    "{emf}"
+                    "{emf:?}"
                 );
                 // Lateral offset alone (towards the right wall): no levitation flux, the
                 // guidance flux odd in the offset, Ψ_g = Ψ_UL − Ψ_UR of the sign of −Ψ_UL(0).
                 let dy = 0.01;
                 let g = cross_fluxes(&unit, pairing, x, dy, 0.0);
                 let g_back = cross_fluxes(&unit, pairing, x, -dy, 0.0);
-                assert!(g[0].abs() <= 1e-13 * s && g[1].abs() <= 1e-13 * s, "{g}");
+                assert!(g[0].abs() <= 1e-13 * s && g[1].abs() <= 1e-13 * s, "{g:?}");
                 assert!(
                     (g[2] + g_back[2]).abs() <= 2e-3 * g[2].abs(),
                     "odd: {} {}",
@@ -384,7 +388,7 @@ fn cross_connected_levitation_and_guidance_meshes() {
             // The cables carry exactly the guidance current.
             if cable.is_some() {
                 for (mesh, want) in [(0, 0.0), (1, 0.0), (2, 1.0)] {
-                    let mut i = DVector::zeros(3);
+                    let mut i = Col::zeros(3);
                     i[mesh] = 1.0;
                     let ib = unit.branch_currents(&i);
                     assert_eq!((ib[4], ib[5]), (-want, want), "mesh {mesh}");
@@ -651,11 +655,11 @@ fn facing_figure_eights_without_cross_connection() {
     ));
     let s = {
         let m = magnet(Wall::Left, 0.0, -MAGNET_Y, coil(Wall::Left).null_z);
-        unit.loop_fluxes(0, &[(&m, 1.0)]).amax()
+        unit.loop_fluxes(0, &[(&m, 1.0)]).norm_max()
     };
     let fluxes = |dy: f64, dz: f64| cross_fluxes(&unit, Pairing::Mirror, 0.0, dy, dz);
     assert!(
-        fluxes(0.01, 0.0).amax() <= 1e-13 * s,
+        fluxes(0.01, 0.0).norm_max() <= 1e-13 * s,
         "lateral offset alone: no EMF"
     );
     let sag = -0.03;
@@ -663,7 +667,7 @@ fn facing_figure_eights_without_cross_connection() {
     assert!((centred[0] - centred[1]).abs() <= 1e-12 * s);
     let (a, b) = (fluxes(0.005, sag), fluxes(0.01, sag));
     // Right side (index 1) nearer: larger; the share grows linearly with the offset.
-    let share = |f: &DVector<f64>| (f[1] - f[0]) / (f[1] + f[0]);
+    let share = |f: &Col<f64>| (f[1] - f[0]) / (f[1] + f[0]);
     // Odd in the offset: the ratio at 1 cm and 5 mm is 2 up to (dy / lateral gap)^2 (measured
     // 1.9964).
     assert!(share(&a) > 0.0 && (share(&b) / share(&a) - 2.0).abs() < 5e-3);

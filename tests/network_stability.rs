@@ -216,8 +216,8 @@ fn cycle_basis_does_not_change_the_modes() {
     let model = Maglev::from_case(&c);
     let net = net_of(&c);
     let c0 = net.unit.basis.clone();
-    let t =
-        nalgebra::DMatrix::from_row_slice(3, 3, &[1.0, 1.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 1.0]);
+    let rows = [[1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 1.0]];
+    let t = faer::Mat::from_fn(3, 3, |i, j| rows[i][j]);
     let mut spec = net.unit.spec.clone();
     spec.meshes = Some(&c0 * t);
     let opts = UnitOptions {

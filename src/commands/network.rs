@@ -124,9 +124,9 @@ struct NetworkCoilReport {
     slowest_time_constant_s: f64,
 }
 
-fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+fn rows(m: faer::MatRef<'_, f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
-        .map(|r| m.row(r).iter().copied().collect())
+        .map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect())
         .collect()
 }
 
@@ -196,9 +196,9 @@ fn coil_report(case: &Case, model: &NetworkModel) -> NetworkCoilReport {
             })
             .collect(),
         nodes: u.spec.nodes,
-        meshes: rows(&u.basis.transpose()),
-        mesh_resistance_ohm: rows(&u.mesh_resistance),
-        mesh_inductance_h: rows(&u.mesh_inductance[0]),
+        meshes: rows(u.basis.transpose()),
+        mesh_resistance_ohm: rows(u.mesh_resistance.as_ref()),
+        mesh_inductance_h: rows(u.mesh_inductance[0].as_ref()),
         neighbours: u.neighbours(),
         time_constant_s: tau.iter().copied().fold(f64::NAN, f64::max),
         time_constants_s: tau,

@@ -36,7 +36,8 @@
 
 use super::loops::{PlaneLoop, Wall};
 use super::unit::{Branch, Conductor, UnitLoop, UnitSpec};
-use nalgebra::{DMatrix, Point3};
+use faer::Mat;
+use nalgebra::Point3;
 
 /// A figure-eight coil on one sidewall (dimensions at the conductor centre line).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,15 +151,11 @@ pub fn cross_connected(
                 Branch::new(1, 0, vec![(3, -s)]),
             ],
             2,
-            DMatrix::from_column_slice(
-                4,
-                3,
-                &[
-                    1.0, 1.0, 0.0, 0.0, //
-                    0.0, 0.0, 1.0, 1.0, //
-                    1.0, 0.0, -1.0, 0.0,
-                ],
-            ),
+            basis_columns(&[
+                [1.0, 1.0, 0.0, 0.0],
+                [0.0, 0.0, 1.0, 1.0],
+                [1.0, 0.0, -1.0, 0.0],
+            ]),
         ),
         Some((r, l)) => (
             vec![
@@ -170,15 +167,11 @@ pub fn cross_connected(
                 Branch::cable(1, 3, r, l),
             ],
             4,
-            DMatrix::from_column_slice(
-                6,
-                3,
-                &[
-                    1.0, 1.0, 0.0, 0.0, 0.0, 0.0, //
-                    0.0, 0.0, 1.0, 1.0, 0.0, 0.0, //
-                    1.0, 0.0, -1.0, 0.0, -1.0, 1.0,
-                ],
-            ),
+            basis_columns(&[
+                [1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 1.0, 1.0, 0.0, 0.0],
+                [1.0, 0.0, -1.0, 0.0, -1.0, 1.0],
+            ]),
         ),
     };
     UnitSpec {
@@ -188,4 +181,9 @@ pub fn cross_connected(
         pitch,
         meshes: Some(meshes),
     }
+}
+
+/// A cycle basis (branches × meshes) from its columns, one per mesh.
+fn basis_columns<const B: usize>(meshes: &[[f64; B]]) -> Mat<f64> {
+    Mat::from_fn(B, meshes.len(), |b, m| meshes[m][b])
 }

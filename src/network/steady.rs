@@ -30,16 +30,17 @@
 //! ([`SteadyState::energy_residual`]).
 
 use super::magnets::{half_extent_x, loop_flux_jets, mesh_flux_jets, MagnetCircuits, NetMagnet};
-use super::unit::{Unit, UnitError, UnitOptions, UnitSpec};
+use super::unit::{inverse_cholesky_factor, Unit, UnitError, UnitOptions, UnitSpec};
 use crate::case::Case;
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
 use crate::steady::spectral::{
-    bin_omega, fft_inverse, fft_plan, pulse_samples, smooth_ceil, MAX_RING_SAMPLES,
+    bin_omega, fft_forward, fft_inverse, pulse_samples, smooth_ceil, MAX_RING_SAMPLES,
 };
 use crate::steady::SteadyState;
 use crate::vehicle::Vehicle;
-use nalgebra::{DMatrix, DVector};
+use faer::linalg::solvers::Solve;
+use faer::{c64, Col, Mat, Side};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
@@ -115,21 +116,17 @@ impl NetworkModel {
                 .fold(f64::MIN, f64::max)
                 / r;
         }
-        let Some(chol) = u.mesh_resistance.clone().cholesky() else {
+        let Some(g_inv) = inverse_cholesky_factor(&u.mesh_resistance) else {
             return f64::NAN;
         };
-        let Some(g_inv) = chol.l().try_inverse() else {
-            return f64::NAN;
-        };
-        let g_inv = g_inv.map(|v| Complex64::new(v, 0.0));
+        let q = u.n_meshes();
+        let g_inv = Mat::from_fn(q, q, |i, j| c64::new(g_inv[(i, j)], 0.0));
         thetas
             .map(|t| {
                 let s = &g_inv * u.mesh_symbol(t) * g_inv.transpose();
-                let s = (&s + s.adjoint()).map(|v| 0.5 * v);
-                s.symmetric_eigenvalues()
-                    .iter()
-                    .copied()
-                    .fold(f64::MIN, f64::max)
+                let s = Mat::from_fn(q, q, |i, j| 0.5 * (s[(i, j)] + s[(j, i)].conj()));
+                s.self_adjoint_eigenvalues(Side::Lower)
+                    .map_or(f64::NAN, |e| e.iter().copied().fold(f64::MIN, f64::max))
             })
             .fold(f64::MIN, f64::max)
     }
@@ -305,17 +302,15 @@ pub fn mesh_currents(
                 .collect()
         })
         .collect();
-    let plan = fft_plan(ns);
-    bufs.iter_mut().for_each(|b| plan.process(b));
+    bufs.iter_mut().for_each(|b| fft_forward(ns, b));
     let period = ring.dt * ring.s_per as f64;
     let whole = ns.is_multiple_of(ring.s_per).then_some(ns / ring.s_per);
-    let symbols: Vec<DMatrix<Complex64>> = match whole {
+    let symbols: Vec<Mat<c64>> = match whole {
         Some(n) => (0..n)
             .map(|r| u.mesh_symbol(std::f64::consts::TAU * r as f64 / n as f64))
             .collect(),
         None => Vec::new(),
     };
-    let resistance = u.mesh_resistance.map(|v| Complex64::new(v, 0.0));
     for n in 0..ns {
         let omega = bin_omega(n, ns, ring.dt);
         let symbol = match whole {
@@ -327,12 +322,8 @@ pub fn mesh_currents(
             bufs[0][n] /= z;
             continue;
         }
-        let z = &resistance + symbol.map(|v| v * Complex64::new(0.0, omega));
-        let e = DVector::from_iterator(q, bufs.iter().map(|b| b[n]));
-        let g = z
-            .lu()
-            .solve(&e)
-            .unwrap_or_else(|| e.map(|_| f64::NAN.into()));
+        let e = Col::from_fn(q, |mesh| bufs[mesh][n]);
+        let g = bin_currents(&u.mesh_resistance, &symbol, omega, &e);
         bufs.iter_mut().zip(g.iter()).for_each(|(b, gi)| b[n] = *gi);
     }
     let inv = 1.0 / ns as f64;
@@ -342,6 +333,21 @@ pub fn mesh_currents(
             b.iter().map(|c| c.re * inv).collect()
         })
         .collect()
+}
+
+/// The currents `G = (R_mesh + iω Λ)⁻¹ E` of one bin (module docs) by faer's partial-pivot
+/// LU; `NaN`s when the impedance is singular.
+fn bin_currents(resistance: &Mat<f64>, symbol: &Mat<c64>, omega: f64, e: &Col<c64>) -> Col<c64> {
+    let q = e.nrows();
+    let z = Mat::from_fn(q, q, |a, b| {
+        c64::new(resistance[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega)
+    });
+    let g = z.partial_piv_lu().solve(e);
+    if g.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+        g
+    } else {
+        Col::from_fn(q, |_| c64::new(f64::NAN, f64::NAN))
+    }
 }
 
 /// The steady state at `speed` from a mesh profile on the grid `pitch / s_per` (gradients in
@@ -378,8 +384,9 @@ pub fn steady_from_mesh_profile(
     let r = &model.unit.mesh_resistance;
     let power: f64 = (0..ns)
         .map(|k| {
-            let gk = DVector::from_iterator(g.len(), g.iter().map(|gq| gq[k]));
-            gk.dot(&(r * &gk))
+            (0..g.len())
+                .map(|a| g[a][k] * (0..g.len()).map(|b| r[(a, b)] * g[b][k]).sum::<f64>())
+                .sum::<f64>()
         })
         .sum::<f64>()
         / s_per as f64;

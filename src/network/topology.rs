@@ -22,7 +22,7 @@
 //! should carry no mesh of their own chooses the basis; any other basis can be given
 //! explicitly ([`Topology::check_basis`]).
 
-use nalgebra::DMatrix;
+use faer::Mat;
 use std::collections::VecDeque;
 
 /// Directed branches between numbered nodes.
@@ -103,8 +103,8 @@ impl Topology {
     }
 
     /// Node incidence matrix `A` (nodes × branches), module docs.
-    pub fn incidence(&self) -> DMatrix<f64> {
-        let mut a = DMatrix::zeros(self.nodes, self.n_branches());
+    pub fn incidence(&self) -> Mat<f64> {
+        let mut a = Mat::zeros(self.nodes, self.n_branches());
         for (b, &(f, t)) in self.branches.iter().enumerate() {
             if f != t {
                 a[(f, b)] = 1.0;
@@ -136,7 +136,7 @@ impl Topology {
 
     /// The fundamental cycle basis of the spanning forest (branches × meshes), module docs;
     /// [`TopologyError::NoMesh`] if the graph has no closed path.
-    pub fn fundamental_basis(&self) -> Result<DMatrix<f64>, TopologyError> {
+    pub fn fundamental_basis(&self) -> Result<Mat<f64>, TopologyError> {
         let in_tree = self.spanning_forest();
         let chords: Vec<usize> = (0..self.n_branches()).filter(|&b| !in_tree[b]).collect();
         if chords.is_empty() {
@@ -150,7 +150,7 @@ impl Topology {
                 adj[t].push((f, b, -1.0));
             }
         }
-        let mut c = DMatrix::zeros(self.n_branches(), chords.len());
+        let mut c = Mat::zeros(self.n_branches(), chords.len());
         for (m, &chord) in chords.iter().enumerate() {
             let (f, t) = self.branches[chord];
             c[(chord, m)] = 1.0;
@@ -164,7 +164,7 @@ impl Topology {
 
     /// Check a given cycle basis: shape branches × meshes, `A C = 0` (exactly: entries are
     /// small integers) and full column rank.
-    pub fn check_basis(&self, c: &DMatrix<f64>) -> Result<(), TopologyError> {
+    pub fn check_basis(&self, c: &Mat<f64>) -> Result<(), TopologyError> {
         let meshes = self.n_meshes();
         if meshes == 0 {
             return Err(TopologyError::NoMesh);
@@ -177,18 +177,28 @@ impl Topology {
                 meshes,
             });
         }
-        let ac = self.incidence() * c;
+        let ac = &self.incidence() * c;
         for mesh in 0..meshes {
             if let Some(node) = (0..self.nodes).find(|&n| ac[(n, mesh)] != 0.0) {
                 return Err(TopologyError::NotClosed { mesh, node });
             }
         }
-        let rank = c.clone().svd(false, false).rank(1e-9);
+        let rank = rank(c);
         if rank < meshes {
             return Err(TopologyError::Dependent { rank, meshes });
         }
         Ok(())
     }
+}
+
+/// Singular values above this count towards the rank of a cycle basis (its entries are small
+/// integers, so its non-zero singular values are of order one).
+pub const RANK_TOLERANCE: f64 = 1e-9;
+
+/// Numerical rank of `c`: its singular values above [`RANK_TOLERANCE`] (0 if the SVD fails).
+pub fn rank(c: &Mat<f64>) -> usize {
+    c.singular_values()
+        .map_or(0, |s| s.iter().filter(|&&v| v > RANK_TOLERANCE).count())
 }
 
 /// The forest path from `start` to `goal` as `(branch, sign)` (sign +1 when walked in the
@@ -262,8 +272,8 @@ mod tests {
             c.ncols() as i64,
             t.n_branches() as i64 - t.nodes as i64 + t.components() as i64
         );
-        assert_eq!(c.clone().svd(false, false).rank(1e-9), c.ncols());
-        assert_eq!((t.incidence() * &c).amax(), 0.0, "KCL for every mesh");
+        assert_eq!(rank(&c), c.ncols());
+        assert_eq!((&t.incidence() * &c).norm_max(), 0.0, "KCL for every mesh");
         t.check_basis(&c).unwrap();
     }
 
@@ -327,12 +337,13 @@ mod tests {
         let tree = Topology::new(3, vec![(0, 1), (1, 2)]).unwrap();
         assert_eq!(tree.fundamental_basis(), Err(TopologyError::NoMesh));
         let t = Topology::new(2, vec![(0, 1), (1, 0), (0, 1)]).unwrap();
-        let open = DMatrix::from_column_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, 1.0, 0.0]);
+        let columns = |c: [[f64; 3]; 2]| Mat::from_fn(3, 2, |b, m| c[m][b]);
+        let open = columns([[1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]);
         assert_eq!(
             t.check_basis(&open),
             Err(TopologyError::NotClosed { mesh: 0, node: 0 })
         );
-        let twice = DMatrix::from_column_slice(3, 2, &[1.0, 1.0, 0.0, 2.0, 2.0, 0.0]);
+        let twice = columns([[1.0, 1.0, 0.0], [2.0, 2.0, 0.0]]);
         assert_eq!(
             t.check_basis(&twice),
             Err(TopologyError::Dependent { rank: 1, meshes: 2 })

@@ -34,8 +34,8 @@ use super::topology::{Topology, TopologyError};
 use crate::case::GuidewaySpec;
 use crate::geometry::Segment;
 use crate::inductance::{gmd_square, mutual_loops, rect_self_inductance};
-use nalgebra::{DMatrix, DVector, Point3};
-use num_complex::Complex64;
+use faer::{c64, Col, Mat, Side};
+use nalgebra::Point3;
 
 /// Safety cap on the number of neighbour units coupled (as the guideway's).
 const MAX_NEIGHBOURS: usize = 400;
@@ -123,7 +123,7 @@ pub struct UnitSpec {
     pub pitch: f64,
     /// Cycle basis (branches × meshes); `None`: the fundamental basis of the spanning forest
     /// (module `topology`).
-    pub meshes: Option<DMatrix<f64>>,
+    pub meshes: Option<Mat<f64>>,
 }
 
 /// How the unit's mutual inductances are formed.
@@ -204,21 +204,21 @@ pub struct Unit {
     /// The graph.
     pub topology: Topology,
     /// Winding matrix `W` (loops × branches).
-    pub winding: DMatrix<f64>,
+    pub winding: Mat<f64>,
     /// Cycle basis `C` (branches × meshes).
-    pub basis: DMatrix<f64>,
+    pub basis: Mat<f64>,
     /// Loop resistances `R_k` (Ω).
     pub loop_resistance: Vec<f64>,
     /// Loop matrices `M⁽ᵐ⁾`, `m = 0..=neighbours` (H).
-    pub loop_inductance: Vec<DMatrix<f64>>,
+    pub loop_inductance: Vec<Mat<f64>>,
     /// Branch resistance `R_b` (diagonal, Ω).
-    pub branch_resistance: DMatrix<f64>,
+    pub branch_resistance: Mat<f64>,
     /// Branch matrices `L_b⁽ᵐ⁾` (H).
-    pub branch_inductance: Vec<DMatrix<f64>>,
+    pub branch_inductance: Vec<Mat<f64>>,
     /// `R_mesh = Cᵀ R_b C` (Ω).
-    pub mesh_resistance: DMatrix<f64>,
+    pub mesh_resistance: Mat<f64>,
     /// `L_mesh⁽ᵐ⁾ = Cᵀ L_b⁽ᵐ⁾ C` (H).
-    pub mesh_inductance: Vec<DMatrix<f64>>,
+    pub mesh_inductance: Vec<Mat<f64>>,
 }
 
 impl UnitSpec {
@@ -300,63 +300,71 @@ impl Unit {
 
     /// Flux linkages `Ψ_k = Σ_s I_s M(source_s, loop k of unit j)` of unit `j`'s loops with the
     /// filament circuits `sources` (segments, current) (Wb, positive circulation).
-    pub fn loop_fluxes(&self, j: i64, sources: &[(&[Segment], f64)]) -> DVector<f64> {
-        DVector::from_iterator(
-            self.spec.loops.len(),
-            (0..self.spec.loops.len()).map(|k| {
-                let target = self.loop_at(j, k).segments();
-                sources
-                    .iter()
-                    .map(|(s, current)| current * mutual_loops(s, &target))
-                    .sum()
-            }),
-        )
+    pub fn loop_fluxes(&self, j: i64, sources: &[(&[Segment], f64)]) -> Col<f64> {
+        Col::from_fn(self.spec.loops.len(), |k| {
+            let target = self.loop_at(j, k).segments();
+            sources
+                .iter()
+                .map(|(s, current)| current * mutual_loops(s, &target))
+                .sum()
+        })
     }
 
     /// Branch fluxes `Ψ_b = Wᵀ Ψ_loop` (Wb).
-    pub fn branch_fluxes(&self, loop_fluxes: &DVector<f64>) -> DVector<f64> {
+    pub fn branch_fluxes(&self, loop_fluxes: &Col<f64>) -> Col<f64> {
         self.winding.transpose() * loop_fluxes
     }
 
     /// Mesh fluxes `Ψ_mesh = Cᵀ Wᵀ Ψ_loop` (Wb); the mesh EMF is minus their rate.
-    pub fn mesh_fluxes(&self, loop_fluxes: &DVector<f64>) -> DVector<f64> {
+    pub fn mesh_fluxes(&self, loop_fluxes: &Col<f64>) -> Col<f64> {
         self.basis.transpose() * self.branch_fluxes(loop_fluxes)
     }
 
     /// Branch currents `C i_mesh` (A).
-    pub fn branch_currents(&self, mesh_currents: &DVector<f64>) -> DVector<f64> {
+    pub fn branch_currents(&self, mesh_currents: &Col<f64>) -> Col<f64> {
         &self.basis * mesh_currents
     }
 
     /// Mesh inductance block between units `j` and `k`: `L⁽ᵏ⁻ʲ⁾` or its transpose (H).
-    pub fn mesh_coupling(&self, j: i64, k: i64) -> DMatrix<f64> {
+    pub fn mesh_coupling(&self, j: i64, k: i64) -> Mat<f64> {
         let m = (k - j).unsigned_abs() as usize;
         match self.mesh_inductance.get(m) {
-            None => DMatrix::zeros(self.n_meshes(), self.n_meshes()),
+            None => Mat::zeros(self.n_meshes(), self.n_meshes()),
             Some(block) if k >= j => block.clone(),
-            Some(block) => block.transpose(),
+            Some(block) => block.transpose().to_owned(),
         }
     }
 
     /// Block-Toeplitz mesh inductance matrix of `n` consecutive units (H).
-    pub fn mesh_window_matrix(&self, n: usize) -> DMatrix<f64> {
+    pub fn mesh_window_matrix(&self, n: usize) -> Mat<f64> {
         let q = self.n_meshes();
-        let mut out = DMatrix::zeros(n * q, n * q);
+        let mut out = Mat::zeros(n * q, n * q);
         for j in 0..n {
             for k in 0..n {
-                out.view_mut((j * q, k * q), (q, q))
+                out.submatrix_mut(j * q, k * q, q, q)
                     .copy_from(&self.mesh_coupling(j as i64, k as i64));
             }
         }
         out
     }
 
+    /// Mean self inductance of the meshes, the mean diagonal of `L_mesh⁽⁰⁾` (H).
+    pub fn mean_mesh_inductance(&self) -> f64 {
+        mean_diagonal(&self.mesh_inductance[0])
+    }
+
     /// Mesh inductance symbol `Λ(θ)` of the travelling excitation (module docs) (H).
-    pub fn mesh_symbol(&self, theta: f64) -> DMatrix<Complex64> {
-        let mut out = self.mesh_inductance[0].map(|v| Complex64::new(v, 0.0));
+    pub fn mesh_symbol(&self, theta: f64) -> Mat<c64> {
+        let l0 = &self.mesh_inductance[0];
+        let mut out = Mat::from_fn(l0.nrows(), l0.ncols(), |a, b| c64::new(l0[(a, b)], 0.0));
+        let q = l0.nrows();
         for (m, block) in self.mesh_inductance.iter().enumerate().skip(1) {
-            let e = Complex64::from_polar(1.0, -(m as f64) * theta);
-            out += block.map(|v| v * e) + block.transpose().map(|v| v * e.conj());
+            let e = c64::from_polar(1.0, -(m as f64) * theta);
+            for a in 0..q {
+                for b in 0..q {
+                    out[(a, b)] += block[(a, b)] * e + block[(b, a)] * e.conj();
+                }
+            }
         }
         out
     }
@@ -364,26 +372,49 @@ impl Unit {
     /// Free-decay time constants of one isolated unit: the eigenvalues of `R_mesh⁻¹ L_mesh⁽⁰⁾`,
     /// ascending (s).
     pub fn time_constants(&self) -> Vec<f64> {
-        let Some(chol) = self.mesh_resistance.clone().cholesky() else {
-            return vec![f64::NAN; self.n_meshes()];
+        let n = self.n_meshes();
+        let Some(g_inv) = inverse_cholesky_factor(&self.mesh_resistance) else {
+            return vec![f64::NAN; n];
         };
-        let g_inv = chol
-            .l()
-            .try_inverse()
-            .unwrap_or_else(|| DMatrix::from_element(self.n_meshes(), self.n_meshes(), f64::NAN));
-        let s = &g_inv * &self.mesh_inductance[0] * g_inv.transpose();
-        let s = 0.5 * (&s + s.transpose());
-        let mut tau: Vec<f64> = s.symmetric_eigenvalues().iter().copied().collect();
+        let s = symmetric_part(&(&g_inv * &self.mesh_inductance[0] * g_inv.transpose()));
+        let Ok(mut tau) = s.self_adjoint_eigenvalues(Side::Lower) else {
+            return vec![f64::NAN; n];
+        };
         tau.sort_by(f64::total_cmp);
         tau
     }
 }
 
+/// `G⁻¹` for the Cholesky factor `a = G Gᵀ` of a symmetric positive definite `a` (lower
+/// triangular); `None` when `a` is not positive definite or has a non-finite entry.
+pub fn inverse_cholesky_factor(a: &Mat<f64>) -> Option<Mat<f64>> {
+    let n = a.nrows();
+    if (0..n).any(|i| (0..a.ncols()).any(|j| !a[(i, j)].is_finite())) {
+        return None;
+    }
+    let chol = a.llt(Side::Lower).ok()?;
+    let mut g_inv = Mat::identity(n, n);
+    chol.L().solve_lower_triangular_in_place(&mut g_inv);
+    Some(g_inv)
+}
+
+/// `½ (s + sᵀ)`: the symmetric part of a square matrix (removes the round-off asymmetry of a
+/// congruence before a symmetric eigensolver).
+pub fn symmetric_part(s: &Mat<f64>) -> Mat<f64> {
+    Mat::from_fn(s.nrows(), s.ncols(), |i, j| 0.5 * (s[(i, j)] + s[(j, i)]))
+}
+
+/// The mean of the diagonal of a square matrix.
+pub fn mean_diagonal(m: &Mat<f64>) -> f64 {
+    let n = m.nrows();
+    (0..n).map(|i| m[(i, i)]).sum::<f64>() / n as f64
+}
+
 /// The winding matrix `W` (loops × branches): `W[k, b] = s_k` for loop `k` in branch `b`;
 /// errors for a missing loop, a sign other than ±1 and a loop named twice.
-fn winding_matrix(spec: &UnitSpec) -> Result<DMatrix<f64>, UnitError> {
+fn winding_matrix(spec: &UnitSpec) -> Result<Mat<f64>, UnitError> {
     let n_loops = spec.loops.len();
-    let mut winding = DMatrix::zeros(n_loops, spec.branches.len());
+    let mut winding = Mat::zeros(n_loops, spec.branches.len());
     let mut owner: Vec<Option<usize>> = vec![None; n_loops];
     for (b, branch) in spec.branches.iter().enumerate() {
         for &(k, sign) in &branch.loops {
@@ -416,7 +447,7 @@ fn winding_matrix(spec: &UnitSpec) -> Result<DMatrix<f64>, UnitError> {
 }
 
 /// The cycle basis `C`: the given one, checked, or the fundamental basis.
-fn cycle_basis(spec: &UnitSpec, topology: &Topology) -> Result<DMatrix<f64>, UnitError> {
+fn cycle_basis(spec: &UnitSpec, topology: &Topology) -> Result<Mat<f64>, UnitError> {
     Ok(match &spec.meshes {
         Some(c) => {
             topology.check_basis(c)?;
@@ -428,14 +459,14 @@ fn cycle_basis(spec: &UnitSpec, topology: &Topology) -> Result<DMatrix<f64>, Uni
 
 /// The loop blocks `M⁽ᵐ⁾`, `m = 0, 1, ...` while `max |M⁽ᵐ⁾| ≥ tol · max L_k` (only `m = 0`
 /// without coupling).
-fn loop_matrices(spec: &UnitSpec, opts: &UnitOptions) -> Result<Vec<DMatrix<f64>>, UnitError> {
+fn loop_matrices(spec: &UnitSpec, opts: &UnitOptions) -> Result<Vec<Mat<f64>>, UnitError> {
     let selfs: Vec<f64> = spec.loops.iter().map(UnitLoop::self_inductance).collect();
     let largest = selfs.iter().copied().fold(0.0, f64::max);
     let mut blocks = vec![loop_block(spec, 0, &selfs, opts)?];
     if opts.coupling {
         for m in 1..=MAX_NEIGHBOURS {
             let block = loop_block(spec, m, &selfs, opts)?;
-            if block.amax() < opts.tolerance * largest {
+            if block.norm_max() < opts.tolerance * largest {
                 break;
             }
             blocks.push(block);
@@ -447,20 +478,23 @@ fn loop_matrices(spec: &UnitSpec, opts: &UnitOptions) -> Result<Vec<DMatrix<f64>
 /// `R_b = diag(Σ_{k∈b} R_k + R_c)` and `L_b⁽ᵐ⁾ = Wᵀ M⁽ᵐ⁾ W (+ diag L_c for m = 0)`.
 fn branch_matrices(
     spec: &UnitSpec,
-    winding: &DMatrix<f64>,
+    winding: &Mat<f64>,
     loop_resistance: &[f64],
-    loop_inductance: &[DMatrix<f64>],
-) -> (DMatrix<f64>, Vec<DMatrix<f64>>) {
-    let resistance = DMatrix::from_diagonal(&DVector::from_iterator(
-        spec.branches.len(),
-        spec.branches.iter().map(|b| {
-            b.loops
-                .iter()
-                .map(|&(k, _)| loop_resistance[k])
-                .sum::<f64>()
-                + b.cable_resistance
-        }),
-    ));
+    loop_inductance: &[Mat<f64>],
+) -> (Mat<f64>, Vec<Mat<f64>>) {
+    let nb = spec.branches.len();
+    let resistance = Mat::from_fn(nb, nb, |a, b| {
+        if a != b {
+            return 0.0;
+        }
+        let branch = &spec.branches[b];
+        branch
+            .loops
+            .iter()
+            .map(|&(k, _)| loop_resistance[k])
+            .sum::<f64>()
+            + branch.cable_resistance
+    });
     let inductance = loop_inductance
         .iter()
         .enumerate()
@@ -484,10 +518,10 @@ fn loop_block(
     m: usize,
     selfs: &[f64],
     opts: &UnitOptions,
-) -> Result<DMatrix<f64>, UnitError> {
+) -> Result<Mat<f64>, UnitError> {
     let n = spec.loops.len();
     let shift = m as f64 * spec.pitch;
-    let mut out = DMatrix::zeros(n, n);
+    let mut out = Mat::zeros(n, n);
     for a in 0..n {
         for b in 0..n {
             if m == 0 && b < a {

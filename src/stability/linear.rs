@@ -364,20 +364,26 @@ impl RowTerms {
 
 /// `L_w = V diag(ℓ) Vᵀ` of one row's window matrix, repeated block-diagonally for `n_rows`,
 /// and the decay rates `-R / ℓ_m` ([`crate::effects::circuit::modal_decay`]).
-fn window_eigen(window: nalgebra::DMatrix<f64>, n_rows: usize, resistance: f64) -> ModalCircuits {
+fn window_eigen(window: Mat<f64>, n_rows: usize, resistance: f64) -> ModalCircuits {
     let n_per_row = window.nrows();
-    let eig = nalgebra::SymmetricEigen::new(window);
     let n_coils = n_rows * n_per_row;
+    let Ok(eig) = window.self_adjoint_eigen(faer::Side::Lower) else {
+        return ModalCircuits {
+            v_inv: None,
+            ..ModalCircuits::nan(n_coils)
+        };
+    };
+    let (vectors, values) = (eig.U(), eig.S().column_vector());
     let mut v = Mat::zeros(n_coils, n_coils);
     let mut ell = Vec::with_capacity(n_coils);
     for r in 0..n_rows {
         let o = r * n_per_row;
         for i in 0..n_per_row {
             for j in 0..n_per_row {
-                v[(o + i, o + j)] = eig.eigenvectors[(i, j)];
+                v[(o + i, o + j)] = vectors[(i, j)];
             }
         }
-        ell.extend(eig.eigenvalues.iter().copied());
+        ell.extend(values.iter().copied());
     }
     ModalCircuits {
         v,
@@ -500,21 +506,15 @@ impl<'a> LinearModel<'a> {
         let window = MeshWindow::new(net, speed, &pose, x_edge, &dofs, &mut mean_forces);
         let (l_w, r_w) = window.matrices(n_units);
         let n = l_w.nrows();
-        let to_faer = |m: &nalgebra::DMatrix<f64>| Mat::from_fn(n, n, |i, j| m[(i, j)]);
-        let l_inv = crate::effects::inverse(&to_faer(&l_w));
-        let modal = congruent_modes(&l_w, &r_w).unwrap_or_else(|| ModalCircuits {
-            v: Mat::from_fn(n, n, |_, _| f64::NAN),
-            v_inv: Some(Mat::from_fn(n, n, |_, _| f64::NAN)),
-            ell: vec![f64::NAN; n],
-            decay: vec![f64::NAN; n],
-        });
+        let l_inv = crate::effects::inverse(&l_w);
+        let modal = congruent_modes(&l_w, &r_w).unwrap_or_else(|| ModalCircuits::nan(n));
         let parts = WindowParts {
             j_rear,
             n_per_row: n,
             n_circuits: n,
             per_unit: window.n_mesh,
             x_edge,
-            current_jac: mesh_current_jacobian(&to_faer(&r_w), &l_inv),
+            current_jac: mesh_current_jacobian(&r_w, &l_inv),
             l_inv,
             steady: window.steady.state.clone(),
             circuits: Circuits::Mesh(Box::new(window)),
@@ -614,7 +614,7 @@ impl<'a> LinearModel<'a> {
     pub fn circuit_inductance(&self) -> f64 {
         match &self.circuits {
             Circuits::Rows(_) => self.model.guideway.self_inductance,
-            Circuits::Mesh(w) => w.net.unit.mesh_inductance[0].diagonal().mean(),
+            Circuits::Mesh(w) => w.net.unit.mean_mesh_inductance(),
         }
     }
 

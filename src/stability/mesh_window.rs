@@ -25,9 +25,9 @@ use crate::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
 use crate::network::steady::{
     mesh_currents, steady_from_mesh_profile, MeshProfile, MeshRing, NetworkModel, NetworkSteady,
 };
+use crate::network::unit::{inverse_cholesky_factor, mean_diagonal, symmetric_part};
 use crate::steady::PulseGrid;
-use faer::Mat;
-use nalgebra::DMatrix;
+use faer::{Mat, Side};
 
 /// The modal decomposition of the window circuits used by the Floquet modal system:
 /// `δi = V z`, `ℓ_m z_m' = −r_m z_m + (Vᵀ f)_m` for the forcing `f` of `L_w δi' = −R_w δi + f`.
@@ -43,23 +43,37 @@ pub struct ModalCircuits {
     pub decay: Vec<f64>,
 }
 
-/// [`ModalCircuits`] of `L_w` and `R_w` by the congruence of the module docs; `None` when
-/// `L_w` is not positive definite.
-pub fn congruent_modes(l_w: &DMatrix<f64>, r_w: &DMatrix<f64>) -> Option<ModalCircuits> {
+impl ModalCircuits {
+    /// `n` modes of `NaN`s: the outcome of a window matrix that cannot be decomposed.
+    pub fn nan(n: usize) -> ModalCircuits {
+        ModalCircuits {
+            v: Mat::from_fn(n, n, |_, _| f64::NAN),
+            v_inv: Some(Mat::from_fn(n, n, |_, _| f64::NAN)),
+            ell: vec![f64::NAN; n],
+            decay: vec![f64::NAN; n],
+        }
+    }
+}
+
+/// [`ModalCircuits`] of `L_w` and `R_w` by the congruence of the module docs (faer's Cholesky
+/// and self-adjoint eigensolver: modes in ascending `ρ`); `None` when `L_w` is not positive
+/// definite or the eigensolver fails.
+pub fn congruent_modes(l_w: &Mat<f64>, r_w: &Mat<f64>) -> Option<ModalCircuits> {
     let n = l_w.nrows();
-    let ell0 = l_w.diagonal().mean();
-    let chol = l_w.clone().cholesky()?;
-    let g_inv = chol.l().try_inverse()?;
-    let s = &g_inv * r_w * g_inv.transpose();
-    let eig = nalgebra::SymmetricEigen::new(0.5 * (&s + s.transpose()));
-    let v = g_inv.transpose() * &eig.eigenvectors * ell0.sqrt();
-    let v_inv = v.transpose() * l_w / ell0;
-    let to_faer = |m: &DMatrix<f64>| Mat::from_fn(n, n, |i, j| m[(i, j)]);
+    let ell0 = mean_diagonal(l_w);
+    let g_inv = inverse_cholesky_factor(l_w)?;
+    let s = symmetric_part(&(&g_inv * r_w * g_inv.transpose()));
+    let eig = s.self_adjoint_eigen(Side::Lower).ok()?;
+    let gu = g_inv.transpose() * eig.U();
+    let v = Mat::from_fn(n, n, |i, j| gu[(i, j)] * ell0.sqrt());
+    let vl = v.transpose() * l_w;
+    let v_inv = Mat::from_fn(n, n, |i, j| vl[(i, j)] / ell0);
+    let rho = eig.S().column_vector();
     Some(ModalCircuits {
-        v: to_faer(&v),
-        v_inv: Some(to_faer(&v_inv)),
+        v,
+        v_inv: Some(v_inv),
         ell: vec![ell0; n],
-        decay: eig.eigenvalues.iter().map(|rho| -rho).collect(),
+        decay: (0..n).map(|m| -rho[m]).collect(),
     })
 }
 
@@ -149,12 +163,12 @@ impl MeshWindow {
     }
 
     /// Window inductance `L_w` and resistance `R_w` of `n_units` units (H, Ω).
-    pub fn matrices(&self, n_units: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+    pub fn matrices(&self, n_units: usize) -> (Mat<f64>, Mat<f64>) {
         let u = &self.net.unit;
         let q = self.n_mesh;
-        let mut r = DMatrix::zeros(n_units * q, n_units * q);
+        let mut r = Mat::zeros(n_units * q, n_units * q);
         for j in 0..n_units {
-            r.view_mut((j * q, j * q), (q, q))
+            r.submatrix_mut(j * q, j * q, q, q)
                 .copy_from(&u.mesh_resistance);
         }
         (u.mesh_window_matrix(n_units), r)

@@ -28,7 +28,7 @@
 use crate::effects::circuit;
 use crate::model::Maglev;
 use crate::network::steady::NetworkModel;
-use nalgebra::DMatrix;
+use faer::Mat;
 
 /// Window of `n` consecutive circuits (coils, or the meshes of units), rear coil or unit
 /// `j_rear` (world index) in the first period.
@@ -58,10 +58,7 @@ enum Circuits {
     /// Coils of a row: `[L_0, L_1, ...]` (H) and `R` (Ω).
     Coils { mutuals: Vec<f64>, resistance: f64 },
     /// Meshes of units: the full `L_w` (H) and `R_mesh` (Ω).
-    Meshes {
-        l_w: DMatrix<f64>,
-        r_mesh: DMatrix<f64>,
-    },
+    Meshes { l_w: Mat<f64>, r_mesh: Mat<f64> },
 }
 
 impl Window {
@@ -188,7 +185,7 @@ impl Window {
     pub fn resistance_scale(&self) -> f64 {
         match &self.circuits {
             Circuits::Coils { resistance, .. } => *resistance,
-            Circuits::Meshes { r_mesh, .. } => r_mesh.diagonal().mean(),
+            Circuits::Meshes { r_mesh, .. } => crate::network::unit::mean_diagonal(r_mesh),
         }
     }
 
@@ -293,7 +290,7 @@ impl Window {
 }
 
 /// `Σ_{b ∈ cols} L[a, b] i_b`.
-fn row_dot(l: &DMatrix<f64>, a: usize, i: &[f64], cols: std::ops::Range<usize>) -> f64 {
+fn row_dot(l: &Mat<f64>, a: usize, i: &[f64], cols: std::ops::Range<usize>) -> f64 {
     cols.map(|b| l[(a, b)] * i[b]).sum()
 }
 
