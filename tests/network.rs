@@ -965,14 +965,19 @@ fn shipped_sidewall_cases_float_and_guide() {
     let weight = sc.vehicle.mass_kg * sc.vehicle.gravity_m_s2;
     let speed = 139.0;
     let range = (sc.operating.gap_min_m, sc.operating.gap_max_m);
+    let eq = height_equilibrium(&model, speed, 0.0, weight, range);
+    // The shared conversions give the found height and stiffness unchanged.
+    let found = eq.height_and_stiffness(weight).unwrap();
+    let gap = eq.as_equilibrium(weight).gap();
     let HeightEquilibrium::Found {
         z_m,
         stiffness_n_m,
         steady,
-    } = height_equilibrium(&model, speed, 0.0, weight, range)
+    } = eq
     else {
         panic!("no equilibrium");
     };
+    assert_eq!((found, gap), ((z_m, stiffness_n_m), Some(z_m)));
     let sag = 0.3 - z_m;
     eprintln!(
         "scmaglev-like at 139 m/s: sag {:.4} mm, k_z {stiffness_n_m:.5e} N/m, drag {:.2} N, L/D {:.3}",

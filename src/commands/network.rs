@@ -324,14 +324,12 @@ pub fn equilibrium(
                 steady.lift() / steady.drag()
             ),
         ),
-        HeightEquilibrium::LiftBelowWeight { lift_at_lowest_n } => (None, None, None, format!(
-            "no equilibrium for z in [{}, {}] m: lift {lift_at_lowest_n:.1} N at the lowest is below the weight {weight:.1} N",
-            range.0, range.1
-        )),
-        HeightEquilibrium::LiftAboveWeight { lift_at_highest_n } => (None, None, None, format!(
-            "no equilibrium for z in [{}, {}] m: lift {lift_at_highest_n:.1} N at the highest is above the weight {weight:.1} N",
-            range.0, range.1
-        )),
+        _ => {
+            let reason = result.height_and_stiffness(weight).err().unwrap_or_default();
+            let (lo, hi) = range;
+            let text = format!("no equilibrium for z in [{lo}, {hi}] m: {reason}");
+            (None, None, None, text)
+        }
     };
     if [sag, drag, ld].iter().flatten().any(|v| !v.is_finite()) {
         return Err(AppError::Failed(format!(

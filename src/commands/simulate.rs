@@ -29,7 +29,7 @@ use maglev_damping::figures::timedomain::{
 };
 use maglev_damping::geometry::Dof;
 use maglev_damping::model::Maglev;
-use maglev_damping::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use maglev_damping::network::equilibrium::height_equilibrium;
 use maglev_damping::network::steady::NetworkModel;
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
@@ -410,22 +410,7 @@ fn equilibrium_of(plan: &Plan, model: &Maglev) -> Equilibrium {
         return equilibrium_gap(model, plan.speed, lo, hi);
     };
     let weight = model.vehicle.total_weight();
-    match height_equilibrium(net, plan.speed, 0.0, weight, (lo, hi)) {
-        HeightEquilibrium::Found {
-            z_m, stiffness_n_m, ..
-        } => Equilibrium::Found {
-            gap: z_m,
-            stiffness: stiffness_n_m,
-        },
-        HeightEquilibrium::LiftBelowWeight { lift_at_lowest_n } => Equilibrium::LiftBelowWeight {
-            lift_at_min_gap: lift_at_lowest_n,
-            weight,
-        },
-        HeightEquilibrium::LiftAboveWeight { lift_at_highest_n } => Equilibrium::LiftAboveWeight {
-            lift_at_max_gap: lift_at_highest_n,
-            weight,
-        },
-    }
+    height_equilibrium(net, plan.speed, 0.0, weight, (lo, hi)).as_equilibrium(weight)
 }
 
 fn positive(name: &str, v: f64, unit: &str) -> Result<f64, AppError> {

@@ -15,6 +15,7 @@
 
 use super::steady::{network_steady, NetworkModel, NetworkSteady};
 use crate::geometry::Pose;
+use crate::steady::Equilibrium;
 
 /// Secant step (and, in the fallback, bracket length) at which the search stops (m).
 pub const HEIGHT_TOLERANCE: f64 = 1e-7;
@@ -47,6 +48,50 @@ pub enum HeightEquilibrium {
         /// Lift at `z_hi` (N).
         lift_at_highest_n: f64,
     },
+}
+
+impl HeightEquilibrium {
+    /// The height and the vertical stiffness `(z_m, stiffness_n_m)`, or why there is none
+    /// with the vehicle's `weight` (N): "lift … N at the lowest height is below the weight …
+    /// N", or "… at the highest height exceeds …".
+    pub fn height_and_stiffness(&self, weight: f64) -> Result<(f64, f64), String> {
+        match self {
+            HeightEquilibrium::Found {
+                z_m, stiffness_n_m, ..
+            } => Ok((*z_m, *stiffness_n_m)),
+            HeightEquilibrium::LiftBelowWeight { lift_at_lowest_n } => Err(format!(
+                "lift {lift_at_lowest_n:.1} N at the lowest height is below the weight {weight:.1} N"
+            )),
+            HeightEquilibrium::LiftAboveWeight { lift_at_highest_n } => Err(format!(
+                "lift {lift_at_highest_n:.1} N at the highest height exceeds the weight {weight:.1} N"
+            )),
+        }
+    }
+
+    /// The outcome as the flat route's [`Equilibrium`] (its gap the height, the lifts at the
+    /// ends of the height range), for the outputs both routes share.
+    pub fn as_equilibrium(&self, weight: f64) -> Equilibrium {
+        match *self {
+            HeightEquilibrium::Found {
+                z_m, stiffness_n_m, ..
+            } => Equilibrium::Found {
+                gap: z_m,
+                stiffness: stiffness_n_m,
+            },
+            HeightEquilibrium::LiftBelowWeight { lift_at_lowest_n } => {
+                Equilibrium::LiftBelowWeight {
+                    lift_at_min_gap: lift_at_lowest_n,
+                    weight,
+                }
+            }
+            HeightEquilibrium::LiftAboveWeight { lift_at_highest_n } => {
+                Equilibrium::LiftAboveWeight {
+                    lift_at_max_gap: lift_at_highest_n,
+                    weight,
+                }
+            }
+        }
+    }
 }
 
 /// Bracket length at which the coarse search hands over to the secant on the case's grid (m).
@@ -173,4 +218,44 @@ fn illinois(
         }
     }
     (a, b, fa, fb)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The outcomes without a height: the reason names the lift at the failing end and the
+    /// weight (one decimal, the texts of the stability points), and the flat route's
+    /// outcome carries the same numbers.
+    #[test]
+    fn outcomes_without_a_height_name_the_lift_and_the_weight() {
+        let below = HeightEquilibrium::LiftBelowWeight {
+            lift_at_lowest_n: 1234.56,
+        };
+        assert_eq!(
+            below.height_and_stiffness(2000.0),
+            Err("lift 1234.6 N at the lowest height is below the weight 2000.0 N".into())
+        );
+        assert_eq!(
+            below.as_equilibrium(2000.0),
+            Equilibrium::LiftBelowWeight {
+                lift_at_min_gap: 1234.56,
+                weight: 2000.0
+            }
+        );
+        let above = HeightEquilibrium::LiftAboveWeight {
+            lift_at_highest_n: 3000.04,
+        };
+        assert_eq!(
+            above.height_and_stiffness(2000.0),
+            Err("lift 3000.0 N at the highest height exceeds the weight 2000.0 N".into())
+        );
+        assert_eq!(
+            above.as_equilibrium(2000.0),
+            Equilibrium::LiftAboveWeight {
+                lift_at_max_gap: 3000.04,
+                weight: 2000.0
+            }
+        );
+    }
 }

@@ -13,7 +13,7 @@
 //! route on the mesh currents at each speed's equilibrium height.
 
 use crate::model::Maglev;
-use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use crate::network::equilibrium::height_equilibrium;
 use crate::network::steady::NetworkModel;
 use crate::stability::curve::HILL_HARMONICS;
 use crate::stability::floquet::{floquet_modes, MONODROMY_TOL};
@@ -162,14 +162,12 @@ pub fn smallest_added_damping_network(
     let weight = model.vehicle.total_weight();
     let eq: Vec<Option<(f64, f64)>> = speeds
         .par_iter()
-        .map(
-            |&v| match height_equilibrium(net, v, 0.0, weight, z_range) {
-                HeightEquilibrium::Found {
-                    z_m, stiffness_n_m, ..
-                } => Some((z_m, (stiffness_n_m.max(0.0) / model.vehicle.mass).sqrt())),
-                _ => None,
-            },
-        )
+        .map(|&v| {
+            let (z_m, stiffness) = height_equilibrium(net, v, 0.0, weight, z_range)
+                .height_and_stiffness(weight)
+                .ok()?;
+            Some((z_m, (stiffness.max(0.0) / model.vehicle.mass).sqrt()))
+        })
         .collect();
     let mass = model.vehicle.mass;
     added_damping(speeds, &eq, mass, target, rel_tol, |c| {

@@ -12,7 +12,7 @@ use super::design::Problem;
 use crate::case::Case;
 use crate::geometry::Pose;
 use crate::model::Maglev;
-use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use crate::network::equilibrium::height_equilibrium;
 use crate::network::from_case::network_model;
 use crate::network::steady::{network_steady, NetworkModel};
 use crate::stability::curve::{network_stability_point, stability_point, Method};
@@ -94,10 +94,10 @@ impl DesignModel {
             }
             DesignModel::Network { model, net } => {
                 let weight = model.vehicle.total_weight();
-                match height_equilibrium(net, speed, 0.0, weight, range) {
-                    HeightEquilibrium::Found { z_m, .. } => Ok(z_m),
-                    other => Err(format!("{other:?}")),
-                }
+                let eq = height_equilibrium(net, speed, 0.0, weight, range);
+                eq.height_and_stiffness(weight)
+                    .map(|(z_m, _)| z_m)
+                    .map_err(|_| format!("{eq:?}"))
             }
         }
     }

@@ -13,7 +13,7 @@ use super::hill::hill_modes_adaptive_from;
 use super::linear::LinearModel;
 use super::modes::Mode;
 use crate::model::Maglev;
-use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use crate::network::equilibrium::height_equilibrium;
 use crate::network::steady::NetworkModel;
 use crate::quadrature::brent_root;
 use crate::steady::equilibrium::equilibrium_with_profile;
@@ -210,17 +210,11 @@ pub fn network_stability_point(
         liouville_residual: None,
         outcome: Outcome::NoEquilibrium { reason },
     };
-    let (z, stiffness) = match height_equilibrium(net, speed, 0.0, weight, z_range) {
-        HeightEquilibrium::Found {
-            z_m, stiffness_n_m, ..
-        } => (z_m, stiffness_n_m),
-        HeightEquilibrium::LiftBelowWeight { lift_at_lowest_n } => {
-            return no_equilibrium(format!("lift {lift_at_lowest_n:.1} N at the lowest height is below the weight {weight:.1} N"))
-        }
-        HeightEquilibrium::LiftAboveWeight { lift_at_highest_n } => {
-            return no_equilibrium(format!("lift {lift_at_highest_n:.1} N at the highest height exceeds the weight {weight:.1} N"))
-        }
-    };
+    let (z, stiffness) =
+        match height_equilibrium(net, speed, 0.0, weight, z_range).height_and_stiffness(weight) {
+            Ok(found) => found,
+            Err(reason) => return no_equilibrium(reason),
+        };
     let omega_ref = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
     let lin = LinearModel::network(model, net, speed, z);
     let result = floquet_modes(&lin, omega_ref, MONODROMY_TOL)

@@ -20,7 +20,7 @@ use maglev_damping::case::Case;
 use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::geometry::Pose;
 use maglev_damping::model::Maglev;
-use maglev_damping::network::equilibrium::{height_equilibrium, HeightEquilibrium, STIFFNESS_STEP};
+use maglev_damping::network::equilibrium::{height_equilibrium, STIFFNESS_STEP};
 use maglev_damping::network::from_case::network_model;
 use maglev_damping::network::steady::{network_steady, NetworkModel};
 use maglev_damping::report::{CsvTable, CsvValue, LineChart, Series};
@@ -93,14 +93,12 @@ pub(super) fn network_section(plan: &Plan) -> Result<Section, AppError> {
     let (_, facing) = model_of(FACING_TOML, "figure-eight-sidewall")?;
     let weight = case.vehicle.mass_kg * case.vehicle.gravity_m_s2;
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
-    let z = match height_equilibrium(&cross, OPERATING_SPEED, 0.0, weight, range) {
-        HeightEquilibrium::Found { z_m, .. } => z_m,
-        other => {
-            return Err(AppError::Failed(format!(
-                "scmaglev-like: no equilibrium at {OPERATING_SPEED} m/s: {other:?}"
-            )))
-        }
-    };
+    let eq = height_equilibrium(&cross, OPERATING_SPEED, 0.0, weight, range);
+    let (z, _) = eq.height_and_stiffness(weight).map_err(|_| {
+        AppError::Failed(format!(
+            "scmaglev-like: no equilibrium at {OPERATING_SPEED} m/s: {eq:?}"
+        ))
+    })?;
     let speeds: Vec<f64> = if plan.quick {
         vec![20.0, 60.0, 100.0, 140.0]
     } else {
