@@ -39,8 +39,9 @@ use crate::steady::spectral::{
 };
 use crate::steady::SteadyState;
 use crate::vehicle::Vehicle;
-use faer::linalg::solvers::Solve;
-use faer::{c64, Col, Mat, Side};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::{c64, Mat, Side};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
@@ -311,20 +312,23 @@ pub fn mesh_currents(
             .collect(),
         None => Vec::new(),
     };
+    let mut lu = BinLu::new(q);
     for n in 0..ns {
         let omega = bin_omega(n, ns, ring.dt);
+        let computed;
         let symbol = match whole {
-            Some(units) => symbols[n % units].clone(),
-            None => u.mesh_symbol(omega * period),
+            Some(units) => &symbols[n % units],
+            None => {
+                computed = u.mesh_symbol(omega * period);
+                &computed
+            }
         };
         if q == 1 {
             let z = Complex64::new(u.mesh_resistance[(0, 0)], omega * symbol[(0, 0)].re);
             bufs[0][n] /= z;
             continue;
         }
-        let e = Col::from_fn(q, |mesh| bufs[mesh][n]);
-        let g = bin_currents(&u.mesh_resistance, &symbol, omega, &e);
-        bufs.iter_mut().zip(g.iter()).for_each(|(b, gi)| b[n] = *gi);
+        lu.solve(&u.mesh_resistance, symbol, omega, &mut bufs, n);
     }
     let inv = 1.0 / ns as f64;
     bufs.into_iter()
@@ -335,18 +339,74 @@ pub fn mesh_currents(
         .collect()
 }
 
-/// The currents `G = (R_mesh + iω Λ)⁻¹ E` of one bin (module docs) by faer's partial-pivot
-/// LU; `NaN`s when the impedance is singular.
-fn bin_currents(resistance: &Mat<f64>, symbol: &Mat<c64>, omega: f64, e: &Col<c64>) -> Col<c64> {
-    let q = e.nrows();
-    let z = Mat::from_fn(q, q, |a, b| {
-        c64::new(resistance[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega)
-    });
-    let g = z.partial_piv_lu().solve(e);
-    if g.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
-        g
-    } else {
-        Col::from_fn(q, |_| c64::new(f64::NAN, f64::NAN))
+/// The currents `G = (R_mesh + iω Λ)⁻¹ E` of the ring bins by faer's partial-pivot LU, in
+/// place, with the impedance, pivots and scratch kept from bin to bin (the `n_mesh × n_mesh`
+/// systems are small: allocating per bin cost a third of a steady state).
+struct BinLu {
+    /// The impedance, then its LU factors.
+    z: Mat<c64>,
+    /// `E`, then `G`.
+    rhs: Mat<c64>,
+    fwd: Vec<usize>,
+    bwd: Vec<usize>,
+    mem: MemBuffer,
+}
+
+impl BinLu {
+    fn new(q: usize) -> BinLu {
+        let par = faer::get_global_parallelism();
+        let req = StackReq::any_of(&[
+            factor::lu_in_place_scratch::<usize, c64>(q, q, par, Default::default()),
+            solve::solve_in_place_scratch::<usize, c64>(q, 1, par),
+        ]);
+        BinLu {
+            z: Mat::zeros(q, q),
+            rhs: Mat::zeros(q, 1),
+            fwd: vec![0; q],
+            bwd: vec![0; q],
+            mem: MemBuffer::new(req),
+        }
+    }
+
+    /// Bin `n` of the mesh spectra `bufs` (`E` in, `G` out) at `ω` with the symbol `Λ`;
+    /// `NaN`s when the impedance is singular.
+    fn solve(
+        &mut self,
+        resistance: &Mat<f64>,
+        symbol: &Mat<c64>,
+        omega: f64,
+        bufs: &mut [Vec<Complex64>],
+        n: usize,
+    ) {
+        let q = bufs.len();
+        let par = faer::get_global_parallelism();
+        for a in 0..q {
+            for b in 0..q {
+                self.z[(a, b)] =
+                    c64::new(resistance[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega);
+            }
+            self.rhs[(a, 0)] = bufs[a][n];
+        }
+        let stack = MemStack::new(&mut self.mem);
+        let (_, perm) = factor::lu_in_place(
+            self.z.as_mut(),
+            &mut self.fwd,
+            &mut self.bwd,
+            par,
+            stack,
+            Default::default(),
+        );
+        let lu = self.z.as_ref();
+        solve::solve_in_place(lu, lu, perm, self.rhs.as_mut(), par, stack);
+        let finite =
+            (0..q).all(|a| self.rhs[(a, 0)].re.is_finite() && self.rhs[(a, 0)].im.is_finite());
+        for (a, b) in bufs.iter_mut().enumerate() {
+            b[n] = if finite {
+                self.rhs[(a, 0)]
+            } else {
+                c64::new(f64::NAN, f64::NAN)
+            };
+        }
     }
 }
 
