@@ -9,14 +9,17 @@ use super::AppError;
 use indicatif::ProgressBar;
 use maglev_damping::case::Case;
 use maglev_damping::figures::map::{cut_index, other_combinations, zeta_cut, zeta_map};
+use maglev_damping::model::Maglev;
+use maglev_damping::network::steady::NetworkModel;
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_atomic, CsvTable, CsvValue};
 use maglev_damping::stability::curve::ROUTE_AGREEMENT;
 use maglev_damping::sweep::{
     build_models, check_vary_texts, critical_speeds_of_map, field_value, parse_range, prepare_run,
-    run_points, write_manifest, Axis, CriticalSpeed, GridSpec, MapMethod, PointRow, Shard,
-    ShardManifest, SweepError, SYNC_INTERVAL,
+    run_points, write_manifest, Axis, CriticalSpeed, GridSpec, MapMethod, PointModel, PointRow,
+    Shard, ShardManifest, SweepError, SYNC_INTERVAL,
 };
+use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -116,6 +119,9 @@ pub(super) struct MapPlan {
     cases: Vec<Case>,
     shard: Shard,
     cut: usize,
+    /// On a `[network]` case, the coil network of every combination (built once, by the
+    /// check).
+    nets: Option<Vec<NetworkModel>>,
 }
 
 /// Every input check of `map`, before any output.
@@ -143,9 +149,10 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
         .map_err(sweep_error)?;
     let cases = spec.cases().map_err(sweep_error)?;
     check_work(&spec, &cases)?;
-    if case.network.is_some() {
-        check_network_map(&spec, &cases)?;
-    }
+    let nets = match case.network {
+        Some(_) => Some(check_network_map(&spec, &cases)?),
+        None => None,
+    };
     let cut = resolve_cut(&spec, a.cut)?;
     Ok(MapPlan {
         case,
@@ -153,6 +160,7 @@ pub(super) fn plan(a: &MapArgs) -> Result<MapPlan, AppError> {
         cases,
         shard,
         cut,
+        nets,
     })
 }
 
@@ -169,19 +177,57 @@ fn combo_label(spec: &GridSpec, combo: usize) -> String {
 
 /// What a map on a coil network needs (exit 2 otherwise): the Floquet route, the propulsion
 /// held, and a unit that builds at every field combination (a varied field can make loops
-/// meet or a unit lose its meshes).
-fn check_network_map(spec: &GridSpec, cases: &[Case]) -> Result<(), AppError> {
+/// meet or a unit lose its meshes; the first such combination is named). Returns the network
+/// of every combination, built in parallel, for the points.
+fn check_network_map(spec: &GridSpec, cases: &[Case]) -> Result<Vec<NetworkModel>, AppError> {
     let name = &spec.case.name;
     super::network::check_routes(&spec.case, "map", spec.method != MapMethod::Floquet)?;
-    for (combo, case) in cases.iter().enumerate() {
-        if let Some(Err(e)) = maglev_damping::network::from_case::network_model(case) {
-            return Err(AppError::Input(format!(
-                "--vary {}: case {name}: [network]: {e}",
-                combo_label(spec, combo)
-            )));
-        }
+    let built: Vec<_> = cases
+        .par_iter()
+        .map(maglev_damping::network::from_case::network_model)
+        .collect();
+    built
+        .into_iter()
+        .enumerate()
+        .map(|(combo, net)| {
+            match net {
+                Some(Ok(net)) => Ok(net),
+                Some(Err(e)) => Err(format!("[network]: {e}")),
+                None => Err("has no [network] block".into()),
+            }
+            .map_err(|why| {
+                AppError::Input(format!(
+                    "--vary {}: case {name}: {why}",
+                    combo_label(spec, combo)
+                ))
+            })
+        })
+        .collect()
+}
+
+/// The models of the combinations of the points `todo` with the networks of
+/// [`check_network_map`] (as [`build_models`], without building the units again).
+fn models_with_nets(
+    spec: &GridSpec,
+    cases: &[Case],
+    todo: &[usize],
+    nets: Vec<NetworkModel>,
+) -> Vec<Option<PointModel>> {
+    let mut needed = vec![false; cases.len()];
+    for &i in todo {
+        needed[spec.split(i).1] = true;
     }
-    Ok(())
+    cases
+        .par_iter()
+        .zip(nets)
+        .zip(needed)
+        .map(|((case, net), need)| {
+            need.then(|| PointModel {
+                maglev: Maglev::from_case(case),
+                network: Some(Ok(net)),
+            })
+        })
+        .collect()
 }
 
 /// The work size of every combination's case ([`maglev_damping::resources`]); the first over a
@@ -204,9 +250,13 @@ fn compute_points(
     spec: &GridSpec,
     cases: &[Case],
     todo: &[usize],
+    nets: Option<Vec<NetworkModel>>,
     journal: maglev_damping::sweep::Journal,
 ) -> Result<Vec<PointRow>, AppError> {
-    let models = build_models(spec, cases, todo);
+    let models = match nets {
+        Some(nets) => models_with_nets(spec, cases, todo, nets),
+        None => build_models(spec, cases, todo),
+    };
     let journal = Mutex::new(journal);
     let progress = Progress::new(todo.len());
     let running = AtomicBool::new(true);
@@ -252,6 +302,7 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
         cases,
         shard,
         cut,
+        nets,
     } = plan(&a)?;
     let (dir, _lock) = open_output_dir(&out_dir(&a.out, "map", &case), "map")?;
     let (journal, done) = prepare_run(&dir, &spec, shard, a.resume).map_err(sweep_error)?;
@@ -270,7 +321,7 @@ pub fn run(a: MapArgs) -> Result<(), AppError> {
         done.len(),
         todo.len()
     );
-    let fresh = compute_points(&spec, &cases, &todo, journal)?;
+    let fresh = compute_points(&spec, &cases, &todo, nets, journal)?;
     let mut rows = done;
     rows.extend(fresh);
     rows.sort_by_key(|r| r.index);
