@@ -44,12 +44,18 @@
 //! [`super::figure_eight::Pairing`] says how the right magnets' moments point: `Mirror` (the
 //! same moment along y as the left magnet: mmf `−I_s` on the right loop, whose positive
 //! normal is `−y`) or `Opposed` (`+I_s`).
+//!
+//! Submodules: [`jets`] (the flux jets of the loops and meshes, route per pair), `mirror`
+//! (the mirror map of a symmetric unit and magnets).
+
+pub mod jets;
+mod mirror;
+
+pub use jets::{fast_pair_jet, loop_flux_jets, mesh_flux_jets, pair_jet, MagnetCircuits};
 
 use super::figure_eight::Pairing;
 use super::loops::{Plane, PlaneLoop, Wall};
 use super::unit::Unit;
-use crate::geometry::{Dof, Pose, RectLoop, Segment};
-use crate::inductance::{circuit_jet, exchanged_jet, mutual_jet, JetOrder, MutualJet};
 use crate::vehicle::Vehicle;
 use nalgebra::Point3;
 
@@ -146,225 +152,6 @@ pub fn half_extent_x(magnets: &[NetMagnet]) -> f64 {
         .iter()
         .map(|m| m.shape.center.x.abs() + 0.5 * m.shape.length_x)
         .fold(0.0, f64::max)
-}
-
-/// The magnets (body frame), their segments and MMFs, ready for [`loop_flux_jets`], and the
-/// sign `σ` of their mirror symmetry (module docs), if they have it.
-#[derive(Clone, Debug)]
-pub struct MagnetCircuits {
-    circuits: Vec<(PlaneLoop, [Segment; 4], f64)>,
-    mirror_sign: Option<f64>,
-}
-
-impl MagnetCircuits {
-    /// From the magnets.
-    pub fn new(magnets: &[NetMagnet]) -> MagnetCircuits {
-        MagnetCircuits {
-            circuits: magnets
-                .iter()
-                .map(|m| (m.shape, m.shape.segments(), m.mmf))
-                .collect(),
-            mirror_sign: mirror_sign(magnets),
-        }
-    }
-}
-
-/// `σ` when every magnet `s` has exactly one mirror image `s'` among the magnets
-/// (`shape_{s'}` = `shape_s` mirrored in `y ↦ −y`) with `I_{s'} = σ I_s`, one `σ = ±1` for all.
-fn mirror_sign(magnets: &[NetMagnet]) -> Option<f64> {
-    let mut sign = None;
-    for m in magnets {
-        let image = m.shape.mirrored_y();
-        let mut images = magnets.iter().filter(|p| p.shape == image);
-        let (Some(partner), None) = (images.next(), images.next()) else {
-            return None;
-        };
-        let s = partner.mmf / m.mmf;
-        if s.abs() != 1.0 || sign.is_some_and(|v| v != s) {
-            return None;
-        }
-        sign = Some(s);
-    }
-    sign
-}
-
-/// Each loop's mirror partner in the unit (`loop_{k'}` = `loop_k` mirrored in `y ↦ −y`, `k`
-/// itself for a loop on `y = 0`), if every loop has exactly one.
-fn loop_partners(unit: &Unit) -> Option<Vec<usize>> {
-    let loops = &unit.spec.loops;
-    loops
-        .iter()
-        .map(|l| {
-            let image = l.shape.mirrored_y();
-            let mut found = (0..loops.len()).filter(|&k| loops[k].shape == image);
-            match (found.next(), found.next()) {
-                (Some(k), None) => Some(k),
-                _ => None,
-            }
-        })
-        .collect()
-}
-
-/// Signs of the pose coordinates under the mirror `y ↦ −y`: `P q = (x, −y, z, −θx, θy, −θz)`.
-const MIRROR_SIGNS: [f64; 6] = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
-
-/// The jet `σ Ψ_k(P q)` of the mirror partner at a pose with `P q = q` (module docs).
-fn mirrored_jet(sigma: f64, jet: &MutualJet) -> MutualJet {
-    let mut out = ZERO_JET;
-    out.value = sigma * jet.value;
-    for (a, sa) in MIRROR_SIGNS.iter().enumerate() {
-        out.grad[a] = sigma * sa * jet.grad[a];
-        for (b, sb) in MIRROR_SIGNS.iter().enumerate() {
-            out.hess[a][b] = sigma * sa * sb * jet.hess[a][b];
-        }
-    }
-    out
-}
-
-/// The horizontal [`RectLoop`] of a loop and the sign of its circulation on it: the loop
-/// itself (horizontal), or its image under the y-z exchange (sidewall, module docs).
-fn as_rect(l: &PlaneLoop) -> (RectLoop, f64) {
-    let c = l.center;
-    match l.plane {
-        Plane::Horizontal => (RectLoop::new(c, l.length_x, l.width), 1.0),
-        Plane::Sidewall(wall) => {
-            let sign = match wall {
-                Wall::Right => 1.0,
-                Wall::Left => -1.0,
-            };
-            let image = Point3::new(c.x, c.z, c.y);
-            (RectLoop::new(image, l.length_x, l.width), sign)
-        }
-    }
-}
-
-/// The jet of `magnet` (body frame, moved by `pose`) with `target` by a closed-form route
-/// when one applies (module docs), else `None`.
-pub fn fast_pair_jet(
-    magnet: &PlaneLoop,
-    target: &PlaneLoop,
-    pose: &Pose,
-    dofs: &[Dof],
-    order: JetOrder,
-) -> Option<MutualJet> {
-    let (body, sb) = as_rect(magnet);
-    let (fixed, sf) = as_rect(target);
-    let mut jet = match (magnet.plane, target.plane) {
-        (Plane::Horizontal, Plane::Horizontal) => mutual_jet(&body, &fixed, pose, dofs, order),
-        (Plane::Sidewall(_), Plane::Sidewall(_)) => {
-            exchanged_jet(&body, &fixed, pose, dofs, order)?
-        }
-        _ => return None,
-    };
-    let sign = sb * sf;
-    if sign != 1.0 {
-        let mut scaled = ZERO_JET;
-        add_scaled(&mut scaled, sign, &jet);
-        jet = scaled;
-    }
-    Some(jet)
-}
-
-/// The jet of `magnet` (body frame, moved by `pose`) with `target`: [`fast_pair_jet`], or
-/// [`circuit_jet`] of the segments (module docs).
-pub fn pair_jet(
-    magnet: &PlaneLoop,
-    target: &PlaneLoop,
-    pose: &Pose,
-    dofs: &[Dof],
-    order: JetOrder,
-) -> MutualJet {
-    fast_pair_jet(magnet, target, pose, dofs, order)
-        .unwrap_or_else(|| circuit_jet(&magnet.segments(), &target.segments(), pose, dofs, order))
-}
-
-/// Accumulate `w · jet` into `total`.
-pub(crate) fn add_scaled(total: &mut MutualJet, w: f64, jet: &MutualJet) {
-    total.value += w * jet.value;
-    for a in 0..6 {
-        total.grad[a] += w * jet.grad[a];
-        for b in 0..6 {
-            total.hess[a][b] += w * jet.hess[a][b];
-        }
-    }
-}
-
-/// The zero jet.
-pub(crate) const ZERO_JET: MutualJet = MutualJet {
-    value: 0.0,
-    grad: [0.0; 6],
-    hess: [[0.0; 6]; 6],
-};
-
-/// Flux jets `Ψ_k` of every loop of unit `j` at `pose` (Wb and its exact derivatives in
-/// `dofs`, by [`pair_jet`]'s routes, module docs); at a mirror-symmetric pose of a
-/// mirror-symmetric system, the partner loops' jets by the mirror map (module docs).
-pub fn loop_flux_jets(
-    unit: &Unit,
-    magnets: &MagnetCircuits,
-    j: i64,
-    pose: &Pose,
-    dofs: &[Dof],
-    order: JetOrder,
-) -> Vec<MutualJet> {
-    let symmetric_pose = pose.q[1] == 0.0 && pose.q[3] == 0.0 && pose.q[5] == 0.0;
-    let mirror = magnets
-        .mirror_sign
-        .filter(|_| symmetric_pose)
-        .and_then(|sigma| loop_partners(unit).map(|p| (p, sigma)));
-    let n = unit.spec.loops.len();
-    let mut jets = vec![ZERO_JET; n];
-    for (k, jet) in jets.iter_mut().enumerate() {
-        if !matches!(&mirror, Some((partner, _)) if partner[k] < k) {
-            *jet = direct_flux_jet(unit, magnets, j, k, pose, dofs, order);
-        }
-    }
-    if let Some((partner, sigma)) = mirror {
-        for k in 0..n {
-            if partner[k] < k {
-                jets[k] = mirrored_jet(sigma, &jets[partner[k]]);
-            }
-        }
-    }
-    jets
-}
-
-/// `Ψ_k` of loop `k` of unit `j` summed over the magnets.
-fn direct_flux_jet(
-    unit: &Unit,
-    magnets: &MagnetCircuits,
-    j: i64,
-    k: usize,
-    pose: &Pose,
-    dofs: &[Dof],
-    order: JetOrder,
-) -> MutualJet {
-    let target = unit.loop_at(j, k);
-    let segments = target.segments();
-    let mut total = ZERO_JET;
-    for (shape, segs, mmf) in &magnets.circuits {
-        let m = fast_pair_jet(shape, &target, pose, dofs, order)
-            .unwrap_or_else(|| circuit_jet(segs, &segments, pose, dofs, order));
-        add_scaled(&mut total, *mmf, &m);
-    }
-    total
-}
-
-/// Mesh flux jets `Cᵀ Wᵀ Ψ_loop` from the loop jets.
-pub fn mesh_flux_jets(unit: &Unit, loop_jets: &[MutualJet]) -> Vec<MutualJet> {
-    let t = unit.basis.transpose() * unit.winding.transpose();
-    (0..unit.n_meshes())
-        .map(|q| {
-            let mut total = ZERO_JET;
-            for (k, jet) in loop_jets.iter().enumerate() {
-                let w = t[(q, k)];
-                if w != 0.0 {
-                    add_scaled(&mut total, w, jet);
-                }
-            }
-            total
-        })
-        .collect()
 }
 
 /// Where a magnet stands on or beyond a sidewall loop's plane: `Some((magnet, loop))` for the

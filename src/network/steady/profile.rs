@@ -1,0 +1,70 @@
+//! The mesh flux jets of unit 0 over the offsets `ξ_m = m · step`, `|ξ_m| ≤ x_edge`, of the
+//! steady state (module [`super`]): `φ(ξ) = Cᵀ Wᵀ Ψ_loop` with the vehicle at `x = ξ` and the
+//! rest of the pose held, and its exact pose derivatives
+//! ([`crate::network::magnets::mesh_flux_jets`]).
+
+use super::NetworkModel;
+use crate::geometry::{Dof, Pose};
+use crate::inductance::{JetOrder, MutualJet};
+use crate::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
+use rayon::prelude::*;
+
+/// Mesh flux jets of unit 0 at the offsets `ξ_m = m step`, `|ξ_m| ≤ x_edge`, the rest of the
+/// pose held.
+#[derive(Clone, Debug)]
+pub struct MeshProfile {
+    /// The pose (its x is the offset).
+    pub pose: Pose,
+    /// Offset step (m).
+    pub step: f64,
+    /// Influence half-length (m).
+    pub x_edge: f64,
+    /// Largest `|m|` kept.
+    pub m_edge: usize,
+    /// `jets[m + m_edge][q]`: mesh `q`'s flux jet at offset `m`.
+    pub jets: Vec<Vec<MutualJet>>,
+}
+
+impl MeshProfile {
+    /// The profile at `pose` with gradients (and Hessians with `JetOrder::Hessian`) in
+    /// `dofs`, offsets evaluated in parallel (each independently: thread-count independent).
+    pub fn new(
+        model: &NetworkModel,
+        pose: &Pose,
+        step: f64,
+        x_edge: f64,
+        dofs: &[Dof],
+        order: JetOrder,
+    ) -> MeshProfile {
+        let mut m_edge = (x_edge / step).floor().max(0.0) as usize;
+        if m_edge as f64 * step > x_edge {
+            m_edge = m_edge.saturating_sub(1);
+        }
+        let circuits = MagnetCircuits::new(&model.magnets);
+        let e = m_edge as i64;
+        let jets = (-e..=e)
+            .into_par_iter()
+            .map(|m| {
+                let mut at = *pose;
+                at.q[0] = m as f64 * step;
+                let loops = loop_flux_jets(&model.unit, &circuits, 0, &at, dofs, order);
+                mesh_flux_jets(&model.unit, &loops)
+            })
+            .collect();
+        MeshProfile {
+            pose: *pose,
+            step,
+            x_edge,
+            m_edge,
+            jets,
+        }
+    }
+
+    /// The mesh jets at offset `m` (zero beyond the edge).
+    pub fn at(&self, m: i64) -> Option<&[MutualJet]> {
+        let i = m + self.m_edge as i64;
+        (0..self.jets.len() as i64)
+            .contains(&i)
+            .then(|| self.jets[i as usize].as_slice())
+    }
+}
