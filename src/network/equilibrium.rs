@@ -99,7 +99,7 @@ pub const COARSE_TOLERANCE: f64 = 1e-5;
 /// Fewest samples per period of the coarse grid.
 pub const COARSE_MIN_SAMPLES: usize = 16;
 /// Most secant steps on the case's grid.
-const MAX_SECANT_STEPS: usize = 8;
+pub const MAX_SECANT_STEPS: usize = 8;
 
 /// Search `z ∈ [z_lo, z_hi]` at `speed` and lateral offset `y` for lift = `weight` (module docs).
 pub fn height_equilibrium(

@@ -8,12 +8,12 @@
 //! `k` of unit `j` is
 //! $$ \Psi_{jk}(q) = \sum_s I_s\, M\big(T_q\,\text{magnet}_s,\ \text{loop}_k + j p\,\hat x\big), $$
 //! and its pose derivatives are exact. Routes per magnet-loop pair ([`pair_jet`]):
-//! - both horizontal: [`crate::inductance::mutual_jet`] on the loops as [`RectLoop`]s;
+//! - both horizontal: [`crate::inductance::mutual_jet`] on the loops as [`RectLoop`](crate::geometry::RectLoop)s;
 //! - both in sidewall planes `y = const` (either wall each), unrotated pose:
 //!   [`crate::inductance::exchanged_jet`] on their images under the exchange
 //!   `S: (x, y, z) ↦ (x, z, y)` (its module docs: translations and rotations mapped, the
 //!   pitch-yaw commutator term). `S` maps a right-wall loop's corners
-//!   `(c_x + p_x, c_y, c_z + p_y)` onto the [`RectLoop`] centred at `(c_x, c_z, c_y)` in its
+//!   `(c_x + p_x, c_y, c_z + p_y)` onto the [`RectLoop`](crate::geometry::RectLoop) centred at `(c_x, c_z, c_y)` in its
 //!   own circulation (sign `+1`), a left-wall loop's `(c_x + p_x, c_y, c_z − p_y)` onto the
 //!   same rectangle circulated the other way (sign `−1`); the pair's jet is the product of
 //!   the two signs times the exchanged jet;

@@ -8,7 +8,7 @@
 //! `R_c` and inductance `L_c` (no magnetic coupling to anything). With the winding matrix `W`
 //! (loops × branches, `W[k, b] = s_k` for loop `k` in branch `b`):
 //! - loop matrices: `M⁽ᵐ⁾[k, k'] = M(loop k of unit 0, loop k' of unit m)`, the self inductance
-//!   `L_k` (GMD of the square conductor, [`rect_self_inductance`]) on the diagonal of `M⁽⁰⁾`;
+//!   `L_k` (GMD of the square conductor, [`rect_self_inductance`](crate::inductance::rect_self_inductance)) on the diagonal of `M⁽⁰⁾`;
 //!   neighbours `m = 1, 2, ...` are kept while `max |M⁽ᵐ⁾| ≥ tol · max_k L_k`
 //!   (as [`crate::guideway::Guideway`] keeps `|L_m| ≥ tol L0`; `M⁽⁻ᵐ⁾ = M⁽ᵐ⁾ᵀ`);
 //! - branch matrices: `L_b⁽ᵐ⁾ = Wᵀ M⁽ᵐ⁾ W (+ diag L_c for m = 0)`,
@@ -30,7 +30,7 @@
 
 //!
 //! Submodules: [`spec`] (the description: loops, conductors, branches, options, errors),
-//! [`assemble`] (the winding `W`, the basis `C`, the loop blocks `M⁽ᵐ⁾`, the branch matrices),
+//! `assemble` (the winding `W`, the basis `C`, the loop blocks `M⁽ᵐ⁾`, the branch matrices),
 //! [`congruence`] (the Cholesky congruence `G⁻¹ A G⁻ᵀ` of the time constants, shared with
 //! the steady state and the modal circuits).
 
@@ -74,9 +74,9 @@ pub struct Unit {
 
 impl Unit {
     /// Build the unit's matrices (module docs); errors name the branch, loop or node at fault.
-    /// Stages: the graph, the winding `W` ([`assemble::winding_matrix`]), the basis `C`
-    /// ([`assemble::cycle_basis`]), the loop blocks `M⁽ᵐ⁾` ([`assemble::loop_matrices`]), then the branch and
-    /// mesh matrices ([`assemble::branch_matrices`]).
+    /// Stages (module `assemble`): the graph, the winding `W` (`winding_matrix`), the basis `C`
+    /// (`cycle_basis`), the loop blocks `M⁽ᵐ⁾` (`loop_matrices`), then the branch and mesh
+    /// matrices (`branch_matrices`).
     pub fn new(spec: UnitSpec, opts: &UnitOptions) -> Result<Unit, UnitError> {
         let topology = Topology::new(
             spec.nodes,
