@@ -124,9 +124,9 @@ struct NetworkCoilReport {
     slowest_time_constant_s: f64,
 }
 
-fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+fn rows(m: faer::MatRef<'_, f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
-        .map(|r| m.row(r).iter().copied().collect())
+        .map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect())
         .collect()
 }
 
@@ -196,9 +196,9 @@ fn coil_report(case: &Case, model: &NetworkModel) -> NetworkCoilReport {
             })
             .collect(),
         nodes: u.spec.nodes,
-        meshes: rows(&u.basis.transpose()),
-        mesh_resistance_ohm: rows(&u.mesh_resistance),
-        mesh_inductance_h: rows(&u.mesh_inductance[0]),
+        meshes: rows(u.basis.transpose()),
+        mesh_resistance_ohm: rows(u.mesh_resistance.as_ref()),
+        mesh_inductance_h: rows(u.mesh_inductance[0].as_ref()),
         neighbours: u.neighbours(),
         time_constant_s: tau.iter().copied().fold(f64::NAN, f64::max),
         time_constants_s: tau,
@@ -324,14 +324,12 @@ pub fn equilibrium(
                 steady.lift() / steady.drag()
             ),
         ),
-        HeightEquilibrium::LiftBelowWeight { lift_at_lowest_n } => (None, None, None, format!(
-            "no equilibrium for z in [{}, {}] m: lift {lift_at_lowest_n:.1} N at the lowest is below the weight {weight:.1} N",
-            range.0, range.1
-        )),
-        HeightEquilibrium::LiftAboveWeight { lift_at_highest_n } => (None, None, None, format!(
-            "no equilibrium for z in [{}, {}] m: lift {lift_at_highest_n:.1} N at the highest is above the weight {weight:.1} N",
-            range.0, range.1
-        )),
+        _ => {
+            let reason = result.height_and_stiffness(weight).err().unwrap_or_default();
+            let (lo, hi) = range;
+            let text = format!("no equilibrium for z in [{lo}, {hi}] m: {reason}");
+            (None, None, None, text)
+        }
     };
     if [sag, drag, ld].iter().flatten().any(|v| !v.is_finite()) {
         return Err(AppError::Failed(format!(
