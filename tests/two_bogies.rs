@@ -502,3 +502,37 @@ fn simulate_refuses_sideways_bogie_dofs() {
     );
     assert!(!out.exists());
 }
+
+/// The secondary damper design on the two-bogie case (target ζ 0.05 over 5-60 m/s every 5 m/s,
+/// vertical rate of all four elements, `rel_tol` 1e-3): found, and verified by stability
+/// curves (Floquet) at the rate (least ζ ≥ the target) and at 95 % of it (below). Without a
+/// damper the bogies' in-phase heave is unstable (critical speed 11.9 m/s; ζ -0.0089 at
+/// 40 m/s); the binding mode is the in-phase heave.
+#[test]
+fn secondary_damper_design_on_two_bogies() {
+    use maglev_damping::optimize::suspension::{check_rate, margin, smallest_secondary_damper};
+    use maglev_damping::optimize::DampingStatus;
+    let model = Maglev::from_case(&two_bogie_case());
+    let speeds: Vec<f64> = (1..=12).map(|k| 5.0 * k as f64).collect();
+    let target = 0.05;
+    let d = smallest_secondary_damper(&model, &speeds, GAPS, Dof::Z, target, 1e-3).unwrap();
+    eprintln!(
+        "rate {:.1} N s/m per element, binding {:?} at {:?} m/s, {} checks",
+        d.damper_n_s_m, d.binding_mode, d.binding_speed_m_s, d.checks
+    );
+    assert_eq!(d.status, DampingStatus::Found);
+    assert_eq!(d.elements, 4);
+    assert_eq!(d.binding_mode.as_deref(), Some("bogie1+2.z"));
+    let without = d.points.iter().filter_map(|p| p.without.as_ref());
+    assert!(without.map(|l| l.zeta).fold(f64::INFINITY, f64::min) < 0.0);
+    let at = margin(
+        &check_rate(&model, &speeds, GAPS, Dof::Z, d.damper_n_s_m),
+        target,
+    );
+    let below = margin(
+        &check_rate(&model, &speeds, GAPS, Dof::Z, 0.95 * d.damper_n_s_m),
+        target,
+    );
+    eprintln!("least zeta - target: {at:.2e} at the rate, {below:.2e} at 95 %");
+    assert!(at >= 0.0 && below < 0.0, "{at} {below}");
+}
