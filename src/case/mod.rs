@@ -39,6 +39,9 @@ pub const COIL_04_CASE_TOML: &str = include_str!("../../cases/argonne-two-scm-co
 /// The report's two SCMs on a bogie under a car body (`[suspension]`, issue 19), embedded for
 /// the report command.
 pub const BOGIE_CASE_TOML: &str = include_str!("../../cases/argonne-two-scm-bogie.toml");
+/// The two-row vehicle with one bogie per magnet row under a car body
+/// (`suspension.bogies = "per_row"`, issue 19), embedded for the report.
+pub const TWO_BOGIE_CASE_TOML: &str = include_str!("../../cases/two-row-vehicle-bogies.toml");
 
 /// The only case-file format version this program reads.
 pub const CASE_VERSION: u32 = 1;

@@ -13,6 +13,7 @@ mod propulsion;
 mod reference;
 mod studies;
 mod suspension;
+mod two_bogies;
 
 use super::AppError;
 use indicatif::ProgressBar;
@@ -145,7 +146,7 @@ pub fn run(a: ReportArgs) -> Result<(), AppError> {
 }
 
 /// Steps of the progress bar: the ten sections and the writing.
-const STEPS: u64 = 11;
+const STEPS: u64 = 12;
 
 /// The report's steps, one per section, each computed in full before the next.
 fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Computed, AppError> {
@@ -178,12 +179,15 @@ fn compute(cases: &ReportCases, plan: &Plan, bar: &ProgressBar) -> Result<Comput
     let (speeds, landscape_speeds, points) = &plan.suspension;
     let body = suspension::suspension_section(speeds, landscape_speeds, *points)?;
     bar.inc(1);
+    step("two bogies under a car body: secondary damper design");
+    let bogies = two_bogies::two_bogie_section(speeds)?;
+    bar.inc(1);
     step("coil network: scmaglev-like (issue 18)");
     let network = network::network_section(plan)?;
     bar.inc(1);
     Ok(Computed {
         sections: vec![
-            forces, runs, damping, pitch, map, low, opt, surge, body, network,
+            forces, runs, damping, pitch, map, low, opt, surge, body, bogies, network,
         ],
         map_points,
         map_seconds,

@@ -23,14 +23,14 @@ use maglev_damping::stability::curve::{stability_curve, Method, Outcome, Stabili
 /// The design target: every mode at least 5 % of critical damping.
 pub(super) const TARGET_ZETA: f64 = 0.05;
 /// Relative width of the rate's final bracket.
-const REL_TOL: f64 = 1e-3;
+pub(super) const REL_TOL: f64 = 1e-3;
 /// The verification's lower rate, relative to the found one.
-const BELOW: f64 = 0.95;
+pub(super) const BELOW: f64 = 0.95;
 /// The modes of the vertical motion: the body's bounce, the bogie's heave.
 const MODES: [&str; 2] = ["body.z", "bogie.z"];
 
 /// ζ of mode `dof` along a curve (NaN where not computed).
-fn zeta_of(points: &[StabilityPoint], dof: &str) -> Vec<(f64, f64)> {
+pub(super) fn zeta_of(points: &[StabilityPoint], dof: &str) -> Vec<(f64, f64)> {
     points
         .iter()
         .map(|p| {
@@ -44,7 +44,7 @@ fn zeta_of(points: &[StabilityPoint], dof: &str) -> Vec<(f64, f64)> {
 }
 
 /// Least ζ over the modes and speeds of a curve.
-fn least(points: &[StabilityPoint]) -> f64 {
+pub(super) fn least(points: &[StabilityPoint]) -> f64 {
     points
         .iter()
         .filter_map(|p| p.least_damped().map(|m| m.zeta))

@@ -1,0 +1,149 @@
+//! The two-row vehicle on one bogie per magnet row under a car body (issue 19,
+//! `cases/two-row-vehicle-bogies.toml`): the smallest vertical secondary damper giving every
+//! mode `ζ ≥` [`TARGET_ZETA`] over the speed grid (Floquet), the least ζ over the modes
+//! against speed without a damper, at the found rate and at 95 % of it, and every mode at
+//! the found rate (the bogies' in-phase and anti-phase heave and pitch, the body's bounce,
+//! roll and pitch).
+
+use super::suspension::{least, zeta_of, BELOW, REL_TOL, TARGET_ZETA};
+use super::{range_text, Section};
+use crate::commands::AppError;
+use maglev_damping::case::{Case, TWO_BOGIE_CASE_TOML};
+use maglev_damping::geometry::Dof;
+use maglev_damping::model::Maglev;
+use maglev_damping::optimize::suspension::{smallest_secondary_damper, with_secondary_damper};
+use maglev_damping::optimize::DampingStatus;
+use maglev_damping::report::{CsvTable, CsvValue, LineChart, Series};
+use maglev_damping::stability::curve::{stability_curve, Method, StabilityPoint};
+
+/// `(speed, least ζ over the modes)` along a curve (NaN where no mode).
+fn least_of(points: &[StabilityPoint]) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .map(|p| {
+            let z = p.least_damped().map_or(f64::NAN, |m| m.zeta);
+            (p.speed_m_s, z)
+        })
+        .collect()
+}
+
+/// The curves at the three rates `(label, rate, points)`, the modes at the found rate.
+type Curves = Vec<(String, f64, Vec<StabilityPoint>)>;
+
+fn least_figure(curves: &Curves) -> LineChart {
+    let mut chart = LineChart::new(
+        "Two bogies under a car body: least damping factor over the modes (Floquet)",
+        "speed v (m/s)",
+        "least ζ over the modes (-)",
+    );
+    for (k, (label, _, pts)) in curves.iter().enumerate() {
+        chart
+            .series
+            .push(Series::line(label.clone(), least_of(pts)).with_color(k));
+    }
+    chart.hlines = vec![0.0, TARGET_ZETA];
+    chart
+}
+
+fn modes_figure(points: &[StabilityPoint], names: &[String], c: f64) -> LineChart {
+    let mut chart = LineChart::new(
+        format!("Two bogies under a car body: every mode at {c:.0} N s/m per element"),
+        "speed v (m/s)",
+        "damping factor ζ (-)",
+    );
+    for (k, name) in names.iter().enumerate() {
+        let s = Series::line(name.clone(), zeta_of(points, name));
+        chart.series.push(s.with_color(k));
+    }
+    chart.hlines = vec![0.0, TARGET_ZETA];
+    chart
+}
+
+fn table(curves: &Curves, names: &[String]) -> CsvTable {
+    let mut t = CsvTable::new(["what", "damper_n_s_m", "speed_m_s", "mode", "zeta"]);
+    for (label, c, pts) in curves {
+        for name in names {
+            for (v, z) in zeta_of(pts, name) {
+                let z = if z.is_nan() {
+                    "".into()
+                } else {
+                    CsvValue::from(z)
+                };
+                t.push(vec![
+                    label.as_str().into(),
+                    (*c).into(),
+                    v.into(),
+                    name.as_str().into(),
+                    z,
+                ]);
+            }
+        }
+    }
+    t
+}
+
+/// The two-bogie section at `speeds` (the design's and its curves').
+pub(super) fn two_bogie_section(speeds: &[f64]) -> Result<Section, AppError> {
+    let case = Case::from_toml_str(TWO_BOGIE_CASE_TOML, "two-row-vehicle-bogies")?;
+    let model = Maglev::from_case(&case);
+    let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+    let design = smallest_secondary_damper(&model, speeds, range, Dof::Z, TARGET_ZETA, REL_TOL)
+        .map_err(|e| AppError::Failed(format!("two-bogie damper design: {e}")))?;
+    if design.status != DampingStatus::Found {
+        let status = design.status;
+        return Err(AppError::Failed(format!(
+            "two-bogie damper design: {status:?}"
+        )));
+    }
+    let c = design.damper_n_s_m;
+    let curves: Curves = [
+        ("no secondary damper".to_string(), 0.0),
+        (format!("designed {c:.0} N s/m"), c),
+        (format!("95 % of it, {:.0} N s/m", BELOW * c), BELOW * c),
+    ]
+    .into_iter()
+    .map(|(label, rate)| {
+        let m = with_secondary_damper(&model, Dof::Z, rate);
+        (
+            label,
+            rate,
+            stability_curve(&m, speeds, range, Method::Floquet),
+        )
+    })
+    .collect();
+    let names = model.vehicle.mode_names();
+    let (binding, at) = (
+        design.binding_mode.as_deref().unwrap_or("-"),
+        design.binding_speed_m_s.unwrap_or(f64::NAN),
+    );
+    let command = format!(
+        "maglev-damping design-damper cases/two-row-vehicle-bogies.toml --target-zeta {TARGET_ZETA} --speeds {}",
+        range_text(speeds)
+    );
+    let mut s = Section::default();
+    s.figure(
+        "two_bogie_least",
+        least_figure(&curves),
+        &format!("The two-row vehicle on two 2000 kg bogies (one per magnet row) under an 8000 kg car body on four air springs: the least damping factor over its seven modes against speed without a secondary damper, with the smallest vertical damper giving every mode ζ ≥ {TARGET_ZETA} ({c:.0} N s/m per element, binding {binding} at {at} m/s) and with 95 % of it."),
+        &command,
+    );
+    s.figure(
+        "two_bogie_modes",
+        modes_figure(&curves[1].2, &names, c),
+        "Every mode of the two-bogie vehicle at the designed rate: the bogies heaving and pitching alike (bogie1+2, joined by the body's bounce and pitch) or against each other (bogie1-2, joined by the body's roll).",
+        &command,
+    );
+    s.tables.push(("two_bogies.csv", table(&curves, &names)));
+    let (without, with, below) = (
+        least(&curves[0].2),
+        least(&curves[1].2),
+        least(&curves[2].2),
+    );
+    s.row(
+        &format!("two bogies under a car body: smallest vertical damper for every mode ζ ≥ {TARGET_ZETA}"),
+        "- (the report's vehicle is one rigid body)",
+        format!("{c:.0} N s/m per element (4 elements), binding {binding} at {at} m/s"),
+        format!("least ζ {without:.4} without it, {with:.5} at the rate, {below:.5} at 95 % of it"),
+    );
+    Ok(s)
+}
