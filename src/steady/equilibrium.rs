@@ -7,6 +7,7 @@
 //! range: too slow or too heavy (lift below the weight even at `gap_min`), or lift above the
 //! weight even at `gap_max`. Both are outcomes, not errors.
 
+use super::memo;
 use super::profile::FluxProfile;
 use super::spectral::mean_lift_and_slope;
 use crate::geometry::Dof;
@@ -81,23 +82,29 @@ impl Equilibrium {
 
 /// Mean lift (N) and its gap derivative (N/m) at one gap on `s_per` samples per period with
 /// influence half-length `x_edge` (m), and the flux profile they came from (one coil row; `None`
-/// for several rows, whose lifts add).
+/// for several rows, whose lifts add, and for a memoised profile, `memo`: the speed-independent
+/// start of the search, module [`super::memo`]).
 fn lift_at(
     model: &Maglev,
     speed: f64,
-    gap: f64,
-    s_per: usize,
-    x_edge: f64,
+    (gap, s_per, x_edge): (f64, usize, f64),
+    memo: bool,
 ) -> (f64, f64, Option<FluxProfile>) {
     if model.n_rows() > 1 {
         // Independent coil rows: lifts and slopes add.
         let (f, s) = model.rows().iter().fold((0.0, 0.0), |acc, row| {
-            let (f, s, _) = lift_at(row, speed, gap, s_per, x_edge);
+            let (f, s, _) = lift_at(row, speed, (gap, s_per, x_edge), memo);
             (acc.0 + f, acc.1 + s)
         });
         return (f, s, None);
     }
     let step = model.guideway.pitch / s_per as f64;
+    if memo {
+        let (f, s) = memo::with_profile(model, (gap, step, x_edge), &PROFILE_DOFS, |p| {
+            mean_lift_and_slope(model, speed, p, s_per)
+        });
+        return (f, s, None);
+    }
     let profile =
         FluxProfile::with_edge(model, gap, step, x_edge, &PROFILE_DOFS, JetOrder::Hessian);
     let (f, s) = mean_lift_and_slope(model, speed, &profile, s_per);
@@ -109,13 +116,12 @@ pub const PROFILE_DOFS: [Dof; 3] = [Dof::X, Dof::Y, Dof::Z];
 
 /// Lift and slope on the case's grid (the definition of the equilibrium), with the profile.
 fn fine_lift(model: &Maglev, speed: f64, gap: f64) -> (f64, f64, Option<FluxProfile>) {
-    lift_at(
-        model,
-        speed,
+    let grid = (
         gap,
         model.samples_per_period,
         model.influence_half_length(gap),
-    )
+    );
+    lift_at(model, speed, grid, false)
 }
 
 /// The Newton iterate on `ln(F / W)` from `z` (`NaN` unless `F > 0` and `dF/dz < 0`).
@@ -145,58 +151,139 @@ impl Bracket {
         }
     }
 
-    /// Next iterate from the Newton step on `ln(F / W)` at `z`: the step when it stays inside
-    /// the bracket; an unevaluated end of the range when the step goes beyond it; else the
-    /// midpoint.
-    fn next(&self, z: f64, lift: f64, slope: f64, weight: f64) -> f64 {
-        let newton = newton_iterate(z, lift, slope, weight);
-        if !newton.is_finite() {
+    /// Next iterate from a `candidate` (a Newton or Hermite step, `NaN` when there is none): the
+    /// candidate when it stays inside the bracket; an unevaluated end of the range when it goes
+    /// beyond it; else the midpoint.
+    fn next(&self, candidate: f64) -> f64 {
+        if !candidate.is_finite() {
             0.5 * (self.a + self.b)
-        } else if newton <= self.a {
+        } else if candidate <= self.a {
             if self.a_known {
                 0.5 * (self.a + self.b)
             } else {
                 self.a
             }
-        } else if newton >= self.b {
+        } else if candidate >= self.b {
             if self.b_known {
                 0.5 * (self.a + self.b)
             } else {
                 self.b
             }
         } else {
-            newton
+            candidate
         }
     }
 }
 
+/// One coarse evaluation of `f = ln(F / W)`: the gap `z` (m), `f` and `f' = F' / F` (1/m).
+#[derive(Clone, Copy, Debug)]
+struct LogLift {
+    z: f64,
+    f: f64,
+    d: f64,
+}
+
+impl LogLift {
+    /// `None` unless `F > 0` and `F' < 0`.
+    fn of(z: f64, lift: f64, slope: f64, weight: f64) -> Option<LogLift> {
+        (lift > 0.0 && slope < 0.0).then(|| LogLift {
+            z,
+            f: (lift / weight).ln(),
+            d: slope / lift,
+        })
+    }
+}
+
+/// Newton steps on the Hermite cubic at most; they start within ~1e-2 m of its root and
+/// converge quadratically (3-5 steps).
+const HERMITE_ITERATIONS: usize = 12;
+
+/// A Newton step on the Hermite cubic below this (m) ends its iteration (the cubic's root is
+/// then known to round-off, ~1e-17 m).
+const HERMITE_SETTLED: f64 = 1e-14;
+
+/// The root near `b.z` of the cubic Hermite interpolant of `f` through `a` and `b` (values and
+/// derivatives at both gaps), by Newton's method on the cubic from `b`'s Newton iterate; `None`
+/// when the cubic does not fall there or the iteration does not settle. Its error against the
+/// root `r` of `f` is `f⁗ / (24 f') (r - z_a)² (r - z_b)²` (the interpolation remainder), at
+/// most [`HERMITE_ERROR_K`]` (r - z_a)² (r - z_b)²`.
+fn hermite_root(a: &LogLift, b: &LogLift) -> Option<f64> {
+    let h = b.z - a.z;
+    if h == 0.0 || !h.is_finite() {
+        return None;
+    }
+    let mut z = b.z - b.f / b.d;
+    for _ in 0..HERMITE_ITERATIONS {
+        let t = (z - a.z) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        let value = (2.0 * t3 - 3.0 * t2 + 1.0) * a.f
+            + (t3 - 2.0 * t2 + t) * h * a.d
+            + (3.0 * t2 - 2.0 * t3) * b.f
+            + (t3 - t2) * h * b.d;
+        let slope = (6.0 * t2 - 6.0 * t) * (a.f - b.f) / h
+            + (3.0 * t2 - 4.0 * t + 1.0) * a.d
+            + (3.0 * t2 - 2.0 * t) * b.d;
+        if slope.is_nan() || slope >= 0.0 {
+            return None;
+        }
+        let dz = value / slope;
+        z -= dz;
+        if !z.is_finite() {
+            return None;
+        }
+        if dz.abs() <= HERMITE_SETTLED {
+            return Some(z);
+        }
+    }
+    None
+}
+
+/// Bound of `|f⁗ / (24 f')|` (1/m³) of `f = ln F` in the error of a Hermite step
+/// ([`hermite_root`]): measured 10-50 at gaps above 0.13 m and up to 710 at the smallest
+/// (one SCM at 5 m/s, steps between 0.045 and 0.09 m) on the shipped flat cases
+/// (`hermite_tests::hermite_error_constant`). It only decides when the coarse stage stops
+/// ([`COARSE_FINAL`]); the returned gap's accuracy rests on the fine stage's own Newton step.
+pub const HERMITE_ERROR_K: f64 = 1e3;
+
+/// The coarse stage ends after a Hermite step whose error bound
+/// [`HERMITE_ERROR_K`]` (r - z_a)² (r - z_b)²` is below this (m): a tenth of
+/// [`GAP_TOLERANCE`], so that the fine Newton step stays below the tolerance (the coarse grid's
+/// sampling error adds ~1e-12..8e-11 m at 5-60 m/s) and the fine profile is returned.
+const COARSE_FINAL: f64 = 1e-11;
+
 /// Search the equilibrium gap at `speed` within `[gap_min, gap_max]`.
 ///
 /// Method: the mean lift and its exact gap derivative come from one spectral solve
-/// ([`mean_lift_and_slope`]); the root of `ln(F / W)` (nearly linear in the gap) is found by
-/// Newton's method kept inside a bracket (bisection otherwise; an end of the range is evaluated
-/// only when a step goes beyond it, and classifies the outcome there), first on a coarse grid
-/// (`S / 4` samples per period: a quarter of the flux jets, lift within ~1e-10 relative of the
-/// case's grid at gaps above 0.1 m) from the middle of the range, then on the case's grid until
-/// the Newton step is below 1e-8 m, which is then taken as the last correction (error ~1e-15
-/// m, well inside [`GAP_TOLERANCE`]). The coarse stage holds the influence edge of the middle of
-/// the range until its step is below [`EDGE_UPDATE_STEP`], then takes the edge (and with it the
-/// ring) of its iterate, so that its root is that of the fine lift but for the sampling: usually
-/// four or five coarse evaluations and one fine one, whose Newton step is ~1e-12 m, instead of
-/// the ~19 fine ones of Brent's method. The stiffness is the exact `-dF/dz` there. Outcomes
-/// decided on the coarse grid are confirmed on the fine one; a failed Newton iteration falls
-/// back to Brent's method on the fine lift. Assumes, like the bracket test it replaces, that
-/// the lift falls with the gap.
+/// ([`mean_lift_and_slope`]); the root of `f = ln(F / W)` (nearly linear in the gap) is found
+/// by Newton's and Hermite steps kept inside a bracket (bisection otherwise; an end of the range
+/// is evaluated only when a step goes beyond it, and classifies the outcome there), first on a
+/// coarse grid (`S / 4` samples per period: a quarter of the flux jets, lift within ~1e-10
+/// relative of the case's grid at gaps above 0.1 m) from the middle of the range, then on the
+/// case's grid until the Newton step is below 1e-8 m, which is then taken as the last
+/// correction (error ~1e-15 m, well inside [`GAP_TOLERANCE`]). The coarse stage's first step is
+/// Newton's; every later one is the root of the cubic through the last two evaluations' `f`
+/// and `f'` ([`hermite_root`], error `~ K e_a² e_b²` in the two errors, fourth order against
+/// Newton's second). The stage holds the influence edge of the middle of the range until its
+/// step is below [`EDGE_UPDATE_STEP`], then takes the edge (and with it the ring) of its
+/// iterate, so that its root is that of the fine lift but for the sampling. The middle's edge
+/// and coarse profile do not depend on the speed and are memoised per thread (module
+/// [`super::memo`]). Usually two coarse evaluations besides the memoised one (three at 5 m/s)
+/// and one fine one, whose Newton step is ~1e-12 m, instead of the ~19 fine ones of Brent's
+/// method (and four or five coarse Newton evaluations before the Hermite steps). The stiffness
+/// is the exact `-dF/dz` there. Outcomes decided on the coarse grid are confirmed on the fine
+/// one; a failed iteration falls back to Brent's method on the fine lift. Assumes, like the
+/// bracket test it replaces, that the lift falls with the gap.
 pub fn equilibrium_gap(model: &Maglev, speed: f64, gap_min: f64, gap_max: f64) -> Equilibrium {
     equilibrium_with_profile(model, speed, gap_min, gap_max).0
 }
 
-/// A coarse Newton step below this (m) switches the coarse stage to the influence edge of its
-/// iterate, then within ~1e-8 m of the root (the edge moves in steps of a quarter coil pitch,
-/// about every 1e-2 m of gap, so it is then the edge at the root; the walk that finds it costs
-/// about half a coarse evaluation). Switching earlier, at 1e-2 m, saved one coarse evaluation
-/// but measured no faster on a map.
-pub const EDGE_UPDATE_STEP: f64 = 1e-4;
+/// A coarse step below this (m) switches the coarse stage to the influence edge of its iterate,
+/// then within ~1e-4 m of the root after a Newton step and ~1e-5 m after a Hermite one (the edge
+/// moves in steps of a quarter coil pitch, about every 1e-2 m of gap, so it is then the edge at
+/// the root; the walk that finds it costs about half a coarse evaluation). With the Hermite
+/// steps this saves a coarse evaluation against 1e-4 m (two instead of three on the default
+/// case at 20-60 m/s).
+pub const EDGE_UPDATE_STEP: f64 = 1e-2;
 
 /// As [`equilibrium_gap`], with the fine flux profile at the gap (Hessian jets in
 /// [`PROFILE_DOFS`] on the case's grid) when the search ended on it: the last fine Newton step
@@ -264,10 +351,13 @@ impl Search<'_> {
         }
     }
 
-    /// Coarse stage (`S / 4` samples per period), with the influence edge of the middle of the
-    /// range held until the steps are small (the coarse lift only has to bring the fine
-    /// iteration within its last step): the gap to start the fine stage from, or the outcome
-    /// when an end of the range has no root beyond it on the fine grid too.
+    /// Coarse stage (`S / 4` samples per period) from the middle of the range, whose edge and
+    /// coarse profile are the same at every speed (memoised, module [`super::memo`]); Newton's
+    /// step from the first evaluation, then Hermite steps through the last two
+    /// ([`hermite_root`]), the influence edge of the middle held until a step is below
+    /// [`EDGE_UPDATE_STEP`]. Ends when a Newton step is below 1e-7 m or a Hermite step's error
+    /// bound below [`COARSE_FINAL`]: the gap to start the fine stage from, or the outcome when an
+    /// end of the range has no root beyond it on the fine grid too.
     fn coarse_stage(&self) -> Result<f64, Equilibrium> {
         let (model, speed, weight) = (self.model, self.speed, self.weight);
         let fine = model.samples_per_period;
@@ -278,10 +368,11 @@ impl Search<'_> {
         };
         let mut z = 0.5 * (self.gap_min + self.gap_max);
         let mut bracket = self.whole_range();
-        let mut x_edge = model.influence_half_length(z);
+        let mut x_edge = memo::influence_half_length(model, z);
         let mut edge_of_iterate = false;
-        for _ in 0..60 {
-            let (lift, slope, _) = lift_at(model, speed, z, coarse, x_edge);
+        let mut last: Option<LogLift> = None;
+        for i in 0..60 {
+            let (lift, slope, _) = lift_at(model, speed, (z, coarse, x_edge), i == 0);
             bracket.update(z, lift, weight);
             if self.outcome_at_end(z, lift).is_some() {
                 // Confirmed on the fine grid.
@@ -290,9 +381,16 @@ impl Search<'_> {
                     return Err(outcome);
                 }
             }
-            let next = bracket.next(z, lift, slope, weight);
+            let here = LogLift::of(z, lift, slope, weight);
+            let hermite = last.zip(here).and_then(|(a, b)| hermite_root(&a, &b));
+            let next = bracket.next(hermite.unwrap_or(newton_iterate(z, lift, slope, weight)));
+            // The Hermite step's error bound, when the step taken is a Hermite step.
+            let bound = match (hermite, last) {
+                (Some(r), Some(a)) if r == next => HERMITE_ERROR_K * ((r - a.z) * (r - z)).powi(2),
+                _ => f64::INFINITY,
+            };
             let step = (next - z).abs();
-            z = next;
+            (z, last) = (next, here);
             if coarse == fine {
                 break;
             }
@@ -305,7 +403,7 @@ impl Search<'_> {
                     continue;
                 }
             }
-            if step < 1e-7 {
+            if step < 1e-7 || bound < COARSE_FINAL {
                 break;
             }
         }
@@ -353,7 +451,7 @@ impl Search<'_> {
             }
             // (A last step beyond an end of the range goes on with the bracketed iterate, which
             // evaluates that end and classifies the outcome there.)
-            z = bracket.next(z, lift, slope, weight);
+            z = bracket.next(newton);
         }
         None
     }
@@ -450,5 +548,65 @@ mod tests {
             }
         }
         assert!(reused >= 4, "{reused} of {points}");
+    }
+}
+
+#[cfg(test)]
+mod hermite_tests {
+    use super::*;
+    use crate::case::Case;
+
+    /// The Hermite step's error constant `|r_H - r| / ((r - z_a)² (r - z_b)²)` (`r` the root of
+    /// the coarse lift at a fixed edge, by Brent's method to 1e-15 m) along the coarse stage's
+    /// first two Hermite steps (from the middle of the range and its Newton iterate), on every
+    /// shipped flat case at 5-60 m/s, is at most [`HERMITE_ERROR_K`] (measured: 10-50 /m³ at
+    /// gaps above 0.13 m, 710 at the smallest, 0.045-0.09 m). Errors below 1e-13 m are the
+    /// root's round-off and not measured.
+    #[test]
+    fn hermite_error_constant() {
+        let mut worst: f64 = 0.0;
+        for file in [
+            "argonne-two-scm",
+            "argonne-one-scm",
+            "argonne-two-scm-bogie",
+            "argonne-two-scm-coil-0.4m",
+            "two-row-vehicle",
+        ] {
+            let path = format!("cases/{file}.toml");
+            let text = std::fs::read_to_string(&path).expect("case file");
+            let case = Case::from_toml_str(&text, &path).expect("case");
+            let model = Maglev::from_case(&case);
+            let (lo, hi) = (case.operating.gap_min_m, case.operating.gap_max_m);
+            let weight = model.vehicle.total_weight();
+            let coarse = model.samples_per_period / 4;
+            let mid = 0.5 * (lo + hi);
+            let edge = model.influence_half_length(mid);
+            for speed in [5.0, 10.0, 25.0, 60.0] {
+                let eval = |z: f64| {
+                    let (f, s, _) = lift_at(&model, speed, (z, coarse, edge), false);
+                    LogLift::of(z, f, s, weight).expect("falling lift")
+                };
+                let excess = |z: f64| lift_at(&model, speed, (z, coarse, edge), false).0 - weight;
+                if excess(lo) < 0.0 {
+                    continue;
+                }
+                let r = brent_root(excess, lo, hi, 1e-15).expect("bracketed");
+                let a = eval(mid);
+                let b = eval(a.z - a.f / a.d);
+                let mut pair = (a, b);
+                for _ in 0..2 {
+                    let Some(h) = hermite_root(&pair.0, &pair.1) else {
+                        panic!("{file} {speed}: no Hermite root")
+                    };
+                    let err = (h - r).abs();
+                    if err > 1e-13 {
+                        let k = err / ((r - pair.0.z) * (r - pair.1.z)).powi(2);
+                        worst = worst.max(k);
+                    }
+                    pair = (pair.1, eval(h));
+                }
+            }
+        }
+        assert!(worst <= HERMITE_ERROR_K, "{worst}");
     }
 }
