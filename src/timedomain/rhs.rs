@@ -302,6 +302,14 @@ impl<'a> Coupled<'a> {
         out
     }
 
+    /// The offset `ξ = x - j p` of window coil `k` (row after row) from the vehicle at `x`,
+    /// `None` beyond the influence edge (no voltage, no force).
+    fn coil_offset(&self, k: usize, x: f64) -> Option<f64> {
+        let j = self.window.j_rear + (k % self.window.n) as i64;
+        let xi = x - j as f64 * self.window.pitch;
+        (xi.abs() <= self.window.x_edge).then_some(xi)
+    }
+
     /// `dΨ_k/dt` of every window coil into `dpsi` and their forces added to `out.gen`.
     fn row_fluxes(
         &self,
@@ -313,11 +321,10 @@ impl<'a> Coupled<'a> {
     ) {
         let wn = self.window.n;
         for (k, &i) in currents.iter().enumerate() {
-            let xi = out.q[0] - (self.window.j_rear + (k % wn) as i64) as f64 * self.window.pitch;
-            if xi.abs() > self.window.x_edge {
+            let Some(xi) = self.coil_offset(k, out.q[0]) else {
                 dpsi[k] = 0.0;
                 continue;
-            }
+            };
             pose.q[0] = xi;
             let jet = self
                 .model
@@ -365,11 +372,10 @@ impl<'a> Coupled<'a> {
     ) {
         let wn = self.window.n;
         for (k, &i) in currents.iter().enumerate() {
-            let xi = out.q[0] - (self.window.j_rear + (k % wn) as i64) as f64 * self.window.pitch;
-            if xi.abs() > self.window.x_edge {
+            let Some(xi) = self.coil_offset(k, out.q[0]) else {
                 dpsi[k] = 0.0;
                 continue;
-            }
+            };
             let mut rate = 0.0;
             for (g, (part, coil)) in parts[k / wn].iter().enumerate() {
                 let (q, qd) = match g {

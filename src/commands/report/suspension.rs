@@ -52,7 +52,7 @@ pub(super) fn least(points: &[StabilityPoint]) -> f64 {
 }
 
 /// Curves at the rates `(label, c)`.
-type Curves = Vec<(String, f64, Vec<StabilityPoint>)>;
+pub(super) type Curves = Vec<(String, f64, Vec<StabilityPoint>)>;
 
 fn curves_figure(curves: &Curves, title: &str) -> LineChart {
     let mut chart = LineChart::new(title, "speed v (m/s)", "damping factor ζ (-)");
@@ -91,11 +91,13 @@ fn landscape_figure(rates: &[RatePoint], d: &SecondaryDamper, speeds: &[f64]) ->
     chart
 }
 
-fn table(curves: &Curves, rates: &[RatePoint]) -> CsvTable {
+/// The table of `curves`: one row per rate, mode of `modes` and speed (ζ empty where not
+/// computed), under the columns what, damper_n_s_m, speed_m_s, mode, zeta.
+pub(super) fn curve_table<S: AsRef<str>>(curves: &Curves, modes: &[S]) -> CsvTable {
     let mut t = CsvTable::new(["what", "damper_n_s_m", "speed_m_s", "mode", "zeta"]);
     for (label, c, pts) in curves {
-        for dof in MODES {
-            for (v, z) in zeta_of(pts, dof) {
+        for dof in modes {
+            for (v, z) in zeta_of(pts, dof.as_ref()) {
                 let z = if z.is_nan() {
                     "".into()
                 } else {
@@ -105,12 +107,17 @@ fn table(curves: &Curves, rates: &[RatePoint]) -> CsvTable {
                     label.as_str().into(),
                     (*c).into(),
                     v.into(),
-                    dof.into(),
+                    dof.as_ref().into(),
                     z,
                 ]);
             }
         }
     }
+    t
+}
+
+fn table(curves: &Curves, rates: &[RatePoint]) -> CsvTable {
+    let mut t = curve_table(curves, &MODES);
     for r in rates {
         let z = r.least_zeta.map_or(CsvValue::from(""), CsvValue::from);
         let v = r

@@ -5,7 +5,7 @@
 //! the found rate (the bogies' in-phase and anti-phase heave and pitch, the body's bounce,
 //! roll and pitch).
 
-use super::suspension::{least, zeta_of, BELOW, REL_TOL, TARGET_ZETA};
+use super::suspension::{curve_table, least, zeta_of, Curves, BELOW, REL_TOL, TARGET_ZETA};
 use super::{range_text, Section};
 use crate::commands::AppError;
 use maglev_damping::case::{Case, TWO_BOGIE_CASE_TOML};
@@ -13,7 +13,7 @@ use maglev_damping::geometry::Dof;
 use maglev_damping::model::Maglev;
 use maglev_damping::optimize::suspension::{smallest_secondary_damper, with_secondary_damper};
 use maglev_damping::optimize::DampingStatus;
-use maglev_damping::report::{CsvTable, CsvValue, LineChart, Series};
+use maglev_damping::report::{LineChart, Series};
 use maglev_damping::stability::curve::{stability_curve, Method, StabilityPoint};
 
 /// `(speed, least ζ over the modes)` along a curve (NaN where no mode).
@@ -26,9 +26,6 @@ fn least_of(points: &[StabilityPoint]) -> Vec<(f64, f64)> {
         })
         .collect()
 }
-
-/// The curves at the three rates `(label, rate, points)`, the modes at the found rate.
-type Curves = Vec<(String, f64, Vec<StabilityPoint>)>;
 
 fn least_figure(curves: &Curves) -> LineChart {
     let mut chart = LineChart::new(
@@ -57,29 +54,6 @@ fn modes_figure(points: &[StabilityPoint], names: &[String], c: f64) -> LineChar
     }
     chart.hlines = vec![0.0, TARGET_ZETA];
     chart
-}
-
-fn table(curves: &Curves, names: &[String]) -> CsvTable {
-    let mut t = CsvTable::new(["what", "damper_n_s_m", "speed_m_s", "mode", "zeta"]);
-    for (label, c, pts) in curves {
-        for name in names {
-            for (v, z) in zeta_of(pts, name) {
-                let z = if z.is_nan() {
-                    "".into()
-                } else {
-                    CsvValue::from(z)
-                };
-                t.push(vec![
-                    label.as_str().into(),
-                    (*c).into(),
-                    v.into(),
-                    name.as_str().into(),
-                    z,
-                ]);
-            }
-        }
-    }
-    t
 }
 
 /// The two-bogie section at `speeds` (the design's and its curves').
@@ -133,7 +107,8 @@ pub(super) fn two_bogie_section(speeds: &[f64]) -> Result<Section, AppError> {
         "Every mode of the two-bogie vehicle at the designed rate: the bogies heaving and pitching alike (bogie1+2, joined by the body's bounce and pitch) or against each other (bogie1-2, joined by the body's roll).",
         &command,
     );
-    s.tables.push(("two_bogies.csv", table(&curves, &names)));
+    s.tables
+        .push(("two_bogies.csv", curve_table(&curves, &names)));
     let (without, with, below) = (
         least(&curves[0].2),
         least(&curves[1].2),
