@@ -358,10 +358,8 @@ impl RowTerms {
         }
         let free = &row_model.vehicle.free_dofs;
         let (parts, couplings) = if parts.is_empty() {
-            (
-                vec![row_model.clone()],
-                vec![CouplingTable::new(&table, speed, free)],
-            )
+            let couplings = vec![CouplingTable::new(&table, speed, free)];
+            (vec![row_model], couplings)
         } else {
             let table_of = |part: &Maglev| {
                 let t = FluxProfile::with_edge(
