@@ -243,6 +243,12 @@ impl HillSystem {
             model.n_rows(),
             "HillSystem: one flux profile per coil row"
         );
+        // The routes refuse several bogies before (`StabilityError::HillUnsupported`).
+        assert_eq!(
+            model.vehicle.n_bogies(),
+            1,
+            "HillSystem: one bogie (suspension.bogies = \"per_row\" is not on the Hill route)"
+        );
         let gap = profiles[0].gap;
         let period = model.guideway.pitch / speed;
         let free = model.vehicle.free_dofs.clone();
