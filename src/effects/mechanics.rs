@@ -15,6 +15,9 @@
 //! car body's free dofs]` (`n_f` counts both): `M = diag(M_ff, M_body)`, and `K`, `D` add the
 //! suspension elements' `-Jᵀ k J`, `-Jᵀ c J` over both bodies
 //! ([`crate::effects::suspension`]); the magnetic forces act on the bogie's coordinates only.
+//! With one bogie per magnet row (`suspension.bogies = "per_row"`, [`Mechanics::bogies`])
+//! the coordinates are every bogie's free dofs in turn, then the car body's: `M` is
+//! block-diagonal, one `M_ff` per bogie, and each bogie takes the effects' `K`, `D`.
 
 use super::aero::AeroDrag;
 use super::damper::Damper;
