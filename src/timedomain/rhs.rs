@@ -193,11 +193,10 @@ pub(crate) struct Coupled<'a> {
     amps: Vec<f64>,
 }
 
-/// The flux jets of the window circuits: of coil 0 of each row (moved by the coil's offset),
-/// or of the meshes of unit 0 of a coil network.
+/// The flux jets of the window circuits: per coil row, per bogie its part model and the
+/// row's coil 0 in the bogie's frame ([`Maglev::part`]; with one bogie the row model), moved
+/// by the coil's offset; or the meshes of unit 0 of a coil network.
 enum Fluxes<'a> {
-    Rows(Vec<RectLoop>),
-    /// Several bogies: per row, per bogie its part model and coil ([`Maglev::part`]).
     Parts(Vec<Vec<(Maglev, RectLoop)>>),
     Mesh {
         net: &'a NetworkModel,
@@ -236,23 +235,19 @@ impl<'a> Coupled<'a> {
             body_base,
             held: false,
             mechanics,
-            fluxes: if bogies == 1 {
-                Fluxes::Rows(model.rows().iter().map(|r| r.guideway.coil).collect())
-            } else {
-                Fluxes::Parts(
-                    (0..model.n_rows())
-                        .map(|r| {
-                            (0..bogies)
-                                .map(|g| {
-                                    let part = model.part(r, g);
-                                    let coil = part.guideway.coil;
-                                    (part, coil)
-                                })
-                                .collect()
-                        })
-                        .collect(),
-                )
-            },
+            fluxes: Fluxes::Parts(
+                (0..model.n_rows())
+                    .map(|r| {
+                        (0..bogies)
+                            .map(|g| {
+                                let part = model.part(r, g);
+                                let coil = part.guideway.coil;
+                                (part, coil)
+                            })
+                            .collect()
+                    })
+                    .collect(),
+            ),
             dofs,
             dpsi: vec![0.0; n],
             amps: vec![0.0; n],
@@ -293,7 +288,6 @@ impl<'a> Coupled<'a> {
         out.resistive = self.window.resistive_power(&currents);
         let pose = Pose { q: out.q };
         match &self.fluxes {
-            Fluxes::Rows(coils) => self.row_fluxes(coils, pose, &currents, dpsi, &mut out),
             Fluxes::Parts(parts) => self.part_fluxes(parts, &currents, dpsi, &mut out),
             Fluxes::Mesh { net, magnets } => {
                 self.mesh_fluxes(net, magnets, pose, &currents, dpsi, &mut out)
@@ -308,31 +302,6 @@ impl<'a> Coupled<'a> {
         let j = self.window.j_rear + (k % self.window.n) as i64;
         let xi = x - j as f64 * self.window.pitch;
         (xi.abs() <= self.window.x_edge).then_some(xi)
-    }
-
-    /// `dΨ_k/dt` of every window coil into `dpsi` and their forces added to `out.gen`.
-    fn row_fluxes(
-        &self,
-        coils: &[RectLoop],
-        mut pose: Pose,
-        currents: &[f64],
-        dpsi: &mut [f64],
-        out: &mut Instant,
-    ) {
-        let wn = self.window.n;
-        for (k, &i) in currents.iter().enumerate() {
-            let Some(xi) = self.coil_offset(k, out.q[0]) else {
-                dpsi[k] = 0.0;
-                continue;
-            };
-            pose.q[0] = xi;
-            let jet = self
-                .model
-                .flux_jet(&coils[k / wn], &pose, &self.dofs, JetOrder::Gradient);
-            dpsi[k] = magnetic::flux_rate(&jet, &out.qd);
-            let q = magnetic::generalised_force(i, &jet);
-            out.gen.iter_mut().zip(q).for_each(|(g, q)| *g += q);
-        }
     }
 
     /// Pose and rates of bogie `g` at local time `tau` from the state `y`: its free
@@ -360,9 +329,9 @@ impl<'a> Coupled<'a> {
         (q, qd)
     }
 
-    /// [`Coupled::row_fluxes`] with one bogie per row: each coil's flux is the sum over the
-    /// bogies of their parts, each at its own bogie's pose, and each bogie takes its part's
-    /// force.
+    /// `dΨ_k/dt` of every window coil into `dpsi` and their forces added to the bogies'
+    /// `gen`: each coil's flux is the sum over the bogies of their parts, each at its own
+    /// bogie's pose (one part, the whole vehicle, with one bogie).
     fn part_fluxes(
         &self,
         parts: &[Vec<(Maglev, RectLoop)>],
@@ -376,7 +345,8 @@ impl<'a> Coupled<'a> {
                 dpsi[k] = 0.0;
                 continue;
             };
-            let mut rate = 0.0;
+            // -0.0 + x is x exactly: one bogie gives the part's rate bit for bit.
+            let mut rate = -0.0;
             for (g, (part, coil)) in parts[k / wn].iter().enumerate() {
                 let (q, qd) = match g {
                     0 => (out.q, out.qd),

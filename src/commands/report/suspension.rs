@@ -135,6 +135,39 @@ fn table(curves: &Curves, rates: &[RatePoint]) -> CsvTable {
     t
 }
 
+/// The smallest vertical secondary damper of `model` for every mode ζ ≥ [`TARGET_ZETA`] at
+/// `speeds` (gap search in `range`), and the Floquet curves with no damper, at the found rate
+/// and at [`BELOW`] of it; a design not found fails the report, named `what`.
+pub(super) fn designed_curves(
+    model: &Maglev,
+    speeds: &[f64],
+    range: (f64, f64),
+    what: &str,
+) -> Result<(SecondaryDamper, Curves), AppError> {
+    let design = smallest_secondary_damper(model, speeds, range, Dof::Z, TARGET_ZETA, REL_TOL)
+        .map_err(|e| AppError::Failed(format!("{what}: {e}")))?;
+    if design.status != DampingStatus::Found {
+        return Err(AppError::Failed(format!("{what}: {:?}", design.status)));
+    }
+    let c = design.damper_n_s_m;
+    let curves: Curves = [
+        ("no secondary damper".to_string(), 0.0),
+        (format!("designed {c:.0} N s/m"), c),
+        (format!("95 % of it, {:.0} N s/m", BELOW * c), BELOW * c),
+    ]
+    .into_iter()
+    .map(|(label, rate)| {
+        let m = with_secondary_damper(model, Dof::Z, rate);
+        (
+            label,
+            rate,
+            stability_curve(&m, speeds, range, Method::Floquet),
+        )
+    })
+    .collect();
+    Ok((design, curves))
+}
+
 /// The landscape's rates reach this many times the found rate.
 const RATE_SPAN: f64 = 20.0;
 
@@ -149,30 +182,8 @@ pub(super) fn suspension_section(
     let case = Case::from_toml_str(BOGIE_CASE_TOML, "argonne-two-scm-bogie")?;
     let model = Maglev::from_case(&case);
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
-    let design = smallest_secondary_damper(&model, speeds, range, Dof::Z, TARGET_ZETA, REL_TOL)
-        .map_err(|e| AppError::Failed(format!("secondary damper design: {e}")))?;
-    if design.status != DampingStatus::Found {
-        return Err(AppError::Failed(format!(
-            "secondary damper design: {:?}",
-            design.status
-        )));
-    }
+    let (design, curves) = designed_curves(&model, speeds, range, "secondary damper design")?;
     let c = design.damper_n_s_m;
-    let curves: Curves = [
-        ("no secondary damper".to_string(), 0.0),
-        (format!("designed {c:.0} N s/m"), c),
-        (format!("95 % of it, {:.0} N s/m", BELOW * c), BELOW * c),
-    ]
-    .into_iter()
-    .map(|(label, rate)| {
-        let m = with_secondary_damper(&model, Dof::Z, rate);
-        (
-            label,
-            rate,
-            stability_curve(&m, speeds, range, Method::Floquet),
-        )
-    })
-    .collect();
     let n = landscape_points.max(2);
     let rates: Vec<f64> = (0..n)
         .map(|k| RATE_SPAN * c * k as f64 / (n - 1) as f64)

@@ -5,16 +5,13 @@
 //! the found rate (the bogies' in-phase and anti-phase heave and pitch, the body's bounce,
 //! roll and pitch).
 
-use super::suspension::{curve_table, least, zeta_of, Curves, BELOW, REL_TOL, TARGET_ZETA};
+use super::suspension::{curve_table, designed_curves, least, zeta_of, Curves, TARGET_ZETA};
 use super::{range_text, Section};
 use crate::commands::AppError;
 use maglev_damping::case::{Case, TWO_BOGIE_CASE_TOML};
-use maglev_damping::geometry::Dof;
 use maglev_damping::model::Maglev;
-use maglev_damping::optimize::suspension::{smallest_secondary_damper, with_secondary_damper};
-use maglev_damping::optimize::DampingStatus;
 use maglev_damping::report::{LineChart, Series};
-use maglev_damping::stability::curve::{stability_curve, Method, StabilityPoint};
+use maglev_damping::stability::curve::StabilityPoint;
 
 /// `(speed, least ζ over the modes)` along a curve (NaN where no mode).
 fn least_of(points: &[StabilityPoint]) -> Vec<(f64, f64)> {
@@ -61,30 +58,8 @@ pub(super) fn two_bogie_section(speeds: &[f64]) -> Result<Section, AppError> {
     let case = Case::from_toml_str(TWO_BOGIE_CASE_TOML, "two-row-vehicle-bogies")?;
     let model = Maglev::from_case(&case);
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
-    let design = smallest_secondary_damper(&model, speeds, range, Dof::Z, TARGET_ZETA, REL_TOL)
-        .map_err(|e| AppError::Failed(format!("two-bogie damper design: {e}")))?;
-    if design.status != DampingStatus::Found {
-        let status = design.status;
-        return Err(AppError::Failed(format!(
-            "two-bogie damper design: {status:?}"
-        )));
-    }
+    let (design, curves) = designed_curves(&model, speeds, range, "two-bogie damper design")?;
     let c = design.damper_n_s_m;
-    let curves: Curves = [
-        ("no secondary damper".to_string(), 0.0),
-        (format!("designed {c:.0} N s/m"), c),
-        (format!("95 % of it, {:.0} N s/m", BELOW * c), BELOW * c),
-    ]
-    .into_iter()
-    .map(|(label, rate)| {
-        let m = with_secondary_damper(&model, Dof::Z, rate);
-        (
-            label,
-            rate,
-            stability_curve(&m, speeds, range, Method::Floquet),
-        )
-    })
-    .collect();
     let names = model.vehicle.mode_names();
     let (binding, at) = (
         design.binding_mode.as_deref().unwrap_or("-"),
