@@ -46,12 +46,15 @@
 //! normal is `−y`) or `Opposed` (`+I_s`).
 //!
 //! Submodules: [`jets`] (the flux jets of the loops and meshes, route per pair), `mirror`
-//! (the mirror map of a symmetric unit and magnets).
+//! (the mirror map of a symmetric unit and magnets), [`shifts`] (the loops' jets over a grid
+//! of offsets from the rows' base magnets, [`loop_flux_profile`]).
 
 pub mod jets;
 mod mirror;
+pub mod shifts;
 
 pub use jets::{fast_pair_jet, loop_flux_jets, mesh_flux_jets, pair_jet, MagnetCircuits};
+pub use shifts::loop_flux_profile;
 
 use super::figure_eight::Pairing;
 use super::loops::{Plane, PlaneLoop, Wall};

@@ -1,12 +1,14 @@
 //! The mesh flux jets of unit 0 over the offsets `ξ_m = m · step`, `|ξ_m| ≤ x_edge`, of the
 //! steady state (module [`super`]): `φ(ξ) = Cᵀ Wᵀ Ψ_loop` with the vehicle at `x = ξ` and the
 //! rest of the pose held, and its exact pose derivatives
-//! ([`crate::network::magnets::mesh_flux_jets`]).
+//! ([`crate::network::magnets::mesh_flux_jets`] of the loops' jets of
+//! [`crate::network::magnets::loop_flux_profile`]: from the rows' base magnets at shifted
+//! offsets where they are whole steps apart).
 
 use super::NetworkModel;
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
-use crate::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
+use crate::network::magnets::{loop_flux_profile, mesh_flux_jets};
 use rayon::prelude::*;
 
 /// Mesh flux jets of unit 0 at the offsets `ξ_m = m step`, `|ξ_m| ≤ x_edge`, the rest of the
@@ -40,16 +42,10 @@ impl MeshProfile {
         if m_edge as f64 * step > x_edge {
             m_edge = m_edge.saturating_sub(1);
         }
-        let circuits = MagnetCircuits::new(&model.magnets);
-        let e = m_edge as i64;
-        let jets = (-e..=e)
-            .into_par_iter()
-            .map(|m| {
-                let mut at = *pose;
-                at.q[0] = m as f64 * step;
-                let loops = loop_flux_jets(&model.unit, &circuits, 0, &at, dofs, order);
-                mesh_flux_jets(&model.unit, &loops)
-            })
+        let loops = loop_flux_profile(&model.unit, &model.magnets, pose, step, m_edge, dofs, order);
+        let jets = loops
+            .par_iter()
+            .map(|l| mesh_flux_jets(&model.unit, l))
             .collect();
         MeshProfile {
             pose: *pose,

@@ -1,0 +1,260 @@
+//! The loops' flux jets over a grid of vehicle offsets `ξ_m = m · step` from a few base
+//! magnets: the magnets of a row are translates of one another along x, so on a grid that
+//! their spacing is a whole number of steps of, each magnet's jets are its base magnet's at
+//! shifted offsets.
+//!
+//! # Equations
+//! At an unrotated pose `q = (ξ, y, z, 0, 0, 0)` the pair jet of magnet `s` (body frame,
+//! centred at `x_s`) with loop `k`, taken in the translations `(x, y, z)` only, depends on the
+//! translation through `x_s + ξ` alone (module [`super`]: `M(T_q magnet_s, loop_k)` is a
+//! function of the relative position). Magnets of one **class** (equal plane, centre `y` and
+//! `z`, sides) differ by their `x`; when `x_s = x_b + n_s step` for the class's rearmost
+//! magnet `b` and whole `n_s ≥ 0`,
+//! $$ \Psi_k(\xi_m) = \sum_{c} \sum_{s \in c} I_s\, J_{c,k}[m + n_s],\qquad
+//!    J_{c,k}[m'] = M(T_{(\xi_{m'}, y, z)}\, \text{magnet}_b,\ \text{loop}_k) $$
+//! with its derivatives in the translations. The table `J_{c,k}` spans `2 m_e + 1 + max n_s`
+//! offsets instead of `(2 m_e + 1)` per magnet: on the shipped sidewall cases (four magnets a
+//! row, `τ_p = 3 p`) 2.8x fewer pair jets. The sums run class by class, each class's magnets
+//! in their order (the magnets' order when the classes are the rows, as on every shipped case,
+//! as [`super::loop_flux_jets`] does); the jets differ by their argument `x_b + (m + n_s) step`
+//! against `x_s + m step`, equal to round-off ([`SHIFT_TOL`] admits no more).
+//!
+//! Rotations (a rotated pose, or rotational dofs) move each magnet about the body origin, so
+//! the jets then depend on `x_s` itself: [`loop_flux_profile`] evaluates every offset
+//! directly there, and when a magnet's spacing is not whole steps.
+
+use super::jets::{add_scaled, loop_flux_jets, pair_jet, MagnetCircuits, ZERO_JET};
+use super::mirror::{loop_partners, mirror_sign, mirrored_jet};
+use super::NetMagnet;
+use crate::geometry::{Dof, Pose};
+use crate::inductance::{JetOrder, MutualJet};
+use crate::network::loops::PlaneLoop;
+use crate::network::unit::Unit;
+use rayon::prelude::*;
+
+/// A magnet's spacing from its class's base is taken as `n` steps when it differs from
+/// `n · step` by at most this fraction of a step: round-off of the positions (~1e-14 of a
+/// step on the shipped cases), and a displacement whose flux change (`~ SHIFT_TOL · step /
+/// gap`, ~1e-13 relative) stays at round-off. Anything farther is evaluated directly.
+pub const SHIFT_TOL: f64 = 1e-12;
+
+/// Magnets that are x-translates of one base magnet by whole steps (module docs).
+#[derive(Clone, Debug)]
+struct ShiftClass {
+    /// The rearmost magnet of the class.
+    base: PlaneLoop,
+    /// `(n_s, I_s)` of each member, in the magnets' order.
+    members: Vec<(usize, f64)>,
+}
+
+/// The classes of `magnets` on the grid `step` (first-appearance order), or `None` when some
+/// magnet is not its class's base shifted by whole steps (to [`SHIFT_TOL`]).
+fn shift_classes(magnets: &[NetMagnet], step: f64) -> Option<Vec<ShiftClass>> {
+    let same_class = |a: &PlaneLoop, b: &PlaneLoop| {
+        a.plane == b.plane
+            && a.center.y == b.center.y
+            && a.center.z == b.center.z
+            && a.length_x == b.length_x
+            && a.width == b.width
+    };
+    let mut classes: Vec<(PlaneLoop, Vec<(f64, f64)>)> = Vec::new();
+    for m in magnets {
+        match classes.iter_mut().find(|(b, _)| same_class(b, &m.shape)) {
+            Some((base, members)) => {
+                if m.shape.center.x < base.center.x {
+                    *base = m.shape;
+                }
+                members.push((m.shape.center.x, m.mmf));
+            }
+            None => classes.push((m.shape, vec![(m.shape.center.x, m.mmf)])),
+        }
+    }
+    classes
+        .into_iter()
+        .map(|(base, members)| {
+            let members = members
+                .into_iter()
+                .map(|(x, mmf)| {
+                    let n = ((x - base.center.x) / step).round();
+                    let whole = (x - base.center.x - n * step).abs() <= SHIFT_TOL * step;
+                    whole.then_some((n as usize, mmf))
+                })
+                .collect::<Option<Vec<_>>>()?;
+            Some(ShiftClass { base, members })
+        })
+        .collect()
+}
+
+/// Flux jets of every loop of unit 0 at the offsets `ξ_m = m step`, `|m| ≤ m_edge`, the rest of
+/// `pose` held (`[m + m_edge][k]`), with derivatives in `dofs` to `order`: from the shift
+/// classes' tables at an unrotated pose with translational `dofs` (module docs), else each
+/// offset by [`loop_flux_jets`]. Offsets in parallel, each independently (thread-count
+/// independent).
+pub fn loop_flux_profile(
+    unit: &Unit,
+    magnets: &[NetMagnet],
+    pose: &Pose,
+    step: f64,
+    m_edge: usize,
+    dofs: &[Dof],
+    order: JetOrder,
+) -> Vec<Vec<MutualJet>> {
+    let translations = pose.is_unrotated() && dofs.iter().all(|d| !d.is_rotation());
+    match shift_classes(magnets, step).filter(|_| translations) {
+        Some(classes) => shifted_profile(unit, magnets, &classes, pose, step, m_edge, dofs, order),
+        None => direct_profile(unit, magnets, pose, step, m_edge, dofs, order),
+    }
+}
+
+/// [`loop_flux_profile`] offset by offset, every magnet at every offset ([`loop_flux_jets`]).
+fn direct_profile(
+    unit: &Unit,
+    magnets: &[NetMagnet],
+    pose: &Pose,
+    step: f64,
+    m_edge: usize,
+    dofs: &[Dof],
+    order: JetOrder,
+) -> Vec<Vec<MutualJet>> {
+    let circuits = MagnetCircuits::new(magnets);
+    let e = m_edge as i64;
+    (-e..=e)
+        .into_par_iter()
+        .map(|m| {
+            let mut at = *pose;
+            at.q[0] = m as f64 * step;
+            loop_flux_jets(unit, &circuits, 0, &at, dofs, order)
+        })
+        .collect()
+}
+
+/// [`loop_flux_profile`] from the tables `J_{c,k}` (module docs); the loops whose mirror
+/// partner comes first take its jets by the mirror map, as in [`loop_flux_jets`].
+#[allow(clippy::too_many_arguments)] // the profile's grid and the jets' request
+fn shifted_profile(
+    unit: &Unit,
+    magnets: &[NetMagnet],
+    classes: &[ShiftClass],
+    pose: &Pose,
+    step: f64,
+    m_edge: usize,
+    dofs: &[Dof],
+    order: JetOrder,
+) -> Vec<Vec<MutualJet>> {
+    let n_loops = unit.spec.loops.len();
+    let symmetric_pose = pose.q[1] == 0.0;
+    let mirror = mirror_sign(magnets)
+        .filter(|_| symmetric_pose)
+        .and_then(|sigma| loop_partners(unit).map(|p| (p, sigma)));
+    let direct: Vec<usize> = (0..n_loops)
+        .filter(|&k| !matches!(&mirror, Some((partner, _)) if partner[k] < k))
+        .collect();
+    let width = 2 * m_edge + 1;
+    // tables[t][c][i]: loop direct[t], class c, offset i - m_edge.
+    let tables: Vec<Vec<Vec<MutualJet>>> = direct
+        .iter()
+        .map(|&k| {
+            let target = unit.loop_at(0, k);
+            classes
+                .iter()
+                .map(|c| {
+                    let span = c.members.iter().map(|m| m.0).max().unwrap_or(0);
+                    (0..width + span)
+                        .into_par_iter()
+                        .map(|i| {
+                            let mut at = *pose;
+                            at.q[0] = (i as f64 - m_edge as f64) * step;
+                            pair_jet(&c.base, &target, &at, dofs, order)
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    (0..width)
+        .into_par_iter()
+        .map(|i| {
+            let mut jets = vec![ZERO_JET; n_loops];
+            for (t, &k) in direct.iter().enumerate() {
+                for (c, class) in classes.iter().enumerate() {
+                    for &(n, mmf) in &class.members {
+                        add_scaled(&mut jets[k], mmf, &tables[t][c][i + n]);
+                    }
+                }
+            }
+            if let Some((partner, sigma)) = &mirror {
+                for k in 0..n_loops {
+                    if partner[k] < k {
+                        jets[k] = mirrored_jet(*sigma, &jets[partner[k]]);
+                    }
+                }
+            }
+            jets
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::network::from_case::network_model;
+
+    /// Largest difference of the two profiles' entries (value, gradient, Hessian), each
+    /// relative to that entry's largest magnitude over the profile.
+    fn largest_relative_difference(a: &[Vec<MutualJet>], b: &[Vec<MutualJet>]) -> f64 {
+        let entries = |j: &MutualJet| {
+            let mut v = vec![j.value];
+            v.extend(j.grad);
+            v.extend(j.hess.iter().flatten());
+            v
+        };
+        let n = entries(&ZERO_JET).len();
+        let mut scale = vec![0.0_f64; n];
+        for j in a.iter().flatten() {
+            for (s, e) in scale.iter_mut().zip(entries(j)) {
+                *s = s.max(e.abs());
+            }
+        }
+        let mut worst = 0.0_f64;
+        for (ja, jb) in a.iter().flatten().zip(b.iter().flatten()) {
+            for ((ea, eb), s) in entries(ja).into_iter().zip(entries(jb)).zip(&scale) {
+                if *s > 0.0 {
+                    worst = worst.max((ea - eb).abs() / s);
+                }
+            }
+        }
+        worst
+    }
+
+    /// The shifted tables give every offset's jets as the direct evaluation does, to
+    /// round-off (1e-12 of each entry's largest magnitude: [`SHIFT_TOL`] and the sums' order;
+    /// measured 2.1e-14), on the shipped sidewall cases (four magnets a row at `τ_p = 3 p`,
+    /// the mirror map) at the null line and off it, laterally offset (no mirror map), with the
+    /// Hessian; and the classes are refused when the pole pitch is no whole number of steps.
+    #[test]
+    fn shifted_tables_equal_the_direct_jets() {
+        for name in ["scmaglev-like", "figure-eight-cross-connected"] {
+            let path = format!("{}/cases/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            let text = std::fs::read_to_string(path).expect("shipped case");
+            let case = Case::from_toml_str(&text, name).expect("valid case");
+            let net = network_model(&case).expect("network").expect("unit");
+            let step = net.pitch() / net.samples_per_period as f64;
+            let dofs = [Dof::X, Dof::Y, Dof::Z];
+            for q in [
+                [0.0, 0.0, 0.27, 0.0, 0.0, 0.0],
+                [0.0, 0.004, 0.25, 0.0, 0.0, 0.0],
+            ] {
+                let pose = Pose { q };
+                let order = JetOrder::Hessian;
+                let (u, m) = (&net.unit, &net.magnets);
+                let shifted = loop_flux_profile(u, m, &pose, step, 300, &dofs, order);
+                let direct = direct_profile(u, m, &pose, step, 300, &dofs, order);
+                let d = largest_relative_difference(&shifted, &direct);
+                assert!(d < 1e-12, "{name} at {q:?}: {d:e}");
+            }
+            assert!(shift_classes(&net.magnets, step).is_some());
+            assert!(shift_classes(&net.magnets, step * (1.0 + 1e-9)).is_none());
+        }
+    }
+}
