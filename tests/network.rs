@@ -989,11 +989,20 @@ fn shipped_sidewall_cases_float_and_guide() {
     assert!((1e3 * sag - 26.44).abs() < 0.01, "{sag}");
     assert!((steady.lift() / steady.drag() - 275.49).abs() < 0.01);
     assert!((stiffness_n_m / 8.9794e6 - 1.0).abs() < 1e-4);
-    // The central difference against one of twice the step (module docs of
-    // network::equilibrium: truncation ~ k''' h²/6, so the two agree to ~4x that).
+    // The exact slope against central differences of the lift over ±h (module docs of
+    // network::equilibrium: truncation k''' h²/6, below 1e-6 relative at h = 1e-4 m) and the
+    // differences' error falling as h² (4x per halving, here 3.5-4.5x: round-off is ~1e-11).
     let lift = |z: f64| network_steady(&model, speed, &pose(0.0, z)).lift();
-    let wide = -(lift(z_m + 2e-4) - lift(z_m - 2e-4)) / 4e-4;
-    assert!(rel(wide, stiffness_n_m) < 1e-5, "{wide} vs {stiffness_n_m}");
+    let difference = |h: f64| -(lift(z_m + h) - lift(z_m - h)) / (2.0 * h);
+    let errors: Vec<f64> = [4e-4, 2e-4, 1e-4]
+        .iter()
+        .map(|&h| rel(difference(h), stiffness_n_m))
+        .collect();
+    eprintln!("exact lift slope against central differences (h 4e-4, 2e-4, 1e-4 m): {errors:?}");
+    assert!(errors[2] < 1e-6, "{errors:?}");
+    for w in errors.windows(2) {
+        assert!((3.5..4.5).contains(&(w[0] / w[1])), "{errors:?}");
+    }
     let k_cross = lateral_stiffness(&model, speed, z_m, 0.002);
     let k_facing = lateral_stiffness(&facing, speed, z_m, 0.002);
     eprintln!("guidance stiffness: cross-connected {k_cross:.5e} N/m, facing {k_facing:.5e} N/m");

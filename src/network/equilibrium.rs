@@ -5,22 +5,21 @@
 //! lift falls as the magnets rise) and solved in two stages (each evaluation a steady state of
 //! module `steady`): regula falsi with the Illinois step on a coarse grid (a quarter of the
 //! case's samples per period, at least [`COARSE_MIN_SAMPLES`], as the flat search of
-//! `steady::equilibrium`) until the bracket is shorter than [`COARSE_TOLERANCE`], then secant
-//! steps on the case's grid from there until a step is below [`HEIGHT_TOLERANCE`] (the
-//! evaluated height is returned; if the secant leaves the bracket or does not settle in
-//! [`MAX_SECANT_STEPS`] steps, regula falsi on the case's grid over the whole bracket). The
-//! vertical stiffness `k = −dF_lift/dz` there is a central difference over
-//! `±`[`STIFFNESS_STEP`] (truncation `k''' h²/6`: with lift close to linear in the sag, below
-//! 1e-6 relative, `tests/network.rs`).
+//! `steady::equilibrium`) until the bracket is shorter than [`COARSE_TOLERANCE`], then Newton
+//! steps on the case's grid from its middle with the exact lift slope
+//! ([`super::steady::network_steady_with_slope`]) until a step is below [`HEIGHT_TOLERANCE`]
+//! (the evaluated height is returned; if a step leaves the bracket or does not settle in
+//! [`MAX_NEWTON_STEPS`] steps, regula falsi on the case's grid over the whole bracket). The
+//! vertical stiffness `k = −dF_lift/dz` is that exact slope at the returned height; it
+//! replaced a central difference over `±1e-4 m`, from which it differs by the
+//! difference's truncation `k''' h²/6`, below 1e-6 relative (`tests/network.rs`).
 
-use super::steady::{network_steady, NetworkModel, NetworkSteady};
+use super::steady::{network_steady, network_steady_with_slope, NetworkModel, NetworkSteady};
 use crate::geometry::Pose;
 use crate::steady::Equilibrium;
 
-/// Secant step (and, in the fallback, bracket length) at which the search stops (m).
+/// Newton step (and, in the fallback, bracket length) at which the search stops (m).
 pub const HEIGHT_TOLERANCE: f64 = 1e-7;
-/// Step of the stiffness difference (m).
-pub const STIFFNESS_STEP: f64 = 1e-4;
 /// Most regula-falsi steps.
 const MAX_STEPS: usize = 100;
 
@@ -94,12 +93,12 @@ impl HeightEquilibrium {
     }
 }
 
-/// Bracket length at which the coarse search hands over to the secant on the case's grid (m).
+/// Bracket length at which the coarse search hands over to Newton on the case's grid (m).
 pub const COARSE_TOLERANCE: f64 = 1e-5;
 /// Fewest samples per period of the coarse grid.
 pub const COARSE_MIN_SAMPLES: usize = 16;
-/// Most secant steps on the case's grid.
-pub const MAX_SECANT_STEPS: usize = 8;
+/// Most Newton steps on the case's grid.
+pub const MAX_NEWTON_STEPS: usize = 8;
 
 /// Search `z ∈ [z_lo, z_hi]` at `speed` and lateral offset `y` for lift = `weight` (module docs).
 pub fn height_equilibrium(
@@ -109,33 +108,26 @@ pub fn height_equilibrium(
     weight: f64,
     (z_lo, z_hi): (f64, f64),
 ) -> HeightEquilibrium {
-    let at_on = |m: &NetworkModel, z: f64| {
-        network_steady(
-            m,
-            speed,
-            &Pose {
-                q: [0.0, y, z, 0.0, 0.0, 0.0],
-            },
-        )
+    let pose = |z: f64| Pose {
+        q: [0.0, y, z, 0.0, 0.0, 0.0],
     };
-    let at = |z: f64| at_on(model, z);
+    let at = |z: f64| network_steady_with_slope(model, speed, &pose(z));
     let mut coarse = model.clone();
     coarse.samples_per_period = (model.samples_per_period / 4).max(COARSE_MIN_SAMPLES);
-    let f_coarse = |z: f64| at_on(&coarse, z).lift() - weight;
+    let f_coarse = |z: f64| network_steady(&coarse, speed, &pose(z)).lift() - weight;
     let (fa, fb) = (f_coarse(z_lo), f_coarse(z_hi));
     if fa < 0.0 {
         return HeightEquilibrium::LiftBelowWeight {
-            lift_at_lowest_n: at(z_lo).lift(),
+            lift_at_lowest_n: network_steady(model, speed, &pose(z_lo)).lift(),
         };
     }
     if fb > 0.0 {
         return HeightEquilibrium::LiftAboveWeight {
-            lift_at_highest_n: at(z_hi).lift(),
+            lift_at_highest_n: network_steady(model, speed, &pose(z_hi)).lift(),
         };
     }
-    let (a, b, fa, fb) = illinois(f_coarse, (z_lo, fa), (z_hi, fb), COARSE_TOLERANCE);
-    let slope = if b > a { (fb - fa) / (b - a) } else { f64::NAN };
-    let (z, steady) = match secant(&at, weight, 0.5 * (a + b), slope, (z_lo, z_hi)) {
+    let (a, b, _, _) = illinois(f_coarse, (z_lo, fa), (z_hi, fb), COARSE_TOLERANCE);
+    let (z, steady) = match newton(&at, weight, 0.5 * (a + b), (z_lo, z_hi)) {
         Some(found) => found,
         None => {
             let f = |z: f64| at(z).lift() - weight;
@@ -144,28 +136,26 @@ pub fn height_equilibrium(
             (z, at(z))
         }
     };
-    let h = STIFFNESS_STEP;
-    let stiffness = -(at(z + h).lift() - at(z - h).lift()) / (2.0 * h);
     HeightEquilibrium::Found {
         z_m: z,
-        stiffness_n_m: stiffness,
+        stiffness_n_m: -steady.lift_slope.unwrap_or(f64::NAN),
         steady: Box::new(steady),
     }
 }
 
-/// Secant steps on `at` from `z` with the first slope `slope` (of `lift − weight`) until a step
-/// is below [`HEIGHT_TOLERANCE`]: the last evaluated height and its steady state; `None` when a
-/// step leaves `range`, a slope is not negative and finite, or [`MAX_SECANT_STEPS`] pass.
-fn secant(
+/// Newton steps with the exact lift slope on `at` from `z` until a step is below
+/// [`HEIGHT_TOLERANCE`]: the last evaluated height and its steady state; `None` when a step
+/// leaves `range`, a slope is not negative and finite, or [`MAX_NEWTON_STEPS`] pass.
+fn newton(
     at: &impl Fn(f64) -> NetworkSteady,
     weight: f64,
     mut z: f64,
-    mut slope: f64,
     range: (f64, f64),
 ) -> Option<(f64, NetworkSteady)> {
-    let mut s = at(z);
-    let mut f = s.lift() - weight;
-    for _ in 0..MAX_SECANT_STEPS {
+    for _ in 0..MAX_NEWTON_STEPS {
+        let s = at(z);
+        let f = s.lift() - weight;
+        let slope = s.lift_slope.unwrap_or(f64::NAN);
         if !(slope.is_finite() && slope < 0.0) {
             return None;
         }
@@ -173,14 +163,10 @@ fn secant(
         if step.abs() <= HEIGHT_TOLERANCE || f == 0.0 {
             return Some((z, s));
         }
-        let z_new = z + step;
-        if !(range.0..=range.1).contains(&z_new) {
+        z += step;
+        if !(range.0..=range.1).contains(&z) {
             return None;
         }
-        let s_new = at(z_new);
-        let f_new = s_new.lift() - weight;
-        slope = (f_new - f) / (z_new - z);
-        (z, f, s) = (z_new, f_new, s_new);
     }
     None
 }

@@ -4,8 +4,8 @@
 //!
 //! At every speed, with the car held at the equilibrium height of the operating speed
 //! ([`OPERATING_SPEED`], `network::equilibrium`): mean lift and drag and lift/drag
-//! (`network::steady`, exact generalised forces); the levitation stiffness `−dF_z/dz` (central
-//! difference over `±`[`STIFFNESS_STEP`]) and the guidance stiffness `−dF_y/dy` with and
+//! (`network::steady`, exact generalised forces); the levitation stiffness `−dF_z/dz` (exact,
+//! `network::steady::network_steady_with_slope`) and the guidance stiffness `−dF_y/dy` with and
 //! without the cross-connection (central difference over `±`[`GUIDANCE_STEP`]: against twice the
 //! step it moves by 1.3e-4 relative, `tests/network.rs`, `cross_connection_guides`).
 //! ζ of every rigid mode against speed: the Floquet route on the mesh currents
@@ -20,9 +20,9 @@ use maglev_damping::case::Case;
 use maglev_damping::figures::modes::modes_figure;
 use maglev_damping::geometry::Pose;
 use maglev_damping::model::Maglev;
-use maglev_damping::network::equilibrium::{height_equilibrium, STIFFNESS_STEP};
+use maglev_damping::network::equilibrium::height_equilibrium;
 use maglev_damping::network::from_case::network_model;
-use maglev_damping::network::steady::{network_steady, NetworkModel};
+use maglev_damping::network::steady::{network_steady, network_steady_with_slope, NetworkModel};
 use maglev_damping::report::{CsvTable, CsvValue, LineChart, Series};
 use maglev_damping::stability::curve::{network_stability_curve, Outcome, StabilityPoint};
 use maglev_damping::stability::modes::Mode;
@@ -71,16 +71,21 @@ fn at(
 }
 
 fn point(cross: &NetworkModel, facing: &NetworkModel, v: f64, z: f64) -> Point {
-    let s = at(cross, v, 0.0, z);
-    let (h, g) = (STIFFNESS_STEP, GUIDANCE_STEP);
+    let s = network_steady_with_slope(
+        cross,
+        v,
+        &Pose {
+            q: [0.0, 0.0, z, 0.0, 0.0, 0.0],
+        },
+    );
+    let g = GUIDANCE_STEP;
     let lateral =
         |m: &NetworkModel| -(at(m, v, g, z).lateral() - at(m, v, -g, z).lateral()) / (2.0 * g);
     Point {
         speed: v,
         lift: s.lift(),
         drag: s.drag(),
-        levitation: -(at(cross, v, 0.0, z + h).lift() - at(cross, v, 0.0, z - h).lift())
-            / (2.0 * h),
+        levitation: -s.lift_slope.unwrap_or(f64::NAN),
         guidance_cross: lateral(cross),
         guidance_facing: lateral(facing),
         energy: s.state.energy_residual(),

@@ -29,6 +29,11 @@
 //! `i ω_n G_nᴴ Λ G_n` is imaginary), so the energy balance closes to round-off
 //! ([`SteadyState::energy_residual`]).
 //!
+//! The lift's height derivative is exact too ([`network_steady_with_slope`]): with the steady
+//! currents linear in the EMF, `∂_z g` is the ring response to `−v ∂_x∂_z φ` (the same
+//! impedances, [`mesh_responses`]), and
+//! `dF_lift/dz = (1/T) ∫ Σ_j (∂_z g ᵀ ∂_z φ + gᵀ ∂_zz φ)(t − jT) dt`.
+//!
 //! Submodules: [`model`] (the unit, the magnets and the numerics; the influence edge and the
 //! slowest free decay), [`profile`] (the mesh flux jets over the offsets), [`ring`] (the ring
 //! and the bin-by-bin solve for the mesh currents).
@@ -39,10 +44,10 @@ pub mod ring;
 
 pub use model::NetworkModel;
 pub use profile::MeshProfile;
-pub use ring::{mesh_currents, MeshRing};
+pub use ring::{mesh_currents, mesh_responses, MeshRing};
 
 use crate::geometry::{Dof, Pose};
-use crate::inductance::JetOrder;
+use crate::inductance::{JetOrder, MutualJet};
 use crate::steady::spectral::pulse_samples;
 use crate::steady::SteadyState;
 
@@ -58,6 +63,10 @@ pub struct NetworkSteady {
     /// Mean generalised moments `Q_roll`, `Q_pitch`, `Q_yaw` (N m); 0 unless the profile has
     /// the rotations' gradients ([`network_steady_dofs`]).
     pub moments: [f64; 3],
+    /// `dF_lift/dz` at the pose (N/m), exact ([`network_steady_with_slope`]; `None` from the
+    /// other routes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lift_slope: Option<f64>,
 }
 
 impl NetworkSteady {
@@ -105,6 +114,53 @@ pub fn network_steady_dofs(
     steady_from_mesh_profile(model, speed, &profile, s_per)
 }
 
+/// The steady state at `speed` (m/s, > 0) with the rest of `pose` held and its exact lift
+/// slope [`NetworkSteady::lift_slope`] (module docs), the case's samples per period.
+pub fn network_steady_with_slope(model: &NetworkModel, speed: f64, pose: &Pose) -> NetworkSteady {
+    let s_per = model.samples_per_period;
+    let x_edge = model.influence_half_length(pose);
+    let profile = MeshProfile::new(
+        model,
+        pose,
+        model.pitch() / s_per as f64,
+        x_edge,
+        &[Dof::X, Dof::Y, Dof::Z],
+        JetOrder::Hessian,
+    );
+    let ring = MeshRing::new(model, speed, profile.x_edge, s_per);
+    let drives: [fn(&MutualJet) -> f64; 2] = [|j| j.grad[0], |j| j.hess[0][2]];
+    let mut currents = mesh_responses(model, speed, &profile, &ring, &drives);
+    let g_z = currents.pop().unwrap_or_default();
+    let g = currents.pop().unwrap_or_default();
+    let mut steady = steady_from_currents(model, speed, &profile, &ring, &g);
+    // dQ_z/dz = Σ_q (∂_z g_q ∂_z φ_q + g_q ∂_zz φ_q), summed as the mean lift is.
+    let slope = ring_sum(&profile, &ring, |mesh, k, jet| {
+        g_z[mesh][k] * jet.grad[2] + g[mesh][k] * jet.hess[2][2]
+    });
+    steady.lift_slope = Some(slope / s_per as f64);
+    steady
+}
+
+/// `Σ_m Σ_q term(q, k0 + m, φ_q[m])` over the profile's offsets on the ring.
+fn ring_sum(
+    profile: &MeshProfile,
+    ring: &MeshRing,
+    term: impl Fn(usize, usize, &MutualJet) -> f64,
+) -> f64 {
+    let (ns, k0, e) = (ring.ns as i64, ring.k0 as i64, profile.m_edge as i64);
+    (-e..=e)
+        .filter(|m| (0..ns).contains(&(m + k0)))
+        .map(|m| {
+            let jets = profile.at(m).unwrap_or(&[]);
+            let k = (m + k0) as usize;
+            jets.iter()
+                .enumerate()
+                .map(|(mesh, jet)| term(mesh, k, jet))
+                .sum::<f64>()
+        })
+        .sum()
+}
+
 /// The steady state at `speed` from a mesh profile on the grid `pitch / s_per` (gradients in
 /// x, y, z needed).
 pub fn steady_from_mesh_profile(
@@ -115,6 +171,18 @@ pub fn steady_from_mesh_profile(
 ) -> NetworkSteady {
     let ring = MeshRing::new(model, speed, profile.x_edge, s_per);
     let g = mesh_currents(model, speed, profile, &ring);
+    steady_from_currents(model, speed, profile, &ring, &g)
+}
+
+/// The forces, power and pulse of the mesh currents `g` on `ring` (module docs).
+fn steady_from_currents(
+    model: &NetworkModel,
+    speed: f64,
+    profile: &MeshProfile,
+    ring: &MeshRing,
+    g: &[Vec<f64>],
+) -> NetworkSteady {
+    let s_per = ring.s_per;
     let (ns, k0) = (ring.ns, ring.k0 as i64);
     let mut forces = [vec![0.0; s_per], vec![0.0; s_per], vec![0.0; s_per]];
     let mut moments = [0.0; 3];
@@ -161,5 +229,6 @@ pub fn steady_from_mesh_profile(
             .map(|gq| gq.iter().fold(0.0_f64, |m, v| m.max(v.abs())))
             .collect(),
         moments,
+        lift_slope: None,
     }
 }

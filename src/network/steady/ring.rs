@@ -2,9 +2,11 @@
 //! of `S` samples per coil period (`N T ≥ 2 x_edge / v + τ_slow ln(1/tol)`), the EMF
 //! `e = −v ∂_x φ` of the profile transformed, one `n_mesh × n_mesh` complex system
 //! `(R_mesh + iω_n Λ(ω_n T)) G_n = E_n` per bin (faer's partial-pivot LU in place; a scalar
-//! division for one mesh), and the inverse transform.
+//! division for one mesh), and the inverse transform; [`mesh_responses`] solves several EMFs
+//! on one factorisation (the steady currents and their height derivative).
 
 use super::{MeshProfile, NetworkModel};
+use crate::inductance::MutualJet;
 use crate::steady::spectral::{bin_omega, fft_forward, fft_inverse, smooth_ceil, MAX_RING_SAMPLES};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
@@ -47,16 +49,33 @@ pub fn mesh_currents(
     profile: &MeshProfile,
     ring: &MeshRing,
 ) -> Vec<Vec<f64>> {
+    let mut out = mesh_responses(model, speed, profile, ring, &[|j: &MutualJet| j.grad[0]]);
+    out.swap_remove(0)
+}
+
+/// The mesh currents `g[c][q][k]` on the ring driven by each EMF `e_c = −v d_c(φ)` of
+/// `drives` (`d_c` a derivative of a mesh's flux jet: `∂_x φ` for the steady currents,
+/// `∂_x∂_z φ` for their height derivative), one LU of each bin's impedance for all of them.
+pub fn mesh_responses(
+    model: &NetworkModel,
+    speed: f64,
+    profile: &MeshProfile,
+    ring: &MeshRing,
+    drives: &[fn(&MutualJet) -> f64],
+) -> Vec<Vec<Vec<f64>>> {
     let u = &model.unit;
     let q = u.n_meshes();
     let (ns, k0) = (ring.ns, ring.k0 as i64);
-    let mut bufs: Vec<Vec<Complex64>> = (0..q)
-        .map(|mesh| {
+    // bufs[c * q + mesh]: drive c's EMF on mesh `mesh`, then its current.
+    let mut bufs: Vec<Vec<Complex64>> = drives
+        .iter()
+        .flat_map(|d| (0..q).map(move |mesh| (d, mesh)))
+        .map(|(d, mesh)| {
             (0..ns)
                 .map(|k| {
                     let e = profile
                         .at(k as i64 - k0)
-                        .map_or(0.0, |j| -speed * j[mesh].grad[0]);
+                        .map_or(0.0, |j| -speed * d(&j[mesh]));
                     Complex64::new(e, 0.0)
                 })
                 .collect()
@@ -71,7 +90,7 @@ pub fn mesh_currents(
             .collect(),
         None => Vec::new(),
     };
-    let mut lu = BinLu::new(q);
+    let mut lu = BinLu::new(q, drives.len());
     for n in 0..ns {
         let omega = bin_omega(n, ns, ring.dt);
         let computed;
@@ -84,17 +103,18 @@ pub fn mesh_currents(
         };
         if q == 1 {
             let z = Complex64::new(u.mesh_resistance[(0, 0)], omega * symbol[(0, 0)].re);
-            bufs[0][n] /= z;
+            bufs.iter_mut().for_each(|b| b[n] /= z);
             continue;
         }
         lu.solve(&u.mesh_resistance, symbol, omega, &mut bufs, n);
     }
     let inv = 1.0 / ns as f64;
-    bufs.into_iter()
-        .map(|mut b| {
-            fft_inverse(&mut b);
-            b.iter().map(|c| c.re * inv).collect()
-        })
+    let mut currents = bufs.into_iter().map(|mut b| {
+        fft_inverse(&mut b);
+        b.iter().map(|c| c.re * inv).collect::<Vec<f64>>()
+    });
+    (0..drives.len())
+        .map(|_| currents.by_ref().take(q).collect())
         .collect()
 }
 
@@ -112,23 +132,24 @@ struct BinLu {
 }
 
 impl BinLu {
-    fn new(q: usize) -> BinLu {
+    /// For `q` meshes and `r` right-hand sides.
+    fn new(q: usize, r: usize) -> BinLu {
         let par = faer::get_global_parallelism();
         let req = StackReq::any_of(&[
             factor::lu_in_place_scratch::<usize, c64>(q, q, par, Default::default()),
-            solve::solve_in_place_scratch::<usize, c64>(q, 1, par),
+            solve::solve_in_place_scratch::<usize, c64>(q, r, par),
         ]);
         BinLu {
             z: Mat::zeros(q, q),
-            rhs: Mat::zeros(q, 1),
+            rhs: Mat::zeros(q, r),
             fwd: vec![0; q],
             bwd: vec![0; q],
             mem: MemBuffer::new(req),
         }
     }
 
-    /// Bin `n` of the mesh spectra `bufs` (`E` in, `G` out) at `ω` with the symbol `Λ`;
-    /// `NaN`s when the impedance is singular.
+    /// Bin `n` of the mesh spectra `bufs` (`E` in, `G` out; `bufs[c q + a]`: right-hand side
+    /// `c`, mesh `a`) at `ω` with the symbol `Λ`; `NaN`s when the impedance is singular.
     fn solve(
         &mut self,
         resistance: &Mat<f64>,
@@ -137,14 +158,16 @@ impl BinLu {
         bufs: &mut [Vec<Complex64>],
         n: usize,
     ) {
-        let q = bufs.len();
+        let (q, r) = (self.z.nrows(), self.rhs.ncols());
         let par = faer::get_global_parallelism();
         for a in 0..q {
             for b in 0..q {
                 self.z[(a, b)] =
                     c64::new(resistance[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega);
             }
-            self.rhs[(a, 0)] = bufs[a][n];
+            for c in 0..r {
+                self.rhs[(a, c)] = bufs[c * q + a][n];
+            }
         }
         let stack = MemStack::new(&mut self.mem);
         let (_, perm) = factor::lu_in_place(
@@ -157,11 +180,12 @@ impl BinLu {
         );
         let lu = self.z.as_ref();
         solve::solve_in_place(lu, lu, perm, self.rhs.as_mut(), par, stack);
-        let finite =
-            (0..q).all(|a| self.rhs[(a, 0)].re.is_finite() && self.rhs[(a, 0)].im.is_finite());
-        for (a, b) in bufs.iter_mut().enumerate() {
+        let finite = (0..q).all(|a| {
+            (0..r).all(|c| self.rhs[(a, c)].re.is_finite() && self.rhs[(a, c)].im.is_finite())
+        });
+        for (i, b) in bufs.iter_mut().enumerate() {
             b[n] = if finite {
-                self.rhs[(a, 0)]
+                self.rhs[(i % q, i / q)]
             } else {
                 c64::new(f64::NAN, f64::NAN)
             };
