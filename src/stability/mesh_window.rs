@@ -22,9 +22,7 @@
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
 use crate::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
-use crate::network::steady::{
-    mesh_currents, steady_from_mesh_profile, MeshProfile, MeshRing, NetworkModel, NetworkSteady,
-};
+use crate::network::steady::{steady_and_currents, MeshProfile, NetworkModel, NetworkSteady};
 use crate::network::unit::{inverse_cholesky_factor, mean_diagonal, symmetric_part};
 use crate::steady::PulseGrid;
 use faer::{Mat, Side};
@@ -129,9 +127,7 @@ impl MeshWindow {
                 .map(|m| table.at(m).map_or_else(Vec::new, <[_]>::to_vec))
                 .collect(),
         };
-        let steady = steady_from_mesh_profile(net, speed, &cut, s_per);
-        let ring = MeshRing::new(net, speed, x_edge, s_per);
-        let g = mesh_currents(net, speed, &cut, &ring);
+        let (steady, ring, g) = steady_and_currents(net, speed, &cut, s_per);
         let ns = ring.ns as i64;
         for m in -e..=e {
             let k = m + ring.k0 as i64;

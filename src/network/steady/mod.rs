@@ -169,9 +169,20 @@ pub fn steady_from_mesh_profile(
     profile: &MeshProfile,
     s_per: usize,
 ) -> NetworkSteady {
+    steady_and_currents(model, speed, profile, s_per).0
+}
+
+/// [`steady_from_mesh_profile`] with its ring and the mesh currents `g[q][k]` on it.
+pub fn steady_and_currents(
+    model: &NetworkModel,
+    speed: f64,
+    profile: &MeshProfile,
+    s_per: usize,
+) -> (NetworkSteady, MeshRing, Vec<Vec<f64>>) {
     let ring = MeshRing::new(model, speed, profile.x_edge, s_per);
     let g = mesh_currents(model, speed, profile, &ring);
-    steady_from_currents(model, speed, profile, &ring, &g)
+    let steady = steady_from_currents(model, speed, profile, &ring, &g);
+    (steady, ring, g)
 }
 
 /// The forces, power and pulse of the mesh currents `g` on `ring` (module docs).

@@ -70,6 +70,10 @@ pub struct Unit {
     pub mesh_resistance: Mat<f64>,
     /// `L_mesh⁽ᵐ⁾ = Cᵀ L_b⁽ᵐ⁾ C` (H).
     pub mesh_inductance: Vec<Mat<f64>>,
+    /// The slowest free decay of the endless row of units, `max_θ λ_max(R_mesh⁻¹ Λ(θ))` over
+    /// 513 samples of `θ ∈ [0, π]` (s): it sizes every steady-state ring, so it is computed
+    /// once here.
+    pub slowest_time_constant: f64,
 }
 
 impl Unit {
@@ -93,7 +97,7 @@ impl Unit {
             .iter()
             .map(|lb| basis.transpose() * lb * &basis)
             .collect();
-        Ok(Unit {
+        let mut unit = Unit {
             spec,
             topology,
             winding,
@@ -104,7 +108,10 @@ impl Unit {
             branch_inductance,
             mesh_resistance,
             mesh_inductance,
-        })
+            slowest_time_constant: f64::NAN,
+        };
+        unit.slowest_time_constant = unit.slowest_free_decay();
+        Ok(unit)
     }
 
     /// Number of meshes.
@@ -193,6 +200,35 @@ impl Unit {
             }
         }
         out
+    }
+
+    /// The slowest free decay of the endless row of units: the largest eigenvalue of
+    /// `R_mesh⁻¹ Λ(θ)` over 513 samples of `θ ∈ [0, π]` (s), by the congruence of
+    /// [`congruence`].
+    fn slowest_free_decay(&self) -> f64 {
+        let u = self;
+        let n = 512;
+        let thetas = (0..=n).map(|k| std::f64::consts::PI * k as f64 / n as f64);
+        if u.n_meshes() == 1 {
+            let r = u.mesh_resistance[(0, 0)];
+            return thetas
+                .map(|t| u.mesh_symbol(t)[(0, 0)].re)
+                .fold(f64::MIN, f64::max)
+                / r;
+        }
+        let Some(g_inv) = inverse_cholesky_factor(&u.mesh_resistance) else {
+            return f64::NAN;
+        };
+        let q = u.n_meshes();
+        let g_inv = Mat::from_fn(q, q, |i, j| c64::new(g_inv[(i, j)], 0.0));
+        thetas
+            .map(|t| {
+                let s = &g_inv * u.mesh_symbol(t) * g_inv.transpose();
+                let s = Mat::from_fn(q, q, |i, j| 0.5 * (s[(i, j)] + s[(j, i)].conj()));
+                s.self_adjoint_eigenvalues(Side::Lower)
+                    .map_or(f64::NAN, |e| e.iter().copied().fold(f64::MIN, f64::max))
+            })
+            .fold(f64::MIN, f64::max)
     }
 
     /// Free-decay time constants of one isolated unit: the eigenvalues of `R_mesh⁻¹ L_mesh⁽⁰⁾`,
