@@ -1245,3 +1245,75 @@ fn yaw_stiffness_of_the_two_sided_vehicle() {
     assert!(k_cross > 0.0, "cross-connection: yaw restoring");
     assert!(k_cross > k_facing);
 }
+
+/// The spectral and moving-window steady states of a network (independent routes: ring and
+/// Fourier transform against the exact modal integration of a window of units and the fixed
+/// point of its shifted period map, `network::steady::window`) agree to 1e-8: mean lift,
+/// drag, lateral force and resistive power relative to the lift (the routes truncate at the
+/// same influence edge, 1e-9 of the peak squared flux, and the window's tail and the ring
+/// both keep free currents to 1e-9), every lift and drag sample relative to the mean lift;
+/// the window's own energy balance closes to 1e-8. On the three shipped network cases (two
+/// and three meshes a unit, mirror map) on and off the centre line, and today's flat coil as a
+/// one-loop unit. Measured: 4.3e-12 (sidewall cases; window energy 1.2e-12), 2.1e-9 (the
+/// flat coil, the window tolerance as for the coil rows' routes, `tests/steady_state.rs`).
+#[test]
+fn spectral_and_window_steady_states_agree() {
+    use maglev_damping::network::from_case::network_model;
+    use maglev_damping::network::steady::{network_steady, network_steady_window, NetworkModel};
+    let mut models: Vec<(String, NetworkModel, f64)> = [
+        "figure-eight-sidewall.toml",
+        "figure-eight-cross-connected.toml",
+        "scmaglev-like.toml",
+    ]
+    .iter()
+    .map(|n| {
+        (
+            n.to_string(),
+            network_model(&case(n)).unwrap().unwrap(),
+            0.27,
+        )
+    })
+    .collect();
+    models.push((
+        "flat one-loop unit".into(),
+        NetworkModel::flat(&Case::default_case()).unwrap(),
+        0.15,
+    ));
+    for (name, model, z) in &models {
+        for (speed, y) in [(40.0, 0.0), (139.0, 0.003)] {
+            let p = pose(y, *z);
+            let spectral = network_steady(model, speed, &p).state;
+            let window = network_steady_window(model, speed, &p).state;
+            let scale = spectral.mean_lift().abs();
+            let means = [
+                (spectral.mean_lift(), window.mean_lift()),
+                (spectral.mean_drag(), window.mean_drag()),
+                (spectral.mean_lateral(), window.mean_lateral()),
+                (
+                    spectral.resistive_power / speed,
+                    window.resistive_power / speed,
+                ),
+            ];
+            let worst_mean = means
+                .iter()
+                .map(|(a, b)| (a - b).abs() / scale)
+                .fold(0.0, f64::max);
+            let worst_sample = spectral
+                .lift
+                .iter()
+                .zip(&window.lift)
+                .chain(spectral.drag.iter().zip(&window.drag))
+                .map(|(a, b)| (a - b).abs() / scale)
+                .fold(0.0, f64::max);
+            eprintln!(
+                "{name} at {speed} m/s, y {y}: means {worst_mean:.2e}, samples {worst_sample:.2e}, window energy {:.2e}",
+                window.energy_residual()
+            );
+            assert!(
+                worst_mean < 1e-8 && worst_sample < 1e-8,
+                "{name} {speed}: {worst_mean:e} {worst_sample:e}"
+            );
+            assert!(window.energy_residual().abs() < 1e-8, "{name}");
+        }
+    }
+}

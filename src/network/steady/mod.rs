@@ -36,15 +36,18 @@
 //!
 //! Submodules: [`model`] (the unit, the magnets and the numerics; the influence edge and the
 //! slowest free decay), [`profile`] (the mesh flux jets over the offsets), [`ring`] (the ring
-//! and the bin-by-bin solve for the mesh currents).
+//! and the bin-by-bin solve for the mesh currents), [`window`] (the moving-window route, an
+//! independent check of this one).
 
 pub mod model;
 pub mod profile;
 pub mod ring;
+pub mod window;
 
 pub use model::NetworkModel;
 pub use profile::MeshProfile;
 pub use ring::{mesh_currents, mesh_responses, MeshRing};
+pub use window::network_steady_window;
 
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
