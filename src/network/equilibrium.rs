@@ -3,13 +3,16 @@
 //!
 //! `f(z) = F_lift(v, y, z) − W` is bracketed on `[z_lo, z_hi]` (`f(z_lo) > 0 > f(z_hi)`: the
 //! lift falls as the magnets rise) and solved in two stages (each evaluation a steady state of
-//! module `steady`): regula falsi with the Illinois step on a coarse grid (a quarter of the
-//! case's samples per period, at least [`COARSE_MIN_SAMPLES`], as the flat search of
-//! `steady::equilibrium`) until the bracket is shorter than [`COARSE_TOLERANCE`], then Newton
-//! steps on the case's grid from its middle with the exact lift slope
-//! ([`super::steady::network_steady_with_slope`]) until a step is below [`HEIGHT_TOLERANCE`]
-//! (the evaluated height is returned; if a step leaves the bracket or does not settle in
-//! [`MAX_NEWTON_STEPS`] steps, regula falsi on the case's grid over the whole bracket). The
+//! module `steady`), both by Newton steps with the exact lift slope
+//! ([`super::steady::network_steady_with_slope`]): on a coarse grid (a quarter of the case's
+//! samples per period, at least [`COARSE_MIN_SAMPLES`], as the flat search of
+//! `steady::equilibrium`) from the regula-falsi point of the bracket until a step is below
+//! [`COARSE_TOLERANCE`] (regula falsi with the Illinois step to a bracket of that length if a
+//! step leaves the bracket or does not settle in [`MAX_NEWTON_STEPS`]), then on the case's grid
+//! from the coarse root until a step is below [`HEIGHT_TOLERANCE`] (the evaluated height is
+//! returned; if a step leaves the bracket or does not settle, regula falsi on the case's grid
+//! over the whole bracket). The Newton steps take 4 coarse and 1 fine steady state on
+//! `scmaglev-like` at 139 m/s, where regula falsi took 6 coarse ones. The
 //! vertical stiffness `k = −dF_lift/dz` is that exact slope at the returned height; it
 //! replaced a central difference over `±1e-4 m`, from which it differs by the
 //! difference's truncation `k''' h²/6`, below 1e-6 relative (`tests/network.rs`).
@@ -93,7 +96,7 @@ impl HeightEquilibrium {
     }
 }
 
-/// Bracket length at which the coarse search hands over to Newton on the case's grid (m).
+/// Newton step (or bracket length) at which the coarse search hands over to the case's grid (m).
 pub const COARSE_TOLERANCE: f64 = 1e-5;
 /// Fewest samples per period of the coarse grid.
 pub const COARSE_MIN_SAMPLES: usize = 16;
@@ -126,8 +129,16 @@ pub fn height_equilibrium(
             lift_at_highest_n: network_steady(model, speed, &pose(z_hi)).lift(),
         };
     }
-    let (a, b, _, _) = illinois(f_coarse, (z_lo, fa), (z_hi, fb), COARSE_TOLERANCE);
-    let (z, steady) = match newton(&at, weight, 0.5 * (a + b), (z_lo, z_hi)) {
+    let at_coarse = |z: f64| network_steady_with_slope(&coarse, speed, &pose(z));
+    let start = ((z_lo * fb - z_hi * fa) / (fb - fa)).clamp(z_lo, z_hi);
+    let start = match newton(&at_coarse, weight, start, (z_lo, z_hi), COARSE_TOLERANCE) {
+        Some((z, s)) => z - (s.lift() - weight) / s.lift_slope.unwrap_or(f64::NAN),
+        None => {
+            let (a, b, _, _) = illinois(f_coarse, (z_lo, fa), (z_hi, fb), COARSE_TOLERANCE);
+            0.5 * (a + b)
+        }
+    };
+    let (z, steady) = match newton(&at, weight, start, (z_lo, z_hi), HEIGHT_TOLERANCE) {
         Some(found) => found,
         None => {
             let f = |z: f64| at(z).lift() - weight;
@@ -143,14 +154,15 @@ pub fn height_equilibrium(
     }
 }
 
-/// Newton steps with the exact lift slope on `at` from `z` until a step is below
-/// [`HEIGHT_TOLERANCE`]: the last evaluated height and its steady state; `None` when a step
-/// leaves `range`, a slope is not negative and finite, or [`MAX_NEWTON_STEPS`] pass.
+/// Newton steps with the exact lift slope on `at` from `z` until a step is below `tol`: the
+/// last evaluated height and its steady state; `None` when a step leaves `range`, a slope is
+/// not negative and finite, or [`MAX_NEWTON_STEPS`] pass.
 fn newton(
     at: &impl Fn(f64) -> NetworkSteady,
     weight: f64,
     mut z: f64,
     range: (f64, f64),
+    tol: f64,
 ) -> Option<(f64, NetworkSteady)> {
     for _ in 0..MAX_NEWTON_STEPS {
         let s = at(z);
@@ -160,7 +172,7 @@ fn newton(
             return None;
         }
         let step = -f / slope;
-        if step.abs() <= HEIGHT_TOLERANCE || f == 0.0 {
+        if step.abs() <= tol || f == 0.0 {
             return Some((z, s));
         }
         z += step;
