@@ -57,8 +57,8 @@
 //! with `L_w` the block-Toeplitz window mesh inductance
 //! ([`crate::network::unit::Unit::mesh_window_matrix`], as [`crate::stability::mesh_window`]),
 //! `R_w = diag(R_mesh, ...)`, `φ_k` the exact mesh flux jets `Cᵀ Wᵀ Ψ_loop` of unit `j` at the
-//! current pose ([`crate::network::magnets::loop_flux_jets`], `mesh_flux_jets`: value and
-//! gradient), the forces and flux rates through [`crate::effects::magnetic`] and the mechanics
+//! current pose ([`crate::network::magnets::loop_flux_grid`], `mesh_flux_jets`: value and
+//! gradient; the rows' base magnets at shifted units when the pose is unrotated), the forces and flux rates through [`crate::effects::magnetic`] and the mechanics
 //! through [`crate::effects::Mechanics`] as on the coil rows. After each period the window moves
 //! by one unit (`n_mesh` currents leave at the rear, zeros enter in front), the leaving energy
 //! `i_0ᵀ (½ L⁽⁰⁾ i_0 + Σ_m L⁽ᵐ⁾ i_m)` booked as carried out. The steady start is the network's

@@ -35,8 +35,8 @@
 //!
 //! On a coil network ([`Coupled::on_network`]) the circuits are the mesh currents of the window
 //! units (module [`super::window`]) and the fluxes the exact mesh flux jets `φ = Cᵀ Wᵀ Ψ_loop`
-//! of each unit at the current pose ([`loop_flux_jets`], [`mesh_flux_jets`]: value and
-//! gradient), the unit with its vehicle offset `ξ = x − j p`; the same
+//! of each unit at the current pose ([`loop_flux_grid`] over the units inside the edge,
+//! [`mesh_flux_jets`]: value and gradient), the unit with its vehicle offset `ξ = x − j p`; the same
 //! [`magnetic::flux_rate`] and [`magnetic::generalised_force`] per mesh, a unit outside
 //! `|ξ| ≤ x_edge` getting neither.
 
@@ -45,7 +45,7 @@ use crate::effects::{magnetic, Mechanics, StateLayout};
 use crate::geometry::{Dof, Pose, RectLoop};
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
-use crate::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
+use crate::network::magnets::{loop_flux_grid, mesh_flux_jets, OffsetGrid};
 use crate::network::steady::NetworkModel;
 use crate::ode::OdeSystem;
 
@@ -198,10 +198,7 @@ pub(crate) struct Coupled<'a> {
 /// by the coil's offset; or the meshes of unit 0 of a coil network.
 enum Fluxes<'a> {
     Parts(Vec<Vec<(Maglev, RectLoop)>>),
-    Mesh {
-        net: &'a NetworkModel,
-        magnets: MagnetCircuits,
-    },
+    Mesh(&'a NetworkModel),
 }
 
 impl<'a> Coupled<'a> {
@@ -257,10 +254,7 @@ impl<'a> Coupled<'a> {
     /// The system with the mesh currents of the network `net` as its circuits (`window` from
     /// [`Window::mesh`]) instead of the coil rows of `model` (which gives the vehicle).
     pub fn on_network(mut self, net: &'a NetworkModel) -> Coupled<'a> {
-        self.fluxes = Fluxes::Mesh {
-            net,
-            magnets: MagnetCircuits::new(&net.magnets),
-        };
+        self.fluxes = Fluxes::Mesh(net);
         self
     }
 
@@ -289,9 +283,7 @@ impl<'a> Coupled<'a> {
         let pose = Pose { q: out.q };
         match &self.fluxes {
             Fluxes::Parts(parts) => self.part_fluxes(parts, &currents, dpsi, &mut out),
-            Fluxes::Mesh { net, magnets } => {
-                self.mesh_fluxes(net, magnets, pose, &currents, dpsi, &mut out)
-            }
+            Fluxes::Mesh(net) => self.mesh_fluxes(net, pose, &currents, dpsi, &mut out),
         }
         out
     }
@@ -368,28 +360,47 @@ impl<'a> Coupled<'a> {
     }
 
     /// `dφ_k/dt` of every window mesh into `dpsi` and their forces added to `out.gen`: the
-    /// mesh jets of each unit at its offset `ξ = x − j p` (module docs).
+    /// mesh jets of each unit at its offset `ξ = x − j p` (module docs), the units inside the
+    /// influence edge as one grid of offsets at the unit pitch
+    /// ([`crate::network::magnets::loop_flux_grid`]: from the rows' base magnets when the pole
+    /// pitch is whole pitches and the pose unrotated).
     fn mesh_fluxes(
         &self,
         net: &NetworkModel,
-        magnets: &MagnetCircuits,
         mut pose: Pose,
         currents: &[f64],
         dpsi: &mut [f64],
         out: &mut Instant,
     ) {
-        let q = self.window.per_unit;
-        for (u, block) in dpsi.chunks_exact_mut(q).enumerate() {
-            let xi = out.q[0] - (self.window.j_rear + u as i64) as f64 * self.window.pitch;
-            if xi.abs() > self.window.x_edge {
-                block.iter_mut().for_each(|d| *d = 0.0);
-                continue;
-            }
-            pose.q[0] = xi;
-            let loops =
-                loop_flux_jets(&net.unit, magnets, 0, &pose, &self.dofs, JetOrder::Gradient);
-            for (m, jet) in mesh_flux_jets(&net.unit, &loops).iter().enumerate() {
-                block[m] = magnetic::flux_rate(jet, &out.qd);
+        let (q, w) = (self.window.per_unit, &self.window);
+        dpsi.iter_mut().for_each(|d| *d = 0.0);
+        let xi = |u: usize| out.q[0] - (w.j_rear + u as i64) as f64 * w.pitch;
+        let inside: Vec<usize> = (0..dpsi.len() / q)
+            .filter(|&u| xi(u).abs() <= w.x_edge)
+            .collect();
+        let (Some(&u_lo), Some(&u_hi)) = (inside.first(), inside.last()) else {
+            return;
+        };
+        pose.q[0] = 0.0;
+        let grid = OffsetGrid {
+            origin: out.q[0],
+            first: -(w.j_rear + u_hi as i64),
+            step: w.pitch,
+            count: u_hi - u_lo + 1,
+        };
+        let loops = loop_flux_grid(
+            &net.unit,
+            &net.magnets,
+            &pose,
+            &grid,
+            &self.dofs,
+            JetOrder::Gradient,
+            false,
+        );
+        for (i, loop_jets) in loops.iter().enumerate() {
+            let u = u_hi - i;
+            for (m, jet) in mesh_flux_jets(&net.unit, loop_jets).iter().enumerate() {
+                dpsi[u * q + m] = magnetic::flux_rate(jet, &out.qd);
                 let f = magnetic::generalised_force(currents[u * q + m], jet);
                 out.gen.iter_mut().zip(f).for_each(|(g, f)| *g += f);
             }

@@ -54,7 +54,7 @@ mod mirror;
 pub mod shifts;
 
 pub use jets::{fast_pair_jet, loop_flux_jets, mesh_flux_jets, pair_jet, MagnetCircuits};
-pub use shifts::loop_flux_profile;
+pub use shifts::{loop_flux_grid, loop_flux_profile, OffsetGrid};
 
 use super::figure_eight::Pairing;
 use super::loops::{Plane, PlaneLoop, Wall};

@@ -85,11 +85,39 @@ fn shift_classes(magnets: &[NetMagnet], step: f64) -> Option<Vec<ShiftClass>> {
         .collect()
 }
 
+/// Vehicle offsets `ξ_i = origin + (first + i) step`, `i = 0..count` (`step > 0`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OffsetGrid {
+    /// Offset of grid index 0 before the first point (m).
+    pub origin: f64,
+    /// Index of the first point.
+    pub first: i64,
+    /// Spacing (m).
+    pub step: f64,
+    /// Number of points.
+    pub count: usize,
+}
+
+impl OffsetGrid {
+    /// `ξ_m = m step`, `|m| ≤ m_edge` (a steady-state profile).
+    pub fn centred(step: f64, m_edge: usize) -> OffsetGrid {
+        OffsetGrid {
+            origin: 0.0,
+            first: -(m_edge as i64),
+            step,
+            count: 2 * m_edge + 1,
+        }
+    }
+
+    /// The offset of point `i` (m); `i` may run past `count` (the tables' span).
+    fn at(&self, i: usize) -> f64 {
+        self.origin + (self.first + i as i64) as f64 * self.step
+    }
+}
+
 /// Flux jets of every loop of unit 0 at the offsets `ξ_m = m step`, `|m| ≤ m_edge`, the rest of
-/// `pose` held (`[m + m_edge][k]`), with derivatives in `dofs` to `order`: from the shift
-/// classes' tables at an unrotated pose with translational `dofs` (module docs), else each
-/// offset by [`loop_flux_jets`]. Offsets in parallel, each independently (thread-count
-/// independent).
+/// `pose` held (`[m + m_edge][k]`), with derivatives in `dofs` to `order`:
+/// [`loop_flux_grid`] on [`OffsetGrid::centred`], offsets in parallel.
 pub fn loop_flux_profile(
     unit: &Unit,
     magnets: &[NetMagnet],
@@ -99,58 +127,90 @@ pub fn loop_flux_profile(
     dofs: &[Dof],
     order: JetOrder,
 ) -> Vec<Vec<MutualJet>> {
+    let grid = OffsetGrid::centred(step, m_edge);
+    loop_flux_grid(unit, magnets, pose, &grid, dofs, order, true)
+}
+
+/// Flux jets of every loop of unit 0 at the offsets of `grid` (`[i][k]`), the rest of `pose`
+/// held: from the shift classes' tables at an unrotated pose with translational `dofs` (module
+/// docs), else each offset by [`loop_flux_jets`]. With `parallel`, offsets in parallel, each
+/// independently (thread-count independent).
+pub fn loop_flux_grid(
+    unit: &Unit,
+    magnets: &[NetMagnet],
+    pose: &Pose,
+    grid: &OffsetGrid,
+    dofs: &[Dof],
+    order: JetOrder,
+    parallel: bool,
+) -> Vec<Vec<MutualJet>> {
     let translations = pose.is_unrotated() && dofs.iter().all(|d| !d.is_rotation());
-    match shift_classes(magnets, step).filter(|_| translations) {
-        Some(classes) => shifted_profile(unit, magnets, &classes, pose, step, m_edge, dofs, order),
-        None => direct_profile(unit, magnets, pose, step, m_edge, dofs, order),
+    match shift_classes(magnets, grid.step).filter(|_| translations) {
+        Some(classes) => {
+            let request = Request {
+                pose,
+                dofs,
+                order,
+                parallel,
+            };
+            shifted_grid(unit, magnets, &classes, grid, &request)
+        }
+        None => direct_grid(unit, magnets, pose, grid, dofs, order, parallel),
     }
 }
 
-/// [`loop_flux_profile`] offset by offset, every magnet at every offset ([`loop_flux_jets`]).
-fn direct_profile(
+/// `f(i)` for `i = 0..n`, in parallel or not.
+fn indexed<T: Send>(n: usize, parallel: bool, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+    if parallel {
+        (0..n).into_par_iter().map(f).collect()
+    } else {
+        (0..n).map(f).collect()
+    }
+}
+
+/// [`loop_flux_grid`] offset by offset, every magnet at every offset ([`loop_flux_jets`]).
+fn direct_grid(
     unit: &Unit,
     magnets: &[NetMagnet],
     pose: &Pose,
-    step: f64,
-    m_edge: usize,
+    grid: &OffsetGrid,
     dofs: &[Dof],
     order: JetOrder,
+    parallel: bool,
 ) -> Vec<Vec<MutualJet>> {
     let circuits = MagnetCircuits::new(magnets);
-    let e = m_edge as i64;
-    (-e..=e)
-        .into_par_iter()
-        .map(|m| {
-            let mut at = *pose;
-            at.q[0] = m as f64 * step;
-            loop_flux_jets(unit, &circuits, 0, &at, dofs, order)
-        })
-        .collect()
+    indexed(grid.count, parallel, |i| {
+        let mut at = *pose;
+        at.q[0] = grid.at(i);
+        loop_flux_jets(unit, &circuits, 0, &at, dofs, order)
+    })
 }
 
-/// [`loop_flux_profile`] from the tables `J_{c,k}` (module docs); the loops whose mirror
+/// What the jets are asked for: the pose held, the dofs, the order, and whether in parallel.
+struct Request<'a> {
+    pose: &'a Pose,
+    dofs: &'a [Dof],
+    order: JetOrder,
+    parallel: bool,
+}
+
+/// [`loop_flux_grid`] from the tables `J_{c,k}` (module docs); the loops whose mirror
 /// partner comes first take its jets by the mirror map, as in [`loop_flux_jets`].
-#[allow(clippy::too_many_arguments)] // the profile's grid and the jets' request
-fn shifted_profile(
+fn shifted_grid(
     unit: &Unit,
     magnets: &[NetMagnet],
     classes: &[ShiftClass],
-    pose: &Pose,
-    step: f64,
-    m_edge: usize,
-    dofs: &[Dof],
-    order: JetOrder,
+    grid: &OffsetGrid,
+    req: &Request<'_>,
 ) -> Vec<Vec<MutualJet>> {
     let n_loops = unit.spec.loops.len();
-    let symmetric_pose = pose.q[1] == 0.0;
     let mirror = mirror_sign(magnets)
-        .filter(|_| symmetric_pose)
+        .filter(|_| req.pose.q[1] == 0.0)
         .and_then(|sigma| loop_partners(unit).map(|p| (p, sigma)));
     let direct: Vec<usize> = (0..n_loops)
         .filter(|&k| !matches!(&mirror, Some((partner, _)) if partner[k] < k))
         .collect();
-    let width = 2 * m_edge + 1;
-    // tables[t][c][i]: loop direct[t], class c, offset i - m_edge.
+    // tables[t][c][i]: loop direct[t], class c, grid point i (past the end by the span).
     let tables: Vec<Vec<Vec<MutualJet>>> = direct
         .iter()
         .map(|&k| {
@@ -159,39 +219,33 @@ fn shifted_profile(
                 .iter()
                 .map(|c| {
                     let span = c.members.iter().map(|m| m.0).max().unwrap_or(0);
-                    (0..width + span)
-                        .into_par_iter()
-                        .map(|i| {
-                            let mut at = *pose;
-                            at.q[0] = (i as f64 - m_edge as f64) * step;
-                            pair_jet(&c.base, &target, &at, dofs, order)
-                        })
-                        .collect()
+                    indexed(grid.count + span, req.parallel, |i| {
+                        let mut at = *req.pose;
+                        at.q[0] = grid.at(i);
+                        pair_jet(&c.base, &target, &at, req.dofs, req.order)
+                    })
                 })
                 .collect()
         })
         .collect();
-    (0..width)
-        .into_par_iter()
-        .map(|i| {
-            let mut jets = vec![ZERO_JET; n_loops];
-            for (t, &k) in direct.iter().enumerate() {
-                for (c, class) in classes.iter().enumerate() {
-                    for &(n, mmf) in &class.members {
-                        add_scaled(&mut jets[k], mmf, &tables[t][c][i + n]);
-                    }
+    indexed(grid.count, req.parallel, |i| {
+        let mut jets = vec![ZERO_JET; n_loops];
+        for (t, &k) in direct.iter().enumerate() {
+            for (c, class) in classes.iter().enumerate() {
+                for &(n, mmf) in &class.members {
+                    add_scaled(&mut jets[k], mmf, &tables[t][c][i + n]);
                 }
             }
-            if let Some((partner, sigma)) = &mirror {
-                for k in 0..n_loops {
-                    if partner[k] < k {
-                        jets[k] = mirrored_jet(*sigma, &jets[partner[k]]);
-                    }
+        }
+        if let Some((partner, sigma)) = &mirror {
+            for k in 0..n_loops {
+                if partner[k] < k {
+                    jets[k] = mirrored_jet(*sigma, &jets[partner[k]]);
                 }
             }
-            jets
-        })
-        .collect()
+        }
+        jets
+    })
 }
 
 #[cfg(test)]
@@ -249,7 +303,8 @@ mod tests {
                 let order = JetOrder::Hessian;
                 let (u, m) = (&net.unit, &net.magnets);
                 let shifted = loop_flux_profile(u, m, &pose, step, 300, &dofs, order);
-                let direct = direct_profile(u, m, &pose, step, 300, &dofs, order);
+                let grid = OffsetGrid::centred(step, 300);
+                let direct = direct_grid(u, m, &pose, &grid, &dofs, order, true);
                 let d = largest_relative_difference(&shifted, &direct);
                 assert!(d < 1e-12, "{name} at {q:?}: {d:e}");
             }
