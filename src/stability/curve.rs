@@ -9,7 +9,7 @@
 //! `ζ_min(v)` found by Brent's method between grid speeds where its sign changes.
 
 use super::floquet::{floquet_modes, MONODROMY_TOL};
-use super::hill::hill_modes_adaptive_from;
+use super::hill::{hill_modes_adaptive_from, network_hill_modes_adaptive, GroupSplit};
 use super::linear::LinearModel;
 use super::modes::Mode;
 use super::StabilityError;
@@ -197,22 +197,35 @@ fn point_of(
     }
 }
 
-/// Stability at one speed on the coil network `net` by the Floquet route: the height `z` in
-/// `z_range` where the lift carries the weight ([`height_equilibrium`], `y = 0`), the
-/// linearisation there ([`LinearModel::network`]), the modes; `gap_m` is that height.
-/// `omega_ref = √(k/m)` from the equilibrium's vertical stiffness.
+/// Stability at one speed on the coil network `net` by the Floquet route
+/// ([`network_stability_point_by`] with [`Method::Floquet`]).
 pub fn network_stability_point(
     model: &Maglev,
     net: &NetworkModel,
     speed: f64,
     z_range: (f64, f64),
 ) -> StabilityPoint {
+    network_stability_point_by(model, net, speed, z_range, Method::Floquet)
+}
+
+/// Stability at one speed on the coil network `net` by `method`: the height `z` in `z_range`
+/// where the lift carries the weight ([`height_equilibrium`], `y = 0`), then the Floquet
+/// route on the linearisation there ([`LinearModel::network`]) or the Hill route on the mesh
+/// currents ([`network_hill_modes_adaptive`], the ladder up to [`HILL_HARMONICS`]); `gap_m` is
+/// that height. `omega_ref = √(k/m)` from the equilibrium's vertical stiffness.
+pub fn network_stability_point_by(
+    model: &Maglev,
+    net: &NetworkModel,
+    speed: f64,
+    z_range: (f64, f64),
+    method: Method,
+) -> StabilityPoint {
     let weight = model.vehicle.total_weight();
     let no_equilibrium = |reason: String| StabilityPoint {
         speed_m_s: speed,
         gap_m: None,
         quasi_static_hz: None,
-        method: Method::Floquet,
+        method,
         liouville_residual: None,
         outcome: Outcome::NoEquilibrium { reason },
     };
@@ -222,23 +235,43 @@ pub fn network_stability_point(
             Err(reason) => return no_equilibrium(reason),
         };
     let omega_ref = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
-    let lin = LinearModel::network(model, net, speed, z);
-    let result = floquet_modes(&lin, omega_ref, MONODROMY_TOL)
-        .map(|r| (r.modes, Some(r.liouville_residual)));
-    point_of(speed, z, omega_ref, Method::Floquet, result)
+    let result = match method {
+        Method::Floquet => {
+            let lin = LinearModel::network(model, net, speed, z);
+            floquet_modes(&lin, omega_ref, MONODROMY_TOL)
+                .map(|r| (r.modes, Some(r.liouville_residual)))
+        }
+        Method::Hill => {
+            let ladder = (HILL_HARMONICS, GroupSplit::MirrorGroups);
+            network_hill_modes_adaptive(model, net, (speed, z), ladder, omega_ref)
+                .map(|(m, _)| (m, None))
+        }
+    };
+    point_of(speed, z, omega_ref, method, result)
 }
 
-/// [`network_stability_point`] at every speed (parallel, order preserved).
+/// [`network_stability_point_by`] at every speed (parallel, order preserved).
+pub fn network_stability_curve_by(
+    model: &Maglev,
+    net: &NetworkModel,
+    speeds: &[f64],
+    z_range: (f64, f64),
+    method: Method,
+) -> Vec<StabilityPoint> {
+    speeds
+        .par_iter()
+        .map(|&v| network_stability_point_by(model, net, v, z_range, method))
+        .collect()
+}
+
+/// [`network_stability_curve_by`] by the Floquet route.
 pub fn network_stability_curve(
     model: &Maglev,
     net: &NetworkModel,
     speeds: &[f64],
     z_range: (f64, f64),
 ) -> Vec<StabilityPoint> {
-    speeds
-        .par_iter()
-        .map(|&v| network_stability_point(model, net, v, z_range))
-        .collect()
+    network_stability_curve_by(model, net, speeds, z_range, Method::Floquet)
 }
 
 /// Stability at every speed (parallel, order preserved).
@@ -265,14 +298,27 @@ pub fn critical_speeds(
     critical_speeds_by(points, |v| stability_point(model, v, gap_range, method))
 }
 
-/// [`critical_speeds`] on the coil network `net` ([`network_stability_point`]).
+/// [`critical_speeds`] on the coil network `net` by the Floquet route.
 pub fn network_critical_speeds(
     model: &Maglev,
     net: &NetworkModel,
     points: &[StabilityPoint],
     z_range: (f64, f64),
 ) -> Vec<f64> {
-    critical_speeds_by(points, |v| network_stability_point(model, net, v, z_range))
+    network_critical_speeds_by(model, net, points, z_range, Method::Floquet)
+}
+
+/// [`critical_speeds`] on the coil network `net` by `method` ([`network_stability_point_by`]).
+pub fn network_critical_speeds_by(
+    model: &Maglev,
+    net: &NetworkModel,
+    points: &[StabilityPoint],
+    z_range: (f64, f64),
+    method: Method,
+) -> Vec<f64> {
+    critical_speeds_by(points, |v| {
+        network_stability_point_by(model, net, v, z_range, method)
+    })
 }
 
 /// The roots of `ζ_min(v)` of the points `point(v)` between the grid points of `points` where it

@@ -52,6 +52,7 @@
 
 pub mod branch;
 mod lu;
+mod mesh;
 pub mod mirror;
 mod spectra;
 pub mod system;
@@ -63,8 +64,10 @@ use super::modes::Mode;
 use super::StabilityError;
 use crate::geometry::Dof;
 use crate::model::Maglev;
+use crate::network::steady::NetworkModel;
 use crate::steady::profile::FluxProfile;
 use faer::c64;
+use faer::linalg::solvers::Solve;
 use lu::Lu;
 use mirror::Groups;
 
@@ -183,12 +186,56 @@ pub fn hill_modes_adaptive_with(
     (k_max, split): (usize, GroupSplit),
     omega_ref: f64,
 ) -> Result<(Vec<Mode>, usize), StabilityError> {
+    let k_mid = ADAPTIVE_MIDDLE_HARMONICS.min(k_max);
+    let build = |k: usize| {
+        if k == k_mid {
+            ladder_system(model, speed, gap, profile, k_mid)
+        } else {
+            HillSystem::new(model, speed, gap, k, samples_for(k))
+        }
+    };
+    adaptive_ladder(build, (k_max, split), omega_ref)
+}
+
+/// As [`hill_modes_adaptive_with`] on the mesh currents of the coil network `net` about
+/// height `z` (m), `y = 0` ([`HillSystem::network`]). Refuses several bogies and a free surge
+/// ([`StabilityError::HillUnsupported`]).
+pub fn network_hill_modes_adaptive(
+    model: &Maglev,
+    net: &NetworkModel,
+    (speed, z): (f64, f64),
+    (k_max, split): (usize, GroupSplit),
+    omega_ref: f64,
+) -> Result<(Vec<Mode>, usize), StabilityError> {
+    let bogies = model.vehicle.n_bogies();
+    if bogies > 1 {
+        return Err(StabilityError::HillUnsupported(format!(
+            "a vehicle of {bogies} bogies (suspension.bogies = \"per_row\")"
+        )));
+    }
+    if model.vehicle.free_dofs.contains(&Dof::X) {
+        return Err(StabilityError::HillUnsupported(
+            "a free surge on a coil network".into(),
+        ));
+    }
+    let build = |k: usize| HillSystem::network(model, net, speed, z, (k, samples_for(k)));
+    adaptive_ladder(build, (k_max, split), omega_ref)
+}
+
+/// The adaptive ladder of [`hill_modes_adaptive_with`] on the systems `build(K)` (truncation
+/// `K`, [`samples_for`]`(K)` samples per period): built for [`ADAPTIVE_MIDDLE_HARMONICS`]
+/// (at most `k_max`) and, when the ladder reaches it, for `k_max`.
+fn adaptive_ladder(
+    build: impl Fn(usize) -> HillSystem,
+    (k_max, split): (usize, GroupSplit),
+    omega_ref: f64,
+) -> Result<(Vec<Mode>, usize), StabilityError> {
     // The ladder K = 2, 4, k_max (each at most k_max): the next truncation while any mode's
     // outermost harmonics hold more than ADAPTIVE_SHARE of its energy. Truncations above
     // ADAPTIVE_MIDDLE_HARMONICS get a system of their own (more samples per period); they are
     // needed at low speed only, where the heave frequency exceeds the coil-passing one.
     let k_mid = ADAPTIVE_MIDDLE_HARMONICS.min(k_max);
-    let full = ladder_system(model, speed, gap, profile, k_mid);
+    let full = build(k_mid);
     let sys = Groups::of(&full, split);
     let k_lo = ADAPTIVE_FIRST_HARMONICS.min(k_max);
     let mut roots = sys.initial_guesses(None, omega_ref);
@@ -218,7 +265,7 @@ pub fn hill_modes_adaptive_with(
     let sys = if k <= k_mid {
         &sys
     } else {
-        high = HillSystem::new(model, speed, gap, k, samples_for(k));
+        high = build(k);
         high_groups = Groups::of(&high, split);
         &high_groups
     };
@@ -353,7 +400,7 @@ const SAME_ROOT: f64 = 1e-6;
 /// surge: at 3-3.5 m/s on the report's two-SCM case with constant thrust the heave's secant
 /// reaches the statically unstable surge root (`z` then held 0.02 % of its energy).
 fn same_root_refused(sys: &HillSystem, modes: &[Mode]) -> Result<(), StabilityError> {
-    if sys.body.is_empty() && sys.surge_index().is_none() {
+    if sys.body.is_empty() && sys.surge_index().is_none() && !sys.network {
         return Ok(());
     }
     let roots: Vec<c64> = modes
@@ -385,6 +432,11 @@ pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> 
     } else {
         Vec::new()
     };
+    let coupled = if sys.network && needs_qs {
+        coupled_starts(sys, &t0)
+    } else {
+        None
+    };
     (0..nf)
         .map(|a| {
             if Some(a) == sys.surge_index() {
@@ -396,6 +448,8 @@ pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> 
                 // s² = -(ω_ref² + K^susp_zz / m) (ω_ref: the magnetic spring on the bogie).
                 let extra = -sys.mechanical_stiffness(a, a) / sys.mass(a);
                 start.unwrap_or(c64::new(0.0, (omega_ref * omega_ref + extra).sqrt()))
+            } else if let Some(s) = coupled.as_ref().map(|c| c[a]) {
+                s
             } else {
                 // T_aa(0) = -K^qs_aa; s² = K^qs_aa / m_a.
                 let s2 = c64::new(-t0[a * nf + a].re / sys.mass(a), 0.0);
@@ -408,6 +462,42 @@ pub fn initial_guesses(sys: &HillSystem, start: Option<c64>, omega_ref: f64) -> 
             }
         })
         .collect()
+}
+
+/// On a coil network the quasi-static stiffness couples the dofs strongly (sway with roll on
+/// the figure-eight sidewalls: `K^qs_yy` restoring on its own while the coupled pair has a
+/// statically unstable mode), so that the diagonal start `sqrt(K^qs_aa / m_a)` leads the
+/// secant to another dof's root. The starts are then the coupled quasi-static modes:
+/// `s² = λ_i` for the eigenvalues of `-M⁻¹ T(0)` (`K = 0`), each dof taking the mode whose
+/// eigenvector holds the largest share of mechanical energy `m_a |v_a|²` on it (greedily,
+/// largest share first, one mode per dof). `None` when the eigen-decomposition fails.
+fn coupled_starts(sys: &HillSystem, t0: &[c64]) -> Option<Vec<c64>> {
+    let nf = sys.n_free();
+    let m = faer::Mat::from_fn(nf, nf, |a, b| sys.mass_entry(a, b));
+    let t = faer::Mat::from_fn(nf, nf, |a, b| -t0[a * nf + b].re);
+    let a_mat = m.partial_piv_lu().solve(&t);
+    let eig = a_mat.eigen().ok()?;
+    let (u, lambda) = (eig.U(), eig.S().column_vector());
+    let share = |a: usize, i: usize| sys.mass(a) * u[(a, i)].norm_sqr();
+    let mut pairs: Vec<(usize, usize, f64)> = (0..nf)
+        .flat_map(|a| (0..nf).map(move |i| (a, i)))
+        .map(|(a, i)| {
+            let total: f64 = (0..nf).map(|b| share(b, i)).sum();
+            (a, i, share(a, i) / total)
+        })
+        .collect();
+    pairs.sort_by(|p, q| q.2.total_cmp(&p.2));
+    let mut starts = vec![None; nf];
+    let mut taken = vec![false; nf];
+    for (a, i, _) in pairs {
+        if starts[a].is_none() && !taken[i] {
+            taken[i] = true;
+            let s = lambda[i].sqrt();
+            // The root with Im s >= 0, or a real root's unstable member.
+            starts[a] = Some(if s.im < 0.0 { -s } else { s });
+        }
+    }
+    starts.into_iter().collect()
 }
 
 /// Fails the point when the outermost harmonics of `root`'s null vector hold more than

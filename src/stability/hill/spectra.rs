@@ -25,6 +25,7 @@
 //!   coefficient is the steady current's over the whole ring (not windowed): the steady
 //!   state's ring then.
 
+use super::mesh::MeshKernel;
 use super::system::FluxSamples;
 use crate::model::Maglev;
 use crate::steady::spectral::{fft_forward, fft_inverse, smooth_ceil, Ring};
@@ -56,17 +57,17 @@ pub(super) struct RingGrid {
 /// [`crate::effects::magnetic::surge_rate_emf`]) and `v Ψ_xa` (`vx`), real and imaginary
 /// parts apart (index `j + cutoff`).
 #[derive(Clone, Debug)]
-struct RowSpectra {
-    psi: Vec<Parts>,
-    rate: Vec<Parts>,
-    vx: Vec<Parts>,
+pub(super) struct RowSpectra {
+    pub(super) psi: Vec<Parts>,
+    pub(super) rate: Vec<Parts>,
+    pub(super) vx: Vec<Parts>,
 }
 
 /// A complex vector as real and imaginary parts (the dot products vectorise).
 #[derive(Clone, Debug, Default)]
-struct Parts {
-    re: Vec<f64>,
-    im: Vec<f64>,
+pub(super) struct Parts {
+    pub(super) re: Vec<f64>,
+    pub(super) im: Vec<f64>,
 }
 
 /// The coil response `W_s` on the spectra's ring.
@@ -83,6 +84,9 @@ enum Kernel {
         omega: Vec<f64>,
         lambda: Vec<f64>,
     },
+    /// A network's mesh currents on the steady state's ring: the matrix response
+    /// `(R_mesh + (s + iω_l) Λ_mesh(ω_l T))⁻¹` ([`super::mesh`]).
+    Mesh(Box<MeshKernel>),
 }
 
 /// The ring the spectra are taken on (module docs): the steady state's, or the window ring.
@@ -170,13 +174,14 @@ pub(super) struct Spectra {
     /// Spectral half-width: bins `|j| <= cutoff` of the flux spectra are kept.
     pub(super) cutoff: usize,
     /// Samples on the ring `L` and the sample of `τ = 0`.
-    len: usize,
-    k0: usize,
-    s_per: usize,
+    pub(super) len: usize,
+    pub(super) k0: usize,
+    pub(super) s_per: usize,
     /// `l_max = cutoff + k_max coils`: the kernel is needed on `l = -l_max..=l_max`.
-    l_max: usize,
+    pub(super) l_max: usize,
     resistance: f64,
-    rows: Vec<RowSpectra>,
+    /// One row per coil row, or per mesh of a network's unit ([`Kernel::Mesh`]).
+    pub(super) rows: Vec<RowSpectra>,
     /// How many times each row counts in the sums over rows (two mirror rows merged: 2).
     weights: Vec<f64>,
     kernel: Kernel,
@@ -192,8 +197,34 @@ impl Spectra {
         k_max: usize,
         whole_ring: bool,
     ) -> Spectra {
-        let ring = grid.ring;
         let on = SpectralRing::choose(grid, whole_ring);
+        let kernel = |l_max: usize| Kernel::of(model, &on, l_max);
+        Spectra::with_kernel(rows, &on, k_max, kernel, model.guideway.resistance)
+    }
+
+    /// The spectra of a network's meshes (`rows[q]`: mesh `q`'s samples) on the steady state's
+    /// ring, with the meshes' matrix response ([`super::mesh`]).
+    pub(super) fn of_meshes(
+        unit: &crate::network::unit::Unit,
+        rows: &[FluxSamples],
+        grid: RingGrid,
+        k_max: usize,
+    ) -> Spectra {
+        let on = SpectralRing::choose(grid, true);
+        let w = 2.0 * PI / (grid.ring.ns as f64 * grid.ring.dt);
+        let kernel =
+            |l_max: usize| Kernel::Mesh(Box::new(MeshKernel::new(unit, on.coils, w, l_max)));
+        Spectra::with_kernel(rows, &on, k_max, kernel, f64::NAN)
+    }
+
+    /// The kept bins of `rows`' spectra on `on` and the kernel `kernel(l_max)`.
+    fn with_kernel(
+        rows: &[FluxSamples],
+        on: &SpectralRing,
+        k_max: usize,
+        kernel: impl FnOnce(usize) -> Kernel,
+        resistance: f64,
+    ) -> Spectra {
         let full: Vec<[Vec<Vec<c64>>; 3]> = rows
             .iter()
             .map(|r| [&r.psi, &r.rate, &r.vx].map(|xs| xs.iter().map(|x| on.dft(x)).collect()))
@@ -224,11 +255,11 @@ impl Spectra {
             cutoff,
             len: on.len,
             k0: on.k0,
-            s_per: ring.s_per,
+            s_per: on.grid.ring.s_per,
             l_max,
-            resistance: model.guideway.resistance,
+            resistance,
             rows,
-            kernel: Kernel::of(model, &on, l_max),
+            kernel: kernel(l_max),
         }
     }
 
@@ -248,7 +279,9 @@ impl Spectra {
                 rate: pick(&r.rate),
                 vx: pick(&r.vx),
             };
-            match rows.iter().position(|q| is_signed_copy(q, &row)) {
+            // A network's meshes are coupled by the kernel: never merged.
+            let merge = !matches!(self.kernel, Kernel::Mesh(_));
+            match rows.iter().position(|q| merge && is_signed_copy(q, &row)) {
                 Some(i) => weights[i] += w,
                 None => {
                     rows.push(row);
@@ -304,6 +337,8 @@ impl Spectra {
                     .map(|l| wl[l.rem_euclid(*len as i64) as usize])
                     .collect()
             }
+            // A network's response is a matrix per bin, formed by `MeshKernel::add_coupling`.
+            Kernel::Mesh(_) => Vec::new(),
         }
     }
 
@@ -316,12 +351,14 @@ impl Spectra {
         omega: f64,
         (nf, nb, harmonics): (usize, usize, usize),
     ) {
+        if let Kernel::Mesh(mesh) = &self.kernel {
+            return mesh.add_coupling(self, t, s, omega, (nf, nb, harmonics));
+        }
         let kk = harmonics as i64;
         let dim = nf * (2 * harmonics + 1);
         let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
         let kernel = self.kernel(s);
-        let (nr, sp) = (self.coils as i64, self.s_per as f64);
-        let norm = 1.0 / (sp * self.len as f64);
+        let nr = self.coils as i64;
         let cut = self.cutoff as i64;
         let width = (2 * cut + 1) as usize;
         let mut u = Parts {
@@ -343,20 +380,11 @@ impl Spectra {
                         (*ur, *ui) = (v.re, v.im);
                     }
                     for kp in -kk..=kk {
-                        let d = k - kp;
-                        let angle = 2.0 * PI * (d * self.k0 as i64) as f64 / sp;
-                        let phase = c64::from_polar(norm * weight, angle);
-                        let shift = d * nr;
-                        // Bins j with j and j + shift both kept.
-                        let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
-                        if lo > hi {
+                        let Some((ja, jb, len, phase)) = self.pair_bins(k - kp) else {
                             continue;
-                        }
-                        let (ja, jb, len) = (
-                            (lo + cut) as usize,
-                            (lo + shift + cut) as usize,
-                            (hi - lo + 1) as usize,
-                        );
+                        };
+                        // The weight is 1 or 2: the product is exact.
+                        let phase = phase * weight;
                         for b in 0..nb {
                             let yb = &y[(kp + kk) as usize * nb + b];
                             let sum = dot(
@@ -370,6 +398,24 @@ impl Spectra {
                 }
             }
         }
+    }
+}
+
+impl Spectra {
+    /// For the harmonic difference `d = k - k'`: the bins `j` with `j` and `j + dC` both kept,
+    /// as the start of `j` and of `j + dC` among the kept bins and their count, and the factor
+    /// `e^{2πi d k0 / S} / (S L)` of the sums (module docs); `None` when no bin pairs.
+    pub(super) fn pair_bins(&self, d: i64) -> Option<(usize, usize, usize, c64)> {
+        let (cut, shift) = (self.cutoff as i64, d * self.coils as i64);
+        let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
+        if lo > hi {
+            return None;
+        }
+        let sp = self.s_per as f64;
+        let angle = 2.0 * PI * (d * self.k0 as i64) as f64 / sp;
+        let phase = c64::from_polar(1.0 / (sp * self.len as f64), angle);
+        let bins = ((lo + cut) as usize, (lo + shift + cut) as usize);
+        Some((bins.0, bins.1, (hi - lo + 1) as usize, phase))
     }
 }
 
@@ -401,7 +447,13 @@ fn is_signed_copy(of: &RowSpectra, row: &RowSpectra) -> bool {
 }
 
 /// `Y_{b,k'} = VX_b + (s + ik'Ω) PB_b` on the kept bins, index `(k' + K) n_b + b`.
-fn rate_columns(row: &RowSpectra, s: c64, omega: f64, nb: usize, harmonics: usize) -> Vec<Parts> {
+pub(super) fn rate_columns(
+    row: &RowSpectra,
+    s: c64,
+    omega: f64,
+    nb: usize,
+    harmonics: usize,
+) -> Vec<Parts> {
     let kk = harmonics as i64;
     let mut out = Vec::with_capacity((2 * harmonics + 1) * nb);
     for kp in -kk..=kk {
@@ -422,7 +474,7 @@ fn rate_columns(row: &RowSpectra, s: c64, omega: f64, nb: usize, harmonics: usiz
 
 /// `Σ u x` for complex vectors given as (real, imaginary) slices of equal length; four
 /// independent accumulators so that the loop vectorises.
-fn dot(u: (&[f64], &[f64]), x: (&[f64], &[f64])) -> c64 {
+pub(super) fn dot(u: (&[f64], &[f64]), x: (&[f64], &[f64])) -> c64 {
     const W: usize = 4;
     let (mut xr, mut xi) = ([0.0; W], [0.0; W]);
     let n = u.0.len();

@@ -38,8 +38,9 @@ use super::spectra::{RingGrid, Spectra};
 use crate::effects::magnetic::{surge_rate_emf, Coupling};
 use crate::effects::Mechanics;
 use crate::geometry::Dof;
-use crate::inductance::JetOrder;
+use crate::inductance::{JetOrder, MutualJet};
 use crate::model::Maglev;
+use crate::network::steady::NetworkModel;
 use crate::steady::profile::FluxProfile;
 use crate::steady::spectral::{pulse_from_profile, Ring};
 use faer::linalg::solvers::Solve;
@@ -76,6 +77,10 @@ pub struct HillSystem {
     /// The vehicle has a car body (kept by [`HillSystem::restricted`] also when no body dof is
     /// kept: the bogie's heave still bounces on the secondary springs, [`super::initial_guesses`]).
     pub under_body: bool,
+    /// On a coil network's mesh currents ([`HillSystem::network`]; kept by
+    /// [`HillSystem::restricted`]): the dofs other than heave start from the coupled
+    /// quasi-static modes and two dofs with one root fail the point ([`super`]).
+    pub network: bool,
     /// Name of each unknown ([`HillSystem::name`]; kept by [`HillSystem::restricted`]).
     labels: Vec<String>,
     /// Mass, mechanical stiffness and damping of the free dofs, and a free surge.
@@ -255,6 +260,63 @@ impl HillSystem {
         let (samples, stiffness, ring) = row_samples(model, speed, profiles, &free, k_max, s_per);
         let whole_ring = free.contains(&Dof::X);
         let spectra = Spectra::of(model, &samples, ring, k_max, whole_ring);
+        Self::assemble(
+            model,
+            (speed, gap, period),
+            spectra,
+            stiffness,
+            (k_max, s_per),
+        )
+    }
+
+    /// The Hill system on the mesh currents of the coil network `net` at `speed` (m/s) about
+    /// height `z` (m), `y = 0`, no rotation ([`super::mesh`]), for truncations up to `k_max`
+    /// with `s_per` samples per unit pitch; the mechanics of `model`'s vehicle. A free surge
+    /// and several bogies are refused before (`StabilityError::HillUnsupported`).
+    #[track_caller]
+    pub fn network(
+        model: &Maglev,
+        net: &NetworkModel,
+        speed: f64,
+        z: f64,
+        (k_max, s_per): (usize, usize),
+    ) -> HillSystem {
+        assert!(
+            4 * k_max < s_per,
+            "HillSystem: {k_max} harmonics need more than {s_per} samples per period"
+        );
+        assert!(
+            model.vehicle.n_bogies() == 1 && !model.vehicle.free_dofs.contains(&Dof::X),
+            "HillSystem::network: one bogie and no free surge"
+        );
+        let free = model.vehicle.free_dofs.clone();
+        let (samples, stiffness, ring) =
+            super::mesh::mesh_samples(net, speed, z, &free, (k_max, s_per));
+        let spectra = Spectra::of_meshes(&net.unit, &samples, ring, k_max);
+        let period = net.pitch() / speed;
+        let sys = Self::assemble(
+            model,
+            (speed, z, period),
+            spectra,
+            stiffness,
+            (k_max, s_per),
+        );
+        HillSystem {
+            network: true,
+            ..sys
+        }
+    }
+
+    /// The system from its coupling spectra and `K_{ab,k}`, with the mechanics of `model`'s
+    /// vehicle at `(speed, gap)` and the coil period.
+    fn assemble(
+        model: &Maglev,
+        (speed, gap, period): (f64, f64, f64),
+        spectra: Spectra,
+        stiffness: Vec<c64>,
+        (k_max, s_per): (usize, usize),
+    ) -> HillSystem {
+        let free = model.vehicle.free_dofs.clone();
         let mech = Mechanics::new(&model.vehicle, &free, [0.0; 6]);
         let mechanics = MechanicalBlocks::of(&mech, speed, gap, &free);
         HillSystem {
@@ -268,6 +330,7 @@ impl HillSystem {
             cutoff: spectra.cutoff,
             body: mechanics.body.clone(),
             under_body: !mechanics.body.is_empty(),
+            network: false,
             labels: (0..free.len() + mechanics.body.len())
                 .map(|a| crate::effects::coordinate_name(&free, 1, &mechanics.body, a))
                 .collect(),
@@ -324,12 +387,18 @@ impl HillSystem {
             cutoff: self.cutoff,
             body: mechanics.body.clone(),
             under_body: self.under_body,
+            network: self.network,
             labels: keep.iter().map(|&a| self.labels[a].clone()).collect(),
             mechanics,
             spectra: self.spectra.restricted(&bogie),
             stiffness,
             memo: Memo::default(),
         }
+    }
+
+    /// Entry `(a, b)` of the mass matrix of the unknowns (kg, kg m, kg m²).
+    pub fn mass_entry(&self, a: usize, b: usize) -> f64 {
+        self.mechanics.masses[a * self.n_free() + b]
     }
 
     /// Generalised mass of free dof `a` (kg or kg m²): the diagonal of the mass matrix.
@@ -544,7 +613,17 @@ fn row_samples(
         let sub = subsample(profile, stride);
         let grid = pulse_from_profile(row_model, speed, &sub, s_per);
         let r = row_model.guideway.resistance;
-        let mut samples = sample_flux(&sub, (speed, r), free, &grid, s_per, k_max);
+        let jet_at = |m: i64| Some(sub.at(m));
+        let currents = (grid.g.as_slice(), grid.k0);
+        let mut samples = sample_flux(jet_at, sub.m_edge, speed, free, currents, (s_per, k_max));
+        if let Some(x) = free.iter().position(|d| *d == Dof::X) {
+            // The surge's circuit coefficient is the steady current's, over the whole ring.
+            samples.rate[x] = grid
+                .g
+                .iter()
+                .map(|g| surge_rate_emf(r, *g, speed))
+                .collect();
+        }
         if stiffness.is_empty() {
             stiffness = std::mem::take(&mut samples.stiffness);
         } else {
@@ -583,42 +662,42 @@ pub(super) struct FluxSamples {
     pub(super) rate: Vec<Vec<f64>>,
     pub(super) vx: Vec<Vec<f64>>,
     /// `K_{ab,k}`, layout `[(a n_f + b)(4K + 1) + k + 2K]`.
-    stiffness: Vec<c64>,
+    pub(super) stiffness: Vec<c64>,
 }
 
-/// Flux derivatives of coil 0 along the passage and the stiffness coefficients `K_{ab,k}`.
-fn sample_flux(
-    profile: &FluxProfile,
-    (speed, resistance): (f64, f64),
+/// Flux derivatives of one circuit of unit 0 (a coil row's coil, a network's mesh) along the
+/// passage, its jet at offset `m` being `jet_at(m)` for `|m| <= m_edge` (zero beyond), and
+/// the stiffness coefficients `K_{ab,k}` of its steady current `g` on the ring (`τ = 0` at
+/// sample `k0`).
+pub(super) fn sample_flux<'j>(
+    jet_at: impl Fn(i64) -> Option<&'j MutualJet>,
+    m_edge: usize,
+    speed: f64,
     free: &[Dof],
-    grid: &crate::steady::PulseGrid,
-    s_per: usize,
-    k_max: usize,
+    (g, k0): (&[f64], usize),
+    (s_per, k_max): (usize, usize),
 ) -> FluxSamples {
-    let (ns, nf) = (grid.g.len(), free.len());
+    let (ns, nf) = (g.len(), free.len());
     let mut psi = vec![vec![0.0; ns]; nf];
     let mut vx = vec![vec![0.0; ns]; nf];
     let mut rate = vec![vec![0.0; ns]; nf];
-    if let Some(x) = free.iter().position(|d| *d == Dof::X) {
-        // The surge's circuit coefficient is the steady current's, over the whole ring.
-        for (r, g) in rate[x].iter_mut().zip(&grid.g) {
-            *r = surge_rate_emf(resistance, *g, speed);
-        }
-    }
     let w = 4 * k_max + 1;
     let mut stiffness = vec![c64::new(0.0, 0.0); nf * nf * w];
-    let m_edge = profile.m_edge as i64;
+    let m_edge = m_edge as i64;
     // Phases e^{-2πi k m / S} depend on m mod S only.
     let phases: Vec<c64> = (0..s_per)
         .map(|r| c64::from_polar(1.0, -2.0 * PI * r as f64 / s_per as f64))
         .collect();
     for tau_steps in -m_edge..=m_edge {
-        let n = tau_steps + grid.k0 as i64;
+        let n = tau_steps + k0 as i64;
         if n < 0 || n >= ns as i64 {
             continue;
         }
         let n = n as usize;
-        let coupling = Coupling::of(profile.at(tau_steps), speed, free);
+        let Some(jet) = jet_at(tau_steps) else {
+            continue;
+        };
+        let coupling = Coupling::of(jet, speed, free);
         for a in 0..nf {
             psi[a][n] = coupling.b[a];
             if free[a] != Dof::X {
@@ -626,7 +705,7 @@ fn sample_flux(
             }
             vx[a][n] = coupling.c[a];
             for b in 0..nf {
-                let gh = grid.g[n] * coupling.h[a][b] / s_per as f64;
+                let gh = g[n] * coupling.h[a][b] / s_per as f64;
                 for (h, kc) in stiffness[(a * nf + b) * w..(a * nf + b + 1) * w]
                     .iter_mut()
                     .enumerate()
