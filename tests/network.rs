@@ -1109,25 +1109,20 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--y = 0.09"));
     assert!(!bad.exists());
-    // The Hill route is refused on a network; the time domain with a rotation free (five dofs
-    // of scmaglev-like) too, naming the field.
+    // The time-domain check of `stability` is refused on a network (the Hill route computes
+    // there, tests/network_hill.rs); the time domain with a rotation free (five dofs of
+    // scmaglev-like) too, naming the field.
     for (args, expected) in [
         (
-            vec!["stability", &path, "--speeds", "100", "--method", "hill"],
-            "not yet supported for a coil network",
-        ),
-        (
             vec![
-                "map",
+                "stability",
                 &path,
-                "--vary",
-                "magnets.mmf_a=1e5:2e5:1e5",
                 "--speeds",
-                "10",
-                "--method",
-                "hill",
+                "100",
+                "--check-time-domain",
+                "100",
             ],
-            "not yet supported for a coil network",
+            "--check-time-domain (the time domain) is not yet supported for a coil network",
         ),
         (
             vec![

@@ -10,7 +10,9 @@ use maglev_damping::network::from_case::network_model;
 use maglev_damping::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
 use maglev_damping::network::steady::{network_steady_dofs, NetworkModel};
 use maglev_damping::network::unit::{Unit, UnitOptions};
-use maglev_damping::stability::curve::{network_stability_point, Outcome, StabilityPoint};
+use maglev_damping::stability::curve::{
+    network_stability_point, network_stability_point_by, Method, Outcome, StabilityPoint,
+};
 use maglev_damping::stability::floquet::{floquet_modes, MONODROMY_TOL};
 use maglev_damping::stability::linear::{CoilTerms, LinearModel};
 use maglev_damping::steady::equilibrium::equilibrium_with_profile;
@@ -364,8 +366,8 @@ fn sway_mode_has_the_steady_guidance_stiffness() {
 
 /// `map` on a coil network (the SCMaglev-like car, heave only, at 139 m/s, two MMFs): every
 /// row is the library's `network_stability_point` at that case bit for bit (the same
-/// computation), the lower MMF sags further below the null line; the Hill route is refused
-/// (exit 2, nothing written).
+/// computation), the lower MMF sags further below the null line; by the Hill route the rows
+/// are the library's Hill points.
 #[test]
 fn map_on_a_network_gives_the_stability_points() {
     let dir = tempfile::tempdir().unwrap();
@@ -411,15 +413,24 @@ fn map_on_a_network_gives_the_stability_points() {
         gaps.push(p.gap_m.unwrap());
     }
     assert!(gaps[0] < gaps[1], "less MMF, lower equilibrium: {gaps:?}");
+    // The Hill route on the mesh currents: each row is the library's Hill point bit for bit.
     let hill = dir.path().join("hill");
     let o = map(&["--method", "hill"], &hill);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("--method") && err.contains("[network]"),
-        "{err}"
-    );
-    assert!(!hill.exists());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(hill.join("map.json")).unwrap()).unwrap();
+    let rows = json["points"].as_array().unwrap();
+    for (row, mmf) in rows.iter().zip([650e3, 700e3]) {
+        let c = base.with_field("magnets.mmf_a", mmf).unwrap();
+        let range = (c.operating.gap_min_m, c.operating.gap_max_m);
+        let (m, net) = (Maglev::from_case(&c), net_of(&c));
+        let p = network_stability_point_by(&m, &net, 139.0, range, Method::Hill);
+        assert_eq!(
+            row["zeta"].as_f64(),
+            Some(p.least_damped().unwrap().zeta),
+            "{row}"
+        );
+    }
 }
 
 /// `--target-zeta` on a coil network (`smallest_added_damping_network`): scmaglev-like with

@@ -1,9 +1,9 @@
 //! The commands on a case with a `[network]` block (module `maglev_damping::network`): `coil`
 //! (loops, branches, meshes, R, L, time constants), `forces` (lift, drag and lateral force
 //! against speed at a pose), `equilibrium` (the height where lift = weight), and the refusal
-//! of the options no route computes on a network yet (the Hill route, a free surge:
-//! [`check_routes`]; `stability`, `map`, `optimize` and `simulate` compute on a network in
-//! their own modules).
+//! of the options no route computes on a network yet (a free surge: [`check_routes`];
+//! `stability`, `map`, `optimize` and `simulate` compute on a network in their own modules,
+//! by the Floquet or the Hill route).
 
 use super::AppError;
 use maglev_damping::case::Case;
@@ -19,24 +19,17 @@ use rayon::prelude::*;
 /// coil network yet, with what it does compute there.
 pub fn refuse_option(case: &Case, command: &str, what: &str) -> AppError {
     AppError::Input(format!(
-        "case {} has a [network] section: {what} is not yet supported for a coil network ({command} on a network: the Floquet route, propulsion.model = \"held\")",
+        "case {} has a [network] section: {what} is not yet supported for a coil network ({command} on a network: the Floquet and Hill routes, propulsion.model = \"held\")",
         case.name
     ))
 }
 
-/// The limits every route on a coil network shares today, refused by name (exit 2): the Hill
-/// route (`hill`: the command asks for it) and a free surge. Nothing to refuse without
-/// `[network]`.
-pub fn check_routes(case: &Case, command: &str, hill: bool) -> Result<(), AppError> {
+/// The limit every route on a coil network shares today, refused by name (exit 2): a free
+/// surge (the mesh currents' surge coefficient is not linearised). The Floquet and the Hill
+/// routes both compute on the mesh currents. Nothing to refuse without `[network]`.
+pub fn check_routes(case: &Case, command: &str) -> Result<(), AppError> {
     if case.network.is_none() {
         return Ok(());
-    }
-    if hill {
-        return Err(refuse_option(
-            case,
-            command,
-            "--method hill/both (the Hill route)",
-        ));
     }
     if case.propulsion.model != "held" {
         let what = format!(

@@ -97,7 +97,7 @@ pub(super) fn problem(a: &OptimizeArgs) -> Result<(Problem, Settings), AppError>
         DesignModel::of(&case).map_err(|e| AppError::Input(format!("case {}: {e}", case.name)))?;
     if a.zeta_min.is_some() {
         // The damping floor runs the Floquet route, which has no free surge on a network.
-        super::network::check_routes(&case, "optimize --zeta-min", false)?;
+        super::network::check_routes(&case, "optimize --zeta-min")?;
     }
     let speeds = parse_speeds(&a.speeds)?;
     let fields = a

@@ -12,7 +12,7 @@ use maglev_damping::optimize::damping::{smallest_added_damping, smallest_added_d
 use maglev_damping::report::output::OutputBatch;
 use maglev_damping::report::{open_output_dir, write_json, CsvTable, CsvValue};
 use maglev_damping::stability::curve::{
-    critical_speeds, network_critical_speeds, network_stability_curve, route_differences,
+    critical_speeds, network_critical_speeds_by, network_stability_curve_by, route_differences,
     stability_curve, Method, Outcome, RouteDifference, StabilityPoint, ROUTE_AGREEMENT,
 };
 use maglev_damping::timedomain::time_domain_zeta_in;
@@ -95,7 +95,7 @@ struct Summary<'a> {
 pub(super) struct StabilityPlan {
     case: Case,
     model: Maglev,
-    /// The coil network of a `[network]` case (Floquet route only).
+    /// The coil network of a `[network]` case (the Floquet and Hill routes on its meshes).
     net: Option<NetworkModel>,
     speeds: Vec<f64>,
     td_speeds: Vec<f64>,
@@ -139,10 +139,10 @@ pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
     })
 }
 
-/// What `stability` does not compute on a coil network yet, refused (exit 2) by name: the
-/// Hill route and a free surge ([`super::network::check_routes`]), the time-domain check.
+/// What `stability` does not compute on a coil network yet, refused (exit 2) by name: a free
+/// surge ([`super::network::check_routes`]) and the time-domain check.
 fn network_limits(case: &Case, a: &StabilityArgs) -> Result<(), AppError> {
-    super::network::check_routes(case, "stability", a.method != MethodArg::Floquet)?;
+    super::network::check_routes(case, "stability")?;
     let refuse = |what: &str| Err(super::network::refuse_option(case, "stability", what));
     if a.check_time_domain.is_some() {
         return refuse("--check-time-domain (the time domain)");
@@ -150,16 +150,21 @@ fn network_limits(case: &Case, a: &StabilityArgs) -> Result<(), AppError> {
     Ok(())
 }
 
-/// The curves of `methods` and the critical speeds of the first (on a network: Floquet only).
+/// The curves of `methods` and the critical speeds of the first (on a coil network on the mesh
+/// currents).
 fn curves_and_critical(
     plan: &StabilityPlan,
     range: (f64, f64),
 ) -> (Vec<Vec<StabilityPoint>>, Vec<f64>) {
     let (model, speeds) = (&plan.model, &plan.speeds);
     if let Some(net) = &plan.net {
-        let curve = network_stability_curve(model, net, speeds, range);
-        let critical = network_critical_speeds(model, net, &curve, range);
-        return (vec![curve], critical);
+        let curves: Vec<Vec<StabilityPoint>> = plan
+            .methods
+            .iter()
+            .map(|&m| network_stability_curve_by(model, net, speeds, range, m))
+            .collect();
+        let critical = network_critical_speeds_by(model, net, &curves[0], range, plan.methods[0]);
+        return (curves, critical);
     }
     let curves: Vec<Vec<StabilityPoint>> = plan
         .methods

@@ -11,8 +11,8 @@ use crate::model::Maglev;
 use crate::network::from_case::network_model;
 use crate::network::steady::NetworkModel;
 use crate::stability::curve::{
-    critical_speeds, network_critical_speeds, network_stability_point, stability_point, Method,
-    Outcome, StabilityPoint,
+    critical_speeds, network_critical_speeds_by, network_stability_point_by, stability_point,
+    Method, Outcome, StabilityPoint,
 };
 use rayon::prelude::*;
 
@@ -36,19 +36,12 @@ impl PointModel {
         }
     }
 
-    /// Stability at `speed` by `method`: on a coil network the Floquet route on the mesh
-    /// currents ([`network_stability_point`]; the Hill route is refused as a failed point).
+    /// Stability at `speed` by `method`: on a coil network by that route on the mesh currents
+    /// ([`network_stability_point_by`]).
     pub fn stability_point(&self, speed: f64, range: (f64, f64), method: Method) -> StabilityPoint {
         match &self.network {
             None => stability_point(&self.maglev, speed, range, method),
-            Some(Ok(net)) if method == Method::Floquet => {
-                network_stability_point(&self.maglev, net, speed, range)
-            }
-            Some(Ok(_)) => failed_point(
-                speed,
-                method,
-                "the Hill route does not compute on a coil network (Floquet only)".into(),
-            ),
+            Some(Ok(net)) => network_stability_point_by(&self.maglev, net, speed, range, method),
             Some(Err(text)) => failed_point(speed, method, text.clone()),
         }
     }
@@ -63,7 +56,7 @@ impl PointModel {
     ) -> Vec<f64> {
         match &self.network {
             None => critical_speeds(&self.maglev, points, range, method),
-            Some(Ok(net)) => network_critical_speeds(&self.maglev, net, points, range),
+            Some(Ok(net)) => network_critical_speeds_by(&self.maglev, net, points, range, method),
             Some(Err(_)) => Vec::new(),
         }
     }

@@ -1,0 +1,208 @@
+//! The Hill route on a coil network's mesh currents (issue 18: "Floquet = Hill to 1e-6 where
+//! Hill applies"): against the Floquet route on the three shipped network cases, heave alone
+//! and all five dofs; the mirror groups against the full matrix; the flat one-loop unit
+//! through the network path against the flat Hill route; `stability --method hill` on a
+//! network case.
+
+use maglev_damping::case::Case;
+use maglev_damping::model::Maglev;
+use maglev_damping::network::equilibrium::height_equilibrium;
+use maglev_damping::network::from_case::network_model;
+use maglev_damping::network::steady::NetworkModel;
+use maglev_damping::stability::curve::{
+    network_stability_point_by, Method, Outcome, StabilityPoint, HILL_HARMONICS, ROUTE_AGREEMENT,
+};
+use maglev_damping::stability::hill::{
+    hill_modes_adaptive, mirror_groups, network_hill_modes_adaptive, samples_for, GroupSplit,
+    HillSystem,
+};
+use maglev_damping::stability::modes::Mode;
+use maglev_damping::steady::equilibrium::equilibrium_with_profile;
+use maglev_damping::steady::Equilibrium;
+use std::path::Path;
+
+const NETWORK_CASES: [&str; 3] = [
+    "figure-eight-sidewall.toml",
+    "figure-eight-cross-connected.toml",
+    "scmaglev-like.toml",
+];
+
+fn case(name: &str) -> Case {
+    Case::from_path(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn with_dofs(name: &str, dofs: &[&str]) -> Case {
+    let mut c = case(name);
+    c.vehicle.free_dofs = dofs.iter().map(|d| d.to_string()).collect();
+    c
+}
+
+fn net_of(case: &Case) -> NetworkModel {
+    network_model(case).unwrap().unwrap()
+}
+
+fn modes(p: &StabilityPoint) -> &[Mode] {
+    match &p.outcome {
+        Outcome::Modes { modes } => modes,
+        other => panic!("{} m/s by {:?}: {other:?}", p.speed_m_s, p.method),
+    }
+}
+
+/// The largest `|ζ_Floquet - ζ_Hill|` over the dofs of `c` at `speeds`, each route at its own
+/// equilibrium search (the same height: the search is deterministic). A statically unstable
+/// mode (`ζ = -1` by both routes: a real exponent) is compared by its exponent, relative.
+fn route_difference(c: &Case, speeds: &[f64]) -> f64 {
+    let (model, net) = (Maglev::from_case(c), net_of(c));
+    let range = (c.operating.gap_min_m, c.operating.gap_max_m);
+    let mut worst = 0.0_f64;
+    for &v in speeds {
+        let f = network_stability_point_by(&model, &net, v, range, Method::Floquet);
+        let h = network_stability_point_by(&model, &net, v, range, Method::Hill);
+        assert_eq!(
+            f.gap_m, h.gap_m,
+            "{} {v} m/s: one equilibrium height",
+            c.name
+        );
+        for (mf, mh) in modes(&f).iter().zip(modes(&h)) {
+            assert_eq!(mf.dof, mh.dof);
+            let d = if mf.zeta == -1.0 && mh.zeta == -1.0 {
+                (mf.exponent_re - mh.exponent_re).abs() / mf.exponent_re.abs()
+            } else {
+                (mf.zeta - mh.zeta).abs()
+            };
+            eprintln!(
+                "{} {v} m/s {}: ζ Floquet {:.12e}, Hill {:.12e}, difference {d:.2e}",
+                c.name, mf.dof, mf.zeta, mh.zeta
+            );
+            assert!(d <= ROUTE_AGREEMENT, "{} {v} m/s {}: {d:e}", c.name, mf.dof);
+            worst = worst.max(d);
+        }
+    }
+    worst
+}
+
+/// Heave alone on the three network cases at 60, 100 and 139 m/s: the routes agree to the
+/// issue's [`ROUTE_AGREEMENT`] (1e-6 in ζ); measured 4e-12 at most (the window tolerance,
+/// 1e-9, moves each route's ζ by ~1e-10 at most, as on the coil rows, `tests/hill.rs`).
+#[test]
+fn hill_equals_floquet_on_network_heave() {
+    let worst = NETWORK_CASES
+        .iter()
+        .map(|name| route_difference(&with_dofs(name, &["z"]), &[60.0, 100.0, 139.0]))
+        .fold(0.0, f64::max);
+    eprintln!("heave: largest difference {worst:.2e}");
+}
+
+/// The five dofs of the shipped network cases at 60 and 139 m/s (sway, roll and yaw coupled
+/// through the sidewall coils; without the cross-connection the sway is statically unstable,
+/// `ζ = -1` by both routes): agreement to [`ROUTE_AGREEMENT`]; measured 9e-11 at most
+/// (yaw, cross-connected, 139 m/s).
+#[test]
+fn hill_equals_floquet_on_network_five_dofs() {
+    let worst = NETWORK_CASES
+        .iter()
+        .map(|name| route_difference(&case(name), &[60.0, 139.0]))
+        .fold(0.0, f64::max);
+    eprintln!("five dofs: largest difference {worst:.2e}");
+}
+
+/// Mirror groups of the Hill matrix: a network case symmetric about `y = 0` splits into the
+/// even (`z`, `pitch`) and odd (`y`, `roll`, `yaw`) groups, and the roots on the groups'
+/// matrices are those of the full matrix to [`MIRROR_ROOTS`].
+#[test]
+fn network_mirror_groups_give_the_full_matrix_modes() {
+    let c = case("figure-eight-cross-connected.toml");
+    let (model, net) = (Maglev::from_case(&c), net_of(&c));
+    let w = model.vehicle.total_weight();
+    let range = (c.operating.gap_min_m, c.operating.gap_max_m);
+    let (z, k) = height_equilibrium(&net, 139.0, 0.0, w, range)
+        .height_and_stiffness(w)
+        .unwrap();
+    let omega = (k / model.vehicle.mass).sqrt();
+    let sys = HillSystem::network(&model, &net, 139.0, z, (4, samples_for(4)));
+    let groups = mirror_groups(&sys).expect("a case symmetric about y = 0 splits");
+    assert_eq!(groups, [vec![1, 3], vec![0, 2, 4]]);
+    let by = |split| {
+        network_hill_modes_adaptive(&model, &net, (139.0, z), (HILL_HARMONICS, split), omega)
+            .unwrap()
+    };
+    let (split, full) = (by(GroupSplit::MirrorGroups), by(GroupSplit::FullMatrix));
+    assert_eq!(split.1, full.1, "one truncation");
+    for (a, b) in split.0.iter().zip(&full.0) {
+        let d = (a.zeta - b.zeta).abs();
+        eprintln!(
+            "{}: ζ groups {:.12e}, full {:.12e}, {d:.1e}",
+            a.dof, a.zeta, b.zeta
+        );
+        assert!(d < MIRROR_ROOTS, "{}: {d:e}", a.dof);
+    }
+}
+
+/// Roots on the mirror groups against the full matrix: both converge to the secant's
+/// `ROOT_TOL` (1e-10 relative), so ζ agrees to that order.
+const MIRROR_ROOTS: f64 = 1e-9;
+
+/// The flat one-loop unit through the network path against the flat Hill route. The same
+/// equations; the jets by the general dual-number kernel instead of the closed forms (1e-13
+/// relative, tests/network.rs), the steady currents by the mesh ring, the coupling sums on
+/// the steady state's ring instead of the window ring (equal to round-off and to the bins
+/// dropped by the spectrum cutoff, module docs of `stability::hill::spectra`).
+const FLAT_AGREEMENT: f64 = 1e-12;
+
+/// Today's flat coil as a one-loop unit: ζ of heave by the network Hill route equals the flat
+/// Hill route's at 10, 18 and 25 m/s to [`FLAT_AGREEMENT`] (measured 3.5e-17 at most).
+#[test]
+fn flat_one_loop_unit_gives_the_flat_hill_zeta() {
+    let c = case("argonne-two-scm.toml");
+    let model = Maglev::from_case(&c);
+    let net = NetworkModel::flat(&c).unwrap();
+    for v in [10.0, 18.0, 25.0] {
+        let (eq, _) = equilibrium_with_profile(&model, v, 0.05, 0.4);
+        let Equilibrium::Found { gap, stiffness } = eq else {
+            panic!("no equilibrium at {v}")
+        };
+        let omega = (stiffness / model.vehicle.mass).sqrt();
+        let (flat, kf) = hill_modes_adaptive(&model, v, gap, HILL_HARMONICS, omega).unwrap();
+        let ladder = (HILL_HARMONICS, GroupSplit::MirrorGroups);
+        let (mesh, km) =
+            network_hill_modes_adaptive(&model, &net, (v, gap), ladder, omega).unwrap();
+        let (zf, zm) = (flat[0].zeta, mesh[0].zeta);
+        eprintln!(
+            "{v} m/s: ζ flat {zf:.14e} (K = {kf}), network {zm:.14e} (K = {km}), difference {:.2e}",
+            (zf - zm).abs()
+        );
+        assert_eq!(kf, km, "{v} m/s: one truncation");
+        assert!((zf - zm).abs() < FLAT_AGREEMENT, "{v} m/s: {zf} vs {zm}");
+    }
+}
+
+/// `stability --method hill` on a network case (five dofs, 139 m/s) exits 0 and writes Hill
+/// points with every dof's mode.
+#[test]
+fn stability_by_hill_on_a_network_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("st");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+        .arg("stability")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/figure-eight-cross-connected.toml"))
+        .args(["--speeds", "139", "--method", "hill", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("stability.json")).unwrap()).unwrap();
+    let points = json["points"].as_array().unwrap();
+    assert_eq!(points.len(), 1);
+    assert_eq!(points[0]["method"], "hill");
+    assert_eq!(
+        points[0]["modes"].as_array().map(Vec::len),
+        Some(5),
+        "{json}"
+    );
+}
