@@ -45,6 +45,17 @@
 //! `i sqrt(ω_ref² - K^mech_zz / m)` (its secondary springs added); a root reached from two
 //! starts fails the point ([`StabilityError::HillSameRoot`]).
 //!
+//! Coil networks ([`mesh`], [`network_hill_modes_adaptive`]): the unit's `n_mesh` mesh
+//! currents replace the coil's one, `1/D` becomes the matrix `(R_mesh + (s + iω) Λ_mesh(ωT))⁻¹`
+//! (diagonalised by one congruence per wavenumber: `n_mesh` modal rows with scalar kernels)
+//! and `Ψ_a` the mesh flux jets of [`crate::network::steady::MeshProfile`], at the height
+//! where lift = weight, `y = 0`. The dofs other than heave start from the coupled
+//! quasi-static modes of `-M⁻¹ T(0)` there (the sidewall coils couple sway and roll so
+//! strongly that the diagonal start reaches another dof's root), and two dofs with one root
+//! fail the point. Floquet = Hill to 4e-12 (heave) and 9e-11 (five dofs) in ζ on the shipped
+//! network cases at 60-139 m/s (`tests/network_hill.rs`); the flat coil as a one-loop unit
+//! gives the flat Hill route's ζ to 3.5e-17.
+//!
 //! Mirror groups ([`mirror`]): for a vehicle symmetric about `y = 0` (checked on the assembled
 //! matrix, with the full matrix as the fall-back) each dof's root, branch, partner and
 //! truncation searches run on its own group's matrix, the dofs even under `y → -y` (`x`, `z`,
@@ -52,7 +63,7 @@
 
 pub mod branch;
 mod lu;
-mod mesh;
+pub mod mesh;
 pub mod mirror;
 mod spectra;
 pub mod system;

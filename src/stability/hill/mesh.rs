@@ -24,196 +24,130 @@
 //! ```
 //!
 //! `g_q` the steady mesh currents ([`crate::network::steady::mesh_currents`]). For one mesh
-//! `W = 1 / D` and the sums are the coil row's. The sums run on the steady state's ring (`N`
-//! units, `ω_l T = 2πl/N`): `W` is formed per evaluation of `T(s)` at the `2 l_max + 1` bins
-//! the shifted sums read, one `n_mesh × n_mesh` complex inverse each (Gauss-Jordan with
-//! partial pivoting: the matrices are 1-4 wide, where faer's LU costs more than the
-//! arithmetic, `../shared/CRATES.md`).
+//! `W = 1 / D` and the sums are the coil row's.
+//!
+//! Modal form. `R_mesh` is symmetric positive definite and `Λ_mesh(θ)` Hermitian, so one
+//! congruence diagonalises both: `R = G Gᵀ` (Cholesky), `G⁻¹ Λ(θ) G⁻ᵀ = U diag(λ) Uᴴ`,
+//! `V = G⁻ᵀ U`, `Vᴴ R V = I`, `Vᴴ Λ V = diag(λ)`, hence
+//! `W(s, ω) = V (I + (s + iω) diag(λ))⁻¹ Vᴴ`: mesh-circuit modes `m` with the scalar response
+//! `1 / (1 + (s + iω) λ_m)`. The sums run on the steady state's ring (`N` units,
+//! `ω_l T = 2πl/N`), where the bins `j`, `j + kN` and `j + dN` of one term share
+//! `θ = 2πj/N` and so one `V`: projected once, `X̃_m[j] = Σ_p conj(V_pm(θ_j)) X_p[j]` for the
+//! spectra of `Ψ_{p,a}`, `v Ψ_{p,xa}` (and so of `Y`), the modes are rows of the coil rows'
+//! sums ([`super::spectra::Spectra::add_coupling`]), each with its own scalar kernel
+//! `1 / (1 + (s + iω_l) λ_m(θ_l))`: `n_mesh` rows, no matrix inverse per evaluation. The
+//! `N` congruences (faer's Cholesky and self-adjoint eigensolver) are formed once per system.
 
-use super::spectra::{dot, rate_columns, Parts, Spectra};
+use super::spectra::{Parts, RowSpectra};
 use super::system::{sample_flux, FluxSamples};
 use crate::geometry::{Dof, Pose};
 use crate::inductance::JetOrder;
 use crate::network::steady::{mesh_currents, MeshProfile, MeshRing, NetworkModel};
-use crate::network::unit::Unit;
+use crate::network::unit::{inverse_cholesky_factor, Unit};
 use crate::steady::spectral::Ring;
-use faer::c64;
+use faer::{c64, Mat, Side};
 
-/// The meshes' response on the steady state's ring.
+/// The meshes' modes on the steady state's ring (module docs).
 #[derive(Clone, Debug)]
 pub(super) struct MeshKernel {
     /// Meshes per unit.
     q: usize,
-    /// `R_mesh` (row-major).
-    resistance: Vec<f64>,
-    /// `Λ_mesh(ω_l T)` for `l = -l_max..=l_max` (row-major, index `(l + l_max) q²`).
-    symbols: Vec<c64>,
+    /// Units on the ring `N`.
+    n: usize,
+    /// `λ_m(2πr/N)` (s), index `r q + m` (`NaN`s when `R_mesh` is not positive definite or
+    /// an eigensolver fails).
+    lambda: Vec<f64>,
+    /// `V(2πr/N)`, index `r q² + p q + m` (column `m` the mode).
+    modes: Vec<c64>,
     /// Bin spacing `ω_l = l w` (rad/s).
     w: f64,
     l_max: usize,
 }
 
 impl MeshKernel {
-    /// The kernel of `unit` on a ring of `coils` units with bin spacing `w` (rad/s), for the
-    /// bins `|l| <= l_max`.
+    /// The modes of `unit` on a ring of `coils` units with bin spacing `w` (rad/s), for the
+    /// kernels on the bins `|l| <= l_max`.
     pub(super) fn new(unit: &Unit, coils: usize, w: f64, l_max: usize) -> MeshKernel {
-        let q = unit.n_meshes();
-        let r = &unit.mesh_resistance;
-        let n = coils.max(1) as i64;
-        let l = l_max as i64;
-        let per_unit: Vec<Vec<c64>> = (0..n)
-            .map(|m| {
-                let lam = unit.mesh_symbol(std::f64::consts::TAU * m as f64 / n as f64);
-                (0..q * q).map(|i| lam[(i / q, i % q)]).collect()
-            })
-            .collect();
+        let (q, n) = (unit.n_meshes(), coils.max(1));
+        let mut lambda = vec![f64::NAN; n * q];
+        let mut modes = vec![c64::new(f64::NAN, f64::NAN); n * q * q];
+        if let Some(g_inv) = inverse_cholesky_factor(&unit.mesh_resistance) {
+            let g_inv = Mat::from_fn(q, q, |i, j| c64::new(g_inv[(i, j)], 0.0));
+            for r in 0..n {
+                let theta = std::f64::consts::TAU * r as f64 / n as f64;
+                let m = &g_inv * unit.mesh_symbol(theta) * g_inv.transpose();
+                let m = Mat::from_fn(q, q, |i, j| 0.5 * (m[(i, j)] + m[(j, i)].conj()));
+                let Ok(eig) = m.self_adjoint_eigen(Side::Lower) else {
+                    continue;
+                };
+                let v = g_inv.transpose() * eig.U();
+                let s = eig.S().column_vector();
+                for a in 0..q {
+                    lambda[r * q + a] = s[a].re;
+                    for b in 0..q {
+                        modes[r * q * q + a * q + b] = v[(a, b)];
+                    }
+                }
+            }
+        }
         MeshKernel {
             q,
-            resistance: (0..q * q).map(|i| r[(i / q, i % q)]).collect(),
-            symbols: (-l..=l)
-                .flat_map(|l| per_unit[l.rem_euclid(n) as usize].iter().copied())
-                .collect(),
+            n,
+            lambda,
+            modes,
             w,
             l_max,
         }
     }
 
-    /// `W(s, ω_l)` for `l = -l_max..=l_max` (row-major, index `(l + l_max) q²`; `NaN`s where
-    /// the impedance is singular).
-    fn response(&self, s: c64) -> Vec<c64> {
-        let (q, l_max) = (self.q, self.l_max as i64);
-        let mut out = vec![c64::new(0.0, 0.0); self.symbols.len()];
-        let mut z = vec![c64::new(0.0, 0.0); q * q];
-        for l in -l_max..=l_max {
-            let base = (l + l_max) as usize * q * q;
-            let sl = s + c64::new(0.0, self.w * l as f64);
-            for (i, zi) in z.iter_mut().enumerate() {
-                *zi = self.resistance[i] + sl * self.symbols[base + i];
-            }
-            invert(&mut z, q, &mut out[base..base + q * q]);
-        }
-        out
-    }
-
-    /// Add `-G(s)` of the meshes (module docs) to the row-major Hill matrix `t` of `n_f`
-    /// unknowns per harmonic (the first `n_b` magnetic), `|k| <= K`; `spectra.rows[q]` is
-    /// mesh `q`'s.
-    pub(super) fn add_coupling(
-        &self,
-        spectra: &Spectra,
-        t: &mut [c64],
-        s: c64,
-        omega: f64,
-        (nf, nb, harmonics): (usize, usize, usize),
-    ) {
-        let (q, kk) = (self.q, harmonics as i64);
-        let dim = nf * (2 * harmonics + 1);
-        let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
-        let w = self.response(s);
-        let cut = spectra.cutoff as i64;
-        let width = (2 * cut + 1) as usize;
-        let ys: Vec<Vec<Parts>> = spectra
-            .rows
-            .iter()
-            .map(|row| rate_columns(row, s, omega, nb, harmonics))
-            .collect();
-        let mut u = vec![c64::new(0.0, 0.0); q * width];
-        let mut parts: Vec<Parts> = (0..q)
-            .map(|_| Parts {
-                re: vec![0.0; width],
-                im: vec![0.0; width],
+    /// Mode `m`'s kernel `1 / (1 + (s + iω_l) λ_m(θ_l))` for `l = -l_max..=l_max` (index
+    /// `l + l_max`), one per mode.
+    pub(super) fn responses(&self, s: c64) -> Vec<Vec<c64>> {
+        let (q, n, l_max) = (self.q, self.n as i64, self.l_max as i64);
+        (0..q)
+            .map(|m| {
+                (-l_max..=l_max)
+                    .map(|l| {
+                        let lam = self.lambda[l.rem_euclid(n) as usize * q + m];
+                        1.0 / (1.0 + (s + c64::new(0.0, self.w * l as f64)) * lam)
+                    })
+                    .collect()
             })
-            .collect();
-        for k in -kk..=kk {
-            let start = (k * spectra.coils as i64 + self.l_max as i64 - cut) as usize;
-            let w_k = &w[start * q * q..(start + width) * q * q];
-            for a in 0..nb {
-                self.weighted_fluxes(spectra, a, w_k, &mut u);
-                for (r, p) in parts.iter_mut().enumerate() {
-                    for (j, v) in u[r * width..(r + 1) * width].iter().enumerate() {
-                        (p.re[j], p.im[j]) = (v.re, v.im);
-                    }
-                }
-                for kp in -kk..=kk {
-                    let Some((ja, jb, len, phase)) = spectra.pair_bins(k - kp) else {
-                        continue;
-                    };
-                    for b in 0..nb {
-                        let sum: c64 = (0..q)
-                            .map(|r| {
-                                let (ur, yb) = (&parts[r], &ys[r][(kp + kk) as usize * nb + b]);
-                                dot(
-                                    (&ur.re[ja..ja + len], &ur.im[ja..ja + len]),
-                                    (&yb.re[jb..jb + len], &yb.im[jb..jb + len]),
-                                )
-                            })
-                            .sum();
-                        // -G = +phase Σ (the sum carries G's minus sign).
-                        t[idx(k, a) * dim + idx(kp, b)] += phase * sum;
-                    }
-                }
-            }
-        }
+            .collect()
     }
 
-    /// `u_{a,r}[j] = Σ_p conj(PA_{p,a}[j]) W_pr[j]` on the kept bins (`w_k`: the response at
-    /// the bins `j + kC`, `q²` each), into `u[r width + j]`.
-    fn weighted_fluxes(&self, spectra: &Spectra, a: usize, w_k: &[c64], u: &mut [c64]) {
-        let q = self.q;
-        let width = u.len() / q;
-        u.iter_mut().for_each(|x| *x = c64::new(0.0, 0.0));
-        for (p, row) in spectra.rows.iter().enumerate() {
-            let pa = &row.psi[a];
-            for j in 0..width {
-                let conj_pa = c64::new(pa.re[j], -pa.im[j]);
-                let wj = &w_k[j * q * q + p * q..j * q * q + (p + 1) * q];
-                for (r, w) in wj.iter().enumerate() {
-                    u[r * width + j] += conj_pa * w;
-                }
-            }
-        }
-    }
-}
-
-/// `out = z⁻¹` of the row-major `q × q` matrix `z` (overwritten) by Gauss-Jordan elimination
-/// with partial pivoting; `NaN`s when a pivot is zero.
-fn invert(z: &mut [c64], q: usize, out: &mut [c64]) {
-    if q == 1 {
-        out[0] = 1.0 / z[0];
-        return;
-    }
-    out.iter_mut()
-        .enumerate()
-        .for_each(|(i, o)| *o = c64::new(if i / q == i % q { 1.0 } else { 0.0 }, 0.0));
-    for c in 0..q {
-        let pivot = (c..q)
-            .max_by(|&a, &b| z[a * q + c].norm().total_cmp(&z[b * q + c].norm()))
-            .unwrap_or(c);
-        if z[pivot * q + c].norm() == 0.0 {
-            out.iter_mut()
-                .for_each(|o| *o = c64::new(f64::NAN, f64::NAN));
-            return;
-        }
-        for j in 0..q {
-            z.swap(c * q + j, pivot * q + j);
-            out.swap(c * q + j, pivot * q + j);
-        }
-        let inv = 1.0 / z[c * q + c];
-        for j in 0..q {
-            z[c * q + j] *= inv;
-            out[c * q + j] *= inv;
-        }
-        for r in (0..q).filter(|&r| r != c) {
-            let f = z[r * q + c];
-            if f.norm() == 0.0 {
-                continue;
-            }
-            for j in 0..q {
-                let (zc, oc) = (z[c * q + j], out[c * q + j]);
-                z[r * q + j] -= f * zc;
-                out[r * q + j] -= f * oc;
-            }
-        }
+    /// The modal rows `X̃_m[j] = Σ_p conj(V_pm(θ_j)) X_p[j]` of the meshes' rows (`rows[p]`:
+    /// mesh `p`'s kept bins `j = -cutoff..=cutoff`).
+    pub(super) fn modal_rows(&self, rows: &[RowSpectra], cutoff: usize) -> Vec<RowSpectra> {
+        let (q, n) = (self.q, self.n as i64);
+        let cut = cutoff as i64;
+        let project = |m: usize, pick: &dyn Fn(&RowSpectra) -> &Vec<Parts>| -> Vec<Parts> {
+            (0..pick(&rows[0]).len())
+                .map(|a| {
+                    let (re, im) = (-cut..=cut)
+                        .map(|j| {
+                            let (i, r) = ((j + cut) as usize, j.rem_euclid(n) as usize);
+                            let x: c64 = (0..q)
+                                .map(|p| {
+                                    let xp = &pick(&rows[p])[a];
+                                    self.modes[r * q * q + p * q + m].conj()
+                                        * c64::new(xp.re[i], xp.im[i])
+                                })
+                                .sum();
+                            (x.re, x.im)
+                        })
+                        .unzip();
+                    Parts { re, im }
+                })
+                .collect()
+        };
+        (0..q)
+            .map(|m| RowSpectra {
+                psi: project(m, &|r: &RowSpectra| &r.psi),
+                rate: project(m, &|r: &RowSpectra| &r.rate),
+                vx: project(m, &|r: &RowSpectra| &r.vx),
+            })
+            .collect()
     }
 }
 

@@ -24,6 +24,9 @@
 //!   at 30 m/s, at the cost of one FFT of each ring per evaluation. A free surge's rate
 //!   coefficient is the steady current's over the whole ring (not windowed): the steady
 //!   state's ring then.
+//!
+//! On a coil network ([`super::mesh`]) the rows are the unit's mesh-circuit modes on the steady
+//! state's ring, each with its own kernel `1 / (1 + (s + iω_l) λ_m(ω_l T))`.
 
 use super::mesh::MeshKernel;
 use super::system::FluxSamples;
@@ -84,8 +87,8 @@ enum Kernel {
         omega: Vec<f64>,
         lambda: Vec<f64>,
     },
-    /// A network's mesh currents on the steady state's ring: the matrix response
-    /// `(R_mesh + (s + iω_l) Λ_mesh(ω_l T))⁻¹` ([`super::mesh`]).
+    /// A network's mesh-circuit modes on the steady state's ring: mode `m`'s response
+    /// `1 / (1 + (s + iω_l) λ_m(ω_l T))`, one per row ([`super::mesh`]).
     Mesh(Box<MeshKernel>),
 }
 
@@ -174,14 +177,14 @@ pub(super) struct Spectra {
     /// Spectral half-width: bins `|j| <= cutoff` of the flux spectra are kept.
     pub(super) cutoff: usize,
     /// Samples on the ring `L` and the sample of `τ = 0`.
-    pub(super) len: usize,
-    pub(super) k0: usize,
-    pub(super) s_per: usize,
+    len: usize,
+    k0: usize,
+    s_per: usize,
     /// `l_max = cutoff + k_max coils`: the kernel is needed on `l = -l_max..=l_max`.
-    pub(super) l_max: usize,
+    l_max: usize,
     resistance: f64,
-    /// One row per coil row, or per mesh of a network's unit ([`Kernel::Mesh`]).
-    pub(super) rows: Vec<RowSpectra>,
+    /// One row per coil row, or per mesh-circuit mode of a network's unit ([`Kernel::Mesh`]).
+    rows: Vec<RowSpectra>,
     /// How many times each row counts in the sums over rows (two mirror rows merged: 2).
     weights: Vec<f64>,
     kernel: Kernel,
@@ -203,7 +206,8 @@ impl Spectra {
     }
 
     /// The spectra of a network's meshes (`rows[q]`: mesh `q`'s samples) on the steady state's
-    /// ring, with the meshes' matrix response ([`super::mesh`]).
+    /// ring, projected onto the mesh-circuit modes, one row per mode with its own kernel
+    /// ([`super::mesh`]).
     pub(super) fn of_meshes(
         unit: &crate::network::unit::Unit,
         rows: &[FluxSamples],
@@ -214,7 +218,11 @@ impl Spectra {
         let w = 2.0 * PI / (grid.ring.ns as f64 * grid.ring.dt);
         let kernel =
             |l_max: usize| Kernel::Mesh(Box::new(MeshKernel::new(unit, on.coils, w, l_max)));
-        Spectra::with_kernel(rows, &on, k_max, kernel, f64::NAN)
+        let mut spectra = Spectra::with_kernel(rows, &on, k_max, kernel, f64::NAN);
+        if let Kernel::Mesh(modes) = &spectra.kernel {
+            spectra.rows = modes.modal_rows(&spectra.rows, spectra.cutoff);
+        }
+        spectra
     }
 
     /// The kept bins of `rows`' spectra on `on` and the kernel `kernel(l_max)`.
@@ -302,7 +310,16 @@ impl Spectra {
         self.rows.len()
     }
 
-    /// `W_s[l]` for `l = -l_max..=l_max` (index `l + l_max`; module docs).
+    /// `W_s[l]` for `l = -l_max..=l_max` (index `l + l_max`; module docs): one kernel shared
+    /// by every row, or one per row (a network's modes).
+    fn kernels(&self, s: c64) -> Vec<Vec<c64>> {
+        match &self.kernel {
+            Kernel::Mesh(modes) => modes.responses(s),
+            _ => vec![self.kernel(s)],
+        }
+    }
+
+    /// The coil rows' shared `W_s[l]` (module docs).
     fn kernel(&self, s: c64) -> Vec<c64> {
         let l_max = self.l_max as i64;
         let r = self.resistance;
@@ -337,7 +354,7 @@ impl Spectra {
                     .map(|l| wl[l.rem_euclid(*len as i64) as usize])
                     .collect()
             }
-            // A network's response is a matrix per bin, formed by `MeshKernel::add_coupling`.
+            // One kernel per mode ([`Spectra::kernels`]).
             Kernel::Mesh(_) => Vec::new(),
         }
     }
@@ -351,13 +368,10 @@ impl Spectra {
         omega: f64,
         (nf, nb, harmonics): (usize, usize, usize),
     ) {
-        if let Kernel::Mesh(mesh) = &self.kernel {
-            return mesh.add_coupling(self, t, s, omega, (nf, nb, harmonics));
-        }
         let kk = harmonics as i64;
         let dim = nf * (2 * harmonics + 1);
         let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
-        let kernel = self.kernel(s);
+        let kernels = self.kernels(s);
         let nr = self.coils as i64;
         let cut = self.cutoff as i64;
         let width = (2 * cut + 1) as usize;
@@ -365,8 +379,9 @@ impl Spectra {
             re: vec![0.0; width],
             im: vec![0.0; width],
         };
-        for (row, weight) in self.rows.iter().zip(&self.weights) {
+        for (r, (row, weight)) in self.rows.iter().zip(&self.weights).enumerate() {
             let y = rate_columns(row, s, omega, nb, harmonics);
+            let kernel = &kernels[r.min(kernels.len() - 1)];
             for k in -kk..=kk {
                 let start = (k * nr + self.l_max as i64 - cut) as usize;
                 let inv_d = &kernel[start..start + width];
@@ -405,7 +420,7 @@ impl Spectra {
     /// For the harmonic difference `d = k - k'`: the bins `j` with `j` and `j + dC` both kept,
     /// as the start of `j` and of `j + dC` among the kept bins and their count, and the factor
     /// `e^{2πi d k0 / S} / (S L)` of the sums (module docs); `None` when no bin pairs.
-    pub(super) fn pair_bins(&self, d: i64) -> Option<(usize, usize, usize, c64)> {
+    fn pair_bins(&self, d: i64) -> Option<(usize, usize, usize, c64)> {
         let (cut, shift) = (self.cutoff as i64, d * self.coils as i64);
         let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
         if lo > hi {
@@ -447,13 +462,7 @@ fn is_signed_copy(of: &RowSpectra, row: &RowSpectra) -> bool {
 }
 
 /// `Y_{b,k'} = VX_b + (s + ik'Ω) PB_b` on the kept bins, index `(k' + K) n_b + b`.
-pub(super) fn rate_columns(
-    row: &RowSpectra,
-    s: c64,
-    omega: f64,
-    nb: usize,
-    harmonics: usize,
-) -> Vec<Parts> {
+fn rate_columns(row: &RowSpectra, s: c64, omega: f64, nb: usize, harmonics: usize) -> Vec<Parts> {
     let kk = harmonics as i64;
     let mut out = Vec::with_capacity((2 * harmonics + 1) * nb);
     for kp in -kk..=kk {
@@ -474,7 +483,7 @@ pub(super) fn rate_columns(
 
 /// `Σ u x` for complex vectors given as (real, imaginary) slices of equal length; four
 /// independent accumulators so that the loop vectorises.
-pub(super) fn dot(u: (&[f64], &[f64]), x: (&[f64], &[f64])) -> c64 {
+fn dot(u: (&[f64], &[f64]), x: (&[f64], &[f64])) -> c64 {
     const W: usize = 4;
     let (mut xr, mut xi) = ([0.0; W], [0.0; W]);
     let n = u.0.len();
