@@ -1,14 +1,16 @@
 //! Criterion benches of a stability point on a coil network (issue 18: a heave point on the
 //! figure-eight guideway no more than 4x a flat-coil heave point): `scmaglev-like` at its
-//! operating speed with heave alone and with its five dofs, equilibrium height included, and
-//! the flat two-SCM heave point at 25 m/s for the ratio. Run: `cargo bench --bench network`;
-//! figures recorded in benches/README.md.
+//! operating speed with heave alone and with its five dofs, equilibrium height included, by
+//! the Floquet and the Hill route, and the flat two-SCM heave point at 25 m/s by both routes
+//! for the ratio. Run: `cargo bench --bench network`; figures recorded in benches/README.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_damping::case::Case;
 use maglev_damping::model::Maglev;
 use maglev_damping::network::from_case::network_model;
-use maglev_damping::stability::curve::{network_stability_point, stability_point, Method};
+use maglev_damping::stability::curve::{
+    network_stability_point, network_stability_point_by, stability_point, Method,
+};
 use std::hint::black_box;
 
 /// The operating speed of `scmaglev-like` (m/s).
@@ -31,10 +33,21 @@ fn network(c: &mut Criterion) {
         group.bench_function(format!("scmaglev-like, {name}, one point, 139 m/s"), |b| {
             b.iter(|| network_stability_point(&model, &net, black_box(SPEED), range))
         });
+        group.bench_function(
+            format!("scmaglev-like, {name}, one Hill point, 139 m/s"),
+            |b| {
+                b.iter(|| {
+                    network_stability_point_by(&model, &net, black_box(SPEED), range, Method::Hill)
+                })
+            },
+        );
     }
     let flat = Maglev::from_case(&Case::default_case());
     group.bench_function("flat two-SCM heave point, Floquet, 25 m/s", |b| {
         b.iter(|| stability_point(&flat, black_box(25.0), (0.05, 0.5), Method::Floquet))
+    });
+    group.bench_function("flat two-SCM heave point, Hill, 25 m/s", |b| {
+        b.iter(|| stability_point(&flat, black_box(25.0), (0.05, 0.5), Method::Hill))
     });
     group.finish();
 }

@@ -86,16 +86,39 @@ fn route_difference(c: &Case, speeds: &[f64]) -> f64 {
     worst
 }
 
-/// Heave alone on the three network cases at 60, 100 and 139 m/s: the routes agree to the
-/// issue's [`ROUTE_AGREEMENT`] (1e-6 in ζ); measured 4e-12 at most (the window tolerance,
-/// 1e-9, moves each route's ζ by ~1e-10 at most, as on the coil rows, `tests/hill.rs`).
+/// Heave alone on the three network cases at 10, 30, 60, 100 and 139 m/s: the routes agree to
+/// the issue's [`ROUTE_AGREEMENT`] (1e-6 in ζ); measured 5.4e-11 at most (figure-eight
+/// sidewall, 10 m/s), 5e-12 from 30 m/s up (the window tolerance, 1e-9, moves each route's ζ
+/// by ~1e-10 at most, as on the coil rows, `tests/hill.rs`).
 #[test]
 fn hill_equals_floquet_on_network_heave() {
+    let speeds = [10.0, 30.0, 60.0, 100.0, 139.0];
     let worst = NETWORK_CASES
         .iter()
-        .map(|name| route_difference(&with_dofs(name, &["z"]), &[60.0, 100.0, 139.0]))
+        .map(|name| route_difference(&with_dofs(name, &["z"]), &speeds))
         .fold(0.0, f64::max);
     eprintln!("heave: largest difference {worst:.2e}");
+}
+
+/// The `[suspension]` block of `cases/argonne-two-scm-bogie.toml` (a car body on the bogie).
+const SUSPENSION: &str = "\n[suspension]\nbody_mass_kg = 4000.0\nbody_free_dofs = [\"z\"]\nbetween = [\"bogie\", \"body\"]\nelements_x_m = [-1.8, 1.8]\nbogie_point_z_m = 0.3\nbody_point_z_m = -1.0\nspring_n_m = [1.0e5, 1.0e5, 78957.0]\ndamper_n_s_m = [1.0e4, 1.0e4, 6283.0]\n";
+
+/// A car body on the network bogie (scmaglev-like, heave, the suspension of
+/// `argonne-two-scm-bogie.toml`) at 30 and 139 m/s: `bogie.z` and `body.z` agree to
+/// [`ROUTE_AGREEMENT`]; measured 2.5e-12 at most.
+#[test]
+fn hill_equals_floquet_on_a_network_with_a_car_body() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/scmaglev-like.toml"),
+    )
+    .unwrap()
+    .replace(
+        "free_dofs = [\"y\", \"z\", \"roll\", \"pitch\", \"yaw\"]",
+        "free_dofs = [\"z\"]",
+    ) + SUSPENSION;
+    let c = Case::from_toml_str(&text, "scmaglev-like with a car body").unwrap();
+    let worst = route_difference(&c, &[30.0, 139.0]);
+    eprintln!("car body: largest difference {worst:.2e}");
 }
 
 /// The five dofs of the shipped network cases at 60 and 139 m/s (sway, roll and yaw coupled

@@ -52,9 +52,10 @@
 //! where lift = weight, `y = 0`. The dofs other than heave start from the coupled
 //! quasi-static modes of `-M⁻¹ T(0)` there (the sidewall coils couple sway and roll so
 //! strongly that the diagonal start reaches another dof's root), and two dofs with one root
-//! fail the point. Floquet = Hill to 4e-12 (heave) and 9e-11 (five dofs) in ζ on the shipped
-//! network cases at 60-139 m/s (`tests/network_hill.rs`); the flat coil as a one-loop unit
-//! gives the flat Hill route's ζ to 3.5e-17.
+//! fail the point. Floquet = Hill in ζ on the shipped network cases to 5.4e-11 (heave,
+//! 10-139 m/s), 9.2e-11 (five dofs, 60 and 139 m/s) and 2.5e-12 with a car body
+//! (`tests/network_hill.rs`); the flat coil as a one-loop unit gives the flat Hill route's ζ
+//! to 3.5e-17.
 //!
 //! Mirror groups ([`mirror`]): for a vehicle symmetric about `y = 0` (checked on the assembled
 //! matrix, with the full matrix as the fall-back) each dof's root, branch, partner and
