@@ -229,3 +229,47 @@ fn stability_by_hill_on_a_network_runs() {
         "{json}"
     );
 }
+
+/// What the routes still do not compute on a network is refused by name (exit 2, nothing
+/// written): a free surge (`propulsion.model = "constant_thrust"`) by `stability --method hill`
+/// and by `map --method hill`.
+#[test]
+fn a_free_surge_on_a_network_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/scmaglev-like.toml"),
+    )
+    .unwrap()
+        + "\n[propulsion]\nmodel = \"constant_thrust\"\n";
+    let path = dir.path().join("surge.toml");
+    std::fs::write(&path, text).unwrap();
+    for command in [
+        vec!["stability", "--speeds", "139", "--method", "hill"],
+        vec![
+            "map",
+            "--speeds",
+            "139",
+            "--vary",
+            "magnets.mmf_a=650e3,700e3",
+            "--method",
+            "hill",
+        ],
+    ] {
+        let out = dir.path().join(command[0]);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_maglev-damping"))
+            .arg(command[0])
+            .arg(&path)
+            .args(&command[1..])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{command:?}: {err}");
+        assert!(
+            err.contains("propulsion.model = \"constant_thrust\"") && err.contains("[network]"),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+}
