@@ -175,7 +175,8 @@ fn combo_label(spec: &GridSpec, combo: usize) -> String {
     at.join(", ")
 }
 
-/// What a map on a coil network needs (exit 2 otherwise): the propulsion held (either route), and a unit that builds at every field combination (a varied field can make loops
+/// What a map on a coil network needs (exit 2 otherwise): the propulsion held (either route)
+/// and a unit that builds at every field combination (a varied field can make loops
 /// meet or a unit lose its meshes; the first such combination is named). Returns the network
 /// of every combination, built in parallel, for the points.
 fn check_network_map(spec: &GridSpec, cases: &[Case]) -> Result<Vec<NetworkModel>, AppError> {
