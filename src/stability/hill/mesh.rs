@@ -15,7 +15,7 @@
 //! [`crate::network::steady::MeshProfile`], coefficients `b, c, h` of
 //! [`crate::effects::magnetic::Coupling`]). The generalised force sums over the meshes,
 //! `F_{a,k} = (1/T) ∫ Σ_p η_p Ψ_{p,a} e^{-ikΩτ} dτ`, so the coil rows' sums
-//! ([`super::spectra`]) become, with `d = k - k'`,
+//! (`hill/spectra.rs`) become, with `d = k - k'`,
 //!
 //! ```text
 //! -G[(a,k),(b,k')] = (e^{2πi d k0 / S} / (S L)) Σ_j Σ_r u_{a,r,k}[j] Y_{r,b,k'}[j + dC],
@@ -34,7 +34,7 @@
 //! `ω_l T = 2πl/N`), where the bins `j`, `j + kN` and `j + dN` of one term share
 //! `θ = 2πj/N` and so one `V`: projected once, `X̃_m[j] = Σ_p conj(V_pm(θ_j)) X_p[j]` for the
 //! spectra of `Ψ_{p,a}`, `v Ψ_{p,xa}` (and so of `Y`), the modes are rows of the coil rows'
-//! sums ([`super::spectra::Spectra::add_coupling`]), each with its own scalar kernel
+//! sums (`Spectra::add_coupling`, `hill/spectra.rs`), each with its own scalar kernel
 //! `1 / (1 + (s + iω_l) λ_m(θ_l))`: `n_mesh` rows, no matrix inverse per evaluation. The
 //! `N` congruences (faer's Cholesky and self-adjoint eigensolver) are formed once per system.
 

@@ -31,6 +31,11 @@
 //! the kernel (one FFT of each ring on the short ring). The last matrix is kept: the root, the
 //! branch, the participation and the truncation share ask for `T` at one root several times.
 //!
+//! On a coil network ([`HillSystem::network`], [`super::mesh`]) each mesh of unit 0 is sampled
+//! as a coil is ([`sample_flux`], its jets the mesh flux jets, its current the steady mesh
+//! current), `K_{ab,k}` sums over the meshes, and the rows of the sums are the unit's
+//! mesh-circuit modes on the steady state's ring.
+//!
 //! Index of the unknown `p_{a,k}` in `T`: `(k + K) n_f + a` (harmonic-major).
 
 use super::lu::Lu;
