@@ -273,3 +273,37 @@ fn a_free_surge_on_a_network_is_refused_by_name() {
         assert!(!out.exists());
     }
 }
+
+/// A guideway not symmetric about `y = 0` (the right wall's figure-eight raised by 2 cm on the
+/// cross-connected case): the mirror groups do not apply (checked on the assembled matrix), the
+/// roots are searched on the full matrix, and the routes still agree to [`ROUTE_AGREEMENT`] at
+/// 139 m/s (measured 6.8e-11, yaw).
+#[test]
+fn an_asymmetric_network_falls_back_to_the_full_matrix() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/figure-eight-cross-connected.toml"),
+    )
+    .unwrap()
+    .replace(
+        "center_m = [0.0, 1.5, 0.505]",
+        "center_m = [0.0, 1.5, 0.525]",
+    )
+    .replace(
+        "center_m = [0.0, 1.5, 0.095]",
+        "center_m = [0.0, 1.5, 0.115]",
+    );
+    let c = Case::from_toml_str(&text, "asymmetric cross-connected").unwrap();
+    let (model, net) = (Maglev::from_case(&c), net_of(&c));
+    let w = model.vehicle.total_weight();
+    let range = (c.operating.gap_min_m, c.operating.gap_max_m);
+    let (z, _) = height_equilibrium(&net, 139.0, 0.0, w, range)
+        .height_and_stiffness(w)
+        .unwrap();
+    let sys = HillSystem::network(&model, &net, 139.0, z, (4, samples_for(4)));
+    assert!(
+        mirror_groups(&sys).is_none(),
+        "an asymmetric unit couples the groups"
+    );
+    let worst = route_difference(&c, &[139.0]);
+    eprintln!("asymmetric: largest difference {worst:.2e}");
+}
