@@ -24,7 +24,11 @@
 //!   at 30 m/s, at the cost of one FFT of each ring per evaluation. A free surge's rate
 //!   coefficient is the steady current's over the whole ring (not windowed): the steady
 //!   state's ring then.
+//!
+//! On a coil network ([`super::mesh`]) the rows are the unit's mesh-circuit modes on the steady
+//! state's ring, each with its own kernel `1 / (1 + (s + iω_l) λ_m(ω_l T))`.
 
+use super::mesh::MeshKernel;
 use super::system::FluxSamples;
 use crate::model::Maglev;
 use crate::steady::spectral::{fft_forward, fft_inverse, smooth_ceil, Ring};
@@ -56,17 +60,17 @@ pub(super) struct RingGrid {
 /// [`crate::effects::magnetic::surge_rate_emf`]) and `v Ψ_xa` (`vx`), real and imaginary
 /// parts apart (index `j + cutoff`).
 #[derive(Clone, Debug)]
-struct RowSpectra {
-    psi: Vec<Parts>,
-    rate: Vec<Parts>,
-    vx: Vec<Parts>,
+pub(super) struct RowSpectra {
+    pub(super) psi: Vec<Parts>,
+    pub(super) rate: Vec<Parts>,
+    pub(super) vx: Vec<Parts>,
 }
 
 /// A complex vector as real and imaginary parts (the dot products vectorise).
 #[derive(Clone, Debug, Default)]
-struct Parts {
-    re: Vec<f64>,
-    im: Vec<f64>,
+pub(super) struct Parts {
+    pub(super) re: Vec<f64>,
+    pub(super) im: Vec<f64>,
 }
 
 /// The coil response `W_s` on the spectra's ring.
@@ -83,6 +87,9 @@ enum Kernel {
         omega: Vec<f64>,
         lambda: Vec<f64>,
     },
+    /// A network's mesh-circuit modes on the steady state's ring: mode `m`'s response
+    /// `1 / (1 + (s + iω_l) λ_m(ω_l T))`, one per row ([`super::mesh`]).
+    Mesh(Box<MeshKernel>),
 }
 
 /// The ring the spectra are taken on (module docs): the steady state's, or the window ring.
@@ -176,6 +183,7 @@ pub(super) struct Spectra {
     /// `l_max = cutoff + k_max coils`: the kernel is needed on `l = -l_max..=l_max`.
     l_max: usize,
     resistance: f64,
+    /// One row per coil row, or per mesh-circuit mode of a network's unit ([`Kernel::Mesh`]).
     rows: Vec<RowSpectra>,
     /// How many times each row counts in the sums over rows (two mirror rows merged: 2).
     weights: Vec<f64>,
@@ -192,8 +200,39 @@ impl Spectra {
         k_max: usize,
         whole_ring: bool,
     ) -> Spectra {
-        let ring = grid.ring;
         let on = SpectralRing::choose(grid, whole_ring);
+        let kernel = |l_max: usize| Kernel::of(model, &on, l_max);
+        Spectra::with_kernel(rows, &on, k_max, kernel, model.guideway.resistance)
+    }
+
+    /// The spectra of a network's meshes (`rows[q]`: mesh `q`'s samples) on the steady state's
+    /// ring, projected onto the mesh-circuit modes, one row per mode with its own kernel
+    /// ([`super::mesh`]).
+    pub(super) fn of_meshes(
+        unit: &crate::network::unit::Unit,
+        rows: &[FluxSamples],
+        grid: RingGrid,
+        k_max: usize,
+    ) -> Spectra {
+        let on = SpectralRing::choose(grid, true);
+        let w = 2.0 * PI / (grid.ring.ns as f64 * grid.ring.dt);
+        let kernel =
+            |l_max: usize| Kernel::Mesh(Box::new(MeshKernel::new(unit, on.coils, w, l_max)));
+        let mut spectra = Spectra::with_kernel(rows, &on, k_max, kernel, f64::NAN);
+        if let Kernel::Mesh(modes) = &spectra.kernel {
+            spectra.rows = modes.modal_rows(&spectra.rows, spectra.cutoff);
+        }
+        spectra
+    }
+
+    /// The kept bins of `rows`' spectra on `on` and the kernel `kernel(l_max)`.
+    fn with_kernel(
+        rows: &[FluxSamples],
+        on: &SpectralRing,
+        k_max: usize,
+        kernel: impl FnOnce(usize) -> Kernel,
+        resistance: f64,
+    ) -> Spectra {
         let full: Vec<[Vec<Vec<c64>>; 3]> = rows
             .iter()
             .map(|r| [&r.psi, &r.rate, &r.vx].map(|xs| xs.iter().map(|x| on.dft(x)).collect()))
@@ -224,11 +263,11 @@ impl Spectra {
             cutoff,
             len: on.len,
             k0: on.k0,
-            s_per: ring.s_per,
+            s_per: on.grid.ring.s_per,
             l_max,
-            resistance: model.guideway.resistance,
+            resistance,
             rows,
-            kernel: Kernel::of(model, &on, l_max),
+            kernel: kernel(l_max),
         }
     }
 
@@ -248,7 +287,9 @@ impl Spectra {
                 rate: pick(&r.rate),
                 vx: pick(&r.vx),
             };
-            match rows.iter().position(|q| is_signed_copy(q, &row)) {
+            // A network's meshes are coupled by the kernel: never merged.
+            let merge = !matches!(self.kernel, Kernel::Mesh(_));
+            match rows.iter().position(|q| merge && is_signed_copy(q, &row)) {
                 Some(i) => weights[i] += w,
                 None => {
                     rows.push(row);
@@ -269,7 +310,16 @@ impl Spectra {
         self.rows.len()
     }
 
-    /// `W_s[l]` for `l = -l_max..=l_max` (index `l + l_max`; module docs).
+    /// `W_s[l]` for `l = -l_max..=l_max` (index `l + l_max`; module docs): one kernel shared
+    /// by every row, or one per row (a network's modes).
+    fn kernels(&self, s: c64) -> Vec<Vec<c64>> {
+        match &self.kernel {
+            Kernel::Mesh(modes) => modes.responses(s),
+            _ => vec![self.kernel(s)],
+        }
+    }
+
+    /// The coil rows' shared `W_s[l]` (module docs).
     fn kernel(&self, s: c64) -> Vec<c64> {
         let l_max = self.l_max as i64;
         let r = self.resistance;
@@ -304,6 +354,8 @@ impl Spectra {
                     .map(|l| wl[l.rem_euclid(*len as i64) as usize])
                     .collect()
             }
+            // One kernel per mode ([`Spectra::kernels`]).
+            Kernel::Mesh(_) => Vec::new(),
         }
     }
 
@@ -319,17 +371,17 @@ impl Spectra {
         let kk = harmonics as i64;
         let dim = nf * (2 * harmonics + 1);
         let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
-        let kernel = self.kernel(s);
-        let (nr, sp) = (self.coils as i64, self.s_per as f64);
-        let norm = 1.0 / (sp * self.len as f64);
+        let kernels = self.kernels(s);
+        let nr = self.coils as i64;
         let cut = self.cutoff as i64;
         let width = (2 * cut + 1) as usize;
         let mut u = Parts {
             re: vec![0.0; width],
             im: vec![0.0; width],
         };
-        for (row, weight) in self.rows.iter().zip(&self.weights) {
+        for (r, (row, weight)) in self.rows.iter().zip(&self.weights).enumerate() {
             let y = rate_columns(row, s, omega, nb, harmonics);
+            let kernel = &kernels[r.min(kernels.len() - 1)];
             for k in -kk..=kk {
                 let start = (k * nr + self.l_max as i64 - cut) as usize;
                 let inv_d = &kernel[start..start + width];
@@ -343,20 +395,11 @@ impl Spectra {
                         (*ur, *ui) = (v.re, v.im);
                     }
                     for kp in -kk..=kk {
-                        let d = k - kp;
-                        let angle = 2.0 * PI * (d * self.k0 as i64) as f64 / sp;
-                        let phase = c64::from_polar(norm * weight, angle);
-                        let shift = d * nr;
-                        // Bins j with j and j + shift both kept.
-                        let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
-                        if lo > hi {
+                        let Some((ja, jb, len, phase)) = self.pair_bins(k - kp) else {
                             continue;
-                        }
-                        let (ja, jb, len) = (
-                            (lo + cut) as usize,
-                            (lo + shift + cut) as usize,
-                            (hi - lo + 1) as usize,
-                        );
+                        };
+                        // The weight is 1 or 2: the product is exact.
+                        let phase = phase * weight;
                         for b in 0..nb {
                             let yb = &y[(kp + kk) as usize * nb + b];
                             let sum = dot(
@@ -370,6 +413,24 @@ impl Spectra {
                 }
             }
         }
+    }
+}
+
+impl Spectra {
+    /// For the harmonic difference `d = k - k'`: the bins `j` with `j` and `j + dC` both kept,
+    /// as the start of `j` and of `j + dC` among the kept bins and their count, and the factor
+    /// `e^{2πi d k0 / S} / (S L)` of the sums (module docs); `None` when no bin pairs.
+    fn pair_bins(&self, d: i64) -> Option<(usize, usize, usize, c64)> {
+        let (cut, shift) = (self.cutoff as i64, d * self.coils as i64);
+        let (lo, hi) = ((-cut).max(-cut - shift), cut.min(cut - shift));
+        if lo > hi {
+            return None;
+        }
+        let sp = self.s_per as f64;
+        let angle = 2.0 * PI * (d * self.k0 as i64) as f64 / sp;
+        let phase = c64::from_polar(1.0 / (sp * self.len as f64), angle);
+        let bins = ((lo + cut) as usize, (lo + shift + cut) as usize);
+        Some((bins.0, bins.1, (hi - lo + 1) as usize, phase))
     }
 }
 
