@@ -1,15 +1,13 @@
 //! The ring of the spectral route (module [`super`]) and the mesh currents on it: `N` units
 //! of `S` samples per coil period (`N T ≥ 2 x_edge / v + τ_slow ln(1/tol)`), the EMF
 //! `e = −v ∂_x φ` of the profile transformed, one `n_mesh × n_mesh` complex system
-//! `(R_mesh + iω_n Λ(ω_n T)) G_n = E_n` per bin (faer's partial-pivot LU in place; a scalar
-//! division for one mesh), and the inverse transform; [`mesh_responses`] solves several EMFs
+//! `(R_mesh + iω_n Λ(ω_n T)) G_n = E_n` per bin (Gaussian elimination with partial pivoting
+//! in place, `BinLu`; a scalar division for one mesh), and the inverse transform; [`mesh_responses`] solves several EMFs
 //! on one factorisation (the steady currents and their height derivative).
 
 use super::{MeshProfile, NetworkModel};
 use crate::inductance::MutualJet;
 use crate::steady::spectral::{bin_omega, fft_forward, fft_inverse, smooth_ceil, MAX_RING_SAMPLES};
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::{c64, Mat};
 use num_complex::Complex64;
 
@@ -118,33 +116,28 @@ pub fn mesh_responses(
         .collect()
 }
 
-/// The currents `G = (R_mesh + iω Λ)⁻¹ E` of the ring bins by faer's partial-pivot LU, in
-/// place, with the impedance, pivots and scratch kept from bin to bin (the `n_mesh × n_mesh`
-/// systems are small: allocating per bin cost a third of a steady state).
+/// The currents `G = (R_mesh + iω Λ)⁻¹ E` of the ring bins by Gaussian elimination with
+/// partial pivoting, in place, with the impedance and right-hand sides kept from bin to bin.
+/// The systems are `n_mesh × n_mesh` (two or three meshes on the shipped cases): a general LU
+/// with its scratch stack (faer's, used before) spent more in its setup than in the
+/// arithmetic, a fifth of a network heave point.
 struct BinLu {
-    /// The impedance, then its LU factors.
-    z: Mat<c64>,
-    /// `E`, then `G`.
-    rhs: Mat<c64>,
-    fwd: Vec<usize>,
-    bwd: Vec<usize>,
-    mem: MemBuffer,
+    q: usize,
+    r: usize,
+    /// The impedance, row-major `q × q`, then its elimination.
+    z: Vec<c64>,
+    /// `E`, row-major `q × r`, then `G`.
+    rhs: Vec<c64>,
 }
 
 impl BinLu {
     /// For `q` meshes and `r` right-hand sides.
     fn new(q: usize, r: usize) -> BinLu {
-        let par = faer::get_global_parallelism();
-        let req = StackReq::any_of(&[
-            factor::lu_in_place_scratch::<usize, c64>(q, q, par, Default::default()),
-            solve::solve_in_place_scratch::<usize, c64>(q, r, par),
-        ]);
         BinLu {
-            z: Mat::zeros(q, q),
-            rhs: Mat::zeros(q, r),
-            fwd: vec![0; q],
-            bwd: vec![0; q],
-            mem: MemBuffer::new(req),
+            q,
+            r,
+            z: vec![c64::new(0.0, 0.0); q * q],
+            rhs: vec![c64::new(0.0, 0.0); q * r],
         }
     }
 
@@ -158,37 +151,112 @@ impl BinLu {
         bufs: &mut [Vec<Complex64>],
         n: usize,
     ) {
-        let (q, r) = (self.z.nrows(), self.rhs.ncols());
-        let par = faer::get_global_parallelism();
+        let (q, r) = (self.q, self.r);
         for a in 0..q {
             for b in 0..q {
-                self.z[(a, b)] =
+                self.z[a * q + b] =
                     c64::new(resistance[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega);
             }
             for c in 0..r {
-                self.rhs[(a, c)] = bufs[c * q + a][n];
+                self.rhs[a * r + c] = bufs[c * q + a][n];
             }
         }
-        let stack = MemStack::new(&mut self.mem);
-        let (_, perm) = factor::lu_in_place(
-            self.z.as_mut(),
-            &mut self.fwd,
-            &mut self.bwd,
-            par,
-            stack,
-            Default::default(),
-        );
-        let lu = self.z.as_ref();
-        solve::solve_in_place(lu, lu, perm, self.rhs.as_mut(), par, stack);
-        let finite = (0..q).all(|a| {
-            (0..r).all(|c| self.rhs[(a, c)].re.is_finite() && self.rhs[(a, c)].im.is_finite())
-        });
+        self.eliminate();
+        let finite = self
+            .rhs
+            .iter()
+            .all(|v| v.re.is_finite() && v.im.is_finite());
         for (i, b) in bufs.iter_mut().enumerate() {
             b[n] = if finite {
-                self.rhs[(i % q, i / q)]
+                self.rhs[(i % q) * r + i / q]
             } else {
                 c64::new(f64::NAN, f64::NAN)
             };
         }
+    }
+
+    /// `rhs ← z⁻¹ rhs`: forward elimination with the row of the largest pivot, then back
+    /// substitution (a zero pivot gives non-finite values, reported by [`BinLu::solve`]).
+    fn eliminate(&mut self) {
+        let (q, r) = (self.q, self.r);
+        let (z, rhs) = (&mut self.z, &mut self.rhs);
+        for k in 0..q {
+            let p = (k..q)
+                .max_by(|&a, &b| z[a * q + k].norm().total_cmp(&z[b * q + k].norm()))
+                .unwrap_or(k);
+            if p != k {
+                for j in 0..q {
+                    z.swap(k * q + j, p * q + j);
+                }
+                for c in 0..r {
+                    rhs.swap(k * r + c, p * r + c);
+                }
+            }
+            let inv = c64::new(1.0, 0.0) / z[k * q + k];
+            for i in k + 1..q {
+                let f = z[i * q + k] * inv;
+                for j in k + 1..q {
+                    let v = z[k * q + j];
+                    z[i * q + j] -= f * v;
+                }
+                for c in 0..r {
+                    let v = rhs[k * r + c];
+                    rhs[i * r + c] -= f * v;
+                }
+            }
+        }
+        for k in (0..q).rev() {
+            let inv = c64::new(1.0, 0.0) / z[k * q + k];
+            for c in 0..r {
+                let mut v = rhs[k * r + c];
+                for j in k + 1..q {
+                    v -= z[k * q + j] * rhs[j * r + c];
+                }
+                rhs[k * r + c] = v * inv;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The elimination solves `Z G = E` for two right-hand sides to round-off (residual below
+    /// 1e-13 of `|Z| |G|`), with a zero leading entry that needs the row exchange, and reports a
+    /// singular impedance as `NaN`s.
+    #[test]
+    fn bin_elimination_solves_and_pivots() {
+        let r = Mat::from_fn(3, 3, |a, b| if a == b { 0.0 } else { 0.1 * (a + b) as f64 });
+        // Z[0][0] = 0: the first column's pivot is in another row.
+        let symbol = Mat::from_fn(3, 3, |a, b| match (a, b) {
+            (0, 0) => c64::new(0.0, 0.0),
+            _ => c64::new(1.0 + (a * 3 + b) as f64, 0.5 * a as f64),
+        });
+        let omega = 0.7;
+        let e: Vec<Vec<Complex64>> = (0..6)
+            .map(|i| vec![c64::new(i as f64 - 2.0, 1.0)])
+            .collect();
+        let mut bufs = e.clone();
+        let mut lu = BinLu::new(3, 2);
+        lu.solve(&r, &symbol, omega, &mut bufs, 0);
+        let z =
+            |a: usize, b: usize| c64::new(r[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega);
+        for c in 0..2 {
+            for a in 0..3 {
+                let lhs: c64 = (0..3).map(|b| z(a, b) * bufs[c * 3 + b][0]).sum();
+                // |Z| < 10 and |G| < 10 here: 1e-13 of their product.
+                assert!(
+                    (lhs - e[c * 3 + a][0]).norm() < 1e-11,
+                    "{lhs} {}",
+                    e[c * 3 + a][0]
+                );
+            }
+        }
+        let singular = Mat::from_fn(3, 3, |_, _| 1.0);
+        let zero = Mat::from_fn(3, 3, |_, _| c64::new(0.0, 0.0));
+        let mut bufs = e.clone();
+        lu.solve(&singular, &zero, 0.0, &mut bufs, 0);
+        assert!(bufs.iter().all(|b| b[0].re.is_nan()));
     }
 }
