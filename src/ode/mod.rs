@@ -29,6 +29,7 @@
 
 mod dense;
 mod driver;
+pub(crate) mod simd;
 mod stepper;
 mod tableau;
 

@@ -10,6 +10,10 @@
 //!    0.01 \sum_i (e_{3,i}/sc_i)^2\right)}}, $$
 //!
 //! a step being accepted when $\mathrm{err} \le 1$.
+//!
+//! The stage sums are element-wise kernels dispatched to the CPU's widest vector unit
+//! ([`super::simd`]; the same bits as the baseline loops).
+use super::simd::vectorised;
 use super::tableau::{A, B, BHH, C, D, ER, STAGES};
 use super::OdeSystem;
 
@@ -147,15 +151,23 @@ impl Workspace {
 /// without blocks (the error norm's sum over components too), so the results are the same bits.
 const BLOCK: usize = 512;
 
-/// `out = sum_j c_j k_j` over the listed stages for the components `start..start + out.len()`,
-/// added in the order listed (from `-0.0`, the start of `Iterator::sum` for `f64`).
-fn stage_sum(out: &mut [f64], k: &[f64], n: usize, coeffs: &[(usize, f64)], start: usize) {
-    out.fill(-0.0);
-    let len = out.len();
-    for &(j, c) in coeffs {
-        let kj = &k[j * n + start..j * n + start + len];
-        for (o, kj) in out.iter_mut().zip(kj) {
-            *o += c * kj;
+vectorised! {
+    /// `out = sum_j c_j k_j` over the listed stages for the components `start..start + out.len()`,
+    /// added in the order listed (from `-0.0`, the start of `Iterator::sum` for `f64`).
+    fn stage_sum / stage_sum_portable(
+        out: &mut [f64],
+        k: &[f64],
+        n: usize,
+        coeffs: &[(usize, f64)],
+        start: usize,
+    ) {
+        out.fill(-0.0);
+        let len = out.len();
+        for &(j, c) in coeffs {
+            let kj = &k[j * n + start..j * n + start + len];
+            for (o, kj) in out.iter_mut().zip(kj) {
+                *o += c * kj;
+            }
         }
     }
 }
@@ -176,31 +188,69 @@ fn combine(out: &mut [f64], base: &[f64], h: f64, k: &[f64], n: usize, coeffs: &
     }
 }
 
-/// [`combine`] for the components `start..start + out.len()` (`out`, `base`: those
-/// components), added in the order listed (the first stage's pass also copies `base`).
-fn combine_range(
-    out: &mut [f64],
-    base: &[f64],
-    h: f64,
-    k: &[f64],
-    n: usize,
-    coeffs: &[(usize, f64)],
-    start: usize,
-) {
-    let len = out.len();
-    let stage = |j: usize| &k[j * n + start..j * n + start + len];
-    let Some((&(j0, c0), rest)) = coeffs.split_first() else {
-        out.copy_from_slice(base);
-        return;
-    };
-    let hc0 = h * c0;
-    for ((o, b), kj) in out.iter_mut().zip(base).zip(stage(j0)) {
-        *o = b + hc0 * kj;
+vectorised! {
+    /// [`combine`] for the components `start..start + out.len()` (`out`, `base`: those
+    /// components), added in the order listed (the first stage's pass also copies `base`).
+    fn combine_range / combine_range_portable(
+        out: &mut [f64],
+        base: &[f64],
+        h: f64,
+        k: &[f64],
+        n: usize,
+        coeffs: &[(usize, f64)],
+        start: usize,
+    ) {
+        let len = out.len();
+        let stage = |j: usize| &k[j * n + start..j * n + start + len];
+        let Some((&(j0, c0), rest)) = coeffs.split_first() else {
+            out.copy_from_slice(base);
+            return;
+        };
+        let hc0 = h * c0;
+        for ((o, b), kj) in out.iter_mut().zip(base).zip(stage(j0)) {
+            *o = b + hc0 * kj;
+        }
+        for &(j, c) in rest {
+            let hc = h * c;
+            for (o, kj) in out.iter_mut().zip(stage(j)) {
+                *o += hc * kj;
+            }
+        }
     }
-    for &(j, c) in rest {
-        let hc = h * c;
-        for (o, kj) in out.iter_mut().zip(stage(j)) {
-            *o += hc * kj;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// DOP853's stage sums through the dispatched kernels and their baseline versions: the same
+    /// bits ([`super::super::simd`]), on stages spread over many binades.
+    #[test]
+    fn stage_kernels_give_the_baseline_bits() {
+        let n = 3364;
+        let v = |i: usize| {
+            let s = ((i as u64 * 2654435761) % 1_000_003) as f64 / 1_000_003.0;
+            (s - 0.5) * 10f64.powi((i % 19) as i32 - 9)
+        };
+        let k: Vec<f64> = (0..STAGES * n).map(v).collect();
+        let y: Vec<f64> = (0..n).map(|i| v(i + 7)).collect();
+        let (mut fast, mut plain) = (vec![0.0; BLOCK], vec![0.0; BLOCK]);
+        for start in [0, BLOCK, n - BLOCK] {
+            for coeffs in [A[11], &B[..], &ER[..]] {
+                let base = &y[start..start + BLOCK];
+                combine_range(&mut fast, base, 1.3e-3, &k, n, coeffs, start);
+                combine_range_portable(&mut plain, base, 1.3e-3, &k, n, coeffs, start);
+                assert!(fast
+                    .iter()
+                    .zip(&plain)
+                    .all(|(f, p)| f.to_bits() == p.to_bits()));
+                stage_sum(&mut fast, &k, n, coeffs, start);
+                stage_sum_portable(&mut plain, &k, n, coeffs, start);
+                assert!(fast
+                    .iter()
+                    .zip(&plain)
+                    .all(|(f, p)| f.to_bits() == p.to_bits()));
+            }
         }
     }
 }
