@@ -25,6 +25,7 @@ use super::linear::{CoilTerms, LinearModel};
 use super::modes::{match_dofs, mode_from_branch, Match, Mode};
 use super::StabilityError;
 use crate::geometry::Dof;
+use crate::ode::simd::vectorised;
 use crate::ode::{integrate, OdeSystem, Options};
 use crate::periodic::{
     branch_from_harmonics, floquet_exponent, monodromy, periodic_part_harmonics, BranchRule,
@@ -333,38 +334,50 @@ impl OdeSystem for Modal<'_, '_> {
         self.lin.dim() * self.cols
     }
 
-    /// `W' = A_w W` for all columns at once: the coil rows `decay ⊙ W_c + from [W_q; W_q']`,
-    /// `q' = q'`, the `q''` rows `accel W` and the controller rows `G W_q'`.
+    /// `W' = A_w W` for all columns at once: the coil rows `decay ⊙ W_c + from [W_q; W_q']`
+    /// ([`coil_rows`]), `q' = q'`, the `q''` rows `accel W` and the controller rows `G W_q'`.
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let (n, nf, dim) = (self.lin.n_coils(), self.lin.layout.nf(), self.lin.dim());
         self.step_coefficients(t);
+        for (yj, dj) in y.chunks_exact(dim).zip(dydt.chunks_exact_mut(dim)) {
+            let (yc, mech) = yj.split_at(n);
+            let (dc, dq) = dj.split_at_mut(n);
+            coil_rows(dc, yc, &self.decay, &self.from, &mech[..2 * nf]);
+            for a in 0..nf {
+                dq[a] = mech[nf + a] * self.sv[a] / self.sq[a];
+            }
+        }
         let cols = y.len() / dim;
         let y = MatRef::from_column_major_slice(y, dim, cols);
         let dy = MatMut::from_column_major_slice_mut(dydt, dim, cols);
-        let (mut dc, rest) = dy.split_at_row_mut(n);
-        let (mut dq, rest) = rest.split_at_row_mut(nf);
+        let (_, rest) = dy.split_at_row_mut(n + nf);
         let (dv, ds) = rest.split_at_row_mut(nf);
-        let mech = y.subrows(n, 2 * nf);
-        matmul(
-            dc.as_mut(),
-            Accum::Replace,
-            self.from.as_ref(),
-            mech,
-            1.0,
-            Par::Seq,
-        );
-        for j in 0..cols {
-            for m in 0..n {
-                dc[(m, j)] += self.decay[m] * y[(m, j)];
-            }
-            for a in 0..nf {
-                dq[(a, j)] = y[(n + nf + a, j)] * self.sv[a] / self.sq[a];
-            }
-        }
         matmul(dv, Accum::Replace, self.accel.as_ref(), y, 1.0, Par::Seq);
         if self.lin.layout.controllers > 0 {
             let rates = y.subrows(n + nf, nf);
             matmul(ds, Accum::Replace, self.gm.as_ref(), rates, 1.0, Par::Seq);
+        }
+    }
+}
+
+vectorised! {
+    /// The coil rows of one column of `W' = A_w W`: `dc = decay ⊙ w_c + Σ_p from[:, p] w_p`
+    /// over the mechanical components `w_p` = `mech` (`q`, then `q'`), element-wise over the
+    /// coils (dispatched to the widest vector unit, [`crate::ode::simd`]).
+    fn coil_rows / coil_rows_portable(
+        dc: &mut [f64],
+        yc: &[f64],
+        decay: &[f64],
+        from: &Mat<f64>,
+        mech: &[f64],
+    ) {
+        for ((d, y), r) in dc.iter_mut().zip(yc).zip(decay) {
+            *d = r * y;
+        }
+        for (p, w) in mech.iter().enumerate() {
+            for (d, f) in dc.iter_mut().zip(from.col_as_slice(p)) {
+                *d += f * w;
+            }
         }
     }
 }
