@@ -174,6 +174,7 @@ fn run<S: OdeSystem, K: StepSink>(
         initial_step(sys, &ws, t0, y, dir, h_max, opts, &mut stats)
     };
     let (mut t, mut rejected_last) = (t0, false);
+    let mut memory = StepMemory::default();
     loop {
         step_guard(&stats, opts, t, h)?;
         let last = (t + 1.01 * h - t1) * dir >= 0.0;
@@ -182,7 +183,11 @@ fn run<S: OdeSystem, K: StepSink>(
         }
         let err = ws.attempt(sys, t, h, y, opts.rtol, opts.atol);
         stats.rhs_evals += 11;
-        let fac11 = err.powf(EXPO);
+        let fac11 = if opts.step_memory {
+            memory.factor(err, h)
+        } else {
+            err.powf(EXPO)
+        };
         if err <= 1.0 {
             ws.eval_fsal(sys, t, h);
             stats.rhs_evals += 1;
@@ -214,6 +219,26 @@ fn run<S: OdeSystem, K: StepSink>(
             rejected_last = true;
             stats.rejected += 1;
         }
+    }
+}
+
+/// The largest error constant `c = err^(1/8) / |h|` met so far ([`Options::step_memory`]).
+#[derive(Default)]
+struct StepMemory {
+    c_max: f64,
+}
+
+impl StepMemory {
+    /// The error factor `err^(1/8)` the controller uses for the attempt `h` with error `err`:
+    /// `c_max |h|` after updating `c_max` (at least the attempt's own); a non-finite error
+    /// keeps its own factor (the step is cut by the largest reduction).
+    fn factor(&mut self, err: f64, h: f64) -> f64 {
+        let fac = err.powf(EXPO);
+        if !fac.is_finite() {
+            return fac;
+        }
+        self.c_max = self.c_max.max(fac / h.abs());
+        self.c_max * h.abs()
     }
 }
 

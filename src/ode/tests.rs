@@ -341,3 +341,54 @@ fn non_finite_end_times_are_errors_not_hangs() {
         );
     }
 }
+
+/// A rotation at the periodic rate `ω(t) = 1 + 0.8 sin(5 t)`: `y = R(θ(t)) y0` with
+/// `θ = t + 0.16 (1 - cos 5t)`. Its error constant oscillates with the rate, as the
+/// monodromy's does with the coil passages.
+struct PulsedRotation;
+
+impl OdeSystem for PulsedRotation {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let w = 1.0 + 0.8 * (5.0 * t).sin();
+        dydt[0] = -w * y[1];
+        dydt[1] = w * y[0];
+    }
+}
+
+#[test]
+fn step_memory_keeps_the_accuracy_with_fewer_rejections() {
+    let t1 = 4.0 * PI;
+    let theta = t1 + 0.16 * (1.0 - (5.0 * t1).cos());
+    let exact = [theta.cos(), theta.sin()];
+    let tol = 1e-10;
+    let plain = Options::with_tol(tol, tol);
+    let memory = Options {
+        step_memory: true,
+        ..plain
+    };
+    let (y_plain, s_plain) = solve(&mut PulsedRotation, &[1.0, 0.0], 0.0, t1, &plain);
+    let (y_mem, s_mem) = solve(&mut PulsedRotation, &[1.0, 0.0], 0.0, t1, &memory);
+    let (e_plain, e_mem) = (max_diff(&y_plain, &exact), max_diff(&y_mem, &exact));
+    // The memory only shortens steps: its error is at most the plain controller's bound
+    // (100 tol, as in `oscillator_error_follows_tolerance`).
+    assert!(
+        e_mem < 1e2 * tol,
+        "memory: err {e_mem:e} (plain {e_plain:e})"
+    );
+    assert!(
+        s_mem.rejected < s_plain.rejected,
+        "rejections: memory {} vs plain {}",
+        s_mem.rejected,
+        s_plain.rejected
+    );
+    // Here the rate swings 9x over 0.4 time units, so the memory's steps stay at the worst
+    // error constant: measured 153 accepted, 0 rejected (1838 evaluations) against 133 and 20
+    // (1818). It pays on one period (the monodromy), not over many; bound +10 %.
+    assert!(
+        s_mem.rhs_evals * 10 <= s_plain.rhs_evals * 11,
+        "{s_mem:?} vs {s_plain:?}"
+    );
+}

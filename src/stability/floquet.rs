@@ -38,6 +38,26 @@ use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 /// by < 2e-11 from 1e-11 or 1e-12 (measured at 5, 25, 60 m/s) with 20 % fewer steps.
 pub const MONODROMY_TOL: f64 = 1e-10;
 
+/// The monodromy's first step is `T / MONODROMY_FIRST_STEPS`: its accepted steps are
+/// `T/13`-`T/24` at 5-60 m/s (heave and the two-row vehicle), so the first attempt is accepted,
+/// where `HINIT`'s guess (`T/2.3` at 25 m/s) cost three rejections.
+pub const MONODROMY_FIRST_STEPS: f64 = 16.0;
+
+/// DOP853's options for the modal system over one period `period` at tolerance `tol`: the
+/// step memory ([`Options::step_memory`]: the error constant oscillates with the coil
+/// passages; 25-50 % rejected attempts without it, none to one with it) and the first step
+/// [`MONODROMY_FIRST_STEPS`]. Heave, 25 m/s: 169 right-hand sides instead of 247; ζ within
+/// 1.2e-10 of the plain controller over 3-60 m/s, both within 1.2e-10 of tolerance 1e-13.
+fn modal_options(tol: f64, period: f64) -> Options {
+    Options {
+        rtol: tol,
+        atol: tol,
+        step_memory: true,
+        h_init: period / MONODROMY_FIRST_STEPS,
+        ..Options::default()
+    }
+}
+
 /// The linear model in scaled variables `x = D^{-1} y`, as a [`PeriodicSystem`].
 struct Scaled<'a, 'b> {
     lin: &'b LinearModel<'a>,
@@ -101,11 +121,7 @@ pub fn monodromy_matrix(
     let nc = lin.n_coils();
     let scale = state_scale(lin, omega_ref);
     let mut sys = Modal::new(lin, &scale);
-    let opts = Options {
-        rtol: tol,
-        atol: tol,
-        ..Options::default()
-    };
+    let opts = modal_options(tol, lin.period);
     let mut w = vec![0.0; n * n];
     for i in 0..n {
         w[i * n + i] = 1.0;
@@ -536,11 +552,7 @@ pub fn eigen_trajectories(
         .collect();
     let mut out = vec![vec![vec![c64::new(0.0, 0.0); samples]; nf]; vectors.len()];
     let mut j = 0;
-    let opts = Options {
-        rtol: tol,
-        atol: tol,
-        ..Options::default()
-    };
+    let opts = modal_options(tol, lin.period);
     integrate(&mut sys, 0.0, &mut w, lin.period, &opts, &times, |_, y| {
         for (c, dofs) in out.iter_mut().enumerate() {
             for (a, x) in dofs.iter_mut().enumerate() {
@@ -564,4 +576,32 @@ fn liouville(lin: &LinearModel, phi: &Mat<f64>) -> f64 {
     let mut a = vec![0.0; n * n];
     lin.fill_matrix_interpolated(0.0, &mut a);
     det_ln - lin.period * (0..n).map(|k| a[k * n + k]).sum::<f64>()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::model::Maglev;
+    use crate::steady::{equilibrium_gap, Equilibrium};
+
+    /// ζ of the modal route with its step memory and first step ([`modal_options`]) at
+    /// [`MONODROMY_TOL`] against tolerance 1e-13, default case at 3 m/s (the speed where the
+    /// plain controller was furthest off, 1.1e-10) and 25 m/s; measured 4.8e-12 and 6.2e-12,
+    /// bound issue 20's 1e-9.
+    #[test]
+    fn step_memory_keeps_zeta() {
+        let model = Maglev::from_case(&Case::default_case());
+        for speed in [3.0, 25.0] {
+            let Equilibrium::Found { gap, stiffness } = equilibrium_gap(&model, speed, 0.05, 0.5)
+            else {
+                panic!("no equilibrium at {speed} m/s");
+            };
+            let omega_ref = (stiffness / model.vehicle.mass).sqrt();
+            let lin = LinearModel::new(&model, speed, gap);
+            let zeta = |tol| floquet_modes(&lin, omega_ref, tol).unwrap().modes[0].zeta;
+            let d = (zeta(MONODROMY_TOL) - zeta(1e-13)).abs();
+            assert!(d < 1e-9, "{speed} m/s: ζ moved by {d:e}");
+        }
+    }
 }
