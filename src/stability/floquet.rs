@@ -323,10 +323,14 @@ impl<'a, 'b> Modal<'a, 'b> {
             self.vcbe.subcols(2 * nf, nf),
         );
         let minv = &self.lin.mechanics.mass_inv;
-        for m in 0..n {
-            for a in 0..nf {
+        // Column by column (contiguous in `from`).
+        for a in 0..nf {
+            for m in 0..n {
                 let g = self.inv_ell[m] / self.sc;
                 self.from[(m, a)] = -vc[(m, a)] * g * self.sq[a];
+            }
+            for m in 0..n {
+                let g = self.inv_ell[m] / self.sc;
                 self.from[(m, nf + a)] = -ve[(m, a)] * g * self.sv[a];
             }
         }

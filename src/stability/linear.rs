@@ -385,9 +385,40 @@ impl RowTerms {
     }
 }
 
+/// The key of [`WINDOW_MODES`]: the bits of the window matrix's entries, the number of rows
+/// and the resistance.
+type WindowKey = (Vec<u64>, usize, u64);
+
+thread_local! {
+    /// The last [`window_eigen`] on this thread and its key: the window depends on the gap only
+    /// through its size (the influence edge), so the points of a curve or map repeat it.
+    static WINDOW_MODES: std::cell::RefCell<Option<(WindowKey, ModalCircuits)>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// [`window_eigen_of`], memoised per thread by the content of its arguments ([`WINDOW_MODES`]):
+/// a hit is the fresh decomposition to the bit (the same inputs), ~4 % of a heave Floquet
+/// point saved.
+fn window_eigen(window: Mat<f64>, n_rows: usize, resistance: f64) -> ModalCircuits {
+    let n = window.nrows();
+    let bits = (0..n * window.ncols())
+        .map(|i| window[(i % n, i / n)].to_bits())
+        .collect();
+    let key = (bits, n_rows, resistance.to_bits());
+    let hit = WINDOW_MODES.with_borrow(|m| {
+        m.as_ref()
+            .and_then(|(k, modes)| (*k == key).then(|| modes.clone()))
+    });
+    hit.unwrap_or_else(|| {
+        let modes = window_eigen_of(window, n_rows, resistance);
+        WINDOW_MODES.set(Some((key, modes.clone())));
+        modes
+    })
+}
+
 /// `L_w = V diag(ℓ) Vᵀ` of one row's window matrix, repeated block-diagonally for `n_rows`,
 /// and the decay rates `-R / ℓ_m` ([`crate::effects::circuit::modal_decay`]).
-fn window_eigen(window: Mat<f64>, n_rows: usize, resistance: f64) -> ModalCircuits {
+fn window_eigen_of(window: Mat<f64>, n_rows: usize, resistance: f64) -> ModalCircuits {
     let n_per_row = window.nrows();
     let n_coils = n_rows * n_per_row;
     let Ok(eig) = window.self_adjoint_eigen(faer::Side::Lower) else {
@@ -981,6 +1012,38 @@ mod tests {
         ];
         for (case, speeds) in cases {
             table_samples_keep_zeta_on(&Maglev::from_case(&case), &speeds);
+        }
+    }
+
+    /// A memoised window decomposition is the fresh one to the bit; another window (size or
+    /// resistance) is not served from the memo.
+    #[test]
+    fn window_memo_is_the_fresh_decomposition() {
+        let model = Maglev::from_case(&Case::default_case());
+        let r = model.guideway.resistance;
+        let bits = |m: &ModalCircuits| {
+            let v = (0..m.v.nrows() * m.v.ncols()).map(|i| m.v[(i % m.v.nrows(), i / m.v.nrows())]);
+            v.chain(m.ell.iter().copied())
+                .chain(m.decay.iter().copied())
+                .map(f64::to_bits)
+                .collect::<Vec<_>>()
+        };
+        for (n, rows, res) in [
+            (40, 1, r),
+            (40, 1, r),
+            (41, 1, r),
+            (41, 2, r),
+            (41, 2, 2.0 * r),
+        ] {
+            let window = || model.guideway.window_matrix(n);
+            let memo = window_eigen(window(), rows, res);
+            let fresh = window_eigen_of(window(), rows, res);
+            assert_eq!(memo.v.nrows(), n * rows);
+            assert_eq!(
+                bits(&memo),
+                bits(&fresh),
+                "{n} coils, {rows} rows, R = {res}"
+            );
         }
     }
 
