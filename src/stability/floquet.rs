@@ -422,6 +422,16 @@ pub fn floquet_modes(
     floquet_modes_with(lin, omega_ref, tol, BranchSearch::WhereNeeded)
 }
 
+/// Tolerance of the eigenfunctions' integration for the branch (the monodromy's when that is
+/// looser): they only choose the integer branch `k` of `Im λ` by the energies of their
+/// harmonics, which a 1e-8 relative error cannot reorder unless two harmonics tie to 1e-8, an
+/// ambiguous branch either way ([`crate::periodic::BRANCH_AMBIGUITY`]). Against
+/// [`MONODROMY_TOL`]: 2.4x fewer steps (`(1e2)^(1/8)`), ~4 % of a two-row point; every mode's
+/// ζ, `Im λ` and ambiguity the same on the default case at 1.5-7 m/s, the two-row vehicle at
+/// 8-60 m/s, its bogie variant and the pitch bogie case (also at 1e-7), test
+/// `tests::branch_tolerance_keeps_the_branches`.
+pub const BRANCH_TOL: f64 = 1e-8;
+
 /// When [`floquet_modes_with`] integrates a mode's eigenfunction for its branch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BranchSearch {
@@ -456,6 +466,16 @@ pub fn floquet_modes_with(
     tol: f64,
     search: BranchSearch,
 ) -> Result<FloquetModes, StabilityError> {
+    floquet_modes_at(lin, omega_ref, (tol, tol.max(BRANCH_TOL)), search)
+}
+
+/// As [`floquet_modes_with`] with the tolerances `(monodromy, eigenfunctions)`.
+fn floquet_modes_at(
+    lin: &LinearModel,
+    omega_ref: f64,
+    (tol, branch_tol): (f64, f64),
+    search: BranchSearch,
+) -> Result<FloquetModes, StabilityError> {
     let (m, phi) = monodromy_matrix(lin, omega_ref, tol)?;
     let n = lin.dim();
     let liouville_residual = liouville(lin, &phi);
@@ -483,7 +503,7 @@ pub fn floquet_modes_with(
     let mut samples = if vectors.is_empty() {
         Vec::new()
     } else {
-        eigen_trajectories(lin, omega_ref, tol, &vectors, BRANCH_SAMPLES)?
+        eigen_trajectories(lin, omega_ref, branch_tol, &vectors, BRANCH_SAMPLES)?
     }
     .into_iter();
     let modes = matches
@@ -606,6 +626,44 @@ mod tests {
             let zeta = |tol| floquet_modes(&lin, omega_ref, tol).unwrap().modes[0].zeta;
             let d = (zeta(MONODROMY_TOL) - zeta(1e-13)).abs();
             assert!(d < 1e-9, "{speed} m/s: ζ moved by {d:e}");
+        }
+    }
+
+    /// [`BRANCH_TOL`] against the eigenfunctions at [`MONODROMY_TOL`]: every mode's branch
+    /// (so `Im λ` and ζ to the bit, the multiplier being the same) and ambiguity, every mode's
+    /// eigenfunction integrated, default case at 2.5 and 4 m/s and the two-row vehicle at 30 m/s.
+    #[test]
+    fn branch_tolerance_keeps_the_branches() {
+        let text = std::fs::read_to_string("cases/two-row-vehicle.toml").unwrap();
+        let two_row = Case::from_toml_str(&text, "two-row-vehicle").unwrap();
+        let cases = [
+            (Case::default_case(), vec![2.5, 4.0]),
+            (two_row, vec![30.0]),
+        ];
+        for (case, speeds) in cases {
+            let model = Maglev::from_case(&case);
+            let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+            for speed in speeds {
+                let Equilibrium::Found { gap, stiffness } =
+                    equilibrium_gap(&model, speed, range.0, range.1)
+                else {
+                    panic!("no equilibrium at {speed} m/s");
+                };
+                let omega_ref = (stiffness / model.vehicle.mass).sqrt();
+                let lin = LinearModel::new(&model, speed, gap);
+                let modes = |branch_tol| {
+                    let tols = (MONODROMY_TOL, branch_tol);
+                    floquet_modes_at(&lin, omega_ref, tols, BranchSearch::Always)
+                        .unwrap()
+                        .modes
+                };
+                for (a, b) in modes(BRANCH_TOL).iter().zip(&modes(MONODROMY_TOL)) {
+                    let same = a.exponent_im.to_bits() == b.exponent_im.to_bits()
+                        && a.zeta.to_bits() == b.zeta.to_bits()
+                        && a.ambiguous == b.ambiguous;
+                    assert!(same, "{speed} m/s, {}: {a:?} vs {b:?}", a.dof);
+                }
+            }
         }
     }
 }
