@@ -25,6 +25,7 @@ use super::linear::{CoilTerms, LinearModel};
 use super::modes::{match_dofs, mode_from_branch, Match, Mode};
 use super::StabilityError;
 use crate::geometry::Dof;
+use crate::ode::simd::vectorised;
 use crate::ode::{integrate, OdeSystem, Options};
 use crate::periodic::{
     branch_from_harmonics, floquet_exponent, monodromy, periodic_part_harmonics, BranchRule,
@@ -36,6 +37,26 @@ use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 /// Relative and absolute tolerance of the monodromy integration (scaled state). 1e-10 moves ζ
 /// by < 2e-11 from 1e-11 or 1e-12 (measured at 5, 25, 60 m/s) with 20 % fewer steps.
 pub const MONODROMY_TOL: f64 = 1e-10;
+
+/// The monodromy's first step is `T / MONODROMY_FIRST_STEPS`: its accepted steps are
+/// `T/13`-`T/24` at 5-60 m/s (heave and the two-row vehicle), so the first attempt is accepted,
+/// where `HINIT`'s guess (`T/2.3` at 25 m/s) cost three rejections.
+pub const MONODROMY_FIRST_STEPS: f64 = 16.0;
+
+/// DOP853's options for the modal system over one period `period` at tolerance `tol`: the
+/// step memory ([`Options::step_memory`]: the error constant oscillates with the coil
+/// passages; 25-50 % rejected attempts without it, none to one with it) and the first step
+/// [`MONODROMY_FIRST_STEPS`]. Heave, 25 m/s: 169 right-hand sides instead of 247; ζ within
+/// 1.2e-10 of the plain controller over 3-60 m/s, both within 1.2e-10 of tolerance 1e-13.
+fn modal_options(tol: f64, period: f64) -> Options {
+    Options {
+        rtol: tol,
+        atol: tol,
+        step_memory: true,
+        h_init: period / MONODROMY_FIRST_STEPS,
+        ..Options::default()
+    }
+}
 
 /// The linear model in scaled variables `x = D^{-1} y`, as a [`PeriodicSystem`].
 struct Scaled<'a, 'b> {
@@ -100,11 +121,7 @@ pub fn monodromy_matrix(
     let nc = lin.n_coils();
     let scale = state_scale(lin, omega_ref);
     let mut sys = Modal::new(lin, &scale);
-    let opts = Options {
-        rtol: tol,
-        atol: tol,
-        ..Options::default()
-    };
+    let opts = modal_options(tol, lin.period);
     let mut w = vec![0.0; n * n];
     for i in 0..n {
         w[i * n + i] = 1.0;
@@ -306,10 +323,14 @@ impl<'a, 'b> Modal<'a, 'b> {
             self.vcbe.subcols(2 * nf, nf),
         );
         let minv = &self.lin.mechanics.mass_inv;
-        for m in 0..n {
-            for a in 0..nf {
+        // Column by column (contiguous in `from`).
+        for a in 0..nf {
+            for m in 0..n {
                 let g = self.inv_ell[m] / self.sc;
                 self.from[(m, a)] = -vc[(m, a)] * g * self.sq[a];
+            }
+            for m in 0..n {
+                let g = self.inv_ell[m] / self.sc;
                 self.from[(m, nf + a)] = -ve[(m, a)] * g * self.sv[a];
             }
         }
@@ -333,38 +354,50 @@ impl OdeSystem for Modal<'_, '_> {
         self.lin.dim() * self.cols
     }
 
-    /// `W' = A_w W` for all columns at once: the coil rows `decay ⊙ W_c + from [W_q; W_q']`,
-    /// `q' = q'`, the `q''` rows `accel W` and the controller rows `G W_q'`.
+    /// `W' = A_w W` for all columns at once: the coil rows `decay ⊙ W_c + from [W_q; W_q']`
+    /// ([`coil_rows`]), `q' = q'`, the `q''` rows `accel W` and the controller rows `G W_q'`.
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let (n, nf, dim) = (self.lin.n_coils(), self.lin.layout.nf(), self.lin.dim());
         self.step_coefficients(t);
+        for (yj, dj) in y.chunks_exact(dim).zip(dydt.chunks_exact_mut(dim)) {
+            let (yc, mech) = yj.split_at(n);
+            let (dc, dq) = dj.split_at_mut(n);
+            coil_rows(dc, yc, &self.decay, &self.from, &mech[..2 * nf]);
+            for a in 0..nf {
+                dq[a] = mech[nf + a] * self.sv[a] / self.sq[a];
+            }
+        }
         let cols = y.len() / dim;
         let y = MatRef::from_column_major_slice(y, dim, cols);
         let dy = MatMut::from_column_major_slice_mut(dydt, dim, cols);
-        let (mut dc, rest) = dy.split_at_row_mut(n);
-        let (mut dq, rest) = rest.split_at_row_mut(nf);
+        let (_, rest) = dy.split_at_row_mut(n + nf);
         let (dv, ds) = rest.split_at_row_mut(nf);
-        let mech = y.subrows(n, 2 * nf);
-        matmul(
-            dc.as_mut(),
-            Accum::Replace,
-            self.from.as_ref(),
-            mech,
-            1.0,
-            Par::Seq,
-        );
-        for j in 0..cols {
-            for m in 0..n {
-                dc[(m, j)] += self.decay[m] * y[(m, j)];
-            }
-            for a in 0..nf {
-                dq[(a, j)] = y[(n + nf + a, j)] * self.sv[a] / self.sq[a];
-            }
-        }
         matmul(dv, Accum::Replace, self.accel.as_ref(), y, 1.0, Par::Seq);
         if self.lin.layout.controllers > 0 {
             let rates = y.subrows(n + nf, nf);
             matmul(ds, Accum::Replace, self.gm.as_ref(), rates, 1.0, Par::Seq);
+        }
+    }
+}
+
+vectorised! {
+    /// The coil rows of one column of `W' = A_w W`: `dc = decay ⊙ w_c + Σ_p from[:, p] w_p`
+    /// over the mechanical components `w_p` = `mech` (`q`, then `q'`), element-wise over the
+    /// coils (dispatched to the widest vector unit, [`crate::ode::simd`]).
+    fn coil_rows / coil_rows_portable(
+        dc: &mut [f64],
+        yc: &[f64],
+        decay: &[f64],
+        from: &Mat<f64>,
+        mech: &[f64],
+    ) {
+        for ((d, y), r) in dc.iter_mut().zip(yc).zip(decay) {
+            *d = r * y;
+        }
+        for (p, w) in mech.iter().enumerate() {
+            for (d, f) in dc.iter_mut().zip(from.col_as_slice(p)) {
+                *d += f * w;
+            }
         }
     }
 }
@@ -388,6 +421,16 @@ pub fn floquet_modes(
 ) -> Result<FloquetModes, StabilityError> {
     floquet_modes_with(lin, omega_ref, tol, BranchSearch::WhereNeeded)
 }
+
+/// Tolerance of the eigenfunctions' integration for the branch (the monodromy's when that is
+/// looser): they only choose the integer branch `k` of `Im λ` by the energies of their
+/// harmonics, which a 1e-8 relative error cannot reorder unless two harmonics tie to 1e-8, an
+/// ambiguous branch either way ([`crate::periodic::BRANCH_AMBIGUITY`]). Against
+/// [`MONODROMY_TOL`]: 2.4x fewer steps (`(1e2)^(1/8)`), ~4 % of a two-row point; every mode's
+/// ζ, `Im λ` and ambiguity the same on the default case at 1.5-7 m/s, the two-row vehicle at
+/// 8-60 m/s, its bogie variant and the pitch bogie case (also at 1e-7), test
+/// `tests::branch_tolerance_keeps_the_branches`.
+pub const BRANCH_TOL: f64 = 1e-8;
 
 /// When [`floquet_modes_with`] integrates a mode's eigenfunction for its branch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -423,6 +466,16 @@ pub fn floquet_modes_with(
     tol: f64,
     search: BranchSearch,
 ) -> Result<FloquetModes, StabilityError> {
+    floquet_modes_at(lin, omega_ref, (tol, tol.max(BRANCH_TOL)), search)
+}
+
+/// As [`floquet_modes_with`] with the tolerances `(monodromy, eigenfunctions)`.
+fn floquet_modes_at(
+    lin: &LinearModel,
+    omega_ref: f64,
+    (tol, branch_tol): (f64, f64),
+    search: BranchSearch,
+) -> Result<FloquetModes, StabilityError> {
     let (m, phi) = monodromy_matrix(lin, omega_ref, tol)?;
     let n = lin.dim();
     let liouville_residual = liouville(lin, &phi);
@@ -450,7 +503,7 @@ pub fn floquet_modes_with(
     let mut samples = if vectors.is_empty() {
         Vec::new()
     } else {
-        eigen_trajectories(lin, omega_ref, tol, &vectors, BRANCH_SAMPLES)?
+        eigen_trajectories(lin, omega_ref, branch_tol, &vectors, BRANCH_SAMPLES)?
     }
     .into_iter();
     let modes = matches
@@ -523,11 +576,7 @@ pub fn eigen_trajectories(
         .collect();
     let mut out = vec![vec![vec![c64::new(0.0, 0.0); samples]; nf]; vectors.len()];
     let mut j = 0;
-    let opts = Options {
-        rtol: tol,
-        atol: tol,
-        ..Options::default()
-    };
+    let opts = modal_options(tol, lin.period);
     integrate(&mut sys, 0.0, &mut w, lin.period, &opts, &times, |_, y| {
         for (c, dofs) in out.iter_mut().enumerate() {
             for (a, x) in dofs.iter_mut().enumerate() {
@@ -551,4 +600,70 @@ fn liouville(lin: &LinearModel, phi: &Mat<f64>) -> f64 {
     let mut a = vec![0.0; n * n];
     lin.fill_matrix_interpolated(0.0, &mut a);
     det_ln - lin.period * (0..n).map(|k| a[k * n + k]).sum::<f64>()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::model::Maglev;
+    use crate::steady::{equilibrium_gap, Equilibrium};
+
+    /// ζ of the modal route with its step memory and first step ([`modal_options`]) at
+    /// [`MONODROMY_TOL`] against tolerance 1e-13, default case at 3 m/s (the speed where the
+    /// plain controller was furthest off, 1.1e-10) and 25 m/s; measured 4.8e-12 and 6.2e-12,
+    /// bound issue 20's 1e-9.
+    #[test]
+    fn step_memory_keeps_zeta() {
+        let model = Maglev::from_case(&Case::default_case());
+        for speed in [3.0, 25.0] {
+            let Equilibrium::Found { gap, stiffness } = equilibrium_gap(&model, speed, 0.05, 0.5)
+            else {
+                panic!("no equilibrium at {speed} m/s");
+            };
+            let omega_ref = (stiffness / model.vehicle.mass).sqrt();
+            let lin = LinearModel::new(&model, speed, gap);
+            let zeta = |tol| floquet_modes(&lin, omega_ref, tol).unwrap().modes[0].zeta;
+            let d = (zeta(MONODROMY_TOL) - zeta(1e-13)).abs();
+            assert!(d < 1e-9, "{speed} m/s: ζ moved by {d:e}");
+        }
+    }
+
+    /// [`BRANCH_TOL`] against the eigenfunctions at [`MONODROMY_TOL`]: every mode's branch
+    /// (so `Im λ` and ζ to the bit, the multiplier being the same) and ambiguity, every mode's
+    /// eigenfunction integrated, default case at 2.5 and 4 m/s and the two-row vehicle at 30 m/s.
+    #[test]
+    fn branch_tolerance_keeps_the_branches() {
+        let text = std::fs::read_to_string("cases/two-row-vehicle.toml").unwrap();
+        let two_row = Case::from_toml_str(&text, "two-row-vehicle").unwrap();
+        let cases = [
+            (Case::default_case(), vec![2.5, 4.0]),
+            (two_row, vec![30.0]),
+        ];
+        for (case, speeds) in cases {
+            let model = Maglev::from_case(&case);
+            let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+            for speed in speeds {
+                let Equilibrium::Found { gap, stiffness } =
+                    equilibrium_gap(&model, speed, range.0, range.1)
+                else {
+                    panic!("no equilibrium at {speed} m/s");
+                };
+                let omega_ref = (stiffness / model.vehicle.mass).sqrt();
+                let lin = LinearModel::new(&model, speed, gap);
+                let modes = |branch_tol| {
+                    let tols = (MONODROMY_TOL, branch_tol);
+                    floquet_modes_at(&lin, omega_ref, tols, BranchSearch::Always)
+                        .unwrap()
+                        .modes
+                };
+                for (a, b) in modes(BRANCH_TOL).iter().zip(&modes(MONODROMY_TOL)) {
+                    let same = a.exponent_im.to_bits() == b.exponent_im.to_bits()
+                        && a.zeta.to_bits() == b.zeta.to_bits()
+                        && a.ambiguous == b.ambiguous;
+                    assert!(same, "{speed} m/s, {}: {a:?} vs {b:?}", a.dof);
+                }
+            }
+        }
+    }
 }
