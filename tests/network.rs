@@ -1118,9 +1118,9 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--y = 0.09"));
     assert!(!bad.exists());
-    // The time-domain check of `stability` is refused on a network (the Hill route computes
-    // there, tests/network_hill.rs); the time domain with a rotation free (five dofs of
-    // scmaglev-like) too, naming the field.
+    // The time domain with a rotation free (five dofs of scmaglev-like) is refused by
+    // `simulate` and by `stability`'s time-domain check, naming the field (the check runs on a
+    // network with z and y free: `stability_checks_the_time_domain_on_a_network`).
     for (args, expected) in [
         (
             vec![
@@ -1131,7 +1131,7 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
                 "--check-time-domain",
                 "100",
             ],
-            "--check-time-domain (the time domain) is not yet supported for a coil network",
+            "vehicle.free_dofs with roll, pitch, yaw",
         ),
         (
             vec![
@@ -1311,4 +1311,60 @@ fn spectral_and_window_steady_states_agree() {
             assert!(window.energy_residual().abs() < 1e-8, "{name}");
         }
     }
+}
+
+/// `stability --check-time-domain` on a coil network (scmaglev-like, heave alone, 60 m/s): the
+/// run on the mesh currents from 2.5 mm above the equilibrium fits a ζ within the fit's
+/// half spread plus 1e-4 (the amplitude effect, `tests/network_timedomain.rs`) of the Floquet
+/// ζ of the same output, with its energy balance below 1e-8. Measured: −0.010381 (spread
+/// 1.2e-4) against −0.010400.
+#[test]
+fn stability_checks_the_time_domain_on_a_network() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/scmaglev-like.toml"),
+    )
+    .unwrap()
+    .lines()
+    .map(|l| {
+        if l.starts_with("free_dofs") {
+            "free_dofs = [\"z\"]"
+        } else {
+            l
+        }
+    })
+    .collect::<Vec<_>>()
+    .join("\n");
+    let path = dir.path().join("heave.toml");
+    std::fs::write(&path, text).unwrap();
+    let out_dir = dir.path().join("out");
+    let out = cli(&[
+        "stability",
+        path.to_str().unwrap(),
+        "--speeds",
+        "60",
+        "--check-time-domain",
+        "60",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("stability.json")).unwrap()).unwrap();
+    let td = &json["time_domain"][0];
+    let (zeta, spread) = (
+        td["zeta"].as_f64().unwrap(),
+        td["half_spread"].as_f64().unwrap(),
+    );
+    let floquet = json["points"][0]["modes"][0]["zeta"].as_f64().unwrap();
+    eprintln!("time domain ζ {zeta:.6} (spread {spread:.1e}) against Floquet {floquet:.6}");
+    assert!(
+        (zeta - floquet).abs() <= spread + 1e-4,
+        "{zeta} vs {floquet}"
+    );
+    assert!(td["energy_residual"].as_f64().unwrap().abs() < 1e-8);
 }

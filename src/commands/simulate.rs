@@ -225,7 +225,7 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, AppError> {
 
 /// What the time domain does not simulate on a coil network, refused (exit 2) by the field:
 /// a free surge, a car body, and a free rotation (too slow today).
-fn network_limits(case: &Case) -> Result<(), AppError> {
+pub(super) fn network_limits(case: &Case) -> Result<(), AppError> {
     let refuse = |what: String| {
         Err(AppError::Input(format!(
             "case {} has a [network] section: {what} is not simulated on a coil network",

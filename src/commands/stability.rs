@@ -15,7 +15,7 @@ use maglev_damping::stability::curve::{
     critical_speeds, network_critical_speeds_by, network_stability_curve_by, route_differences,
     stability_curve, Method, Outcome, RouteDifference, StabilityPoint, ROUTE_AGREEMENT,
 };
-use maglev_damping::timedomain::time_domain_zeta_in;
+use maglev_damping::timedomain::{network_time_domain_zeta_in, time_domain_zeta_in};
 use rayon::prelude::*;
 use std::path::PathBuf;
 
@@ -139,13 +139,13 @@ pub(super) fn plan(a: &StabilityArgs) -> Result<StabilityPlan, AppError> {
     })
 }
 
-/// What `stability` does not compute on a coil network yet, refused (exit 2) by name: a free
-/// surge ([`super::network::check_routes`]) and the time-domain check.
+/// What `stability` does not compute on a coil network, refused (exit 2) by name: a free
+/// surge ([`super::network::check_routes`]) and, with the time-domain check, what the time
+/// domain does not simulate there (`simulate`'s limits: a rotation free, a car body).
 fn network_limits(case: &Case, a: &StabilityArgs) -> Result<(), AppError> {
     super::network::check_routes(case, "stability")?;
-    let refuse = |what: &str| Err(super::network::refuse_option(case, "stability", what));
     if a.check_time_domain.is_some() {
-        return refuse("--check-time-domain (the time domain)");
+        super::simulate::network_limits(case)?;
     }
     Ok(())
 }
@@ -207,7 +207,7 @@ pub fn run(a: StabilityArgs) -> Result<(), AppError> {
     let points: Vec<StabilityPoint> = curves.concat();
     let time_domain: Vec<TimeDomainPoint> = td_speeds
         .par_iter()
-        .map(|&v| time_domain_point(&model, v, range))
+        .map(|&v| time_domain_point(&model, net.as_ref(), v, range))
         .collect();
 
     // All files or none: a failure midway leaves the previous files of `dir` as they were.
@@ -309,7 +309,24 @@ fn print_summary(
 }
 
 /// A time-domain point at `v` with the equilibrium searched in the case's gap range.
-fn time_domain_point(model: &Maglev, v: f64, range: (f64, f64)) -> TimeDomainPoint {
+/// Release above the equilibrium of the network's time-domain check (m): ζ of the nonlinear
+/// oscillation moves by at most 1e-4 at 2.5 mm (`tests/network_timedomain.rs`).
+const NETWORK_CHECK_OFFSET: f64 = 2.5e-3;
+/// Heave periods fitted in the network's time-domain check, after the electrical transients
+/// (`timedomain::network_time_domain_zeta_in`): about three fill the 1.2 s run of
+/// `tests/network_timedomain.rs`.
+const NETWORK_CHECK_PERIODS: f64 = 3.0;
+
+/// The time-domain overlay at `v`: the coil rows' 8 s run from 5 mm above the equilibrium, or
+/// on a coil network `net` the run of [`NETWORK_CHECK_PERIODS`] heave periods from
+/// [`NETWORK_CHECK_OFFSET`] above it (the mesh currents' time domain costs ~10x the coil rows'
+/// per second of motion).
+fn time_domain_point(
+    model: &Maglev,
+    net: Option<&NetworkModel>,
+    v: f64,
+    range: (f64, f64),
+) -> TimeDomainPoint {
     let none = |note: String| TimeDomainPoint {
         speed_m_s: v,
         zeta: None,
@@ -319,7 +336,18 @@ fn time_domain_point(model: &Maglev, v: f64, range: (f64, f64)) -> TimeDomainPoi
         energy_residual: None,
         note: Some(note),
     };
-    match time_domain_zeta_in(model, v, range, 0.005, 8.0) {
+    let estimate = match net {
+        Some(net) => network_time_domain_zeta_in(
+            model,
+            net,
+            v,
+            range,
+            NETWORK_CHECK_OFFSET,
+            NETWORK_CHECK_PERIODS,
+        ),
+        None => time_domain_zeta_in(model, v, range, 0.005, 8.0),
+    };
+    match estimate {
         Ok(Some(e)) => TimeDomainPoint {
             speed_m_s: v,
             zeta: Some(e.zeta),

@@ -10,9 +10,11 @@
 
 use super::dealias::{resolve_frequency, Unresolved};
 use super::fit::{fit_damped_sinusoid, fit_from, SinusoidFit};
-use super::{simulate, SimError, SimSpec};
+use super::{simulate, simulate_network, SimError, SimSpec};
 use crate::geometry::Dof;
 use crate::model::Maglev;
+use crate::network::equilibrium::height_equilibrium;
+use crate::network::steady::NetworkModel;
 use crate::steady::equilibrium_gap;
 
 /// Fit start after release, in slowest coil time constants (`e^{-4}` ≈ 2 %).
@@ -173,14 +175,52 @@ pub fn time_domain_zeta_in(
     let mut spec = SimSpec::new(model, speed, z_eq + gap_offset, duration);
     (spec.trim, spec.thrust) = reference_operating_point(model, speed, z_eq);
     let run = simulate(model, &spec, &mut |_, _| {})?;
-    match damping_estimate(model, &run) {
+    overlay_estimate(model, &run, speed)
+}
+
+/// [`time_domain_zeta_in`] on the coil network `net`: the height `z_eq` where lift = weight
+/// (`y = 0`) in `range` ([`height_equilibrium`]), a run on the mesh currents
+/// ([`simulate_network`]) from `z_eq + gap_offset` long enough for [`SKIP_TIME_CONSTANTS`]
+/// of the network's slowest time constant and then `heave_periods` periods of the
+/// quasi-static heave `√(k/m)` at that height, and its [`damping_estimate`]. The network's
+/// limits are [`simulate_network`]'s (no free surge, no car body; rotations through the
+/// dual-number kernel).
+pub fn network_time_domain_zeta_in(
+    model: &Maglev,
+    net: &NetworkModel,
+    speed: f64,
+    range: (f64, f64),
+    gap_offset: f64,
+    heave_periods: f64,
+) -> Result<Option<DampingEstimate>, SimError> {
+    let weight = model.vehicle.total_weight();
+    let (lo, hi) = range;
+    let (z_eq, stiffness) = height_equilibrium(net, speed, 0.0, weight, range)
+        .height_and_stiffness(weight)
+        .map_err(|_| SimError::NoEquilibrium { speed, lo, hi })?;
+    let heave_hz = (stiffness.max(0.0) / model.vehicle.mass).sqrt() / std::f64::consts::TAU;
+    let duration =
+        SKIP_TIME_CONSTANTS * net.slowest_time_constant() + heave_periods / heave_hz.max(1e-3);
+    let spec = SimSpec::on_network(model, net, speed, z_eq + gap_offset, duration);
+    let run = simulate_network(model, net, &spec, &mut |_, _| {})?;
+    overlay_estimate(model, &run, speed)
+}
+
+/// The overlay's estimate of a run at `speed`: [`damping_estimate`], an unresolved frequency
+/// or no oscillation left with `z` free as [`SimError::FrequencyUnresolved`].
+fn overlay_estimate(
+    model: &Maglev,
+    run: &super::Run,
+    speed: f64,
+) -> Result<Option<DampingEstimate>, SimError> {
+    match damping_estimate(model, run) {
         Some(DampingEstimate {
             resolution: Err(reason),
             ..
         }) => Err(SimError::FrequencyUnresolved { speed, reason }),
         None if model.vehicle.free_dofs.contains(&Dof::Z) => Err(SimError::FrequencyUnresolved {
             speed,
-            reason: no_oscillation(&run),
+            reason: no_oscillation(run),
         }),
         other => Ok(other),
     }

@@ -103,8 +103,8 @@ mod run;
 pub mod window;
 
 pub use damping::{
-    damping_estimate, damping_estimate_of, reference_operating_point, reference_trim,
-    time_domain_zeta, time_domain_zeta_in, DampingEstimate, GAP_SEARCH,
+    damping_estimate, damping_estimate_of, network_time_domain_zeta_in, reference_operating_point,
+    reference_trim, time_domain_zeta, time_domain_zeta_in, DampingEstimate, GAP_SEARCH,
 };
 pub use energy::EnergyBudget;
 pub use fit::{fit_damped_sinusoid, SinusoidFit};
