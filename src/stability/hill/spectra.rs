@@ -31,6 +31,7 @@
 use super::mesh::MeshKernel;
 use super::system::FluxSamples;
 use crate::model::Maglev;
+use crate::ode::simd::vectorised;
 use crate::steady::spectral::{fft_forward, fft_inverse, smooth_ceil, Ring};
 use faer::c64;
 use std::f64::consts::PI;
@@ -481,27 +482,38 @@ fn rate_columns(row: &RowSpectra, s: c64, omega: f64, nb: usize, harmonics: usiz
     out
 }
 
-/// `Σ u x` for complex vectors given as (real, imaginary) slices of equal length; four
-/// independent accumulators so that the loop vectorises.
+/// `Σ u x` for complex vectors given as (real, imaginary) slices of equal length
+/// ([`dot_into`]).
 fn dot(u: (&[f64], &[f64]), x: (&[f64], &[f64])) -> c64 {
-    const W: usize = 4;
-    let (mut xr, mut xi) = ([0.0; W], [0.0; W]);
-    let n = u.0.len();
-    let m = n - n % W;
-    for c in (0..m).step_by(W) {
-        for l in 0..W {
-            let (a, b) = (u.0[c + l], u.1[c + l]);
-            xr[l] += a * x.0[c + l] - b * x.1[c + l];
-            xi[l] += a * x.1[c + l] + b * x.0[c + l];
+    let mut out = [0.0; 2];
+    dot_into(u.0, u.1, x.0, x.1, &mut out);
+    c64::new(out[0], out[1])
+}
+
+vectorised! {
+    /// `out = (Re, Im) Σ u x`, four independent accumulators so that the loop vectorises,
+    /// dispatched to the CPU's widest vector unit with the baseline's bits
+    /// ([`crate::ode::simd`]): the Hill matrix's sums are most of a two-row Hill point.
+    fn dot_into / dot_portable(ur: &[f64], ui: &[f64], xr: &[f64], xi: &[f64], out: &mut [f64; 2]) {
+        const W: usize = 4;
+        let (mut sr, mut si) = ([0.0; W], [0.0; W]);
+        let n = ur.len();
+        let m = n - n % W;
+        for c in (0..m).step_by(W) {
+            for l in 0..W {
+                let (a, b) = (ur[c + l], ui[c + l]);
+                sr[l] += a * xr[c + l] - b * xi[c + l];
+                si[l] += a * xi[c + l] + b * xr[c + l];
+            }
         }
+        for c in m..n {
+            let (a, b) = (ur[c], ui[c]);
+            sr[0] += a * xr[c] - b * xi[c];
+            si[0] += a * xi[c] + b * xr[c];
+        }
+        let s = |v: [f64; W]| v.iter().sum::<f64>();
+        *out = [s(sr), s(si)];
     }
-    for c in m..n {
-        let (a, b) = (u.0[c], u.1[c]);
-        xr[0] += a * x.0[c] - b * x.1[c];
-        xi[0] += a * x.1[c] + b * x.0[c];
-    }
-    let s = |v: [f64; W]| v.iter().sum::<f64>();
-    c64::new(s(xr), s(xi))
 }
 
 /// Bins `j = -cutoff..=cutoff` of the full spectrum `x` (index `j + cutoff`).
@@ -536,4 +548,28 @@ fn bin_omega(n: usize, ns: usize, dt: f64) -> f64 {
         n as f64 - ns as f64
     };
     2.0 * PI * signed / (ns as f64 * dt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The dispatched dot product and its baseline version agree bit for bit on values spread
+    /// over many binades (where a fused multiply-add or a reordered sum would differ), with a
+    /// tail that is not a whole number of accumulators.
+    #[test]
+    fn dispatched_dot_gives_the_baseline_bits() {
+        let v = |i: usize, k: u64| {
+            let s = ((i as u64 * 2654435761 + k * 40503) % 1_000_003) as f64 / 1_000_003.0;
+            (s - 0.5) * 10f64.powi((i % 23) as i32 - 11)
+        };
+        for n in [0, 3, 257, 1001] {
+            let [ur, ui, xr, xi]: [Vec<f64>; 4] =
+                std::array::from_fn(|k| (0..n).map(|i| v(i, k as u64 + 1)).collect());
+            let (mut fast, mut plain) = ([0.0; 2], [0.0; 2]);
+            dot_into(&ur, &ui, &xr, &xi, &mut fast);
+            dot_portable(&ur, &ui, &xr, &xi, &mut plain);
+            assert_eq!(fast.map(f64::to_bits), plain.map(f64::to_bits), "n = {n}");
+        }
+    }
 }
