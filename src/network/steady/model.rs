@@ -6,9 +6,15 @@
 use crate::case::Case;
 use crate::geometry::Pose;
 use crate::inductance::JetOrder;
-use crate::network::magnets::{half_extent_x, loop_flux_jets, MagnetCircuits, NetMagnet};
+use crate::network::magnets::{half_extent_x, loop_flux_grid, NetMagnet, OffsetGrid};
 use crate::network::unit::{Unit, UnitError, UnitOptions, UnitSpec};
 use crate::vehicle::Vehicle;
+
+/// Outward steps of the influence walk evaluated together
+/// ([`NetworkModel::influence_half_length`]): about the walk's length on the shipped sidewall
+/// cases, so one chunk usually ends it. Criterion, scmaglev-like heave Hill point: 46.7 ms
+/// evaluating every offset directly, 8: no change, 32: 42.2 ms, 64: 43.1 ms.
+pub const WALK_CHUNK: usize = 32;
 
 /// A guideway unit, the vehicle's magnets and the numerics of the steady state.
 #[derive(Clone, Debug)]
@@ -46,18 +52,36 @@ impl NetworkModel {
     }
 
     /// Half-length around the vehicle where a loop's flux matters (module docs) at `pose`
-    /// (its x ignored) (m).
+    /// (its x ignored) (m): the walk of [`crate::model::influence_walk`] (the peak of
+    /// `max_k Ψ_k²` over `|ξ| ≤ start` on steps of `p/4`, then outward until two steps on both
+    /// sides are below `tol` of it), its offsets evaluated as grids
+    /// ([`loop_flux_grid`]: the rows' base magnets at shifted offsets), the outward ones
+    /// [`WALK_CHUNK`] steps at a time.
     pub fn influence_half_length(&self, pose: &Pose) -> f64 {
-        let circuits = MagnetCircuits::new(&self.magnets);
-        let psi2 = |xi: f64| {
-            let mut at = *pose;
-            at.q[0] = xi;
-            loop_flux_jets(&self.unit, &circuits, 0, &at, &[], JetOrder::Value)
-                .iter()
-                .map(|j| j.value * j.value)
-                .fold(0.0, f64::max)
-        };
         let step = 0.25 * self.pitch();
+        let mut at = *pose;
+        at.q[0] = 0.0;
+        // max_k Ψ_k² at the offsets origin + (first + i) step, i = 0..count.
+        let psi2 = |origin: f64, first: i64, count: usize| -> Vec<f64> {
+            let grid = OffsetGrid {
+                origin,
+                first,
+                step,
+                count,
+            };
+            loop_flux_grid(
+                &self.unit,
+                &self.magnets,
+                &at,
+                &grid,
+                &[],
+                JetOrder::Value,
+                false,
+            )
+            .iter()
+            .map(|jets| jets.iter().map(|j| j.value * j.value).fold(0.0, f64::max))
+            .collect()
+        };
         let reach = self
             .unit
             .spec
@@ -66,12 +90,84 @@ impl NetworkModel {
             .map(|l| l.shape.center.x.abs() + 0.5 * l.shape.length_x)
             .fold(0.0, f64::max);
         let start = half_extent_x(&self.magnets) + reach;
-        crate::model::influence_walk(psi2, start, step, self.tolerance)
+        let k_max = (start / step).ceil() as i64;
+        let peak = psi2(0.0, -k_max, 2 * k_max as usize + 1)
+            .into_iter()
+            .fold(0.0, f64::max);
+        let (mut xi, mut quiet, mut n) = (start, 0, 0_i64);
+        let chunk = WALK_CHUNK as i64;
+        while quiet < 2 && xi < 1e4 {
+            // Offsets start + (n + 1 + i) step and -start - (n + 1 + i) step, i = 0..chunk.
+            let ahead = psi2(start, n + 1, WALK_CHUNK);
+            let behind = psi2(-start, -(n + chunk), WALK_CHUNK);
+            for i in 0..WALK_CHUNK {
+                if quiet >= 2 || xi >= 1e4 {
+                    break;
+                }
+                xi += step;
+                if ahead[i].max(behind[WALK_CHUNK - 1 - i]) < self.tolerance * peak {
+                    quiet += 1;
+                } else {
+                    quiet = 0;
+                }
+            }
+            n += chunk;
+        }
+        xi
     }
 
     /// The slowest free decay of the endless row of units (s): the unit's
     /// [`Unit::slowest_time_constant`], computed once when the unit is built.
     pub fn slowest_time_constant(&self) -> f64 {
         self.unit.slowest_time_constant
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::network::from_case::network_model;
+    use crate::network::magnets::{loop_flux_jets, MagnetCircuits};
+
+    /// The chunked walk on grids gives the half-length of [`crate::model::influence_walk`]
+    /// with every offset evaluated directly (the values differ by round-off, 2e-14, which
+    /// moves no comparison with the tolerance here), on the shipped sidewall cases on and off
+    /// the centre line and at two heights.
+    #[test]
+    fn chunked_walk_gives_the_direct_walk() {
+        for name in ["scmaglev-like", "figure-eight-sidewall"] {
+            let path = format!("{}/cases/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            let text = std::fs::read_to_string(path).expect("shipped case");
+            let net = network_model(&Case::from_toml_str(&text, name).expect("valid"))
+                .expect("network")
+                .expect("unit");
+            let circuits = MagnetCircuits::new(&net.magnets);
+            for q in [
+                [0.0, 0.0, 0.27, 0.0, 0.0, 0.0],
+                [0.0, 0.004, 0.2, 0.0, 0.0, 0.0],
+            ] {
+                let pose = Pose { q };
+                let psi2 = |xi: f64| {
+                    let mut at = pose;
+                    at.q[0] = xi;
+                    loop_flux_jets(&net.unit, &circuits, 0, &at, &[], JetOrder::Value)
+                        .iter()
+                        .map(|j| j.value * j.value)
+                        .fold(0.0, f64::max)
+                };
+                let reach = net
+                    .unit
+                    .spec
+                    .loops
+                    .iter()
+                    .map(|l| l.shape.center.x.abs() + 0.5 * l.shape.length_x)
+                    .fold(0.0, f64::max);
+                let start = half_extent_x(&net.magnets) + reach;
+                let direct =
+                    crate::model::influence_walk(psi2, start, 0.25 * net.pitch(), net.tolerance);
+                assert_eq!(net.influence_half_length(&pose), direct, "{name} at {q:?}");
+            }
+        }
     }
 }

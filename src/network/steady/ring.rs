@@ -175,14 +175,14 @@ impl BinLu {
         }
     }
 
-    /// `rhs ← z⁻¹ rhs`: forward elimination with the row of the largest pivot, then back
-    /// substitution (a zero pivot gives non-finite values, reported by [`BinLu::solve`]).
+    /// `rhs ← z⁻¹ rhs`: forward elimination with the row of the largest pivot (compared by
+    /// `|z|²`, the same choice without a square root), then back substitution (a zero pivot gives non-finite values, reported by [`BinLu::solve`]).
     fn eliminate(&mut self) {
         let (q, r) = (self.q, self.r);
         let (z, rhs) = (&mut self.z, &mut self.rhs);
         for k in 0..q {
             let p = (k..q)
-                .max_by(|&a, &b| z[a * q + k].norm().total_cmp(&z[b * q + k].norm()))
+                .max_by(|&a, &b| z[a * q + k].norm_sqr().total_cmp(&z[b * q + k].norm_sqr()))
                 .unwrap_or(k);
             if p != k {
                 for j in 0..q {
