@@ -349,7 +349,7 @@ fn scp_optimises_the_pole_pitch_on_a_coil_network() {
     use maglev_damping::network::from_case::network_model;
     use maglev_damping::network::steady::network_steady;
     use maglev_damping::optimize::evaluate::{residual, Evaluator};
-    use maglev_damping::stability::curve::network_stability_point;
+    use maglev_damping::stability::curve::{network_stability_point_by, Method};
     sequential();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/scmaglev-like.toml");
     let case = Case::from_toml_str(&std::fs::read_to_string(path).unwrap(), path).unwrap();
@@ -367,13 +367,14 @@ fn scp_optimises_the_pole_pitch_on_a_coil_network() {
     let s = network_steady(&net, speed, &pose).state;
     assert_eq!(start.residuals[0], residual(&s, p.harmonics));
     assert_eq!(start.metrics[0].mean_lift_n, s.mean_lift());
-    // The damping floor's ζ is the network's Floquet point at its equilibrium height.
+    // The damping floor's ζ is the network's Hill point at its equilibrium height.
     let with_floor = p.clone().with_zeta_min(Some(0.01)).unwrap();
     let floored = Evaluator::new(&with_floor)
         .evaluate(&p.to_unit(&p.base_design()))
         .unwrap();
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
-    let point = network_stability_point(&Maglev::from_case(&case), &net, speed, range);
+    let model = Maglev::from_case(&case);
+    let point = network_stability_point_by(&model, &net, speed, range, Method::Hill);
     let zeta = point.least_damped().unwrap().zeta;
     assert_eq!(floored.metrics[0].zeta, Some(zeta));
     assert_eq!(floored.constraints[1], (zeta - 0.01) / 0.01);

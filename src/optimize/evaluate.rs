@@ -3,8 +3,8 @@
 //!
 //! A design is a flat guideway's ([`steady_spectral`] at the design gap; ζ by the Hill route)
 //! or, for a case with `[network]`, a coil network's ([`network_steady`] at the design height
-//! `z` of the magnets' centres, the vehicle otherwise at rest; ζ by the Floquet route on the
-//! mesh currents, [`network_stability_point`]): [`DesignModel`]. Both give one
+//! `z` of the magnets' centres, the vehicle otherwise at rest; ζ by the Hill route on the
+//! mesh currents, [`network_stability_point_by`], as on the flat guideway): [`DesignModel`]. Both give one
 //! [`SteadyState`] of forces over one coil (unit) period, so the objective and constraints are
 //! the same expressions.
 
@@ -15,7 +15,7 @@ use crate::model::Maglev;
 use crate::network::equilibrium::height_equilibrium;
 use crate::network::from_case::network_model;
 use crate::network::steady::{network_steady, NetworkModel};
-use crate::stability::curve::{network_stability_point, stability_point, Method};
+use crate::stability::curve::{network_stability_point_by, stability_point, Method};
 use crate::steady::{equilibrium_gap, steady_spectral, SteadyState};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -73,12 +73,12 @@ impl DesignModel {
     }
 
     /// The least-damped ζ at `speed` at the equilibrium in `range` (NaN when there is none or
-    /// the route fails): Hill on a flat guideway, Floquet on a network.
+    /// the route fails): the Hill route, on a flat guideway or a network's mesh currents.
     pub fn least_damped_zeta(&self, speed: f64, range: (f64, f64)) -> f64 {
         let point = match self {
             DesignModel::Flat(m) => stability_point(m, speed, range, Method::Hill),
             DesignModel::Network { model, net } => {
-                network_stability_point(model, net, speed, range)
+                network_stability_point_by(model, net, speed, range, Method::Hill)
             }
         };
         point.least_damped().map_or(f64::NAN, |m| m.zeta)
