@@ -95,6 +95,7 @@ pub mod dealias;
 pub mod energy;
 pub mod fit;
 pub mod fit_sum;
+mod layout;
 pub mod levenberg;
 mod multimode;
 mod record;

@@ -3,7 +3,8 @@
 //! integrator's scaled states become them.
 
 use super::energy::EnergyBudget;
-use super::rhs::{Coupled, Instant, Layout};
+use super::layout::Layout;
+use super::rhs::{Coupled, Instant};
 use super::window::Window;
 use super::SimSpec;
 use crate::geometry::Dof;

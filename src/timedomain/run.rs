@@ -8,8 +8,9 @@
 //! final time), and one [`PeriodMean`] per period, collected as [`super::record`] describes.
 
 use super::energy::EnergyBudget;
+use super::layout::{Layout, N_POWERS};
 use super::record::{currents, period_mean, Collector, PeriodMean, Run, RunStats};
-use super::rhs::{Coupled, Layout, N_POWERS};
+use super::rhs::Coupled;
 use super::window::Window;
 use super::{SimError, SimSpec, Start};
 use crate::effects::StateLayout;
