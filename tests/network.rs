@@ -1120,7 +1120,8 @@ fn network_commands_report_the_library_and_refuse_the_rest() {
     assert!(!bad.exists());
     // The time domain with a rotation free (five dofs of scmaglev-like) is refused by
     // `simulate` and by `stability`'s time-domain check, naming the field (the check runs on a
-    // network with z and y free: `stability_checks_the_time_domain_on_a_network`).
+    // network with translations free: heave alone in
+    // `stability_checks_the_time_domain_on_a_network`).
     for (args, expected) in [
         (
             vec![

@@ -48,7 +48,7 @@ pub const PAIRINGS: [&str; 2] = ["mirror", "opposed"];
 pub const MAX_ITEMS: usize = 32;
 
 /// Meaning of the section.
-pub const SECTION_MEANING: &str = "Optional: the guideway as a coil network (DESIGN §9): a unit of rectangular filament loops (horizontal, or on the left or right sidewall facing the track centre) in branches between nodes, repeated at pitch_m along x; its meshes are found from the graph. With it the [guideway] rows are replaced by the unit (the loops take guideway.conductor_area_m2, guideway.conductivity_s_m and guideway.coupling); every command computes on it (stability and map by the Floquet route on the mesh currents, simulate on them with y and z free); the Hill route and a free surge are refused. Pose z is the height of the magnets' centres in the frame of the loop centres.";
+pub const SECTION_MEANING: &str = "Optional: the guideway as a coil network (DESIGN §9): a unit of rectangular filament loops (horizontal, or on the left or right sidewall facing the track centre) in branches between nodes, repeated at pitch_m along x; its meshes are found from the graph. With it the [guideway] rows are replaced by the unit (the loops take guideway.conductor_area_m2, guideway.conductivity_s_m and guideway.coupling); every command computes on it (stability and map by the Floquet and Hill routes on the mesh currents, simulate and stability --check-time-domain on them with y and z free); a free surge is refused. Pose z is the height of the magnets' centres in the frame of the loop centres.";
 
 /// Rule of `network.loops`.
 pub const RULE_LOOPS: &str = "loops of the unit and of its neighbours (moved by multiples of pitch_m) must not touch or cross: clear distance between centre lines > the conductor side sqrt(guideway.conductor_area_m2)";

@@ -308,7 +308,6 @@ fn print_summary(
     }
 }
 
-/// A time-domain point at `v` with the equilibrium searched in the case's gap range.
 /// Release above the equilibrium of the network's time-domain check (m): ζ of the nonlinear
 /// oscillation moves by at most 1e-4 at 2.5 mm (`tests/network_timedomain.rs`).
 const NETWORK_CHECK_OFFSET: f64 = 2.5e-3;

@@ -144,25 +144,55 @@ impl Maglev {
 /// measure `psi2(ξ)` (the square of a coil's flux at offset ξ) peaks within `[-start, start]`
 /// (sampled at `step`); walk outwards in steps of `step` until both `psi2(ξ)` and `psi2(-ξ)`
 /// are below `tolerance` times that peak for two consecutive steps (at most to 10 km). Returns
-/// the half-length reached (m).
+/// the half-length reached (m). Each offset evaluated alone ([`influence_walk_batched`] with
+/// chunks of one).
 pub(crate) fn influence_walk(
     psi2: impl Fn(f64) -> f64,
     start: f64,
     step: f64,
     tolerance: f64,
 ) -> f64 {
-    let peak = (0..=((start / step).ceil() as usize))
-        .map(|k| psi2(k as f64 * step).max(psi2(-(k as f64) * step)))
+    let batch = |origin: f64, first: i64, count: usize| {
+        (0..count)
+            .map(|i| psi2(origin + (first + i as i64) as f64 * step))
+            .collect()
+    };
+    influence_walk_batched(batch, start, step, tolerance, 1)
+}
+
+/// [`influence_walk`] with the flux measure evaluated on grids,
+/// `psi2(origin, first, count)` = the measure at `origin + (first + i) step`, `i = 0..count`
+/// (a coil network's rows evaluate a grid at once, `network::magnets::loop_flux_grid`): the
+/// peak's offsets as one grid, the outward steps `chunk` at a time on each side (the walk
+/// stops within the chunk; the offsets past its end are evaluated and not used).
+pub(crate) fn influence_walk_batched(
+    psi2: impl Fn(f64, i64, usize) -> Vec<f64>,
+    start: f64,
+    step: f64,
+    tolerance: f64,
+    chunk: usize,
+) -> f64 {
+    let k_max = (start / step).ceil() as i64;
+    let peak = psi2(0.0, -k_max, 2 * k_max as usize + 1)
+        .into_iter()
         .fold(0.0, f64::max);
-    let mut xi = start;
-    let mut quiet = 0;
+    let (mut xi, mut quiet, mut n) = (start, 0, 0_i64);
     while quiet < 2 && xi < 1e4 {
-        xi += step;
-        if psi2(xi).max(psi2(-xi)) < tolerance * peak {
-            quiet += 1;
-        } else {
-            quiet = 0;
+        // Offsets start + (n + 1 + i) step and -start - (n + 1 + i) step, i = 0..chunk.
+        let ahead = psi2(start, n + 1, chunk);
+        let behind = psi2(-start, -(n + chunk as i64), chunk);
+        for i in 0..chunk {
+            if quiet >= 2 || xi >= 1e4 {
+                break;
+            }
+            xi += step;
+            if ahead[i].max(behind[chunk - 1 - i]) < tolerance * peak {
+                quiet += 1;
+            } else {
+                quiet = 0;
+            }
         }
+        n += chunk as i64;
     }
     xi
 }

@@ -11,8 +11,9 @@
 //! step leaves the bracket or does not settle in [`MAX_NEWTON_STEPS`]), then on the case's grid
 //! from the coarse root until a step is below [`HEIGHT_TOLERANCE`] (the evaluated height is
 //! returned; if a step leaves the bracket or does not settle, regula falsi on the case's grid
-//! over the whole bracket). The Newton steps take 4 coarse and 1 fine steady state on
-//! `scmaglev-like` at 139 m/s, where regula falsi took 6 coarse ones. The
+//! over the whole bracket). Measured on `scmaglev-like` at 139 m/s (the evaluations counted by
+//! hand, not by a test): 4 coarse and 1 fine steady states, where regula falsi took 6 coarse
+//! ones and the secant and the stiffness's central difference 3 fine ones. The
 //! vertical stiffness `k = −dF_lift/dz` is that exact slope at the returned height; it
 //! replaced a central difference over `±1e-4 m`, from which it differs by the
 //! difference's truncation `k''' h²/6`, below 1e-6 relative (`tests/network.rs`).
@@ -100,7 +101,7 @@ impl HeightEquilibrium {
 pub const COARSE_TOLERANCE: f64 = 1e-5;
 /// Fewest samples per period of the coarse grid.
 pub const COARSE_MIN_SAMPLES: usize = 16;
-/// Most Newton steps on the case's grid.
+/// Most Newton steps of each stage (the coarse grid, the case's grid).
 pub const MAX_NEWTON_STEPS: usize = 8;
 
 /// Search `z ∈ [z_lo, z_hi]` at `speed` and lateral offset `y` for lift = `weight` (module docs).
@@ -130,7 +131,13 @@ pub fn height_equilibrium(
         };
     }
     let at_coarse = |z: f64| network_steady_with_slope(&coarse, speed, &pose(z));
+    // The regula-falsi point of the bracket (its middle when both ends are roots: 0/0).
     let start = ((z_lo * fb - z_hi * fa) / (fb - fa)).clamp(z_lo, z_hi);
+    let start = if start.is_finite() {
+        start
+    } else {
+        0.5 * (z_lo + z_hi)
+    };
     let start = match newton(&at_coarse, weight, start, (z_lo, z_hi), COARSE_TOLERANCE) {
         Some((z, s)) => z - (s.lift() - weight) / s.lift_slope.unwrap_or(f64::NAN),
         None => {

@@ -33,10 +33,10 @@
 //! state with mesh currents by the spectral route), [`equilibrium`] (the height where lift =
 //! weight) and [`from_case`] (the model of a case's `[network]` block) serve `coil`, `forces`,
 //! `equilibrium`, `stability` and `map` (the Floquet route on the mesh currents,
-//! [`crate::stability::linear::LinearModel::network`]) and `simulate` (the time domain on the
-//! mesh currents, [`crate::timedomain::simulate_network`]); the Hill and optimisation routes
-//! still use [`crate::guideway::Guideway`] (which equals the unit of
-//! [`unit::UnitSpec::flat_coil`]) and refuse a network case.
+//! [`crate::stability::linear::LinearModel::network`], and the Hill route,
+//! [`crate::stability::hill::HillSystem::network`]), `optimize` and `simulate` (the time domain
+//! on the mesh currents, [`crate::timedomain::simulate_network`], also `stability
+//! --check-time-domain`); a free surge is refused on a network.
 pub mod close;
 pub mod equilibrium;
 pub mod figure_eight;

@@ -72,6 +72,23 @@ fn steady_window_edge(model: &Maglev, speed: f64, gap: f64, x_edge: f64) -> Stea
     window.steady_state(&currents)
 }
 
+/// The fixed point `i0 = S (Φ i0 + b)` of a window's period map `i ↦ Φ i + b` followed by the
+/// shift `S` of `shift` circuits (one coil, or one unit's meshes): `(S x)_a = x_{a + shift}`,
+/// zero currents entering in front; one partial-pivot LU solve of `(I − S Φ) i0 = S b`.
+pub(crate) fn shifted_fixed_point(phi: &Mat<f64>, b: &Col<f64>, shift: usize) -> Col<f64> {
+    let n = phi.nrows();
+    let shifted = |a: usize, c: usize| {
+        if a + shift < n {
+            phi[(a + shift, c)]
+        } else {
+            0.0
+        }
+    };
+    let lhs = Mat::from_fn(n, n, |a, c| f64::from(u8::from(a == c)) - shifted(a, c));
+    let rhs = Col::from_fn(n, |a| if a + shift < n { b[a + shift] } else { 0.0 });
+    lhs.partial_piv_lu().solve(&rhs)
+}
+
 /// The window of coils `j_rear ..= j_rear + n - 1` kept about the vehicle during one period.
 struct Window<'a> {
     model: &'a Maglev,
@@ -179,10 +196,7 @@ impl<'a> Window<'a> {
             .collect();
         let scaled = Mat::from_fn(n, n, |i, m| q[(i, m)] * period_decay[m]);
         let phi = &scaled * q.transpose();
-        let shifted = |a: usize, c: usize| if a + 1 < n { phi[(a + 1, c)] } else { 0.0 };
-        let lhs = Mat::from_fn(n, n, |a, c| f64::from(u8::from(a == c)) - shifted(a, c));
-        let rhs = Col::from_fn(n, |a| if a + 1 < n { b[a + 1] } else { 0.0 });
-        lhs.partial_piv_lu().solve(&rhs)
+        shifted_fixed_point(&phi, &b, 1)
     }
 
     /// Forces, resistive power and the current pulse from the window currents at each sample.

@@ -183,8 +183,10 @@ pub fn time_domain_zeta_in(
 /// ([`simulate_network`]) from `z_eq + gap_offset` long enough for [`SKIP_TIME_CONSTANTS`]
 /// of the network's slowest time constant and then `heave_periods` periods of the
 /// quasi-static heave `√(k/m)` at that height, and its [`damping_estimate`]. The network's
-/// limits are [`simulate_network`]'s (no free surge, no car body; rotations through the
-/// dual-number kernel).
+/// limits are [`simulate_network`]'s (no free surge, no car body); the run holds no trim, so
+/// the free dofs are translations (`stability` refuses a free rotation, as `simulate`). An
+/// equilibrium without a restoring vertical stiffness (`k ≤ 0` or not finite) has no heave to
+/// fit: [`SimError::Input`], before any run.
 pub fn network_time_domain_zeta_in(
     model: &Maglev,
     net: &NetworkModel,
@@ -198,9 +200,13 @@ pub fn network_time_domain_zeta_in(
     let (z_eq, stiffness) = height_equilibrium(net, speed, 0.0, weight, range)
         .height_and_stiffness(weight)
         .map_err(|_| SimError::NoEquilibrium { speed, lo, hi })?;
-    let heave_hz = (stiffness.max(0.0) / model.vehicle.mass).sqrt() / std::f64::consts::TAU;
-    let duration =
-        SKIP_TIME_CONSTANTS * net.slowest_time_constant() + heave_periods / heave_hz.max(1e-3);
+    if !(stiffness.is_finite() && stiffness > 0.0) {
+        return Err(SimError::Input(format!(
+            "the equilibrium at {speed} m/s has no restoring vertical stiffness ({stiffness} N/m): no heave oscillation to fit"
+        )));
+    }
+    let heave_hz = (stiffness / model.vehicle.mass).sqrt() / std::f64::consts::TAU;
+    let duration = SKIP_TIME_CONSTANTS * net.slowest_time_constant() + heave_periods / heave_hz;
     let spec = SimSpec::on_network(model, net, speed, z_eq + gap_offset, duration);
     let run = simulate_network(model, net, &spec, &mut |_, _| {})?;
     overlay_estimate(model, &run, speed)

@@ -20,8 +20,8 @@
 //! against `x_s + m step`, equal to round-off ([`SHIFT_TOL`] admits no more).
 //!
 //! Rotations (a rotated pose, or rotational dofs) move each magnet about the body origin, so
-//! the jets then depend on `x_s` itself: [`loop_flux_profile`] evaluates every offset
-//! directly there, and when a magnet's spacing is not whole steps.
+//! the jets then depend on `x_s` itself: [`loop_flux_grid`] evaluates every offset directly
+//! there, and when a magnet's spacing is not whole steps (or the grid's step is not positive).
 
 use super::jets::{add_scaled, loop_flux_jets, pair_jet, MagnetCircuits, ZERO_JET};
 use super::mirror::{loop_partners, mirror_sign, mirrored_jet};
@@ -76,7 +76,11 @@ fn shift_classes(magnets: &[NetMagnet], step: f64) -> Option<Vec<ShiftClass>> {
                 .into_iter()
                 .map(|(x, mmf)| {
                     let n = ((x - base.center.x) / step).round();
-                    let whole = (x - base.center.x - n * step).abs() <= SHIFT_TOL * step;
+                    // n >= 0 with step > 0 (the base is the rearmost); a step that is not
+                    // positive gives no classes.
+                    let whole = step > 0.0
+                        && n >= 0.0
+                        && (x - base.center.x - n * step).abs() <= SHIFT_TOL * step;
                     whole.then_some((n as usize, mmf))
                 })
                 .collect::<Option<Vec<_>>>()?;

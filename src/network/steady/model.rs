@@ -52,11 +52,10 @@ impl NetworkModel {
     }
 
     /// Half-length around the vehicle where a loop's flux matters (module docs) at `pose`
-    /// (its x ignored) (m): the walk of [`crate::model::influence_walk`] (the peak of
+    /// (its x ignored) (m): the walk of [`crate::model::influence_walk_batched`] (the peak of
     /// `max_k Ψ_k²` over `|ξ| ≤ start` on steps of `p/4`, then outward until two steps on both
-    /// sides are below `tol` of it), its offsets evaluated as grids
-    /// ([`loop_flux_grid`]: the rows' base magnets at shifted offsets), the outward ones
-    /// [`WALK_CHUNK`] steps at a time.
+    /// sides are below `tol` of it), its offsets evaluated as grids ([`loop_flux_grid`]: the
+    /// rows' base magnets at shifted offsets), the outward ones [`WALK_CHUNK`] steps at a time.
     pub fn influence_half_length(&self, pose: &Pose) -> f64 {
         let step = 0.25 * self.pitch();
         let mut at = *pose;
@@ -90,36 +89,13 @@ impl NetworkModel {
             .map(|l| l.shape.center.x.abs() + 0.5 * l.shape.length_x)
             .fold(0.0, f64::max);
         let start = half_extent_x(&self.magnets) + reach;
-        let k_max = (start / step).ceil() as i64;
-        let peak = psi2(0.0, -k_max, 2 * k_max as usize + 1)
-            .into_iter()
-            .fold(0.0, f64::max);
-        let (mut xi, mut quiet, mut n) = (start, 0, 0_i64);
-        let chunk = WALK_CHUNK as i64;
-        while quiet < 2 && xi < 1e4 {
-            // Offsets start + (n + 1 + i) step and -start - (n + 1 + i) step, i = 0..chunk.
-            let ahead = psi2(start, n + 1, WALK_CHUNK);
-            let behind = psi2(-start, -(n + chunk), WALK_CHUNK);
-            for i in 0..WALK_CHUNK {
-                if quiet >= 2 || xi >= 1e4 {
-                    break;
-                }
-                xi += step;
-                if ahead[i].max(behind[WALK_CHUNK - 1 - i]) < self.tolerance * peak {
-                    quiet += 1;
-                } else {
-                    quiet = 0;
-                }
-            }
-            n += chunk;
-        }
-        xi
+        crate::model::influence_walk_batched(psi2, start, step, self.tolerance, WALK_CHUNK)
     }
 
     /// The slowest free decay of the endless row of units (s): the unit's
     /// [`Unit::slowest_time_constant`], computed once when the unit is built.
     pub fn slowest_time_constant(&self) -> f64 {
-        self.unit.slowest_time_constant
+        self.unit.slowest_time_constant()
     }
 }
 
@@ -131,9 +107,10 @@ mod tests {
     use crate::network::magnets::{loop_flux_jets, MagnetCircuits};
 
     /// The chunked walk on grids gives the half-length of [`crate::model::influence_walk`]
-    /// with every offset evaluated directly (the values differ by round-off, 2e-14, which
-    /// moves no comparison with the tolerance here), on the shipped sidewall cases on and off
-    /// the centre line and at two heights.
+    /// with every offset evaluated directly, on the shipped sidewall cases on and off the
+    /// centre line and at two heights. The values differ by round-off (2e-14), so the two
+    /// walks could part only where a sample falls within that of `tol · peak`; no tested pose
+    /// has one.
     #[test]
     fn chunked_walk_gives_the_direct_walk() {
         for name in ["scmaglev-like", "figure-eight-sidewall"] {

@@ -242,12 +242,13 @@ mod tests {
         lu.solve(&r, &symbol, omega, &mut bufs, 0);
         let z =
             |a: usize, b: usize| c64::new(r[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega);
+        let z_max = (0..9).map(|i| z(i / 3, i % 3).norm()).fold(0.0, f64::max);
+        let g_max = bufs.iter().map(|b| b[0].norm()).fold(0.0, f64::max);
         for c in 0..2 {
             for a in 0..3 {
                 let lhs: c64 = (0..3).map(|b| z(a, b) * bufs[c * 3 + b][0]).sum();
-                // |Z| < 10 and |G| < 10 here: 1e-13 of their product.
                 assert!(
-                    (lhs - e[c * 3 + a][0]).norm() < 1e-11,
+                    (lhs - e[c * 3 + a][0]).norm() < 1e-13 * z_max * g_max,
                     "{lhs} {}",
                     e[c * 3 + a][0]
                 );

@@ -29,8 +29,8 @@ use crate::inductance::JetOrder;
 use crate::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
 use crate::network::unit::congruence::congruent_modes;
 use crate::quadrature::gauss_legendre;
+use crate::steady::window::shifted_fixed_point;
 use crate::steady::SteadyState;
-use faer::linalg::solvers::Solve;
 use faer::{Col, Mat};
 
 /// Gauss-Legendre points per sample interval for the forcing integrals (as the coil rows'
@@ -66,7 +66,7 @@ pub fn network_steady_window(model: &NetworkModel, speed: f64, pose: &Pose) -> N
     let period_decay: Vec<f64> = rho.iter().map(|r| (-r * w.period).exp()).collect();
     let scaled = Mat::from_fn(n, n, |i, m| modes.v[(i, m)] * period_decay[m]);
     let phi = &scaled * &v_inv;
-    let i0 = w.fixed_point(&phi, &(&modes.v * beta));
+    let i0 = shifted_fixed_point(&phi, &(&modes.v * beta), w.q);
     let mut currents = vec![Col::zeros(n); w.s_per];
     propagate(&v_inv * &i0, &mut |s, z| currents[s] = &modes.v * z);
     w.steady_state(&currents)
@@ -171,15 +171,6 @@ impl<'a> MeshWindowRun<'a> {
                 acc
             })
             .collect()
-    }
-
-    /// The fixed point `i0 = S (Φ i0 + b)` of the shifted period map (module docs).
-    fn fixed_point(&self, phi: &Mat<f64>, b: &Col<f64>) -> Col<f64> {
-        let (n, q) = (self.n_units * self.q, self.q);
-        let shifted = |a: usize, c: usize| if a + q < n { phi[(a + q, c)] } else { 0.0 };
-        let lhs = Mat::from_fn(n, n, |a, c| f64::from(u8::from(a == c)) - shifted(a, c));
-        let rhs = Col::from_fn(n, |a| if a + q < n { b[a + q] } else { 0.0 });
-        lhs.partial_piv_lu().solve(&rhs)
     }
 
     /// Forces, resistive power and mesh 0's pulse from the window currents at each sample.

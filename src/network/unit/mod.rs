@@ -70,10 +70,9 @@ pub struct Unit {
     pub mesh_resistance: Mat<f64>,
     /// `L_mesh⁽ᵐ⁾ = Cᵀ L_b⁽ᵐ⁾ C` (H).
     pub mesh_inductance: Vec<Mat<f64>>,
-    /// The slowest free decay of the endless row of units, `max_θ λ_max(R_mesh⁻¹ Λ(θ))` over
-    /// 513 samples of `θ ∈ [0, π]` (s): it sizes every steady-state ring, so it is computed
-    /// once here.
-    pub slowest_time_constant: f64,
+    /// [`Unit::slowest_time_constant`], computed once by [`Unit::new`] (private: it is a
+    /// function of the matrices above).
+    slowest_decay: f64,
 }
 
 impl Unit {
@@ -108,9 +107,9 @@ impl Unit {
             branch_inductance,
             mesh_resistance,
             mesh_inductance,
-            slowest_time_constant: f64::NAN,
+            slowest_decay: f64::NAN,
         };
-        unit.slowest_time_constant = unit.slowest_free_decay();
+        unit.slowest_decay = unit.slowest_free_decay();
         Ok(unit)
     }
 
@@ -229,6 +228,13 @@ impl Unit {
                     .map_or(f64::NAN, |e| e.iter().copied().fold(f64::MIN, f64::max))
             })
             .fold(f64::MIN, f64::max)
+    }
+
+    /// The slowest free decay of the endless row of units, `max_θ λ_max(R_mesh⁻¹ Λ(θ))` over
+    /// 513 samples of `θ ∈ [0, π]` (s): it sizes every steady-state ring, so [`Unit::new`]
+    /// computes it once.
+    pub fn slowest_time_constant(&self) -> f64 {
+        self.slowest_decay
     }
 
     /// Free-decay time constants of one isolated unit: the eigenvalues of `R_mesh⁻¹ L_mesh⁽⁰⁾`,
