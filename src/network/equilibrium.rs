@@ -139,7 +139,10 @@ pub fn height_equilibrium(
         0.5 * (z_lo + z_hi)
     };
     let start = match newton(&at_coarse, weight, start, (z_lo, z_hi), COARSE_TOLERANCE) {
-        Some((z, s)) => z - (s.lift() - weight) / s.lift_slope.unwrap_or(f64::NAN),
+        // The last step (below COARSE_TOLERANCE), kept inside the bracket.
+        Some((z, s)) => {
+            (z - (s.lift() - weight) / s.lift_slope.unwrap_or(f64::NAN)).clamp(z_lo, z_hi)
+        }
         None => {
             let (a, b, _, _) = illinois(f_coarse, (z_lo, fa), (z_hi, fb), COARSE_TOLERANCE);
             0.5 * (a + b)

@@ -1,7 +1,9 @@
-//! The loops' flux jets over a grid of vehicle offsets `ξ_m = m · step` from a few base
-//! magnets: the magnets of a row are translates of one another along x, so on a grid that
-//! their spacing is a whole number of steps of, each magnet's jets are its base magnet's at
-//! shifted offsets.
+//! The loops' flux jets over a grid of vehicle offsets ([`OffsetGrid`],
+//! `ξ_i = origin + (first + i) step`: a steady profile's samples, `ξ_m = m · step`, or the
+//! time domain's window units at the pitch) from a few base magnets: the magnets of a row are
+//! translates of one another along x, so on a grid that their spacing is a whole number of
+//! steps of, each magnet's jets are its base magnet's at shifted offsets (written below for
+//! the profile's grid).
 //!
 //! # Equations
 //! At an unrotated pose `q = (ξ, y, z, 0, 0, 0)` the pair jet of magnet `s` (body frame,
