@@ -291,10 +291,10 @@ impl<'a> Coupled<'a> {
         let (q, w) = (self.window.per_unit, &self.window);
         dpsi.iter_mut().for_each(|d| *d = 0.0);
         let xi = |u: usize| out.q[0] - (w.j_rear + u as i64) as f64 * w.pitch;
-        let inside: Vec<usize> = (0..dpsi.len() / q)
-            .filter(|&u| xi(u).abs() <= w.x_edge)
-            .collect();
-        let (Some(&u_lo), Some(&u_hi)) = (inside.first(), inside.last()) else {
+        let n_units = dpsi.len() / q;
+        let inside = |u: &usize| xi(*u).abs() <= w.x_edge;
+        let (Some(u_lo), Some(u_hi)) = ((0..n_units).find(inside), (0..n_units).rev().find(inside))
+        else {
             return;
         };
         pose.q[0] = 0.0;

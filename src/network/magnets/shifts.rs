@@ -151,17 +151,15 @@ pub fn loop_flux_grid(
     parallel: bool,
 ) -> Vec<Vec<MutualJet>> {
     let translations = pose.is_unrotated() && dofs.iter().all(|d| !d.is_rotation());
+    let request = Request {
+        pose,
+        dofs,
+        order,
+        parallel,
+    };
     match shift_classes(magnets, grid.step).filter(|_| translations) {
-        Some(classes) => {
-            let request = Request {
-                pose,
-                dofs,
-                order,
-                parallel,
-            };
-            shifted_grid(unit, magnets, &classes, grid, &request)
-        }
-        None => direct_grid(unit, magnets, pose, grid, dofs, order, parallel),
+        Some(classes) => shifted_grid(unit, magnets, &classes, grid, &request),
+        None => direct_grid(unit, magnets, grid, &request),
     }
 }
 
@@ -178,17 +176,14 @@ fn indexed<T: Send>(n: usize, parallel: bool, f: impl Fn(usize) -> T + Sync + Se
 fn direct_grid(
     unit: &Unit,
     magnets: &[NetMagnet],
-    pose: &Pose,
     grid: &OffsetGrid,
-    dofs: &[Dof],
-    order: JetOrder,
-    parallel: bool,
+    req: &Request<'_>,
 ) -> Vec<Vec<MutualJet>> {
     let circuits = MagnetCircuits::new(magnets);
-    indexed(grid.count, parallel, |i| {
-        let mut at = *pose;
+    indexed(grid.count, req.parallel, |i| {
+        let mut at = *req.pose;
         at.q[0] = grid.at(i);
-        loop_flux_jets(unit, &circuits, 0, &at, dofs, order)
+        loop_flux_jets(unit, &circuits, 0, &at, req.dofs, req.order)
     })
 }
 
@@ -310,7 +305,13 @@ mod tests {
                 let (u, m) = (&net.unit, &net.magnets);
                 let shifted = loop_flux_profile(u, m, &pose, step, 300, &dofs, order);
                 let grid = OffsetGrid::centred(step, 300);
-                let direct = direct_grid(u, m, &pose, &grid, &dofs, order, true);
+                let req = Request {
+                    pose: &pose,
+                    dofs: &dofs,
+                    order,
+                    parallel: true,
+                };
+                let direct = direct_grid(u, m, &grid, &req);
                 let d = largest_relative_difference(&shifted, &direct);
                 assert!(d < 1e-12, "{name} at {q:?}: {d:e}");
             }

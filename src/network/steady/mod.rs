@@ -102,34 +102,31 @@ pub fn network_steady_dofs(
     pose: &Pose,
     dofs: &[Dof],
 ) -> NetworkSteady {
-    let s_per = model.samples_per_period;
-    let x_edge = model.influence_half_length(pose);
     let mut with_x = vec![Dof::X];
     with_x.extend(dofs.iter().copied().filter(|d| *d != Dof::X));
-    let profile = MeshProfile::new(
-        model,
-        pose,
-        model.pitch() / s_per as f64,
-        x_edge,
-        &with_x,
-        JetOrder::Gradient,
-    );
-    steady_from_mesh_profile(model, speed, &profile, s_per)
+    let profile = case_grid_profile(model, pose, &with_x, JetOrder::Gradient);
+    steady_from_mesh_profile(model, speed, &profile, model.samples_per_period)
+}
+
+/// The mesh profile at `pose` on the case's grid `p / S` to the influence edge there, with
+/// derivatives in `dofs` to `order`.
+fn case_grid_profile(
+    model: &NetworkModel,
+    pose: &Pose,
+    dofs: &[Dof],
+    order: JetOrder,
+) -> MeshProfile {
+    let step = model.pitch() / model.samples_per_period as f64;
+    let x_edge = model.influence_half_length(pose);
+    MeshProfile::new(model, pose, step, x_edge, dofs, order)
 }
 
 /// The steady state at `speed` (m/s, > 0) with the rest of `pose` held and its exact lift
 /// slope [`NetworkSteady::lift_slope`] (module docs), the case's samples per period.
 pub fn network_steady_with_slope(model: &NetworkModel, speed: f64, pose: &Pose) -> NetworkSteady {
     let s_per = model.samples_per_period;
-    let x_edge = model.influence_half_length(pose);
-    let profile = MeshProfile::new(
-        model,
-        pose,
-        model.pitch() / s_per as f64,
-        x_edge,
-        &[Dof::X, Dof::Y, Dof::Z],
-        JetOrder::Hessian,
-    );
+    let dofs = [Dof::X, Dof::Y, Dof::Z];
+    let profile = case_grid_profile(model, pose, &dofs, JetOrder::Hessian);
     let ring = MeshRing::new(model, speed, profile.x_edge, s_per);
     let drives: [fn(&MutualJet) -> f64; 2] = [|j| j.grad[0], |j| j.hess[0][2]];
     let mut currents = mesh_responses(model, speed, &profile, &ring, &drives);

@@ -81,6 +81,13 @@ impl NetworkModel {
             .map(|jets| jets.iter().map(|j| j.value * j.value).fold(0.0, f64::max))
             .collect()
         };
+        let start = self.walk_start();
+        crate::model::influence_walk_batched(psi2, start, step, self.tolerance, WALK_CHUNK)
+    }
+
+    /// Where the influence walk starts (m): the magnets' half extent along x plus the unit's
+    /// reach (its loops' farthest x).
+    fn walk_start(&self) -> f64 {
         let reach = self
             .unit
             .spec
@@ -88,8 +95,7 @@ impl NetworkModel {
             .iter()
             .map(|l| l.shape.center.x.abs() + 0.5 * l.shape.length_x)
             .fold(0.0, f64::max);
-        let start = half_extent_x(&self.magnets) + reach;
-        crate::model::influence_walk_batched(psi2, start, step, self.tolerance, WALK_CHUNK)
+        half_extent_x(&self.magnets) + reach
     }
 
     /// The slowest free decay of the endless row of units (s): the unit's
@@ -133,14 +139,7 @@ mod tests {
                         .map(|j| j.value * j.value)
                         .fold(0.0, f64::max)
                 };
-                let reach = net
-                    .unit
-                    .spec
-                    .loops
-                    .iter()
-                    .map(|l| l.shape.center.x.abs() + 0.5 * l.shape.length_x)
-                    .fold(0.0, f64::max);
-                let start = half_extent_x(&net.magnets) + reach;
+                let start = net.walk_start();
                 let direct =
                     crate::model::influence_walk(psi2, start, 0.25 * net.pitch(), net.tolerance);
                 assert_eq!(net.influence_half_length(&pose), direct, "{name} at {q:?}");
