@@ -147,7 +147,11 @@ same_files "$work/single" "$work/cluster/merged"
 log "3-task array + merge: merged files identical to the single-process run"
 
 # --- 2. a task cancelled midway and resubmitted gives the same merged map -----------------------
-large=(--speeds 6:24:1 --vary magnets.pole_pitch_m=1.7:1.9:0.1 --method floquet)
+# 1801 speeds x 3 pole pitches: 1801 points a shard, ~6 s on one CPU, so that the cancel lands
+# midway (at 19 points a shard, ~0.1 s since the Floquet point got cheaper, a shard could finish
+# before the journal's first sync was seen and the scancel sent).
+large=(--speeds 6:24:0.01 --vary magnets.pole_pitch_m=1.7:1.9:0.1 --method floquet)
+per_shard=1801
 RAYON_NUM_THREADS=2 "$MAGLEV" map "${large[@]}" --out "$work/single-large" 2>/dev/null
 array=$(sbatch --parsable --cpus-per-task=1 --array=1-3 "$cluster/map.sbatch" 3 "$work/killed" "${large[@]}")
 array=${array%%;*}
@@ -160,8 +164,8 @@ done
 scancel "${array}_2"
 wait_jobs "$array"
 kept=$(rows "$work/killed/shard-2")
-[ "$kept" -lt 19 ] || fail "shard 2 finished ($kept points) before scancel: nothing was interrupted"
-log "shard 2 cancelled with $kept of its 19 points in its journal"
+[ "$kept" -lt "$per_shard" ] || fail "shard 2 finished ($kept points) before scancel: nothing was interrupted"
+log "shard 2 cancelled with $kept of its $per_shard points in its journal"
 again=$(sbatch --parsable --cpus-per-task=1 --array=2 "$cluster/map.sbatch" 3 "$work/killed" "${large[@]}")
 again=${again%%;*}
 merge=$(sbatch --parsable --dependency=afterok:"$again" "$cluster/merge.sbatch" 3 "$work/killed")
