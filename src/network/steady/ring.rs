@@ -2,8 +2,10 @@
 //! of `S` samples per coil period (`N T ≥ 2 x_edge / v + τ_slow ln(1/tol)`), the EMF
 //! `e = −v ∂_x φ` of the profile transformed, one `n_mesh × n_mesh` complex system
 //! `(R_mesh + iω_n Λ(ω_n T)) G_n = E_n` per bin (Gaussian elimination with partial pivoting
-//! in place, `BinLu`; a scalar division for one mesh), and the inverse transform; [`mesh_responses`] solves several EMFs
-//! on one factorisation (the steady currents and their height derivative).
+//! in place, `BinLu`; a scalar division for one mesh), and the inverse transform;
+//! [`mesh_responses`] solves several EMFs on one factorisation (the steady currents and their
+//! height derivative), two real EMFs packed in one complex signal, or a lone one on the half
+//! spectrum.
 
 use super::{MeshProfile, NetworkModel};
 use crate::inductance::MutualJet;
@@ -54,6 +56,11 @@ pub fn mesh_currents(
 /// The mesh currents `g[c][q][k]` on the ring driven by each EMF `e_c = −v d_c(φ)` of
 /// `drives` (`d_c` a derivative of a mesh's flux jet: `∂_x φ` for the steady currents,
 /// `∂_x∂_z φ` for their height derivative), one LU of each bin's impedance for all of them.
+///
+/// The operator is real, so two real EMFs ride in one complex signal, `e_c + i e_{c+1}`, whose
+/// currents come back as `g_c + i g_{c+1}` (the flat route's packing, `solve_packed`); a drive
+/// left alone is a real signal, whose spectrum is conjugate-symmetric, `G_{ns−n} = conj G_n`:
+/// only the bins `n ≤ ns/2` are solved then. Either halves the bins' systems.
 pub fn mesh_responses(
     model: &NetworkModel,
     speed: f64,
@@ -64,17 +71,22 @@ pub fn mesh_responses(
     let u = &model.unit;
     let q = u.n_meshes();
     let (ns, k0) = (ring.ns, ring.k0 as i64);
-    // bufs[c * q + mesh]: drive c's EMF on mesh `mesh`, then its current.
-    let mut bufs: Vec<Vec<Complex64>> = drives
-        .iter()
-        .flat_map(|d| (0..q).map(move |mesh| (d, mesh)))
-        .map(|(d, mesh)| {
+    let packs = drives.len().div_ceil(2);
+    let real = drives.len() == 1;
+    // bufs[p * q + mesh]: pack p's EMF on mesh `mesh` (drive 2p real, 2p + 1 imaginary), then
+    // its currents.
+    let mut bufs: Vec<Vec<Complex64>> = (0..packs)
+        .flat_map(|p| (0..q).map(move |mesh| (p, mesh)))
+        .map(|(p, mesh)| {
+            let (d_re, d_im) = (drives[2 * p], drives.get(2 * p + 1));
             (0..ns)
                 .map(|k| {
-                    let e = profile
+                    profile
                         .at(k as i64 - k0)
-                        .map_or(0.0, |j| -speed * d(&j[mesh]));
-                    Complex64::new(e, 0.0)
+                        .map_or(Complex64::new(0.0, 0.0), |j| {
+                            let im = d_im.map_or(0.0, |d| -speed * d(&j[mesh]));
+                            Complex64::new(-speed * d_re(&j[mesh]), im)
+                        })
                 })
                 .collect()
         })
@@ -88,8 +100,9 @@ pub fn mesh_responses(
             .collect(),
         None => Vec::new(),
     };
-    let mut lu = BinLu::new(q, drives.len());
-    for n in 0..ns {
+    let mut lu = BinLu::new(q, packs);
+    let solved = if real { ns / 2 + 1 } else { ns };
+    for n in 0..solved {
         let omega = bin_omega(n, ns, ring.dt);
         let computed;
         let symbol = match whole {
@@ -106,14 +119,24 @@ pub fn mesh_responses(
         }
         lu.solve(&u.mesh_resistance, symbol, omega, &mut bufs, n);
     }
+    if real {
+        for b in bufs.iter_mut() {
+            for n in solved..ns {
+                b[n] = b[ns - n].conj();
+            }
+        }
+    }
     let inv = 1.0 / ns as f64;
-    let mut currents = bufs.into_iter().map(|mut b| {
+    let mut out: Vec<Vec<Vec<f64>>> = vec![Vec::with_capacity(q); drives.len()];
+    for (i, mut b) in bufs.into_iter().enumerate() {
         fft_inverse(&mut b);
-        b.iter().map(|c| c.re * inv).collect::<Vec<f64>>()
-    });
-    (0..drives.len())
-        .map(|_| currents.by_ref().take(q).collect())
-        .collect()
+        let p = i / q;
+        out[2 * p].push(b.iter().map(|c| c.re * inv).collect());
+        if 2 * p + 1 < drives.len() {
+            out[2 * p + 1].push(b.iter().map(|c| c.im * inv).collect());
+        }
+    }
+    out
 }
 
 /// The currents `G = (R_mesh + iω Λ)⁻¹ E` of the ring bins by Gaussian elimination with
@@ -221,6 +244,53 @@ impl BinLu {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The three ways of one ring solve give the same currents to round-off (1e-12 of the
+    /// largest current: FFTs of 7200 samples and 3 x 3 eliminations, measured ~1e-15): a
+    /// drive packed with another (`e_1 + i e_2`), alone in a complex signal over every bin
+    /// (the third drive of three), and alone on the half spectrum (one drive), on
+    /// `scmaglev-like` at 139 m/s, 16 samples per period.
+    #[test]
+    fn packed_full_and_half_spectrum_solves_agree() {
+        use crate::case::Case;
+        use crate::geometry::{Dof, Pose};
+        use crate::inductance::JetOrder;
+        use crate::network::from_case::network_model;
+        let path = format!("{}/cases/scmaglev-like.toml", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(path).expect("shipped case");
+        let case = Case::from_toml_str(&text, "scmaglev-like").expect("valid case");
+        let net = network_model(&case).expect("network").expect("unit");
+        let pose = Pose {
+            q: [0.0, 0.0, 0.25, 0.0, 0.0, 0.0],
+        };
+        let (s_per, speed) = (16, 139.0);
+        let x_edge = net.influence_half_length(&pose);
+        let step = net.pitch() / s_per as f64;
+        let dofs = [Dof::X, Dof::Z];
+        let profile = MeshProfile::new(&net, &pose, step, x_edge, &dofs, JetOrder::Hessian);
+        let ring = MeshRing::new(&net, speed, x_edge, s_per);
+        let dx: fn(&MutualJet) -> f64 = |j| j.grad[0];
+        let dxz: fn(&MutualJet) -> f64 = |j| j.hess[0][2];
+        let three = mesh_responses(&net, speed, &profile, &ring, &[dx, dxz, dx]);
+        let half = mesh_responses(&net, speed, &profile, &ring, &[dx]);
+        let peak = half[0]
+            .iter()
+            .flatten()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(peak > 0.0);
+        let largest = |a: &[Vec<f64>], b: &[Vec<f64>]| {
+            a.iter()
+                .flatten()
+                .zip(b.iter().flatten())
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(
+            largest(&three[0], &half[0]) < 1e-12 * peak,
+            "packed vs half"
+        );
+        assert!(largest(&three[2], &half[0]) < 1e-12 * peak, "full vs half");
+    }
 
     /// The elimination solves `Z G = E` for two right-hand sides to round-off (residual below
     /// 1e-13 of `|Z| |G|`), with a zero leading entry that needs the row exchange, and reports a
