@@ -222,9 +222,13 @@ fn models_with_nets(
         .zip(nets)
         .zip(needed)
         .map(|((case, net), need)| {
-            need.then(|| PointModel {
-                maglev: Maglev::from_case(case),
-                network: Some(Ok(net)),
+            need.then(|| {
+                let mut model = PointModel {
+                    maglev: Maglev::from_case(case),
+                    network: Some(Ok(net)),
+                };
+                model.tabulate(case, spec.speeds_m_s.len());
+                model
             })
         })
         .collect()

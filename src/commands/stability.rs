@@ -158,6 +158,7 @@ fn curves_and_critical(
 ) -> (Vec<Vec<StabilityPoint>>, Vec<f64>) {
     let (model, speeds) = (&plan.model, &plan.speeds);
     if let Some(net) = &plan.net {
+        let net = &net.clone().for_sweep(range, speeds.len());
         let curves: Vec<Vec<StabilityPoint>> = plan
             .methods
             .iter()

@@ -91,6 +91,7 @@ pub fn network_model(case: &Case) -> Option<Result<NetworkModel, UnitError>> {
             magnets: case_magnets(case, n),
             tolerance: case.numerics.window_tolerance,
             samples_per_period: case.numerics.samples_per_period,
+            height_table: None,
         }),
     )
 }

@@ -36,6 +36,25 @@ impl PointModel {
         }
     }
 
+    /// The model of `case` for a map of `n_speeds` speeds: a coil network with its height
+    /// table from [`crate::network::steady::heights::TABLE_MIN_SPEEDS`] speeds on (the grid's
+    /// speed count, not the points a run or a shard computes: a point's numbers do not depend
+    /// on the sharding).
+    pub fn for_sweep(case: &Case, n_speeds: usize) -> PointModel {
+        let mut model = PointModel::from_case(case);
+        model.tabulate(case, n_speeds);
+        model
+    }
+
+    /// [`PointModel::for_sweep`] on a built model.
+    pub fn tabulate(&mut self, case: &Case, n_speeds: usize) {
+        let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+        self.network = match self.network.take() {
+            Some(Ok(net)) => Some(Ok(net.for_sweep(range, n_speeds))),
+            other => other,
+        };
+    }
+
     /// Stability at `speed` by `method`: on a coil network by that route on the mesh currents
     /// ([`network_stability_point_by`]).
     pub fn stability_point(&self, speed: f64, range: (f64, f64), method: Method) -> StabilityPoint {
@@ -84,7 +103,7 @@ pub fn build_models(spec: &GridSpec, cases: &[Case], todo: &[usize]) -> Vec<Opti
     cases
         .par_iter()
         .zip(needed)
-        .map(|(case, need)| need.then(|| PointModel::from_case(case)))
+        .map(|(case, need)| need.then(|| PointModel::for_sweep(case, spec.speeds_m_s.len())))
         .collect()
 }
 

@@ -151,6 +151,7 @@ fn modes_part(
     let speeds = mode_speeds(plan.quick);
     let list: Vec<String> = speeds.iter().map(|v| v.to_string()).collect();
     let range = (case.operating.gap_min_m, case.operating.gap_max_m);
+    let cross = &cross.clone().for_sweep(range, speeds.len());
     let points = network_stability_curve(&model, cross, &speeds, range);
     if let Some(p) = points
         .iter()

@@ -39,11 +39,13 @@
 //! and the bin-by-bin solve for the mesh currents), [`window`] (the moving-window route, an
 //! independent check of this one).
 
+pub mod heights;
 pub mod model;
 pub mod profile;
 pub mod ring;
 pub mod window;
 
+pub use heights::HeightTable;
 pub use model::NetworkModel;
 pub use profile::MeshProfile;
 pub use ring::{mesh_currents, mesh_responses, MeshRing};

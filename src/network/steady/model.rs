@@ -3,12 +3,14 @@
 //! below `tol` of its peak) and the slowest free decay `τ_slow = max_θ λ_max(R_mesh⁻¹ Λ(θ))`
 //! (the unit's, [`Unit::slowest_time_constant`]) that size the ring.
 
+use super::heights::HeightTable;
 use crate::case::Case;
 use crate::geometry::Pose;
 use crate::inductance::JetOrder;
 use crate::network::magnets::{half_extent_x, loop_flux_grid, NetMagnet, OffsetGrid};
 use crate::network::unit::{Unit, UnitError, UnitOptions, UnitSpec};
 use crate::vehicle::Vehicle;
+use std::sync::Arc;
 
 /// Outward steps of the influence walk evaluated together
 /// ([`NetworkModel::influence_half_length`]): about the walk's length on the shipped sidewall
@@ -27,6 +29,9 @@ pub struct NetworkModel {
     pub tolerance: f64,
     /// Time samples per coil period `S`.
     pub samples_per_period: usize,
+    /// The mesh flux jets tabulated in height, for sweeps ([`NetworkModel::with_height_table`];
+    /// `None`: every profile evaluated directly).
+    pub height_table: Option<Arc<HeightTable>>,
 }
 
 impl NetworkModel {
@@ -43,6 +48,7 @@ impl NetworkModel {
             magnets: crate::network::magnets::from_vehicle(&Vehicle::from_case(case)),
             tolerance: case.numerics.window_tolerance,
             samples_per_period: case.numerics.samples_per_period,
+            height_table: None,
         })
     }
 
@@ -55,13 +61,18 @@ impl NetworkModel {
     /// (its x ignored) (m): the walk of [`crate::model::influence_walk_batched`] (the peak of
     /// `max_k Ψ_k²` over `|ξ| ≤ start` on steps of `p/4`, then outward until two steps on both
     /// sides are below `tol` of it), its offsets evaluated as grids ([`loop_flux_grid`]: the
-    /// rows' base magnets at shifted offsets), the outward ones [`WALK_CHUNK`] steps at a time.
+    /// rows' base magnets at shifted offsets), the outward ones [`WALK_CHUNK`] steps at a time;
+    /// on the fluxes of the model's height table where it holds them.
     pub fn influence_half_length(&self, pose: &Pose) -> f64 {
         let step = 0.25 * self.pitch();
         let mut at = *pose;
         at.q[0] = 0.0;
         // max_k Ψ_k² at the offsets origin + (first + i) step, i = 0..count.
+        let table = self.height_table.as_ref().filter(|t| t.fits(self));
         let psi2 = |origin: f64, first: i64, count: usize| -> Vec<f64> {
+            if let Some(values) = table.and_then(|t| t.walk_values(&at, (origin, first, count))) {
+                return values;
+            }
             let grid = OffsetGrid {
                 origin,
                 first,
@@ -87,7 +98,7 @@ impl NetworkModel {
 
     /// Where the influence walk starts (m): the magnets' half extent along x plus the unit's
     /// reach (its loops' farthest x).
-    fn walk_start(&self) -> f64 {
+    pub(super) fn walk_start(&self) -> f64 {
         let reach = self
             .unit
             .spec

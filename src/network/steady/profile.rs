@@ -27,9 +27,20 @@ pub struct MeshProfile {
     pub jets: Vec<Vec<MutualJet>>,
 }
 
+/// The largest `m` with `m step ≤ x_edge` (0 at least).
+pub(super) fn edge_steps(x_edge: f64, step: f64) -> usize {
+    let mut m_edge = (x_edge / step).floor().max(0.0) as usize;
+    if m_edge as f64 * step > x_edge {
+        m_edge = m_edge.saturating_sub(1);
+    }
+    m_edge
+}
+
 impl MeshProfile {
     /// The profile at `pose` with gradients (and Hessians with `JetOrder::Hessian`) in
-    /// `dofs`, offsets evaluated in parallel (each independently: thread-count independent).
+    /// `dofs`, offsets evaluated in parallel (each independently: thread-count independent);
+    /// from the model's height table where it serves the request
+    /// ([`super::heights::HeightTable::profile`]).
     pub fn new(
         model: &NetworkModel,
         pose: &Pose,
@@ -38,10 +49,12 @@ impl MeshProfile {
         dofs: &[Dof],
         order: JetOrder,
     ) -> MeshProfile {
-        let mut m_edge = (x_edge / step).floor().max(0.0) as usize;
-        if m_edge as f64 * step > x_edge {
-            m_edge = m_edge.saturating_sub(1);
+        if let Some(table) = model.height_table.as_ref().filter(|t| t.fits(model)) {
+            if let Some(profile) = table.profile(pose, step, x_edge, dofs, order) {
+                return profile;
+            }
         }
+        let m_edge = edge_steps(x_edge, step);
         let loops = loop_flux_profile(&model.unit, &model.magnets, pose, step, m_edge, dofs, order);
         let jets = loops
             .par_iter()
