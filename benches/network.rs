@@ -2,12 +2,15 @@
 //! figure-eight guideway no more than 4x a flat-coil heave point): `scmaglev-like` at its
 //! operating speed with heave alone and with its five dofs, equilibrium height included, by
 //! the Floquet and the Hill route, and the flat two-SCM heave point at 25 m/s by both routes
-//! for the ratio. Run: `cargo bench --bench network`; figures recorded in benches/README.md.
+//! for the ratio; the same points of a sweep, on the model with its height table
+//! (`NetworkModel::for_sweep`, built once before), and the table's build. Run:
+//! `cargo bench --bench network`; figures recorded in benches/README.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_damping::case::Case;
 use maglev_damping::model::Maglev;
 use maglev_damping::network::from_case::network_model;
+use maglev_damping::network::steady::heights::TABLE_MIN_SPEEDS;
 use maglev_damping::stability::curve::{
     network_stability_point, network_stability_point_by, stability_point, Method,
 };
@@ -41,6 +44,23 @@ fn network(c: &mut Criterion) {
                 })
             },
         );
+        let swept = net.clone().for_sweep(range, TABLE_MIN_SPEEDS);
+        assert!(swept.height_table.is_some());
+        for (route, method) in [("Floquet", Method::Floquet), ("Hill", Method::Hill)] {
+            group.bench_function(
+                format!("scmaglev-like, {name}, one {route} point of a sweep, 139 m/s"),
+                |b| {
+                    b.iter(|| {
+                        network_stability_point_by(&model, &swept, black_box(SPEED), range, method)
+                    })
+                },
+            );
+        }
+        if name == "heave" {
+            group.bench_function("scmaglev-like, height table build", |b| {
+                b.iter(|| black_box(net.clone()).with_height_table(range))
+            });
+        }
     }
     let flat = Maglev::from_case(&Case::default_case());
     group.bench_function("flat two-SCM heave point, Floquet, 25 m/s", |b| {
@@ -49,6 +69,12 @@ fn network(c: &mut Criterion) {
     group.bench_function("flat two-SCM heave point, Hill, 25 m/s", |b| {
         b.iter(|| stability_point(&flat, black_box(25.0), (0.05, 0.5), Method::Hill))
     });
+    // At the network's speed: the ring's length grows with the speed (the free decay's tail).
+    for (route, method) in [("Floquet", Method::Floquet), ("Hill", Method::Hill)] {
+        group.bench_function(format!("flat two-SCM heave point, {route}, 139 m/s"), |b| {
+            b.iter(|| stability_point(&flat, black_box(SPEED), (0.05, 0.5), method))
+        });
+    }
     group.finish();
 }
 
