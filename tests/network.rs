@@ -775,6 +775,7 @@ fn sidewall_model(spec: UnitSpec, magnets: Vec<NetMagnet>, s_per: usize) -> Netw
         tolerance: 1e-9,
         samples_per_period: s_per,
         height_table: None,
+        held_profile: None,
     }
 }
 

@@ -307,3 +307,44 @@ fn an_asymmetric_network_falls_back_to_the_full_matrix() {
     let worst = route_difference(&c, &[139.0]);
     eprintln!("asymmetric: largest difference {worst:.2e}");
 }
+
+/// A stability point serves the Hill and Floquet routes the equilibrium's last flux profile
+/// again (`NetworkSteady::held`, decimated to the Hill route's grid, cut at the Floquet
+/// window's margin): the modes are bitwise those of the routes computing their own profiles
+/// at that height, heave and sway + heave on `scmaglev-like` at 139 m/s.
+#[test]
+fn the_held_profile_changes_no_number() {
+    use maglev_damping::stability::floquet::floquet_modes;
+    use maglev_damping::stability::linear::LinearModel;
+    for dofs in [&["z"][..], &["y", "z"][..]] {
+        let c = with_dofs("scmaglev-like.toml", dofs);
+        let (model, net) = (Maglev::from_case(&c), net_of(&c));
+        let range = (c.operating.gap_min_m, c.operating.gap_max_m);
+        let speed = 139.0;
+        let weight = model.vehicle.total_weight();
+        let eq = height_equilibrium(&net, speed, 0.0, weight, range);
+        let (z, k) = eq.height_and_stiffness(weight).unwrap();
+        let omega_ref = (k / model.vehicle.mass).sqrt();
+        let bits = |m: &[Mode]| -> Vec<(u64, u64)> {
+            m.iter()
+                .map(|m| (m.exponent_re.to_bits(), m.exponent_im.to_bits()))
+                .collect()
+        };
+        let ladder = (HILL_HARMONICS, GroupSplit::MirrorGroups);
+        let (own, _) = network_hill_modes_adaptive(&model, &net, (speed, z), ladder, omega_ref)
+            .expect("Hill modes");
+        let point = network_stability_point_by(&model, &net, speed, range, Method::Hill);
+        assert_eq!(point.gap_m, Some(z));
+        assert_eq!(bits(modes(&point)), bits(&own), "Hill, {dofs:?}");
+        let lin = LinearModel::network(&model, &net, speed, z);
+        let own = floquet_modes(
+            &lin,
+            omega_ref,
+            maglev_damping::stability::floquet::MONODROMY_TOL,
+        )
+        .expect("Floquet modes")
+        .modes;
+        let point = network_stability_point_by(&model, &net, speed, range, Method::Floquet);
+        assert_eq!(bits(modes(&point)), bits(&own), "Floquet, {dofs:?}");
+    }
+}

@@ -92,6 +92,7 @@ pub fn network_model(case: &Case) -> Option<Result<NetworkModel, UnitError>> {
             tolerance: case.numerics.window_tolerance,
             samples_per_period: case.numerics.samples_per_period,
             height_table: None,
+            held_profile: None,
         }),
     )
 }

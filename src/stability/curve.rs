@@ -14,7 +14,7 @@ use super::linear::LinearModel;
 use super::modes::Mode;
 use super::StabilityError;
 use crate::model::Maglev;
-use crate::network::equilibrium::height_equilibrium;
+use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
 use crate::network::steady::NetworkModel;
 use crate::quadrature::brent_root;
 use crate::steady::equilibrium::equilibrium_with_profile;
@@ -229,11 +229,17 @@ pub fn network_stability_point_by(
         liouville_residual: None,
         outcome: Outcome::NoEquilibrium { reason },
     };
-    let (z, stiffness) =
-        match height_equilibrium(net, speed, 0.0, weight, z_range).height_and_stiffness(weight) {
-            Ok(found) => found,
-            Err(reason) => return no_equilibrium(reason),
-        };
+    let equilibrium = height_equilibrium(net, speed, 0.0, weight, z_range);
+    let (z, stiffness) = match equilibrium.height_and_stiffness(weight) {
+        Ok(found) => found,
+        Err(reason) => return no_equilibrium(reason),
+    };
+    // The routes take the equilibrium's last profile again (bitwise what they would compute).
+    let held = match &equilibrium {
+        HeightEquilibrium::Found { steady, .. } => steady.held.clone(),
+        _ => None,
+    };
+    let net = &net.holding(held);
     let omega_ref = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
     let result = match method {
         Method::Floquet => {

@@ -22,6 +22,7 @@
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
 use crate::network::magnets::{loop_flux_jets, mesh_flux_jets, MagnetCircuits};
+use crate::network::steady::profile::WINDOW_MARGIN_STEPS;
 use crate::network::steady::{steady_and_currents, MeshProfile, NetworkModel, NetworkSteady};
 pub use crate::network::unit::congruence::{congruent_modes, ModalCircuits};
 use crate::steady::PulseGrid;
@@ -63,7 +64,7 @@ impl MeshWindow {
     ) -> MeshWindow {
         let s_per = net.samples_per_period;
         let step = net.pitch() / s_per as f64;
-        let margin = (MESH_INTERP_POINTS + 2) as f64 * step;
+        let margin = WINDOW_MARGIN_STEPS as f64 * step;
         let table = MeshProfile::new(net, pose, step, x_edge + margin, dofs, JetOrder::Hessian);
         let mut m_cut = (x_edge / step).floor().max(0.0) as usize;
         if m_cut as f64 * step > x_edge {
@@ -75,6 +76,8 @@ impl MeshWindow {
             step,
             x_edge,
             m_edge: m_cut,
+            dofs: table.dofs.clone(),
+            order: table.order,
             jets: (-e..=e)
                 .map(|m| table.at(m).map_or_else(Vec::new, <[_]>::to_vec))
                 .collect(),

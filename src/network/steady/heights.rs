@@ -53,9 +53,7 @@ pub const MAX_PANELS: usize = 8;
 /// Fewest speeds of a sweep on one model for which the table is built (its cost is about
 /// that of 15 points' profiles on `scmaglev-like`: benches/README.md).
 pub const TABLE_MIN_SPEEDS: usize = 16;
-/// Offsets of the Floquet window's interpolation margin beyond the edge (as
-/// `stability::mesh_window`: `MESH_INTERP_POINTS + 2`).
-const WINDOW_MARGIN: usize = 12;
+use super::profile::WINDOW_MARGIN_STEPS as WINDOW_MARGIN;
 
 /// Entries of a mesh jet kept: the value, the gradient in x, y, z and the Hessian's upper
 /// triangle in x, y, z.
@@ -352,12 +350,7 @@ impl HeightTable {
         if dofs.iter().any(|d| d.is_rotation()) {
             return None;
         }
-        let ratio = step / self.step;
-        let d = ratio.round();
-        if !(d >= 1.0 && (ratio - d).abs() <= 1e-9 * d) {
-            return None;
-        }
-        let d = d as usize;
+        let d = super::profile::whole_ratio(step, self.step)?;
         let m_edge = super::profile::edge_steps(x_edge, step);
         if m_edge * d > self.m_table {
             return None;
@@ -404,6 +397,8 @@ impl HeightTable {
             x_edge,
             m_edge,
             jets,
+            dofs: dofs.to_vec(),
+            order,
         })
     }
 
@@ -451,7 +446,7 @@ impl HeightTable {
 /// branches, pitch) and the magnets. (The grid step and the walk's extent are the table's
 /// own: a request on another grid, or a walk that goes farther under another tolerance, is
 /// evaluated directly.)
-fn model_key(model: &NetworkModel) -> u64 {
+pub(super) fn model_key(model: &NetworkModel) -> u64 {
     use std::hash::{Hash, Hasher};
     let text = format!("{:?}", (&model.unit.spec, &model.magnets));
     let mut h = std::collections::hash_map::DefaultHasher::new();

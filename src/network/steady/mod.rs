@@ -47,7 +47,7 @@ pub mod window;
 
 pub use heights::HeightTable;
 pub use model::NetworkModel;
-pub use profile::MeshProfile;
+pub use profile::{HeldProfile, MeshProfile};
 pub use ring::{mesh_currents, mesh_responses, MeshRing};
 pub use window::network_steady_window;
 
@@ -55,6 +55,7 @@ use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
 use crate::steady::spectral::pulse_samples;
 use crate::steady::SteadyState;
+use std::sync::Arc;
 
 /// The steady state of a network with its mesh currents.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -72,6 +73,10 @@ pub struct NetworkSteady {
     /// other routes).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lift_slope: Option<f64>,
+    /// The profile it came from, to the Floquet window's margin, to serve the routes at this
+    /// pose again ([`network_steady_with_slope`]; `None` from the other routes).
+    #[serde(skip)]
+    pub held: Option<Arc<HeldProfile>>,
 }
 
 impl NetworkSteady {
@@ -124,11 +129,24 @@ fn case_grid_profile(
 }
 
 /// The steady state at `speed` (m/s, > 0) with the rest of `pose` held and its exact lift
-/// slope [`NetworkSteady::lift_slope`] (module docs), the case's samples per period.
+/// slope [`NetworkSteady::lift_slope`] (module docs), the case's samples per period; the
+/// profile is computed to the Floquet window's margin and held in
+/// [`NetworkSteady::held`] (the steady state takes it to the edge: the same numbers).
 pub fn network_steady_with_slope(model: &NetworkModel, speed: f64, pose: &Pose) -> NetworkSteady {
     let s_per = model.samples_per_period;
     let dofs = [Dof::X, Dof::Y, Dof::Z];
-    let profile = case_grid_profile(model, pose, &dofs, JetOrder::Hessian);
+    let step = model.pitch() / s_per as f64;
+    let held = Arc::new(HeldProfile::new(
+        model,
+        pose,
+        step,
+        &dofs,
+        JetOrder::Hessian,
+    ));
+    // The held profile serves its own pose to its edge (the fallback is never taken).
+    let profile = held
+        .serve(model, pose, step, held.x_edge, &dofs, JetOrder::Hessian)
+        .unwrap_or_else(|| case_grid_profile(model, pose, &dofs, JetOrder::Hessian));
     let ring = MeshRing::new(model, speed, profile.x_edge, s_per);
     let drives: [fn(&MutualJet) -> f64; 2] = [|j| j.grad[0], |j| j.hess[0][2]];
     let mut currents = mesh_responses(model, speed, &profile, &ring, &drives);
@@ -140,6 +158,7 @@ pub fn network_steady_with_slope(model: &NetworkModel, speed: f64, pose: &Pose) 
         g_z[mesh][k] * jet.grad[2] + g[mesh][k] * jet.hess[2][2]
     });
     steady.lift_slope = Some(slope / s_per as f64);
+    steady.held = Some(held);
     steady
 }
 
@@ -243,5 +262,6 @@ fn steady_from_currents(
             .collect(),
         moments,
         lift_slope: None,
+        held: None,
     }
 }

@@ -4,6 +4,7 @@
 //! (the unit's, [`Unit::slowest_time_constant`]) that size the ring.
 
 use super::heights::HeightTable;
+use super::profile::HeldProfile;
 use crate::case::Case;
 use crate::geometry::Pose;
 use crate::inductance::JetOrder;
@@ -32,6 +33,8 @@ pub struct NetworkModel {
     /// The mesh flux jets tabulated in height, for sweeps ([`NetworkModel::with_height_table`];
     /// `None`: every profile evaluated directly).
     pub height_table: Option<Arc<HeightTable>>,
+    /// A profile to serve again at its pose ([`NetworkModel::holding`]; `None`: none).
+    pub held_profile: Option<Arc<HeldProfile>>,
 }
 
 impl NetworkModel {
@@ -49,6 +52,7 @@ impl NetworkModel {
             tolerance: case.numerics.window_tolerance,
             samples_per_period: case.numerics.samples_per_period,
             height_table: None,
+            held_profile: None,
         })
     }
 
@@ -64,6 +68,13 @@ impl NetworkModel {
     /// rows' base magnets at shifted offsets), the outward ones [`WALK_CHUNK`] steps at a time;
     /// on the fluxes of the model's height table where it holds them.
     pub fn influence_half_length(&self, pose: &Pose) -> f64 {
+        if let Some(edge) = self
+            .held_profile
+            .as_ref()
+            .and_then(|h| h.edge_at(self, pose))
+        {
+            return edge;
+        }
         let step = 0.25 * self.pitch();
         let mut at = *pose;
         at.q[0] = 0.0;
@@ -94,6 +105,15 @@ impl NetworkModel {
         };
         let start = self.walk_start();
         crate::model::influence_walk_batched(psi2, start, step, self.tolerance, WALK_CHUNK)
+    }
+
+    /// This model holding `held` (its profile and walk edge served again at its pose,
+    /// [`HeldProfile`]).
+    pub fn holding(&self, held: Option<Arc<HeldProfile>>) -> NetworkModel {
+        NetworkModel {
+            held_profile: held,
+            ..self.clone()
+        }
     }
 
     /// Where the influence walk starts (m): the magnets' half extent along x plus the unit's

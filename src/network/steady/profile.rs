@@ -5,15 +5,27 @@
 //! [`crate::network::magnets::loop_flux_profile`]: from the rows' base magnets at shifted
 //! offsets where they are whole steps apart).
 
+//!
+//! A profile is served again without evaluating jets where it can be: from the model's height
+//! table ([`super::heights`]) in a sweep, and from the profile the model holds
+//! ([`HeldProfile`]: the equilibrium's last evaluation, at its pose) for the Hill and Floquet
+//! routes at that pose. The held profile's entries in the dofs asked for are bitwise those a
+//! fresh evaluation gives (each pair jet's translation derivatives are computed alike whatever
+//! else is asked; test), so serving it changes no number.
+
 use super::NetworkModel;
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
 use crate::network::magnets::{loop_flux_profile, mesh_flux_jets};
 use rayon::prelude::*;
 
+/// Offsets of the Floquet window's interpolation margin beyond the influence edge
+/// (`stability::mesh_window`): the held profile and the height table reach that far.
+pub const WINDOW_MARGIN_STEPS: usize = crate::stability::mesh_window::MESH_INTERP_POINTS + 2;
+
 /// Mesh flux jets of unit 0 at the offsets `ξ_m = m step`, `|ξ_m| ≤ x_edge`, the rest of the
 /// pose held.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct MeshProfile {
     /// The pose (its x is the offset).
     pub pose: Pose,
@@ -25,6 +37,150 @@ pub struct MeshProfile {
     pub m_edge: usize,
     /// `jets[m + m_edge][q]`: mesh `q`'s flux jet at offset `m`.
     pub jets: Vec<Vec<MutualJet>>,
+    /// The dofs of the derivatives (0 in the others).
+    pub dofs: Vec<Dof>,
+    /// The derivatives' order.
+    pub order: JetOrder,
+}
+
+impl std::fmt::Debug for MeshProfile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MeshProfile")
+            .field("pose", &self.pose)
+            .field("step", &self.step)
+            .field("x_edge", &self.x_edge)
+            .field("m_edge", &self.m_edge)
+            .field("dofs", &self.dofs)
+            .field("order", &self.order)
+            .finish_non_exhaustive()
+    }
+}
+
+/// A profile the model holds to serve again ([`NetworkModel::holding`]): computed to the
+/// Floquet window's margin beyond the influence edge `x_edge` of the walk at its pose.
+#[derive(Clone, Debug)]
+pub struct HeldProfile {
+    /// The model it was computed on ([`super::heights::model_key`]).
+    key: u64,
+    /// The walk's influence half-length at the pose (m).
+    pub x_edge: f64,
+    /// The profile, to `x_edge` plus [`WINDOW_MARGIN_STEPS`] steps.
+    pub profile: MeshProfile,
+}
+
+impl HeldProfile {
+    /// The profile of `model` at `pose` to the walk's edge there plus [`WINDOW_MARGIN_STEPS`]
+    /// steps of `step`, with `dofs` to `order`.
+    pub fn new(
+        model: &NetworkModel,
+        pose: &Pose,
+        step: f64,
+        dofs: &[Dof],
+        order: JetOrder,
+    ) -> HeldProfile {
+        let x_edge = model.influence_half_length(pose);
+        let reach = x_edge + WINDOW_MARGIN_STEPS as f64 * step;
+        HeldProfile {
+            key: super::heights::model_key(model),
+            x_edge,
+            profile: MeshProfile::new(model, pose, step, reach, dofs, order),
+        }
+    }
+
+    /// Whether it was computed on `model`'s unit and magnets.
+    fn fits(&self, model: &NetworkModel) -> bool {
+        self.key == super::heights::model_key(model)
+    }
+
+    /// The walk's edge at `pose` when it is the held profile's pose and model.
+    pub(super) fn edge_at(&self, model: &NetworkModel, pose: &Pose) -> Option<f64> {
+        (same_pose(pose, &self.profile.pose) && self.fits(model)).then_some(self.x_edge)
+    }
+
+    /// The profile at `pose` on the grid `step` to `x_edge` with `dofs` to `order` from the
+    /// held one: its every `d`-th offset (`step = d · its step`), the entries outside `dofs`
+    /// and `order` zeroed; `None` when the pose differs, the dofs or order exceed the held
+    /// ones, the step is no whole multiple, or the edge reaches beyond.
+    pub(super) fn serve(
+        &self,
+        model: &NetworkModel,
+        pose: &Pose,
+        step: f64,
+        x_edge: f64,
+        dofs: &[Dof],
+        order: JetOrder,
+    ) -> Option<MeshProfile> {
+        let held = &self.profile;
+        let covered = dofs.iter().all(|d| held.dofs.contains(d));
+        if !same_pose(pose, &held.pose) || !covered || rank(order) > rank(held.order) {
+            return None;
+        }
+        if !self.fits(model) {
+            return None;
+        }
+        let d = whole_ratio(step, held.step)?;
+        let m_edge = edge_steps(x_edge, step);
+        if m_edge * d > held.m_edge {
+            return None;
+        }
+        let wanted: Vec<usize> = dofs.iter().map(|f| f.index()).collect();
+        let keep = |jet: &MutualJet| {
+            let mut out = *jet;
+            for a in 0..6 {
+                let grad = order != JetOrder::Value && wanted.contains(&a);
+                if !grad {
+                    out.grad[a] = 0.0;
+                }
+                for b in 0..6 {
+                    if !(grad && order == JetOrder::Hessian && wanted.contains(&b)) {
+                        out.hess[a][b] = 0.0;
+                    }
+                }
+            }
+            out
+        };
+        let e = m_edge as i64;
+        let jets = (-e..=e)
+            .map(|m| {
+                held.at(m * d as i64)
+                    .unwrap_or(&[])
+                    .iter()
+                    .map(keep)
+                    .collect()
+            })
+            .collect();
+        Some(MeshProfile {
+            pose: *pose,
+            step,
+            x_edge,
+            m_edge,
+            jets,
+            dofs: dofs.to_vec(),
+            order,
+        })
+    }
+}
+
+/// Equal poses apart from x (bit for bit).
+fn same_pose(a: &Pose, b: &Pose) -> bool {
+    (1..6).all(|i| a.q[i].to_bits() == b.q[i].to_bits())
+}
+
+/// 0, 1, 2 for value, gradient, Hessian.
+pub(super) fn rank(order: JetOrder) -> u8 {
+    match order {
+        JetOrder::Value => 0,
+        JetOrder::Gradient => 1,
+        JetOrder::Hessian => 2,
+    }
+}
+
+/// `d` when `step = d · base` for a whole `d ≥ 1` (to 1e-9 relative: the grids `p / S` and
+/// `p / (S / d)` agree to round-off).
+pub(super) fn whole_ratio(step: f64, base: f64) -> Option<usize> {
+    let ratio = step / base;
+    let d = ratio.round();
+    (d >= 1.0 && (ratio - d).abs() <= 1e-9 * d).then_some(d as usize)
 }
 
 /// The largest `m` with `m step ≤ x_edge` (0 at least).
@@ -49,6 +205,11 @@ impl MeshProfile {
         dofs: &[Dof],
         order: JetOrder,
     ) -> MeshProfile {
+        if let Some(held) = &model.held_profile {
+            if let Some(profile) = held.serve(model, pose, step, x_edge, dofs, order) {
+                return profile;
+            }
+        }
         if let Some(table) = model.height_table.as_ref().filter(|t| t.fits(model)) {
             if let Some(profile) = table.profile(pose, step, x_edge, dofs, order) {
                 return profile;
@@ -66,6 +227,8 @@ impl MeshProfile {
             x_edge,
             m_edge,
             jets,
+            dofs: dofs.to_vec(),
+            order,
         }
     }
 

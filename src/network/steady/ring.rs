@@ -94,8 +94,9 @@ pub fn mesh_responses(
     bufs.iter_mut().for_each(|b| fft_forward(ns, b));
     let period = ring.dt * ring.s_per as f64;
     let whole = ns.is_multiple_of(ring.s_per).then_some(ns / ring.s_per);
+    // Λ(θ_r) for r ≤ N/2; Λ(θ_{N−r}) = Λ(−θ_r) = conj Λ(θ_r) (the L⁽ᵐ⁾ are real).
     let symbols: Vec<Mat<c64>> = match whole {
-        Some(n) => (0..n)
+        Some(n) => (0..=n / 2)
             .map(|r| u.mesh_symbol(std::f64::consts::TAU * r as f64 / n as f64))
             .collect(),
         None => Vec::new(),
@@ -105,11 +106,18 @@ pub fn mesh_responses(
     for n in 0..solved {
         let omega = bin_omega(n, ns, ring.dt);
         let computed;
-        let symbol = match whole {
-            Some(units) => &symbols[n % units],
+        let (symbol, conjugate) = match whole {
+            Some(units) => {
+                let r = n % units;
+                if r <= units / 2 {
+                    (&symbols[r], false)
+                } else {
+                    (&symbols[units - r], true)
+                }
+            }
             None => {
                 computed = u.mesh_symbol(omega * period);
-                &computed
+                (&computed, false)
             }
         };
         if q == 1 {
@@ -117,7 +125,7 @@ pub fn mesh_responses(
             bufs.iter_mut().for_each(|b| b[n] /= z);
             continue;
         }
-        lu.solve(&u.mesh_resistance, symbol, omega, &mut bufs, n);
+        lu.solve(&u.mesh_resistance, (symbol, conjugate), omega, &mut bufs, n);
     }
     if real {
         for b in bufs.iter_mut() {
@@ -165,11 +173,12 @@ impl BinLu {
     }
 
     /// Bin `n` of the mesh spectra `bufs` (`E` in, `G` out; `bufs[c q + a]`: right-hand side
-    /// `c`, mesh `a`) at `ω` with the symbol `Λ`; `NaN`s when the impedance is singular.
+    /// `c`, mesh `a`) at `ω` with the symbol `Λ` (its conjugate with `conjugate`); `NaN`s when
+    /// the impedance is singular.
     fn solve(
         &mut self,
         resistance: &Mat<f64>,
-        symbol: &Mat<c64>,
+        (symbol, conjugate): (&Mat<c64>, bool),
         omega: f64,
         bufs: &mut [Vec<Complex64>],
         n: usize,
@@ -177,8 +186,9 @@ impl BinLu {
         let (q, r) = (self.q, self.r);
         for a in 0..q {
             for b in 0..q {
-                self.z[a * q + b] =
-                    c64::new(resistance[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega);
+                let s = symbol[(a, b)];
+                let s = if conjugate { s.conj() } else { s };
+                self.z[a * q + b] = c64::new(resistance[(a, b)], 0.0) + s * c64::new(0.0, omega);
             }
             for c in 0..r {
                 self.rhs[a * r + c] = bufs[c * q + a][n];
@@ -309,7 +319,7 @@ mod tests {
             .collect();
         let mut bufs = e.clone();
         let mut lu = BinLu::new(3, 2);
-        lu.solve(&r, &symbol, omega, &mut bufs, 0);
+        lu.solve(&r, (&symbol, false), omega, &mut bufs, 0);
         let z =
             |a: usize, b: usize| c64::new(r[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega);
         let z_max = (0..9).map(|i| z(i / 3, i % 3).norm()).fold(0.0, f64::max);
@@ -327,7 +337,7 @@ mod tests {
         let singular = Mat::from_fn(3, 3, |_, _| 1.0);
         let zero = Mat::from_fn(3, 3, |_, _| c64::new(0.0, 0.0));
         let mut bufs = e.clone();
-        lu.solve(&singular, &zero, 0.0, &mut bufs, 0);
+        lu.solve(&singular, (&zero, false), 0.0, &mut bufs, 0);
         assert!(bufs.iter().all(|b| b[0].re.is_nan()));
     }
 }

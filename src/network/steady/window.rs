@@ -210,6 +210,7 @@ impl<'a> MeshWindowRun<'a> {
             peak_mesh_current: peak,
             moments: [0.0; 3],
             lift_slope: None,
+            held: None,
         }
     }
 }
