@@ -13,7 +13,7 @@
 //! route on the mesh currents at each speed's equilibrium height.
 
 use crate::model::Maglev;
-use crate::network::equilibrium::height_equilibrium;
+use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
 use crate::network::steady::NetworkModel;
 use crate::stability::curve::HILL_HARMONICS;
 use crate::stability::floquet::{floquet_modes, MONODROMY_TOL};
@@ -160,25 +160,34 @@ pub fn smallest_added_damping_network(
     rel_tol: f64,
 ) -> AddedDamping {
     let weight = model.vehicle.total_weight();
-    let eq: Vec<Option<(f64, f64)>> = speeds
+    let net = &net.clone().for_sweep(z_range, speeds.len());
+    // Each speed's equilibrium and the network holding its last profile: every check's
+    // linearisation there takes it again (bitwise the same numbers, `NetworkSteady::held`).
+    let found: Vec<Option<((f64, f64), NetworkModel)>> = speeds
         .par_iter()
         .map(|&v| {
-            let (z_m, stiffness) = height_equilibrium(net, v, 0.0, weight, z_range)
-                .height_and_stiffness(weight)
-                .ok()?;
-            Some((z_m, (stiffness.max(0.0) / model.vehicle.mass).sqrt()))
+            let eq = height_equilibrium(net, v, 0.0, weight, z_range);
+            let (z_m, stiffness) = eq.height_and_stiffness(weight).ok()?;
+            let held = match &eq {
+                HeightEquilibrium::Found { steady, .. } => steady.held.clone(),
+                _ => None,
+            };
+            let omega = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
+            Some(((z_m, omega), net.holding(held)))
         })
         .collect();
+    let eq: Vec<Option<(f64, f64)>> = found.iter().map(|f| f.as_ref().map(|f| f.0)).collect();
     let mass = model.vehicle.mass;
     added_damping(speeds, &eq, mass, target, rel_tol, |c| {
         let mut m = model.clone();
         m.vehicle.added_damping = c;
         speeds
             .par_iter()
-            .zip(&eq)
-            .map(|(&v, e)| {
-                let (z, omega) = (*e)?;
-                let lin = LinearModel::network(&m, net, v, z);
+            .zip(&found)
+            .map(|(&v, f)| {
+                let ((z, omega), net) = f.as_ref()?;
+                let lin = LinearModel::network(&m, net, v, *z);
+                let omega = *omega;
                 let modes = floquet_modes(&lin, omega, MONODROMY_TOL).ok();
                 Some(least_zeta(modes.map(|r| r.modes)))
             })
