@@ -141,6 +141,53 @@ impl FluxProfile {
     pub fn jets(&self) -> &[MutualJet] {
         &self.jets
     }
+
+    /// The profile of the mirror image under `y -> -y` ([`mirror_images`]): with `P` the
+    /// reflection of the pose coordinates ([`Y_PARITY`]) the image's flux is `Ψ(P q)`, so its
+    /// jets are these with `∂_a` signed `σ_a` and `∂_a ∂_b` signed `σ_a σ_b` (exact: only
+    /// signs change). The two-row vehicle's right row is the left one's image: one profile
+    /// computed instead of two.
+    pub fn mirrored(&self) -> FluxProfile {
+        let sign = |a: usize| if Y_PARITY[a] { -1.0 } else { 1.0 };
+        let jets = self
+            .jets
+            .iter()
+            .map(|j| MutualJet {
+                value: j.value,
+                grad: std::array::from_fn(|a| sign(a) * j.grad[a]),
+                hess: std::array::from_fn(|a| {
+                    std::array::from_fn(|b| sign(a) * sign(b) * j.hess[a][b])
+                }),
+            })
+            .collect();
+        FluxProfile { jets, ..*self }
+    }
+}
+
+/// Parity under the reflection `y -> -y` of each pose coordinate: `y`, roll and yaw change
+/// sign (`P R(θx, θy, θz) P = R(-θx, θy, -θz)` for `P = diag(1, -1, 1)`).
+const Y_PARITY: [bool; 6] = [false, true, false, true, false, true];
+
+/// `b`'s coil 0 and magnets are `a`'s reflected in `y -> -y` (every magnet matched to one of
+/// the same size and magnetomotive force at the mirrored centre, exactly): `b`'s flux profile
+/// is then `a`'s [`FluxProfile::mirrored`] (the rows of a vehicle symmetric about `y = 0`).
+pub fn mirror_images(a: &Maglev, b: &Maglev) -> bool {
+    let image = |l: &RectLoop| {
+        let mut m = *l;
+        m.center.y = -m.center.y;
+        m
+    };
+    let (ma, mb) = (&a.vehicle.magnets, &b.vehicle.magnets);
+    if image(&a.guideway.coil) != b.guideway.coil || ma.len() != mb.len() {
+        return false;
+    }
+    let mut used = vec![false; mb.len()];
+    ma.iter().all(|m| {
+        let want = image(&m.body_loop);
+        let hit = (0..mb.len())
+            .find(|&i| !used[i] && mb[i].body_loop == want && mb[i].mmf == m.mmf);
+        hit.map(|i| used[i] = true).is_some()
+    })
 }
 
 /// One magnet of the shared evaluation: `x_s = n step + c`, `|c| <= step / 2`.
@@ -894,6 +941,39 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The two-row vehicle's rows are mirror images: the right row's profile computed directly
+    /// equals the left row's mirrored to 1e-12 of each entry's scale (round-off of the two
+    /// computations), and the image test refuses a right row moved to `y = 1.2 m`.
+    #[test]
+    fn mirrored_profile_equals_the_image_rows_profile() {
+        let mut case = Case::from_toml_str(
+            &std::fs::read_to_string("cases/two-row-vehicle.toml").expect("case file"),
+            "two-row",
+        )
+        .expect("case");
+        let model = Maglev::from_case(&case);
+        let rows = model.rows();
+        assert!(mirror_images(&rows[0], &rows[1]));
+        assert!(!mirror_images(&rows[0], &rows[0]));
+        let step = model.guideway.pitch / 32.0;
+        for gap in [0.1, 0.19] {
+            let x_edge = model.influence_half_length(gap);
+            let profile = |row: &Maglev| {
+                FluxProfile::with_edge(row, gap, step, x_edge, &Dof::ALL, JetOrder::Hessian)
+            };
+            let (left, right) = (profile(&rows[0]), profile(&rows[1]));
+            let image = left.mirrored();
+            let peaks = entry_peaks(right.jets());
+            for (k, (a, b)) in image.jets().iter().zip(right.jets()).enumerate() {
+                assert_close(a, b, &peaks, 1e-12, 1e-3, &format!("gap {gap}, k {k}"));
+            }
+        }
+        case.guideway.rows_y_m = vec![-1.0, 1.2];
+        case.magnets.rows_y_m = vec![-1.0, 1.2];
+        let moved = Maglev::from_case(&case).rows();
+        assert!(!mirror_images(&moved[0], &moved[1]));
     }
 
     /// The far-field interpolation of six-dof tables equals the exact closed-form jets to

@@ -28,8 +28,9 @@
 //! Cost: per evaluation of `T(s)`, `n_rows n_f² (2K + 1)²` complex dot products over the kept
 //! bins (`u_k = conj(PA_a) / D_k` once per `k` and `a`, `VX_b + (s + ik'Ω) PB_b` once per `k'`
 //! and `b`; real and imaginary parts stored apart so that the dot products vectorise), plus
-//! the kernel (one FFT of each ring on the short ring). The last matrix is kept: the root, the
-//! branch, the participation and the truncation share ask for `T` at one root several times.
+//! the kernel (one FFT of each ring on the short ring). The last few matrices are kept: the
+//! root, the branch, the participation and the truncation share ask for `T` at one root
+//! several times, between the other roots' evaluations.
 //!
 //! On a coil network ([`HillSystem::network`], [`super::mesh`]) each mesh of unit 0 is sampled
 //! as a coil is ([`sample_flux`], its jets the mesh flux jets, its current the steady mesh
@@ -46,7 +47,7 @@ use crate::geometry::Dof;
 use crate::inductance::{JetOrder, MutualJet};
 use crate::model::Maglev;
 use crate::network::steady::NetworkModel;
-use crate::steady::profile::FluxProfile;
+use crate::steady::profile::{mirror_images, FluxProfile};
 use crate::steady::spectral::{pulse_from_profile, Ring};
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
@@ -95,7 +96,7 @@ pub struct HillSystem {
     spectra: Spectra,
     /// `K_{ab,k}` summed over the rows.
     stiffness: Vec<c64>,
-    /// The last matrix formed (the root, branch, participation and truncation checks ask for
+    /// The last matrices formed (the root, branch, participation and truncation checks ask for
     /// `T` at one root several times).
     memo: Memo,
 }
@@ -163,10 +164,16 @@ impl MechanicalBlocks {
     }
 }
 
-/// Memo of the last `T(s)` at truncation `K` (one point's system is used by one thread; the
-/// lock is never contended). Clones start empty.
+/// Memo of the last [`MEMO_ENTRIES`] matrices `T(s)` (by `s` and `K`; one point's system is
+/// used by one thread, the lock is never contended). Clones start empty.
 #[derive(Default)]
-struct Memo(Mutex<Option<(c64, usize, Vec<c64>)>>);
+struct Memo(Mutex<Vec<(c64, usize, Vec<c64>)>>);
+
+/// Matrices kept by the memo: a point asks for `T` at each of its roots from the ladder's
+/// convergence check, the mode, its partner search and its participation, several roots
+/// apart on one group's system (the two-row vehicle: 5 roots on 2 systems; with one entry
+/// 7 of its ~220 evaluations at 30 m/s repeated an earlier one).
+const MEMO_ENTRIES: usize = 8;
 
 impl Clone for Memo {
     fn clone(&self) -> Memo {
@@ -183,14 +190,17 @@ impl std::fmt::Debug for Memo {
 impl Memo {
     fn get(&self, s: c64, harmonics: usize) -> Option<Vec<c64>> {
         let memo = self.0.lock().ok()?;
-        memo.as_ref()
-            .filter(|(ms, mk, _)| *ms == s && *mk == harmonics)
+        memo.iter()
+            .find(|(ms, mk, _)| *ms == s && *mk == harmonics)
             .map(|(_, _, t)| t.clone())
     }
 
     fn put(&self, s: c64, harmonics: usize, t: &[c64]) {
         if let Ok(mut memo) = self.0.lock() {
-            *memo = Some((s, harmonics, t.to_vec()));
+            if memo.len() == MEMO_ENTRIES {
+                memo.remove(0);
+            }
+            memo.push((s, harmonics, t.to_vec()));
         }
     }
 }
@@ -212,11 +222,17 @@ impl HillSystem {
         );
         let step = model.guideway.pitch / s_per as f64;
         let x_edge = model.influence_half_length(gap);
-        let profiles: Vec<FluxProfile> = model
-            .rows()
-            .iter()
-            .map(|row| FluxProfile::with_edge(row, gap, step, x_edge, &dofs, JetOrder::Hessian))
-            .collect();
+        // A row that is an earlier row's mirror image (a vehicle symmetric about y = 0) takes
+        // that row's profile mirrored: the same jets to round-off, at half the cost.
+        let rows = model.rows();
+        let mut profiles: Vec<FluxProfile> = Vec::with_capacity(rows.len());
+        for (r, row) in rows.iter().enumerate() {
+            let profile = match (0..r).find(|&q| mirror_images(&rows[q], row)) {
+                Some(q) => profiles[q].mirrored(),
+                None => FluxProfile::with_edge(row, gap, step, x_edge, &dofs, JetOrder::Hessian),
+            };
+            profiles.push(profile);
+        }
         Self::from_profiles(model, speed, &profiles, k_max, s_per)
     }
 
