@@ -592,6 +592,13 @@ const FAR_SPACING: f64 = 0.04;
 /// Smallest distance (m) from every node of a far-field stencil to the singularities of the
 /// loop-pair jet in the complex offset plane (see [`table_jets`]).
 const FAR_CLEARANCE: f64 = 1.5;
+/// Coarser node grids of the far field: level `l <= FAR_LEVELS` spaces its nodes `2^l q` grid
+/// steps apart and serves the stencils that keep `2^l` [`FAR_CLEARANCE`] from the
+/// singularities, so that every stencil has at most level 0's ratio of node spacing to
+/// clearance, the ratio of the error estimate (see [`table_jets`]). Before, every stencil had
+/// level 0's spacing: at 32 samples per period and a 13 m influence edge (the two-row vehicle)
+/// a row's own table held 447 exact jets of 742 and the other row's 380; now 282 and 208.
+const FAR_LEVELS: u32 = 4;
 
 /// Where the loop-pair jet of a centred magnet and a coil is singular in the complex offset
 /// plane: at real parts within `corner` of 0 (the corner offsets `±(l_m ± l_c)/2`) and
@@ -627,16 +634,18 @@ impl FarGeometry {
 /// lateral clearance of the loops (0 for a magnet over its coil row, ~1.5 m for the other row).
 /// Where a whole stencil of [`FAR_NODES`] nodes on the coarser grid `q step` (`q = ⌊FAR_SPACING /
 /// step⌋ >= 2`; nodes at the multiples of `q`) keeps [`FAR_CLEARANCE`] from every singularity,
-/// the jet is interpolated from the nodes; elsewhere, and at the nodes, it is exact. The
+/// the jet is interpolated from the nodes; elsewhere, and at the nodes, it is exact. Farther
+/// out the nodes are `2^l q` apart where the stencil keeps `2^l` times that clearance
+/// ([`FAR_LEVELS`]): the same ratio `H / ρ` below. The
 /// equispaced Lagrange error is about `max |f| ∏|t - t_i| / ρ^n`, `max |f|` over a complex
 /// neighbourhood of radius `ρ` (the clearance) about the stencil: `872 (H / ρ)^10 ≈ 1.6e-13`
 /// times that maximum with `H = q step <= 0.04 m` and `ρ >= 1.5 m` (a guide, not a bound: the
 /// neighbourhood reaches near the branch points, where Hessian entries grow). Measured: at most
 /// 2e-13 of each entry's peak; tested to 1e-12 against the exact table
 /// (`tests::far_field_interpolation_equals_exact_jets`, with the rotational entries and the
-/// other row in `tests::rotational_far_field_equals_exact_jets`). At the case's 64 samples per
-/// period and a 10 m influence edge this computes ~45 % of a row's own jets, and for the other
-/// row only the nodes.
+/// other row in `tests::rotational_far_field_equals_exact_jets`). The two-row vehicle's Hill
+/// tables (32 samples per period, 13 m influence edge) compute 38 % of a row's own jets and
+/// 28 % of the other row's ([`FAR_LEVELS`]).
 fn table_jets<J: TableJet>(
     exact: impl Fn(i64) -> J,
     far: &FarGeometry,
@@ -649,36 +658,50 @@ fn table_jets<J: TableJet>(
     if q < 2 || lo > hi {
         return (lo..=hi).map(exact).collect();
     }
-    // Stencil of a point in (base, base + q): nodes base + q (i - below), i < FAR_NODES.
+    // Stencil of a point in (base, base + 1) on level l's grid Q = 2^l q: nodes
+    // (base + i - below) Q, i < FAR_NODES.
     let below = (FAR_NODES / 2 - 1) as i64;
     let above = FAR_NODES as i64 - 1 - below;
-    // Lagrange weights at t = r / q between the nodes t_i = i - below (equal for every base).
-    let weights: Vec<[f64; FAR_NODES]> = (1..q)
-        .map(|r| lagrange_weights(r as f64 / q as f64, -(below as f64)))
+    // Lagrange weights at t = r / Q between the nodes t_i = i - below (equal for every base).
+    let weights: Vec<Vec<[f64; FAR_NODES]>> = (0..=FAR_LEVELS)
+        .map(|l| {
+            let big_q = q << l;
+            (1..big_q)
+                .map(|r| lagrange_weights(r as f64 / big_q as f64, -(below as f64)))
+                .collect()
+        })
         .collect();
-    // Node jets, computed on demand: node index k holds u = (k_lo + k) q.
-    let k_lo = lo.div_euclid(q) - below;
-    let k_hi = hi.div_euclid(q) + above;
+    // Node jets, computed on demand: node index k holds u = (k_lo + k) q (every level's nodes
+    // are level 0's).
+    let reach = q << FAR_LEVELS;
+    let k_lo = (lo - below * reach).div_euclid(q);
+    let k_hi = (hi + above * reach).div_euclid(q);
     let mut nodes: Vec<Option<J>> = vec![None; (k_hi - k_lo + 1) as usize];
-    let mut node = |k: i64| -> J {
-        let slot = &mut nodes[(k - k_lo) as usize];
-        *slot.get_or_insert_with(|| exact(k * q))
+    let mut node = |u: i64| -> J {
+        let slot = &mut nodes[(u / q - k_lo) as usize];
+        *slot.get_or_insert_with(|| exact(u))
     };
     (lo..=hi)
         .map(|u| {
-            let (base, r) = (u.div_euclid(q), u.rem_euclid(q));
-            if r == 0 {
-                return node(base);
+            // The coarsest level whose stencil keeps 2^l FAR_CLEARANCE from the singularities
+            // (level 0's nodes are exact wherever it does not).
+            let level = (0..=FAR_LEVELS).rev().find_map(|l| {
+                let big_q = q << l;
+                let base = u.div_euclid(big_q);
+                let (first, last) = ((base - below) * big_q, (base + above) * big_q);
+                let (a, b) = (first as f64 * step + c, last as f64 * step + c);
+                (far.distance(a, b) >= FAR_CLEARANCE * (1 << l) as f64).then_some((l, big_q, base))
+            });
+            let Some((l, big_q, base)) = level else {
+                return if u.rem_euclid(q) == 0 { node(u) } else { exact(u) };
+            };
+            if u.rem_euclid(big_q) == 0 {
+                return node(u);
             }
-            let (first, last) = ((base - below) * q, (base + above) * q);
-            let (a, b) = (first as f64 * step + c, last as f64 * step + c);
-            if far.distance(a, b) < FAR_CLEARANCE {
-                return exact(u);
-            }
-            let w = &weights[(r - 1) as usize];
+            let w = &weights[l as usize][(u.rem_euclid(big_q) - 1) as usize];
             let mut out = J::default();
             for (i, wi) in w.iter().enumerate() {
-                out.axpy(*wi, &node(base - below + i as i64));
+                out.axpy(*wi, &node((base - below + i as i64) * big_q));
             }
             out
         })

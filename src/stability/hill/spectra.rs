@@ -31,7 +31,6 @@
 use super::mesh::MeshKernel;
 use super::system::FluxSamples;
 use crate::model::Maglev;
-use crate::ode::simd::vectorised;
 use crate::steady::spectral::{fft_forward, fft_inverse, smooth_ceil, Ring};
 use faer::c64;
 use std::f64::consts::PI;
@@ -361,7 +360,9 @@ impl Spectra {
     }
 
     /// Add `-G(s)` to the row-major Hill matrix `t` of `n_f` unknowns per harmonic (the first
-    /// `n_b`, the bogie's, magnetic), `|k| <= K`: `(n_f, n_b, K) = geometry`.
+    /// `n_b`, the bogie's, magnetic), `|k| <= K`: `(n_f, n_b, K) = geometry`. The dot products
+    /// of one `u_{a,k}` with the `Y_{b,k'}` of every `b` run in one pass ([`dots`]: `u` loaded
+    /// once for up to three `b`), each with the operations of [`dot_into`] (the same bits).
     pub(super) fn add_coupling(
         &self,
         t: &mut [c64],
@@ -376,12 +377,11 @@ impl Spectra {
         let nr = self.coils as i64;
         let cut = self.cutoff as i64;
         let width = (2 * cut + 1) as usize;
-        let mut u = Parts {
-            re: vec![0.0; width],
-            im: vec![0.0; width],
-        };
+        let (mut ur, mut ui) = (vec![0.0; width], vec![0.0; width]);
+        let mut y = RateColumns::new(width, (2 * harmonics + 1) * nb);
+        let mut sums = vec![[0.0; 2]; nb];
         for (r, (row, weight)) in self.rows.iter().zip(&self.weights).enumerate() {
-            let y = rate_columns(row, s, omega, nb, harmonics);
+            y.fill(row, s, omega, nb, harmonics);
             let kernel = &kernels[r.min(kernels.len() - 1)];
             for k in -kk..=kk {
                 let start = (k * nr + self.l_max as i64 - cut) as usize;
@@ -389,29 +389,106 @@ impl Spectra {
                 for a in 0..nb {
                     // u = conj(PA_a) W on the kept bins, split into real and imaginary parts.
                     let pa = &row.psi[a];
-                    let cols = u.re.iter_mut().zip(u.im.iter_mut());
-                    let terms = pa.re.iter().zip(&pa.im).zip(inv_d);
-                    for ((ur, ui), ((pr, pi), w)) in cols.zip(terms) {
-                        let v = c64::new(*pr, -pi) * w;
-                        (*ur, *ui) = (v.re, v.im);
-                    }
+                    conj_times(&pa.re, &pa.im, inv_d, &mut ur, &mut ui);
                     for kp in -kk..=kk {
                         let Some((ja, jb, len, phase)) = self.pair_bins(k - kp) else {
                             continue;
                         };
+                        let u = (&ur[ja..ja + len], &ui[ja..ja + len]);
+                        let first = (kp + kk) as usize * nb;
+                        dots(u, |b| y.slice(first + b, jb, len), &mut sums);
                         // The weight is 1 or 2: the product is exact.
                         let phase = phase * weight;
-                        for b in 0..nb {
-                            let yb = &y[(kp + kk) as usize * nb + b];
-                            let sum = dot(
-                                (&u.re[ja..ja + len], &u.im[ja..ja + len]),
-                                (&yb.re[jb..jb + len], &yb.im[jb..jb + len]),
-                            );
+                        for (b, sum) in sums.iter().enumerate() {
                             // -G = +phase Σ (the sum carries G's minus sign).
-                            t[idx(k, a) * dim + idx(kp, b)] += phase * sum;
+                            t[idx(k, a) * dim + idx(kp, b)] += phase * c64::new(sum[0], sum[1]);
                         }
                     }
                 }
+            }
+        }
+    }
+}
+
+/// `u = conj(p) w` on the kept bins, real and imaginary parts apart (the operations of
+/// `c64::new(p_re, -p_im) * w`).
+fn conj_times(pr: &[f64], pi: &[f64], w: &[c64], ur: &mut [f64], ui: &mut [f64]) {
+    let n = w.len();
+    let (pr, pi, ur, ui) = (&pr[..n], &pi[..n], &mut ur[..n], &mut ui[..n]);
+    for j in 0..n {
+        let (a, b) = (pr[j], -pi[j]);
+        let (c, d) = (w[j].re, w[j].im);
+        ur[j] = a * c - b * d;
+        ui[j] = a * d + b * c;
+    }
+}
+
+/// `Y_{b,k'} = VX_b + (s + ik'Ω) PB_b` on the kept bins of one row, column `(k' + K) n_b + b`
+/// of `width` bins, real and imaginary parts apart, in one buffer reused across rows.
+struct RateColumns {
+    width: usize,
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl RateColumns {
+    fn new(width: usize, columns: usize) -> RateColumns {
+        RateColumns {
+            width,
+            re: vec![0.0; width * columns],
+            im: vec![0.0; width * columns],
+        }
+    }
+
+    /// The columns of `row` at `s` (the operations of `VX + s_k' PB` in complex arithmetic).
+    fn fill(&mut self, row: &RowSpectra, s: c64, omega: f64, nb: usize, harmonics: usize) {
+        let (kk, w) = (harmonics as i64, self.width);
+        for kp in -kk..=kk {
+            let sk = s + c64::new(0.0, kp as f64 * omega);
+            for b in 0..nb {
+                let col = ((kp + kk) as usize * nb + b) * w;
+                let (vx, pb) = (&row.vx[b], &row.rate[b]);
+                let (vr, vi, pr, pi) = (&vx.re[..w], &vx.im[..w], &pb.re[..w], &pb.im[..w]);
+                let (yr, yi) = (&mut self.re[col..col + w], &mut self.im[col..col + w]);
+                for j in 0..w {
+                    yr[j] = vr[j] + sk.re * pr[j] - sk.im * pi[j];
+                    yi[j] = vi[j] + sk.re * pi[j] + sk.im * pr[j];
+                }
+            }
+        }
+    }
+
+    /// Bins `from .. from + len` of column `col`.
+    fn slice(&self, col: usize, from: usize, len: usize) -> (&[f64], &[f64]) {
+        let at = col * self.width + from;
+        (&self.re[at..at + len], &self.im[at..at + len])
+    }
+}
+
+/// `out[b] = (Re, Im) Σ u x_b` for the columns `x(b)`, `b < out.len()`, in blocks of up to
+/// three columns per pass over `u` ([`dot3_into`], [`dot2_into`], [`dot_into`]).
+fn dots<'x>(
+    u: (&[f64], &[f64]),
+    x: impl Fn(usize) -> (&'x [f64], &'x [f64]),
+    out: &mut [[f64; 2]],
+) {
+    let mut b = 0;
+    while b < out.len() {
+        match out.len() - b {
+            1 => {
+                let (xr, xi) = x(b);
+                dot_into(u.0, u.1, xr, xi, &mut out[b]);
+                b += 1;
+            }
+            2 => {
+                let block: &mut [[f64; 2]; 2] = (&mut out[b..b + 2]).try_into().expect("two");
+                dot2_into(u.0, u.1, [x(b), x(b + 1)], block);
+                b += 2;
+            }
+            _ => {
+                let block: &mut [[f64; 2]; 3] = (&mut out[b..b + 3]).try_into().expect("three");
+                dot3_into(u.0, u.1, [x(b), x(b + 1), x(b + 2)], block);
+                b += 3;
             }
         }
     }
@@ -462,58 +539,160 @@ fn is_signed_copy(of: &RowSpectra, row: &RowSpectra) -> bool {
     })
 }
 
-/// `Y_{b,k'} = VX_b + (s + ik'Ω) PB_b` on the kept bins, index `(k' + K) n_b + b`.
-fn rate_columns(row: &RowSpectra, s: c64, omega: f64, nb: usize, harmonics: usize) -> Vec<Parts> {
-    let kk = harmonics as i64;
-    let mut out = Vec::with_capacity((2 * harmonics + 1) * nb);
-    for kp in -kk..=kk {
-        let sk = s + c64::new(0.0, kp as f64 * omega);
-        for b in 0..nb {
-            let (vx, pb) = (&row.vx[b], &row.rate[b]);
-            let re = (0..vx.re.len())
-                .map(|j| vx.re[j] + sk.re * pb.re[j] - sk.im * pb.im[j])
-                .collect();
-            let im = (0..vx.re.len())
-                .map(|j| vx.im[j] + sk.re * pb.im[j] + sk.im * pb.re[j])
-                .collect();
-            out.push(Parts { re, im });
+/// `out[q] = (Re, Im) Σ u x_q` for `N` columns `x_q` in one pass: per part four accumulators,
+/// element `c` into lane `c mod 4` (the tail into lane 0), summed in lane order at the end.
+/// Dispatched to AVX2 (also on AVX-512 CPUs: four lanes are one 256-bit register) with the
+/// same operations lane by lane (no fused multiply-adds), so every CPU gives the baseline's
+/// bits (`tests::blocked_dots_give_the_single_dot_bits`); the compiler's own vectorisation of
+/// the baseline paired each product's real and imaginary parts in one 128-bit register.
+fn dots_n<const N: usize>(
+    ur: &[f64],
+    ui: &[f64],
+    x: [(&[f64], &[f64]); N],
+    out: &mut [[f64; 2]; N],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked on the line above).
+            return unsafe { dots_avx2(ur, ui, x, out) };
         }
     }
-    out
+    dots_portable(ur, ui, x, out)
 }
 
-/// `Σ u x` for complex vectors given as (real, imaginary) slices of equal length
-/// ([`dot_into`]).
-fn dot(u: (&[f64], &[f64]), x: (&[f64], &[f64])) -> c64 {
-    let mut out = [0.0; 2];
-    dot_into(u.0, u.1, x.0, x.1, &mut out);
-    c64::new(out[0], out[1])
-}
-
-vectorised! {
-    /// `out = (Re, Im) Σ u x`, four independent accumulators so that the loop vectorises,
-    /// dispatched to the CPU's widest vector unit with the baseline's bits
-    /// ([`crate::ode::simd`]): the Hill matrix's sums are most of a two-row Hill point.
-    fn dot_into / dot_portable(ur: &[f64], ui: &[f64], xr: &[f64], xi: &[f64], out: &mut [f64; 2]) {
-        const W: usize = 4;
-        let (mut sr, mut si) = ([0.0; W], [0.0; W]);
-        let n = ur.len();
-        let m = n - n % W;
-        for c in (0..m).step_by(W) {
-            for l in 0..W {
-                let (a, b) = (ur[c + l], ui[c + l]);
-                sr[l] += a * xr[c + l] - b * xi[c + l];
-                si[l] += a * xi[c + l] + b * xr[c + l];
+/// The baseline of [`dots_n`].
+fn dots_portable<const N: usize>(
+    ur: &[f64],
+    ui: &[f64],
+    x: [(&[f64], &[f64]); N],
+    out: &mut [[f64; 2]; N],
+) {
+    const W: usize = 4;
+    let n = ur.len();
+    let ui = &ui[..n];
+    let x: [(&[f64], &[f64]); N] = x.map(|(r, i)| (&r[..n], &i[..n]));
+    let (mut sr, mut si) = ([[0.0; W]; N], [[0.0; W]; N]);
+    let m = n - n % W;
+    for c in (0..m).step_by(W) {
+        for l in 0..W {
+            let (a, b) = (ur[c + l], ui[c + l]);
+            for q in 0..N {
+                let (xr, xi) = x[q];
+                sr[q][l] += a * xr[c + l] - b * xi[c + l];
+                si[q][l] += a * xi[c + l] + b * xr[c + l];
             }
         }
-        for c in m..n {
-            let (a, b) = (ur[c], ui[c]);
-            sr[0] += a * xr[c] - b * xi[c];
-            si[0] += a * xi[c] + b * xr[c];
-        }
-        let s = |v: [f64; W]| v.iter().sum::<f64>();
-        *out = [s(sr), s(si)];
     }
+    finish(ur, ui, &x, m, (&mut sr, &mut si), out);
+}
+
+/// The tail `m..n` of [`dots_n`] into lane 0, then each part's lanes summed in order.
+fn finish<const N: usize>(
+    ur: &[f64],
+    ui: &[f64],
+    x: &[(&[f64], &[f64]); N],
+    m: usize,
+    (sr, si): (&mut [[f64; 4]; N], &mut [[f64; 4]; N]),
+    out: &mut [[f64; 2]; N],
+) {
+    for c in m..ur.len() {
+        let (a, b) = (ur[c], ui[c]);
+        for q in 0..N {
+            let (xr, xi) = x[q];
+            sr[q][0] += a * xr[c] - b * xi[c];
+            si[q][0] += a * xi[c] + b * xr[c];
+        }
+    }
+    let s = |v: [f64; 4]| v.iter().sum::<f64>();
+    for q in 0..N {
+        out[q] = [s(sr[q]), s(si[q])];
+    }
+}
+
+/// [`dots_portable`] with the four lanes in one AVX2 register per accumulator.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn dots_avx2<const N: usize>(
+    ur: &[f64],
+    ui: &[f64],
+    x: [(&[f64], &[f64]); N],
+    out: &mut [[f64; 2]; N],
+) {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+        _mm256_sub_pd,
+    };
+    const W: usize = 4;
+    let n = ur.len();
+    // Every slice at least n long: the loads below stay in bounds.
+    let ui = &ui[..n];
+    let x: [(&[f64], &[f64]); N] = x.map(|(r, i)| (&r[..n], &i[..n]));
+    let m = n - n % W;
+    let mut sr = [_mm256_setzero_pd(); N];
+    let mut si = [_mm256_setzero_pd(); N];
+    let mut c = 0;
+    while c < m {
+        // SAFETY: c + W <= m <= n, the length of every slice.
+        let (a, b) = unsafe {
+            (
+                _mm256_loadu_pd(ur.as_ptr().add(c)),
+                _mm256_loadu_pd(ui.as_ptr().add(c)),
+            )
+        };
+        for q in 0..N {
+            // SAFETY: as above.
+            let (xr, xi) = unsafe {
+                (
+                    _mm256_loadu_pd(x[q].0.as_ptr().add(c)),
+                    _mm256_loadu_pd(x[q].1.as_ptr().add(c)),
+                )
+            };
+            let re = _mm256_sub_pd(_mm256_mul_pd(a, xr), _mm256_mul_pd(b, xi));
+            let im = _mm256_add_pd(_mm256_mul_pd(a, xi), _mm256_mul_pd(b, xr));
+            sr[q] = _mm256_add_pd(sr[q], re);
+            si[q] = _mm256_add_pd(si[q], im);
+        }
+        c += W;
+    }
+    let (mut lr, mut li) = ([[0.0; W]; N], [[0.0; W]; N]);
+    for q in 0..N {
+        // SAFETY: each destination holds four f64.
+        unsafe {
+            _mm256_storeu_pd(lr[q].as_mut_ptr(), sr[q]);
+            _mm256_storeu_pd(li[q].as_mut_ptr(), si[q]);
+        }
+    }
+    finish(ur, ui, &x, m, (&mut lr, &mut li), out);
+}
+
+/// `out = (Re, Im) Σ u x` ([`dots_n`] of one column): the Hill matrix's sums are most of a
+/// two-row Hill point.
+fn dot_into(ur: &[f64], ui: &[f64], xr: &[f64], xi: &[f64], out: &mut [f64; 2]) {
+    let mut one = [[0.0; 2]];
+    dots_n(ur, ui, [(xr, xi)], &mut one);
+    *out = one[0];
+}
+
+/// The baseline of [`dot_into`].
+#[cfg(test)]
+fn dot_portable(ur: &[f64], ui: &[f64], xr: &[f64], xi: &[f64], out: &mut [f64; 2]) {
+    let mut one = [[0.0; 2]];
+    dots_portable(ur, ui, [(xr, xi)], &mut one);
+    *out = one[0];
+}
+
+/// [`dots_n`] of two columns.
+fn dot2_into(ur: &[f64], ui: &[f64], x: [(&[f64], &[f64]); 2], out: &mut [[f64; 2]; 2]) {
+    dots_n(ur, ui, x, out);
+}
+
+/// [`dots_n`] of three columns.
+fn dot3_into(ur: &[f64], ui: &[f64], x: [(&[f64], &[f64]); 3], out: &mut [[f64; 2]; 3]) {
+    dots_n(ur, ui, x, out);
 }
 
 /// Bins `j = -cutoff..=cutoff` of the full spectrum `x` (index `j + cutoff`).
@@ -570,6 +749,30 @@ mod tests {
             dot_into(&ur, &ui, &xr, &xi, &mut fast);
             dot_portable(&ur, &ui, &xr, &xi, &mut plain);
             assert_eq!(fast.map(f64::to_bits), plain.map(f64::to_bits), "n = {n}");
+        }
+    }
+
+    /// The blocked dot products (one to five columns per `u`, in blocks of three, two and
+    /// one) give each column's [`dot_portable`] bits.
+    #[test]
+    fn blocked_dots_give_the_single_dot_bits() {
+        let v = |i: usize, k: u64| {
+            let s = ((i as u64 * 2654435761 + k * 40503) % 1_000_003) as f64 / 1_000_003.0;
+            (s - 0.5) * 10f64.powi((i % 19) as i32 - 9)
+        };
+        for n in [0, 5, 258, 1001] {
+            let col = |k: u64| -> Vec<f64> { (0..n).map(|i| v(i, k)).collect() };
+            let (ur, ui) = (col(1), col(2));
+            let xs: Vec<(Vec<f64>, Vec<f64>)> = (0..5).map(|q| (col(10 + q), col(20 + q))).collect();
+            for cols in 1..=5 {
+                let mut got = vec![[0.0; 2]; cols];
+                dots((&ur, &ui), |b| (&xs[b].0[..], &xs[b].1[..]), &mut got);
+                for (b, g) in got.iter().enumerate() {
+                    let mut want = [0.0; 2];
+                    dot_portable(&ur, &ui, &xs[b].0, &xs[b].1, &mut want);
+                    assert_eq!(g.map(f64::to_bits), want.map(f64::to_bits), "n {n}, {cols} columns");
+                }
+            }
         }
     }
 }
