@@ -184,8 +184,8 @@ pub fn mirror_images(a: &Maglev, b: &Maglev) -> bool {
     let mut used = vec![false; mb.len()];
     ma.iter().all(|m| {
         let want = image(&m.body_loop);
-        let hit = (0..mb.len())
-            .find(|&i| !used[i] && mb[i].body_loop == want && mb[i].mmf == m.mmf);
+        let hit =
+            (0..mb.len()).find(|&i| !used[i] && mb[i].body_loop == want && mb[i].mmf == m.mmf);
         hit.map(|i| used[i] = true).is_some()
     })
 }
@@ -693,7 +693,11 @@ fn table_jets<J: TableJet>(
                 (far.distance(a, b) >= FAR_CLEARANCE * (1 << l) as f64).then_some((l, big_q, base))
             });
             let Some((l, big_q, base)) = level else {
-                return if u.rem_euclid(q) == 0 { node(u) } else { exact(u) };
+                return if u.rem_euclid(q) == 0 {
+                    node(u)
+                } else {
+                    exact(u)
+                };
             };
             if u.rem_euclid(big_q) == 0 {
                 return node(u);

@@ -233,10 +233,29 @@ impl Spectra {
         kernel: impl FnOnce(usize) -> Kernel,
         resistance: f64,
     ) -> Spectra {
-        let full: Vec<[Vec<Vec<c64>>; 3]> = rows
-            .iter()
-            .map(|r| [&r.psi, &r.rate, &r.vx].map(|xs| xs.iter().map(|x| on.dft(x)).collect()))
-            .collect();
+        // A sample vector that is exactly `±` one of an earlier row (a mirror image's) reuses
+        // that row's spectrum, signed: the same bits as its own DFT.
+        let mut full: Vec<[Vec<Vec<c64>>; 3]> = Vec::with_capacity(rows.len());
+        for (r, row) in rows.iter().enumerate() {
+            let here = [&row.psi, &row.rate, &row.vx];
+            let spectra: [Vec<Vec<c64>>; 3] = std::array::from_fn(|kind| {
+                here[kind]
+                    .iter()
+                    .enumerate()
+                    .map(|(a, x)| {
+                        let copy = (0..r).find_map(|q| {
+                            let y = &[&rows[q].psi, &rows[q].rate, &rows[q].vx][kind][a];
+                            signed_copy(x, y).map(|sign| (q, sign))
+                        });
+                        match copy {
+                            Some((q, sign)) => full[q][kind][a].iter().map(|c| c * sign).collect(),
+                            None => on.dft(x),
+                        }
+                    })
+                    .collect()
+            });
+            full.push(spectra);
+        }
         let limit = on.len / 2 - 1 - k_max * on.coils;
         let cutoff = full
             .iter()
@@ -305,6 +324,11 @@ impl Spectra {
         }
     }
 
+    /// On the window ring (its kernel costs two FFTs per evaluation).
+    pub(super) fn on_window_ring(&self) -> bool {
+        matches!(self.kernel, Kernel::Window { .. })
+    }
+
     /// Rows in the sums over rows ([`Spectra::add_coupling`]'s cost is proportional).
     pub(super) fn n_rows(&self) -> usize {
         self.rows.len()
@@ -325,10 +349,7 @@ impl Spectra {
         let r = self.resistance;
         match &self.kernel {
             Kernel::Ring { lambda, w } => (-l_max..=l_max)
-                .map(|l| {
-                    let lam = lambda[(l + l_max) as usize];
-                    1.0 / (r + (s + c64::new(0.0, w * l as f64)) * lam)
-                })
+                .map(|l| response(r, s, w * l as f64, lambda[(l + l_max) as usize]))
                 .collect(),
             Kernel::Window {
                 len,
@@ -340,7 +361,7 @@ impl Spectra {
                 let mut w: Vec<c64> = omega
                     .iter()
                     .zip(lambda)
-                    .map(|(om, lam)| 1.0 / (r + (s + c64::new(0.0, *om)) * lam))
+                    .map(|(om, lam)| response(r, s, *om, *lam))
                     .collect();
                 fft_inverse(&mut w);
                 let mut wl = vec![c64::new(0.0, 0.0); *len];
@@ -373,7 +394,15 @@ impl Spectra {
         let kk = harmonics as i64;
         let dim = nf * (2 * harmonics + 1);
         let idx = |k: i64, a: usize| (k + kk) as usize * nf + a;
-        let kernels = self.kernels(s);
+        // Each kernel's real and imaginary parts apart, so that `u` vectorises.
+        let kernels: Vec<Parts> = self
+            .kernels(s)
+            .iter()
+            .map(|k| Parts {
+                re: k.iter().map(|w| w.re).collect(),
+                im: k.iter().map(|w| w.im).collect(),
+            })
+            .collect();
         let nr = self.coils as i64;
         let cut = self.cutoff as i64;
         let width = (2 * cut + 1) as usize;
@@ -385,7 +414,10 @@ impl Spectra {
             let kernel = &kernels[r.min(kernels.len() - 1)];
             for k in -kk..=kk {
                 let start = (k * nr + self.l_max as i64 - cut) as usize;
-                let inv_d = &kernel[start..start + width];
+                let inv_d = (
+                    &kernel.re[start..start + width],
+                    &kernel.im[start..start + width],
+                );
                 for a in 0..nb {
                     // u = conj(PA_a) W on the kept bins, split into real and imaginary parts.
                     let pa = &row.psi[a];
@@ -410,14 +442,24 @@ impl Spectra {
     }
 }
 
+/// The coil response `1 / D = 1 / (R + (s + iω) Λ)` at one bin, by one division
+/// (`conj(D) / |D|²`; the complex quotient `1.0 / D` divides twice: the two divisions per bin
+/// were a fifth of a `K = 2` evaluation's kernel).
+#[inline]
+fn response(r: f64, s: c64, omega: f64, lambda: f64) -> c64 {
+    let (dr, di) = (r + s.re * lambda, (s.im + omega) * lambda);
+    let inv = 1.0 / (dr * dr + di * di);
+    c64::new(dr * inv, -di * inv)
+}
+
 /// `u = conj(p) w` on the kept bins, real and imaginary parts apart (the operations of
 /// `c64::new(p_re, -p_im) * w`).
-fn conj_times(pr: &[f64], pi: &[f64], w: &[c64], ur: &mut [f64], ui: &mut [f64]) {
-    let n = w.len();
-    let (pr, pi, ur, ui) = (&pr[..n], &pi[..n], &mut ur[..n], &mut ui[..n]);
+fn conj_times(pr: &[f64], pi: &[f64], (wr, wi): (&[f64], &[f64]), ur: &mut [f64], ui: &mut [f64]) {
+    let n = wr.len();
+    let (pr, pi, wi, ur, ui) = (&pr[..n], &pi[..n], &wi[..n], &mut ur[..n], &mut ui[..n]);
     for j in 0..n {
         let (a, b) = (pr[j], -pi[j]);
-        let (c, d) = (w[j].re, w[j].im);
+        let (c, d) = (wr[j], wi[j]);
         ur[j] = a * c - b * d;
         ui[j] = a * d + b * c;
     }
@@ -510,6 +552,13 @@ impl Spectra {
         let bins = ((lo + cut) as usize, (lo + shift + cut) as usize);
         Some((bins.0, bins.1, (hi - lo + 1) as usize, phase))
     }
+}
+
+/// `x = σ y` exactly for one `σ = ±1` (the first that holds).
+fn signed_copy(x: &[f64], y: &[f64]) -> Option<f64> {
+    [1.0, -1.0]
+        .into_iter()
+        .find(|&sign| x.len() == y.len() && x.iter().zip(y).all(|(a, b)| *a == sign * b))
 }
 
 /// Every spectrum of `row` is `σ` times `of`'s, one sign `σ = ±1` for all, to
@@ -763,14 +812,19 @@ mod tests {
         for n in [0, 5, 258, 1001] {
             let col = |k: u64| -> Vec<f64> { (0..n).map(|i| v(i, k)).collect() };
             let (ur, ui) = (col(1), col(2));
-            let xs: Vec<(Vec<f64>, Vec<f64>)> = (0..5).map(|q| (col(10 + q), col(20 + q))).collect();
+            let xs: Vec<(Vec<f64>, Vec<f64>)> =
+                (0..5).map(|q| (col(10 + q), col(20 + q))).collect();
             for cols in 1..=5 {
                 let mut got = vec![[0.0; 2]; cols];
                 dots((&ur, &ui), |b| (&xs[b].0[..], &xs[b].1[..]), &mut got);
                 for (b, g) in got.iter().enumerate() {
                     let mut want = [0.0; 2];
                     dot_portable(&ur, &ui, &xs[b].0, &xs[b].1, &mut want);
-                    assert_eq!(g.map(f64::to_bits), want.map(f64::to_bits), "n {n}, {cols} columns");
+                    assert_eq!(
+                        g.map(f64::to_bits),
+                        want.map(f64::to_bits),
+                        "n {n}, {cols} columns"
+                    );
                 }
             }
         }

@@ -94,6 +94,11 @@ pub struct HillSystem {
     /// The flux spectra of every coil row (rows are not coupled: `G` sums over them) and the
     /// coil response on their ring.
     spectra: Spectra,
+    /// The same spectra on the steady state's ring for the averaged model (`K = 0`) when
+    /// `spectra` are on the window ring: its `1 / D` on the kept bins directly, without the
+    /// window kernel's two FFTs per evaluation (most of a `K = 0` evaluation; [`super::spectra`]:
+    /// the same `G` to round-off and the bins dropped by the cutoff).
+    averaged: Option<Spectra>,
     /// `K_{ab,k}` summed over the rows.
     stiffness: Vec<c64>,
     /// The last matrices formed (the root, branch, participation and truncation checks ask for
@@ -281,13 +286,17 @@ impl HillSystem {
         let (samples, stiffness, ring) = row_samples(model, speed, profiles, &free, k_max, s_per);
         let whole_ring = free.contains(&Dof::X);
         let spectra = Spectra::of(model, &samples, ring, k_max, whole_ring);
-        Self::assemble(
+        let averaged = spectra
+            .on_window_ring()
+            .then(|| Spectra::of(model, &samples, ring, 0, true));
+        let sys = Self::assemble(
             model,
             (speed, gap, period),
             spectra,
             stiffness,
             (k_max, s_per),
-        )
+        );
+        HillSystem { averaged, ..sys }
     }
 
     /// The Hill system on the mesh currents of the coil network `net` at `speed` (m/s) about
@@ -358,6 +367,7 @@ impl HillSystem {
             free,
             mechanics,
             spectra,
+            averaged: None,
             stiffness,
             memo: Memo::default(),
         }
@@ -412,6 +422,7 @@ impl HillSystem {
             labels: keep.iter().map(|&a| self.labels[a].clone()).collect(),
             mechanics,
             spectra: self.spectra.restricted(&bogie),
+            averaged: self.averaged.as_ref().map(|a| a.restricted(&bogie)),
             stiffness,
             memo: Memo::default(),
         }
@@ -455,7 +466,11 @@ impl HillSystem {
         let mut t = self.stiffness_blocks(harmonics);
         let nf = self.n_free();
         let geometry = (nf, self.free.len(), harmonics);
-        self.spectra.add_coupling(&mut t, s, self.omega, geometry);
+        let spectra = match (&self.averaged, harmonics) {
+            (Some(averaged), 0) => averaged,
+            _ => &self.spectra,
+        };
+        spectra.add_coupling(&mut t, s, self.omega, geometry);
         self.add_mechanics(&mut t, s, harmonics);
         self.surge_columns(&mut t, s, harmonics);
         self.memo.put(s, harmonics, &t);
@@ -621,10 +636,26 @@ fn row_samples(
     k_max: usize,
     s_per: usize,
 ) -> (Vec<FluxSamples>, Vec<c64>, RingGrid) {
-    let mut rows = Vec::with_capacity(profiles.len());
+    let mut rows: Vec<FluxSamples> = Vec::with_capacity(profiles.len());
     let mut stiffness: Vec<c64> = Vec::new();
     let mut ring: Option<RingGrid> = None;
-    for (profile, row_model) in profiles.iter().zip(&model.rows()) {
+    let models = model.rows();
+    for (r, (profile, row_model)) in profiles.iter().zip(&models).enumerate() {
+        // A mirror image of an earlier row with that row's profile mirrored (as
+        // `HillSystem::new` builds it): its samples are that row's, signed (the steady pulse
+        // is the same, the flux value being even), and so are its K_{ab,k}.
+        let image = (0..r).find(|&q| {
+            mirror_images(&models[q], row_model) && profiles[q].mirrored().jets() == profile.jets()
+        });
+        if let Some(q) = image {
+            let samples = rows[q].mirrored(free, k_max);
+            stiffness
+                .iter_mut()
+                .zip(&samples.stiffness)
+                .for_each(|(a, b)| *a += b);
+            rows.push(samples);
+            continue;
+        }
         let Some(stride) = grid_stride(model, profile, s_per) else {
             panic!(
                 "HillSystem: profile step {} does not divide the grid step",
@@ -646,7 +677,7 @@ fn row_samples(
                 .collect();
         }
         if stiffness.is_empty() {
-            stiffness = std::mem::take(&mut samples.stiffness);
+            stiffness = samples.stiffness.clone();
         } else {
             stiffness
                 .iter_mut()
@@ -686,6 +717,36 @@ pub(super) struct FluxSamples {
     pub(super) stiffness: Vec<c64>,
 }
 
+impl FluxSamples {
+    /// The samples of the mirror image under `y -> -y` ([`FluxProfile::mirrored`]): `y`, roll
+    /// and yaw's signed, `K_{ab,k}` by both signs (exact).
+    fn mirrored(&self, free: &[Dof], k_max: usize) -> FluxSamples {
+        let sign = |d: Dof| match d {
+            Dof::Y | Dof::Roll | Dof::Yaw => -1.0,
+            _ => 1.0,
+        };
+        let signed = |xs: &Vec<Vec<f64>>| -> Vec<Vec<f64>> {
+            xs.iter()
+                .zip(free)
+                .map(|(x, d)| x.iter().map(|v| sign(*d) * v).collect())
+                .collect()
+        };
+        let (nf, w) = (free.len(), 4 * k_max + 1);
+        let stiffness = self
+            .stiffness
+            .iter()
+            .enumerate()
+            .map(|(i, k)| sign(free[i / w / nf]) * sign(free[(i / w) % nf]) * k)
+            .collect();
+        FluxSamples {
+            psi: signed(&self.psi),
+            rate: signed(&self.rate),
+            vx: signed(&self.vx),
+            stiffness,
+        }
+    }
+}
+
 /// Flux derivatives of one circuit of unit 0 (a coil row's coil, a network's mesh) along the
 /// passage, its jet at offset `m` being `jet_at(m)` for `|m| <= m_edge` (zero beyond), and
 /// the stiffness coefficients `K_{ab,k}` of its steady current `g` on the ring (`τ = 0` at
@@ -709,6 +770,7 @@ pub(super) fn sample_flux<'j>(
     let phases: Vec<c64> = (0..s_per)
         .map(|r| c64::from_polar(1.0, -2.0 * PI * r as f64 / s_per as f64))
         .collect();
+    let mut at_tau = vec![c64::new(0.0, 0.0); w];
     for tau_steps in -m_edge..=m_edge {
         let n = tau_steps + k0 as i64;
         if n < 0 || n >= ns as i64 {
@@ -719,6 +781,11 @@ pub(super) fn sample_flux<'j>(
             continue;
         };
         let coupling = Coupling::of(jet, speed, free);
+        // This sample's phases e^{-2πi k τ / T}, k = -2K..=2K (index k + 2K).
+        for (h, p) in at_tau.iter_mut().enumerate() {
+            let k = h as i64 - 2 * k_max as i64;
+            *p = phases[(k * tau_steps).rem_euclid(s_per as i64) as usize];
+        }
         for a in 0..nf {
             psi[a][n] = coupling.b[a];
             if free[a] != Dof::X {
@@ -727,12 +794,9 @@ pub(super) fn sample_flux<'j>(
             vx[a][n] = coupling.c[a];
             for b in 0..nf {
                 let gh = g[n] * coupling.h[a][b] / s_per as f64;
-                for (h, kc) in stiffness[(a * nf + b) * w..(a * nf + b + 1) * w]
-                    .iter_mut()
-                    .enumerate()
-                {
-                    let k = h as i64 - 2 * k_max as i64;
-                    *kc += gh * phases[(k * tau_steps).rem_euclid(s_per as i64) as usize];
+                let coefficients = &mut stiffness[(a * nf + b) * w..(a * nf + b + 1) * w];
+                for (kc, p) in coefficients.iter_mut().zip(&at_tau) {
+                    *kc += gh * p;
                 }
             }
         }
