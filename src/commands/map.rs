@@ -227,7 +227,7 @@ fn models_with_nets(
                     maglev: Maglev::from_case(case),
                     network: Some(Ok(net)),
                 };
-                model.tabulate(case, spec.speeds_m_s.len());
+                model.tabulate(case, maglev_damping::sweep::table_speeds(spec));
                 model
             })
         })

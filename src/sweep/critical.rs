@@ -76,7 +76,7 @@ pub fn critical_speeds_of_map(
                 .map(|r| as_stability_point(r, spec))
                 .collect();
             let case = &cases[combo];
-            let model = PointModel::for_sweep(case, nv);
+            let model = PointModel::for_sweep(case, super::run::table_speeds(spec));
             let range = (case.operating.gap_min_m, case.operating.gap_max_m);
             let values = spec.combo_values(combo);
             let mut speeds = model.critical_speeds(&points, range, spec.method.primary());

@@ -49,7 +49,7 @@ pub use journal::{
     JOURNAL_VERSION, SYNC_INTERVAL,
 };
 pub use point::{evaluate, OutcomeTag, PointRow};
-pub use run::{build_models, run_points, PointModel};
+pub use run::{build_models, run_points, table_speeds, PointModel, MAP_TABLE_COMBOS};
 pub use shard::{merge_dirs, read_manifest, write_manifest, Shard, ShardManifest, MANIFEST_FILE};
 
 use std::path::PathBuf;

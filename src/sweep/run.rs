@@ -16,6 +16,21 @@ use crate::stability::curve::{
 };
 use rayon::prelude::*;
 
+/// Most field combinations of a map whose coil networks get a height table (about 20 MB each
+/// on `scmaglev-like`, kept for the run): a larger map computes its points without one.
+pub const MAP_TABLE_COMBOS: usize = 64;
+
+/// The speed count a map's models are tabulated for ([`PointModel::for_sweep`]): the grid's
+/// speeds, or 0 (no table) beyond [`MAP_TABLE_COMBOS`] combinations. A function of the spec
+/// alone, so a point's numbers do not depend on the run or shard computing it.
+pub fn table_speeds(spec: &GridSpec) -> usize {
+    if spec.n_combos() <= MAP_TABLE_COMBOS {
+        spec.speeds_m_s.len()
+    } else {
+        0
+    }
+}
+
 /// What the points of one field combination are computed on: the vehicle model and, for a
 /// `[network]` case, its coil network (or why the network could not be built: its points
 /// then fail with that message).
@@ -36,10 +51,10 @@ impl PointModel {
         }
     }
 
-    /// The model of `case` for a map of `n_speeds` speeds: a coil network with its height
-    /// table from [`crate::network::steady::heights::TABLE_MIN_SPEEDS`] speeds on (the grid's
-    /// speed count, not the points a run or a shard computes: a point's numbers do not depend
-    /// on the sharding).
+    /// The model of `case` for a map of `n_speeds` speeds ([`table_speeds`]): a coil network
+    /// with its height table from [`crate::network::steady::heights::TABLE_MIN_SPEEDS`]
+    /// speeds on (the grid's speed count, not the points a run or a shard computes: a point's
+    /// numbers do not depend on the sharding).
     pub fn for_sweep(case: &Case, n_speeds: usize) -> PointModel {
         let mut model = PointModel::from_case(case);
         model.tabulate(case, n_speeds);
@@ -103,7 +118,7 @@ pub fn build_models(spec: &GridSpec, cases: &[Case], todo: &[usize]) -> Vec<Opti
     cases
         .par_iter()
         .zip(needed)
-        .map(|(case, need)| need.then(|| PointModel::for_sweep(case, spec.speeds_m_s.len())))
+        .map(|(case, need)| need.then(|| PointModel::for_sweep(case, table_speeds(spec))))
         .collect()
 }
 
