@@ -14,6 +14,7 @@
 
 use crate::model::Maglev;
 use crate::network::equilibrium::{height_equilibrium, HeightEquilibrium};
+use crate::network::steady::heights::TABLE_MIN_SPEEDS;
 use crate::network::steady::NetworkModel;
 use crate::stability::curve::HILL_HARMONICS;
 use crate::stability::floquet::{floquet_modes, MONODROMY_TOL};
@@ -163,13 +164,16 @@ pub fn smallest_added_damping_network(
     let net = &net.clone().for_sweep(z_range, speeds.len());
     // Each speed's equilibrium and the network holding its last profile: every check's
     // linearisation there takes it again (bitwise the same numbers, `NetworkSteady::held`).
+    // With the sweep's height table the table serves it alike, so the profiles (~4 MB each)
+    // are held only below its speed count.
+    let hold = speeds.len() < TABLE_MIN_SPEEDS;
     let found: Vec<Option<((f64, f64), NetworkModel)>> = speeds
         .par_iter()
         .map(|&v| {
             let eq = height_equilibrium(net, v, 0.0, weight, z_range);
             let (z_m, stiffness) = eq.height_and_stiffness(weight).ok()?;
             let held = match &eq {
-                HeightEquilibrium::Found { steady, .. } => steady.held.clone(),
+                HeightEquilibrium::Found { steady, .. } if hold => steady.held.clone(),
                 _ => None,
             };
             let omega = (stiffness.max(0.0) / model.vehicle.mass).sqrt();
