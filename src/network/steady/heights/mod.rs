@@ -50,6 +50,9 @@ pub const TABLE_POINTS: usize = 33;
 pub const TABLE_TOL: f64 = 1e-13;
 /// Most panels of a table; a range that needs more is evaluated directly.
 pub const MAX_PANELS: usize = 8;
+/// Largest panel, in bytes of coefficients before the cut (~31 MB on `scmaglev-like`): a model
+/// whose influence edge makes it larger is evaluated directly.
+pub const MAX_PANEL_BYTES: usize = 1 << 28;
 /// Fewest speeds of a sweep on one model for which the table is built (its cost is about
 /// that of 15 points' profiles on `scmaglev-like`: benches/README.md).
 pub const TABLE_MIN_SPEEDS: usize = 16;
@@ -164,8 +167,8 @@ impl NetworkModel {
     }
 
     /// This model with the mesh flux jets tabulated in height over `range` at `y = 0`
-    /// ([`HeightTable`]), or unchanged when the range needs more than [`MAX_PANELS`] panels or
-    /// is empty.
+    /// ([`HeightTable`]), or unchanged when the range needs more than [`MAX_PANELS`] panels,
+    /// a panel would exceed [`MAX_PANEL_BYTES`], or the range is empty.
     pub fn with_height_table(mut self, range: (f64, f64)) -> NetworkModel {
         self.height_table = None;
         self.height_table = HeightTable::build(&self, 0.0, range).map(Arc::new);
@@ -210,6 +213,10 @@ impl HeightTable {
             walk,
             panels: Vec::new(),
         };
+        let rows = (2 * table.m_table + 1) * table.n_mesh * ENTRIES + walk.count() * table.n_loops;
+        if rows.saturating_mul(TABLE_POINTS * std::mem::size_of::<f64>()) > MAX_PANEL_BYTES {
+            return None;
+        }
         let mut todo = vec![(z_lo, z_hi)];
         let mut panels = Vec::new();
         while let Some((lo, hi)) = todo.pop() {
