@@ -16,8 +16,8 @@
 //! `ρ` the Bernstein ellipse through the nearest singularity (about 4 on the shipped sidewall
 //! cases: the 0.15 m gap against the 0.075 m half-range). A panel is accepted when its last
 //! two coefficients are below [`TABLE_TOL`] of the largest magnitude of that entry over the
-//! table; else it is halved, up to [`MAX_PANELS`] panels (beyond, there is no table and every
-//! profile is evaluated directly).
+//! table; else it is halved, up to [`MAX_PANELS`] panels (beyond, or when a panel would exceed
+//! [`MAX_PANEL_BYTES`], there is no table and every profile is evaluated directly).
 //!
 //! The table holds the mesh jets on the model's grid `p / S` to a half-width covering every
 //! influence edge its walk can serve (the largest walk over the nodes plus two walk steps,
