@@ -149,15 +149,13 @@ impl HeldProfile {
                     .collect()
             })
             .collect();
-        Some(MeshProfile {
-            pose: *pose,
-            step,
-            x_edge,
-            m_edge,
+        Some(MeshProfile::assembled(
+            pose,
+            (step, x_edge),
             jets,
-            dofs: dofs.to_vec(),
+            dofs,
             order,
-        })
+        ))
     }
 }
 
@@ -221,11 +219,23 @@ impl MeshProfile {
             .par_iter()
             .map(|l| mesh_flux_jets(&model.unit, l))
             .collect();
+        MeshProfile::assembled(pose, (step, x_edge), jets, dofs, order)
+    }
+
+    /// A profile of `jets` (`2 m_edge + 1` rows, offsets `−m_edge..=m_edge`) on the grid `step`
+    /// to `x_edge`, with derivatives in `dofs` to `order`.
+    pub(super) fn assembled(
+        pose: &Pose,
+        (step, x_edge): (f64, f64),
+        jets: Vec<Vec<MutualJet>>,
+        dofs: &[Dof],
+        order: JetOrder,
+    ) -> MeshProfile {
         MeshProfile {
             pose: *pose,
             step,
             x_edge,
-            m_edge,
+            m_edge: jets.len() / 2,
             jets,
             dofs: dofs.to_vec(),
             order,

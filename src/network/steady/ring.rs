@@ -73,24 +73,7 @@ pub fn mesh_responses(
     let (ns, k0) = (ring.ns, ring.k0 as i64);
     let packs = drives.len().div_ceil(2);
     let real = drives.len() == 1;
-    // bufs[p * q + mesh]: pack p's EMF on mesh `mesh` (drive 2p real, 2p + 1 imaginary), then
-    // its currents.
-    let mut bufs: Vec<Vec<Complex64>> = (0..packs)
-        .flat_map(|p| (0..q).map(move |mesh| (p, mesh)))
-        .map(|(p, mesh)| {
-            let (d_re, d_im) = (drives[2 * p], drives.get(2 * p + 1));
-            (0..ns)
-                .map(|k| {
-                    profile
-                        .at(k as i64 - k0)
-                        .map_or(Complex64::new(0.0, 0.0), |j| {
-                            let im = d_im.map_or(0.0, |d| -speed * d(&j[mesh]));
-                            Complex64::new(-speed * d_re(&j[mesh]), im)
-                        })
-                })
-                .collect()
-        })
-        .collect();
+    let mut bufs = packed_emfs(q, speed, profile, (ns, k0), drives);
     bufs.iter_mut().for_each(|b| fft_forward(ns, b));
     let period = ring.dt * ring.s_per as f64;
     let whole = ns.is_multiple_of(ring.s_per).then_some(ns / ring.s_per);
@@ -134,13 +117,48 @@ pub fn mesh_responses(
             }
         }
     }
+    unpacked_currents(bufs, q, drives.len())
+}
+
+/// The EMFs `e_c = −v d_c(φ)` of `drives` on the ring `(ns, k0)`, packed two to a signal:
+/// `bufs[p q + mesh]` holds drive `2p` on mesh `mesh` in its real part and drive `2p + 1`
+/// (if any) in its imaginary part.
+fn packed_emfs(
+    q: usize,
+    speed: f64,
+    profile: &MeshProfile,
+    (ns, k0): (usize, i64),
+    drives: &[fn(&MutualJet) -> f64],
+) -> Vec<Vec<Complex64>> {
+    (0..drives.len().div_ceil(2))
+        .flat_map(|p| (0..q).map(move |mesh| (p, mesh)))
+        .map(|(p, mesh)| {
+            let (d_re, d_im) = (drives[2 * p], drives.get(2 * p + 1));
+            (0..ns)
+                .map(|k| {
+                    profile
+                        .at(k as i64 - k0)
+                        .map_or(Complex64::new(0.0, 0.0), |j| {
+                            let im = d_im.map_or(0.0, |d| -speed * d(&j[mesh]));
+                            Complex64::new(-speed * d_re(&j[mesh]), im)
+                        })
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The currents `g[c][q][k]` of the `n_drives` drives from the packed current spectra `bufs`
+/// (inverse transform; real parts the even drives, imaginary parts the odd ones).
+fn unpacked_currents(bufs: Vec<Vec<Complex64>>, q: usize, n_drives: usize) -> Vec<Vec<Vec<f64>>> {
+    let ns = bufs.first().map_or(1, Vec::len);
     let inv = 1.0 / ns as f64;
-    let mut out: Vec<Vec<Vec<f64>>> = vec![Vec::with_capacity(q); drives.len()];
+    let mut out: Vec<Vec<Vec<f64>>> = vec![Vec::with_capacity(q); n_drives];
     for (i, mut b) in bufs.into_iter().enumerate() {
         fft_inverse(&mut b);
         let p = i / q;
         out[2 * p].push(b.iter().map(|c| c.re * inv).collect());
-        if 2 * p + 1 < drives.len() {
+        if 2 * p + 1 < n_drives {
             out[2 * p + 1].push(b.iter().map(|c| c.im * inv).collect());
         }
     }

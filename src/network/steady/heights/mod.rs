@@ -398,15 +398,13 @@ impl HeightTable {
                     .collect()
             })
             .collect();
-        Some(MeshProfile {
-            pose: *pose,
-            step,
-            x_edge,
-            m_edge,
+        Some(MeshProfile::assembled(
+            pose,
+            (step, x_edge),
             jets,
-            dofs: dofs.to_vec(),
+            dofs,
             order,
-        })
+        ))
     }
 
     /// `max_k Ψ_k²` at the walk offsets `origin + (first + i) step_w`, `i = 0..count`, at
