@@ -46,7 +46,7 @@ use crate::effects::{magnetic, Mechanics};
 use crate::geometry::{Dof, Pose, RectLoop};
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
-use crate::network::magnets::{loop_flux_grid, mesh_flux_jets, OffsetGrid};
+use crate::network::magnets::{loop_flux_grid, mesh_flux_jets, GridEval, OffsetGrid};
 use crate::network::steady::NetworkModel;
 use crate::ode::OdeSystem;
 
@@ -311,7 +311,7 @@ impl<'a> Coupled<'a> {
             &grid,
             &self.dofs,
             JetOrder::Gradient,
-            false,
+            GridEval::SERIAL_DIRECT,
         );
         for (i, loop_jets) in loops.iter().enumerate() {
             let u = u_hi - i;

@@ -47,14 +47,16 @@
 //!
 //! Submodules: [`jets`] (the flux jets of the loops and meshes, route per pair), `mirror`
 //! (the mirror map of a symmetric unit and magnets), [`shifts`] (the loops' jets over a grid
-//! of offsets from the rows' base magnets, [`loop_flux_profile`]).
+//! of offsets from the rows' base magnets, [`loop_flux_profile`]), `far_field` (a pair's jets
+//! far from where the magnet passes the loop from Chebyshev panels).
 
+mod far_field;
 pub mod jets;
 mod mirror;
 pub mod shifts;
 
 pub use jets::{fast_pair_jet, loop_flux_jets, mesh_flux_jets, pair_jet, MagnetCircuits};
-pub use shifts::{loop_flux_grid, loop_flux_profile, OffsetGrid};
+pub use shifts::{loop_flux_grid, loop_flux_profile, GridEval, OffsetGrid};
 
 use super::figure_eight::Pairing;
 use super::loops::{Plane, PlaneLoop, Wall};

@@ -21,11 +21,16 @@
 //! as [`super::loop_flux_jets`] does); the jets differ by their argument `x_b + (m + n_s) step`
 //! against `x_s + m step`, equal to round-off ([`SHIFT_TOL`] admits no more).
 //!
+//! In the steady profiles ([`GridEval::panel_step`]) each table's entries beyond the pair's
+//! passing zone come from Chebyshev panels (module [`super::far_field`]): about 7x fewer pair
+//! jets on the shipped sidewall cases' 13 m influence half-length at 64 samples per pitch.
+//!
 //! Rotations (a rotated pose, or rotational dofs) move each magnet about the body origin, so
 //! the jets then depend on `x_s` itself: [`loop_flux_grid`] evaluates every offset directly
 //! there, and when a magnet's spacing is not whole steps (or the grid's step is not positive).
 
-use super::jets::{add_scaled, loop_flux_jets, pair_jet, MagnetCircuits, ZERO_JET};
+use super::far_field::pair_table;
+use super::jets::{add_scaled, loop_flux_jets, MagnetCircuits, ZERO_JET};
 use super::mirror::{loop_partners, mirror_sign, mirrored_jet};
 use super::NetMagnet;
 use crate::geometry::{Dof, Pose};
@@ -116,31 +121,55 @@ impl OffsetGrid {
     }
 
     /// The offset of point `i` (m); `i` may run past `count` (the tables' span).
-    fn at(&self, i: usize) -> f64 {
+    pub(super) fn at(&self, i: usize) -> f64 {
         self.origin + (self.first + i as i64) as f64 * self.step
     }
 }
 
+/// How a grid's jets are evaluated: offsets in parallel or not, and whether the far pairs'
+/// jets come from Chebyshev panels (module [`super::far_field`]) sized for the grid step
+/// `panel_step` (the case's grid `p / S` for every steady-state profile, so that any grid's
+/// point at a given offset gets the same bits), or are all evaluated directly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridEval {
+    /// Offsets in parallel, each independently (thread-count independent).
+    pub parallel: bool,
+    /// The step the panels are sized for (m); `None`: every jet directly.
+    pub panel_step: Option<f64>,
+}
+
+impl GridEval {
+    /// One offset after another, every jet directly (the influence walk, the time domain's
+    /// window).
+    pub const SERIAL_DIRECT: GridEval = GridEval {
+        parallel: false,
+        panel_step: None,
+    };
+}
+
 /// Flux jets of every loop of unit 0 at the offsets `ξ_m = m step`, `|m| ≤ m_edge`, the rest of
 /// `pose` held (`[m + m_edge][k]`), with derivatives in `dofs` to `order`:
-/// [`loop_flux_grid`] on [`OffsetGrid::centred`], offsets in parallel.
+/// [`loop_flux_grid`] on [`OffsetGrid::centred`], offsets in parallel, the far pairs from
+/// panels sized for `panel_step` ([`GridEval`]).
 pub fn loop_flux_profile(
     unit: &Unit,
     magnets: &[NetMagnet],
     pose: &Pose,
-    step: f64,
-    m_edge: usize,
-    dofs: &[Dof],
-    order: JetOrder,
+    (step, m_edge): (f64, usize),
+    (dofs, order): (&[Dof], JetOrder),
+    panel_step: Option<f64>,
 ) -> Vec<Vec<MutualJet>> {
     let grid = OffsetGrid::centred(step, m_edge);
-    loop_flux_grid(unit, magnets, pose, &grid, dofs, order, true)
+    let how = GridEval {
+        parallel: true,
+        panel_step,
+    };
+    loop_flux_grid(unit, magnets, pose, &grid, dofs, order, how)
 }
 
 /// Flux jets of every loop of unit 0 at the offsets of `grid` (`[i][k]`), the rest of `pose`
 /// held: from the shift classes' tables at an unrotated pose with translational `dofs` (module
-/// docs), else each offset by [`loop_flux_jets`]. With `parallel`, offsets in parallel, each
-/// independently (thread-count independent).
+/// docs), else each offset by [`loop_flux_jets`], evaluated as `how` says.
 pub fn loop_flux_grid(
     unit: &Unit,
     magnets: &[NetMagnet],
@@ -148,14 +177,15 @@ pub fn loop_flux_grid(
     grid: &OffsetGrid,
     dofs: &[Dof],
     order: JetOrder,
-    parallel: bool,
+    how: GridEval,
 ) -> Vec<Vec<MutualJet>> {
     let translations = pose.is_unrotated() && dofs.iter().all(|d| !d.is_rotation());
     let request = Request {
         pose,
         dofs,
         order,
-        parallel,
+        parallel: how.parallel,
+        panel_step: how.panel_step,
     };
     match shift_classes(magnets, grid.step).filter(|_| translations) {
         Some(classes) => shifted_grid(unit, magnets, &classes, grid, &request),
@@ -164,7 +194,11 @@ pub fn loop_flux_grid(
 }
 
 /// `f(i)` for `i = 0..n`, in parallel or not.
-fn indexed<T: Send>(n: usize, parallel: bool, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+pub(super) fn indexed<T: Send>(
+    n: usize,
+    parallel: bool,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Vec<T> {
     if parallel {
         (0..n).into_par_iter().map(f).collect()
     } else {
@@ -187,12 +221,14 @@ fn direct_grid(
     })
 }
 
-/// What the jets are asked for: the pose held, the dofs, the order, and whether in parallel.
-struct Request<'a> {
-    pose: &'a Pose,
-    dofs: &'a [Dof],
-    order: JetOrder,
-    parallel: bool,
+/// What the jets are asked for: the pose held, the dofs, the order, whether in parallel, and
+/// the panels' step ([`GridEval`]).
+pub(super) struct Request<'a> {
+    pub(super) pose: &'a Pose,
+    pub(super) dofs: &'a [Dof],
+    pub(super) order: JetOrder,
+    pub(super) parallel: bool,
+    pub(super) panel_step: Option<f64>,
 }
 
 /// [`loop_flux_grid`] from the tables `J_{c,k}` (module docs); the loops whose mirror
@@ -220,11 +256,7 @@ fn shifted_grid(
                 .iter()
                 .map(|c| {
                     let span = c.members.iter().map(|m| m.0).max().unwrap_or(0);
-                    indexed(grid.count + span, req.parallel, |i| {
-                        let mut at = *req.pose;
-                        at.q[0] = grid.at(i);
-                        pair_jet(&c.base, &target, &at, req.dofs, req.order)
-                    })
+                    pair_table(&c.base, &target, grid, grid.count + span, req)
                 })
                 .collect()
         })
@@ -303,13 +335,14 @@ mod tests {
                 let pose = Pose { q };
                 let order = JetOrder::Hessian;
                 let (u, m) = (&net.unit, &net.magnets);
-                let shifted = loop_flux_profile(u, m, &pose, step, 300, &dofs, order);
+                let shifted = loop_flux_profile(u, m, &pose, (step, 300), (&dofs, order), None);
                 let grid = OffsetGrid::centred(step, 300);
                 let req = Request {
                     pose: &pose,
                     dofs: &dofs,
                     order,
                     parallel: true,
+                    panel_step: None,
                 };
                 let direct = direct_grid(u, m, &grid, &req);
                 let d = largest_relative_difference(&shifted, &direct);

@@ -8,7 +8,7 @@ use super::profile::HeldProfile;
 use crate::case::Case;
 use crate::geometry::Pose;
 use crate::inductance::JetOrder;
-use crate::network::magnets::{half_extent_x, loop_flux_grid, NetMagnet, OffsetGrid};
+use crate::network::magnets::{half_extent_x, loop_flux_grid, GridEval, NetMagnet, OffsetGrid};
 use crate::network::unit::{Unit, UnitError, UnitOptions, UnitSpec};
 use crate::vehicle::Vehicle;
 use std::sync::Arc;
@@ -97,7 +97,7 @@ impl NetworkModel {
                 &grid,
                 &[],
                 JetOrder::Value,
-                false,
+                GridEval::SERIAL_DIRECT,
             )
             .iter()
             .map(|jets| jets.iter().map(|j| j.value * j.value).fold(0.0, f64::max))

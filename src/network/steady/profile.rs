@@ -214,7 +214,16 @@ impl MeshProfile {
             }
         }
         let m_edge = edge_steps(x_edge, step);
-        let loops = loop_flux_profile(&model.unit, &model.magnets, pose, step, m_edge, dofs, order);
+        let (unit, magnets) = (&model.unit, &model.magnets);
+        let panel_step = Some(model.pitch() / model.samples_per_period as f64);
+        let loops = loop_flux_profile(
+            unit,
+            magnets,
+            pose,
+            (step, m_edge),
+            (dofs, order),
+            panel_step,
+        );
         let jets = loops
             .par_iter()
             .map(|l| mesh_flux_jets(&model.unit, l))

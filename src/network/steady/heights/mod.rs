@@ -37,7 +37,7 @@ use super::{MeshProfile, NetworkModel};
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
 use crate::network::magnets::jets::ZERO_JET;
-use crate::network::magnets::{loop_flux_grid, OffsetGrid};
+use crate::network::magnets::{loop_flux_grid, GridEval, OffsetGrid};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -279,7 +279,7 @@ impl HeightTable {
                 &grid,
                 &[],
                 JetOrder::Value,
-                false,
+                GridEval::SERIAL_DIRECT,
             );
             walk.extend(values.iter().flatten().map(|j| j.value));
         }
