@@ -1,19 +1,24 @@
 //! The height where the mean lift of a network carries the weight (for null-flux coils: the
 //! sag of the magnets below the null line).
 //!
-//! `f(z) = F_lift(v, y, z) − W` is bracketed on `[z_lo, z_hi]` (`f(z_lo) > 0 > f(z_hi)`: the
-//! lift falls as the magnets rise) and solved in two stages (each evaluation a steady state of
-//! module `steady`), both by Newton steps with the exact lift slope
-//! ([`super::steady::network_steady_with_slope`]): on a coarse grid (a quarter of the case's
-//! samples per period, at least [`COARSE_MIN_SAMPLES`], as the flat search of
-//! `steady::equilibrium`) from the regula-falsi point of the bracket until a step is below
-//! [`COARSE_TOLERANCE`] (regula falsi with the Illinois step to a bracket of that length if a
-//! step leaves the bracket or does not settle in [`MAX_NEWTON_STEPS`]), then on the case's grid
-//! from the coarse root until a step is below [`HEIGHT_TOLERANCE`] (the evaluated height is
-//! returned; if a step leaves the bracket or does not settle, regula falsi on the case's grid
-//! over the whole bracket). Measured on `scmaglev-like` at 139 m/s (the evaluations counted by
-//! hand, not by a test): 4 coarse and 1 fine steady states, where regula falsi took 6 coarse
-//! ones and the secant and the stiffness's central difference 3 fine ones. The
+//! `f(z) = F_lift(v, y, z) − W` on `[z_lo, z_hi]` (the lift falls as the magnets rise) is
+//! solved in two stages (each evaluation a steady state of module `steady`), both by Newton
+//! steps with the exact lift slope ([`super::steady::network_steady_with_slope`]). First on a
+//! coarse grid (a quarter of the case's samples per period, at least [`COARSE_MIN_SAMPLES`],
+//! as the flat search of `steady::equilibrium`) from the top of the range `z_hi` until a
+//! step is below [`COARSE_TOLERANCE`]: null-flux lift is about linear in the sag up to the
+//! null line, so the first step lands near the root (`f(z_hi) > 0` is "lift above the
+//! weight"). If a step leaves the range or Newton does not settle in [`MAX_NEWTON_STEPS`],
+//! the bracket: `f(z_lo) > 0 > f(z_hi)` checked ("lift below the weight" otherwise), Newton
+//! from its regula-falsi point, and regula falsi with the Illinois step to a bracket of
+//! [`COARSE_TOLERANCE`] if that fails too. Then on the case's grid from the coarse root
+//! until a step is below [`HEIGHT_TOLERANCE`] (the evaluated height is returned; if a step
+//! leaves the range or does not settle, regula falsi on the case's grid over the whole
+//! bracket). Measured on `scmaglev-like` at 139 m/s (the evaluations counted by hand, not by
+//! a test): 3 coarse steady states with the slope and 1 fine one; from the bracket they were
+//! 2 coarse without and 4 with the slope and 1 fine (regula falsi: 6 coarse, and the secant
+//! and the stiffness's central difference 3 fine ones). The equilibrium moved by 2e-13 m.
+//! The
 //! vertical stiffness `k = −dF_lift/dz` is that exact slope at the returned height; it
 //! replaced a central difference over `±1e-4 m`, from which it differs by the
 //! difference's truncation `k''' h²/6`, below 1e-6 relative (`tests/network.rs`).
@@ -118,34 +123,41 @@ pub fn height_equilibrium(
     let at = |z: f64| network_steady_with_slope(model, speed, &pose(z));
     let mut coarse = model.clone();
     coarse.samples_per_period = (model.samples_per_period / 4).max(COARSE_MIN_SAMPLES);
-    let f_coarse = |z: f64| network_steady(&coarse, speed, &pose(z)).lift() - weight;
-    let (fa, fb) = (f_coarse(z_lo), f_coarse(z_hi));
-    if fa < 0.0 {
-        return HeightEquilibrium::LiftBelowWeight {
-            lift_at_lowest_n: network_steady(model, speed, &pose(z_lo)).lift(),
-        };
-    }
-    if fb > 0.0 {
-        return HeightEquilibrium::LiftAboveWeight {
-            lift_at_highest_n: network_steady(model, speed, &pose(z_hi)).lift(),
-        };
-    }
     let at_coarse = |z: f64| network_steady_with_slope(&coarse, speed, &pose(z));
-    // The regula-falsi point of the bracket (its middle when both ends are roots: 0/0).
-    let start = ((z_lo * fb - z_hi * fa) / (fb - fa)).clamp(z_lo, z_hi);
-    let start = if start.is_finite() {
-        start
-    } else {
-        0.5 * (z_lo + z_hi)
+    let f_coarse = |z: f64| network_steady(&coarse, speed, &pose(z)).lift() - weight;
+    let lift_above = || HeightEquilibrium::LiftAboveWeight {
+        lift_at_highest_n: network_steady(model, speed, &pose(z_hi)).lift(),
     };
-    let start = match newton(&at_coarse, weight, start, (z_lo, z_hi), COARSE_TOLERANCE) {
-        // The last step (below COARSE_TOLERANCE), kept inside the bracket.
-        Some((z, s)) => {
-            (z - (s.lift() - weight) / s.lift_slope.unwrap_or(f64::NAN)).clamp(z_lo, z_hi)
-        }
-        None => {
-            let (a, b, _, _) = illinois(f_coarse, (z_lo, fa), (z_hi, fb), COARSE_TOLERANCE);
-            0.5 * (a + b)
+    // Newton from the top of the range first: where the lift is about linear in the sag
+    // (null-flux coils, up to the null line) its first step lands near the root.
+    let from_top = newton_from_top(&at_coarse, weight, (z_lo, z_hi), COARSE_TOLERANCE);
+    let start = match from_top {
+        FromTop::AboveWeight => return lift_above(),
+        FromTop::Root(z) => z,
+        FromTop::Bracket => {
+            let (fa, fb) = (f_coarse(z_lo), f_coarse(z_hi));
+            if fa < 0.0 {
+                return HeightEquilibrium::LiftBelowWeight {
+                    lift_at_lowest_n: network_steady(model, speed, &pose(z_lo)).lift(),
+                };
+            }
+            if fb > 0.0 {
+                return lift_above();
+            }
+            // The regula-falsi point of the bracket (its middle when both ends are roots: 0/0).
+            let start = ((z_lo * fb - z_hi * fa) / (fb - fa)).clamp(z_lo, z_hi);
+            let start = if start.is_finite() {
+                start
+            } else {
+                0.5 * (z_lo + z_hi)
+            };
+            match newton(&at_coarse, weight, start, (z_lo, z_hi), COARSE_TOLERANCE) {
+                Some((z, s)) => last_step(z, &s, weight, (z_lo, z_hi)),
+                None => {
+                    let (a, b, _, _) = illinois(f_coarse, (z_lo, fa), (z_hi, fb), COARSE_TOLERANCE);
+                    0.5 * (a + b)
+                }
+            }
         }
     };
     let (z, steady) = match newton(&at, weight, start, (z_lo, z_hi), HEIGHT_TOLERANCE) {
@@ -191,6 +203,47 @@ fn newton(
         }
     }
     None
+}
+
+/// The coarse stage's outcome from the top of the range ([`newton_from_top`]).
+enum FromTop {
+    /// The lift at the top already exceeds the weight.
+    AboveWeight,
+    /// Newton settled inside the range: the height after its last step.
+    Root(f64),
+    /// Newton left the range or did not settle: search the bracket.
+    Bracket,
+}
+
+/// Newton steps with the exact lift slope on `at` from `z_hi` until a step is below `tol`.
+fn newton_from_top(
+    at: &impl Fn(f64) -> NetworkSteady,
+    weight: f64,
+    (z_lo, z_hi): (f64, f64),
+    tol: f64,
+) -> FromTop {
+    let top = at(z_hi);
+    if top.lift() - weight > 0.0 {
+        return FromTop::AboveWeight;
+    }
+    let slope = top.lift_slope.unwrap_or(f64::NAN);
+    if !(slope.is_finite() && slope < 0.0) {
+        return FromTop::Bracket;
+    }
+    let first = z_hi - (top.lift() - weight) / slope;
+    if !(z_lo..=z_hi).contains(&first) {
+        return FromTop::Bracket;
+    }
+    match newton(at, weight, first, (z_lo, z_hi), tol) {
+        Some((z, s)) => FromTop::Root(last_step(z, &s, weight, (z_lo, z_hi))),
+        None => FromTop::Bracket,
+    }
+}
+
+/// The height after the last Newton step from `z` (below the stage's tolerance), kept inside
+/// the range.
+fn last_step(z: f64, s: &NetworkSteady, weight: f64, (z_lo, z_hi): (f64, f64)) -> f64 {
+    (z - (s.lift() - weight) / s.lift_slope.unwrap_or(f64::NAN)).clamp(z_lo, z_hi)
 }
 
 /// Regula falsi with the Illinois step on `f` from the bracket `(a, f(a))`, `(b, f(b))`
