@@ -75,7 +75,33 @@ fn network(c: &mut Criterion) {
             b.iter(|| stability_point(&flat, black_box(SPEED), (0.05, 0.5), method))
         });
     }
+    // The same car on flat coils: scmaglev-like's magnets (two rows of four at |y| = 1.35 m),
+    // conductor, coil size and pitch, and mass, over one flat loop per pitch under each row
+    // (the report's guideway), heave alone at the same speed. Only the guideway differs from
+    // the network heave point above, so the ratio of the two is the network's cost.
+    let flat_car = Maglev::from_case(&same_car_on_flat_coils(&text));
+    for (route, method) in [("Floquet", Method::Floquet), ("Hill", Method::Hill)] {
+        group.bench_function(
+            format!("scmaglev-like car on flat coils, heave, {route}, 139 m/s"),
+            |b| b.iter(|| stability_point(&flat_car, black_box(SPEED), (0.05, 0.5), method)),
+        );
+    }
     group.finish();
+}
+
+/// `scmaglev-like` with its network replaced by flat loop coils under each magnet row.
+fn same_car_on_flat_coils(text: &str) -> Case {
+    let mut case = Case::from_toml_str(text, "scmaglev-like").expect("case");
+    let y = case
+        .network
+        .take()
+        .expect("a network")
+        .magnets_y_m
+        .expect("magnets_y_m");
+    case.guideway.rows_y_m = vec![-y, y];
+    case.magnets.rows_y_m = vec![-y, y];
+    case.vehicle.free_dofs = vec!["z".into()];
+    case
 }
 
 criterion_group!(benches, network);
