@@ -13,18 +13,23 @@
 //! `s = (l_b + l_t)/2` (where the two sides' x-extents meet), and `|Im ξ| ≥ d`.
 //!
 //! Beyond the zone, at the distance `u = |ξ − ξ*| − s`, the grid points with
-//! `u ∈ [u₀ 2^k, u₀ 2^{k+1})` (`u₀ = d`, `k = 0, 1, …`: panels twice as far as they are wide)
-//! are taken from the Chebyshev interpolant of degree `n − 1` through `J` at the `n`
-//! ([`NODES`]) Chebyshev points of the second kind spanning the panel's points (barycentric
-//! formula, exact at the nodes). A panel `[a, b]` whose nearest branch point lies at least
-//! its width `b − a` from its inner end holds the Bernstein ellipses up to
-//! `ρ = 3 + √8 ≈ 5.83` (`λ = 1 + 2(b−a)/(b−a) = 3`, `ρ = λ + √(λ² − 1)`) free of branch
-//! points, so the interpolation error is below `~ρ'^{−n}` times `J`'s size on the ellipse
-//! `ρ' < ρ`, which stays at a distance from the branch points and so about `J`'s size near
-//! the zone: with `ρ' = 4`, `4^{−24} ≈ 4e-15` of it. Measured (tests): functions with these
-//! branch points are interpolated to 2e-15 of their largest magnitude; the loops' fluxes
-//! equal the direct ones to their round-off (5.5e-13 of each entry's largest magnitude at
-//! 15 m, where the direct jets' terms cancel; 2.9e-13 between two direct routes).
+//! `u ∈ [u₀ r^k, u₀ r^{k+1})` (`u₀ = d`, `r =` [`RATIO`] `= 1.5`, `k = 0, 1, …`: panels
+//! twice as far from the zone as they are wide) are taken from the Chebyshev interpolant of
+//! degree `n − 1` through `J` at the `n` ([`NODES`]) Chebyshev points of the second kind of
+//! the panel (barycentric formula, exact at the nodes). A panel of width `w = (r − 1) u_in`
+//! whose nearest branch point lies `u_in` from its inner end holds the Bernstein ellipses up
+//! to `ρ = λ + √(λ² − 1)`, `λ = 1 + 2 u_in / w = 5`, `ρ ≈ 9.9`, free of branch points, so
+//! the interpolation error falls as `ρ'^{−n}` times `J`'s size on an ellipse `ρ' < ρ` (which
+//! keeps a distance from the branch points, so about `J`'s size near the zone): with
+//! `ρ' = 8`, `8^{−16} ≈ 3.5e-15` of it. Measured (tests): functions with these branch points
+//! are interpolated to 1.1e-15 of their largest magnitude; the loops' fluxes equal the
+//! direct ones to their round-off (5.5e-13 of each entry's largest magnitude at 15 m, where
+//! the direct jets' terms cancel; 2.9e-13 between two direct routes). Against 24 nodes on
+//! panels twice as wide (`r = 2`), 1-2 % less time a network point.
+//!
+//! The panels are fixed by the pair and the panel step alone (not by the grid asked for), so
+//! a point's jets are the same bits on every grid: the held profile is served decimated to
+//! the Hill route's grid (test).
 //!
 //! A panel holding fewer than [`MIN_PANEL_POINTS`] grid points, the zone itself (and
 //! `u < u₀`), pairs in the same plane (`d = 0`: colinear sides) or in crossed planes (the
@@ -36,8 +41,10 @@ use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
 use crate::network::loops::{Plane, PlaneLoop};
 
-/// Chebyshev nodes per panel (module docs: `4^{−24} ≈ 4e-15` of the jet's size).
-pub const NODES: usize = 24;
+/// Chebyshev nodes per panel (module docs: `8^{−16} ≈ 3.5e-15` of the jet's size).
+pub const NODES: usize = 16;
+/// Ratio of a panel's outer to inner distance from the zone.
+pub const RATIO: f64 = 1.5;
 /// Fewest grid points for which a panel is interpolated (else they are evaluated directly):
 /// twice the nodes, so that a panel costs at most half its points' direct evaluations.
 pub const MIN_PANEL_POINTS: usize = 2 * NODES;
@@ -180,7 +187,7 @@ struct Panel {
 
 impl Zone {
     /// The panel interpolating offset `x` (module docs): `u = |x − ξ*| − s` in
-    /// `[u₀ 2^k, u₀ 2^{k+1})` with `u₀ = d`, when that panel is at least `min_width` wide.
+    /// `[u₀ r^k, u₀ r^{k+1})` with `u₀ = d`, when that panel is at least `min_width` wide.
     fn panel_at(&self, x: f64) -> Option<Panel> {
         let rel = x - self.centre;
         let u = rel.abs() - self.reach;
@@ -188,12 +195,12 @@ impl Zone {
         if u.is_nan() || u < self.distance {
             return None;
         }
-        let k = (u / self.distance).log2().floor();
-        let inner = self.distance * k.exp2();
-        if inner < self.min_width {
+        let k = ((u / self.distance).ln() / RATIO.ln()).floor();
+        let inner = self.distance * RATIO.powf(k);
+        let half = 0.5 * (RATIO - 1.0) * inner;
+        if 2.0 * half < self.min_width {
             return None;
         }
-        let half = 0.5 * inner;
         let mid = self.reach + inner + half;
         Some(Panel {
             mid: self.centre + mid.copysign(rel),
