@@ -139,14 +139,17 @@ impl HeldProfile {
             }
             out
         };
+        // Asked for the held dofs and order: its entries as they are (the others are 0).
+        let same = order == held.order && held.dofs.iter().all(|f| dofs.contains(f));
         let e = m_edge as i64;
         let jets = (-e..=e)
             .map(|m| {
-                held.at(m * d as i64)
-                    .unwrap_or(&[])
-                    .iter()
-                    .map(keep)
-                    .collect()
+                let row = held.at(m * d as i64).unwrap_or(&[]);
+                if same {
+                    row.to_vec()
+                } else {
+                    row.iter().map(keep).collect()
+                }
             })
             .collect();
         Some(MeshProfile::assembled(
