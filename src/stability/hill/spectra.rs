@@ -236,34 +236,35 @@ impl Spectra {
         // A sample vector that is exactly `±` one of an earlier row (a mirror image's) reuses
         // that row's spectrum, signed: the same bits as its own DFT.
         let mut full: Vec<[Vec<Vec<c64>>; 3]> = Vec::with_capacity(rows.len());
+        let mut widths: Vec<usize> = Vec::new();
+        // Within a row the rate coefficients are `Ψ_a` itself but for a free surge: the same
+        // samples, the same spectrum.
         for (r, row) in rows.iter().enumerate() {
             let here = [&row.psi, &row.rate, &row.vx];
-            let spectra: [Vec<Vec<c64>>; 3] = std::array::from_fn(|kind| {
-                here[kind]
-                    .iter()
-                    .enumerate()
-                    .map(|(a, x)| {
-                        let copy = (0..r).find_map(|q| {
-                            let y = &[&rows[q].psi, &rows[q].rate, &rows[q].vx][kind][a];
-                            signed_copy(x, y).map(|sign| (q, sign))
-                        });
-                        match copy {
-                            Some((q, sign)) => full[q][kind][a].iter().map(|c| c * sign).collect(),
-                            None => on.dft(x),
+            let mut spectra: [Vec<Vec<c64>>; 3] = Default::default();
+            for kind in 0..3 {
+                for (a, x) in here[kind].iter().enumerate() {
+                    let copy = (0..r).find_map(|q| {
+                        let y = &[&rows[q].psi, &rows[q].rate, &rows[q].vx][kind][a];
+                        signed_copy(x, y).map(|sign| (q, sign))
+                    });
+                    let spectrum = match copy {
+                        Some((q, sign)) => full[q][kind][a].iter().map(|c| c * sign).collect(),
+                        None if kind == 1 && *x == row.psi[a] => spectra[0][a].clone(),
+                        None => {
+                            let spectrum = on.dft(x);
+                            widths.push(spectral_width(&spectrum));
+                            spectrum
                         }
-                    })
-                    .collect()
-            });
+                    };
+                    spectra[kind].push(spectrum);
+                }
+            }
             full.push(spectra);
         }
         let limit = on.len / 2 - 1 - k_max * on.coils;
-        let cutoff = full
-            .iter()
-            .flat_map(|r| r.iter().flatten())
-            .map(|x| spectral_width(x))
-            .max()
-            .unwrap_or(0)
-            .min(limit);
+        // A signed copy's width is its original's.
+        let cutoff = widths.into_iter().max().unwrap_or(0).min(limit);
         let parts = |xs: &Vec<Vec<c64>>| -> Vec<Parts> {
             xs.iter().map(|x| kept_bins(x, cutoff)).collect()
         };
@@ -757,12 +758,51 @@ fn kept_bins(x: &[c64], cutoff: usize) -> Parts {
 }
 
 /// Largest `|j| < len/2` with `|X_j|` above [`SPECTRUM_CUTOFF`] of the peak (real input, so the
-/// spectrum is Hermitian and the positive half suffices).
+/// spectrum is Hermitian and the positive half suffices). The moduli `|X_j|` (`hypot`, ~10x a
+/// squared modulus) are formed only where the squared moduli cannot decide: for the peak's
+/// candidates within [`SQUARE_MARGIN`] of the largest square, and for the bins within it of
+/// the squared threshold; the result is that of comparing every `|X_j|` (the same bits).
 fn spectral_width(x: &[c64]) -> usize {
     let half = x.len() / 2;
-    let peak = x[..half].iter().fold(0.0_f64, |m, c| m.max(c.norm()));
-    x[..half]
+    let x = &x[..half];
+    let top = x.iter().fold(0.0_f64, |m, c| m.max(c.norm_sqr()));
+    // Squares that neither overflow nor lose precision to underflow: else every modulus.
+    let safe = |q: f64| (1e-280..=1e280).contains(&q);
+    if !safe(top) {
+        return exact_width(x);
+    }
+    let floor = top * (1.0 - SQUARE_MARGIN);
+    let peak = x
         .iter()
+        .filter(|c| c.norm_sqr() >= floor)
+        .fold(0.0_f64, |m, c| m.max(c.norm()));
+    let limit = SPECTRUM_CUTOFF * peak;
+    let square = limit * limit;
+    if !safe(square) {
+        return exact_width(x);
+    }
+    let (below, above) = (
+        square * (1.0 - SQUARE_MARGIN),
+        square * (1.0 + SQUARE_MARGIN),
+    );
+    x.iter()
+        .rposition(|c| {
+            let q = c.norm_sqr();
+            q > above || (q >= below && c.norm() > limit)
+        })
+        .unwrap_or(0)
+}
+
+/// Relative margin within which a squared modulus does not decide a comparison of moduli in
+/// [`spectral_width`]: the square and `hypot` are each within a few units of the last place
+/// (~1e-15 relative) of the exact values, so a margin of 1e-10 leaves every doubtful case to
+/// the moduli themselves.
+const SQUARE_MARGIN: f64 = 1e-10;
+
+/// [`spectral_width`] by the moduli of every bin of the positive half `x`.
+fn exact_width(x: &[c64]) -> usize {
+    let peak = x.iter().fold(0.0_f64, |m, c| m.max(c.norm()));
+    x.iter()
         .rposition(|c| c.norm() > SPECTRUM_CUTOFF * peak)
         .unwrap_or(0)
 }
