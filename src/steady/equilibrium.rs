@@ -8,7 +8,7 @@
 //! weight even at `gap_max`. Both are outcomes, not errors.
 
 use super::memo;
-use super::profile::FluxProfile;
+use super::profile::{mirror_images, FluxProfile};
 use super::spectral::mean_lift_and_slope;
 use crate::geometry::Dof;
 use crate::inductance::JetOrder;
@@ -91,11 +91,25 @@ fn lift_at(
     memo: bool,
 ) -> (f64, f64, Option<FluxProfile>) {
     if model.n_rows() > 1 {
-        // Independent coil rows: lifts and slopes add.
-        let (f, s) = model.rows().iter().fold((0.0, 0.0), |acc, row| {
-            let (f, s, _) = lift_at(row, speed, (gap, s_per, x_edge), memo);
-            (acc.0 + f, acc.1 + s)
-        });
+        // Independent coil rows: lifts and slopes add. A row that is an earlier row's mirror
+        // image (a vehicle symmetric about y = 0) has that row's lift and slope: its profile
+        // is the earlier one's mirrored ([`FluxProfile::mirrored`]), whose x and z entries,
+        // all that the lift reads, are the earlier row's bits, on the same ring.
+        let rows = model.rows();
+        let mut parts: Vec<(f64, f64)> = Vec::with_capacity(rows.len());
+        for (r, row) in rows.iter().enumerate() {
+            let part = match (0..r).find(|&q| mirror_images(&rows[q], row)) {
+                Some(q) => parts[q],
+                None => {
+                    let (f, s, _) = lift_at(row, speed, (gap, s_per, x_edge), memo);
+                    (f, s)
+                }
+            };
+            parts.push(part);
+        }
+        let (f, s) = parts
+            .iter()
+            .fold((0.0, 0.0), |acc, (f, s)| (acc.0 + f, acc.1 + s));
         return (f, s, None);
     }
     let step = model.guideway.pitch / s_per as f64;
@@ -548,6 +562,38 @@ mod tests {
             }
         }
         assert!(reused >= 4, "{reused} of {points}");
+    }
+
+    /// The two-row vehicle's rows are mirror images: the summed lift and slope take the left
+    /// row's twice, and equal the sum of both rows computed apart to 1e-13 relative (the
+    /// rows' profiles agree to round-off, `profile::tests`), on the coarse and the fine grid;
+    /// a right row moved to `y = 1.2 m` is computed on its own.
+    #[test]
+    fn mirror_rows_share_the_lift_and_slope() {
+        let text = std::fs::read_to_string("cases/two-row-vehicle.toml").expect("case file");
+        let mut case = Case::from_toml_str(&text, "two-row").expect("case");
+        let model = Maglev::from_case(&case);
+        let apart = |model: &Maglev, grid: (f64, usize, f64)| {
+            model.rows().iter().fold((0.0, 0.0), |acc, row| {
+                let (f, s, _) = lift_at(row, 30.0, grid, false);
+                (acc.0 + f, acc.1 + s)
+            })
+        };
+        let fine = model.samples_per_period;
+        for (gap, s_per) in [(0.12, fine / 4), (0.19, fine)] {
+            let grid = (gap, s_per, model.influence_half_length(gap));
+            let (f, s, _) = lift_at(&model, 30.0, grid, false);
+            let (left, ..) = lift_at(&model.row(0), 30.0, grid, false);
+            assert_eq!(f, 0.0 + left + left, "gap {gap}: the left row's lift twice");
+            let (fa, sa) = apart(&model, grid);
+            assert!((f - fa).abs() <= 1e-13 * fa.abs(), "gap {gap}: {f} vs {fa}");
+            assert!((s - sa).abs() <= 1e-13 * sa.abs(), "gap {gap}: {s} vs {sa}");
+        }
+        case.guideway.rows_y_m = vec![-1.0, 1.2];
+        case.magnets.rows_y_m = vec![-1.0, 1.2];
+        let moved = Maglev::from_case(&case);
+        let grid = (0.19, fine, moved.influence_half_length(0.19));
+        assert_eq!(lift_at(&moved, 30.0, grid, false).0, apart(&moved, grid).0);
     }
 }
 
