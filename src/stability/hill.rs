@@ -64,6 +64,7 @@
 
 pub mod branch;
 mod lu;
+mod memo;
 pub mod mesh;
 pub mod mirror;
 mod spectra;
@@ -251,8 +252,14 @@ fn adaptive_ladder(
     let sys = Groups::of(&full, split);
     let k_lo = ADAPTIVE_FIRST_HARMONICS.min(k_max);
     let mut roots = sys.initial_guesses(None, omega_ref);
-    for k in [0, k_lo] {
-        find_roots(&sys, &mut roots, k)?;
+    find_roots(&sys, &mut roots, 0)?;
+    let averaged = roots.clone();
+    find_roots(&sys, &mut roots, k_lo)?;
+    if k_lo > 0 {
+        // Each root continued from the averaged model, for the partner searches (`memo`).
+        for (a, (r0, r)) in averaged.iter().zip(&roots).enumerate() {
+            sys.of_unknown(a).0.continued.put(k_lo, *r0, *r);
+        }
     }
     let mut k = k_lo;
     if k_lo < k_mid && !ladder_converged(&sys, &roots, k_lo, k_mid, omega_ref) {

@@ -58,6 +58,9 @@ const MAX_RECENTRE: usize = 3;
 /// Null vector of `T(root)` by one step of inverse iteration from a fixed generic vector; the
 /// branch, the participation and the truncation share all read it.
 pub fn null_vector(sys: &HillSystem, root: c64, harmonics: usize) -> Vec<c64> {
+    if let Some(p) = sys.nulls.get(root, harmonics) {
+        return p;
+    }
     let dim = sys.n_free() * (2 * harmonics + 1);
     let lu = Lu::new(sys.matrix(root, harmonics), dim);
     let b: Vec<c64> = (0..dim).map(|i| c64::new(1.0, 0.1 * i as f64)).collect();
@@ -70,6 +73,7 @@ pub fn null_vector(sys: &HillSystem, root: c64, harmonics: usize) -> Vec<c64> {
             p[(k + harmonics as i64) as usize * nf + x] /= sk;
         }
     }
+    sys.nulls.put(root, harmonics, &p);
     p
 }
 
@@ -466,7 +470,35 @@ fn partner_root(
     } else {
         start
     };
-    let s2 = secant(|x| deflated(sys, x, harmonics, &met.roots, region), from).ok()?;
+    let s2 = match averaged.then(|| known_root(sys, from, harmonics, met, region)) {
+        Some(Some(s2)) => s2,
+        _ => {
+            let s2 = secant(|x| deflated(sys, x, harmonics, &met.roots, region), from).ok()?;
+            if averaged {
+                sys.continued.put(harmonics, from, s2);
+            }
+            s2
+        }
+    };
     met.roots.extend([s2, s2.conj()]);
     Some(s2)
+}
+
+/// The root at `harmonics` continued before from the averaged root `r0` (by the ladder or an
+/// earlier search, [`super::memo::Continued`]), when the secant from `r0` would reach it: `r0`
+/// and the root inside `region` (the deflated function is evaluated there) and the root not
+/// deflated already (the secant would not converge to it).
+fn known_root(
+    sys: &HillSystem,
+    r0: c64,
+    harmonics: usize,
+    met: &Met,
+    region: &Region,
+) -> Option<c64> {
+    let s2 = sys.continued.get(harmonics, r0)?;
+    let deflated = met
+        .roots
+        .iter()
+        .any(|m| (m - s2).norm() <= super::memo::KNOWN_ROOT * s2.norm());
+    (region.contains(r0) && region.contains(s2) && !deflated).then_some(s2)
 }

@@ -40,6 +40,7 @@
 //! Index of the unknown `p_{a,k}` in `T`: `(k + K) n_f + a` (harmonic-major).
 
 use super::lu::Lu;
+use super::memo::{Continued, Memo};
 use super::spectra::{RingGrid, Spectra};
 use crate::effects::magnetic::{surge_rate_emf, Coupling};
 use crate::effects::Mechanics;
@@ -53,7 +54,6 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 use std::borrow::Cow;
 use std::f64::consts::PI;
-use std::sync::Mutex;
 
 pub use super::spectra::{ROW_MIRROR_TOL, SPECTRUM_CUTOFF};
 
@@ -103,7 +103,11 @@ pub struct HillSystem {
     stiffness: Vec<c64>,
     /// The last matrices formed (the root, branch, participation and truncation checks ask for
     /// `T` at one root several times).
-    memo: Memo,
+    memo: Memo<MEMO_ENTRIES>,
+    /// The last null vectors formed ([`super::branch::null_vector`]).
+    pub(super) nulls: Memo<NULL_ENTRIES>,
+    /// Roots continued from the averaged model ([`super::memo::Continued`]).
+    pub(super) continued: Continued,
 }
 
 /// The mechanical terms of the Hill matrix at the reference motion.
@@ -169,46 +173,15 @@ impl MechanicalBlocks {
     }
 }
 
-/// Memo of the last [`MEMO_ENTRIES`] matrices `T(s)` (by `s` and `K`; one point's system is
-/// used by one thread, the lock is never contended). Clones start empty.
-#[derive(Default)]
-struct Memo(Mutex<Vec<(c64, usize, Vec<c64>)>>);
-
 /// Matrices kept by the memo: a point asks for `T` at each of its roots from the ladder's
 /// convergence check, the mode, its partner search and its participation, several roots
 /// apart on one group's system (the two-row vehicle: 5 roots on 2 systems; with one entry
 /// 7 of its ~220 evaluations at 30 m/s repeated an earlier one).
 const MEMO_ENTRIES: usize = 8;
 
-impl Clone for Memo {
-    fn clone(&self) -> Memo {
-        Memo::default()
-    }
-}
-
-impl std::fmt::Debug for Memo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Memo")
-    }
-}
-
-impl Memo {
-    fn get(&self, s: c64, harmonics: usize) -> Option<Vec<c64>> {
-        let memo = self.0.lock().ok()?;
-        memo.iter()
-            .find(|(ms, mk, _)| *ms == s && *mk == harmonics)
-            .map(|(_, _, t)| t.clone())
-    }
-
-    fn put(&self, s: c64, harmonics: usize, t: &[c64]) {
-        if let Ok(mut memo) = self.0.lock() {
-            if memo.len() == MEMO_ENTRIES {
-                memo.remove(0);
-            }
-            memo.push((s, harmonics, t.to_vec()));
-        }
-    }
-}
+/// Null vectors kept ([`super::branch::null_vector`]): the roots of a group's dofs and the
+/// partner searches' roots (their participation), several per dof.
+const NULL_ENTRIES: usize = 16;
 
 impl HillSystem {
     /// Build the spectra for truncations up to `k_max` at `speed` (m/s) and `gap` (m), sampling
@@ -370,6 +343,8 @@ impl HillSystem {
             averaged: None,
             stiffness,
             memo: Memo::default(),
+            nulls: Memo::default(),
+            continued: Continued::default(),
         }
     }
 
@@ -425,6 +400,8 @@ impl HillSystem {
             averaged: self.averaged.as_ref().map(|a| a.restricted(&bogie)),
             stiffness,
             memo: Memo::default(),
+            nulls: Memo::default(),
+            continued: Continued::default(),
         }
     }
 
