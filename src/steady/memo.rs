@@ -9,7 +9,7 @@
 //! the jets and the walk read), never by its address (a map may rebuild a model at one address).
 //! A hit returns the very values a fresh evaluation gives (the same function of the same bits).
 
-use super::profile::FluxProfile;
+use super::profile::{mirror_images, FluxProfile};
 use crate::inductance::JetOrder;
 use crate::model::Maglev;
 use std::cell::RefCell;
@@ -56,23 +56,43 @@ pub(crate) fn flux_key(model: &Maglev) -> Vec<u64> {
     k.into_iter().map(f64::to_bits).collect()
 }
 
+/// Influence half-lengths kept per thread: each point of a sweep asks for several gaps (the
+/// middle of the range, the coarse iterate, the fine stage's gaps, per coil row), and the
+/// middle's, asked at every speed, must outlive them (a value is 8 bytes).
+const EDGE_ENTRIES: usize = 64;
+
 /// Insert `(key, value)` as the newest entry, dropping the oldest beyond [`ENTRIES`].
 fn insert<T>(memo: &mut Memo<T>, key: Vec<u64>, value: T) {
-    if memo.len() >= ENTRIES {
+    insert_within(memo, key, value, ENTRIES);
+}
+
+/// Insert `(key, value)` as the newest entry, dropping the oldest beyond `capacity`.
+fn insert_within<T>(memo: &mut Memo<T>, key: Vec<u64>, value: T, capacity: usize) {
+    if memo.len() >= capacity {
         memo.remove(0);
     }
     memo.push((key, value));
 }
 
-/// [`Maglev::influence_half_length`] at `gap`, memoised per thread.
+/// [`Maglev::influence_half_length`] at `gap`, memoised per thread (each coil row's: the
+/// equilibrium's fine stage and the Hill system at its gap ask for the same one). Of several
+/// rows the widest, as there, but that a row which is an earlier row's mirror image
+/// ([`mirror_images`]: its flux values are the earlier row's, to round-off) is not walked again.
 pub(crate) fn influence_half_length(model: &Maglev, gap: f64) -> f64 {
+    if model.n_rows() > 1 {
+        let rows = model.rows();
+        return (0..rows.len())
+            .filter(|&r| !(0..r).any(|q| mirror_images(&rows[q], &rows[r])))
+            .map(|r| influence_half_length(&rows[r], gap))
+            .fold(0.0, f64::max);
+    }
     let mut key = flux_key(model);
     key.push(gap.to_bits());
     if let Some(edge) = EDGES.with(|m| m.borrow().iter().find(|(k, _)| *k == key).map(|e| e.1)) {
         return edge;
     }
     let edge = model.influence_half_length(gap);
-    EDGES.with(|m| insert(&mut m.borrow_mut(), key, edge));
+    EDGES.with(|m| insert_within(&mut m.borrow_mut(), key, edge, EDGE_ENTRIES));
     edge
 }
 
@@ -131,6 +151,15 @@ mod tests {
         looser.tolerance *= 10.0;
         for other in [&stronger, &looser] {
             assert_ne!(flux_key(other), flux_key(&model));
+        }
+        // Two mirror-image rows: the widest row's edge, walked on the left row only.
+        let text = std::fs::read_to_string("cases/two-row-vehicle.toml").expect("case file");
+        let two = Maglev::from_case(&Case::from_toml_str(&text, "two-row").expect("case"));
+        for gap in [0.1, 0.19, 0.3] {
+            assert_eq!(
+                influence_half_length(&two, gap),
+                two.influence_half_length(gap)
+            );
         }
         let v0 = with_profile(&stronger, (0.2, step, 3.0), &PROFILE_DOFS, |p| {
             p.at(0).value

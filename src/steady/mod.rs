@@ -17,7 +17,7 @@
 
 pub mod curve;
 pub mod equilibrium;
-mod memo;
+pub(crate) mod memo;
 pub mod profile;
 pub mod spectral;
 pub mod window;

@@ -199,7 +199,8 @@ impl HillSystem {
                 .filter(|d| *d != Dof::X),
         );
         let step = model.guideway.pitch / s_per as f64;
-        let x_edge = model.influence_half_length(gap);
+        // The equilibrium's fine stage has walked the edge at this gap (memoised per thread).
+        let x_edge = crate::steady::memo::influence_half_length(model, gap);
         // A row that is an earlier row's mirror image (a vehicle symmetric about y = 0) takes
         // that row's profile mirrored: the same jets to round-off, at half the cost.
         let rows = model.rows();
