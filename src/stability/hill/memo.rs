@@ -119,7 +119,10 @@ mod tests {
         let r0 = c64::new(5.237556, 1e-17);
         known.put(2, r0, c64::new(5.237491, 0.0));
         known.put(2, r0 * (1.0 + 1e-12), c64::new(9.0, 0.0));
-        assert_eq!(known.get(2, r0 * (1.0 + 5e-10)), Some(c64::new(5.237491, 0.0)));
+        assert_eq!(
+            known.get(2, r0 * (1.0 + 5e-10)),
+            Some(c64::new(5.237491, 0.0))
+        );
         assert_eq!(known.get(2, r0 * (1.0 + 2e-9)), None);
         assert_eq!(known.get(4, r0), None);
         let memo: Memo<2> = Memo::default();
@@ -127,7 +130,10 @@ mod tests {
             memo.put(c64::new(i as f64, 0.0), 2, &[c64::new(i as f64, 1.0)]);
         }
         assert_eq!(memo.get(c64::new(0.0, 0.0), 2), None);
-        assert_eq!(memo.get(c64::new(2.0, 0.0), 2), Some(vec![c64::new(2.0, 1.0)]));
+        assert_eq!(
+            memo.get(c64::new(2.0, 0.0), 2),
+            Some(vec![c64::new(2.0, 1.0)])
+        );
         assert_eq!(memo.get(c64::new(2.0, 0.0), 0), None);
     }
 }

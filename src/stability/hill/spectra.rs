@@ -748,12 +748,22 @@ fn dot3_into(ur: &[f64], ui: &[f64], x: [(&[f64], &[f64]); 3], out: &mut [[f64; 
 /// Bins `j = -cutoff..=cutoff` of the full spectrum `x` (index `j + cutoff`).
 fn kept_bins(x: &[c64], cutoff: usize) -> Parts {
     let n = x.len() as i64;
-    let (re, im) = (-(cutoff as i64)..=cutoff as i64)
-        .map(|j| {
-            let c = x[j.rem_euclid(n) as usize];
-            (c.re, c.im)
-        })
-        .unzip();
+    let (re, im) = if cutoff < x.len() {
+        // The negative bins, then `0..=cutoff`, without the index arithmetic.
+        let negative = &x[x.len() - cutoff..];
+        negative
+            .iter()
+            .chain(&x[..=cutoff])
+            .map(|c| (c.re, c.im))
+            .unzip()
+    } else {
+        (-(cutoff as i64)..=cutoff as i64)
+            .map(|j| {
+                let c = x[j.rem_euclid(n) as usize];
+                (c.re, c.im)
+            })
+            .unzip()
+    };
     Parts { re, im }
 }
 
