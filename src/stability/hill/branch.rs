@@ -17,7 +17,14 @@
 //! secant runs first on the averaged model (`K = 0`, deflated by the averaged copies of the
 //! roots met) and then from its root at the truncation ([`partner_root`]): the wandering
 //! iterates of the far starts then cost `K = 0` evaluations, and the roots found are the same
-//! (stability JSON of the bundled cases over 1-60 m/s unchanged to 5e-16 in ζ). The least-damped root found (largest real part) is reported, marked as a
+//! (stability JSON of the bundled cases over 1-60 m/s unchanged to 5e-16 in ζ). A static
+//! instability (`s₁` on the positive real axis: sway and yaw of the two-row vehicle) starts
+//! first from its mirror image `-s₁`, where an undamped instability's partner lies and a damped
+//! one's within its damping, and its search ends at the split partner: the pair is complete,
+//! and every root on the positive axis has ζ = -1 (the six starts besides cost ~55 averaged
+//! evaluations per dof, 2 ms of the two-row point at 30 m/s, and met only the other dof's roots
+//! there; stability JSON of the two-row vehicle 5-60 m/s and the sidewall figure-eight case
+//! byte-identical). The least-damped root found (largest real part) is reported, marked as a
 //! parametric resonance for `j >= 1` when it lies on the line. Two roots both on the line with
 //! `|Re s₂ - Re s₁| > |Im s₂ - Im s₁|` are the members of a split pair; outside a tongue the
 //! second root found is the conjugate copy `jΩ - ω` (the same real part). Any other root
@@ -386,8 +393,13 @@ fn roots_near_line(
         line,
         half_height: 0.5 * sys.omega,
     };
-    for side in PARTNER_STARTS {
-        let start = c64::new(s1.re + side * reach, line);
+    // A static instability (s1 on the positive real axis) first tries its mirror image -s1,
+    // where an undamped one's partner lies (a damped one's within its damping), and ends the
+    // search at its split partner.
+    let unstable = line == 0.0 && s1.re > 0.0 && s1.im.abs() < ON_LINE * sys.omega;
+    let mirror = unstable.then(|| c64::new(-s1.re, line));
+    let starts = PARTNER_STARTS.map(|side| c64::new(s1.re + side * reach, line));
+    for start in mirror.into_iter().chain(starts) {
         let Some(s2) = partner_root(sys, start, harmonics, &mut met, &region) else {
             continue;
         };
@@ -395,6 +407,10 @@ fn roots_near_line(
             && participation_of(sys, s2, harmonics, omega_ref)[a] >= 0.5 * share1
         {
             found.push(s2);
+            let on_line = (s2.im - line).abs() < ON_LINE * sys.omega;
+            if unstable && on_line && is_split_partner(s1, s2) {
+                break;
+            }
         }
         if found.len() >= 2 {
             break;
