@@ -133,7 +133,7 @@ fn fine_lift(model: &Maglev, speed: f64, gap: f64) -> (f64, f64, Option<FluxProf
     let grid = (
         gap,
         model.samples_per_period,
-        memo::influence_half_length(model, gap),
+        memo::walked_influence_half_length(model, gap),
     );
     lift_at(model, speed, grid, false)
 }
@@ -411,7 +411,7 @@ impl Search<'_> {
             if step < EDGE_UPDATE_STEP && !edge_of_iterate {
                 // Once: the edge at the iterate; if it moved, at least one more coarse step on it.
                 edge_of_iterate = true;
-                let at_iterate = memo::influence_half_length(model, z);
+                let at_iterate = memo::walked_influence_half_length(model, z);
                 if at_iterate != x_edge {
                     x_edge = at_iterate;
                     continue;

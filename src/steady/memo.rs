@@ -56,9 +56,9 @@ pub(crate) fn flux_key(model: &Maglev) -> Vec<u64> {
     k.into_iter().map(f64::to_bits).collect()
 }
 
-/// Influence half-lengths kept per thread: each point of a sweep asks for several gaps (the
-/// middle of the range, the coarse iterate, the fine stage's gaps, per coil row), and the
-/// middle's, asked at every speed, must outlive them (a value is 8 bytes).
+/// Influence half-lengths kept per thread: each point of a sweep walks several gaps (the
+/// coarse iterate, the fine stage's gaps, per coil row), and the middle of the range's, asked
+/// at every speed, must outlive them (a value is 8 bytes).
 const EDGE_ENTRIES: usize = 64;
 
 /// Insert `(key, value)` as the newest entry, dropping the oldest beyond [`ENTRIES`].
@@ -75,24 +75,42 @@ fn insert_within<T>(memo: &mut Memo<T>, key: Vec<u64>, value: T, capacity: usize
 }
 
 /// [`Maglev::influence_half_length`] at `gap`, memoised per thread (each coil row's: the
-/// equilibrium's fine stage and the Hill system at its gap ask for the same one). Of several
-/// rows the widest, as there, but that a row which is an earlier row's mirror image
-/// ([`mirror_images`]: its flux values are the earlier row's, to round-off) is not walked again.
+/// equilibrium's fine stage walks the edge at its gap, [`walked_influence_half_length`], and the
+/// Hill system at that gap asks for the same one). Of several rows the widest, as there, but
+/// that a row which is an earlier row's mirror image ([`mirror_images`]: its flux values are the
+/// earlier row's, to round-off) is not walked again.
 pub(crate) fn influence_half_length(model: &Maglev, gap: f64) -> f64 {
+    widest_row(model, gap, true)
+}
+
+/// As [`influence_half_length`], walked afresh (a gap of one speed: a memo hit would only come
+/// from an earlier search at the same speed) and kept for the calls that follow at that gap.
+pub(crate) fn walked_influence_half_length(model: &Maglev, gap: f64) -> f64 {
+    widest_row(model, gap, false)
+}
+
+/// The widest row's edge at `gap` (mirror images skipped), each row's from the memo when `hit`
+/// allows, walked otherwise, and kept.
+fn widest_row(model: &Maglev, gap: f64, hit: bool) -> f64 {
     if model.n_rows() > 1 {
         let rows = model.rows();
         return (0..rows.len())
             .filter(|&r| !(0..r).any(|q| mirror_images(&rows[q], &rows[r])))
-            .map(|r| influence_half_length(&rows[r], gap))
+            .map(|r| widest_row(&rows[r], gap, hit))
             .fold(0.0, f64::max);
     }
     let mut key = flux_key(model);
     key.push(gap.to_bits());
-    if let Some(edge) = EDGES.with(|m| m.borrow().iter().find(|(k, _)| *k == key).map(|e| e.1)) {
+    let kept = || EDGES.with(|m| m.borrow().iter().find(|(k, _)| *k == key).map(|e| e.1));
+    if let Some(edge) = hit.then(kept).flatten() {
         return edge;
     }
     let edge = model.influence_half_length(gap);
-    EDGES.with(|m| insert_within(&mut m.borrow_mut(), key, edge, EDGE_ENTRIES));
+    EDGES.with(|m| {
+        let mut memo = m.borrow_mut();
+        memo.retain(|(k, _)| *k != key);
+        insert_within(&mut memo, key, edge, EDGE_ENTRIES);
+    });
     edge
 }
 
