@@ -63,6 +63,7 @@
 //! `pitch`) or the odd ones (`y`, `roll`, `yaw`): the same roots, the truncation ladder shared.
 
 pub mod branch;
+mod dots;
 mod lu;
 mod memo;
 pub mod mesh;
