@@ -45,8 +45,9 @@ use crate::network::loops::{Plane, PlaneLoop};
 pub const NODES: usize = 16;
 /// Ratio of a panel's outer to inner distance from the zone.
 pub const RATIO: f64 = 1.5;
-/// Fewest grid points for which a panel is interpolated (else they are evaluated directly):
-/// twice the nodes, so that a panel costs at most half its points' direct evaluations.
+/// Narrowest panel interpolated, in panel steps (narrower ones are evaluated directly): twice
+/// the nodes, so that on the case's grid a panel costs at most half its points' direct
+/// evaluations (a coarser grid takes the same panels, for the same bits, at a higher share).
 pub const MIN_PANEL_POINTS: usize = 2 * NODES;
 
 /// The pair's jets at the offsets `grid.at(i)`, `i = 0..count`, the rest of `pose` held, in
