@@ -319,4 +319,69 @@ mod tests {
             }
         );
     }
+
+    /// Both paths of the coarse stage end at lift = weight: Newton from the top on the
+    /// null-flux case (the top's lift is below the weight and the first step stays in the
+    /// range), the bracket on the flat report case as a one-loop unit (its lift falls
+    /// exponentially with the gap, so the step from the top of 0.05-0.5 m leaves the range).
+    /// At the returned height the lift's mismatch is within the last Newton step's size:
+    /// `|F − W| ≤ |dF/dz| · HEIGHT_TOLERANCE`.
+    #[test]
+    fn both_coarse_paths_find_lift_equal_to_weight() {
+        use crate::case::Case;
+        use crate::network::from_case::network_model;
+        use crate::vehicle::Vehicle;
+        let path = format!("{}/cases/scmaglev-like.toml", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(path).expect("shipped case");
+        let sidewall = Case::from_toml_str(&text, "scmaglev-like").expect("valid");
+        let flat = Case::default_case();
+        let cases = [
+            (
+                sidewall.clone(),
+                network_model(&sidewall).unwrap().unwrap(),
+                139.0,
+                true,
+            ),
+            (
+                flat.clone(),
+                NetworkModel::flat(&flat).unwrap(),
+                25.0,
+                false,
+            ),
+        ];
+        for (case, model, speed, from_top) in &cases {
+            let weight = Vehicle::from_case(case).total_weight();
+            let range = if *from_top {
+                (case.operating.gap_min_m, case.operating.gap_max_m)
+            } else {
+                (0.05, 0.5)
+            };
+            let mut coarse = model.clone();
+            coarse.samples_per_period = (model.samples_per_period / 4).max(COARSE_MIN_SAMPLES);
+            let at = |z: f64| {
+                let pose = Pose {
+                    q: [0.0, 0.0, z, 0.0, 0.0, 0.0],
+                };
+                network_steady_with_slope(&coarse, *speed, &pose)
+            };
+            let path = newton_from_top(&at, weight, range, COARSE_TOLERANCE);
+            assert_eq!(matches!(path, FromTop::Root(_)), *from_top, "{}", case.name);
+            match height_equilibrium(model, *speed, 0.0, weight, range) {
+                HeightEquilibrium::Found {
+                    z_m,
+                    stiffness_n_m,
+                    steady,
+                } => {
+                    let mismatch = (steady.lift() - weight).abs();
+                    assert!(
+                        mismatch <= stiffness_n_m * HEIGHT_TOLERANCE,
+                        "{}: z {z_m}, |F - W| {mismatch:e} N",
+                        case.name
+                    );
+                    assert!(range.0 < z_m && z_m < range.1);
+                }
+                other => panic!("{}: {other:?}", case.name),
+            }
+        }
+    }
 }
