@@ -184,8 +184,7 @@ pub fn loop_flux_grid(
         pose,
         dofs,
         order,
-        parallel: how.parallel,
-        panel_step: how.panel_step,
+        how,
     };
     match shift_classes(magnets, grid.step).filter(|_| translations) {
         Some(classes) => shifted_grid(unit, magnets, &classes, grid, &request),
@@ -214,7 +213,7 @@ fn direct_grid(
     req: &Request<'_>,
 ) -> Vec<Vec<MutualJet>> {
     let circuits = MagnetCircuits::new(magnets);
-    indexed(grid.count, req.parallel, |i| {
+    indexed(grid.count, req.how.parallel, |i| {
         let mut at = *req.pose;
         at.q[0] = grid.at(i);
         loop_flux_jets(unit, &circuits, 0, &at, req.dofs, req.order)
@@ -227,8 +226,7 @@ pub(super) struct Request<'a> {
     pub(super) pose: &'a Pose,
     pub(super) dofs: &'a [Dof],
     pub(super) order: JetOrder,
-    pub(super) parallel: bool,
-    pub(super) panel_step: Option<f64>,
+    pub(super) how: GridEval,
 }
 
 /// [`loop_flux_grid`] from the tables `J_{c,k}` (module docs); the loops whose mirror
@@ -261,7 +259,7 @@ fn shifted_grid(
                 .collect()
         })
         .collect();
-    indexed(grid.count, req.parallel, |i| {
+    indexed(grid.count, req.how.parallel, |i| {
         let mut jets = vec![ZERO_JET; n_loops];
         for (t, &k) in direct.iter().enumerate() {
             for (c, class) in classes.iter().enumerate() {
@@ -341,8 +339,10 @@ mod tests {
                     pose: &pose,
                     dofs: &dofs,
                     order,
-                    parallel: true,
-                    panel_step: None,
+                    how: GridEval {
+                        parallel: true,
+                        panel_step: None,
+                    },
                 };
                 let direct = direct_grid(u, m, &grid, &req);
                 let d = largest_relative_difference(&shifted, &direct);

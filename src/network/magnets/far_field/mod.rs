@@ -35,7 +35,7 @@
 //! `u < u₀`), pairs in the same plane (`d = 0`: colinear sides) or in crossed planes (the
 //! quadrature route), rotated poses and rotational dofs: every point evaluated directly.
 
-use super::jets::pair_jet;
+use super::jets::{pair_jet, ZERO_JET};
 use super::shifts::{indexed, OffsetGrid, Request};
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
@@ -67,10 +67,17 @@ pub(super) fn pair_table(
         pair_jet(base, target, &at, req.dofs, req.order)
     };
     let zone = req
+        .how
         .panel_step
         .and_then(|h| zone(base, target, req.pose, req.dofs, h));
     let live = live_entries(req.dofs, req.order);
-    table_by_panels(zone.as_ref(), grid, count, (&live, req.parallel), direct)
+    table_by_panels(
+        zone.as_ref(),
+        grid,
+        count,
+        (&live, req.how.parallel),
+        direct,
+    )
 }
 
 /// `direct(grid.at(i))`, `i = 0..count`, the grid points in the panels of `zone` (module
@@ -241,6 +248,15 @@ fn entry(jet: &MutualJet, e: usize) -> f64 {
     }
 }
 
+/// Entry `e` of `jet` to write (indices of [`live_entries`]).
+fn entry_mut(jet: &mut MutualJet, e: usize) -> &mut f64 {
+    match e {
+        0 => &mut jet.value,
+        1..=6 => &mut jet.grad[e - 1],
+        _ => &mut jet.hess[(e - 7) / 6][(e - 7) % 6],
+    }
+}
+
 /// The interpolant at `t ∈ [−1, 1]` of the panel's `values` (`[node][live entry]`, rows
 /// padded to a multiple of 4) by the barycentric formula of the second kind (weights
 /// `(−1)^j`, halved at the ends); a node's values where `t` is a node.
@@ -303,18 +319,9 @@ fn barycentric_weight(j: usize) -> f64 {
 
 /// The jet with entries `live` equal to `scale · values`, the others 0.
 fn jet_of(live: &[usize], values: &[f64], scale: f64) -> MutualJet {
-    let mut jet = MutualJet {
-        value: 0.0,
-        grad: [0.0; 6],
-        hess: [[0.0; 6]; 6],
-    };
+    let mut jet = ZERO_JET;
     for (&e, &v) in live.iter().zip(values) {
-        let v = scale * v;
-        match e {
-            0 => jet.value = v,
-            1..=6 => jet.grad[e - 1] = v,
-            _ => jet.hess[(e - 7) / 6][(e - 7) % 6] = v,
-        }
+        *entry_mut(&mut jet, e) = scale * v;
     }
     jet
 }

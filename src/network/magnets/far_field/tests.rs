@@ -46,11 +46,7 @@ fn panels_interpolate_functions_with_the_jets_branch_points() {
             min_width: MIN_PANEL_POINTS as f64 * step,
         };
         let f = |x: f64| {
-            let mut jet = MutualJet {
-                value: 0.0,
-                grad: [0.0; 6],
-                hess: [[0.0; 6]; 6],
-            };
+            let mut jet = crate::network::magnets::jets::ZERO_JET;
             for end in [0.3 - 0.71, 0.3 + 0.71] {
                 let q = (x - end).powi(2) + d * d;
                 jet.value += q.ln();
