@@ -93,10 +93,48 @@ pub fn pair_jet(
 
 /// Accumulate `w · jet` into `total`.
 pub(crate) fn add_scaled(total: &mut MutualJet, w: f64, jet: &MutualJet) {
+    add_scaled_live(total, w, jet, Live::All);
+}
+
+/// The entries of the jets being summed that can be non-zero: derivatives in the dofs asked
+/// for only ([`MutualJet`]'s contract), so a sum over the others adds zeros.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Live {
+    /// Derivatives in the translations x, y, z only: the value, `grad[..3]`, `hess[..3][..3]`
+    /// (13 of the 43 entries).
+    Translations,
+    /// Any entry.
+    All,
+}
+
+impl Live {
+    /// The live entries of jets with derivatives in `dofs`.
+    pub(crate) fn of(dofs: &[Dof]) -> Live {
+        if dofs.iter().all(|d| !d.is_rotation()) {
+            Live::Translations
+        } else {
+            Live::All
+        }
+    }
+}
+
+/// [`add_scaled`] over the `live` entries only: the same bits when the others are zero in
+/// `jet` (they stay zero in `total`).
+#[inline]
+pub(crate) fn add_scaled_live(total: &mut MutualJet, w: f64, jet: &MutualJet, live: Live) {
+    match live {
+        Live::Translations => add_scaled_first::<3>(total, w, jet),
+        Live::All => add_scaled_first::<6>(total, w, jet),
+    }
+}
+
+/// `total += w · jet` on the value and the derivatives in the first `N` coordinates.
+#[inline]
+fn add_scaled_first<const N: usize>(total: &mut MutualJet, w: f64, jet: &MutualJet) {
     total.value += w * jet.value;
-    for a in 0..6 {
+    for a in 0..N {
         total.grad[a] += w * jet.grad[a];
-        for b in 0..6 {
+        for b in 0..N {
             total.hess[a][b] += w * jet.hess[a][b];
         }
     }
@@ -165,14 +203,20 @@ fn direct_flux_jet(
 
 /// Mesh flux jets `Cᵀ Wᵀ Ψ_loop` from the loop jets.
 pub fn mesh_flux_jets(unit: &Unit, loop_jets: &[MutualJet]) -> Vec<MutualJet> {
-    let t = unit.basis.transpose() * unit.winding.transpose();
+    mesh_flux_jets_in(unit, loop_jets, &Dof::ALL)
+}
+
+/// [`mesh_flux_jets`] of loop jets with derivatives in `dofs` only (the sums skip the entries
+/// that are zero: the same bits).
+pub fn mesh_flux_jets_in(unit: &Unit, loop_jets: &[MutualJet], dofs: &[Dof]) -> Vec<MutualJet> {
+    let (t, live) = (&unit.mesh_from_loops, Live::of(dofs));
     (0..unit.n_meshes())
         .map(|q| {
             let mut total = ZERO_JET;
             for (k, jet) in loop_jets.iter().enumerate() {
                 let w = t[(q, k)];
                 if w != 0.0 {
-                    add_scaled(&mut total, w, jet);
+                    add_scaled_live(&mut total, w, jet, live);
                 }
             }
             total

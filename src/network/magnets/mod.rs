@@ -55,7 +55,9 @@ pub mod jets;
 mod mirror;
 pub mod shifts;
 
-pub use jets::{fast_pair_jet, loop_flux_jets, mesh_flux_jets, pair_jet, MagnetCircuits};
+pub use jets::{
+    fast_pair_jet, loop_flux_jets, mesh_flux_jets, mesh_flux_jets_in, pair_jet, MagnetCircuits,
+};
 pub use shifts::{loop_flux_grid, loop_flux_profile, GridEval, OffsetGrid};
 
 use super::figure_eight::Pairing;

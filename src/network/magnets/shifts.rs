@@ -30,7 +30,7 @@
 //! there, and when a magnet's spacing is not whole steps (or the grid's step is not positive).
 
 use super::far_field::pair_table;
-use super::jets::{add_scaled, loop_flux_jets, MagnetCircuits, ZERO_JET};
+use super::jets::{add_scaled_live, loop_flux_jets, Live, MagnetCircuits, ZERO_JET};
 use super::mirror::{loop_partners, mirror_sign, mirrored_jet};
 use super::NetMagnet;
 use crate::geometry::{Dof, Pose};
@@ -259,12 +259,14 @@ fn shifted_grid(
                 .collect()
         })
         .collect();
+    // Translational dofs only here (`loop_flux_grid`): the sums skip the rotations' zeros.
+    let live = Live::of(req.dofs);
     indexed(grid.count, req.how.parallel, |i| {
         let mut jets = vec![ZERO_JET; n_loops];
         for (t, &k) in direct.iter().enumerate() {
             for (c, class) in classes.iter().enumerate() {
                 for &(n, mmf) in &class.members {
-                    add_scaled(&mut jets[k], mmf, &tables[t][c][i + n]);
+                    add_scaled_live(&mut jets[k], mmf, &tables[t][c][i + n], live);
                 }
             }
         }

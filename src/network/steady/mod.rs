@@ -136,17 +136,9 @@ pub fn network_steady_with_slope(model: &NetworkModel, speed: f64, pose: &Pose) 
     let s_per = model.samples_per_period;
     let dofs = [Dof::X, Dof::Y, Dof::Z];
     let step = model.pitch() / s_per as f64;
-    let held = Arc::new(HeldProfile::new(
-        model,
-        pose,
-        step,
-        &dofs,
-        JetOrder::Hessian,
-    ));
-    // The held profile serves its own pose to its edge (the fallback is never taken).
-    let profile = held
-        .serve(model, pose, step, held.x_edge, &dofs, JetOrder::Hessian)
-        .unwrap_or_else(|| case_grid_profile(model, pose, &dofs, JetOrder::Hessian));
+    let held = HeldProfile::new(model, pose, step, &dofs, JetOrder::Hessian);
+    // Its rows to its edge are the steady state's profile (what it serves at its own pose).
+    let (profile, margin) = held.split_at_edge();
     let ring = MeshRing::new(model, speed, profile.x_edge, s_per);
     let drives: [fn(&MutualJet) -> f64; 2] = [|j| j.grad[0], |j| j.hess[0][2]];
     let mut currents = mesh_responses(model, speed, &profile, &ring, &drives);
@@ -158,7 +150,7 @@ pub fn network_steady_with_slope(model: &NetworkModel, speed: f64, pose: &Pose) 
         g_z[mesh][k] * jet.grad[2] + g[mesh][k] * jet.hess[2][2]
     });
     steady.lift_slope = Some(slope / s_per as f64);
-    steady.held = Some(held);
+    steady.held = Some(Arc::new(margin.rejoin(profile)));
     steady
 }
 

@@ -1,7 +1,7 @@
 //! The mesh flux jets of unit 0 over the offsets `ξ_m = m · step`, `|ξ_m| ≤ x_edge`, of the
 //! steady state (module [`super`]): `φ(ξ) = Cᵀ Wᵀ Ψ_loop` with the vehicle at `x = ξ` and the
 //! rest of the pose held, and its exact pose derivatives
-//! ([`crate::network::magnets::mesh_flux_jets`] of the loops' jets of
+//! ([`crate::network::magnets::mesh_flux_jets_in`] of the loops' jets of
 //! [`crate::network::magnets::loop_flux_profile`]: from the rows' base magnets at shifted
 //! offsets where they are whole steps apart).
 
@@ -16,7 +16,7 @@
 use super::NetworkModel;
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
-use crate::network::magnets::{loop_flux_profile, mesh_flux_jets};
+use crate::network::magnets::{loop_flux_profile, mesh_flux_jets_in};
 use rayon::prelude::*;
 
 /// Offsets of the Floquet window's interpolation margin beyond the influence edge
@@ -85,6 +85,31 @@ impl HeldProfile {
             x_edge,
             profile: MeshProfile::new(model, pose, step, reach, dofs, order),
         }
+    }
+
+    /// The profile to the walk's edge `x_edge` (what [`HeldProfile::serve`] gives at the held
+    /// pose, step, dofs and order: the same rows, moved rather than copied) and the margin's
+    /// rows, to put back with [`Margin::rejoin`].
+    pub(super) fn split_at_edge(self) -> (MeshProfile, Margin) {
+        let HeldProfile {
+            key,
+            x_edge,
+            mut profile,
+        } = self;
+        let e = edge_steps(x_edge, profile.step);
+        let cut = profile.m_edge.saturating_sub(e).min(profile.jets.len() / 2);
+        let high = profile.jets.split_off(profile.jets.len() - cut);
+        let low: Vec<Vec<MutualJet>> = profile.jets.drain(..cut).collect();
+        let reach = profile.x_edge;
+        profile.m_edge -= cut;
+        profile.x_edge = x_edge;
+        let margin = Margin {
+            key,
+            reach,
+            low,
+            high,
+        };
+        (profile, margin)
     }
 
     /// Whether it was computed on `model`'s unit and magnets.
@@ -162,6 +187,35 @@ impl HeldProfile {
     }
 }
 
+/// The margin rows of a held profile split at its edge ([`HeldProfile::split_at_edge`]).
+pub(super) struct Margin {
+    key: u64,
+    /// The held profile's reach (m).
+    reach: f64,
+    /// Rows below and above the edge's.
+    low: Vec<Vec<MutualJet>>,
+    high: Vec<Vec<MutualJet>>,
+}
+
+impl Margin {
+    /// The held profile again from its rows to the edge.
+    pub(super) fn rejoin(self, mut profile: MeshProfile) -> HeldProfile {
+        let x_edge = profile.x_edge;
+        let cut = self.low.len();
+        let mut jets = self.low;
+        jets.append(&mut profile.jets);
+        jets.extend(self.high);
+        profile.jets = jets;
+        profile.m_edge += cut;
+        profile.x_edge = self.reach;
+        HeldProfile {
+            key: self.key,
+            x_edge,
+            profile,
+        }
+    }
+}
+
 /// Equal poses apart from x (bit for bit).
 fn same_pose(a: &Pose, b: &Pose) -> bool {
     (1..6).all(|i| a.q[i].to_bits() == b.q[i].to_bits())
@@ -229,7 +283,7 @@ impl MeshProfile {
         );
         let jets = loops
             .par_iter()
-            .map(|l| mesh_flux_jets(&model.unit, l))
+            .map(|l| mesh_flux_jets_in(&model.unit, l, dofs))
             .collect();
         MeshProfile::assembled(pose, (step, x_edge), jets, dofs, order)
     }
@@ -260,5 +314,68 @@ impl MeshProfile {
         (0..self.jets.len() as i64)
             .contains(&i)
             .then(|| self.jets[i as usize].as_slice())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::network::from_case::network_model;
+
+    fn bits(p: &MeshProfile) -> Vec<u64> {
+        p.jets
+            .iter()
+            .flatten()
+            .flat_map(|j| {
+                std::iter::once(j.value)
+                    .chain(j.grad)
+                    .chain(j.hess.into_iter().flatten())
+            })
+            .map(f64::to_bits)
+            .collect()
+    }
+
+    /// A held profile split at its edge gives the rows it serves at its own pose, step, dofs
+    /// and order, bit for bit, and put back together it is the held profile again (rows,
+    /// edge and reach), on `scmaglev-like` at 16 samples per period.
+    #[test]
+    fn split_at_the_edge_is_what_the_held_profile_serves() {
+        let path = format!("{}/cases/scmaglev-like.toml", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(path).expect("shipped case");
+        let case = Case::from_toml_str(&text, "scmaglev-like").expect("valid case");
+        let mut net = network_model(&case).expect("network").expect("unit");
+        net.samples_per_period = 16;
+        let pose = Pose {
+            q: [0.0, 0.0, 0.27, 0.0, 0.0, 0.0],
+        };
+        let (dofs, order) = ([Dof::X, Dof::Y, Dof::Z], JetOrder::Hessian);
+        let step = net.pitch() / 16.0;
+        let held = HeldProfile::new(&net, &pose, step, &dofs, order);
+        let served = held
+            .serve(&net, &pose, step, held.x_edge, &dofs, order)
+            .expect("its own pose");
+        let (rows, reach, m_edge) = (
+            bits(&held.profile),
+            held.profile.x_edge,
+            held.profile.m_edge,
+        );
+        let (edge, margin) = held.split_at_edge();
+        assert_eq!(bits(&edge), bits(&served));
+        assert_eq!(
+            (edge.m_edge, edge.x_edge.to_bits()),
+            (served.m_edge, served.x_edge.to_bits())
+        );
+        assert_eq!(margin.low.len(), margin.high.len());
+        assert_eq!(edge.m_edge + margin.low.len(), m_edge);
+        let again = margin.rejoin(edge);
+        assert_eq!(bits(&again.profile), rows);
+        assert_eq!(
+            (again.profile.m_edge, again.profile.x_edge),
+            (m_edge, reach)
+        );
+        assert!(again
+            .serve(&net, &pose, step, again.x_edge, &dofs, order)
+            .is_some());
     }
 }

@@ -70,6 +70,9 @@ pub struct Unit {
     pub mesh_resistance: Mat<f64>,
     /// `L_mesh⁽ᵐ⁾ = Cᵀ L_b⁽ᵐ⁾ C` (H).
     pub mesh_inductance: Vec<Mat<f64>>,
+    /// `Cᵀ Wᵀ` (meshes × loops): mesh fluxes from loop fluxes, [`Unit::mesh_fluxes`] (formed
+    /// once: the mesh flux jets apply it at every offset of a profile).
+    pub mesh_from_loops: Mat<f64>,
     /// [`Unit::slowest_time_constant`], computed once by [`Unit::new`] (private: it is a
     /// function of the matrices above).
     slowest_decay: f64,
@@ -96,6 +99,7 @@ impl Unit {
             .iter()
             .map(|lb| basis.transpose() * lb * &basis)
             .collect();
+        let mesh_from_loops = basis.transpose() * winding.transpose();
         let mut unit = Unit {
             spec,
             topology,
@@ -107,6 +111,7 @@ impl Unit {
             branch_inductance,
             mesh_resistance,
             mesh_inductance,
+            mesh_from_loops,
             slowest_decay: f64::NAN,
         };
         unit.slowest_decay = unit.slowest_free_decay();
