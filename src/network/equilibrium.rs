@@ -6,16 +6,18 @@
 //! steps with the exact lift slope ([`super::steady::network_steady_with_slope`]). First on a
 //! coarse grid (a quarter of the case's samples per period, at least [`COARSE_MIN_SAMPLES`],
 //! as the flat search of `steady::equilibrium`) from the top of the range `z_hi` until a
-//! step is below [`COARSE_TOLERANCE`]: null-flux lift is about linear in the sag up to the
-//! null line, so the first step lands near the root (`f(z_hi) > 0` is "lift above the
-//! weight"). If a step leaves the range or Newton does not settle in [`MAX_NEWTON_STEPS`],
+//! step is below [`COARSE_TOLERANCE`], its steps longer than [`ROUGH_HANDOVER`] on a rough
+//! grid (an eighth, at least [`ROUGH_MIN_SAMPLES`]): null-flux lift is about linear in the
+//! sag up to the null line, so the first step lands near the root (`f(z_hi) > 0` is "lift
+//! above the weight"). If a step leaves the range or Newton does not settle in [`MAX_NEWTON_STEPS`],
 //! the bracket: `f(z_lo) > 0 > f(z_hi)` checked ("lift below the weight" otherwise), Newton
 //! from its regula-falsi point, and regula falsi with the Illinois step to a bracket of
 //! [`COARSE_TOLERANCE`] if that fails too. Then on the case's grid from the coarse root
 //! until a step is below [`HEIGHT_TOLERANCE`] (the evaluated height is returned; if a step
 //! leaves the range or does not settle, regula falsi on the case's grid over the whole
 //! bracket). Measured on `scmaglev-like` at 139 m/s (the evaluations counted by hand, not by
-//! a test): 3 coarse steady states with the slope and 1 fine one; from the bracket they were
+//! a test): 2 rough steady states with the slope, 1 coarse and 1 fine one (3 coarse and 1
+//! fine before the rough grid; the coarse root moved by 4e-15 m, test); from the bracket they were
 //! 2 coarse without and 4 with the slope and 1 fine (regula falsi: 6 coarse, and the secant
 //! and the stiffness's central difference 3 fine ones). The equilibrium moved by 2e-13 m.
 //! The
@@ -106,8 +108,17 @@ impl HeightEquilibrium {
 pub const COARSE_TOLERANCE: f64 = 1e-5;
 /// Fewest samples per period of the coarse grid.
 pub const COARSE_MIN_SAMPLES: usize = 16;
-/// Most Newton steps of each stage (the coarse grid, the case's grid).
+/// Most Newton steps of each stage (the rough grid, the coarse grid, the case's grid).
 pub const MAX_NEWTON_STEPS: usize = 8;
+/// Fewest samples per period of the rough grid (an eighth of the case's, at most the coarse
+/// grid's): on `scmaglev-like` at 139 m/s its Newton iterates are 3.2e-9 m from the coarse
+/// grid's, far inside the quadratic range of the coarse steps that follow.
+pub const ROUGH_MIN_SAMPLES: usize = 8;
+/// Newton step (m) below which the search leaves the rough grid for the coarse one: Newton
+/// doubles the correct digits each step (`e_{k+1} ≈ c e_k²`, `c ≈ 2 /m` measured on
+/// `scmaglev-like`), so the first coarse step is ~2e-6 m, below [`COARSE_TOLERANCE`]: one
+/// coarse evaluation.
+pub const ROUGH_HANDOVER: f64 = 1e-3;
 
 /// Search `z ∈ [z_lo, z_hi]` at `speed` and lateral offset `y` for lift = `weight` (module docs).
 pub fn height_equilibrium(
@@ -121,16 +132,16 @@ pub fn height_equilibrium(
         q: [0.0, y, z, 0.0, 0.0, 0.0],
     };
     let at = |z: f64| network_steady_with_slope(model, speed, &pose(z));
-    let mut coarse = model.clone();
-    coarse.samples_per_period = (model.samples_per_period / 4).max(COARSE_MIN_SAMPLES);
+    let [rough, coarse] = stage_models(model);
     let at_coarse = |z: f64| network_steady_with_slope(&coarse, speed, &pose(z));
+    let at_rough = |z: f64| network_steady_with_slope(&rough, speed, &pose(z));
     let f_coarse = |z: f64| network_steady(&coarse, speed, &pose(z)).lift() - weight;
     let lift_above = || HeightEquilibrium::LiftAboveWeight {
         lift_at_highest_n: network_steady(model, speed, &pose(z_hi)).lift(),
     };
     // Newton from the top of the range first: where the lift is about linear in the sag
     // (null-flux coils, up to the null line) its first step lands near the root.
-    let from_top = newton_from_top(&at_coarse, weight, (z_lo, z_hi), COARSE_TOLERANCE);
+    let from_top = newton_from_top((&at_rough, &at_coarse), weight, (z_lo, z_hi));
     let start = match from_top {
         FromTop::AboveWeight => return lift_above(),
         FromTop::Root(z) => z,
@@ -176,6 +187,19 @@ pub fn height_equilibrium(
     }
 }
 
+/// The model on the rough and on the coarse grid (module docs).
+fn stage_models(model: &NetworkModel) -> [NetworkModel; 2] {
+    let coarse_samples = (model.samples_per_period / 4).max(COARSE_MIN_SAMPLES);
+    let rough_samples = (model.samples_per_period / 8)
+        .max(ROUGH_MIN_SAMPLES)
+        .min(coarse_samples);
+    [rough_samples, coarse_samples].map(|samples| {
+        let mut m = model.clone();
+        m.samples_per_period = samples;
+        m
+    })
+}
+
 /// Newton steps with the exact lift slope on `at` from `z` until a step is below `tol`: the
 /// last evaluated height and its steady state; `None` when a step leaves `range`, a slope is
 /// not negative and finite, or [`MAX_NEWTON_STEPS`] pass.
@@ -215,29 +239,43 @@ enum FromTop {
     Bracket,
 }
 
-/// Newton steps with the exact lift slope on `at` from `z_hi` until a step is below `tol`.
+/// Newton steps with the exact lift slope from `z_hi`: on the rough grid (`at_rough`) while
+/// the steps are longer than [`ROUGH_HANDOVER`], then on the coarse one (`at`) until a step
+/// is below [`COARSE_TOLERANCE`]. The root it returns is the coarse grid's: the rough steps
+/// only bring the coarse ones into Newton's quadratic range.
 fn newton_from_top(
-    at: &impl Fn(f64) -> NetworkSteady,
+    (at_rough, at): (
+        &impl Fn(f64) -> NetworkSteady,
+        &impl Fn(f64) -> NetworkSteady,
+    ),
     weight: f64,
     (z_lo, z_hi): (f64, f64),
-    tol: f64,
 ) -> FromTop {
-    let top = at(z_hi);
+    let top = at_rough(z_hi);
     if top.lift() - weight > 0.0 {
         return FromTop::AboveWeight;
     }
-    let slope = top.lift_slope.unwrap_or(f64::NAN);
-    if !(slope.is_finite() && slope < 0.0) {
-        return FromTop::Bracket;
+    let mut z = z_hi;
+    let mut s = top;
+    for _ in 0..MAX_NEWTON_STEPS {
+        let slope = s.lift_slope.unwrap_or(f64::NAN);
+        if !(slope.is_finite() && slope < 0.0) {
+            return FromTop::Bracket;
+        }
+        let step = -(s.lift() - weight) / slope;
+        z += step;
+        if !(z_lo..=z_hi).contains(&z) {
+            return FromTop::Bracket;
+        }
+        if step.abs() <= ROUGH_HANDOVER {
+            return match newton(at, weight, z, (z_lo, z_hi), COARSE_TOLERANCE) {
+                Some((z, s)) => FromTop::Root(last_step(z, &s, weight, (z_lo, z_hi))),
+                None => FromTop::Bracket,
+            };
+        }
+        s = at_rough(z);
     }
-    let first = z_hi - (top.lift() - weight) / slope;
-    if !(z_lo..=z_hi).contains(&first) {
-        return FromTop::Bracket;
-    }
-    match newton(at, weight, first, (z_lo, z_hi), tol) {
-        Some((z, s)) => FromTop::Root(last_step(z, &s, weight, (z_lo, z_hi))),
-        None => FromTop::Bracket,
-    }
+    FromTop::Bracket
 }
 
 /// The height after the last Newton step from `z` (below the stage's tolerance), kept inside
@@ -356,16 +394,33 @@ mod tests {
             } else {
                 (0.05, 0.5)
             };
-            let mut coarse = model.clone();
-            coarse.samples_per_period = (model.samples_per_period / 4).max(COARSE_MIN_SAMPLES);
-            let at = |z: f64| {
+            let [rough, coarse] = stage_models(model);
+            let on = |grid: &NetworkModel, z: f64| {
                 let pose = Pose {
                     q: [0.0, 0.0, z, 0.0, 0.0, 0.0],
                 };
-                network_steady_with_slope(&coarse, *speed, &pose)
+                network_steady_with_slope(grid, *speed, &pose)
             };
-            let path = newton_from_top(&at, weight, range, COARSE_TOLERANCE);
+            let (at_rough, at) = (|z| on(&rough, z), |z| on(&coarse, z));
+            let path = newton_from_top((&at_rough, &at), weight, range);
             assert_eq!(matches!(path, FromTop::Root(_)), *from_top, "{}", case.name);
+            // The rough grid's steps leave the coarse root where it was: each root is the
+            // coarse grid's after a last step below COARSE_TOLERANCE, off it by c·tol² ≤ 2e-10 m
+            // (c ≈ 2 /m, ROUGH_HANDOVER's docs); measured 4e-15 m.
+            if let (FromTop::Root(z), FromTop::Root(z_coarse)) =
+                (path, newton_from_top((&at, &at), weight, range))
+            {
+                eprintln!(
+                    "{}: rough-grid start moved the coarse root by {:.1e} m",
+                    case.name,
+                    (z - z_coarse).abs()
+                );
+                assert!(
+                    (z - z_coarse).abs() <= 4e-10,
+                    "{}: {z} vs {z_coarse}",
+                    case.name
+                );
+            }
             match height_equilibrium(model, *speed, 0.0, weight, range) {
                 HeightEquilibrium::Found {
                     z_m,
