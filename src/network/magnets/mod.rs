@@ -58,7 +58,7 @@ pub mod shifts;
 pub use jets::{
     fast_pair_jet, loop_flux_jets, mesh_flux_jets, mesh_flux_jets_in, pair_jet, MagnetCircuits,
 };
-pub use shifts::{loop_flux_grid, loop_flux_profile, GridEval, OffsetGrid};
+pub use shifts::{loop_flux_grid, loop_flux_profile, mesh_flux_profile, GridEval, OffsetGrid};
 
 use super::figure_eight::Pairing;
 use super::loops::{Plane, PlaneLoop, Wall};

@@ -30,7 +30,9 @@
 //! there, and when a magnet's spacing is not whole steps (or the grid's step is not positive).
 
 use super::far_field::pair_table;
-use super::jets::{add_scaled_live, loop_flux_jets, Live, MagnetCircuits, ZERO_JET};
+use super::jets::{
+    add_scaled_live, loop_flux_jets, mesh_flux_jets_in, Live, MagnetCircuits, ZERO_JET,
+};
 use super::mirror::{loop_partners, mirror_sign, mirrored_jet};
 use super::NetMagnet;
 use crate::geometry::{Dof, Pose};
@@ -167,6 +169,32 @@ pub fn loop_flux_profile(
     loop_flux_grid(unit, magnets, pose, &grid, dofs, order, how)
 }
 
+/// The mesh flux jets `Cᵀ Wᵀ Ψ_loop` of [`loop_flux_profile`]'s loop jets (`[m + m_edge][q]`,
+/// [`mesh_flux_jets_in`]), each offset's loop jets mapped as they are made (no profile of
+/// the loops is kept).
+pub fn mesh_flux_profile(
+    unit: &Unit,
+    magnets: &[NetMagnet],
+    pose: &Pose,
+    (step, m_edge): (f64, usize),
+    (dofs, order): (&[Dof], JetOrder),
+    panel_step: Option<f64>,
+) -> Vec<Vec<MutualJet>> {
+    let grid = OffsetGrid::centred(step, m_edge);
+    let how = GridEval {
+        parallel: true,
+        panel_step,
+    };
+    let request = Request {
+        pose,
+        dofs,
+        order,
+        how,
+    };
+    let to_meshes = |loops: Vec<MutualJet>| mesh_flux_jets_in(unit, &loops, dofs);
+    grid_mapped(unit, magnets, &grid, &request, &to_meshes)
+}
+
 /// Flux jets of every loop of unit 0 at the offsets of `grid` (`[i][k]`), the rest of `pose`
 /// held: from the shift classes' tables at an unrotated pose with translational `dofs` (module
 /// docs), else each offset by [`loop_flux_jets`], evaluated as `how` says.
@@ -179,16 +207,27 @@ pub fn loop_flux_grid(
     order: JetOrder,
     how: GridEval,
 ) -> Vec<Vec<MutualJet>> {
-    let translations = pose.is_unrotated() && dofs.iter().all(|d| !d.is_rotation());
     let request = Request {
         pose,
         dofs,
         order,
         how,
     };
+    grid_mapped(unit, magnets, grid, &request, &|loops| loops)
+}
+
+/// [`loop_flux_grid`] with each offset's loop jets mapped by `finish`.
+fn grid_mapped<T: Send>(
+    unit: &Unit,
+    magnets: &[NetMagnet],
+    grid: &OffsetGrid,
+    req: &Request<'_>,
+    finish: &(dyn Fn(Vec<MutualJet>) -> T + Sync),
+) -> Vec<T> {
+    let translations = req.pose.is_unrotated() && req.dofs.iter().all(|d| !d.is_rotation());
     match shift_classes(magnets, grid.step).filter(|_| translations) {
-        Some(classes) => shifted_grid(unit, magnets, &classes, grid, &request),
-        None => direct_grid(unit, magnets, grid, &request),
+        Some(classes) => shifted_grid(unit, magnets, &classes, grid, req, finish),
+        None => direct_grid(unit, magnets, grid, req, finish),
     }
 }
 
@@ -206,17 +245,18 @@ pub(super) fn indexed<T: Send>(
 }
 
 /// [`loop_flux_grid`] offset by offset, every magnet at every offset ([`loop_flux_jets`]).
-fn direct_grid(
+fn direct_grid<T: Send>(
     unit: &Unit,
     magnets: &[NetMagnet],
     grid: &OffsetGrid,
     req: &Request<'_>,
-) -> Vec<Vec<MutualJet>> {
+    finish: &(dyn Fn(Vec<MutualJet>) -> T + Sync),
+) -> Vec<T> {
     let circuits = MagnetCircuits::new(magnets);
     indexed(grid.count, req.how.parallel, |i| {
         let mut at = *req.pose;
         at.q[0] = grid.at(i);
-        loop_flux_jets(unit, &circuits, 0, &at, req.dofs, req.order)
+        finish(loop_flux_jets(unit, &circuits, 0, &at, req.dofs, req.order))
     })
 }
 
@@ -231,13 +271,14 @@ pub(super) struct Request<'a> {
 
 /// [`loop_flux_grid`] from the tables `J_{c,k}` (module docs); the loops whose mirror
 /// partner comes first take its jets by the mirror map, as in [`loop_flux_jets`].
-fn shifted_grid(
+fn shifted_grid<T: Send>(
     unit: &Unit,
     magnets: &[NetMagnet],
     classes: &[ShiftClass],
     grid: &OffsetGrid,
     req: &Request<'_>,
-) -> Vec<Vec<MutualJet>> {
+    finish: &(dyn Fn(Vec<MutualJet>) -> T + Sync),
+) -> Vec<T> {
     let n_loops = unit.spec.loops.len();
     let mirror = mirror_sign(magnets)
         .filter(|_| req.pose.q[1] == 0.0)
@@ -277,7 +318,7 @@ fn shifted_grid(
                 }
             }
         }
-        jets
+        finish(jets)
     })
 }
 
@@ -346,7 +387,7 @@ mod tests {
                         panel_step: None,
                     },
                 };
-                let direct = direct_grid(u, m, &grid, &req);
+                let direct = direct_grid(u, m, &grid, &req, &|loops| loops);
                 let d = largest_relative_difference(&shifted, &direct);
                 assert!(d < 1e-12, "{name} at {q:?}: {d:e}");
             }

@@ -1,8 +1,8 @@
 //! The mesh flux jets of unit 0 over the offsets `ξ_m = m · step`, `|ξ_m| ≤ x_edge`, of the
 //! steady state (module [`super`]): `φ(ξ) = Cᵀ Wᵀ Ψ_loop` with the vehicle at `x = ξ` and the
 //! rest of the pose held, and its exact pose derivatives
-//! ([`crate::network::magnets::mesh_flux_jets_in`] of the loops' jets of
-//! [`crate::network::magnets::loop_flux_profile`]: from the rows' base magnets at shifted
+//! ([`crate::network::magnets::mesh_flux_profile`]: the mesh jets of the loops' jets of
+//! [`crate::network::magnets::loop_flux_profile`], from the rows' base magnets at shifted
 //! offsets where they are whole steps apart).
 
 //!
@@ -16,8 +16,7 @@
 use super::NetworkModel;
 use crate::geometry::{Dof, Pose};
 use crate::inductance::{JetOrder, MutualJet};
-use crate::network::magnets::{loop_flux_profile, mesh_flux_jets_in};
-use rayon::prelude::*;
+use crate::network::magnets::mesh_flux_profile;
 
 /// Offsets of the Floquet window's interpolation margin beyond the influence edge
 /// (`stability::mesh_window`): the held profile and the height table reach that far.
@@ -273,7 +272,7 @@ impl MeshProfile {
         let m_edge = edge_steps(x_edge, step);
         let (unit, magnets) = (&model.unit, &model.magnets);
         let panel_step = Some(model.pitch() / model.samples_per_period as f64);
-        let loops = loop_flux_profile(
+        let jets = mesh_flux_profile(
             unit,
             magnets,
             pose,
@@ -281,10 +280,6 @@ impl MeshProfile {
             (dofs, order),
             panel_step,
         );
-        let jets = loops
-            .par_iter()
-            .map(|l| mesh_flux_jets_in(&model.unit, l, dofs))
-            .collect();
         MeshProfile::assembled(pose, (step, x_edge), jets, dofs, order)
     }
 
