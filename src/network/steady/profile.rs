@@ -147,18 +147,21 @@ impl HeldProfile {
         if m_edge * d > held.m_edge {
             return None;
         }
-        let wanted: Vec<usize> = dofs.iter().map(|f| f.index()).collect();
+        // The entries kept: gradients in `dofs` (to a gradient order), Hessians in pairs of
+        // them (to the Hessian); formed once, applied as selections.
+        let mut grad_kept = [false; 6];
+        for f in dofs {
+            grad_kept[f.index()] = order != JetOrder::Value;
+        }
+        let hess_kept: [[bool; 6]; 6] = std::array::from_fn(|a| {
+            std::array::from_fn(|b| grad_kept[a] && grad_kept[b] && order == JetOrder::Hessian)
+        });
         let keep = |jet: &MutualJet| {
             let mut out = *jet;
             for a in 0..6 {
-                let grad = order != JetOrder::Value && wanted.contains(&a);
-                if !grad {
-                    out.grad[a] = 0.0;
-                }
+                out.grad[a] = if grad_kept[a] { jet.grad[a] } else { 0.0 };
                 for b in 0..6 {
-                    if !(grad && order == JetOrder::Hessian && wanted.contains(&b)) {
-                        out.hess[a][b] = 0.0;
-                    }
+                    out.hess[a][b] = if hess_kept[a][b] { jet.hess[a][b] } else { 0.0 };
                 }
             }
             out
