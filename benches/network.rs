@@ -8,9 +8,12 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_damping::case::Case;
+use maglev_damping::geometry::{Dof, Pose};
+use maglev_damping::inductance::{JetOrder, MutualJet};
 use maglev_damping::model::Maglev;
 use maglev_damping::network::from_case::network_model;
 use maglev_damping::network::steady::heights::TABLE_MIN_SPEEDS;
+use maglev_damping::network::steady::{mesh_responses, MeshProfile, MeshRing};
 use maglev_damping::stability::curve::{
     network_stability_point, network_stability_point_by, stability_point, Method,
 };
@@ -61,6 +64,30 @@ fn network(c: &mut Criterion) {
                 b.iter(|| black_box(net.clone()).with_height_table(range))
             });
         }
+    }
+    // The ring solve of one steady state with its slope (`network_steady_with_slope`): the
+    // EMFs of ∂_x φ and ∂_x∂_z φ packed in one signal, FFTs and every bin's 3 x 3 system, at
+    // the equilibrium height; per bin: the time over the ring's `ns` (28,800 at 64 samples a
+    // period, 7,200 at 16).
+    let case = Case::from_toml_str(&text, "scmaglev-like").expect("case");
+    let net = network_model(&case).expect("a network").expect("unit");
+    let pose = Pose {
+        q: [0.0, 0.0, 0.2736, 0.0, 0.0, 0.0],
+    };
+    let drives: [fn(&MutualJet) -> f64; 2] = [|j| j.grad[0], |j| j.hess[0][2]];
+    for s_per in [16, 64] {
+        let x_edge = net.influence_half_length(&pose);
+        let step = net.pitch() / s_per as f64;
+        let dofs = [Dof::X, Dof::Y, Dof::Z];
+        let profile = MeshProfile::new(&net, &pose, step, x_edge, &dofs, JetOrder::Hessian);
+        let ring = MeshRing::new(&net, SPEED, x_edge, s_per);
+        group.bench_function(
+            format!(
+                "scmaglev-like ring solve, two drives, {s_per} a period ({} bins), 139 m/s",
+                ring.ns
+            ),
+            |b| b.iter(|| mesh_responses(&net, black_box(SPEED), &profile, &ring, &drives)),
+        );
     }
     let flat = Maglev::from_case(&Case::default_case());
     group.bench_function("flat two-SCM heave point, Floquet, 25 m/s", |b| {
