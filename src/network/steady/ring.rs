@@ -1,15 +1,20 @@
 //! The ring of the spectral route (module [`super`]) and the mesh currents on it: `N` units
 //! of `S` samples per coil period (`N T ≥ 2 x_edge / v + τ_slow ln(1/tol)`), the EMF
 //! `e = −v ∂_x φ` of the profile transformed, one `n_mesh × n_mesh` complex system
-//! `(R_mesh + iω_n Λ(ω_n T)) G_n = E_n` per bin (Gaussian elimination with partial pivoting
-//! in place, `BinLu`; a scalar division for one mesh), and the inverse transform;
-//! [`mesh_responses`] solves several EMFs on one factorisation (the steady currents and their
-//! height derivative), two real EMFs packed in one complex signal, or a lone one on the half
-//! spectrum.
+//! `(R_mesh + iω_n Λ(ω_n T)) G_n = E_n` per bin (module [`bins`]: the closed form
+//! `adj(Z) E / det Z` for two or three meshes, eight bins at a time in vector lanes; Gaussian
+//! elimination with partial pivoting for more; a scalar division for one mesh), and the
+//! inverse transform; [`mesh_responses`] solves several EMFs on each bin's impedance (the
+//! steady currents and their height derivative), two real EMFs packed in one complex signal,
+//! or a lone one on the half spectrum.
+
+mod bins;
 
 use super::{MeshProfile, NetworkModel};
 use crate::inductance::MutualJet;
+use crate::network::unit::Unit;
 use crate::steady::spectral::{bin_omega, fft_forward, fft_inverse, smooth_ceil, MAX_RING_SAMPLES};
+use bins::BinLu;
 use faer::{c64, Mat};
 use num_complex::Complex64;
 
@@ -55,7 +60,7 @@ pub fn mesh_currents(
 
 /// The mesh currents `g[c][q][k]` on the ring driven by each EMF `e_c = −v d_c(φ)` of
 /// `drives` (`d_c` a derivative of a mesh's flux jet: `∂_x φ` for the steady currents,
-/// `∂_x∂_z φ` for their height derivative), one LU of each bin's impedance for all of them.
+/// `∂_x∂_z φ` for their height derivative), one solve of each bin's impedance for all of them.
 ///
 /// The operator is real, so two real EMFs ride in one complex signal, `e_c + i e_{c+1}`, whose
 /// currents come back as `g_c + i g_{c+1}` (the flat route's packing, `solve_packed`); a drive
@@ -71,45 +76,11 @@ pub fn mesh_responses(
     let u = &model.unit;
     let q = u.n_meshes();
     let (ns, k0) = (ring.ns, ring.k0 as i64);
-    let packs = drives.len().div_ceil(2);
     let real = drives.len() == 1;
     let mut bufs = packed_emfs(q, speed, profile, (ns, k0), drives);
     bufs.iter_mut().for_each(|b| fft_forward(ns, b));
-    let period = ring.dt * ring.s_per as f64;
-    let whole = ns.is_multiple_of(ring.s_per).then_some(ns / ring.s_per);
-    // Λ(θ_r) for r ≤ N/2; Λ(θ_{N−r}) = Λ(−θ_r) = conj Λ(θ_r) (the L⁽ᵐ⁾ are real).
-    let symbols: Vec<Mat<c64>> = match whole {
-        Some(n) => (0..=n / 2)
-            .map(|r| u.mesh_symbol(std::f64::consts::TAU * r as f64 / n as f64))
-            .collect(),
-        None => Vec::new(),
-    };
-    let mut lu = BinLu::new(q, packs);
     let solved = if real { ns / 2 + 1 } else { ns };
-    for n in 0..solved {
-        let omega = bin_omega(n, ns, ring.dt);
-        let computed;
-        let (symbol, conjugate) = match whole {
-            Some(units) => {
-                let r = n % units;
-                if r <= units / 2 {
-                    (&symbols[r], false)
-                } else {
-                    (&symbols[units - r], true)
-                }
-            }
-            None => {
-                computed = u.mesh_symbol(omega * period);
-                (&computed, false)
-            }
-        };
-        if q == 1 {
-            let z = Complex64::new(u.mesh_resistance[(0, 0)], omega * symbol[(0, 0)].re);
-            bufs.iter_mut().for_each(|b| b[n] /= z);
-            continue;
-        }
-        lu.solve(&u.mesh_resistance, (symbol, conjugate), omega, &mut bufs, n);
-    }
+    solve_bins(u, ring, &mut bufs, solved, Solver::Fastest);
     if real {
         for b in bufs.iter_mut() {
             for n in solved..ns {
@@ -119,6 +90,139 @@ pub fn mesh_responses(
     }
     unpacked_currents(bufs, q, drives.len())
 }
+
+/// How [`solve_bins`] solves the bins of two or three meshes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Solver {
+    /// The closed form (module [`bins`]).
+    Fastest,
+    /// Gaussian elimination with partial pivoting, [`BinLu`] (the reference of the tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Elimination,
+}
+
+/// The bins `0..solved` of the EMF spectra `bufs` on `ring` (`bufs[c q + a]`: right-hand side
+/// `c`, mesh `a`) replaced by the currents `G_n = (R_mesh + iω_n Λ(ω_n T))⁻¹ E_n`: a scalar
+/// division for one mesh, the closed form for two or three (or [`BinLu`] with
+/// [`Solver::Elimination`]), [`BinLu`] for more.
+fn solve_bins(
+    u: &Unit,
+    ring: &MeshRing,
+    bufs: &mut [Vec<Complex64>],
+    solved: usize,
+    solver: Solver,
+) {
+    let q = u.n_meshes();
+    let ns = ring.ns;
+    let period = ring.dt * ring.s_per as f64;
+    let whole = ns.is_multiple_of(ring.s_per).then_some(ns / ring.s_per);
+    // Λ(θ_r) for r ≤ N/2; Λ(θ_{N−r}) = Λ(−θ_r) = conj Λ(θ_r) (the L⁽ᵐ⁾ are real).
+    let symbols: Vec<Mat<c64>> = match whole {
+        Some(n) => (0..=n / 2)
+            .map(|r| u.mesh_symbol(std::f64::consts::TAU * r as f64 / n as f64))
+            .collect(),
+        None => Vec::new(),
+    };
+    // Λ(θ_n) of bin n (its conjugate with the flag): from `symbols` on whole units.
+    let symbol_of = |n: usize, omega: f64| match whole {
+        Some(units) => {
+            let r = n % units;
+            if r <= units / 2 {
+                (symbols[r].clone(), false)
+            } else {
+                (symbols[units - r].clone(), true)
+            }
+        }
+        None => (u.mesh_symbol(omega * period), false),
+    };
+    let mut lu = BinLu::new(q, bufs.len() / q);
+    let mut by_lu = |n: usize, omega: f64, bufs: &mut [Vec<Complex64>]| {
+        let (symbol, conjugate) = symbol_of(n, omega);
+        lu.solve(&u.mesh_resistance, (&symbol, conjugate), omega, bufs, n);
+    };
+    let omega = |n: usize| bin_omega(n, ns, ring.dt);
+    match q {
+        1 => {
+            for n in 0..solved {
+                let omega = omega(n);
+                let symbol = match whole {
+                    Some(units) => symbols[(n % units).min(units - n % units)][(0, 0)].re,
+                    None => u.mesh_symbol(omega * period)[(0, 0)].re,
+                };
+                let z = Complex64::new(u.mesh_resistance[(0, 0)], omega * symbol);
+                bufs.iter_mut().for_each(|b| b[n] /= z);
+            }
+        }
+        2 if solver == Solver::Fastest => closed_bins::<2>(
+            u,
+            (&symbols, whole),
+            (solved, period, ring),
+            bufs,
+            bins::closed_range2,
+            by_lu,
+        ),
+        3 if solver == Solver::Fastest => closed_bins::<3>(
+            u,
+            (&symbols, whole),
+            (solved, period, ring),
+            bufs,
+            bins::closed_range3,
+            by_lu,
+        ),
+        _ => (0..solved).for_each(|n| by_lu(n, omega(n), bufs)),
+    }
+}
+
+/// The bins `0..solved` of `bufs` for `Q` meshes by the closed form (module [`bins`], `range`
+/// its [`bins::closed_range2`] or [`bins::closed_range3`]): `iΛ` from the symbols on whole
+/// units (`units` of them, bin `n` at `n mod units`), else from the unit's symbol at `ω_n T`;
+/// `by_lu` for each bin out of its range.
+fn closed_bins<const Q: usize>(
+    u: &Unit,
+    (symbols, whole): (&[Mat<c64>], Option<usize>),
+    (solved, period, ring): (usize, f64, &MeshRing),
+    bufs: &mut [Vec<Complex64>],
+    range: ClosedRange<Q>,
+    mut by_lu: impl FnMut(usize, f64, &mut [Vec<Complex64>]),
+) {
+    let res = bins::resistance::<Q>(&u.mesh_resistance);
+    let mut failed = Vec::new();
+    let (ns, dt) = (ring.ns, ring.dt);
+    match whole {
+        Some(units) => {
+            let table = bins::i_symbols::<Q>(symbols, units);
+            for n0 in (0..solved).step_by(units) {
+                let len = units.min(solved - n0);
+                range(&res, &table[..len], (n0, ns, dt), bufs, &mut failed);
+            }
+        }
+        None => {
+            // The symbols of a few hundred bins at a time.
+            let block = 64 * bins::LANES;
+            for n0 in (0..solved).step_by(block) {
+                let syms: Vec<[[c64; Q]; Q]> = (n0..solved.min(n0 + block))
+                    .map(|n| {
+                        let theta = bin_omega(n, ns, dt) * period;
+                        bins::i_symbol::<Q>(&u.mesh_symbol(theta), false)
+                    })
+                    .collect();
+                range(&res, &syms, (n0, ns, dt), bufs, &mut failed);
+            }
+        }
+    }
+    for n in failed {
+        by_lu(n, bin_omega(n, ns, dt), bufs);
+    }
+}
+
+/// A closed-form kernel of [`bins`] for `Q` meshes.
+type ClosedRange<const Q: usize> = fn(
+    &[[f64; Q]; Q],
+    &[[[c64; Q]; Q]],
+    (usize, usize, f64),
+    &mut [Vec<Complex64>],
+    &mut Vec<usize>,
+);
 
 /// The EMFs `e_c = −v d_c(φ)` of `drives` on the ring `(ns, k0)`, packed two to a signal:
 /// `bufs[p q + mesh]` holds drive `2p` on mesh `mesh` in its real part and drive `2p + 1`
@@ -163,110 +267,6 @@ fn unpacked_currents(bufs: Vec<Vec<Complex64>>, q: usize, n_drives: usize) -> Ve
         }
     }
     out
-}
-
-/// The currents `G = (R_mesh + iω Λ)⁻¹ E` of the ring bins by Gaussian elimination with
-/// partial pivoting, in place, with the impedance and right-hand sides kept from bin to bin.
-/// The systems are `n_mesh × n_mesh` (two or three meshes on the shipped cases): a general LU
-/// with its scratch stack (faer's, used before) spent more in its setup than in the
-/// arithmetic, a fifth of a network heave point.
-struct BinLu {
-    q: usize,
-    r: usize,
-    /// The impedance, row-major `q × q`, then its elimination.
-    z: Vec<c64>,
-    /// `E`, row-major `q × r`, then `G`.
-    rhs: Vec<c64>,
-}
-
-impl BinLu {
-    /// For `q` meshes and `r` right-hand sides.
-    fn new(q: usize, r: usize) -> BinLu {
-        BinLu {
-            q,
-            r,
-            z: vec![c64::new(0.0, 0.0); q * q],
-            rhs: vec![c64::new(0.0, 0.0); q * r],
-        }
-    }
-
-    /// Bin `n` of the mesh spectra `bufs` (`E` in, `G` out; `bufs[c q + a]`: right-hand side
-    /// `c`, mesh `a`) at `ω` with the symbol `Λ` (its conjugate with `conjugate`); `NaN`s when
-    /// the impedance is singular.
-    fn solve(
-        &mut self,
-        resistance: &Mat<f64>,
-        (symbol, conjugate): (&Mat<c64>, bool),
-        omega: f64,
-        bufs: &mut [Vec<Complex64>],
-        n: usize,
-    ) {
-        let (q, r) = (self.q, self.r);
-        for a in 0..q {
-            for b in 0..q {
-                let s = symbol[(a, b)];
-                let s = if conjugate { s.conj() } else { s };
-                self.z[a * q + b] = c64::new(resistance[(a, b)], 0.0) + s * c64::new(0.0, omega);
-            }
-            for c in 0..r {
-                self.rhs[a * r + c] = bufs[c * q + a][n];
-            }
-        }
-        self.eliminate();
-        let finite = self
-            .rhs
-            .iter()
-            .all(|v| v.re.is_finite() && v.im.is_finite());
-        for (i, b) in bufs.iter_mut().enumerate() {
-            b[n] = if finite {
-                self.rhs[(i % q) * r + i / q]
-            } else {
-                c64::new(f64::NAN, f64::NAN)
-            };
-        }
-    }
-
-    /// `rhs ← z⁻¹ rhs`: forward elimination with the row of the largest pivot (compared by
-    /// `|z|²`, the same choice without a square root), then back substitution (a zero pivot gives non-finite values, reported by [`BinLu::solve`]).
-    fn eliminate(&mut self) {
-        let (q, r) = (self.q, self.r);
-        let (z, rhs) = (&mut self.z, &mut self.rhs);
-        for k in 0..q {
-            let p = (k..q)
-                .max_by(|&a, &b| z[a * q + k].norm_sqr().total_cmp(&z[b * q + k].norm_sqr()))
-                .unwrap_or(k);
-            if p != k {
-                for j in 0..q {
-                    z.swap(k * q + j, p * q + j);
-                }
-                for c in 0..r {
-                    rhs.swap(k * r + c, p * r + c);
-                }
-            }
-            let inv = c64::new(1.0, 0.0) / z[k * q + k];
-            for i in k + 1..q {
-                let f = z[i * q + k] * inv;
-                for j in k + 1..q {
-                    let v = z[k * q + j];
-                    z[i * q + j] -= f * v;
-                }
-                for c in 0..r {
-                    let v = rhs[k * r + c];
-                    rhs[i * r + c] -= f * v;
-                }
-            }
-        }
-        for k in (0..q).rev() {
-            let inv = c64::new(1.0, 0.0) / z[k * q + k];
-            for c in 0..r {
-                let mut v = rhs[k * r + c];
-                for j in k + 1..q {
-                    v -= z[k * q + j] * rhs[j * r + c];
-                }
-                rhs[k * r + c] = v * inv;
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -320,42 +320,68 @@ mod tests {
         assert!(largest(&three[2], &half[0]) < 1e-12 * peak, "full vs half");
     }
 
-    /// The elimination solves `Z G = E` for two right-hand sides to round-off (residual below
-    /// 1e-13 of `|Z| |G|`), with a zero leading entry that needs the row exchange, and reports a
-    /// singular impedance as `NaN`s.
+    /// The closed form of the bins (module [`bins`]) against the elimination ([`BinLu`]) on
+    /// every bin of `scmaglev-like`'s 16-sample ring at 139 m/s (3 meshes; the EMF spectra of
+    /// `∂_x φ`, `∂_x∂_z φ` and `∂_x φ` again: two packed signals), on the whole units and, with
+    /// the ring cut to `ns − 1` samples, on the per-bin symbols: each bin's currents within
+    /// 1e-14 of its `|G_n|` (the two solves' round-off, a few ulps: `Z` is well conditioned,
+    /// `‖Z⁻¹‖ ≤ 1/λ_min(R)`; measured 8.6e-16).
     #[test]
-    fn bin_elimination_solves_and_pivots() {
-        let r = Mat::from_fn(3, 3, |a, b| if a == b { 0.0 } else { 0.1 * (a + b) as f64 });
-        // Z[0][0] = 0: the first column's pivot is in another row.
-        let symbol = Mat::from_fn(3, 3, |a, b| match (a, b) {
-            (0, 0) => c64::new(0.0, 0.0),
-            _ => c64::new(1.0 + (a * 3 + b) as f64, 0.5 * a as f64),
-        });
-        let omega = 0.7;
-        let e: Vec<Vec<Complex64>> = (0..6)
-            .map(|i| vec![c64::new(i as f64 - 2.0, 1.0)])
-            .collect();
-        let mut bufs = e.clone();
-        let mut lu = BinLu::new(3, 2);
-        lu.solve(&r, (&symbol, false), omega, &mut bufs, 0);
-        let z =
-            |a: usize, b: usize| c64::new(r[(a, b)], 0.0) + symbol[(a, b)] * c64::new(0.0, omega);
-        let z_max = (0..9).map(|i| z(i / 3, i % 3).norm()).fold(0.0, f64::max);
-        let g_max = bufs.iter().map(|b| b[0].norm()).fold(0.0, f64::max);
-        for c in 0..2 {
-            for a in 0..3 {
-                let lhs: c64 = (0..3).map(|b| z(a, b) * bufs[c * 3 + b][0]).sum();
-                assert!(
-                    (lhs - e[c * 3 + a][0]).norm() < 1e-13 * z_max * g_max,
-                    "{lhs} {}",
-                    e[c * 3 + a][0]
-                );
+    fn closed_form_bins_match_the_elimination() {
+        use crate::case::Case;
+        use crate::geometry::{Dof, Pose};
+        use crate::inductance::JetOrder;
+        use crate::network::from_case::network_model;
+        let path = format!("{}/cases/scmaglev-like.toml", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(path).expect("shipped case");
+        let case = Case::from_toml_str(&text, "scmaglev-like").expect("valid case");
+        let net = network_model(&case).expect("network").expect("unit");
+        let pose = Pose {
+            q: [0.0, 0.0, 0.2736, 0.0, 0.0, 0.0],
+        };
+        let (s_per, speed) = (16, 139.0);
+        let x_edge = net.influence_half_length(&pose);
+        let step = net.pitch() / s_per as f64;
+        let profile = MeshProfile::new(
+            &net,
+            &pose,
+            step,
+            x_edge,
+            &[Dof::X, Dof::Z],
+            JetOrder::Hessian,
+        );
+        let whole = MeshRing::new(&net, speed, x_edge, s_per);
+        let cut = MeshRing {
+            ns: whole.ns - 1,
+            ..whole
+        };
+        let q = net.unit.n_meshes();
+        assert_eq!(q, 3);
+        let dx: fn(&MutualJet) -> f64 = |j| j.grad[0];
+        let dxz: fn(&MutualJet) -> f64 = |j| j.hess[0][2];
+        let mut worst = 0.0_f64;
+        for ring in [whole, cut] {
+            let (ns, k0) = (ring.ns, ring.k0 as i64);
+            let mut spectra = packed_emfs(q, speed, &profile, (ns, k0), &[dx, dxz, dx]);
+            spectra.iter_mut().for_each(|b| fft_forward(ns, b));
+            let (mut fast, mut reference) = (spectra.clone(), spectra);
+            solve_bins(&net.unit, &ring, &mut fast, ns, Solver::Fastest);
+            solve_bins(&net.unit, &ring, &mut reference, ns, Solver::Elimination);
+            for n in 0..ns {
+                for c in 0..2 {
+                    let size = (0..q)
+                        .map(|a| reference[c * q + a][n].norm_sqr())
+                        .sum::<f64>()
+                        .sqrt();
+                    assert!(size > 0.0 && size.is_finite(), "bin {n}");
+                    for a in 0..q {
+                        let d = (fast[c * q + a][n] - reference[c * q + a][n]).norm() / size;
+                        worst = worst.max(d);
+                        assert!(d < 1e-14, "ns {ns} bin {n} drive {c} mesh {a}: {d:e}");
+                    }
+                }
             }
         }
-        let singular = Mat::from_fn(3, 3, |_, _| 1.0);
-        let zero = Mat::from_fn(3, 3, |_, _| c64::new(0.0, 0.0));
-        let mut bufs = e.clone();
-        lu.solve(&singular, (&zero, false), 0.0, &mut bufs, 0);
-        assert!(bufs.iter().all(|b| b[0].re.is_nan()));
+        eprintln!("closed form vs elimination: largest |ΔG_n| / |G_n| {worst:e}");
     }
 }
