@@ -234,22 +234,21 @@ fn packed_emfs(
     (ns, k0): (usize, i64),
     drives: &[fn(&MutualJet) -> f64],
 ) -> Vec<Vec<Complex64>> {
-    (0..drives.len().div_ceil(2))
-        .flat_map(|p| (0..q).map(move |mesh| (p, mesh)))
-        .map(|(p, mesh)| {
-            let (d_re, d_im) = (drives[2 * p], drives.get(2 * p + 1));
-            (0..ns)
-                .map(|k| {
-                    profile
-                        .at(k as i64 - k0)
-                        .map_or(Complex64::new(0.0, 0.0), |j| {
-                            let im = d_im.map_or(0.0, |d| -speed * d(&j[mesh]));
-                            Complex64::new(-speed * d_re(&j[mesh]), im)
-                        })
-                })
-                .collect()
-        })
-        .collect()
+    let zero = Complex64::new(0.0, 0.0);
+    let mut bufs = vec![vec![zero; ns]; drives.len().div_ceil(2) * q];
+    // Only the profile's offsets `|m| ≤ m_edge` on the ring: zero elsewhere.
+    let e = profile.m_edge as i64;
+    for m in (-e..=e).filter(|m| (0..ns as i64).contains(&(m + k0))) {
+        let k = (m + k0) as usize;
+        let jets = profile.at(m).unwrap_or(&[]);
+        for (p, pair) in drives.chunks(2).enumerate() {
+            for (mesh, jet) in jets.iter().enumerate().take(q) {
+                let im = pair.get(1).map_or(0.0, |d| -speed * d(jet));
+                bufs[p * q + mesh][k] = Complex64::new(-speed * pair[0](jet), im);
+            }
+        }
+    }
+    bufs
 }
 
 /// The currents `g[c][q][k]` of the `n_drives` drives from the packed current spectra `bufs`
