@@ -172,15 +172,48 @@ pub(crate) fn influence_walk_batched(
     tolerance: f64,
     chunk: usize,
 ) -> f64 {
+    let sides = |n: i64| {
+        (
+            psi2(start, n + 1, chunk),
+            psi2(-start, -(n + chunk as i64), chunk),
+        )
+    };
+    walk_outwards(&psi2, sides, (start, step, tolerance, chunk))
+}
+
+/// [`influence_walk_batched`] with the two sides' chunks evaluated side by side
+/// (`rayon::join`; each offset's value is computed alike, so the half-length is the same).
+pub(crate) fn influence_walk_batched_parallel(
+    psi2: impl Fn(f64, i64, usize) -> Vec<f64> + Sync,
+    start: f64,
+    step: f64,
+    tolerance: f64,
+    chunk: usize,
+) -> f64 {
+    let sides = |n: i64| {
+        rayon::join(
+            || psi2(start, n + 1, chunk),
+            || psi2(-start, -(n + chunk as i64), chunk),
+        )
+    };
+    walk_outwards(&psi2, sides, (start, step, tolerance, chunk))
+}
+
+/// The walk of [`influence_walk_batched`]: the peak on `psi2`'s grid over `[-start, start]`,
+/// then `sides(n)`, the chunks ahead (`start + (n + 1 + i) step`) and behind
+/// (`-start - (n + chunk - i) step`), until two steps on both sides are below `tolerance` of it.
+fn walk_outwards(
+    psi2: &impl Fn(f64, i64, usize) -> Vec<f64>,
+    mut sides: impl FnMut(i64) -> (Vec<f64>, Vec<f64>),
+    (start, step, tolerance, chunk): (f64, f64, f64, usize),
+) -> f64 {
     let k_max = (start / step).ceil() as i64;
     let peak = psi2(0.0, -k_max, 2 * k_max as usize + 1)
         .into_iter()
         .fold(0.0, f64::max);
     let (mut xi, mut quiet, mut n) = (start, 0, 0_i64);
     while quiet < 2 && xi < 1e4 {
-        // Offsets start + (n + 1 + i) step and -start - (n + 1 + i) step, i = 0..chunk.
-        let ahead = psi2(start, n + 1, chunk);
-        let behind = psi2(-start, -(n + chunk as i64), chunk);
+        let (ahead, behind) = sides(n);
         for i in 0..chunk {
             if quiet >= 2 || xi >= 1e4 {
                 break;

@@ -62,7 +62,7 @@ impl NetworkModel {
     }
 
     /// Half-length around the vehicle where a loop's flux matters (module docs) at `pose`
-    /// (its x ignored) (m): the walk of [`crate::model::influence_walk_batched`] (the peak of
+    /// (its x ignored) (m): the walk of [`crate::model::influence_walk_batched_parallel`] (the peak of
     /// `max_k Ψ_k²` over `|ξ| ≤ start` on steps of `p/4`, then outward until two steps on both
     /// sides are below `tol` of it), its offsets evaluated as grids ([`loop_flux_grid`]: the
     /// rows' base magnets at shifted offsets), the outward ones [`WALK_CHUNK`] steps at a time;
@@ -104,7 +104,7 @@ impl NetworkModel {
             .collect()
         };
         let start = self.walk_start();
-        crate::model::influence_walk_batched(psi2, start, step, self.tolerance, WALK_CHUNK)
+        crate::model::influence_walk_batched_parallel(psi2, start, step, self.tolerance, WALK_CHUNK)
     }
 
     /// This model holding `held` (its profile and walk edge served again at its pose,
