@@ -160,8 +160,11 @@ impl HeldProfile {
             let mut out = *jet;
             for a in 0..6 {
                 out.grad[a] = if grad_kept[a] { jet.grad[a] } else { 0.0 };
-                for b in 0..6 {
-                    out.hess[a][b] = if hess_kept[a][b] { jet.hess[a][b] } else { 0.0 };
+                for (o, (&kept, &h)) in out.hess[a]
+                    .iter_mut()
+                    .zip(hess_kept[a].iter().zip(&jet.hess[a]))
+                {
+                    *o = if kept { h } else { 0.0 };
                 }
             }
             out
