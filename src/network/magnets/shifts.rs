@@ -149,24 +149,20 @@ impl GridEval {
     };
 }
 
-/// Flux jets of every loop of unit 0 at the offsets `ξ_m = m step`, `|m| ≤ m_edge`, the rest of
-/// `pose` held (`[m + m_edge][k]`), with derivatives in `dofs` to `order`:
+/// Flux jets of every loop of unit 0 at the offsets `ξ_m = m step`, `|m| ≤ m_edge` (`offsets`), the rest of
+/// `pose` held (`[m + m_edge][k]`), with derivatives in `dofs` to `order` (`derivatives`):
 /// [`loop_flux_grid`] on [`OffsetGrid::centred`], offsets in parallel, the far pairs from
 /// panels sized for `panel_step` ([`GridEval`]).
 pub fn loop_flux_profile(
     unit: &Unit,
     magnets: &[NetMagnet],
     pose: &Pose,
-    (step, m_edge): (f64, usize),
-    (dofs, order): (&[Dof], JetOrder),
+    offsets: (f64, usize),
+    derivatives: (&[Dof], JetOrder),
     panel_step: Option<f64>,
 ) -> Vec<Vec<MutualJet>> {
-    let grid = OffsetGrid::centred(step, m_edge);
-    let how = GridEval {
-        parallel: true,
-        panel_step,
-    };
-    loop_flux_grid(unit, magnets, pose, &grid, dofs, order, how)
+    let request = (pose, derivatives, panel_step);
+    centred_profile(unit, magnets, offsets, request, &|loops| loops)
 }
 
 /// The mesh flux jets `Cᵀ Wᵀ Ψ_loop` of [`loop_flux_profile`]'s loop jets (`[m + m_edge][q]`,
@@ -176,10 +172,23 @@ pub fn mesh_flux_profile(
     unit: &Unit,
     magnets: &[NetMagnet],
     pose: &Pose,
-    (step, m_edge): (f64, usize),
-    (dofs, order): (&[Dof], JetOrder),
+    offsets: (f64, usize),
+    derivatives: (&[Dof], JetOrder),
     panel_step: Option<f64>,
 ) -> Vec<Vec<MutualJet>> {
+    let to_meshes = |loops: Vec<MutualJet>| mesh_flux_jets_in(unit, &loops, derivatives.0);
+    let request = (pose, derivatives, panel_step);
+    centred_profile(unit, magnets, offsets, request, &to_meshes)
+}
+
+/// Each offset's loop jets of [`loop_flux_profile`] mapped by `finish`.
+fn centred_profile<T: Send>(
+    unit: &Unit,
+    magnets: &[NetMagnet],
+    (step, m_edge): (f64, usize),
+    (pose, (dofs, order), panel_step): (&Pose, (&[Dof], JetOrder), Option<f64>),
+    finish: &(dyn Fn(Vec<MutualJet>) -> T + Sync),
+) -> Vec<T> {
     let grid = OffsetGrid::centred(step, m_edge);
     let how = GridEval {
         parallel: true,
@@ -191,8 +200,7 @@ pub fn mesh_flux_profile(
         order,
         how,
     };
-    let to_meshes = |loops: Vec<MutualJet>| mesh_flux_jets_in(unit, &loops, dofs);
-    grid_mapped(unit, magnets, &grid, &request, &to_meshes)
+    grid_mapped(unit, magnets, &grid, &request, finish)
 }
 
 /// Flux jets of every loop of unit 0 at the offsets of `grid` (`[i][k]`), the rest of `pose`

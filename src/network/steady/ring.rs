@@ -277,8 +277,9 @@ mod tests {
     /// drive packed with another (`e_1 + i e_2`), alone in a complex signal over every bin
     /// (the third drive of three), and alone on the half spectrum (one drive), on
     /// `scmaglev-like` at 139 m/s, 16 samples per period.
-    #[test]
-    fn packed_full_and_half_spectrum_solves_agree() {
+    /// `scmaglev-like`, its mesh profile at height `z` (x and z to the Hessian, 16 samples a
+    /// period) and its ring at 139 m/s.
+    fn scmaglev_ring_at(z: f64) -> (NetworkModel, MeshProfile, MeshRing) {
         use crate::case::Case;
         use crate::geometry::{Dof, Pose};
         use crate::inductance::JetOrder;
@@ -288,14 +289,20 @@ mod tests {
         let case = Case::from_toml_str(&text, "scmaglev-like").expect("valid case");
         let net = network_model(&case).expect("network").expect("unit");
         let pose = Pose {
-            q: [0.0, 0.0, 0.25, 0.0, 0.0, 0.0],
+            q: [0.0, 0.0, z, 0.0, 0.0, 0.0],
         };
-        let (s_per, speed) = (16, 139.0);
         let x_edge = net.influence_half_length(&pose);
-        let step = net.pitch() / s_per as f64;
+        let step = net.pitch() / 16.0;
         let dofs = [Dof::X, Dof::Z];
         let profile = MeshProfile::new(&net, &pose, step, x_edge, &dofs, JetOrder::Hessian);
-        let ring = MeshRing::new(&net, speed, x_edge, s_per);
+        let ring = MeshRing::new(&net, 139.0, x_edge, 16);
+        (net, profile, ring)
+    }
+
+    #[test]
+    fn packed_full_and_half_spectrum_solves_agree() {
+        let (net, profile, ring) = scmaglev_ring_at(0.25);
+        let speed = 139.0;
         let dx: fn(&MutualJet) -> f64 = |j| j.grad[0];
         let dxz: fn(&MutualJet) -> f64 = |j| j.hess[0][2];
         let three = mesh_responses(&net, speed, &profile, &ring, &[dx, dxz, dx]);
@@ -327,29 +334,8 @@ mod tests {
     /// `‖Z⁻¹‖ ≤ 1/λ_min(R)`; measured 8.6e-16).
     #[test]
     fn closed_form_bins_match_the_elimination() {
-        use crate::case::Case;
-        use crate::geometry::{Dof, Pose};
-        use crate::inductance::JetOrder;
-        use crate::network::from_case::network_model;
-        let path = format!("{}/cases/scmaglev-like.toml", env!("CARGO_MANIFEST_DIR"));
-        let text = std::fs::read_to_string(path).expect("shipped case");
-        let case = Case::from_toml_str(&text, "scmaglev-like").expect("valid case");
-        let net = network_model(&case).expect("network").expect("unit");
-        let pose = Pose {
-            q: [0.0, 0.0, 0.2736, 0.0, 0.0, 0.0],
-        };
-        let (s_per, speed) = (16, 139.0);
-        let x_edge = net.influence_half_length(&pose);
-        let step = net.pitch() / s_per as f64;
-        let profile = MeshProfile::new(
-            &net,
-            &pose,
-            step,
-            x_edge,
-            &[Dof::X, Dof::Z],
-            JetOrder::Hessian,
-        );
-        let whole = MeshRing::new(&net, speed, x_edge, s_per);
+        let (net, profile, whole) = scmaglev_ring_at(0.2736);
+        let speed = 139.0;
         let cut = MeshRing {
             ns: whole.ns - 1,
             ..whole

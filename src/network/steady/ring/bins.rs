@@ -476,13 +476,7 @@ mod tests {
         worst
     }
 
-    type ClosedRange<const Q: usize> = fn(
-        &[[f64; Q]; Q],
-        &[[[c64; Q]; Q]],
-        (usize, usize, f64),
-        &mut [Vec<Complex64>],
-        &mut Vec<usize>,
-    );
+    use super::super::ClosedRange;
 
     #[test]
     fn closed_form_solves_random_well_posed_systems() {
