@@ -123,22 +123,26 @@ fn solve_bins(
             .collect(),
         None => Vec::new(),
     };
-    // Λ(θ_n) of bin n (its conjugate with the flag): from `symbols` on whole units.
-    let symbol_of = |n: usize, omega: f64| match whole {
-        Some(units) => {
-            let r = n % units;
-            if r <= units / 2 {
-                (symbols[r].clone(), false)
-            } else {
-                (symbols[units - r].clone(), true)
-            }
-        }
-        None => (u.mesh_symbol(omega * period), false),
-    };
     let mut lu = BinLu::new(q, bufs.len() / q);
     let mut by_lu = |n: usize, omega: f64, bufs: &mut [Vec<Complex64>]| {
-        let (symbol, conjugate) = symbol_of(n, omega);
-        lu.solve(&u.mesh_resistance, (&symbol, conjugate), omega, bufs, n);
+        // Λ(θ_n) of bin n (its conjugate with the flag): from `symbols` on whole units, read
+        // in place (every bin of more than three meshes comes here).
+        let computed;
+        let (symbol, conjugate) = match whole {
+            Some(units) => {
+                let r = n % units;
+                if r <= units / 2 {
+                    (&symbols[r], false)
+                } else {
+                    (&symbols[units - r], true)
+                }
+            }
+            None => {
+                computed = u.mesh_symbol(omega * period);
+                (&computed, false)
+            }
+        };
+        lu.solve(&u.mesh_resistance, (symbol, conjugate), omega, bufs, n);
     };
     let omega = |n: usize| bin_omega(n, ns, ring.dt);
     match q {

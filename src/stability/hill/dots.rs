@@ -197,12 +197,16 @@ mod tests {
     /// The dispatched dot product and its baseline version agree bit for bit on values spread
     /// over many binades (where a fused multiply-add or a reordered sum would differ), with a
     /// tail that is not a whole number of accumulators.
+    /// Entry `i` of test vector `k`: a fixed pseudo-random value in `[-0.5, 0.5)` times a
+    /// power of ten cycling over `binades` binades centred on 1.
+    fn spread(i: usize, k: u64, binades: usize) -> f64 {
+        let s = ((i as u64 * 2654435761 + k * 40503) % 1_000_003) as f64 / 1_000_003.0;
+        (s - 0.5) * 10f64.powi((i % binades) as i32 - (binades / 2) as i32)
+    }
+
     #[test]
     fn dispatched_dot_gives_the_baseline_bits() {
-        let v = |i: usize, k: u64| {
-            let s = ((i as u64 * 2654435761 + k * 40503) % 1_000_003) as f64 / 1_000_003.0;
-            (s - 0.5) * 10f64.powi((i % 23) as i32 - 11)
-        };
+        let v = |i: usize, k: u64| spread(i, k, 23);
         for n in [0, 3, 257, 1001] {
             let [ur, ui, xr, xi]: [Vec<f64>; 4] =
                 std::array::from_fn(|k| (0..n).map(|i| v(i, k as u64 + 1)).collect());
@@ -217,10 +221,7 @@ mod tests {
     /// one) give each column's [`dot_portable`] bits.
     #[test]
     fn blocked_dots_give_the_single_dot_bits() {
-        let v = |i: usize, k: u64| {
-            let s = ((i as u64 * 2654435761 + k * 40503) % 1_000_003) as f64 / 1_000_003.0;
-            (s - 0.5) * 10f64.powi((i % 19) as i32 - 9)
-        };
+        let v = |i: usize, k: u64| spread(i, k, 19);
         for n in [0, 5, 258, 1001] {
             let col = |k: u64| -> Vec<f64> { (0..n).map(|i| v(i, k)).collect() };
             let (ur, ui) = (col(1), col(2));
